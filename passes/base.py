@@ -1,0 +1,164 @@
+"""The pass interface, the view a pass draws through, and the context the chain hands it.
+
+Stencil bits are shared by convention: :data:`STENCIL_SHADOW_BITS` belong to the shadow pass,
+:data:`STENCIL_PLUGIN_BITS` to plugins, :data:`STENCIL_MIRROR_BIT` to the reflection pass.
+A pass leaves its own bits at 0 when it ends.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Callable, ClassVar
+
+import numpy as np
+
+from .frame import DrawItem, Frame, Plane
+from .glstate import BASELINE, GLState, Stencil
+
+if TYPE_CHECKING:
+    import moderngl
+
+    from .lit import ScenePainter
+    from .target import FrameTarget
+
+STENCIL_SHADOW_BITS = 0x0F
+STENCIL_PLUGIN_BITS = 0x70
+STENCIL_MIRROR_BIT = 0x80
+
+
+@dataclass(frozen=True)
+class View:
+    """What a draw sees the scene through.
+
+    ``view_from_world`` may contain a reflection (``mirrored``: det < 0, so the chain flips the
+    front face); lights and the world stay where they are. ``eye`` is the (virtual) eye in world
+    space, for sorting. ``clip_plane`` keeps only its front side. ``stencil_require`` = (ref,
+    mask) confines every draw to the pixels whose stencil & mask == ref. ``scissor`` is
+    (x, y, w, h) in pixels from the bottom left. ``exclude`` names items not to draw.
+    """
+
+    view_from_world: np.ndarray
+    clip_from_view: np.ndarray
+    eye: np.ndarray
+    size_px: tuple[int, int]
+    mirrored: bool = False
+    clip_plane: Plane | None = None
+    stencil_require: tuple[int, int] = (0, 0)
+    scissor: tuple[int, int, int, int] | None = None
+    exclude: frozenset[str] = frozenset()
+
+    @classmethod
+    def of_frame(cls, frame: Frame) -> "View":
+        cam = frame.camera
+        return cls(cam.view_from_world, cam.clip_from_view, np.asarray(cam.eye, dtype=float),
+                   tuple(cam.size_px))
+
+    def draws(self, item: DrawItem) -> bool:
+        return item.name not in self.exclude
+
+    def confine(self, state: GLState) -> GLState:
+        """``state`` as this view requires it: front face, stencil region, clip plane, scissor."""
+        s = state
+        if self.mirrored:
+            s = replace(s, front_face="cw" if s.front_face == "ccw" else "ccw")
+        ref, mask = self.stencil_require
+        if mask:
+            s = replace(s, stencil=(s.stencil or Stencil()).require(ref, mask))
+        if self.clip_plane is not None and s.clip_distances < 1:
+            s = replace(s, clip_distances=1)
+        if self.scissor is not None:
+            s = replace(s, scissor=intersect_rects(s.scissor, self.scissor))
+        return s
+
+    def screen_rect(self, points) -> tuple[int, int, int, int] | None:
+        """Pixel rectangle (x, y, w, h, from bottom left) covering world ``points`` (N, 3), or
+        None when none of the convex hull's part in front of the near plane is on screen.
+        Points behind the eye make the whole screen the answer (conservative)."""
+        pts = np.asarray(points, dtype=np.float64)
+        clip = np.c_[pts, np.ones(len(pts))] @ (self.clip_from_view @ self.view_from_world).T
+        w, h = self.size_px
+        if np.any(clip[:, 3] <= 1e-9):
+            return 0, 0, w, h
+        ndc = clip[:, :2] / clip[:, 3:4]
+        lo, hi = ndc.min(axis=0), ndc.max(axis=0)
+        if np.any(hi < -1) or np.any(lo > 1):
+            return None
+        x0 = max(0, math.floor((lo[0] + 1) / 2 * w) - 1)
+        y0 = max(0, math.floor((lo[1] + 1) / 2 * h) - 1)
+        x1 = min(w, math.ceil((hi[0] + 1) / 2 * w) + 1)
+        y1 = min(h, math.ceil((hi[1] + 1) / 2 * h) + 1)
+        if x1 <= x0 or y1 <= y0:
+            return None
+        return x0, y0, x1 - x0, y1 - y0
+
+
+def intersect_rects(a, b):
+    if a is None:
+        return b
+    x0, y0 = max(a[0], b[0]), max(a[1], b[1])
+    x1, y1 = min(a[0] + a[2], b[0] + b[2]), min(a[1] + a[3], b[1] + b[3])
+    return x0, y0, max(0, x1 - x0), max(0, y1 - y0)
+
+
+@dataclass
+class RenderContext:
+    """What the chain hands a pass: the GL context, the target, the shared scene painter, and
+    the chain's services. Passes change GL state only through :meth:`apply`."""
+
+    ctx: "moderngl.Context"
+    target: "FrameTarget"
+    painter: "ScenePainter"
+    _apply: Callable[[GLState], None]
+    draw_scene: Callable[[Frame, View], None] = field(default=lambda frame, view: None)
+    notes: list[str] = field(default_factory=list)
+
+    def apply(self, state: GLState, view: View | None = None) -> None:
+        """Make ``state`` (confined by ``view``) the current GL state."""
+        self._apply(view.confine(state) if view is not None else state)
+
+    def note(self, message: str) -> None:
+        """Record a detail for this pass's report (e.g. a mirror skipped, and why)."""
+        if message not in self.notes:
+            self.notes.append(message)
+
+
+class Pass:
+    """A step of the render chain.
+
+    Subclasses set ``name``; ``after``/``before`` name passes it must follow/precede;
+    ``in_reflections`` says whether the reflection pass redraws it inside a mirror. Each draw's
+    GL state is declared as :class:`~passes.glstate.GLState` data and issued with
+    ``rc.apply(state, view)``; the chain restores the baseline after the pass.
+    """
+
+    name: ClassVar[str] = ""
+    after: ClassVar[tuple[str, ...]] = ()
+    before: ClassVar[tuple[str, ...]] = ()
+    in_reflections: ClassVar[bool] = False
+    #: Settings schema for plugins: {key: (type, default)}; built-ins read Frame.passes.
+    settings_schema: ClassVar[dict[str, tuple[type, object]]] = {}
+
+    def __init__(self) -> None:
+        self.settings: dict = {k: d for k, (_, d) in self.settings_schema.items()}
+
+    def setup(self, rc: RenderContext) -> None:
+        """Compile programs and allocate what the pass owns (not timed)."""
+
+    def enabled(self, frame: Frame) -> bool:
+        """Whether the project enables this pass."""
+        return True
+
+    def skip_reason(self, frame: Frame) -> str | None:
+        """None when the frame needs this pass, else why it does not (shown in stats)."""
+        return None
+
+    def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
+        """Draw this pass's contribution seen through ``view``."""
+        raise NotImplementedError
+
+    def release(self) -> None:
+        """Free GL objects the pass owns."""
+
+
+__all__ = ["Pass", "View", "RenderContext", "BASELINE", "STENCIL_SHADOW_BITS",
+           "STENCIL_PLUGIN_BITS", "STENCIL_MIRROR_BIT", "intersect_rects"]

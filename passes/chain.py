@@ -1,0 +1,232 @@
+"""The render chain: orders passes, skips what a frame does not need, applies and restores GL
+state around every pass, times each one, and isolates passes that misbehave.
+
+One frame: bind and clear the target (colour to the background, depth 1, stencil 0), then each
+pass in order; after each, the baseline :data:`~passes.glstate.BASELINE` is restored. A pass that
+is not *trusted* (plugins) is checked after it runs: if it raised, or left GL state different
+from the baseline (read back with glGet), it is disabled for good with the reason in its
+report, and the frame is drawn again without it, so its failure costs one frame's time and
+changes no pixel.
+"""
+from __future__ import annotations
+
+import statistics
+import time
+import traceback
+from dataclasses import dataclass, field
+from typing import Callable, Iterable
+
+from . import gl
+from .base import Pass, RenderContext, View
+from .frame import Frame
+from .glstate import BASELINE, GLState, StateTracker, read_back
+from .lit import ScenePainter
+from .target import FrameTarget
+
+
+class ChainError(ValueError):
+    """The passes cannot form a chain (unknown or duplicate names, cyclic order)."""
+
+
+@dataclass
+class PassReport:
+    """One pass in one frame: ``ran``, its time in ms (glFinish-bounded wall time) and, when it
+    did not run or skipped part of its work, the ``reason``."""
+
+    name: str
+    ran: bool
+    ms: float = 0.0
+    reason: str | None = None
+
+    def as_json(self) -> dict:
+        return {"name": self.name, "ran": self.ran, "ms": round(self.ms, 4), "reason": self.reason}
+
+
+def order_passes(passes: Iterable[Pass]) -> list[Pass]:
+    """Passes in chain order: the given order, moved only as ``after``/``before`` demand."""
+    passes = list(passes)
+    names = [p.name for p in passes]
+    for p in passes:
+        if not p.name:
+            raise ChainError(f"pass {type(p).__name__} has no name")
+    dup = {n for n in names if names.count(n) > 1}
+    if dup:
+        raise ChainError(f"duplicate pass names: {sorted(dup)}")
+    deps: dict[str, set[str]] = {n: set() for n in names}
+    for p in passes:
+        for other in (*p.after, *p.before):
+            if other not in deps:
+                raise ChainError(f"pass {p.name!r} is ordered against unknown pass {other!r}; "
+                                 f"known: {names}")
+        deps[p.name].update(p.after)
+        for other in p.before:
+            deps[other].add(p.name)
+    ordered: list[Pass] = []
+    done: set[str] = set()
+    pending = list(passes)
+    while pending:
+        for p in pending:
+            if deps[p.name] <= done:
+                ordered.append(p)
+                done.add(p.name)
+                pending.remove(p)
+                break
+        else:
+            raise ChainError(f"cyclic pass order among {[p.name for p in pending]}")
+    return ordered
+
+
+@dataclass
+class FrameStats:
+    width: int
+    height: int
+    frame_ms: float
+    passes: list[PassReport] = field(default_factory=list)
+
+    def as_json(self) -> dict:
+        return {"width": self.width, "height": self.height, "frame_ms": round(self.frame_ms, 4),
+                "passes": [p.as_json() for p in self.passes]}
+
+    @staticmethod
+    def median(runs: list["FrameStats"]) -> "FrameStats":
+        """Per-field median over repeated frames of the same chain."""
+        first = runs[0]
+        reports = []
+        for i, rep in enumerate(first.passes):
+            ms = statistics.median(r.passes[i].ms for r in runs)
+            reports.append(PassReport(rep.name, rep.ran, ms, runs[-1].passes[i].reason))
+        return FrameStats(first.width, first.height,
+                          statistics.median(r.frame_ms for r in runs), reports)
+
+
+class Chain:
+    """Runs ``passes`` (ordered by :func:`order_passes`) into a :class:`FrameTarget`.
+
+    ``trusted`` names the passes whose state hygiene is not checked (the built-ins, which only
+    change state through ``rc.apply``). ``clock`` returns seconds (injectable for tests).
+    """
+
+    def __init__(self, ctx, passes: Iterable[Pass], *, trusted: Iterable[str] | None = None,
+                 clock: Callable[[], float] = time.perf_counter,
+                 on_disable: Callable[[str, str], None] | None = None):
+        self.ctx = ctx
+        self.passes = order_passes(passes)
+        self.trusted = set(p.name for p in self.passes) if trusted is None else set(trusted)
+        self.clock = clock
+        self.on_disable = on_disable
+        self.painter = ScenePainter(ctx)
+        self.tracker = StateTracker()
+        self.broken: dict[str, str] = {}  # pass name -> why it was disabled
+        self._ready: set[str] = set()
+
+    def pass_named(self, name: str) -> Pass:
+        for p in self.passes:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    def _context(self, target: FrameTarget) -> RenderContext:
+        return RenderContext(self.ctx, target, self.painter, self.tracker.apply)
+
+    def setup(self, target: FrameTarget) -> None:
+        """Compile every pass not yet set up (excluded from frame timings)."""
+        for p in self.passes:
+            if p.name in self._ready or p.name in self.broken:
+                continue
+            try:
+                p.setup(self._context(target))
+                self._ready.add(p.name)
+            except Exception as e:
+                if p.name in self.trusted:
+                    raise
+                self._disable(p, f"setup failed: {type(e).__name__}: {e}")
+        self.tracker.force(BASELINE)
+
+    def _disable(self, p: Pass, why: str) -> None:
+        self.broken[p.name] = why
+        if self.on_disable is not None:
+            self.on_disable(p.name, why)
+
+    def _active(self, frame: Frame, disabled: set[str]) -> list[tuple[Pass, str | None]]:
+        """(pass, skip reason or None) for every pass of the chain."""
+        out = []
+        for p in self.passes:
+            if p.name in self.broken:
+                out.append((p, f"disabled: {self.broken[p.name]}"))
+            elif p.name in disabled:
+                out.append((p, "disabled on the command line"))
+            elif not p.enabled(frame):
+                out.append((p, "disabled in the project"))
+            else:
+                out.append((p, p.skip_reason(frame)))
+        return out
+
+    def render(self, target: FrameTarget, frame: Frame, *, disabled: Iterable[str] = ()):
+        """Draw ``frame`` into ``target`` and read it back.
+
+        Returns ``(image, stats)``: image (h, w, 3) uint8 top row first (a view of the target's
+        reused buffer: copy it to keep it), stats of this frame.
+        """
+        self.setup(target)
+        disabled = set(disabled)
+        while True:
+            done = self._render_once(target, frame, disabled)
+            if done is not None:
+                return done
+
+    def _render_once(self, target: FrameTarget, frame: Frame, disabled: set[str]):
+        t_start = self.clock()
+        active = self._active(frame, disabled)
+        in_reflections = [p for p, why in active if why is None and p.in_reflections]
+        rc = self._context(target)
+
+        def draw_scene(frame_: Frame, view: View) -> None:
+            for sub in in_reflections:
+                sub.draw(rc, frame_, view)
+                self.tracker.apply(BASELINE)
+
+        rc.draw_scene = draw_scene
+        self.tracker.force(BASELINE)
+        target.bind()
+        target.clear(frame.background)
+        main_view = View.of_frame(frame)
+        reports = []
+        for p, why in active:
+            if why is not None:
+                reports.append(PassReport(p.name, False, 0.0, why))
+                continue
+            rc.notes = []
+            t0 = self.clock()
+            try:
+                p.draw(rc, frame, main_view)
+            except Exception as e:
+                if p.name in self.trusted:
+                    raise
+                tb = traceback.extract_tb(e.__traceback__)[-1]
+                self._disable(p, f"raised {type(e).__name__}: {e} (at {tb.filename}:{tb.lineno})")
+                return None
+            if p.name not in self.trusted:
+                leaked = _leaked_state(self.tracker.current)
+                if leaked:
+                    self._disable(p, f"left GL state changed: {leaked}")
+                    return None
+            self.tracker.apply(BASELINE)
+            gl.glFinish()
+            reports.append(PassReport(p.name, True, (self.clock() - t0) * 1e3,
+                                      "; ".join(rc.notes) or None))
+        image = target.read()
+        return image, FrameStats(*target.size_px, (self.clock() - t_start) * 1e3, reports)
+
+    def release(self) -> None:
+        for p in self.passes:
+            p.release()
+        self.painter.release()
+
+
+def _leaked_state(believed: GLState | None) -> str:
+    """What the driver's state differs in from what the tracker believes (empty: nothing)."""
+    actual = read_back()
+    believed = believed or BASELINE
+    diffs = [f"{k}={getattr(actual, k)!r}" for k in GLState.__dataclass_fields__
+             if getattr(actual, k) != getattr(believed, k)]
+    return ", ".join(diffs)

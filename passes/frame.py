@@ -1,0 +1,200 @@
+"""Plain data for one frame: camera, lights, draw items and pass settings.
+
+The editor turns a project into a :class:`Frame`; the GL chain and the CPU reference both
+render a Frame, so they see exactly the same geometry. Nothing here touches GL or the GUI.
+All arrays are float64, world space unless the name says otherwise; lengths in scene units.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+
+import numpy as np
+
+from . import math3d
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """A triangle soup in local coordinates.
+
+    ``positions`` and ``normals`` are ``(3T, 3)`` float64, one row per triangle corner, corners
+    counter-clockwise seen from the front; normals are unit length. ``key`` identifies the
+    content (two meshes with the same key are identical) so GPU buffers can be shared and cached.
+    """
+
+    key: str
+    positions: np.ndarray
+    normals: np.ndarray
+
+    @property
+    def triangle_count(self) -> int:
+        return len(self.positions) // 3
+
+
+@dataclass(frozen=True)
+class Plane:
+    """The plane n·x + d = 0 (world space, n unit); the front side has n·x + d > 0."""
+
+    normal: np.ndarray
+    d: float
+
+    @property
+    def point(self) -> np.ndarray:
+        """The plane's point nearest the origin."""
+        return -self.d * self.normal
+
+    def distance(self, x) -> np.ndarray:
+        """Signed distance(s) of point(s) ``x`` (..., 3) to the plane."""
+        return np.asarray(x, dtype=np.float64) @ self.normal + self.d
+
+    @property
+    def vec4(self) -> np.ndarray:
+        return np.array([*self.normal, self.d])
+
+
+@dataclass(eq=False)
+class DrawItem:
+    """One object of the scene, ready to draw.
+
+    ``alpha`` < 1 makes an ordinary object transparent; on a mirror it is the weight of the
+    mirror's shaded color over its reflection. ``plane`` is set for mirrors and receivers.
+    """
+
+    name: str
+    mesh: Mesh
+    world_from_local: np.ndarray
+    color: np.ndarray
+    alpha: float = 1.0
+    mirror: bool = False
+    receiver: bool = False
+    casts_shadow: bool = True
+    plane: Plane | None = None
+
+    @property
+    def transparent(self) -> bool:
+        """Drawn by the transparent pass: not a mirror, alpha < 1."""
+        return not self.mirror and self.alpha < 1.0
+
+    @cached_property
+    def world_positions(self) -> np.ndarray:
+        """``(3T, 3)`` corner positions in world space."""
+        p = self.mesh.positions
+        m = self.world_from_local
+        return p @ m[:3, :3].T + m[:3, 3]
+
+    @cached_property
+    def world_normals(self) -> np.ndarray:
+        """``(3T, 3)`` unit corner normals in world space (inverse transpose, renormalised)."""
+        n = self.mesh.normals @ math3d.normal_matrix(self.world_from_local).T
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    @cached_property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """World axis-aligned bounding box ``(lo, hi)``."""
+        p = self.world_positions
+        return p.min(axis=0), p.max(axis=0)
+
+
+@dataclass(frozen=True)
+class Light:
+    """``position`` homogeneous (4,): w = 1 a point light at xyz; w = 0 directional, xyz
+    pointing from the scene towards the light. ``color`` linear RGB."""
+
+    position: np.ndarray
+    color: np.ndarray = field(default_factory=lambda: np.ones(3))
+    intensity: float = 1.0
+    name: str = ""
+
+    @property
+    def directional(self) -> bool:
+        return self.position[3] == 0.0
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A perspective camera; ``fov_y_rad`` vertical, ``size_px`` = (width, height)."""
+
+    eye: np.ndarray
+    target: np.ndarray
+    up: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0, 0.0]))
+    fov_y_rad: float = math.radians(45.0)
+    near: float = 0.1
+    far: float = 100.0
+    size_px: tuple[int, int] = (1280, 720)
+
+    @property
+    def view_from_world(self) -> np.ndarray:
+        return math3d.look_at(self.eye, self.target, self.up)
+
+    @property
+    def clip_from_view(self) -> np.ndarray:
+        w, h = self.size_px
+        return math3d.perspective(self.fov_y_rad, w / h, self.near, self.far)
+
+
+@dataclass
+class TransparentSettings:
+    enabled: bool = True
+    sort: str = "sorted"  # "sorted" | "unsorted" | "depth_peel"
+
+
+@dataclass
+class ReflectionSettings:
+    enabled: bool = True
+    stencil_clip: bool = True
+
+
+@dataclass
+class StitchingOffset:
+    """glPolygonOffset(factor, units) for the shadow draw; negative pulls towards the viewer."""
+
+    enabled: bool = True
+    factor: float = -1.0
+    units: float = -1.0
+
+
+@dataclass
+class ShadowSettings:
+    enabled: bool = True
+    stencil_clip: bool = True
+    color: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    alpha: float = 0.5
+    stitching_offset: StitchingOffset = field(default_factory=StitchingOffset)
+
+
+@dataclass
+class PassSettings:
+    """Per-pass settings of a project. ``plugins`` maps a plugin pass name to its settings
+    dict (``{"enabled": bool, ...}``) in the order the project lists them."""
+
+    transparent: TransparentSettings = field(default_factory=TransparentSettings)
+    reflection: ReflectionSettings = field(default_factory=ReflectionSettings)
+    shadow: ShadowSettings = field(default_factory=ShadowSettings)
+    plugins: dict[str, dict] = field(default_factory=dict)
+
+
+@dataclass(eq=False)
+class Frame:
+    """Everything one frame needs. ``items`` in file order."""
+
+    camera: Camera
+    items: list[DrawItem]
+    lights: list[Light] = field(default_factory=list)
+    background: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    ambient: float = 0.2
+    passes: PassSettings = field(default_factory=PassSettings)
+
+    @cached_property
+    def scene_size(self) -> float:
+        """Diagonal of the world bounding box of all items (1.0 for an empty scene)."""
+        if not self.items:
+            return 1.0
+        lo = np.min([it.bounds[0] for it in self.items], axis=0)
+        hi = np.max([it.bounds[1] for it in self.items], axis=0)
+        return float(np.linalg.norm(hi - lo)) or 1.0
+
+    def with_size(self, size_px: tuple[int, int]) -> "Frame":
+        """The same frame rendered at another size (the camera keeps its field of view)."""
+        return replace(self, camera=replace(self.camera, size_px=tuple(size_px)))

@@ -1,0 +1,129 @@
+"""The scene painter: one shared program (``lit.glsl``) and the GPU mesh cache.
+
+Every pass that draws scene geometry goes through :meth:`ScenePainter.draw`, so all of them
+compute the very same vertex positions (stencil marks and redraws line up exactly). Matrices
+are composed in float64 relative to the camera and uploaded as float32 (:func:`math3d.gl_bytes`).
+Meshes are uploaded once per content key and kept until :meth:`release`.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from . import math3d
+from .base import View
+from .frame import DrawItem, Frame, Mesh
+
+MAX_LIGHTS = 16
+NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
+_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
+
+
+def load_program(ctx: moderngl.Context, source: str) -> moderngl.Program:
+    """A program from one ``.glsl`` file holding both stages behind VERTEX_SHADER /
+    FRAGMENT_SHADER defines (cf. moderngl-window's single-file programs)."""
+    head, _, body = source.partition("\n") if source.startswith("#version") else ("", "", source)
+    version = head or "#version 330 core"
+    return ctx.program(vertex_shader=f"{version}\n#define VERTEX_SHADER\n{body}",
+                       fragment_shader=f"{version}\n#define FRAGMENT_SHADER\n{body}")
+
+
+class ScenePainter:
+    """Draws DrawItems with SPEC shading (§1) or a flat colour, through a :class:`View`."""
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self.program = load_program(ctx, _SOURCE)
+        self._u = {name: self.program[name] for name in (
+            "u_view_from_local", "u_clip_from_view", "u_normal_view", "u_clip_local", "u_mode",
+            "u_flat", "u_color", "u_alpha", "u_ambient", "u_light_count", "u_light_pos",
+            "u_light_rgb")}
+        self._meshes: dict[str, tuple[moderngl.Buffer, moderngl.VertexArray]] = {}
+        quad = np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, 1], [1, 1, 1], [-1, 1, 1]],
+                        dtype=np.float64)
+        self._screen = Mesh("planefx:screen-quad", quad, np.tile([0.0, 0.0, 1.0], (6, 1)))
+
+    def vao(self, mesh: Mesh) -> moderngl.VertexArray:
+        """The vertex array of ``mesh`` (uploaded on first use)."""
+        hit = self._meshes.get(mesh.key)
+        if hit is None:
+            data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
+            vbo = self.ctx.buffer(data.tobytes())
+            vao = self.ctx.vertex_array(self.program, [(vbo, "3f 3f", "in_position", "in_normal")])
+            hit = self._meshes[mesh.key] = (vbo, vao)
+        return hit[1]
+
+    @property
+    def mesh_count(self) -> int:
+        return len(self._meshes)
+
+    def set_lights(self, frame: Frame, view: View) -> None:
+        """Upload ambient and the lights, moved into ``view``'s space (float64 → float32)."""
+        if len(frame.lights) > MAX_LIGHTS:
+            raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
+        pos = np.zeros((MAX_LIGHTS, 4))
+        rgb = np.zeros((MAX_LIGHTS, 3))
+        for i, light in enumerate(frame.lights):
+            pos[i] = view.view_from_world @ light.position
+            rgb[i] = np.asarray(light.color) * light.intensity
+        self._u["u_light_pos"].write(pos.astype(np.float32).tobytes())
+        self._u["u_light_rgb"].write(rgb.astype(np.float32).tobytes())
+        self._u["u_light_count"].value = len(frame.lights)
+        self._u["u_ambient"].value = float(frame.ambient)
+
+    def draw(self, item: DrawItem, view: View, *, alpha: float | None = None,
+             flat: tuple[float, float, float, float] | None = None,
+             world_from_local: np.ndarray | None = None,
+             clip_planes_local: tuple[np.ndarray, ...] = ()) -> None:
+        """Draw ``item`` through ``view`` in the current GL state.
+
+        ``flat`` draws an unlit RGBA colour instead of SPEC shading (call :meth:`set_lights`
+        first otherwise). ``world_from_local`` replaces the item's model matrix (e.g. composed
+        with a shadow matrix). ``clip_planes_local`` are extra clip planes (4,) in the item's
+        local coordinates, after the view's clip plane; at most 3 in all.
+        """
+        m = item.world_from_local if world_from_local is None else world_from_local
+        view_from_local = view.view_from_world @ m
+        self._u["u_view_from_local"].write(math3d.gl_bytes(view_from_local))
+        self._u["u_clip_from_view"].write(math3d.gl_bytes(view.clip_from_view))
+        if flat is None:
+            nm = np.linalg.inv(view_from_local[:3, :3]).T
+            self._u["u_normal_view"].write(math3d.gl_bytes(nm))
+            self._u["u_color"].value = tuple(float(c) for c in item.color)
+            self._u["u_alpha"].value = float(item.alpha if alpha is None else alpha)
+            self._u["u_mode"].value = 0
+        else:
+            self._u["u_flat"].value = tuple(float(c) for c in flat)
+            self._u["u_mode"].value = 1
+        planes = [view.clip_plane.vec4 @ m] if view.clip_plane is not None else []
+        planes += list(clip_planes_local)
+        if len(planes) > 3:
+            raise ValueError("at most 3 clip planes per draw")
+        clip = np.tile(NO_CLIP, (3, 1))
+        if planes:
+            clip[:len(planes)] = planes
+        self._u["u_clip_local"].write(clip.astype(np.float32).tobytes())
+        self.vao(item.mesh).render(moderngl.TRIANGLES)
+
+    def fill(self, rgba, *, depth: float = 1.0) -> None:
+        """Cover the whole viewport (within the current state's stencil and scissor) with a flat
+        colour at window depth ``depth`` (0 near .. 1 far)."""
+        ndc_z = 2.0 * depth - 1.0
+        quad = np.eye(4)
+        quad[2, 2] = 0.0
+        quad[2, 3] = ndc_z
+        self._u["u_view_from_local"].write(math3d.gl_bytes(quad))
+        self._u["u_clip_from_view"].write(math3d.gl_bytes(np.eye(4)))
+        self._u["u_flat"].value = tuple(float(c) for c in rgba)
+        self._u["u_mode"].value = 1
+        self._u["u_clip_local"].write(np.tile(NO_CLIP, (3, 1)).astype(np.float32).tobytes())
+        self.vao(self._screen).render(moderngl.TRIANGLES)
+
+    def release(self) -> None:
+        for vbo, vao in self._meshes.values():
+            vao.release()
+            vbo.release()
+        self._meshes.clear()
+        self.program.release()

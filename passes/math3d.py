@@ -1,0 +1,164 @@
+"""Small pure float64 matrix math shared by the GL passes and the CPU reference.
+
+Conventions
+-----------
+- Right-handed world, +Y up; the camera looks down its −Z axis.
+- Matrices are ``(4, 4)`` float64 numpy arrays acting on column vectors: ``p2 = M @ p``.
+  Names give direction: ``view_from_world``, ``clip_from_view``.
+- Angles are radians here (the project file's degrees are converted once, at load).
+- OpenGL clip space: depth in [−1, 1].
+- A plane is ``(n, d)`` with unit normal ``n`` (3,) and offset ``d``: points x with n·x + d = 0.
+  Its front side is where n·x + d > 0.
+- GLSL reads column-major: :func:`gl_bytes` is the one place that transposes for upload.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "DegenerateError", "look_at", "perspective", "translation", "rotation_x", "rotation_y",
+    "rotation_z", "scaling", "model_matrix", "normal_matrix", "reflection_matrix",
+    "shadow_matrix", "plane_from_point_normal", "transform_plane", "gl_bytes", "normalize",
+]
+
+
+class DegenerateError(ValueError):
+    """A geometric construction has no meaningful answer (a zero normal, a light on a plane...)."""
+
+
+def normalize(v, /, *, what: str = "vector") -> np.ndarray:
+    """Return ``v / |v|`` in float64; raise :class:`DegenerateError` for a zero or non-finite v."""
+    v = np.asarray(v, dtype=np.float64)
+    n = float(np.linalg.norm(v))
+    if not math.isfinite(n) or n == 0.0:
+        raise DegenerateError(f"{what} {v.tolist()!r} has no direction (zero length)")
+    return v / n
+
+
+def look_at(eye, target, up, /) -> np.ndarray:
+    """``view_from_world`` of a camera at ``eye`` looking at ``target`` (gluLookAt)."""
+    eye = np.asarray(eye, dtype=np.float64)
+    f = normalize(np.asarray(target, dtype=np.float64) - eye, what="view direction")
+    s = np.cross(f, np.asarray(up, dtype=np.float64))
+    s = normalize(s, what="camera right vector (up is parallel to the view direction)")
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+def perspective(fov_y_rad: float, aspect: float, near: float, far: float, /) -> np.ndarray:
+    """``clip_from_view`` of gluPerspective: vertical field of view ``fov_y_rad``, depth to [−1, 1]."""
+    if not (0 < fov_y_rad < math.pi and aspect > 0 and 0 < near < far):
+        raise DegenerateError(
+            f"perspective needs 0 < fov_y < pi, aspect > 0 and 0 < near < far, got "
+            f"{fov_y_rad!r}, {aspect!r}, {near!r}, {far!r}")
+    f = 1.0 / math.tan(fov_y_rad / 2.0)
+    m = np.zeros((4, 4))
+    m[0, 0] = f / aspect
+    m[1, 1] = f
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2.0 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def translation(t, /) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, 3] = np.asarray(t, dtype=np.float64)
+    return m
+
+
+def _rot(axis: int, angle_rad: float) -> np.ndarray:
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    m = np.eye(4)
+    m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
+    return m
+
+
+def rotation_x(angle_rad: float, /) -> np.ndarray:
+    """Right-handed rotation about +X (y towards z)."""
+    return _rot(0, angle_rad)
+
+
+def rotation_y(angle_rad: float, /) -> np.ndarray:
+    """Right-handed rotation about +Y (z towards x)."""
+    return _rot(1, angle_rad)
+
+
+def rotation_z(angle_rad: float, /) -> np.ndarray:
+    """Right-handed rotation about +Z (x towards y)."""
+    return _rot(2, angle_rad)
+
+
+def scaling(s, /) -> np.ndarray:
+    return np.diag([*np.asarray(s, dtype=np.float64), 1.0])
+
+
+def model_matrix(translation_xyz, rotation_rad, scale, /) -> np.ndarray:
+    """``world_from_local`` = T · Rz · Ry · Rx · S (rotate about X first, then Y, then Z)."""
+    rx, ry, rz = rotation_rad
+    return (translation(translation_xyz) @ rotation_z(rz) @ rotation_y(ry) @ rotation_x(rx)
+            @ scaling(scale))
+
+
+def normal_matrix(m, /) -> np.ndarray:
+    """``(3, 3)`` inverse transpose of the upper 3x3 of ``m``: maps normals as ``m`` maps points."""
+    return np.linalg.inv(np.asarray(m, dtype=np.float64)[:3, :3]).T
+
+
+def plane_from_point_normal(point, normal, /) -> tuple[np.ndarray, float]:
+    """Plane ``(n, d)`` through ``point`` with unit normal along ``normal`` (normalised)."""
+    n = normalize(normal, what="plane normal")
+    return n, -float(n @ np.asarray(point, dtype=np.float64))
+
+
+def transform_plane(m, n, d, /) -> tuple[np.ndarray, float]:
+    """The plane ``(n, d)`` carried by the affine map ``m``, normal renormalised."""
+    m = np.asarray(m, dtype=np.float64)
+    p4 = np.linalg.inv(m).T @ np.array([*n, d])
+    scale = np.linalg.norm(p4[:3])
+    if scale == 0.0 or not math.isfinite(scale):
+        raise DegenerateError("plane collapses under the transform")
+    return p4[:3] / scale, float(p4[3] / scale)
+
+
+def reflection_matrix(point, normal, /) -> np.ndarray:
+    """Mirror about the plane through ``point`` with normal ``normal`` (eq. 2 of the seed).
+
+    ``M = [[I − 2VVᵀ, 2(P·V)V], [0, 1]]`` with V = normal / |normal|. Properties: M·M = I,
+    det M = −1 (it flips triangle winding), points of the plane are fixed, V maps to −V.
+    A zero normal raises :class:`DegenerateError`.
+    """
+    v = normalize(normal, what="mirror normal")
+    p = np.asarray(point, dtype=np.float64)
+    m = np.eye(4)
+    m[:3, :3] -= 2.0 * np.outer(v, v)
+    m[:3, 3] = 2.0 * float(p @ v) * v
+    return m
+
+
+def shadow_matrix(light, n, d, /) -> np.ndarray:
+    """Project from the homogeneous ``light`` onto the plane n·x + d = 0 (eq. 3 of the seed).
+
+    ``M = (P·L)·I − L·Pᵀ`` with P = (n, d) and L = (x, y, z, w): w = 1 a point light at xyz,
+    w = 0 a directional light whose xyz points from the scene towards the light. A projected
+    point keeps w' = (P·L)·w − L_w·(P·X); for a point light w' > 0 exactly when X lies strictly
+    between the plane's height and the light's (see the shadow pass for the clipping this implies).
+    Raises :class:`DegenerateError` when P·L = 0 (light on the plane / direction parallel to it).
+    """
+    light = np.asarray(light, dtype=np.float64)
+    plane = np.array([*np.asarray(n, dtype=np.float64), float(d)])
+    dot = float(plane @ light)
+    if dot == 0.0:
+        raise DegenerateError("light lies on the receiver plane (or is parallel to it)")
+    return dot * np.eye(4) - np.outer(light, plane)
+
+
+def gl_bytes(m, /) -> bytes:
+    """float32 bytes of ``m`` in the column-major order GLSL reads (the one transpose for upload)."""
+    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype=np.float32).tobytes()

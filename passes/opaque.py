@@ -1,0 +1,25 @@
+"""The opaque pass: every non-transparent item (mirrors included, with their own shaded
+colour) with SPEC §1 shading, depth test and writes on, no blending, both faces drawn."""
+from __future__ import annotations
+
+from .base import Pass, RenderContext, View
+from .frame import Frame
+from .glstate import GLState
+
+
+class OpaquePass(Pass):
+    name = "opaque"
+    in_reflections = True
+    state = GLState()
+
+    def skip_reason(self, frame: Frame) -> str | None:
+        if not any(not it.transparent for it in frame.items):
+            return "no opaque objects"
+        return None
+
+    def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
+        rc.apply(self.state, view)
+        rc.painter.set_lights(frame, view)
+        for item in frame.items:
+            if not item.transparent and view.draws(item):
+                rc.painter.draw(item, view)

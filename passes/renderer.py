@@ -1,0 +1,78 @@
+"""The headless renderer: one GL context, a frame target and the chain of passes.
+
+Used the same way by ``planefx render``, the editor's render thread, the benchmarks and the
+tests. Not thread-safe: make it, use it and release it in one thread.
+"""
+from __future__ import annotations
+
+import time
+from typing import Callable, Iterable
+
+import numpy as np
+
+from .base import Pass
+from .chain import Chain, FrameStats
+from .frame import Frame
+from .target import FrameTarget, create_context
+
+BUILTIN_PASS_NAMES = ("opaque", "reflection", "shadow", "transparent")
+
+
+def builtin_passes() -> list[Pass]:
+    """Fresh instances of the built-in passes, in chain order."""
+    from .opaque import OpaquePass
+    from .reflection import ReflectionPass
+    from .shadow import ShadowPass
+    from .transparent import TransparentPass
+    return [OpaquePass(), ReflectionPass(), ShadowPass(), TransparentPass()]
+
+
+class Renderer:
+    """Renders :class:`Frame` objects to (h, w, 3) uint8 images, top row first.
+
+    ``passes`` defaults to the built-ins; ``extra_passes`` (plugins) are added and checked for
+    state hygiene. ``samples`` is the MSAA sample count (0: none), ``depth`` the depth-buffer
+    format ("depth24" or "depth32f").
+    """
+
+    def __init__(self, *, ctx=None, passes: Iterable[Pass] | None = None,
+                 extra_passes: Iterable[Pass] = (), samples: int = 0, depth: str = "depth24",
+                 clock: Callable[[], float] = time.perf_counter,
+                 on_disable: Callable[[str, str], None] | None = None):
+        self.ctx = ctx or create_context()
+        self._own_ctx = ctx is None
+        base = list(passes) if passes is not None else builtin_passes()
+        extra = list(extra_passes)
+        self.chain = Chain(self.ctx, base + extra, trusted=[p.name for p in base], clock=clock,
+                           on_disable=on_disable)
+        self.samples, self.depth = samples, depth
+        self.target: FrameTarget | None = None
+
+    def _target_for(self, size_px) -> FrameTarget:
+        size_px = tuple(int(v) for v in size_px)
+        t = self.target
+        if t is None or t.size_px != size_px or t.samples != self.samples or t.depth != self.depth:
+            if t is not None:
+                t.release()
+            self.target = FrameTarget(self.ctx, size_px, samples=self.samples, depth=self.depth)
+        return self.target
+
+    def render(self, frame: Frame, *, disabled: Iterable[str] = (), repeat: int = 1):
+        """Render ``frame`` ``repeat`` times; returns (image copy, median FrameStats)."""
+        if repeat < 1:
+            raise ValueError(f"repeat must be >= 1, not {repeat!r}")
+        target = self._target_for(frame.camera.size_px)
+        runs: list[FrameStats] = []
+        image = None
+        for _ in range(repeat):
+            image, stats = self.chain.render(target, frame, disabled=disabled)
+            runs.append(stats)
+        return np.array(image), FrameStats.median(runs)
+
+    def release(self) -> None:
+        self.chain.release()
+        if self.target is not None:
+            self.target.release()
+            self.target = None
+        if self._own_ctx:
+            self.ctx.release()

@@ -1,0 +1,108 @@
+"""The headless context and the frame target: colour + depth-stencil, optional MSAA, readback."""
+from __future__ import annotations
+
+import ctypes
+
+import moderngl
+import numpy as np
+
+from . import gl
+
+DEPTH_FORMATS = {"depth24": gl.DEPTH24_STENCIL8, "depth32f": gl.DEPTH32F_STENCIL8}
+
+
+class ContextError(RuntimeError):
+    """No headless OpenGL 3.3+ context could be made (the message says why)."""
+
+
+def create_context() -> moderngl.Context:
+    """A standalone EGL context (Mesa llvmpipe on these machines); no display needed."""
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl", require=330)
+    except Exception as e:  # glcontext raises bare Exceptions with the EGL error text
+        raise ContextError(f"cannot create a headless EGL OpenGL context: {e}") from None
+    return ctx
+
+
+class _DepthStencil:
+    """A GL_DEPTH*_STENCIL8 renderbuffer made through raw GL (moderngl has none)."""
+
+    def __init__(self, size, samples: int, fmt: int):
+        self.glo = gl.GLuint(0)
+        gl.glGenRenderbuffers(1, ctypes.byref(self.glo))
+        gl.glBindRenderbuffer(gl.RENDERBUFFER, self.glo)
+        gl.glRenderbufferStorageMultisample(gl.RENDERBUFFER, samples, fmt, *size)
+        gl.glBindRenderbuffer(gl.RENDERBUFFER, 0)
+
+    def attach(self, fbo_glo: int) -> None:
+        gl.glBindFramebuffer(gl.FRAMEBUFFER, fbo_glo)
+        gl.glFramebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_STENCIL_ATTACHMENT,
+                                     gl.RENDERBUFFER, self.glo)
+        status = gl.glCheckFramebufferStatus(gl.FRAMEBUFFER)
+        if status != gl.FRAMEBUFFER_COMPLETE:
+            raise ContextError(f"frame target incomplete (status 0x{status:04x})")
+
+    def release(self) -> None:
+        if self.glo.value:
+            gl.glDeleteRenderbuffers(1, ctypes.byref(self.glo))
+            self.glo = gl.GLuint(0)
+
+
+class FrameTarget:
+    """Where passes draw: RGBA8 colour and a depth-stencil buffer, ``size_px`` = (w, h).
+
+    With ``samples`` > 0 the draw target is multisampled and :meth:`read` resolves it into a
+    single-sample framebuffer first. Rows of GL images start at the bottom; :meth:`read`
+    returns the image top row first (the one flip).
+    """
+
+    def __init__(self, ctx: moderngl.Context, size_px, *, samples: int = 0, depth: str = "depth24"):
+        if depth not in DEPTH_FORMATS:
+            raise ValueError(f"depth must be one of {sorted(DEPTH_FORMATS)}, not {depth!r}")
+        max_samples = ctx.info.get("GL_MAX_SAMPLES", 8)
+        if samples < 0 or samples > max_samples:
+            raise ValueError(f"samples must be 0..{max_samples}, not {samples!r}")
+        self.ctx, self.size_px, self.samples, self.depth = ctx, tuple(size_px), samples, depth
+        w, h = self.size_px
+        self._color = ctx.renderbuffer(self.size_px, 4, samples=samples)
+        self._fbo = ctx.framebuffer(color_attachments=[self._color])
+        self._ds = _DepthStencil(self.size_px, samples, DEPTH_FORMATS[depth])
+        self._ds.attach(self._fbo.glo)
+        self.fbo = ctx.detect_framebuffer(self._fbo.glo)  # a wrapper that knows about depth
+        if samples:
+            self._resolve_color = ctx.renderbuffer(self.size_px, 4)
+            self._resolve = ctx.framebuffer(color_attachments=[self._resolve_color])
+        self._pixels = np.empty((h, w, 3), dtype=np.uint8)
+
+    @property
+    def glo(self) -> int:
+        return self._fbo.glo
+
+    def bind(self) -> None:
+        """Make this the draw framebuffer, with a full viewport (raw GL: fbo.use() would reset masks)."""
+        gl.glBindFramebuffer(gl.FRAMEBUFFER, self._fbo.glo)
+        gl.glViewport(0, 0, *self.size_px)
+
+    def clear(self, rgb) -> None:
+        """Clear colour to ``rgb`` (alpha 1), depth to 1 and stencil to 0. Needs colour, depth and
+        stencil write masks fully open and no scissor: the chain calls it at baseline state."""
+        gl.glClearColor(float(rgb[0]), float(rgb[1]), float(rgb[2]), 1.0)
+        gl.glClearDepth(1.0)
+        gl.glClearStencil(0)
+        gl.glClear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT)
+
+    def read(self) -> np.ndarray:
+        """The image as (h, w, 3) uint8, top row first (a view of a reused buffer: copy to keep)."""
+        src = self._fbo
+        if self.samples:
+            self.ctx.copy_framebuffer(self._resolve, self._fbo)
+            src = self._resolve
+        src.read_into(self._pixels, components=3, alignment=1)
+        return self._pixels[::-1]
+
+    def release(self) -> None:
+        self._ds.release()
+        for obj in (self._fbo, self._color, getattr(self, "_resolve", None),
+                    getattr(self, "_resolve_color", None)):
+            if obj is not None:
+                obj.release()
