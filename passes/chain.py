@@ -61,18 +61,23 @@ def order_passes(passes: Iterable[Pass]) -> list[Pass]:
         deps[p.name].update(p.after)
         for other in p.before:
             deps[other].add(p.name)
+    by_name = {p.name: p for p in passes}
     ordered: list[Pass] = []
-    done: set[str] = set()
-    pending = list(passes)
-    while pending:
-        for p in pending:
-            if deps[p.name] <= done:
-                ordered.append(p)
-                done.add(p.name)
-                pending.remove(p)
-                break
-        else:
-            raise ChainError(f"cyclic pass order among {[p.name for p in pending]}")
+    state: dict[str, str] = {}  # name -> "visiting" | "done"
+
+    def place(p: Pass) -> None:
+        if state.get(p.name) == "done":
+            return
+        if state.get(p.name) == "visiting":
+            raise ChainError(f"cyclic pass order through {p.name!r}")
+        state[p.name] = "visiting"
+        for dep in [n for n in names if n in deps[p.name]]:
+            place(by_name[dep])
+        state[p.name] = "done"
+        ordered.append(p)
+
+    for p in passes:
+        place(p)
     return ordered
 
 

@@ -31,6 +31,7 @@ SCISSOR_TEST, POLYGON_OFFSET_FILL, CLIP_DISTANCE0 = 0x0C11, 0x8037, 0x3000
 MULTISAMPLE = 0x809D
 DEPTH_BUFFER_BIT, STENCIL_BUFFER_BIT, COLOR_BUFFER_BIT = 0x0100, 0x0400, 0x4000
 FRAMEBUFFER, RENDERBUFFER = 0x8D40, 0x8D41
+READ_FRAMEBUFFER, DRAW_FRAMEBUFFER, NEAREST = 0x8CA8, 0x8CA9, 0x2600
 DEPTH_STENCIL_ATTACHMENT = 0x821A
 DEPTH24_STENCIL8, DEPTH32F_STENCIL8 = 0x88F0, 0x8CAD
 FRAMEBUFFER_COMPLETE = 0x8CD5
@@ -84,6 +85,8 @@ glBindFramebuffer = _fn("glBindFramebuffer", GLenum, GLuint)
 glFramebufferRenderbuffer = _fn("glFramebufferRenderbuffer", GLenum, GLenum, GLenum, GLuint)
 glCheckFramebufferStatus = _fn("glCheckFramebufferStatus", GLenum, restype=GLenum)
 glFinish = _fn("glFinish")
+glBlitFramebuffer = _fn("glBlitFramebuffer", GLint, GLint, GLint, GLint, GLint, GLint, GLint,
+                        GLint, GLbitfield, GLenum)
 
 
 def get_int(name: int, n: int = 1):
@@ -107,3 +110,30 @@ def get_bools(name: int, n: int):
 
 def is_enabled(cap: int) -> bool:
     return bool(glIsEnabled(cap))
+
+# Textures, framebuffers and blits (the transparent pass's depth peeling).
+TEXTURE_2D, TEXTURE0 = 0x0DE1, 0x84C0
+TEXTURE_MAG_FILTER, TEXTURE_MIN_FILTER = 0x2800, 0x2801
+TEXTURE_WRAP_S, TEXTURE_WRAP_T = 0x2802, 0x2803
+NEAREST, CLAMP_TO_EDGE = 0x2600, 0x812F
+NONE = 0
+FLOAT, RGBA, RGBA32F = 0x1406, 0x1908, 0x8814
+DEPTH_COMPONENT, DEPTH_COMPONENT32F = 0x1902, 0x8CAC
+DEPTH_STENCIL, UNSIGNED_INT_24_8, FLOAT_32_UNSIGNED_INT_24_8_REV = 0x84F9, 0x84FA, 0x8DAD
+READ_FRAMEBUFFER, DRAW_FRAMEBUFFER = 0x8CA8, 0x8CA9
+COLOR_ATTACHMENT0, DEPTH_ATTACHMENT = 0x8CE0, 0x8D00
+
+glGenTextures = _fn("glGenTextures", GLsizei, ctypes.POINTER(GLuint))
+glDeleteTextures = _fn("glDeleteTextures", GLsizei, ctypes.POINTER(GLuint))
+glBindTexture = _fn("glBindTexture", GLenum, GLuint)
+glActiveTexture = _fn("glActiveTexture", GLenum)
+glTexImage2D = _fn("glTexImage2D", GLenum, GLint, GLint, GLsizei, GLsizei, GLint, GLenum,
+                   GLenum, ctypes.c_void_p)
+glTexParameteri = _fn("glTexParameteri", GLenum, GLenum, GLint)
+glGenFramebuffers = _fn("glGenFramebuffers", GLsizei, ctypes.POINTER(GLuint))
+glDeleteFramebuffers = _fn("glDeleteFramebuffers", GLsizei, ctypes.POINTER(GLuint))
+glFramebufferTexture2D = _fn("glFramebufferTexture2D", GLenum, GLenum, GLenum, GLuint, GLint)
+glDrawBuffer = _fn("glDrawBuffer", GLenum)
+glReadBuffer = _fn("glReadBuffer", GLenum)
+glBlitFramebuffer = _fn("glBlitFramebuffer", GLint, GLint, GLint, GLint, GLint, GLint, GLint,
+                        GLint, GLbitfield, GLenum)

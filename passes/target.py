@@ -95,7 +95,10 @@ class FrameTarget:
         """The image as (h, w, 3) uint8, top row first (a view of a reused buffer: copy to keep)."""
         src = self._fbo
         if self.samples:
-            self.ctx.copy_framebuffer(self._resolve, self._fbo)
+            w, h = self.size_px
+            gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, self._fbo.glo)
+            gl.glBindFramebuffer(gl.DRAW_FRAMEBUFFER, self._resolve.glo)
+            gl.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, gl.COLOR_BUFFER_BIT, gl.NEAREST)
             src = self._resolve
         src.read_into(self._pixels, components=3, alignment=1)
         return self._pixels[::-1]

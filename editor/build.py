@@ -1,0 +1,91 @@
+"""Turn a :class:`~editor.scene.Project` into the plain :class:`passes.frame.Frame` data that the
+GL chain and the CPU reference render.
+
+Degrees become radians here, once (``fov_y_deg``, ``rotation_deg``). Meshes come from the
+content cache of :mod:`editor.meshes`, so rebuilding a frame after an edit is cheap.
+"""
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+
+from passes import frame as fr
+from passes import math3d
+
+from . import meshes
+from .scene import ObjectSpec, PassesSpec, Project
+
+__all__ = ["build_frame", "build_item", "world_from_local", "pass_settings"]
+
+
+def world_from_local(obj: ObjectSpec) -> np.ndarray:
+    """``(4, 4)`` model matrix T · Rz · Ry · Rx · S of ``obj`` (rotation converted to radians)."""
+    t = obj.transform
+    return math3d.model_matrix(t.translation, [math.radians(a) for a in t.rotation_deg],
+                               t.scale)
+
+
+def build_item(obj: ObjectSpec, base_dir=".") -> fr.DrawItem:
+    """One :class:`passes.frame.DrawItem`; mirrors and receivers get their world plane.
+
+    Raises :class:`passes.math3d.DegenerateError` for a mirror/receiver without a plane normal
+    (the loader reports that as a project error first).
+    """
+    mesh = meshes.build_mesh(obj.mesh, base_dir)
+    m = world_from_local(obj)
+    plane = None
+    if obj.mirror or obj.shadow_receiver:
+        n, d = meshes.mesh_plane(mesh)
+        wn, wd = math3d.transform_plane(m, n, d)
+        plane = fr.Plane(normal=wn, d=wd)
+    return fr.DrawItem(
+        name=obj.name, mesh=mesh, world_from_local=m,
+        color=np.array(obj.material.color, dtype=np.float64),
+        alpha=float(obj.material.alpha), mirror=bool(obj.mirror),
+        receiver=bool(obj.shadow_receiver), casts_shadow=obj.casts_shadow_effective,
+        plane=plane)
+
+
+def pass_settings(passes: PassesSpec) -> fr.PassSettings:
+    """The model's pass settings as :class:`passes.frame.PassSettings` (plugins deep-copied)."""
+    s = passes.shadow
+    return fr.PassSettings(
+        transparent=fr.TransparentSettings(enabled=passes.transparent.enabled,
+                                           sort=passes.transparent.sort),
+        reflection=fr.ReflectionSettings(enabled=passes.reflection.enabled,
+                                         stencil_clip=passes.reflection.stencil_clip),
+        shadow=fr.ShadowSettings(
+            enabled=s.enabled, stencil_clip=s.stencil_clip,
+            color=np.array(s.color, dtype=np.float64), alpha=float(s.alpha),
+            stitching_offset=fr.StitchingOffset(enabled=s.stitching_offset.enabled,
+                                                factor=float(s.stitching_offset.factor),
+                                                units=float(s.stitching_offset.units))),
+        plugins=copy.deepcopy(passes.plugins),
+    )
+
+
+def build_frame(project: Project, size: tuple[int, int] | None = None) -> fr.Frame:
+    """The :class:`passes.frame.Frame` of ``project``; ``size`` (width, height) in pixels
+    overrides ``camera.size``."""
+    c = project.camera
+    if size is None:
+        size = c.size
+    size = tuple(int(x) for x in size)
+    if len(size) != 2 or min(size) < 1:
+        raise ValueError(f"size must be (width, height) with both >= 1, got {size!r}")
+    camera = fr.Camera(eye=np.array(c.eye, dtype=np.float64),
+                       target=np.array(c.target, dtype=np.float64),
+                       up=np.array(c.up, dtype=np.float64),
+                       fov_y_rad=math.radians(c.fov_y_deg), near=float(c.near),
+                       far=float(c.far), size_px=size)
+    lights = [fr.Light(position=np.array(li.position, dtype=np.float64),
+                       color=np.array(li.color, dtype=np.float64),
+                       intensity=float(li.intensity), name=li.name)
+              for li in project.lights]
+    base = project.base_dir
+    items = [build_item(o, base) for o in project.objects]
+    return fr.Frame(camera=camera, items=items, lights=lights,
+                    background=np.array(project.background, dtype=np.float64),
+                    ambient=float(project.ambient), passes=pass_settings(project.passes))

@@ -1,0 +1,127 @@
+"""Project → passes.frame.Frame."""
+from __future__ import annotations
+
+import copy
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from editor.build import build_frame, world_from_local
+from editor.project import load_project, parse_project
+from editor.scene import MeshSpec, ObjectSpec, Project, TransformSpec
+from passes import frame as fr
+from passes import math3d
+
+ROOT = Path(__file__).resolve().parents[2]
+OPAQUE = ROOT / "projects" / "opaque.json"
+
+SPEC_EXAMPLE = {
+    "format": "planefx-project", "version": 1,
+    "camera": {"eye": [6, 4, 8], "target": [0, 0.5, 0]},
+    "lights": [{"name": "key", "position": [4, 8, 3, 1]}],
+    "objects": [
+        {"name": "floor", "mesh": {"primitive": "plane", "size": [10, 10]},
+         "shadow_receiver": True},
+        {"name": "glass", "mesh": {"primitive": "cylinder", "radius": 0.5, "height": 2},
+         "transform": {"translation": [0, 1, 0]},
+         "material": {"color": [0.2, 0.4, 1.0], "alpha": 0.4}},
+        {"name": "mirror", "mesh": {"primitive": "plane", "size": [4, 3]},
+         "transform": {"translation": [0, 1.5, -3], "rotation_deg": [90, 0, 0]},
+         "material": {"color": [0.7, 0.8, 0.9], "alpha": 0.3}, "mirror": True},
+    ],
+}
+
+
+def test_opaque_project_frame():
+    p = load_project(OPAQUE)
+    f = build_frame(p)
+    assert isinstance(f, fr.Frame)
+    assert f.camera.size_px == (1280, 720)
+    assert f.camera.fov_y_rad == pytest.approx(math.radians(p.camera.fov_y_deg))
+    assert [it.name for it in f.items] == ["floor", "box", "sphere", "cylinder", "torus"]
+    # opaque only: no mirror, no receiver, nothing transparent
+    assert not any(it.mirror or it.receiver or it.transparent for it in f.items)
+    assert all(it.casts_shadow for it in f.items) and all(it.plane is None for it in f.items)
+    assert {li.directional for li in f.lights} == {True, False} and len(f.lights) == 2
+    assert [li.name for li in f.lights] == [li.name for li in p.lights]
+    # everything rests on or above the floor and is in front of the camera
+    view = f.camera.view_from_world
+    for it in f.items:
+        lo, hi = it.bounds
+        assert lo[1] >= -1e-9
+        centre = np.append((lo + hi) / 2, 1.0)
+        assert (view @ centre)[2] < -f.camera.near
+    # valid matrices for the GL side
+    f.camera.clip_from_view
+
+
+def test_size_override():
+    f = build_frame(load_project(OPAQUE), size=(320, 200))
+    assert f.camera.size_px == (320, 200)
+    with pytest.raises(ValueError):
+        build_frame(load_project(OPAQUE), size=(0, 10))
+
+
+def test_items_transforms_flags_planes():
+    p = parse_project(copy.deepcopy(SPEC_EXAMPLE), "scene.json", ".")
+    f = build_frame(p)
+    floor, glass, mirror = f.items
+    assert floor.receiver and not floor.casts_shadow and not floor.mirror
+    assert glass.transparent and glass.alpha == pytest.approx(0.4) and glass.casts_shadow
+    assert mirror.mirror and not mirror.casts_shadow and not mirror.transparent
+    # model = T Rz Ry Rx S from degrees
+    expect = math3d.model_matrix((0, 1.5, -3), (math.pi / 2, 0, 0), (1, 1, 1))
+    assert np.allclose(mirror.world_from_local, expect)
+    # planes in world space: floor y = 0 facing +Y; mirror (plane rotated 90 deg about X) z = -3
+    # facing +Z (towards the camera at z = 8)
+    assert np.allclose(floor.plane.normal, [0, 1, 0]) and floor.plane.d == pytest.approx(0)
+    assert np.allclose(mirror.plane.normal, [0, 0, 1])
+    assert mirror.plane.distance([0, 0, -3]) == pytest.approx(0)
+    assert np.allclose(mirror.plane.distance(mirror.world_positions), 0, atol=1e-12)
+    assert glass.plane is None
+    # passes converted, colors as arrays
+    assert isinstance(f.passes, fr.PassSettings)
+    assert np.array_equal(f.passes.shadow.color, [0, 0, 0])
+    assert f.passes.shadow.stitching_offset.factor == -1.0
+    assert isinstance(glass.color, np.ndarray)
+
+
+def test_plane_follows_scale_and_rotation():
+    obj = ObjectSpec(name="m", mesh=MeshSpec.of("plane", size=(2.0, 2.0)),
+                     transform=TransformSpec((1, 2, 3), (0, 0, 90), (2, 3, 4)), mirror=True)
+    f = build_frame(Project(objects=[obj]))
+    it = f.items[0]
+    # +Y rotated 90 degrees about Z is -X; the plane passes through the translation
+    assert np.allclose(it.plane.normal, [-1, 0, 0])
+    assert it.plane.distance([1, 2, 3]) == pytest.approx(0)
+    assert np.allclose(it.world_from_local, world_from_local(obj))
+
+
+def test_frame_does_not_alias_model():
+    p = load_project(OPAQUE)
+    p.passes.plugins["bloom"] = {"enabled": True, "radius": [1, 2]}
+    f = build_frame(p)
+    f.passes.plugins["bloom"]["radius"].append(3)
+    assert p.passes.plugins["bloom"]["radius"] == [1, 2]
+
+
+def test_256_objects_fast():
+    p = load_project(OPAQUE)
+    src = p.objects[1:]
+    objs = []
+    for i in range(256):
+        o = copy.deepcopy(src[i % len(src)])
+        o.name = f"o{i}"
+        o.transform.translation = (i % 16 - 8.0, 0.5, i // 16 - 8.0)
+        objs.append(o)
+    p.objects = objs
+    build_frame(p)  # warm the mesh cache
+    t = time.perf_counter()
+    f = build_frame(p)
+    elapsed = time.perf_counter() - t
+    assert len(f.items) == 256
+    assert len({id(it.mesh) for it in f.items}) == len(src)  # meshes shared
+    assert elapsed < 0.25, elapsed

@@ -1,0 +1,115 @@
+"""The chain: order, skips, timing, and the GL state it leaves between passes (real GL)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from passes.base import Pass
+from passes.chain import ChainError, order_passes
+from passes.glstate import BASELINE, Blend, GLState, Stencil, read_back
+from passes.renderer import BUILTIN_PASS_NAMES, builtin_passes
+
+from glscenes import box_item, frame_of, quad_item
+
+
+class Named(Pass):
+    def __init__(self, name, after=(), before=()):
+        super().__init__()
+        self.name, self.after, self.before = name, tuple(after), tuple(before)
+
+
+def names(passes):
+    return [p.name for p in passes]
+
+
+def test_order_keeps_given_order_and_moves_only_as_constraints_demand():
+    ps = [Named("a"), Named("b"), Named("c", before=("a",)), Named("d", after=("b",))]
+    assert names(order_passes(ps)) == ["c", "a", "b", "d"]
+
+
+@pytest.mark.parametrize("bad, match", [
+    ([Named("a"), Named("a")], "duplicate"),
+    ([Named("a", after=("zzz",))], "unknown pass 'zzz'"),
+    ([Named("a", after=("b",)), Named("b", after=("a",))], "cyclic"),
+])
+def test_order_rejects_bad_chains(bad, match):
+    with pytest.raises(ChainError, match=match):
+        order_passes(bad)
+
+
+def test_builtin_chain_order():
+    assert names(order_passes(builtin_passes())) == list(BUILTIN_PASS_NAMES)
+
+
+class Probe(Pass):
+    """Records the driver's GL state (glGet) when the chain reaches it."""
+
+    def __init__(self, name, log):
+        super().__init__()
+        self.name, self.log = name, log
+
+    def draw(self, rc, frame, view):
+        self.log.append((self.name, read_back()))
+
+
+class Dirty(Pass):
+    """A trusted pass that sets a lot of state through rc.apply and returns without undoing it."""
+
+    name = "dirty"
+
+    def draw(self, rc, frame, view):
+        rc.apply(GLState(depth_test=False, depth_write=False, color_write=(True, False, True, False),
+                         blend=Blend(), cull="front", front_face="cw",
+                         stencil=Stencil("==", 3, 0x0F, "keep", "zero", "replace", 0x0F),
+                         polygon_offset=(-2.0, -1.0), clip_distances=2, scissor=(1, 2, 30, 20)))
+        assert read_back() != BASELINE
+
+
+def test_state_is_baseline_after_every_pass(make_renderer):
+    log = []
+    chain = []
+    for p in [*builtin_passes(), Dirty()]:
+        chain += [p, Probe(f"after-{p.name}", log)]
+    r = make_renderer(passes=chain)
+    frame = frame_of([quad_item(mirror=True, alpha=0.5), quad_item("recv", at=(0, -0.01, 0), size=8,
+                      receiver=True), box_item(), box_item("glass", at=(1, 0.5, 1), alpha=0.5)])
+    r.render(frame)
+    assert [n for n, _ in log] == [f"after-{n}" for n in (*BUILTIN_PASS_NAMES, "dirty")]
+    for name, state in log:
+        assert state == BASELINE, name
+
+
+def test_skipped_pass_is_reported_with_reason(make_renderer):
+    r = make_renderer()
+    _, stats = r.render(frame_of([box_item()]))
+    by = {p.name: p for p in stats.passes}
+    assert by["opaque"].ran and by["opaque"].ms > 0
+    assert not by["reflection"].ran and by["reflection"].reason
+    assert not by["transparent"].ran and "no transparent" in by["transparent"].reason
+    _, stats = r.render(frame_of([box_item()]), disabled=["opaque"])
+    assert {p.name: p for p in stats.passes}["opaque"].reason == "disabled on the command line"
+
+
+def test_stats_shape_and_injected_clock(make_renderer):
+    ticks = iter(np.arange(0, 1000, 0.001))
+    r = make_renderer(clock=lambda: next(ticks))
+    _, stats = r.render(frame_of([box_item()]), repeat=3)
+    doc = stats.as_json()
+    assert set(doc) == {"width", "height", "frame_ms", "passes"}
+    assert (doc["width"], doc["height"]) == (96, 72)
+    assert all(set(p) == {"name", "ran", "ms", "reason"} for p in doc["passes"])
+    opaque = next(p for p in doc["passes"] if p["name"] == "opaque")
+    assert opaque["ms"] == pytest.approx(1.0)  # one injected tick per clock read: 1 ms
+
+
+def test_msaa_target_renders_and_resolves(make_renderer):
+    r = make_renderer(samples=4)
+    img, _ = r.render(frame_of([box_item()]))
+    assert img.shape == (72, 96, 3) and img.max() > 100
+
+
+def test_background_only_frame(make_renderer):
+    r = make_renderer()
+    img, stats = r.render(frame_of([], background=(0.2, 0.4, 0.6)))
+    assert (img == np.floor(255 * np.array([0.2, 0.4, 0.6]) + 0.5)).all()
+    assert {p.name: p.ran for p in stats.passes}["opaque"] is False
