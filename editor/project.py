@@ -20,6 +20,7 @@ from typing import Any, Callable, NoReturn
 
 import numpy as np
 
+from passes.lit import MAX_LIGHTS
 from passes.math3d import DegenerateError
 
 from . import meshes
@@ -297,11 +298,14 @@ def parse_project(data: dict, file: str, base_dir) -> Project:
     if ver.value != VERSION:
         ver.fail(f"unsupported version {_show(ver.value)} (this planefx reads version {VERSION})")
 
+    lights = top.get("lights", _At.array, [])
+    if len(lights) > MAX_LIGHTS:
+        root.at("lights", lights).fail(f"at most {MAX_LIGHTS} lights are supported, got {len(lights)}")
     project = Project(
         camera=_camera(top.req("camera")),
         background=top.get("background", _At.color, (0.0, 0.0, 0.0)),
         ambient=top.get("ambient", _At.unit, 0.2),
-        lights=[_light(a, i) for i, a in enumerate(top.get("lights", _At.array, []))],
+        lights=[_light(a, i) for i, a in enumerate(lights)],
         objects=[],
         passes=top.get("passes", _passes, PassesSpec()),
         path=Path(base_dir) / Path(file).name,

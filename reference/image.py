@@ -1,0 +1,53 @@
+"""The reference image and PNG output."""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+from PIL import Image
+
+
+def quantize(rgb: np.ndarray) -> np.ndarray:
+    """floor(255·c + ½) of colors in [0, 1] as uint8 (values outside are clamped first)."""
+    c = np.clip(np.asarray(rgb, dtype=np.float64), 0.0, 1.0)
+    return np.floor(255.0 * c + 0.5).astype(np.uint8)
+
+
+@dataclass(eq=False)
+class RefImage:
+    """``rgb`` (H, W, 3) float64 in [0, 1] before quantisation, top row first; ``signature``
+    (H, W) int64, equal on neighbouring pixels where the image is continuous between them;
+    ``item`` (H, W) int64, the index in ``frame.items`` of the primary opaque hit (−1: none)."""
+
+    rgb: np.ndarray
+    signature: np.ndarray
+    item: np.ndarray = field(default=None)
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return self.rgb.shape[1], self.rgb.shape[0]
+
+    def to_uint8(self) -> np.ndarray:
+        return quantize(self.rgb)
+
+    def interior_mask(self) -> np.ndarray:
+        """(H, W) bool: pixels whose whole 3x3 neighbourhood (inside the image) has their
+        signature — the "non-edge" pixels where GL and reference must agree exactly."""
+        s = self.signature
+        h, w = s.shape
+        pad = np.pad(s, 1, mode="edge")
+        ok = np.ones((h, w), dtype=bool)
+        for dy in (0, 1, 2):
+            for dx in (0, 1, 2):
+                ok &= pad[dy:dy + h, dx:dx + w] == s
+        return ok
+
+
+def save_png(image_uint8: np.ndarray, path) -> None:
+    """Write an (H, W, 3) uint8 image (top row first) as an 8-bit RGB PNG."""
+    a = np.asarray(image_uint8)
+    if a.dtype != np.uint8 or a.ndim != 3 or a.shape[2] != 3:
+        raise ValueError(f"expected an (H, W, 3) uint8 image, got {a.dtype} {a.shape}")
+    path = os.fspath(path)
+    Image.fromarray(np.ascontiguousarray(a)).save(path, format="PNG")
