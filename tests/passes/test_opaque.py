@@ -1,0 +1,70 @@
+"""The opaque pass against the reference renderer (SPEC §1), on real pixels."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import reference
+from editor.build import build_frame
+from editor.project import load_project
+from glscenes import box_item, frame_of, quad_item
+from passes.frame import Light
+from pixels import compare
+
+PROJECTS = sorted(Path(__file__).resolve().parents[2].joinpath("projects").glob("*.json"))
+
+
+def opaque_only(frame):
+    """The frame with every effect but the opaque pass turned off in its settings (the
+    reference honours the same settings: mirrors show their own colour, no shadows, no
+    transparent objects)."""
+    frame.passes.reflection.enabled = False
+    frame.passes.shadow.enabled = False
+    frame.passes.transparent.enabled = False
+    return frame
+
+
+@pytest.mark.parametrize("path", PROJECTS, ids=lambda p: p.stem)
+def test_bundled_projects_match_reference(make_renderer, path):
+    frame = opaque_only(build_frame(load_project(path), size=(192, 108)))
+    img, stats = make_renderer().render(frame, disabled=[p for p in frame.passes.plugins])
+    c = compare(img, reference.render(frame))
+    assert c.compared > 0.5 * 192 * 108, str(c)
+    assert c.mismatch_fraction == 0, str(c)
+
+
+@pytest.mark.parametrize("light", [
+    Light(np.array([1.5, 3.0, 2.0, 1.0])),                               # point
+    Light(np.array([-1.0, 2.0, 0.5, 0.0]), np.array([1.0, 0.8, 0.6]), 1.3),  # directional
+])
+def test_point_and_directional_lights(make_renderer, light):
+    frame = frame_of([quad_item(size=5), box_item(rotation_deg=(10, 35, 0))], lights=[light])
+    img, _ = make_renderer().render(frame)
+    c = compare(img, reference.render(frame))
+    assert c.mismatch_fraction == 0 and c.compared > 3000, str(c)
+
+
+def test_back_faces_are_lit_with_the_negated_normal(make_renderer):
+    # The quad seen from below: its +Y normal faces away, SPEC shades it with -n.
+    below = Light(np.array([0.3, -3.0, 0.2, 1.0]))
+    frame = frame_of([quad_item(size=3, color=(0.3, 0.9, 0.5))], eye=(1.5, -3, 2.5),
+                     target=(0, 0, 0), lights=[below], ambient=0.1)
+    img, _ = make_renderer().render(frame)
+    ref = reference.render(frame)
+    c = compare(img, ref)
+    assert c.mismatch_fraction == 0 and c.compared > 1000, str(c)
+    centre = ref.to_uint8()[36, 48].astype(float)
+    assert centre[1] > 0.9 * 255 * 0.9 * 0.5  # lit from below, not just ambient
+
+
+def test_several_lights_and_clamping(make_renderer):
+    lights = [Light(np.array([2.0, 4, 2, 1])), Light(np.array([-2.0, 4, 1, 1]), intensity=1.5),
+              Light(np.array([0.0, 1, 0, 0]), np.array([0.5, 0.5, 1.0]))]
+    frame = frame_of([quad_item(size=5), box_item()], lights=lights)
+    img, _ = make_renderer().render(frame)
+    ref = reference.render(frame)
+    assert (ref.to_uint8() == 255).any()  # clamping is exercised
+    c = compare(img, ref)
+    assert c.mismatch_fraction == 0, str(c)
