@@ -62,7 +62,7 @@ def load_frame(project_path: Path, size):
 
 
 def make_plugins(frame, project_path: Path):
-    """Plugin passes the project names, and the problems found (missing plugins...)."""
+    """Plugin passes the project names, and the problems found (plugins missing, unloadable...)."""
     from editor.project import ProjectError
     from passes.registry import PluginSettingsError, discover
     registry = discover()
@@ -74,6 +74,7 @@ def make_plugins(frame, project_path: Path):
 
 
 def cmd_render(args) -> int:
+    from passes.registry import reports
     from passes.renderer import BUILTIN_PASS_NAMES, Renderer
     size = parse_size(args.size) if args.size else None
     if args.samples < 0:
@@ -92,16 +93,17 @@ def cmd_render(args) -> int:
     for line in problems:
         print(f"planefx: {line}", file=sys.stderr)
     renderer = Renderer(extra_passes=plugin_passes, samples=args.samples,
-                        on_disable=lambda n, why: print(f"planefx: plugin pass {n!r} {why}",
-                                                        file=sys.stderr))
+                        on_disable=lambda n, why: print(f"planefx: plugin pass {n!r} disabled: "
+                                                        f"{why}", file=sys.stderr))
     try:
         image, stats = renderer.render(frame, disabled=args.disable, repeat=args.repeat)
     finally:
         renderer.release()
+    stats.passes.extend(reports(problems))
     save_png(image, Path(args.output))
     if args.stats:
         doc = stats.as_json()
-        doc["problems"] = problems
+        doc["problems"] = [str(p) for p in problems]
         atomic_write(Path(args.stats),
                      lambda tmp: tmp.write_text(json.dumps(doc, indent=2) + "\n"))
     print(f"rendered {args.project} -> {args.output} ({stats.width}x{stats.height}, "

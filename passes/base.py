@@ -73,10 +73,13 @@ class View:
     def screen_rect(self, points) -> tuple[int, int, int, int] | None:
         """Pixel rectangle (x, y, w, h, from bottom left) covering world ``points`` (N, 3), or
         None when none of the convex hull's part in front of the near plane is on screen.
-        Points behind the eye make the whole screen the answer (conservative)."""
+        Points behind the eye make the whole screen the answer (conservative), unless all of
+        them are behind the near plane (then None)."""
         pts = np.asarray(points, dtype=np.float64)
         clip = np.c_[pts, np.ones(len(pts))] @ (self.clip_from_view @ self.view_from_world).T
         w, h = self.size_px
+        if np.all(clip[:, 2] < -clip[:, 3]):
+            return None
         if np.any(clip[:, 3] <= 1e-9):
             return 0, 0, w, h
         ndc = clip[:, :2] / clip[:, 3:4]
@@ -145,8 +148,9 @@ class Pass:
         """Compile programs and allocate what the pass owns (not timed)."""
 
     def enabled(self, frame: Frame) -> bool:
-        """Whether the project enables this pass."""
-        return True
+        """Whether the project enables this pass: by default its ``"enabled"`` in
+        ``frame.passes.plugins`` (True when the project does not name it)."""
+        return bool(frame.passes.plugins.get(self.name, {}).get("enabled", True))
 
     def skip_reason(self, frame: Frame) -> str | None:
         """None when the frame needs this pass, else why it does not (shown in stats)."""

@@ -10,6 +10,7 @@ changes no pixel.
 """
 from __future__ import annotations
 
+import inspect
 import statistics
 import time
 import traceback
@@ -26,6 +27,11 @@ from .target import FrameTarget
 
 class ChainError(ValueError):
     """The passes cannot form a chain (unknown or duplicate names, cyclic order)."""
+
+
+class _Restart(BaseException):
+    """An untrusted pass failed (and is now disabled): draw the frame again without it.
+    A BaseException so that a trusted pass calling ``rc.draw_scene`` does not swallow it."""
 
 
 @dataclass
@@ -144,7 +150,7 @@ class Chain:
             except Exception as e:
                 if p.name in self.trusted:
                     raise
-                self._disable(p, f"setup failed: {type(e).__name__}: {e}")
+                self._disable(p, f"setup failed: {_raised(p, e)}")
         self.tracker.force(BASELINE)
 
     def _disable(self, p: Pass, why: str) -> None:
@@ -160,11 +166,31 @@ class Chain:
                 out.append((p, f"disabled: {self.broken[p.name]}"))
             elif p.name in disabled:
                 out.append((p, "disabled on the command line"))
-            elif not p.enabled(frame):
-                out.append((p, "disabled in the project"))
             else:
-                out.append((p, p.skip_reason(frame)))
+                try:
+                    out.append((p, "disabled in the project" if not p.enabled(frame)
+                                else p.skip_reason(frame)))
+                except Exception as e:
+                    if p.name in self.trusted:
+                        raise
+                    self._disable(p, _raised(p, e))
+                    out.append((p, f"disabled: {self.broken[p.name]}"))
         return out
+
+    def _draw(self, p: Pass, rc: RenderContext, frame: Frame, view: View) -> None:
+        """``p.draw``; an untrusted pass that raises or leaks GL state is disabled (_Restart)."""
+        if p.name in self.trusted:
+            p.draw(rc, frame, view)
+            return
+        try:
+            p.draw(rc, frame, view)
+        except Exception as e:
+            self._disable(p, _raised(p, e))
+            raise _Restart from None
+        leaked = _leaked_state(self.tracker.current)
+        if leaked:
+            self._disable(p, f"left GL state changed: {leaked}")
+            raise _Restart
 
     def render(self, target: FrameTarget, frame: Frame, *, disabled: Iterable[str] = ()):
         """Draw ``frame`` into ``target`` and read it back.
@@ -187,7 +213,7 @@ class Chain:
 
         def draw_scene(frame_: Frame, view: View) -> None:
             for sub in in_reflections:
-                sub.draw(rc, frame_, view)
+                self._draw(sub, rc, frame_, view)
                 self.tracker.apply(BASELINE)
 
         rc.draw_scene = draw_scene
@@ -203,18 +229,9 @@ class Chain:
             rc.notes = []
             t0 = self.clock()
             try:
-                p.draw(rc, frame, main_view)
-            except Exception as e:
-                if p.name in self.trusted:
-                    raise
-                tb = traceback.extract_tb(e.__traceback__)[-1]
-                self._disable(p, f"raised {type(e).__name__}: {e} (at {tb.filename}:{tb.lineno})")
+                self._draw(p, rc, frame, main_view)
+            except _Restart:
                 return None
-            if p.name not in self.trusted:
-                leaked = _leaked_state(self.tracker.current)
-                if leaked:
-                    self._disable(p, f"left GL state changed: {leaked}")
-                    return None
             self.tracker.apply(BASELINE)
             gl.glFinish()
             reports.append(PassReport(p.name, True, (self.clock() - t0) * 1e3,
@@ -226,6 +243,20 @@ class Chain:
         for p in self.passes:
             p.release()
         self.painter.release()
+
+
+def _raised(p: Pass, e: Exception) -> str:
+    """``raised Type: message (at file:line)`` on one line, the line being the deepest one in
+    ``p``'s module (multi-line messages such as GLSL compiler logs are joined with " / ")."""
+    frames = traceback.extract_tb(e.__traceback__)
+    try:
+        own = inspect.getsourcefile(type(p))
+    except TypeError:
+        own = None
+    mine = [f for f in frames if f.filename == own] or frames[-1:]
+    where = f" (at {mine[-1].filename}:{mine[-1].lineno})" if mine else ""
+    lines = [ln.strip() for ln in str(e).splitlines() if ln.strip().strip("=")]
+    return f"raised {type(e).__name__}: {' / '.join(lines)}{where}"
 
 
 def _leaked_state(believed: GLState | None) -> str:

@@ -18,7 +18,7 @@ from .frame import DrawItem, Frame, Mesh
 
 MAX_LIGHTS = 16
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
-_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
+LIT_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
 
 
 def load_program(ctx: moderngl.Context, source: str) -> moderngl.Program:
@@ -31,11 +31,15 @@ def load_program(ctx: moderngl.Context, source: str) -> moderngl.Program:
 
 
 class ScenePainter:
-    """Draws DrawItems with SPEC shading (§1) or a flat colour, through a :class:`View`."""
+    """Draws DrawItems with SPEC shading (§1) or a flat colour, through a :class:`View`.
 
-    def __init__(self, ctx: moderngl.Context) -> None:
+    ``source`` replaces ``lit.glsl`` for a pass that needs a variant of it (it must keep every
+    uniform and input of ``lit.glsl``, e.g. by wrapping its ``main``: see ``LIT_SOURCE``).
+    """
+
+    def __init__(self, ctx: moderngl.Context, source: str | None = None) -> None:
         self.ctx = ctx
-        self.program = load_program(ctx, _SOURCE)
+        self.program = load_program(ctx, LIT_SOURCE if source is None else source)
         self._u = {name: self.program[name] for name in (
             "u_view_from_local", "u_clip_from_view", "u_normal_view", "u_clip_local", "u_mode",
             "u_flat", "u_color", "u_alpha", "u_ambient", "u_light_count", "u_light_pos",
