@@ -1,9 +1,137 @@
-"""Placeholder: the reflection pass is being written (see its issue)."""
-from .base import Pass
+"""The reflection pass: planar mirrors by the reflection matrix, clipped by the stencil buffer
+(SPEC §3; eq. 2 of the seed; docs/reflection.md).
+
+The opaque pass has already drawn every mirror with its own shaded colour. For each mirror
+seen from its front side, with alpha < 1 and on screen, inside the mirror's screen rectangle
+(scissor):
+
+1. mark ``STENCIL_MIRROR_BIT`` where the mirror is visible: the mirror redrawn with colour and
+   depth writes off, depth test ``<=`` (the shared program's ``invariant gl_Position`` gives
+   the very depths the opaque pass wrote);
+2. inside the mark, reset colour to the background and depth to far;
+3. draw the scene again through ``view_from_world · R`` (R = :func:`math3d.reflection_matrix`
+   of the mirror plane): every pass with ``in_reflections`` (opaque, shadow, transparent), the
+   mirror itself excluded, only what lies on the mirror's front side (clip plane), confined to
+   the mark; items that cannot show in the mirror are left out (:meth:`ReflectionPass.unseen`).
+   The world is not moved, so lights stay where they are; the front face flips
+   because det R = −1 (:meth:`View.confine`);
+4. draw the mirror over it with its alpha, C = a·C_mirror + (1 − a)·C_reflected, depth func
+   "always" inside the mark (restoring the mirror's depth), clearing the mark as it goes.
+
+One bounce: this pass is not ``in_reflections``, so a mirror seen in a mirror shows its own
+shaded colour. With ``passes.reflection.stencil_clip`` off, step 3 is neither confined to the
+mark nor scissored, so the reflected scene spills outside the mirror (SPEC §5).
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from reference.rules import mirror_faces_eye, plane_of
+
+from . import math3d
+from .base import STENCIL_MIRROR_BIT, Pass, RenderContext, View, intersect_rects
+from .frame import DrawItem, Frame, Plane
+from .glstate import BLEND_ALPHA, GLState, Stencil
+
+BIT = STENCIL_MIRROR_BIT
+REASON_NO_MIRRORS = "no mirrors"
+REASON_OPAQUE = "mirror alpha is 1 (its own colour hides the reflection)"
+REASON_OFF_SCREEN = "mirror is off screen"
 
 
 class ReflectionPass(Pass):
     name = "reflection"
 
-    def skip_reason(self, frame):
-        return "not implemented yet"
+    #: 1. mark the visible mirror pixels; nothing but the stencil bit is written
+    mark_state = GLState(depth_func="<=", depth_write=False, color_write=(False,) * 4,
+                         stencil=Stencil("always", BIT, BIT, pass_="replace", write_mask=BIT))
+    #: 2. inside the mark: colour to the background, depth to far
+    reset_state = GLState(depth_func="always",
+                          stencil=Stencil("==", BIT, BIT, write_mask=0))
+    #: 4. the mirror over its reflection, its depth restored, the mark cleared
+    resolve_state = GLState(depth_func="always", blend=BLEND_ALPHA,
+                            stencil=Stencil("==", BIT, BIT, pass_="zero", write_mask=BIT))
+
+    def enabled(self, frame: Frame) -> bool:
+        return frame.passes.reflection.enabled
+
+    def plan(self, frame: Frame, view: View):
+        """``(work, notes)``: work is ``[(mirror, plane, scissor rect)]`` for the mirrors to
+        reflect through ``view``, notes the reasons the other mirrors are skipped."""
+        work, notes = [], []
+        for item in frame.items:
+            if not item.mirror:
+                continue
+            if item.alpha >= 1.0:
+                notes.append(f"{item.name!r}: {REASON_OPAQUE}")
+                continue
+            plane = item.plane if item.plane is not None else Plane(*plane_of(item))
+            ok, why = mirror_faces_eye(plane, view.eye, frame.scene_size)
+            if not ok:
+                notes.append(f"{item.name!r}: {why}")
+                continue
+            rect = view.screen_rect(item.world_positions)
+            if rect is None:
+                notes.append(f"{item.name!r}: {REASON_OFF_SCREEN}")
+                continue
+            work.append((item, plane, rect))
+        return work, notes
+
+    def skip_reason(self, frame: Frame) -> str | None:
+        if not any(it.mirror for it in frame.items):
+            return REASON_NO_MIRRORS
+        work, notes = self.plan(frame, View.of_frame(frame))
+        return None if work else "; ".join(notes)
+
+    def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
+        work, notes = self.plan(frame, view)
+        for n in notes:
+            rc.note(n)
+        clip = frame.passes.reflection.stencil_clip
+        bg = (*(float(c) for c in frame.background[:3]), 1.0)
+        for mirror, plane, rect in work:
+            here = replace(view, scissor=intersect_rects(view.scissor, rect))
+            rc.apply(self.mark_state, here)
+            rc.painter.draw(mirror, here)
+            rc.apply(self.reset_state, here)
+            rc.painter.fill(bg, depth=1.0)
+            sub = self.mirrored_view(view, mirror, plane, rect if clip else None)
+            sub = replace(sub, exclude=sub.exclude | self.unseen(frame, sub))
+            rc.draw_scene(frame, sub)
+            rc.apply(self.resolve_state, here)
+            rc.painter.set_lights(frame, view)
+            rc.painter.draw(mirror, here)
+
+    @staticmethod
+    def unseen(frame: Frame, sub: View) -> set[str]:
+        """Names of the items ``sub`` (a mirrored view) cannot show, by their world bounding
+        boxes: wholly behind the mirror plane, or (with a scissor) mirrored wholly outside the
+        mirror's screen rectangle. They are not drawn in the reflection (they still cast
+        shadows there: the shadow pass takes its casters from the whole frame)."""
+        out = set()
+        for it in frame.items:
+            lo, hi = it.bounds
+            corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                                for z in (lo[2], hi[2])])
+            if np.all(sub.clip_plane.distance(corners) < 0.0):
+                out.add(it.name)
+            elif sub.scissor is not None:
+                r = sub.screen_rect(corners)
+                if r is None or 0 in intersect_rects(r, sub.scissor)[2:]:
+                    out.add(it.name)
+        return out
+
+    @staticmethod
+    def mirrored_view(view: View, mirror: DrawItem, plane: Plane, rect=None) -> View:
+        """``view`` seen in ``mirror``: ``view_from_world · R``, the eye reflected, keeping only
+        the mirror plane's front side, without the mirror. With ``rect`` (x, y, w, h pixels,
+        the mirror's screen rectangle) confined to it and to the mirror's stencil mark;
+        without, not confined at all (stencil clipping off)."""
+        r = math3d.reflection_matrix(plane.point, plane.normal)
+        eye = (r @ np.r_[np.asarray(view.eye, dtype=np.float64), 1.0])[:3]
+        return replace(view, view_from_world=view.view_from_world @ r, eye=eye,
+                       mirrored=not view.mirrored, clip_plane=plane,
+                       stencil_require=(BIT, BIT) if rect is not None else (0, 0),
+                       scissor=rect, exclude=view.exclude | {mirror.name})
