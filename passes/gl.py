@@ -2,7 +2,8 @@
 
 They go through ctypes to ``libOpenGL.so.0`` (glvnd), which dispatches to whatever context is
 current in the calling thread: the moderngl context the renderer made. Only ``glstate`` and
-``target`` call these; passes never do.
+``target`` call these, and the transparent pass for its own textures, framebuffers, blits and
+queries; no pass sets GL state with them.
 """
 from __future__ import annotations
 
@@ -116,7 +117,6 @@ TEXTURE_2D, TEXTURE0 = 0x0DE1, 0x84C0
 TEXTURE_MAG_FILTER, TEXTURE_MIN_FILTER = 0x2800, 0x2801
 TEXTURE_WRAP_S, TEXTURE_WRAP_T = 0x2802, 0x2803
 NEAREST, CLAMP_TO_EDGE = 0x2600, 0x812F
-NONE = 0
 FLOAT, RGBA, RGBA32F = 0x1406, 0x1908, 0x8814
 DEPTH_COMPONENT, DEPTH_COMPONENT32F = 0x1902, 0x8CAC
 DEPTH_STENCIL, UNSIGNED_INT_24_8, FLOAT_32_UNSIGNED_INT_24_8_REV = 0x84F9, 0x84FA, 0x8DAD
@@ -133,7 +133,12 @@ glTexParameteri = _fn("glTexParameteri", GLenum, GLenum, GLint)
 glGenFramebuffers = _fn("glGenFramebuffers", GLsizei, ctypes.POINTER(GLuint))
 glDeleteFramebuffers = _fn("glDeleteFramebuffers", GLsizei, ctypes.POINTER(GLuint))
 glFramebufferTexture2D = _fn("glFramebufferTexture2D", GLenum, GLenum, GLenum, GLuint, GLint)
-glDrawBuffer = _fn("glDrawBuffer", GLenum)
-glReadBuffer = _fn("glReadBuffer", GLenum)
 glBlitFramebuffer = _fn("glBlitFramebuffer", GLint, GLint, GLint, GLint, GLint, GLint, GLint,
                         GLint, GLbitfield, GLenum)
+ANY_SAMPLES_PASSED, QUERY_RESULT = 0x8C2F, 0x8866
+
+glGenQueries = _fn("glGenQueries", GLsizei, ctypes.POINTER(GLuint))
+glDeleteQueries = _fn("glDeleteQueries", GLsizei, ctypes.POINTER(GLuint))
+glBeginQuery = _fn("glBeginQuery", GLenum, GLuint)
+glEndQuery = _fn("glEndQuery", GLenum)
+glGetQueryObjectuiv = _fn("glGetQueryObjectuiv", GLuint, GLenum, ctypes.POINTER(GLuint))

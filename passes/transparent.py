@@ -1,9 +1,344 @@
-"""Placeholder: the transparent pass is being written (see its issue)."""
-from .base import Pass
+"""The transparent pass (SPEC §4): every transparent item blended over the opaque image with
+``C = a·Cfrag + (1 − a)·Cfb`` (eq. 1 of the seed), depth test on, depth writes off.
+
+Why depth writes are off: the depth test keeps transparent surfaces behind opaque ones out,
+but a transparent surface must not hide what is drawn after it. With writes on, whatever is
+drawn later behind an already drawn transparent surface fails the depth test and vanishes
+(another object, or the far side of the same object).
+
+``frame.passes.transparent.sort`` picks the method:
+
+- ``sorted``: items back to front by the view depth of their world bounding-box centre (in
+  the given View, so a mirrored view sorts in the mirror's space); each item is drawn twice,
+  back faces first (cull front), then front faces (cull back). Exact for convex items that do
+  not interleave along a ray. Without MSAA it blends into an RGBA32F copy of the target (its
+  colour, depth and stencil blitted over) that one full-screen draw through the View copies
+  back, so the 8-bit target rounds once, not once per layer (llvmpipe's 8-bit blending is
+  biased by up to 1/255 per layer). With MSAA it blends straight into the target.
+- ``unsorted``: file order, both faces in one draw, straight into the target (the naive
+  method, to show its artefacts).
+- ``depth_peel``: order independent. Layer k is the nearest transparent surface behind layer
+  k − 1 and in front of the opaque depth (blitted from the target into a depth texture), found
+  by a draw of every transparent item into a float target with its own DEPTH32F buffer; layers
+  are accumulated front to back in RGBA32F ("under": ``C += T·a·Cs``, ``T ·= 1 − a``) and the
+  sum is composited once, ``C = Cacc + T·Cfb``. Exact up to
+  ``frame.passes.transparent.peel_layers`` surfaces per pixel; farther surfaces are dropped
+  (as if their alpha were 0; they are the most hidden ones) and the report says so. An
+  occlusion query stops peeling at the first empty layer. Peeling is per pixel: with MSAA the
+  transparent surfaces are not antialiased.
+
+Every scene draw goes through ``rc.apply(state, view)``, and so do the full-screen draws that
+bring the float results back into the target, so a mirror's stencil region, scissor, clip
+plane and front-face flip apply to all of them. Offscreen work is limited to the screen rectangle of the transparent items'
+bounding boxes. Items with alpha 0 are not drawn at all (the report names them).
+"""
+from __future__ import annotations
+
+import ctypes
+import itertools
+from dataclasses import replace
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from . import gl
+from .base import Pass, RenderContext, View, intersect_rects
+from .frame import DrawItem, Frame
+from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState
+from .lit import LIT_SOURCE, ScenePainter, load_program
+
+SORT_MODES = ("sorted", "unsorted", "depth_peel")
+MAX_PEEL_LAYERS = 64
+_HERE = Path(__file__).parent
+_PEEL_SOURCE = "#define main lit_main\n" + LIT_SOURCE + (_HERE / "depth_peel.glsl").read_text()
+_COMPOSITE_SOURCE = (_HERE / "transparent_composite.glsl").read_text()
+_TARGET_DEPTH = {"depth24": (gl.DEPTH24_STENCIL8, gl.UNSIGNED_INT_24_8),
+                 "depth32f": (gl.DEPTH32F_STENCIL8, gl.FLOAT_32_UNSIGNED_INT_24_8_REV)}
+_UNITS = {"opaque": 1, "peeled": 2, "source": 3}  # texture units of the pass's samplers
+
+
+def _texture(size_px, internal: int, fmt: int, kind: int) -> gl.GLuint:
+    """A raw GL 2D texture, nearest filtering, no mipmaps."""
+    glo = gl.GLuint(0)
+    gl.glGenTextures(1, ctypes.byref(glo))
+    gl.glBindTexture(gl.TEXTURE_2D, glo)
+    gl.glTexImage2D(gl.TEXTURE_2D, 0, internal, *size_px, 0, fmt, kind, None)
+    for p, v in ((gl.TEXTURE_MIN_FILTER, gl.NEAREST), (gl.TEXTURE_MAG_FILTER, gl.NEAREST),
+                 (gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE), (gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE)):
+        gl.glTexParameteri(gl.TEXTURE_2D, p, v)
+    gl.glBindTexture(gl.TEXTURE_2D, 0)
+    return glo
+
+
+def _framebuffer(attachments: list[tuple[int, gl.GLuint]]) -> gl.GLuint:
+    glo = gl.GLuint(0)
+    gl.glGenFramebuffers(1, ctypes.byref(glo))
+    gl.glBindFramebuffer(gl.FRAMEBUFFER, glo)
+    for point, tex in attachments:
+        gl.glFramebufferTexture2D(gl.FRAMEBUFFER, point, gl.TEXTURE_2D, tex, 0)
+    status = gl.glCheckFramebufferStatus(gl.FRAMEBUFFER)
+    if status != gl.FRAMEBUFFER_COMPLETE:
+        raise RuntimeError(f"transparent pass framebuffer incomplete (status 0x{status:04x})")
+    return glo
+
+
+class _Targets:
+    """What the pass owns for one target size and depth format.
+
+    ``canvas_fbo``: RGBA32F ``canvas`` + ``opaque_depth`` (the target's own depth-stencil
+    format, so colour, depth and stencil can be blitted over); ``peel_fbo[i]``: RGBA32F
+    ``layer`` + DEPTH32F ``peel_depth[i]`` (ping-pong); ``accum_fbo``: RGBA32F ``accum``.
+    """
+
+    def __init__(self, size_px, depth: str):
+        self.key = (tuple(size_px), depth)
+        internal, kind = _TARGET_DEPTH[depth]
+        f32 = (gl.RGBA32F, gl.RGBA, gl.FLOAT)
+        self.opaque_depth = _texture(size_px, internal, gl.DEPTH_STENCIL, kind)
+        self.peel_depth = [_texture(size_px, gl.DEPTH_COMPONENT32F, gl.DEPTH_COMPONENT, gl.FLOAT)
+                           for _ in range(2)]
+        self.canvas, self.layer, self.accum = (_texture(size_px, *f32) for _ in range(3))
+        self.textures = [self.opaque_depth, *self.peel_depth, self.canvas, self.layer,
+                         self.accum]
+        self.canvas_fbo = _framebuffer([(gl.COLOR_ATTACHMENT0, self.canvas),
+                                        (gl.DEPTH_STENCIL_ATTACHMENT, self.opaque_depth)])
+        self.peel_fbo = [_framebuffer([(gl.COLOR_ATTACHMENT0, self.layer),
+                                       (gl.DEPTH_ATTACHMENT, d)]) for d in self.peel_depth]
+        self.accum_fbo = _framebuffer([(gl.COLOR_ATTACHMENT0, self.accum)])
+        self.fbos = [self.canvas_fbo, *self.peel_fbo, self.accum_fbo]
+        gl.glBindFramebuffer(gl.FRAMEBUFFER, 0)
+
+    def release(self) -> None:
+        for fbo in self.fbos:
+            gl.glDeleteFramebuffers(1, ctypes.byref(fbo))
+        for tex in self.textures:
+            gl.glDeleteTextures(1, ctypes.byref(tex))
+        self.fbos, self.textures = [], []
+
+
+def _bind(fbo: gl.GLuint, size_px) -> None:
+    gl.glBindFramebuffer(gl.FRAMEBUFFER, fbo)
+    gl.glViewport(0, 0, *size_px)
+
+
+def _use_texture(unit: int, tex) -> None:
+    gl.glActiveTexture(gl.TEXTURE0 + unit)
+    gl.glBindTexture(gl.TEXTURE_2D, tex)
+
+
+def _clear(bits: int) -> None:
+    """Clear the bound framebuffer's colour to 0 and/or depth to 1 (inside the scissor)."""
+    gl.glClearColor(0.0, 0.0, 0.0, 0.0)
+    gl.glClearDepth(1.0)
+    gl.glClear(bits)
+
+
+def view_depth(item: DrawItem, view: View) -> float:
+    """View depth (scene units in front of the eye) of ``item``'s world bounding-box centre."""
+    lo, hi = item.bounds
+    c = view.view_from_world @ np.array([*(lo + hi) / 2.0, 1.0])
+    return float(-c[2])
 
 
 class TransparentPass(Pass):
-    name = "transparent"
+    """See the module docstring. The draw states are class data: a variant (e.g. the
+    documentation's depth-writes-on experiment) overrides them in a subclass."""
 
-    def skip_reason(self, frame):
-        return "not implemented yet"
+    name = "transparent"
+    after = ("opaque",)
+    in_reflections = True
+    #: sorted: back faces (cull front), then front faces (cull back)
+    back_faces = GLState(depth_write=False, blend=BLEND_ALPHA, cull="front")
+    front_faces = GLState(depth_write=False, blend=BLEND_ALPHA, cull="back")
+    #: unsorted: both faces in one draw
+    both_faces = GLState(depth_write=False, blend=BLEND_ALPHA)
+    #: depth_peel: the nearest remaining surface per pixel (both faces, the peel depth buffer)
+    peel = GLState(depth_write=True, depth_func="<")
+    #: a peeled layer under the accumulator: C += (1 − A)·a·Cs, A += (1 − A)·a  (A = 1 − T)
+    under = GLState(depth_test=False, depth_write=False,
+                    blend=Blend("one_minus_dst_alpha", "one", "one_minus_dst_alpha", "one"))
+    #: the accumulator over the frame: C = Cacc + (1 − A)·Cfb; the frame's alpha is kept
+    over = GLState(depth_test=False, depth_write=False,
+                   blend=Blend("one", "one_minus_src_alpha", "zero", "one"))
+    #: the sorted canvas copied back as it is
+    copy = GLState(depth_test=False, depth_write=False)
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._peel_painter: ScenePainter | None = None
+        self._composite: moderngl.Program | None = None
+        self._quad: moderngl.VertexArray | None = None
+        self._query = gl.GLuint(0)  # ANY_SAMPLES_PASSED: did a peel find a layer?
+        self._targets: _Targets | None = None
+
+    # ------------------------------------------------------------------ chain interface
+    def setup(self, rc: RenderContext) -> None:
+        self._peel_painter = ScenePainter(rc.ctx, _PEEL_SOURCE)
+        prog = self._peel_painter.program
+        prog["u_opaque_depth"].value = _UNITS["opaque"]
+        prog["u_peeled_depth"].value = _UNITS["peeled"]
+        self._composite = load_program(rc.ctx, _COMPOSITE_SOURCE)
+        self._composite["u_source"].value = _UNITS["source"]
+        self._quad = rc.ctx.vertex_array(self._composite, [])
+        gl.glGenQueries(1, ctypes.byref(self._query))
+
+    def enabled(self, frame: Frame) -> bool:
+        return bool(frame.passes.transparent.enabled)
+
+    def skip_reason(self, frame: Frame) -> str | None:
+        items = [it for it in frame.items if it.transparent]
+        if not items:
+            return "no transparent objects"
+        if all(it.alpha <= 0.0 for it in items):
+            return "every transparent object has alpha 0 (invisible)"
+        sort = frame.passes.transparent.sort
+        if sort not in SORT_MODES:
+            return f"unknown sort mode {sort!r}; expected one of {', '.join(SORT_MODES)}"
+        layers = frame.passes.transparent.peel_layers
+        if sort == "depth_peel" and not (isinstance(layers, int) and
+                                         1 <= layers <= MAX_PEEL_LAYERS):
+            return f"peel_layers must be an integer in 1..{MAX_PEEL_LAYERS}, not {layers!r}"
+        return None
+
+    def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
+        items = [it for it in frame.items if it.transparent and view.draws(it)]
+        invisible = [it.name for it in items if it.alpha <= 0.0]
+        if invisible:
+            rc.note(f"alpha 0, not drawn: {', '.join(invisible)}")
+        items = [it for it in items if it.alpha > 0.0]
+        if not items:
+            return
+        settings = frame.passes.transparent
+        if settings.sort == "unsorted":
+            rc.painter.set_lights(frame, view)
+            rc.apply(self.both_faces, view)
+            for it in items:
+                rc.painter.draw(it, view)
+            return
+        rect = self._screen_rect(view, items)
+        if rect is None:
+            return  # nothing transparent on screen (or inside the view's scissor)
+        if settings.sort == "depth_peel":
+            self._draw_peeled(rc, frame, view, items, rect, settings.peel_layers)
+        else:
+            self._draw_sorted(rc, frame, view, items, rect)
+
+    def release(self) -> None:
+        if self._targets is not None:
+            self._targets.release()
+            self._targets = None
+        for obj in (self._quad, self._composite):
+            if obj is not None:
+                obj.release()
+        self._quad = self._composite = None
+        if self._query.value:
+            gl.glDeleteQueries(1, ctypes.byref(self._query))
+            self._query = gl.GLuint(0)
+        if self._peel_painter is not None:
+            self._peel_painter.release()
+            self._peel_painter = None
+
+    # ------------------------------------------------------------------ helpers
+    @staticmethod
+    def _screen_rect(view: View, items: list[DrawItem]):
+        """Pixel rectangle covering the items' bounding boxes, within the view's scissor."""
+        corners = [c for it in items for c in itertools.product(*zip(*it.bounds))]
+        rect = view.screen_rect(corners)
+        if rect is not None and view.scissor is not None:
+            rect = intersect_rects(rect, view.scissor)
+        if rect is None or rect[2] == 0 or rect[3] == 0:
+            return None
+        return rect
+
+    def _any_samples(self) -> bool:
+        """The result of the last query (waits for it)."""
+        result = gl.GLuint(0)
+        gl.glGetQueryObjectuiv(self._query, gl.QUERY_RESULT, ctypes.byref(result))
+        return bool(result.value)
+
+    def _own_targets(self, rc: RenderContext) -> _Targets:
+        key = (tuple(rc.target.size_px), rc.target.depth)
+        if self._targets is None or self._targets.key != key:
+            if self._targets is not None:
+                self._targets.release()
+            self._targets = _Targets(*key)
+        return self._targets
+
+    def _blit_from_target(self, rc: RenderContext, t: _Targets, rect, bits: int) -> None:
+        """Copy ``bits`` of the target inside ``rect`` into the canvas framebuffer."""
+        x, y, w, h = rect
+        rc.apply(replace(BASELINE, scissor=rect))  # full write masks, this rectangle only
+        gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, rc.target.glo)
+        gl.glBindFramebuffer(gl.DRAW_FRAMEBUFFER, t.canvas_fbo)
+        gl.glBlitFramebuffer(x, y, x + w, y + h, x, y, x + w, y + h, bits, gl.NEAREST)
+
+    def _composite_into_target(self, rc: RenderContext, view: View, source, state: GLState,
+                               rect) -> None:
+        rc.target.bind()
+        _use_texture(_UNITS["source"], source)
+        self._composite["u_premultiply"].value = False
+        rc.apply(replace(state, scissor=rect), view)
+        self._quad.render(moderngl.TRIANGLES, vertices=3)
+        for unit in _UNITS.values():
+            _use_texture(unit, 0)
+        gl.glActiveTexture(gl.TEXTURE0)
+
+    # ------------------------------------------------------------------ sorted
+    def _draw_sorted(self, rc: RenderContext, frame: Frame, view: View,
+                     items: list[DrawItem], rect) -> None:
+        depth = {it.name: view_depth(it, view) for it in items}
+        order = sorted(items, key=lambda it: -depth[it.name])  # stable: ties in file order
+        canvas = rc.target.samples == 0
+        if canvas:
+            t = self._own_targets(rc)
+            self._blit_from_target(rc, t, rect, gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT
+                                   | gl.STENCIL_BUFFER_BIT)
+            _bind(t.canvas_fbo, rc.target.size_px)
+        rc.painter.set_lights(frame, view)
+        for it in order:
+            rc.apply(replace(self.back_faces, scissor=rect), view)
+            rc.painter.draw(it, view)
+            rc.apply(replace(self.front_faces, scissor=rect), view)
+            rc.painter.draw(it, view)
+        if canvas:
+            self._composite_into_target(rc, view, t.canvas, self.copy, rect)
+
+    # ------------------------------------------------------------------ depth peeling
+    def _draw_peeled(self, rc: RenderContext, frame: Frame, view: View,
+                     items: list[DrawItem], rect, max_layers: int) -> None:
+        t = self._own_targets(rc)
+        size = rc.target.size_px
+        local = replace(BASELINE, scissor=rect)
+        self._blit_from_target(rc, t, rect, gl.DEPTH_BUFFER_BIT)
+        _bind(t.accum_fbo, size)
+        _clear(gl.COLOR_BUFFER_BIT)
+        _use_texture(_UNITS["opaque"], t.opaque_depth)
+        painter, prog = self._peel_painter, self._peel_painter.program
+        painter.set_lights(frame, view)
+        layers = 0
+        while True:
+            cur = layers % 2
+            _bind(t.peel_fbo[cur], size)
+            rc.apply(local)
+            _clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT)
+            _use_texture(_UNITS["peeled"], t.peel_depth[1 - cur])
+            prog["u_first_layer"].value = layers == 0
+            rc.apply(replace(self.peel, scissor=rect), view)
+            gl.glBeginQuery(gl.ANY_SAMPLES_PASSED, self._query)
+            for it in items:
+                painter.draw(it, view)
+            gl.glEndQuery(gl.ANY_SAMPLES_PASSED)
+            if not self._any_samples():
+                break
+            if layers == max_layers:
+                rc.note(f"depth_peel: more than {max_layers} transparent layers on some pixels; "
+                        "the farther ones were dropped")
+                break
+            _bind(t.accum_fbo, size)
+            _use_texture(_UNITS["source"], t.layer)
+            self._composite["u_premultiply"].value = True
+            rc.apply(replace(self.under, scissor=rect))
+            self._quad.render(moderngl.TRIANGLES, vertices=3)
+            layers += 1
+        self._composite_into_target(rc, view, t.accum, self.over, rect)
