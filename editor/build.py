@@ -53,7 +53,8 @@ def pass_settings(passes: PassesSpec) -> fr.PassSettings:
     s = passes.shadow
     return fr.PassSettings(
         transparent=fr.TransparentSettings(enabled=passes.transparent.enabled,
-                                           sort=passes.transparent.sort),
+                                           sort=passes.transparent.sort,
+                                           peel_layers=passes.transparent.peel_layers),
         reflection=fr.ReflectionSettings(enabled=passes.reflection.enabled,
                                          stencil_clip=passes.reflection.stencil_clip),
         shadow=fr.ShadowSettings(

@@ -456,10 +456,12 @@ def _passes(a: _At) -> PassesSpec:
     for key, value in a.value.items():
         at = a.at(key, value)
         if key == "transparent":
-            f = at.fields(("enabled", "sort"), "passes.transparent")
-            out.transparent = TransparentSpec(enabled=f.get("enabled", _At.boolean, True),
-                                              sort=f.get("sort", lambda x: x.choice(SORT_MODES),
-                                                         "sorted"))
+            f = at.fields(("enabled", "sort", "peel_layers"), "passes.transparent")
+            out.transparent = TransparentSpec(
+                enabled=f.get("enabled", _At.boolean, True),
+                sort=f.get("sort", lambda x: x.choice(SORT_MODES), "sorted"),
+                peel_layers=f.get("peel_layers", lambda x: x.integer(1, 64),
+                                  TransparentSpec.peel_layers))
         elif key == "reflection":
             f = at.fields(("enabled", "stencil_clip"), "passes.reflection")
             out.reflection = ReflectionSpec(enabled=f.get("enabled", _At.boolean, True),
@@ -533,7 +535,8 @@ def project_to_json(project: Project) -> dict:
             d["casts_shadow"] = o.casts_shadow
         objects.append(d)
     passes = {
-        "transparent": {"enabled": p.transparent.enabled, "sort": p.transparent.sort},
+        "transparent": {"enabled": p.transparent.enabled, "sort": p.transparent.sort,
+                        "peel_layers": p.transparent.peel_layers},
         "reflection": {"enabled": p.reflection.enabled,
                        "stencil_clip": p.reflection.stencil_clip},
         "shadow": {"enabled": s.enabled, "stencil_clip": s.stencil_clip, "color": _l(s.color),

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from passes.frame import StitchingOffset
+from passes.frame import StitchingOffset, TransparentSettings
 
 __all__ = [
     "FORMAT", "VERSION", "SORT_MODES", "BUILTIN_PASSES", "ParamSpec", "PRIMITIVES",
@@ -37,6 +37,7 @@ Vec4 = tuple[float, float, float, float]
 
 # The stitching offset's defaults live in one place: passes.frame.StitchingOffset.
 _STITCH = StitchingOffset()
+_PEEL = TransparentSettings()
 
 
 @dataclass(frozen=True)
@@ -201,8 +202,11 @@ class ObjectSpec:
 
 @dataclass
 class TransparentSpec:
+    """``peel_layers``: surfaces per pixel ``depth_peel`` composites exactly (1..64)."""
+
     enabled: bool = True
     sort: str = "sorted"  # one of SORT_MODES
+    peel_layers: int = _PEEL.peel_layers
 
 
 @dataclass

@@ -136,8 +136,12 @@ class Camera:
 
 @dataclass
 class TransparentSettings:
+    """``peel_layers``: how many transparent surfaces per pixel ``depth_peel`` composites
+    exactly (the nearest ones; farther surfaces are dropped)."""
+
     enabled: bool = True
     sort: str = "sorted"  # "sorted" | "unsorted" | "depth_peel"
+    peel_layers: int = 8
 
 
 @dataclass
@@ -148,11 +152,15 @@ class ReflectionSettings:
 
 @dataclass
 class StitchingOffset:
-    """glPolygonOffset(factor, units) for the shadow draw; negative pulls towards the viewer."""
+    """glPolygonOffset(factor, units) for the shadow draw; negative pulls towards the viewer.
+
+    The defaults are measured (``benchmarks/bench_shadow.py``, docs/shadows.md): the smallest
+    offsets clean at every tested camera distance and elevation with both depth formats were
+    (-1, -2) and (-2, -2); (-2, -2) keeps a step of margin in both terms."""
 
     enabled: bool = True
-    factor: float = -1.0
-    units: float = -1.0
+    factor: float = -2.0
+    units: float = -2.0
 
 
 @dataclass

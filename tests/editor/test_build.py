@@ -85,7 +85,7 @@ def test_items_transforms_flags_planes():
     # passes converted, colors as arrays
     assert isinstance(f.passes, fr.PassSettings)
     assert np.array_equal(f.passes.shadow.color, [0, 0, 0])
-    assert f.passes.shadow.stitching_offset.factor == -1.0
+    assert f.passes.shadow.stitching_offset.factor == fr.StitchingOffset().factor
     assert isinstance(glass.color, np.ndarray)
 
 
