@@ -29,11 +29,21 @@ class DegenerateError(ValueError):
 
 
 def normalize(v, /, *, what: str = "vector") -> np.ndarray:
-    """Return ``v / |v|`` in float64; raise :class:`DegenerateError` for a zero or non-finite v."""
+    """Return ``v / |v|`` in float64; raise :class:`DegenerateError` for a zero or non-finite v.
+
+    Components of any finite magnitude work (1e-320 .. 1e308): outside |v| in (1e-150, 1e150),
+    where |v|² would underflow or overflow, v is first divided by its largest |component|.
+    """
     v = np.asarray(v, dtype=np.float64)
-    n = float(np.linalg.norm(v))
-    if not math.isfinite(n) or n == 0.0:
-        raise DegenerateError(f"{what} {v.tolist()!r} has no direction (zero length)")
+    with np.errstate(over="ignore", under="ignore"):
+        n = float(np.linalg.norm(v))
+    if not (1e-150 < n < 1e150):  # also NaN
+        big = float(np.max(np.abs(v))) if v.size else 0.0
+        if not math.isfinite(big) or big == 0.0:
+            why = "zero length" if big == 0.0 else "not finite"
+            raise DegenerateError(f"{what} {v.tolist()!r} has no direction ({why})")
+        v = v / big
+        n = float(np.linalg.norm(v))
     return v / n
 
 
@@ -147,8 +157,10 @@ def shadow_matrix(light, n, d, /) -> np.ndarray:
 
     ``M = (P·L)·I − L·Pᵀ`` with P = (n, d) and L = (x, y, z, w): w = 1 a point light at xyz,
     w = 0 a directional light whose xyz points from the scene towards the light. A projected
-    point keeps w' = (P·L)·w − L_w·(P·X); for a point light w' > 0 exactly when X lies strictly
-    between the plane's height and the light's (see the shadow pass for the clipping this implies).
+    point X (w = 1) gets w' = P·L − L_w·(P·X): for a point light w' = n·(L − X), positive below
+    the light's height, 0 at it (sent to infinity) and negative beyond it, whichever side of the
+    plane X is on (the shadow pass clips casters to the slab between plane and light); for a
+    directional light w' = n·xyz for every X (a parallel projection). The light itself maps to 0.
     Raises :class:`DegenerateError` when P·L = 0 (light on the plane / direction parallel to it).
     """
     light = np.asarray(light, dtype=np.float64)

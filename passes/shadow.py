@@ -1,9 +1,208 @@
-"""Placeholder: the shadow pass is being written (see its issue)."""
-from .base import Pass
+"""The shadow pass: projected planar shadows (SPEC §2, eq. 3 of the seed; docs/shadows.md).
+
+For every receiver (an item with ``receiver``, plane n·x + d = 0, front side n·x + d > 0) and
+every light in file order that casts onto it, inside the screen rectangle that holds the
+shadows of its casters (scissor):
+
+1. *mark*: redraw the receiver with colour and depth writes off and depth test "<=" (the
+   painter's invariant ``gl_Position`` hits the opaque pass's depths exactly), setting
+   :data:`MARK` in the stencil where it is visible; with ``stencil_clip`` off, mark every pixel
+   instead (shadows then hang over the receiver's edge, still blended once);
+2. *cast*: draw every shadow caster (transparent ones too, not the receiver itself) through
+   ``S · world_from_local``, S = :func:`math3d.shadow_matrix`, as the flat colour
+   (``shadow.color``, ``shadow.alpha``) blended with eq. 1; depth test "<" without depth
+   writes, so the coplanar shadow needs the stitching polygon offset (negative: towards the
+   viewer) to win against the receiver; stencil "== MARK" with op zero on pass, so each pixel
+   is darkened at most once per light (no double blending where shadows overlap). Casters are
+   clipped to the slab between the receiver plane and the light (``gl_ClipDistance``), so
+   what lies behind the receiver or beyond the light casts nothing (no anti-shadows: the
+   projected w' = n·(L − x) of a point light is negative beyond it).
+
+After its lights, the receiver's mark is cleared: the pass leaves the stencil bits it owns
+(:data:`~passes.base.STENCIL_SHADOW_BITS`) at 0. Only the stencil funcs "always" and "==" are
+used, so the reflection pass can confine the whole pass to a mirror (``in_reflections``).
+
+Skipped, with the reason in stats: no receivers, no casters, no lights, a light on a
+receiver's plane (within 1e-6 of the scene size), behind it or (directional) parallel to it,
+a receiver seen from behind or edge-on, a transparent receiver (not supported), a caster
+wholly behind the receiver or beyond the light, a caster whose shadow falls outside the view.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from reference.rules import ON_PLANE_REL, light_casts_on, plane_of
+
+from . import math3d
+from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View
+from .frame import DrawItem, Frame, Light
+from .glstate import BLEND_ALPHA, GLState, Stencil
+
+#: The stencil bit (one of STENCIL_SHADOW_BITS) marking "receiver pixel not yet darkened by
+#: this light".
+MARK = 0x01 & STENCIL_SHADOW_BITS
+
+_NO_COLOR = (False, False, False, False)
+
+
+def _cover_state(*, on_receiver: bool, op: str) -> GLState:
+    """Stencil-only draw writing ``op`` into :data:`MARK`: on the receiver's visible pixels
+    (depth "<=", redrawn receiver) or, with ``on_receiver`` False, on every pixel (a fill)."""
+    return GLState(depth_test=on_receiver, depth_func="<=", depth_write=False,
+                   color_write=_NO_COLOR,
+                   stencil=Stencil("always", MARK, 0xFF, pass_=op, write_mask=MARK))
+
+
+MARK_RECEIVER = _cover_state(on_receiver=True, op="replace")
+CLEAR_RECEIVER = _cover_state(on_receiver=True, op="zero")
+MARK_ALL = _cover_state(on_receiver=False, op="replace")
+CLEAR_ALL = _cover_state(on_receiver=False, op="zero")
+
+
+def caster_state(offset: tuple[float, float] | None) -> GLState:
+    """The blended shadow draw: only where :data:`MARK` is set, clearing it (blend once)."""
+    return GLState(depth_func="<", depth_write=False, blend=BLEND_ALPHA,
+                   stencil=Stencil("==", MARK, MARK, pass_="zero", write_mask=MARK),
+                   polygon_offset=offset, clip_distances=3)
+
+
+def _light_label(light: Light, index: int) -> str:
+    return light.name or f"light {index}"
+
+
+def slab_planes(light: Light, n: np.ndarray, d: float) -> list[np.ndarray]:
+    """World planes (4,) whose front sides (≥ 0) bound what may cast onto the plane (n, d):
+    the receiver's front side, and for a point light the side of the plane through the light
+    parallel to the receiver that faces the receiver."""
+    planes = [np.array([*n, d])]
+    pos = np.asarray(light.position, dtype=np.float64)
+    if pos[3] != 0.0:
+        lxyz = pos[:3] / pos[3]
+        planes.append(np.array([*(-n), float(n @ lxyz)]))
+    return planes
+
+
+def _corners(item: DrawItem) -> np.ndarray:
+    lo, hi = item.bounds
+    return np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                     for z in (lo[2], hi[2])])
+
+
+def shadow_extent(item: DrawItem, planes: list[np.ndarray], S: np.ndarray,
+                  view: View) -> tuple[tuple[int, int, int, int] | None, str | None]:
+    """``(rect, None)``: a pixel rectangle (x, y, w, h from the bottom left) holding all of
+    ``item``'s shadow through ``view``; or ``(None, why)`` when it casts nothing visible.
+
+    Decided from its world bounding box: wholly behind the receiver, wholly beyond the light,
+    or a shadow whose rectangle misses the view. The rectangle is that of the box's projected
+    corners when all of them project with w' > 0 (their hull then holds the projection of the
+    clipped box), else the whole view."""
+    c = _corners(item)
+    if np.all(c @ planes[0] <= 0.0):
+        return None, "is behind the receiver"
+    if len(planes) > 1 and np.all(c @ planes[1] <= 0.0):
+        return None, "is beyond the light"
+    proj = c @ S.T
+    w = proj[:, 3]
+    if not np.all(w > 1e-12 * np.abs(proj[:, :3]).max()):
+        return (0, 0, *view.size_px), None
+    rect = view.screen_rect(proj[:, :3] / w[:, None])
+    if rect is None:
+        return None, "casts its shadow outside the view"
+    return rect, None
+
+
+def _union(rects) -> tuple[int, int, int, int]:
+    x0 = min(r[0] for r in rects)
+    y0 = min(r[1] for r in rects)
+    x1 = max(r[0] + r[2] for r in rects)
+    y1 = max(r[1] + r[3] for r in rects)
+    return x0, y0, x1 - x0, y1 - y0
 
 
 class ShadowPass(Pass):
     name = "shadow"
+    in_reflections = True
 
-    def skip_reason(self, frame):
-        return "not implemented yet"
+    def enabled(self, frame: Frame) -> bool:
+        return frame.passes.shadow.enabled
+
+    def skip_reason(self, frame: Frame) -> str | None:
+        receivers = [it for it in frame.items if it.receiver]
+        if not receivers:
+            return "no shadow receivers"
+        if not frame.lights:
+            return "no lights"
+        if not any(c.casts_shadow and c is not r for r in receivers for c in frame.items):
+            return "no shadow casters"
+        why = []
+        for r in receivers:
+            for i, light in enumerate(frame.lights):
+                ok, reason = light_casts_on(plane_of(r), light, frame.scene_size)
+                if ok:
+                    return None
+                why.append(f"{r.name}/{_light_label(light, i)}: {reason}")
+        return "no light in front of a receiver (" + "; ".join(why) + ")"
+
+    def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
+        settings = frame.passes.shadow
+        clip = settings.stencil_clip
+        so = settings.stitching_offset
+        cast = caster_state((float(so.factor), float(so.units)) if so.enabled else None)
+        flat = (*(float(c) for c in np.asarray(settings.color)[:3]), float(settings.alpha))
+        size = frame.scene_size
+        for r in frame.items:
+            if not r.receiver or not view.draws(r):
+                continue
+            if r.transparent:
+                rc.note(f"{r.name}: transparent receivers get no shadows")
+                continue
+            n, d = plane_of(r)
+            eye_dist = float(n @ view.eye) + d
+            if eye_dist <= ON_PLANE_REL * size:
+                side = "edge-on" if abs(eye_dist) <= ON_PLANE_REL * size else "from behind"
+                rc.note(f"{r.name}: receiver seen {side}")
+                continue
+            casters = [c for c in frame.items if c.casts_shadow and c is not r]
+            marked = []
+            for i, light in enumerate(frame.lights):
+                label = f"{r.name}/{_light_label(light, i)}"
+                ok, reason = light_casts_on((n, d), light, size)
+                if not ok:
+                    rc.note(f"{label}: {reason}")
+                    continue
+                S = math3d.shadow_matrix(light.position, n, d)  # P·L != 0: checked above
+                planes = slab_planes(light, n, d)
+                todo, rects = [], []
+                for c in casters:
+                    rect, why = shadow_extent(c, planes, S, view)
+                    if why is None:
+                        todo.append(c)
+                        rects.append(rect)
+                    else:
+                        rc.note(f"{label}: {c.name} {why}")
+                if not todo:
+                    continue
+                # mark, cast and clear only where the shadows can be (fill rate is the cost)
+                box = _union(rects)
+                self._cover(rc, r, view, replace(MARK_RECEIVER if clip else MARK_ALL,
+                                                 scissor=box))
+                rc.apply(replace(cast, scissor=box), view)
+                marked.append(box)
+                for c in todo:
+                    m = c.world_from_local
+                    rc.painter.draw(c, view, flat=flat, world_from_local=S @ m,
+                                    clip_planes_local=tuple(p @ m for p in planes))
+            if marked:
+                self._cover(rc, r, view, replace(CLEAR_RECEIVER if clip else CLEAR_ALL,
+                                                 scissor=_union(marked)))
+
+    @staticmethod
+    def _cover(rc: RenderContext, receiver: DrawItem, view: View, state: GLState) -> None:
+        rc.apply(state, view)
+        if state.depth_test:
+            rc.painter.draw(receiver, view, flat=(0.0, 0.0, 0.0, 0.0))
+        else:
+            rc.painter.fill((0.0, 0.0, 0.0, 0.0))
