@@ -28,7 +28,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from reference.rules import mirror_faces_eye, plane_of
+from .rules import mirror_faces_eye, plane_of
 
 from . import math3d
 from .base import STENCIL_MIRROR_BIT, Pass, RenderContext, View, intersect_rects

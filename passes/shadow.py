@@ -33,7 +33,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from reference.rules import ON_PLANE_REL, light_casts_on, plane_of
+from .rules import ON_PLANE_REL, light_casts_on, plane_of
 
 from . import math3d
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View

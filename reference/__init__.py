@@ -3,16 +3,17 @@
 Computes exactly SPEC "What an image means" §1–§4 (the ideal image; the §5 toggles are
 ignored). ``render(frame)`` → :class:`RefImage` (``rgb`` float64, ``signature`` int64,
 ``to_uint8()``); ``save_png``; ``render_to_png``. ``light_casts_on`` and ``mirror_faces_eye``
-are the shared degenerate-case rules (with the reason strings the GL passes report).
+(from :mod:`passes.rules`) are the degenerate-case rules shared with the GL passes.
 """
 from __future__ import annotations
 
 import os
 
+from passes.rules import (REASON_BEHIND, REASON_MIRROR_BEHIND, REASON_MIRROR_EDGE_ON,
+                          REASON_ON_PLANE, REASON_PARALLEL, light_casts_on, mirror_faces_eye,
+                          plane_of)
+
 from .image import RefImage, quantize, save_png
-from .rules import (REASON_BEHIND, REASON_MIRROR_BEHIND, REASON_MIRROR_EDGE_ON,
-                    REASON_ON_PLANE, REASON_PARALLEL, light_casts_on, mirror_faces_eye,
-                    plane_of)
 from .tracer import hash_combine, primary_rays, render
 
 __all__ = [

@@ -15,7 +15,7 @@ from passes.frame import Frame
 
 from .accel import Geometry
 from .image import RefImage
-from .rules import light_casts_on, plane_of
+from passes.rules import light_casts_on, plane_of
 
 # ---------------------------------------------------------------------------- signatures
 _U = np.uint64

@@ -1,4 +1,4 @@
-"""Small pure decisions shared by the reference and the GL passes (so their reasons agree).
+"""Small pure decisions shared by the GL passes and the reference renderer (so their reasons agree).
 
 Each returns ``(ok, reason)``: ``ok`` True means the effect is computed, else ``reason`` is a
 short human sentence for the ``--stats`` "reason" field ("" when ``ok``).
