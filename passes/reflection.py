@@ -28,12 +28,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from .rules import mirror_faces_eye, plane_of
-
 from . import math3d
 from .base import STENCIL_MIRROR_BIT, Pass, RenderContext, View, intersect_rects
 from .frame import DrawItem, Frame, Plane
 from .glstate import BLEND_ALPHA, GLState, Stencil
+from .rules import mirror_faces_eye, plane_of
 
 BIT = STENCIL_MIRROR_BIT
 REASON_NO_MIRRORS = "no mirrors"

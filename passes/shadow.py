@@ -33,12 +33,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from .rules import ON_PLANE_REL, light_casts_on, plane_of
-
 from . import math3d
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View
 from .frame import DrawItem, Frame, Light
 from .glstate import BLEND_ALPHA, GLState, Stencil
+from .rules import ON_PLANE_REL, light_casts_on, plane_of
 
 #: The stencil bit (one of STENCIL_SHADOW_BITS) marking "receiver pixel not yet darkened by
 #: this light".
