@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import TYPE_CHECKING, Callable, ClassVar
 
 import numpy as np
@@ -70,21 +71,27 @@ class View:
             s = replace(s, scissor=intersect_rects(s.scissor, self.scissor))
         return s
 
+    @cached_property
+    def clip_from_world(self) -> np.ndarray:
+        """``clip_from_view @ view_from_world`` (computed once per View)."""
+        return self.clip_from_view @ self.view_from_world
+
     def screen_rect(self, points) -> tuple[int, int, int, int] | None:
         """Pixel rectangle (x, y, w, h, from bottom left) covering world ``points`` (N, 3), or
         None when none of the convex hull's part in front of the near plane is on screen.
         Points behind the eye make the whole screen the answer (conservative), unless all of
         them are behind the near plane (then None)."""
-        pts = np.asarray(points, dtype=np.float64)
-        clip = np.c_[pts, np.ones(len(pts))] @ (self.clip_from_view @ self.view_from_world).T
+        m = self.clip_from_world
+        clip = np.asarray(points, dtype=np.float64) @ m[:, :3].T + m[:, 3]
         w, h = self.size_px
-        if np.all(clip[:, 2] < -clip[:, 3]):
+        cw = clip[:, 3]
+        if (clip[:, 2] < -cw).all():
             return None
-        if np.any(clip[:, 3] <= 1e-9):
+        if (cw <= 1e-9).any():
             return 0, 0, w, h
-        ndc = clip[:, :2] / clip[:, 3:4]
-        lo, hi = ndc.min(axis=0), ndc.max(axis=0)
-        if np.any(hi < -1) or np.any(lo > 1):
+        ndc = clip[:, :2] / cw[:, None]
+        lo, hi = ndc.min(axis=0).tolist(), ndc.max(axis=0).tolist()
+        if hi[0] < -1 or hi[1] < -1 or lo[0] > 1 or lo[1] > 1:
             return None
         x0 = max(0, math.floor((lo[0] + 1) / 2 * w) - 1)
         y0 = max(0, math.floor((lo[1] + 1) / 2 * h) - 1)

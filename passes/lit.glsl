@@ -33,6 +33,12 @@ in vec3 v_pos_view;
 in vec3 v_normal_view;
 out vec4 f_color;
 void main() {
+#if defined FLAT_ONLY
+    // the flat program (ScenePainter's flat draws): llvmpipe runs both sides of a uniform
+    // branch under a mask, so a flat draw through the lit code pays for the lighting loop
+    f_color = u_flat;
+}
+#else
     if (u_mode == 1) { f_color = u_flat; return; }
     vec3 n = normalize(v_normal_view);
     if (!gl_FrontFacing) n = -n;
@@ -44,4 +50,5 @@ void main() {
     }
     f_color = vec4(clamp(u_color * light, 0.0, 1.0), u_alpha);
 }
+#endif
 #endif

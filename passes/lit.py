@@ -1,9 +1,15 @@
-"""The scene painter: one shared program (``lit.glsl``) and the GPU mesh cache.
+"""The scene painter: the shared program (``lit.glsl``) and the GPU mesh cache.
 
 Every pass that draws scene geometry goes through :meth:`ScenePainter.draw`, so all of them
 compute the very same vertex positions (stencil marks and redraws line up exactly). Matrices
 are composed in float64 relative to the camera and uploaded as float32 (:func:`math3d.gl_bytes`).
 Meshes are uploaded once per content key and kept until :meth:`release`.
+
+Flat draws (stencil marks, shadows, fills) use a second program compiled from the same source
+with ``FLAT_ONLY`` defined in the fragment stage only: the vertex stage is the very same code,
+and ``invariant gl_Position`` makes both programs produce the same positions and depths. On
+llvmpipe the lit fragment code costs about 10x a flat one per pixel even when a uniform branch
+skips it (docs/numerics.md, "Where the time goes").
 """
 from __future__ import annotations
 
@@ -21,13 +27,19 @@ NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
 LIT_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
 
 
-def load_program(ctx: moderngl.Context, source: str) -> moderngl.Program:
+def load_program(ctx: moderngl.Context, source: str, *,
+                 fragment_defines: tuple[str, ...] = ()) -> moderngl.Program:
     """A program from one ``.glsl`` file holding both stages behind VERTEX_SHADER /
-    FRAGMENT_SHADER defines (cf. moderngl-window's single-file programs)."""
+    FRAGMENT_SHADER defines (cf. moderngl-window's single-file programs); ``fragment_defines``
+    are defined in the fragment stage only."""
     head, _, body = source.partition("\n") if source.startswith("#version") else ("", "", source)
     version = head or "#version 330 core"
+    extra = "".join(f"#define {d}\n" for d in fragment_defines)
     return ctx.program(vertex_shader=f"{version}\n#define VERTEX_SHADER\n{body}",
-                       fragment_shader=f"{version}\n#define FRAGMENT_SHADER\n{body}")
+                       fragment_shader=f"{version}\n#define FRAGMENT_SHADER\n{extra}{body}")
+
+
+_NO_CLIP_BYTES = np.tile(NO_CLIP, (3, 1)).astype(np.float32).tobytes()
 
 
 class ScenePainter:
@@ -39,25 +51,43 @@ class ScenePainter:
 
     def __init__(self, ctx: moderngl.Context, source: str | None = None) -> None:
         self.ctx = ctx
-        self.program = load_program(ctx, LIT_SOURCE if source is None else source)
+        self._source = LIT_SOURCE if source is None else source
+        self.program = load_program(ctx, self._source)
         self._u = {name: self.program[name] for name in (
             "u_view_from_local", "u_clip_from_view", "u_normal_view", "u_clip_local", "u_mode",
             "u_flat", "u_color", "u_alpha", "u_ambient", "u_light_count", "u_light_pos",
             "u_light_rgb")}
-        self._meshes: dict[str, tuple[moderngl.Buffer, moderngl.VertexArray]] = {}
+        self._flat: moderngl.Program | None = None  # compiled on the first flat draw
+        self._uf: dict = {}
+        # mesh key -> [vbo, lit vertex array, flat vertex array or None]
+        self._meshes: dict[str, list] = {}
         quad = np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, 1], [1, 1, 1], [-1, 1, 1]],
                         dtype=np.float64)
         self._screen = Mesh("planefx:screen-quad", quad, np.tile([0.0, 0.0, 1.0], (6, 1)))
 
-    def vao(self, mesh: Mesh) -> moderngl.VertexArray:
-        """The vertex array of ``mesh`` (uploaded on first use)."""
+    def vao(self, mesh: Mesh, *, flat: bool = False) -> moderngl.VertexArray:
+        """The vertex array of ``mesh`` for the lit (or the flat) program, uploaded on first use."""
         hit = self._meshes.get(mesh.key)
         if hit is None:
             data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
             vbo = self.ctx.buffer(data.tobytes())
             vao = self.ctx.vertex_array(self.program, [(vbo, "3f 3f", "in_position", "in_normal")])
-            hit = self._meshes[mesh.key] = (vbo, vao)
-        return hit[1]
+            hit = self._meshes[mesh.key] = [vbo, vao, None]
+        if not flat:
+            return hit[1]
+        if hit[2] is None:
+            prog = self._flat_program()
+            layout = (("3f 3f", "in_position", "in_normal") if "in_normal" in prog
+                      else ("3f 12x", "in_position"))  # the flat stage may drop the normal
+            hit[2] = self.ctx.vertex_array(prog, [(hit[0], *layout)])
+        return hit[2]
+
+    def _flat_program(self) -> moderngl.Program:
+        if self._flat is None:
+            self._flat = load_program(self.ctx, self._source, fragment_defines=("FLAT_ONLY",))
+            self._uf = {n: self._flat[n] for n in ("u_view_from_local", "u_clip_from_view",
+                                                   "u_clip_local", "u_flat")}
+        return self._flat
 
     @property
     def mesh_count(self) -> int:
@@ -90,26 +120,32 @@ class ScenePainter:
         """
         m = item.world_from_local if world_from_local is None else world_from_local
         view_from_local = view.view_from_world @ m
-        self._u["u_view_from_local"].write(math3d.gl_bytes(view_from_local))
-        self._u["u_clip_from_view"].write(math3d.gl_bytes(view.clip_from_view))
+        if flat is None:
+            u = self._u
+        else:
+            self._flat_program()
+            u = self._uf
+        u["u_view_from_local"].write(math3d.gl_bytes(view_from_local))
+        u["u_clip_from_view"].write(math3d.gl_bytes(view.clip_from_view))
         if flat is None:
             nm = np.linalg.inv(view_from_local[:3, :3]).T
-            self._u["u_normal_view"].write(math3d.gl_bytes(nm))
-            self._u["u_color"].value = tuple(float(c) for c in item.color)
-            self._u["u_alpha"].value = float(item.alpha if alpha is None else alpha)
-            self._u["u_mode"].value = 0
+            u["u_normal_view"].write(math3d.gl_bytes(nm))
+            u["u_color"].value = tuple(float(c) for c in item.color)
+            u["u_alpha"].value = float(item.alpha if alpha is None else alpha)
+            u["u_mode"].value = 0
         else:
-            self._u["u_flat"].value = tuple(float(c) for c in flat)
-            self._u["u_mode"].value = 1
+            u["u_flat"].value = tuple(float(c) for c in flat)
         planes = [view.clip_plane.vec4 @ m] if view.clip_plane is not None else []
         planes += list(clip_planes_local)
         if len(planes) > 3:
             raise ValueError("at most 3 clip planes per draw")
-        clip = np.tile(NO_CLIP, (3, 1))
         if planes:
+            clip = np.tile(NO_CLIP, (3, 1))
             clip[:len(planes)] = planes
-        self._u["u_clip_local"].write(clip.astype(np.float32).tobytes())
-        self.vao(item.mesh).render(moderngl.TRIANGLES)
+            u["u_clip_local"].write(clip.astype(np.float32).tobytes())
+        else:
+            u["u_clip_local"].write(_NO_CLIP_BYTES)
+        self.vao(item.mesh, flat=flat is not None).render(moderngl.TRIANGLES)
 
     def fill(self, rgba, *, depth: float = 1.0) -> None:
         """Cover the whole viewport (within the current state's stencil and scissor) with a flat
@@ -118,16 +154,20 @@ class ScenePainter:
         quad = np.eye(4)
         quad[2, 2] = 0.0
         quad[2, 3] = ndc_z
-        self._u["u_view_from_local"].write(math3d.gl_bytes(quad))
-        self._u["u_clip_from_view"].write(math3d.gl_bytes(np.eye(4)))
-        self._u["u_flat"].value = tuple(float(c) for c in rgba)
-        self._u["u_mode"].value = 1
-        self._u["u_clip_local"].write(np.tile(NO_CLIP, (3, 1)).astype(np.float32).tobytes())
-        self.vao(self._screen).render(moderngl.TRIANGLES)
+        self._flat_program()
+        self._uf["u_view_from_local"].write(math3d.gl_bytes(quad))
+        self._uf["u_clip_from_view"].write(math3d.gl_bytes(np.eye(4)))
+        self._uf["u_flat"].value = tuple(float(c) for c in rgba)
+        self._uf["u_clip_local"].write(_NO_CLIP_BYTES)
+        self.vao(self._screen, flat=True).render(moderngl.TRIANGLES)
 
     def release(self) -> None:
-        for vbo, vao in self._meshes.values():
-            vao.release()
-            vbo.release()
+        for vbo, vao, flat_vao in self._meshes.values():
+            for obj in (flat_vao, vao, vbo):
+                if obj is not None:
+                    obj.release()
         self._meshes.clear()
         self.program.release()
+        if self._flat is not None:
+            self._flat.release()
+            self._flat = None
