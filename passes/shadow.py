@@ -89,13 +89,27 @@ def _corners(item: DrawItem) -> np.ndarray:
                      for z in (lo[2], hi[2])])
 
 
-def shadow_extent(item: DrawItem, planes: list[np.ndarray], S: np.ndarray,
-                  view: View) -> tuple[tuple[int, int, int, int] | None, str | None]:
+def shadow_about(light: Light, n: np.ndarray, d: float, origin: np.ndarray) -> np.ndarray:
+    """The shadow matrix for coordinates relative to ``origin`` (world x − origin).
+
+    In world coordinates far from the origin the entries of S grow with the square of the
+    distance (P·L ~ 1e18 at 1e9) and cancel badly once composed with the model and view
+    matrices; about a nearby origin (the eye) they stay the size of the scene. The world
+    shadow matrix is T(origin) · S_o · T(−origin).
+    """
+    pos = np.asarray(light.position, dtype=np.float64)
+    shifted = np.r_[pos[:3] - pos[3] * origin, pos[3]]
+    return math3d.shadow_matrix(shifted, n, d + float(n @ origin))
+
+
+def shadow_extent(item: DrawItem, planes: list[np.ndarray], S_o: np.ndarray,
+                  origin: np.ndarray, view: View) -> tuple[tuple[int, int, int, int] | None, str | None]:
     """``(rect, None)``: a pixel rectangle (x, y, w, h from the bottom left) holding all of
     ``item``'s shadow through ``view``; or ``(None, why)`` when it casts nothing visible.
 
     Decided from its world bounding box: wholly behind the receiver, wholly beyond the light,
-    or a shadow whose rectangle misses the view. The rectangle is that of the box's projected
+    or a shadow whose rectangle misses the view (``S_o``: :func:`shadow_about` ``origin``).
+    The rectangle is that of the box's projected
     corners when all of them project with w' > 0 (their hull then holds the projection of the
     clipped box), else the whole view."""
     c = _corners(item)
@@ -103,11 +117,12 @@ def shadow_extent(item: DrawItem, planes: list[np.ndarray], S: np.ndarray,
         return None, "is behind the receiver"
     if len(planes) > 1 and np.all(c @ planes[1] <= 0.0):
         return None, "is beyond the light"
-    proj = c @ S.T
+    c_o = c - np.r_[origin, 0.0]
+    proj = c_o @ S_o.T
     w = proj[:, 3]
     if not np.all(w > 1e-12 * np.abs(proj[:, :3]).max()):
         return (0, 0, *view.size_px), None
-    rect = view.screen_rect(proj[:, :3] / w[:, None])
+    rect = view.screen_rect(proj[:, :3] / w[:, None] + origin)
     if rect is None:
         return None, "casts its shadow outside the view"
     return rect, None
@@ -172,11 +187,13 @@ class ShadowPass(Pass):
                 if not ok:
                     rc.note(f"{label}: {reason}")
                     continue
-                S = math3d.shadow_matrix(light.position, n, d)  # P·L != 0: checked above
+                origin = np.asarray(view.eye, dtype=np.float64)
+                S_o = shadow_about(light, n, d, origin)  # P·L != 0: checked above
+                to_world, from_world = math3d.translation(origin), math3d.translation(-origin)
                 planes = slab_planes(light, n, d)
                 todo, rects = [], []
                 for c in casters:
-                    rect, why = shadow_extent(c, planes, S, view)
+                    rect, why = shadow_extent(c, planes, S_o, origin, view)
                     if why is None:
                         todo.append(c)
                         rects.append(rect)
@@ -192,7 +209,8 @@ class ShadowPass(Pass):
                 marked.append(box)
                 for c in todo:
                     m = c.world_from_local
-                    rc.painter.draw(c, view, flat=flat, world_from_local=S @ m,
+                    rc.painter.draw(c, view, flat=flat,
+                                    world_from_local=to_world @ (S_o @ (from_world @ m)),
                                     clip_planes_local=tuple(p @ m for p in planes))
             if marked:
                 self._cover(rc, r, view, replace(CLEAR_RECEIVER if clip else CLEAR_ALL,

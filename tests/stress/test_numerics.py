@@ -32,7 +32,7 @@ def _reasons(stats) -> str:
     return " | ".join(f"{p.name}: {p.reason}" for p in stats.passes if p.reason)
 
 
-@pytest.mark.parametrize("exponent", [3, 4, 5, 6, 7, 8])
+@pytest.mark.parametrize("exponent", [3, 4, 5, 6, 7, 8, 9, 10])
 def test_scene_far_from_the_origin(make_renderer, exponent):
     """Camera-relative float64 composition (passes/lit.py) keeps float32 uploads small."""
     stats = _check(make_renderer(), scenes.showcase_like(offset=OFFSET_DIR * 10.0 ** exponent))
