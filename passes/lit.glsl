@@ -20,13 +20,14 @@ void main() {
     for (int i = 0; i < 3; ++i) gl_ClipDistance[i] = dot(u_clip_local[i], p);
 }
 #elif defined FRAGMENT_SHADER
+// LIGHT_COUNT is defined when the program is compiled (one program per light count): on
+// llvmpipe a loop with a constant bound is unrolled and indexes the arrays statically, which
+// made a screen-filling lit draw 5.6x cheaper than a loop bounded by a uniform.
 #define MAX_LIGHTS 16
-uniform int u_mode;              // 0: SPEC shading, 1: the flat colour u_flat
 uniform vec4 u_flat;
 uniform vec3 u_color;
 uniform float u_alpha;
 uniform float u_ambient;
-uniform int u_light_count;
 uniform vec4 u_light_pos[MAX_LIGHTS];   // view space; w = 0 directional (towards the light)
 uniform vec3 u_light_rgb[MAX_LIGHTS];   // colour times intensity
 in vec3 v_pos_view;
@@ -34,16 +35,14 @@ in vec3 v_normal_view;
 out vec4 f_color;
 void main() {
 #if defined FLAT_ONLY
-    // the flat program (ScenePainter's flat draws): llvmpipe runs both sides of a uniform
-    // branch under a mask, so a flat draw through the lit code pays for the lighting loop
+    // the flat program (ScenePainter's flat draws): stencil marks, shadows, fills
     f_color = u_flat;
 }
 #else
-    if (u_mode == 1) { f_color = u_flat; return; }
     vec3 n = normalize(v_normal_view);
     if (!gl_FrontFacing) n = -n;
     vec3 light = vec3(u_ambient);
-    for (int i = 0; i < u_light_count; ++i) {
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec4 L = u_light_pos[i];
         vec3 l = L.w == 0.0 ? normalize(L.xyz) : normalize(L.xyz - v_pos_view);
         light += u_light_rgb[i] * max(0.0, dot(n, l));

@@ -14,6 +14,7 @@ skips it (docs/numerics.md, "Where the time goes").
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 import moderngl
 import numpy as np
@@ -45,42 +46,56 @@ _NO_CLIP_BYTES = np.tile(NO_CLIP, (3, 1)).astype(np.float32).tobytes()
 class ScenePainter:
     """Draws DrawItems with SPEC shading (§1) or a flat colour, through a :class:`View`.
 
+    The lit program is compiled once per light count (``LIGHT_COUNT`` defined in its fragment
+    stage) when :meth:`set_lights` first meets that count; ``program`` is the one in use.
     ``source`` replaces ``lit.glsl`` for a pass that needs a variant of it (it must keep every
-    uniform and input of ``lit.glsl``, e.g. by wrapping its ``main``: see ``LIT_SOURCE``).
+    uniform and input of ``lit.glsl``, e.g. by wrapping its ``main``: see ``LIT_SOURCE``), and
+    ``on_compile(program)`` sets up each lit program it compiles (e.g. sampler units).
     """
 
-    def __init__(self, ctx: moderngl.Context, source: str | None = None) -> None:
+    _LIT_UNIFORMS = ("u_view_from_local", "u_clip_from_view", "u_normal_view", "u_clip_local",
+                     "u_color", "u_alpha", "u_ambient", "u_light_pos", "u_light_rgb")
+
+    def __init__(self, ctx: moderngl.Context, source: str | None = None, *,
+                 on_compile: Callable[[moderngl.Program], None] | None = None) -> None:
         self.ctx = ctx
         self._source = LIT_SOURCE if source is None else source
-        self.program = load_program(ctx, self._source)
-        self._u = {name: self.program[name] for name in (
-            "u_view_from_local", "u_clip_from_view", "u_normal_view", "u_clip_local", "u_mode",
-            "u_flat", "u_color", "u_alpha", "u_ambient", "u_light_count", "u_light_pos",
-            "u_light_rgb")}
+        self._on_compile = on_compile
+        self._lit: dict[int, tuple[moderngl.Program, dict]] = {}  # light count -> program
+        self.program, self._u = self._lit_program(0)
         self._flat: moderngl.Program | None = None  # compiled on the first flat draw
         self._uf: dict = {}
-        # mesh key -> [vbo, lit vertex array, flat vertex array or None]
-        self._meshes: dict[str, list] = {}
+        # mesh key -> (vbo, {program glo: vertex array})
+        self._meshes: dict[str, tuple[moderngl.Buffer, dict]] = {}
         quad = np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, 1], [1, 1, 1], [-1, 1, 1]],
                         dtype=np.float64)
         self._screen = Mesh("planefx:screen-quad", quad, np.tile([0.0, 0.0, 1.0], (6, 1)))
 
+    def _lit_program(self, count: int) -> tuple[moderngl.Program, dict]:
+        hit = self._lit.get(count)
+        if hit is None:
+            prog = load_program(self.ctx, self._source,
+                                fragment_defines=(f"LIGHT_COUNT {count}",))
+            if self._on_compile is not None:
+                self._on_compile(prog)
+            hit = self._lit[count] = (prog, {n: prog[n] for n in self._LIT_UNIFORMS if n in prog})
+        return hit
+
     def vao(self, mesh: Mesh, *, flat: bool = False) -> moderngl.VertexArray:
-        """The vertex array of ``mesh`` for the lit (or the flat) program, uploaded on first use."""
+        """The vertex array of ``mesh`` for the current lit (or the flat) program, uploaded on
+        first use."""
         hit = self._meshes.get(mesh.key)
         if hit is None:
             data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
-            vbo = self.ctx.buffer(data.tobytes())
-            vao = self.ctx.vertex_array(self.program, [(vbo, "3f 3f", "in_position", "in_normal")])
-            hit = self._meshes[mesh.key] = [vbo, vao, None]
-        if not flat:
-            return hit[1]
-        if hit[2] is None:
-            prog = self._flat_program()
+            hit = self._meshes[mesh.key] = (self.ctx.buffer(data.tobytes()), {})
+        vbo, vaos = hit
+        prog = self._flat_program() if flat else self.program
+        vao = vaos.get(prog.glo)
+        if vao is None:
             layout = (("3f 3f", "in_position", "in_normal") if "in_normal" in prog
-                      else ("3f 12x", "in_position"))  # the flat stage may drop the normal
-            hit[2] = self.ctx.vertex_array(prog, [(hit[0], *layout)])
-        return hit[2]
+                      else ("3f 12x", "in_position"))  # a stage may drop the normal
+            vao = vaos[prog.glo] = self.ctx.vertex_array(prog, [(vbo, *layout)])
+        return vao
 
     def _flat_program(self) -> moderngl.Program:
         if self._flat is None:
@@ -94,17 +109,21 @@ class ScenePainter:
         return len(self._meshes)
 
     def set_lights(self, frame: Frame, view: View) -> None:
-        """Upload ambient and the lights, moved into ``view``'s space (float64 → float32)."""
+        """Select the lit program for the frame's light count and upload ambient and the
+        lights, moved into ``view``'s space (float64 → float32)."""
         if len(frame.lights) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
-        pos = np.zeros((MAX_LIGHTS, 4))
-        rgb = np.zeros((MAX_LIGHTS, 3))
-        for i, light in enumerate(frame.lights):
-            pos[i] = view.view_from_world @ light.position
-            rgb[i] = np.asarray(light.color) * light.intensity
-        self._u["u_light_pos"].write(pos.astype(np.float32).tobytes())
-        self._u["u_light_rgb"].write(rgb.astype(np.float32).tobytes())
-        self._u["u_light_count"].value = len(frame.lights)
+        count = len(frame.lights)
+        self.program, self._u = self._lit_program(count)
+        if count:  # the compiler may size the arrays down to the light count (none: no arrays)
+            slots = self._u["u_light_pos"].array_length
+            pos = np.zeros((slots, 4))
+            rgb = np.zeros((slots, 3))
+            for i, light in enumerate(frame.lights):
+                pos[i] = view.view_from_world @ light.position
+                rgb[i] = np.asarray(light.color) * light.intensity
+            self._u["u_light_pos"].write(pos.astype(np.float32).tobytes())
+            self._u["u_light_rgb"].write(rgb.astype(np.float32).tobytes())
         self._u["u_ambient"].value = float(frame.ambient)
 
     def draw(self, item: DrawItem, view: View, *, alpha: float | None = None,
@@ -128,11 +147,11 @@ class ScenePainter:
         u["u_view_from_local"].write(math3d.gl_bytes(view_from_local))
         u["u_clip_from_view"].write(math3d.gl_bytes(view.clip_from_view))
         if flat is None:
-            nm = np.linalg.inv(view_from_local[:3, :3]).T
-            u["u_normal_view"].write(math3d.gl_bytes(nm))
+            if "u_normal_view" in u:  # optimised away when there are no lights
+                nm = np.linalg.inv(view_from_local[:3, :3]).T
+                u["u_normal_view"].write(math3d.gl_bytes(nm))
             u["u_color"].value = tuple(float(c) for c in item.color)
             u["u_alpha"].value = float(item.alpha if alpha is None else alpha)
-            u["u_mode"].value = 0
         else:
             u["u_flat"].value = tuple(float(c) for c in flat)
         planes = [view.clip_plane.vec4 @ m] if view.clip_plane is not None else []
@@ -162,12 +181,14 @@ class ScenePainter:
         self.vao(self._screen, flat=True).render(moderngl.TRIANGLES)
 
     def release(self) -> None:
-        for vbo, vao, flat_vao in self._meshes.values():
-            for obj in (flat_vao, vao, vbo):
-                if obj is not None:
-                    obj.release()
+        for vbo, vaos in self._meshes.values():
+            for vao in vaos.values():
+                vao.release()
+            vbo.release()
         self._meshes.clear()
-        self.program.release()
+        for prog, _ in self._lit.values():
+            prog.release()
+        self._lit.clear()
         if self._flat is not None:
             self._flat.release()
             self._flat = None

@@ -174,10 +174,11 @@ class TransparentPass(Pass):
 
     # ------------------------------------------------------------------ chain interface
     def setup(self, rc: RenderContext) -> None:
-        self._peel_painter = ScenePainter(rc.ctx, _PEEL_SOURCE)
-        prog = self._peel_painter.program
-        prog["u_opaque_depth"].value = _UNITS["opaque"]
-        prog["u_peeled_depth"].value = _UNITS["peeled"]
+        def samplers(prog: moderngl.Program) -> None:
+            prog["u_opaque_depth"].value = _UNITS["opaque"]
+            prog["u_peeled_depth"].value = _UNITS["peeled"]
+
+        self._peel_painter = ScenePainter(rc.ctx, _PEEL_SOURCE, on_compile=samplers)
         self._composite = load_program(rc.ctx, _COMPOSITE_SOURCE)
         self._composite["u_source"].value = _UNITS["source"]
         self._quad = rc.ctx.vertex_array(self._composite, [])
@@ -314,8 +315,9 @@ class TransparentPass(Pass):
         _bind(t.accum_fbo, size)
         _clear(gl.COLOR_BUFFER_BIT)
         _use_texture(_UNITS["opaque"], t.opaque_depth)
-        painter, prog = self._peel_painter, self._peel_painter.program
+        painter = self._peel_painter
         painter.set_lights(frame, view)
+        prog = painter.program
         layers = 0
         while True:
             cur = layers % 2
