@@ -1,0 +1,398 @@
+"""The desktop editor: Dear PyGui around the live pass chain.
+
+``run(project_path)`` opens a window on a project (``projects/showcase.json`` by default) and
+returns the exit code. :class:`EditorApp` is the main loop, also driven step by step by the
+GUI tests and the editor benchmark.
+
+The loop, one :meth:`EditorApp.step`: draw one GUI frame (with ``wait_for_input`` DPG blocks
+there until there is input, or until the render thread wakes it with an empty GLFW event);
+run the queued callbacks (``manual_callback_management``: in this thread, each one line
+calling an action; a ValueError becomes a message, never a crash); follow the window's size;
+upload a frame the render thread delivered (the only upload, see :mod:`editor.viewport`);
+request a new frame only when the project, the pass switches, the viewport size or the
+navigation state differ from what was last requested; refresh the panels when the state
+moved. When nothing changes, nothing is rendered and the process sleeps in DPG's wait.
+"""
+from __future__ import annotations
+
+import copy
+import ctypes
+import inspect
+import sys
+import time
+import traceback
+from collections import deque
+from pathlib import Path
+
+import dearpygui.dearpygui as dpg
+
+from . import actions
+from .render_thread import RenderThread
+from .state import AppState, RecentFiles
+from .ui import dialogs, inspector, menus, navigation, outliner, passes, tags
+from .viewport import ViewportImage, available_size, draw_overlay
+
+ROOT = Path(__file__).resolve().parent.parent
+SHOWCASE = ROOT / "projects" / "showcase.json"
+LEFT_W, RIGHT_W, STATUS_H = 290, 320, 26
+
+_KEYS = {"mvKey_Z": "z", "mvKey_Y": "y", "mvKey_S": "s", "mvKey_O": "o", "mvKey_N": "n",
+         "mvKey_D": "d", "mvKey_F": "f", "mvKey_Delete": "delete", "mvKey_Escape": "escape"}
+_BUTTONS = {"mvMouseButton_Left": "left", "mvMouseButton_Right": "right",
+            "mvMouseButton_Middle": "middle"}
+
+
+def _glfw_wake():
+    """``glfwPostEmptyEvent`` of the GLFW inside Dear PyGui (thread-safe): makes a GUI thread
+    blocked in ``glfwWaitEvents`` draw a frame."""
+    import dearpygui._dearpygui as core
+    fn = ctypes.CDLL(core.__file__).glfwPostEmptyEvent
+    fn.restype = None
+    return fn
+
+
+class EditorApp:
+    """The editor window over ``state``. ``wait_for_input``: block between GUI frames until
+    something happens (the real editor); tests and benchmarks may drive :meth:`step` with it
+    on too, the render thread and :meth:`wake` keep the loop moving. ``size`` is the window
+    (width, height) in pixels."""
+
+    def __init__(self, state: AppState, *, wait_for_input: bool = True,
+                 size: tuple[int, int] = (1280, 800), samples: int = 4):
+        self.state = state
+        self.state.view.samples = samples
+        self.wait_for_input = wait_for_input
+        self.size = size
+        self.nav = navigation.Navigator(state)
+        self.thread: RenderThread | None = None
+        self.image: ViewportImage | None = None
+        self.frames_shown = 0
+        self.shown_times: deque[float] = deque(maxlen=120)
+        self.last_result = None
+        self._arity: dict[object, int] = {}
+        self._requested = None  # (project, disabled, size) of the last request
+        self._seq = 0
+        self._synced_version = -1
+        self._keys = {"outliner": None, "inspector": None, "passes": None, "recent": None}
+        self._awake = 0
+        self._wake = None
+        self._title = None
+
+    # -- set-up
+
+    def setup(self) -> "EditorApp":
+        dpg.create_context()
+        dpg.configure_app(manual_callback_management=True, wait_for_input=self.wait_for_input)
+        dpg.add_texture_registry(tag=tags.TEXTURE_REGISTRY)
+        self._build()
+        dpg.create_viewport(title=self.state.title, width=self.size[0], height=self.size[1],
+                            x_pos=0, y_pos=0, disable_close=True)
+        dpg.set_exit_callback(lambda: actions.guarded(self.state, "quit"))
+        dpg.setup_dearpygui()
+        dpg.show_viewport()
+        dpg.set_primary_window(tags.MAIN_WINDOW, True)
+        self._wake = _glfw_wake()
+        self.thread = RenderThread(samples=self.state.view.samples, make_passes=self._plugins,
+                                   wake=self._wake).start()
+        self.state.pass_names = list(self.thread.pass_names)
+        self.state.pass_problems = [str(p) for p in
+                                    (*actions.plugin_registry().problems, *self.thread.problems)]
+        return self
+
+    def _plugins(self):
+        """Every discovered plugin pass, built in the render thread. They are made switched
+        off; each frame then carries the project's settings (:func:`actions.frame_plugins`)."""
+        reg = actions.plugin_registry()
+        settings = {name: {"enabled": False} for name in reg.names()}
+        try:
+            return reg.instantiate(settings)
+        except ValueError as e:
+            return [], [str(e)]
+
+    def _build(self) -> None:
+        st = self.state
+        with dpg.window(tag=tags.MAIN_WINDOW, no_scrollbar=True):
+            menus.build(st)
+            with dpg.group(horizontal=True):
+                with dpg.child_window(tag=tags.LEFT_PANEL, width=LEFT_W, height=-STATUS_H):
+                    dpg.add_text("Outliner", color=(150, 190, 255))
+                    outliner.build_toolbar(st, tags.LEFT_PANEL)
+                    dpg.add_child_window(tag=tags.OUTLINER, height=210)
+                    dpg.add_group(tag=tags.INSPECTOR)
+                with dpg.child_window(tag=tags.VIEWPORT_WINDOW, width=-RIGHT_W - 8,
+                                      height=-STATUS_H, no_scrollbar=True, border=False):
+                    with dpg.drawlist(width=16, height=16, tag=tags.VIEWPORT_DRAWLIST):
+                        dpg.add_draw_layer(tag=tags.VIEWPORT_IMAGE_LAYER)
+                        dpg.add_draw_layer(tag=tags.VIEWPORT_OVERLAY)
+                with dpg.child_window(tag=tags.RIGHT_PANEL, width=RIGHT_W, height=-STATUS_H):
+                    dpg.add_group(tag=tags.PASS_PANEL)
+            with dpg.group(horizontal=True, tag=tags.STATUS_BAR):
+                dpg.add_text("", tag=tags.FPS_TEXT, color=(150, 220, 150))
+                dpg.add_text("", tag=tags.STATUS_TEXT)
+        self.image = ViewportImage()
+        dialogs.build(st)
+        with dpg.handler_registry(tag=tags.GLOBAL_HANDLERS):
+            dpg.add_mouse_click_handler(callback=lambda s, a: self._press(a))
+            dpg.add_mouse_release_handler(callback=lambda s, a: self.nav.release())
+            dpg.add_mouse_move_handler(callback=lambda s, a: self.nav.move(self._local()))
+            dpg.add_mouse_wheel_handler(callback=lambda s, a: self._wheel(a))
+            dpg.add_key_press_handler(callback=lambda s, a: self._key(a))
+
+    # -- input (GUI-only glue: positions and modifiers, then an action)
+
+    def _local(self) -> tuple[float, float]:
+        """Mouse position in viewport-render pixels (drawlist pixels scaled to the render)."""
+        mx, my = dpg.get_mouse_pos(local=False)
+        x0, y0 = dpg.get_item_rect_min(tags.VIEWPORT_DRAWLIST)
+        dw, dh = self.image.display_px
+        rw, rh = self.state.view.size_px
+        return (mx - x0) * rw / max(dw, 1), (my - y0) * rh / max(dh, 1)
+
+    def _modal_open(self) -> bool:
+        return any(dpg.is_item_shown(t) for t in (
+            tags.OPEN_DIALOG, tags.SAVE_AS_DIALOG, tags.IMPORT_DIALOG, tags.EXPORT_WINDOW,
+            tags.PROMPT_WINDOW, tags.MESSAGE_WINDOW))
+
+    def _press(self, button) -> None:
+        if self._modal_open() or not dpg.is_item_hovered(tags.VIEWPORT_WINDOW):
+            return
+        name = next((v for k, v in _BUTTONS.items() if getattr(dpg, k) == button), None)
+        if name is not None:
+            self.nav.press(name, self._local(), shift=dpg.is_key_down(dpg.mvKey_LShift)
+                           or dpg.is_key_down(dpg.mvKey_RShift))
+
+    def _wheel(self, steps) -> None:
+        if not self._modal_open() and dpg.is_item_hovered(tags.VIEWPORT_WINDOW):
+            self.nav.wheel(steps, self._local())
+
+    def _key(self, key) -> None:
+        if self._modal_open() or self._typing():
+            return
+        name = next((v for k, v in _KEYS.items() if getattr(dpg, k) == key), None)
+        ctrl = dpg.is_key_down(dpg.mvKey_LControl) or dpg.is_key_down(dpg.mvKey_RControl)
+        shift = dpg.is_key_down(dpg.mvKey_LShift) or dpg.is_key_down(dpg.mvKey_RShift)
+        action = navigation.shortcut(name, ctrl=ctrl, shift=shift) if name else None
+        if action is not None:
+            action(self.state)
+
+    def _typing(self) -> bool:
+        """Is a text or number field being edited (so keys belong to it)?"""
+        for panel in (tags.INSPECTOR, tags.PASS_PANEL):
+            for item in _descendants(panel):
+                if dpg.get_item_type(item).endswith(("mvInputText", "mvInputFloat",
+                                                     "mvInputFloatMulti", "mvInputInt",
+                                                     "mvInputIntMulti")) \
+                        and dpg.is_item_active(item):
+                    return True
+        return False
+
+    # -- the loop
+
+    def wake(self) -> None:
+        """Make the next :meth:`step` return without waiting for input."""
+        if self._wake is not None:
+            self._wake()
+
+    def step(self) -> None:
+        """One turn of the loop (see the module docstring)."""
+        if self._awake > 0:
+            self._awake -= 1
+            self.wake()
+        dpg.render_dearpygui_frame()
+        active = self._run_callbacks()
+        active |= self._follow_size()
+        active |= self._deliver()
+        self._request()
+        if self.state.version != self._synced_version or active:
+            self._refresh()
+            self._awake = max(self._awake, 2)
+
+    def _run_callbacks(self) -> bool:
+        return self.run_jobs(dpg.get_callback_queue() or [])
+
+    def run_jobs(self, jobs) -> bool:
+        """Run DPG callback jobs ``[callback, sender, app_data, user_data]``, each with as
+        many arguments as it takes; a ValueError, TypeError or KeyError becomes a message."""
+        for job in jobs:
+            cb = job[0]
+            if cb is None:
+                continue
+            n = self._arity.get(cb)
+            if n is None:
+                n = self._arity[cb] = len(inspect.signature(cb).parameters)
+            try:
+                cb(*job[1:1 + n])
+            except (ValueError, TypeError, KeyError) as e:
+                self.state.tell(str(e))
+            except Exception as e:  # a bug must not take the user's work with it
+                traceback.print_exc()
+                self.state.tell(f"internal error: {type(e).__name__}: {e}")
+        return bool(jobs)
+
+    def _follow_size(self) -> bool:
+        w, h = dpg.get_item_rect_size(tags.VIEWPORT_WINDOW)
+        if w <= 0 or h <= 0:
+            return False
+        display = available_size((w, h - 4))
+        if display == self.image.display_px:
+            return False
+        self.image.fit(display)
+        self.state.view.size_px = display
+        self.state.changed()
+        return True
+
+    def render_size(self) -> tuple[int, int]:
+        """The size frames are rendered at now (reduced while navigating)."""
+        w, h = self.state.view.size_px
+        if self.state.view.navigating and self.state.view.nav_scale < 1.0:
+            s = self.state.view.nav_scale
+            return max(16, round(w * s)), max(16, round(h * s))
+        return w, h
+
+    def _request(self) -> None:
+        st = self.state
+        for req in st.exports:
+            try:
+                frame = actions.render_frame(st.project, req.size_px)
+            except Exception as e:
+                st.tell(f"{req.path}: cannot export ({e})")
+                continue
+            self.thread.export(frame, req.path, samples=req.samples)
+            st.status = f"exporting {req.path.name} at {req.size_px[0]}x{req.size_px[1]}..."
+        st.exports.clear()
+        size = self.render_size()
+        key = (st.project, frozenset(st.disabled_passes), size)
+        if self._requested is not None and self._requested == key:
+            return
+        self._requested = (copy.deepcopy(st.project), key[1], size)
+        try:
+            frame = actions.render_frame(st.project, size)
+        except Exception as e:  # e.g. a mesh file deleted behind our back
+            st.tell(f"cannot build the frame: {e}")
+            return
+        self._seq += 1
+        self.thread.request(frame, disabled=st.disabled_passes, tag=self._seq)
+
+    def _deliver(self) -> bool:
+        active = False
+        for done in self.thread.take_exports():
+            self.state.status = (f"exported {done.path} ({done.size_px[0]}x{done.size_px[1]})"
+                                 if done.error is None else "")
+            if done.error is not None:
+                self.state.tell(f"{done.path}: export failed: {done.error}")
+            active = True
+        for note in self.thread.take_notes():
+            self.state.tell(note)
+            active = True
+        res = self.thread.take()
+        if res is None:
+            return active
+        if res.error is not None:
+            self.state.tell(f"rendering failed: {res.error}")
+            return True
+        self._awake = max(self._awake, self.image.show(res.image))
+        self.last_result = res
+        self.frames_shown += 1
+        self.shown_times.append(time.perf_counter())
+        self.state.stats = res.stats
+        return True
+
+    @property
+    def fps(self) -> float:
+        """Frames shown per second over the last second (0 when idle)."""
+        now = time.perf_counter()
+        recent = [t for t in self.shown_times if now - t <= 1.0]
+        if len(recent) < 2:
+            return 0.0
+        return (len(recent) - 1) / max(recent[-1] - recent[0], 1e-9)
+
+    def _refresh(self) -> None:
+        st = self.state
+        keys = {"outliner": outliner.key(st), "inspector": (st.selection, _inspector_key(st)),
+                "passes": passes.key(st), "recent": tuple(st.recent.files)}
+        if keys["outliner"] != self._keys["outliner"]:
+            outliner.build(st)
+        outliner.sync(st)
+        if keys["inspector"] != self._keys["inspector"]:
+            inspector.build(st)
+        else:
+            inspector.sync(st)
+        if keys["passes"] != self._keys["passes"]:
+            passes.build(st)
+        else:
+            passes.sync(st)
+        if keys["recent"] != self._keys["recent"]:
+            menus.build_recent(st)
+        self._keys = keys
+        menus.sync(st)
+        dialogs.present(st)
+        handles = (navigation.light_handles(st, st.view.size_px)
+                   if st.view.show_light_handles else [])
+        draw_overlay(handles, st.selection.name if st.selection.kind == "light" else None,
+                     self.image.display_px, st.view.size_px)
+        s = st.stats
+        frame = f"{s.frame_ms:.0f} ms/frame at {s.width}x{s.height}" if s is not None else ""
+        dpg.set_value(tags.FPS_TEXT, frame)
+        dpg.set_value(tags.STATUS_TEXT, st.status)
+        if st.title != self._title:
+            self._title = st.title
+            dpg.set_viewport_title(st.title)
+        self._synced_version = st.version
+
+    @property
+    def running(self) -> bool:
+        return dpg.is_dearpygui_running() and not self.state.quit_requested
+
+    def close(self) -> None:
+        if self.thread is not None:
+            self.thread.stop()
+            self.thread = None
+        dpg.destroy_context()
+
+    def run(self) -> int:
+        try:
+            while self.running:
+                self.step()
+        finally:
+            self.close()
+        return 0
+
+
+def _inspector_key(state: AppState) -> tuple:
+    """What rebuilds the inspector (beyond the selection): the selected object's flags and
+    mesh kind, which change its set of widgets."""
+    obj = state.selected_object
+    if obj is None:
+        return ()
+    return (obj.name, obj.mirror, obj.shadow_receiver, obj.mesh.primitive, obj.mesh.file)
+
+
+def _descendants(item):
+    for child in dpg.get_item_children(item, 1) or []:
+        yield child
+        yield from _descendants(child)
+
+
+def make_state(project_path: Path | None, recent: RecentFiles | None = None) -> AppState:
+    """The state the editor starts with: ``project_path`` opened (the showcase by default); a
+    file that does not load gives a new project and the loader's message."""
+    state = AppState(project=actions.starter_project(),
+                     recent=recent if recent is not None else RecentFiles.load())
+    state.saved = copy.deepcopy(state.project)
+    path = Path(project_path) if project_path is not None else SHOWCASE
+    actions.open_project(state, path)
+    state.view.samples = 4
+    return state
+
+
+def run(project_path: Path | None = None) -> int:
+    """Open the editor on ``project_path`` (None: the bundled showcase); returns the exit
+    code when the window closes."""
+    app = EditorApp(make_state(project_path))
+    try:
+        app.setup()
+    except Exception as e:
+        print(f"planefx: cannot open the editor: {e}", file=sys.stderr)
+        dpg.destroy_context()
+        return 1
+    return app.run()

@@ -1,0 +1,80 @@
+"""The menu bar: File, Edit, Add, View, Help. Items show their shortcuts; each callback is one
+action (guarded by the unsaved-changes prompt where work could be lost)."""
+from __future__ import annotations
+
+import dearpygui.dearpygui as dpg
+
+from .. import actions
+from ..scene import PRIMITIVES
+from ..state import AppState
+from . import tags
+
+
+def build(state: AppState) -> None:
+    with dpg.menu_bar(tag=tags.MENU_BAR):
+        with dpg.menu(label="File"):
+            dpg.add_menu_item(label="New", shortcut="Ctrl+N",
+                              callback=lambda: actions.guarded(state, "new"))
+            dpg.add_menu_item(label="Open...", shortcut="Ctrl+O",
+                              callback=lambda: actions.request_dialog(state, "open"))
+            dpg.add_menu(label="Open Recent", tag=tags.MENU_RECENT)
+            dpg.add_separator()
+            dpg.add_menu_item(label="Save", shortcut="Ctrl+S",
+                              callback=lambda: actions.save(state))
+            dpg.add_menu_item(label="Save As...", shortcut="Ctrl+Shift+S",
+                              callback=lambda: actions.request_dialog(state, "save_as"))
+            dpg.add_separator()
+            dpg.add_menu_item(label="Import Mesh...",
+                              callback=lambda: actions.request_dialog(state, "import"))
+            dpg.add_menu_item(label="Export PNG...",
+                              callback=lambda: actions.request_dialog(state, "export"))
+            dpg.add_separator()
+            dpg.add_menu_item(label="Quit", callback=lambda: actions.guarded(state, "quit"))
+        with dpg.menu(label="Edit"):
+            dpg.add_menu_item(label="Undo", tag=tags.MENU_UNDO, shortcut="Ctrl+Z",
+                              callback=lambda: actions.undo(state))
+            dpg.add_menu_item(label="Redo", tag=tags.MENU_REDO, shortcut="Ctrl+Shift+Z",
+                              callback=lambda: actions.redo(state))
+            dpg.add_separator()
+            dpg.add_menu_item(label="Duplicate", shortcut="Ctrl+D",
+                              callback=lambda: actions.duplicate_selected(state))
+            dpg.add_menu_item(label="Delete", shortcut="Del",
+                              callback=lambda: actions.delete_selected(state))
+        with dpg.menu(label="Add"):
+            for prim in PRIMITIVES:
+                dpg.add_menu_item(label=prim.capitalize(), user_data=prim,
+                                  callback=lambda s, a, u: actions.add_primitive(state, u))
+            dpg.add_separator()
+            dpg.add_menu_item(label="Point Light",
+                              callback=lambda: actions.add_light(state, False))
+            dpg.add_menu_item(label="Directional Light",
+                              callback=lambda: actions.add_light(state, True))
+            dpg.add_menu_item(label="Mesh File...",
+                              callback=lambda: actions.request_dialog(state, "import"))
+        with dpg.menu(label="View"):
+            dpg.add_menu_item(label="Frame the Scene", shortcut="F",
+                              callback=lambda: actions.frame_scene(state))
+            dpg.add_menu_item(label="Light Handles", check=True, tag=tags.MENU_LIGHT_HANDLES,
+                              callback=lambda s, a: actions.show_light_handles(state, a))
+        with dpg.menu(label="Help"):
+            dpg.add_menu_item(label="Mouse and Keys...",
+                              callback=lambda: dpg.show_item(tags.HELP_WINDOW))
+
+
+def sync(state: AppState) -> None:
+    """Undo/redo labels, the light-handles check, the recent files."""
+    h = state.history
+    dpg.configure_item(tags.MENU_UNDO, label=f"Undo {h.undo_label}" if h.undo_label else "Undo",
+                       enabled=bool(h.undo))
+    dpg.configure_item(tags.MENU_REDO, label=f"Redo {h.redo_label}" if h.redo_label else "Redo",
+                       enabled=bool(h.redo))
+    dpg.set_value(tags.MENU_LIGHT_HANDLES, state.view.show_light_handles)
+
+
+def build_recent(state: AppState) -> None:
+    dpg.delete_item(tags.MENU_RECENT, children_only=True)
+    if not state.recent.files:
+        dpg.add_menu_item(label="(none)", enabled=False, parent=tags.MENU_RECENT)
+    for path in state.recent.files:
+        dpg.add_menu_item(label=str(path), parent=tags.MENU_RECENT, user_data=path,
+                          callback=lambda s, a, u: actions.guarded(state, "open", u))

@@ -1,0 +1,84 @@
+"""The outliner: the camera, the lights and the objects; select, add, import, duplicate,
+delete (renaming is the inspector's name field).
+
+:func:`build` lists the project under :data:`tags.OUTLINER`; call it again when the set of
+names or the selection changes (:func:`key` says when).
+"""
+from __future__ import annotations
+
+import dearpygui.dearpygui as dpg
+
+from .. import actions
+from ..scene import PRIMITIVES
+from ..state import AppState, Selection
+from . import tags
+
+
+def key(state: AppState) -> tuple:
+    """Changes exactly when the outliner must be rebuilt."""
+    p = state.project
+    return (tuple((o.name, o.mirror, o.shadow_receiver, o.material.alpha < 1.0)
+                  for o in p.objects),
+            tuple((li.name, li.directional) for li in p.lights), state.selection)
+
+
+def _badges(obj) -> str:
+    marks = [m for m, on in (("mirror", obj.mirror), ("receiver", obj.shadow_receiver),
+                             ("transparent", obj.material.alpha < 1.0 and not obj.mirror)) if on]
+    return f"  [{', '.join(marks)}]" if marks else ""
+
+
+def build_toolbar(state: AppState, parent) -> None:
+    """Add / import / duplicate / delete buttons above the list."""
+    with dpg.group(horizontal=True, parent=parent):
+        add = dpg.add_button(label="Add...")
+        with dpg.popup(add, mousebutton=dpg.mvMouseButton_Left):
+            for prim in PRIMITIVES:
+                dpg.add_menu_item(label=prim, user_data=prim,
+                                  callback=lambda s, a, u: actions.add_primitive(state, u))
+            dpg.add_separator()
+            dpg.add_menu_item(label="point light",
+                              callback=lambda: actions.add_light(state, False))
+            dpg.add_menu_item(label="directional light",
+                              callback=lambda: actions.add_light(state, True))
+        dpg.add_button(label="Import...",
+                       callback=lambda: actions.request_dialog(state, "import"))
+        dpg.add_button(label="Dup", callback=lambda: actions.duplicate_selected(state))
+        dpg.add_button(label="Del", callback=lambda: actions.delete_selected(state))
+
+
+_rows: dict[int, Selection] = {}  # selectable item -> what it stands for
+
+
+def build(state: AppState) -> None:
+    """(Re)build the list."""
+    dpg.delete_item(tags.OUTLINER, children_only=True)
+    _rows.clear()
+    sel = state.selection
+    with dpg.group(parent=tags.OUTLINER):
+        row = dpg.add_selectable(label="Camera", default_value=sel.kind == "camera",
+                                 callback=lambda: actions.select(state, "camera"))
+        _rows[row] = Selection("camera")
+        dpg.add_text("Lights", color=(150, 190, 255))
+        for li in state.project.lights:
+            kind = "directional" if li.directional else "point"
+            row = dpg.add_selectable(label=f"  {li.name}  ({kind})",
+                                     default_value=sel == Selection("light", li.name),
+                                     user_data=li.name,
+                                     callback=lambda s, a, u: actions.select(state, "light", u))
+            _rows[row] = Selection("light", li.name)
+        dpg.add_text("Objects", color=(150, 190, 255))
+        for obj in state.project.objects:
+            row = dpg.add_selectable(label=f"  {obj.name}{_badges(obj)}",
+                                     default_value=sel == Selection("object", obj.name),
+                                     user_data=obj.name,
+                                     callback=lambda s, a, u: actions.select(state, "object", u))
+            _rows[row] = Selection("object", obj.name)
+        if not state.project.objects:
+            dpg.add_text("  (none: Add... or Import...)", color=(150, 150, 150))
+
+
+def sync(state: AppState) -> None:
+    """Highlight exactly the selected row (a click on the selected row toggles it off in DPG)."""
+    for row, what in _rows.items():
+        dpg.set_value(row, what == state.selection)

@@ -1,0 +1,90 @@
+"""The editor's render thread, headless (its own EGL context, no window): on-demand frames,
+latest-request-wins, exports through the `planefx render` path, errors that do not kill it."""
+from __future__ import annotations
+
+import dataclasses
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from editor import actions
+from editor.project import load_project
+from editor.render_thread import RenderThread
+from passes.frame import Light
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture
+def thread():
+    wakes = []
+    t = RenderThread(samples=4, wake=lambda: wakes.append(1)).start()
+    t.wakes = wakes
+    yield t
+    t.stop()
+
+
+@pytest.fixture(scope="module")
+def project():
+    return load_project(ROOT / "projects" / "showcase.json")
+
+
+def _cpu_seconds(thread: RenderThread) -> float:
+    return time.clock_gettime(time.pthread_getcpuclockid(thread._thread.ident))
+
+
+def test_a_request_gives_the_renderer_s_image_and_stats(thread, project, make_renderer):
+    frame = actions.render_frame(project, (96, 64))
+    thread.request(frame, tag="a")
+    res = thread.wait()
+    assert res is not None and res.error is None and res.tag == "a"
+    assert res.image.shape == (64, 96, 3) and res.image.dtype == np.uint8
+    assert [r.name for r in res.stats.passes][:3] == ["opaque", "reflection", "shadow"]
+    assert thread.wakes  # the GUI was woken
+    direct, _ = make_renderer(samples=4).render(frame)
+    assert np.array_equal(res.image, direct)
+
+
+def test_latest_request_wins_and_nothing_renders_without_requests(thread, project):
+    frames = [actions.render_frame(project, (80, 48 + i)) for i in range(6)]
+    for i, f in enumerate(frames):
+        thread.request(f, tag=i)
+    assert thread.wait_idle()
+    res = thread.take()
+    assert res.tag == 5 and res.image.shape[0] == 53
+    assert thread.frames_rendered <= 3  # the first may have started; the rest were replaced
+    done = thread.frames_rendered
+    cpu = _cpu_seconds(thread)
+    thread._thread.join(timeout=0.3)  # nothing asked for: it must block, not spin
+    assert thread.frames_rendered == done and thread.idle
+    assert _cpu_seconds(thread) - cpu < 0.02
+
+
+def test_export_writes_the_planefx_render_image(thread, project, tmp_path, make_renderer):
+    frame = actions.render_frame(project, (120, 80))
+    thread.export(frame, tmp_path / "out.png", samples=0)
+    assert thread.wait_idle()
+    [done] = thread.take_exports()
+    assert done.error is None and done.size_px == (120, 80)
+    png = np.asarray(Image.open(tmp_path / "out.png").convert("RGB"))
+    direct, _ = make_renderer(samples=0).render(frame)
+    assert np.array_equal(png, direct)
+    assert thread.samples == 4  # the viewport keeps its MSAA
+    thread.export(frame, tmp_path / "missing" / "out.png")
+    assert thread.wait_idle()
+    [failed] = thread.take_exports()
+    assert "no such directory" in failed.error and not (tmp_path / "missing").exists()
+
+
+def test_a_frame_that_fails_is_reported_and_the_thread_lives_on(thread, project):
+    frame = actions.render_frame(project, (64, 48))
+    lights = [Light(position=np.array([0.0, 5.0, float(i), 1.0])) for i in range(40)]
+    thread.request(dataclasses.replace(frame, lights=lights))
+    bad = thread.wait()
+    assert bad.image is None and "at most 16 lights" in bad.error
+    thread.request(frame)
+    good = thread.wait()
+    assert good.error is None and good.image.shape == (48, 64, 3)

@@ -1,0 +1,133 @@
+"""GUI test fixtures: a display (the one in $DISPLAY when it answers, else a private Xvfb
+started with -displayfd and killed afterwards), one editor window for the module, and helpers
+to let the loop settle and to screenshot the viewport. Screenshots go to artifacts/gui/.
+
+Dear PyGui's GLX context cannot be made current in a thread where an EGL context is current
+(X error BadAccess), and the shared ``gl_ctx`` fixture makes one current in the main thread
+for the rest of the session. So the GUI tests run first (:func:`pytest_collection_modifyitems`)
+and the window fixture refuses, with that reason, to start after an EGL context."""
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from xserver import Xvfb, screenshot, usable_display
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+ARTIFACTS = ROOT / "artifacts" / "gui"
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Run the GUI tests before every other test (see the module docstring)."""
+    gui = [item for item in items if HERE in Path(str(item.path)).resolve().parents]
+    if gui:
+        rest = [item for item in items if item not in gui]
+        items[:] = gui + rest
+
+
+def _egl_context_current() -> bool:
+    import ctypes
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+    except OSError:
+        return False
+    egl.eglGetCurrentContext.restype = ctypes.c_void_p
+    return bool(egl.eglGetCurrentContext())
+
+
+@pytest.fixture(scope="session")
+def display():
+    current = os.environ.get("DISPLAY")
+    if usable_display(current):
+        yield current
+        return
+    server = Xvfb()
+    os.environ["DISPLAY"] = server.display
+    try:
+        yield server.display
+    finally:
+        server.stop()
+        if current is None:
+            os.environ.pop("DISPLAY", None)
+        else:
+            os.environ["DISPLAY"] = current
+
+
+class Driver:
+    """Drives an :class:`editor.app.EditorApp` like a user would, and looks at the screen."""
+
+    def __init__(self, app, display: str):
+        self.app, self.display = app, display
+
+    def settle(self, timeout: float = 60.0, steps_after: int = 3) -> None:
+        """Step until the frame for the current state is on screen."""
+        import time
+        app = self.app
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            app.wake()
+            app.step()
+            res = app.last_result
+            if (app.thread.idle and app._requested is not None and res is not None
+                    and res.tag == app._seq
+                    and res.image.shape[1::-1] == tuple(app.render_size())):
+                break
+        else:
+            raise AssertionError("the viewport did not settle")
+        for _ in range(steps_after):
+            app.wake()
+            app.step()
+
+    def viewport_rect(self) -> tuple[int, int, int, int]:
+        import dearpygui.dearpygui as dpg
+        from editor.ui import tags
+        x, y = (int(v) for v in dpg.get_item_rect_min(tags.VIEWPORT_DRAWLIST))
+        w, h = self.app.image.display_px
+        return x, y, w, h
+
+    def shot(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(whole screen, viewport part) now; keeps ``artifacts/gui/<name>.xwd`` and ``.png``."""
+        from PIL import Image
+        screen = screenshot(self.display, ARTIFACTS / f"{name}.xwd")
+        Image.fromarray(screen).save(ARTIFACTS / f"{name}.png")
+        x, y, w, h = self.viewport_rect()
+        return screen, screen[y:y + h, x:x + w]
+
+    def click(self, item, app_data=None) -> None:
+        """Drive ``item``'s registered callback as DPG would after a user edit: the widget's
+        value is set first, then its callback gets (sender, app_data, user_data)."""
+        import dearpygui.dearpygui as dpg
+        if app_data is not None:
+            dpg.set_value(item, app_data)
+        cb = dpg.get_item_callback(item)
+        assert cb is not None, f"item {item!r} has no callback"
+        self.app.run_jobs([[cb, item, app_data, dpg.get_item_user_data(item)]])
+
+
+@pytest.fixture(scope="module")
+def editor(display, tmp_path_factory):
+    """The editor on a copy of the showcase (so saving never touches the repository)."""
+    from editor.app import EditorApp, make_state
+    from editor.state import RecentFiles
+    if _egl_context_current():
+        pytest.fail("an EGL context is current in this thread, so Dear PyGui's GLX context "
+                    "cannot be: run the GUI tests before GL tests (tests/gui/conftest.py "
+                    "orders them first) or in their own pytest process")
+    work = tmp_path_factory.mktemp("gui")
+    project = work / "showcase.json"
+    shutil.copy(ROOT / "projects" / "showcase.json", project)
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    state = make_state(project, RecentFiles(path=work / "recent.json"))
+    app = EditorApp(state, size=(1280, 800)).setup()
+    drv = Driver(app, display)
+    drv.work = work
+    drv.settle()
+    try:
+        yield drv
+    finally:
+        app.close()
