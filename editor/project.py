@@ -13,13 +13,13 @@ import difflib
 import json
 import math
 import os
-import re
 import tempfile
 from pathlib import Path
 from typing import Any, Callable, NoReturn
 
 import numpy as np
 
+from passes.jsonpath import child as _child
 from passes.lit import MAX_LIGHTS
 from passes.math3d import DegenerateError
 
@@ -54,13 +54,6 @@ class ProjectError(ValueError):
 
 # --- a path-tracking validator --------------------------------------------------------------
 
-_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-
-
-def _child(path: str, key: str | int) -> str:
-    if isinstance(key, int):
-        return f"{path}[{key}]"
-    return f"{path}.{key}" if _IDENT.match(key) else f"{path}[{json.dumps(key)}]"
 
 
 def _kind(value: Any) -> str:

@@ -32,7 +32,6 @@ import inspect
 import json
 import math
 import os
-import re
 import sys
 import traceback
 import types
@@ -46,6 +45,7 @@ import numpy as np
 from .base import Pass
 from .chain import ChainError, PassReport, order_passes
 from .frame import Frame
+from .jsonpath import child as _child
 from .renderer import BUILTIN_PASS_NAMES
 
 ENTRY_POINT_GROUP = "planefx.passes"
@@ -82,13 +82,6 @@ class PluginSettingsError(ValueError):
         super().__init__(f"{json_path}: {reason}")
 
 
-_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-
-
-def _child(path: str, key: str | int) -> str:
-    if isinstance(key, int):
-        return f"{path}[{key}]"
-    return f"{path}.{key}" if _IDENT.match(key) else f"{path}[{json.dumps(key)}]"
 
 
 def _show(v: Any) -> str:
