@@ -76,3 +76,18 @@ def test_gl_bytes_is_column_major_float32():
 def test_degenerate_inputs_raise_degenerate_error(call):
     with pytest.raises(math3d.DegenerateError):
         call()
+
+
+@given(vec3, vec3, st.floats(10, 120), st.floats(0.2, 5), st.floats(1e-2, 1), st.floats(2, 1e3))
+def test_agrees_with_pyrr(eye, target, fov_deg, aspect, near, far):
+    """An independent implementation: pyrr stores row-vector matrices, ours act on columns."""
+    import pyrr
+    up = np.array([0.0, 1.0, 0.0])
+    f = target - eye
+    assume(np.linalg.norm(f) > 1e-2 and np.linalg.norm(np.cross(f, up)) > 1e-2 * np.linalg.norm(f))
+    ours = math3d.look_at(eye, target, up)
+    theirs = pyrr.matrix44.create_look_at(eye, target, up).T
+    assert np.allclose(ours, theirs, atol=1e-9 * (1 + np.abs(eye).max()))
+    p = pyrr.matrix44.create_perspective_projection(fov_deg, aspect, near, far).T
+    assert np.allclose(math3d.perspective(math.radians(fov_deg), aspect, near, far), p,
+                       rtol=1e-12, atol=1e-12)
