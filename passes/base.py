@@ -81,25 +81,35 @@ class View:
         None when none of the convex hull's part in front of the near plane is on screen.
         Points behind the eye make the whole screen the answer (conservative), unless all of
         them are behind the near plane (then None)."""
+        return self.screen_rects(np.asarray(points, dtype=np.float64)[None])[0]
+
+    def screen_rects(self, points) -> list[tuple[int, int, int, int] | None]:
+        """:meth:`screen_rect` of each of M point sets at once: ``points`` (M, N, 3)."""
         m = self.clip_from_world
         clip = np.asarray(points, dtype=np.float64) @ m[:, :3].T + m[:, 3]
         w, h = self.size_px
-        cw = clip[:, 3]
-        if (clip[:, 2] < -cw).all():
-            return None
-        if (cw <= 1e-9).any():
-            return 0, 0, w, h
-        ndc = clip[:, :2] / cw[:, None]
-        lo, hi = ndc.min(axis=0).tolist(), ndc.max(axis=0).tolist()
-        if hi[0] < -1 or hi[1] < -1 or lo[0] > 1 or lo[1] > 1:
-            return None
-        x0 = max(0, math.floor((lo[0] + 1) / 2 * w) - 1)
-        y0 = max(0, math.floor((lo[1] + 1) / 2 * h) - 1)
-        x1 = min(w, math.ceil((hi[0] + 1) / 2 * w) + 1)
-        y1 = min(h, math.ceil((hi[1] + 1) / 2 * h) + 1)
-        if x1 <= x0 or y1 <= y0:
-            return None
-        return x0, y0, x1 - x0, y1 - y0
+        cw = clip[..., 3]
+        behind_near = (clip[..., 2] < -cw).all(axis=1)
+        behind_eye = (cw <= 1e-9).any(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ndc = clip[..., :2] / cw[..., None]
+        lo, hi = ndc.min(axis=1), ndc.max(axis=1)
+        off = (hi < -1).any(axis=1) | (lo > 1).any(axis=1)
+        x0 = np.maximum(0, np.floor((lo[:, 0] + 1) / 2 * w) - 1)
+        y0 = np.maximum(0, np.floor((lo[:, 1] + 1) / 2 * h) - 1)
+        x1 = np.minimum(w, np.ceil((hi[:, 0] + 1) / 2 * w) + 1)
+        y1 = np.minimum(h, np.ceil((hi[:, 1] + 1) / 2 * h) + 1)
+        out = []
+        for i in range(len(clip)):
+            if behind_near[i]:
+                out.append(None)
+            elif behind_eye[i]:
+                out.append((0, 0, w, h))
+            elif off[i] or x1[i] <= x0[i] or y1[i] <= y0[i]:
+                out.append(None)
+            else:
+                out.append((int(x0[i]), int(y0[i]), int(x1[i] - x0[i]), int(y1[i] - y0[i])))
+        return out
 
 
 def intersect_rects(a, b):

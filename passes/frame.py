@@ -97,6 +97,17 @@ class DrawItem:
         return p.min(axis=0), p.max(axis=0)
 
 
+_BOX = np.array([[(i >> 2) & 1, (i >> 1) & 1, i & 1] for i in range(8)], dtype=bool)
+
+
+def box_corners(items: list[DrawItem]) -> np.ndarray:
+    """``(M, 8, 4)`` homogeneous corners of the items' world bounding boxes."""
+    lo = np.array([it.bounds[0] for it in items]).reshape(-1, 3)
+    hi = np.array([it.bounds[1] for it in items]).reshape(-1, 3)
+    c = np.where(_BOX[None], hi[:, None], lo[:, None])
+    return np.concatenate([c, np.ones((*c.shape[:2], 1))], axis=2)
+
+
 @dataclass(frozen=True)
 class Light:
     """``position`` homogeneous (4,): w = 1 a point light at xyz; w = 0 directional, xyz

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import math3d
 from .base import STENCIL_MIRROR_BIT, Pass, RenderContext, View, intersect_rects
-from .frame import DrawItem, Frame, Plane
+from .frame import DrawItem, Frame, Plane, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .rules import mirror_faces_eye, plane_of
 
@@ -109,15 +109,15 @@ class ReflectionPass(Pass):
         boxes: wholly behind the mirror plane, or (with a scissor) mirrored wholly outside the
         mirror's screen rectangle. They are not drawn in the reflection (they still cast
         shadows there: the shadow pass takes its casters from the whole frame)."""
+        corners = box_corners(frame.items)
+        behind = (corners @ sub.clip_plane.vec4 < 0.0).all(axis=1)
+        rects = sub.screen_rects(corners[..., :3]) if sub.scissor is not None else None
         out = set()
-        for it in frame.items:
-            lo, hi = it.bounds
-            corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                                for z in (lo[2], hi[2])])
-            if np.all(sub.clip_plane.distance(corners) < 0.0):
+        for i, it in enumerate(frame.items):
+            if behind[i]:
                 out.add(it.name)
-            elif sub.scissor is not None:
-                r = sub.screen_rect(corners)
+            elif rects is not None:
+                r = rects[i]
                 if r is None or 0 in intersect_rects(r, sub.scissor)[2:]:
                     out.add(it.name)
         return out

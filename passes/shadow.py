@@ -35,7 +35,7 @@ import numpy as np
 
 from . import math3d
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View
-from .frame import DrawItem, Frame, Light
+from .frame import DrawItem, Frame, Light, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
 
@@ -83,12 +83,6 @@ def slab_planes(light: Light, n: np.ndarray, d: float) -> list[np.ndarray]:
     return planes
 
 
-def _corners(item: DrawItem) -> np.ndarray:
-    lo, hi = item.bounds
-    return np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                     for z in (lo[2], hi[2])])
-
-
 def shadow_about(light: Light, n: np.ndarray, d: float, origin: np.ndarray) -> np.ndarray:
     """The shadow matrix for coordinates relative to ``origin`` (world x − origin).
 
@@ -102,30 +96,38 @@ def shadow_about(light: Light, n: np.ndarray, d: float, origin: np.ndarray) -> n
     return math3d.shadow_matrix(shifted, n, d + float(n @ origin))
 
 
-def shadow_extent(item: DrawItem, planes: list[np.ndarray], S_o: np.ndarray,
-                  origin: np.ndarray, view: View) -> tuple[tuple[int, int, int, int] | None, str | None]:
-    """``(rect, None)``: a pixel rectangle (x, y, w, h from the bottom left) holding all of
-    ``item``'s shadow through ``view``; or ``(None, why)`` when it casts nothing visible.
+def shadow_extents(items: list[DrawItem], planes: list[np.ndarray], S_o: np.ndarray,
+                   origin: np.ndarray, view: View) -> list[tuple[tuple | None, str | None]]:
+    """Per item, ``(rect, None)``: a pixel rectangle (x, y, w, h from the bottom left) holding
+    all of its shadow through ``view``; or ``(None, why)`` when it casts nothing visible.
 
-    Decided from its world bounding box: wholly behind the receiver, wholly beyond the light,
-    or a shadow whose rectangle misses the view (``S_o``: :func:`shadow_about` ``origin``).
-    The rectangle is that of the box's projected
-    corners when all of them project with w' > 0 (their hull then holds the projection of the
-    clipped box), else the whole view."""
-    c = _corners(item)
-    if np.all(c @ planes[0] <= 0.0):
-        return None, "is behind the receiver"
-    if len(planes) > 1 and np.all(c @ planes[1] <= 0.0):
-        return None, "is beyond the light"
-    c_o = c - np.r_[origin, 0.0]
-    proj = c_o @ S_o.T
-    w = proj[:, 3]
-    if not np.all(w > 1e-12 * np.abs(proj[:, :3]).max()):
-        return (0, 0, *view.size_px), None
-    rect = view.screen_rect(proj[:, :3] / w[:, None] + origin)
-    if rect is None:
-        return None, "casts its shadow outside the view"
-    return rect, None
+    Decided from the world bounding boxes, all items at once: wholly behind the receiver,
+    wholly beyond the light, or a shadow whose rectangle misses the view (``S_o``:
+    :func:`shadow_about` ``origin``). The rectangle is that of the box's projected corners when
+    all of them project with w' > 0 (their hull then holds the projection of the clipped box),
+    else the whole view."""
+    c = box_corners(items)
+    behind = (c @ planes[0] <= 0.0).all(axis=1)
+    beyond = (c @ planes[1] <= 0.0).all(axis=1) if len(planes) > 1 else np.zeros(len(c), bool)
+    proj = (c - np.r_[origin, 0.0]) @ S_o.T
+    w = proj[..., 3]
+    finite = (w > 1e-12 * np.abs(proj[..., :3]).max(axis=(1, 2))[:, None]).all(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rects = view.screen_rects(np.where(finite[:, None, None],
+                                           proj[..., :3] / w[..., None] + origin, 0.0))
+    out = []
+    for i in range(len(items)):
+        if behind[i]:
+            out.append((None, "is behind the receiver"))
+        elif beyond[i]:
+            out.append((None, "is beyond the light"))
+        elif not finite[i]:
+            out.append(((0, 0, *view.size_px), None))
+        elif rects[i] is None:
+            out.append((None, "casts its shadow outside the view"))
+        else:
+            out.append((rects[i], None))
+    return out
 
 
 def _union(rects) -> tuple[int, int, int, int]:
@@ -180,6 +182,9 @@ class ShadowPass(Pass):
                 rc.note(f"{r.name}: receiver seen {side}")
                 continue
             casters = [c for c in frame.items if c.casts_shadow and c is not r]
+            if not casters:
+                rc.note(f"{r.name}: no shadow casters")
+                continue
             marked = []
             for i, light in enumerate(frame.lights):
                 label = f"{r.name}/{_light_label(light, i)}"
@@ -192,8 +197,8 @@ class ShadowPass(Pass):
                 to_world, from_world = math3d.translation(origin), math3d.translation(-origin)
                 planes = slab_planes(light, n, d)
                 todo, rects = [], []
-                for c in casters:
-                    rect, why = shadow_extent(c, planes, S_o, origin, view)
+                for c, (rect, why) in zip(casters, shadow_extents(casters, planes, S_o, origin,
+                                                                  view)):
                     if why is None:
                         todo.append(c)
                         rects.append(rect)
