@@ -321,3 +321,37 @@ def test_real_mouse_drag_orbits_and_ctrl_z_undoes(editor):
     xdo("key", "ctrl+z")
     editor.settle()
     assert app.state.project.camera.eye == eye
+
+
+def test_plugin_passes_are_listed_with_inspectors_that_render(editor):
+    """The pass panel lists the plugin passes in chain order with their settings widgets;
+    enabling the fog plugin and editing its density go through those widgets and re-render."""
+    from editor.ui import passes as pass_panel
+    app = editor.app
+    names = app.state.pass_names
+    assert names.index("fog") > names.index("shadow") and "outline" in names
+    assert set(pass_panel._rows) >= {"opaque", "reflection", "shadow", "transparent", "fog",
+                                     "outline"}
+    assert ("fog", "density") in pass_panel._plugin_items
+    assert ("outline", "width_px") in pass_panel._plugin_items
+    before = editor.shot("16_fog_off")[1]
+    status = dpg.get_value(pass_panel._rows["fog"][1])
+    assert status.startswith("skipped")
+
+    editor.click(pass_panel._rows["fog"][0], True)
+    editor.settle()
+    fogged = editor.shot("17_fog_on")[1]
+    reports = {r.name: r for r in app.state.stats.passes}
+    assert reports["fog"].ran and dpg.get_value(pass_panel._rows["fog"][1]).startswith("ran")
+    assert _changed(before, fogged).mean() > 0.2  # fog over the whole scene
+
+    editor.click(pass_panel._plugin_items[("fog", "density")][0], 0.5)
+    editor.settle()
+    denser = editor.shot("18_fog_denser")[1]
+    assert app.state.project.passes.plugins["fog"]["density"] == pytest.approx(0.5)
+    assert _changed(fogged, denser).mean() > 0.1
+
+    actions.undo(app.state)
+    actions.undo(app.state)
+    editor.settle()
+    assert not _changed(before, editor.shot("19_fog_undone")[1]).any()
