@@ -63,6 +63,14 @@ def one_line_error(r, *parts):
     (minimal(lights=[{"position": [0, 0, 0, 0]}]), "$.lights[0].position", ""),
     (minimal(objects=[{"name": "a", "mesh": {"primitive": "box"}, "colour": [1, 0, 0]}]),
      "$.objects[0].colour", "unknown"),
+    (minimal(ambient="bright"), "$.ambient", "must be a number"),
+    (minimal(objects=[{"name": "a", "mesh": {"primitive": "box"}, "mirror": True}]),
+     "$.objects[0].mirror", "planar"),
+    (minimal(objects=[{"name": "a", "mesh": {"primitive": "box"},
+                       "transform": {"scale": [1, 0, 1]}}]), "$.objects[0].transform.scale[1]", ""),
+    (minimal(camera={"eye": [1, 1, 1], "target": [1, 1, 1]}), "$.camera", ""),
+    (minimal(passes={"transparent": {"sort": "random"}}), "$.passes.transparent.sort", ""),
+    (minimal(passes={"fog": {"density": -1}}), "$.passes.fog.density", ""),
 ])
 def test_bad_project_exits_2_with_one_line_and_writes_nothing(tmp_path, doc, path, reason):
     p = tmp_path / "bad.json"
@@ -76,6 +84,8 @@ def test_bad_project_exits_2_with_one_line_and_writes_nothing(tmp_path, doc, pat
 def test_nan_and_invalid_json(tmp_path):
     p = tmp_path / "nan.json"
     p.write_text(json.dumps(minimal()).replace('"radius": 0.8', '"radius": NaN'))
+    one_line_error(planefx("render", p, "-o", tmp_path / "o.png"), "$.objects[0].mesh.radius")
+    p.write_text(json.dumps(minimal()).replace('"radius": 0.8', '"radius": Infinity'))
     one_line_error(planefx("render", p, "-o", tmp_path / "o.png"), "$.objects[0].mesh.radius")
     p.write_text('{"format": "planefx-project",\n  "version": 1,,}')
     one_line_error(planefx("reference", p, "-o", tmp_path / "o.png"), "line 2 column", "not valid JSON")
