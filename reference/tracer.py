@@ -2,7 +2,8 @@
 
 One ray per pixel centre from the eye. Per ray: the nearest opaque hit (§1 shading; §3 for a
 mirror seen from its front; then §2 for a receiver seen from its front), then every
-transparent surface in front of it, shaded the same way and composited back to front (§4).
+transparent surface in front of it, shaded by §1 alone (so a transparent receiver receives
+no shadow) and composited back to front (§4).
 Reflected rays see §1, §2 and §4 with mirrors showing their shaded color; their depth range
 is that of the mirrored point seen through the real camera.
 """
@@ -255,8 +256,7 @@ class _Tracer:
             ambiguous[r[1:][close]] = True
         dl = d[r]
         pl = o[r] + t[:, None] * dl
-        cl, sl, il, _ = self._surface(pl, dl, k, u, v)
-        cl, sl = self._shadows(cl, sl, pl, dl, il)
+        cl, sl, il, _ = self._surface(pl, dl, k, u, v)  # §1 only: SPEC §4's Cs (no shadows)
         al = self.alpha[il]
         start = np.r_[0, np.nonzero(r[1:] != r[:-1])[0] + 1]
         counts = np.diff(np.r_[start, len(r)])

@@ -385,3 +385,24 @@ def test_shadow_project_matches_reference(render, projects_dir):
     assert dark.sum() > 300
     c = compare(img, ref)
     assert c.mismatch_fraction == 0.0, str(c)
+
+
+def test_a_transparent_receiver_receives_no_shadow_in_either_renderer(make_renderer):
+    """SPEC §4 composites transparent surfaces with their §1 colour, so a receiver with
+    alpha < 1 shows no shadow; the GL pass says why and matches the reference."""
+    import numpy as np
+
+    import reference
+    from glscenes import box_item, frame_of, quad_item
+    from passes.frame import Light
+    from pixels import compare
+
+    glass_floor = quad_item("glass_floor", size=5, receiver=True, alpha=0.5)
+    base = quad_item("base", size=6, at=(0, -0.5, 0), color=(0.3, 0.6, 0.9))
+    frame = frame_of([base, glass_floor, box_item(at=(0, 0.8, 0), scale=(0.6, 0.6, 0.6))],
+                     lights=[Light(np.array([0.5, 4.0, 0.5, 1.0]))])
+    img, stats = make_renderer().render(frame)
+    reasons = {p.name: p.reason for p in stats.passes}
+    assert "transparent receivers get no shadows" in (reasons["shadow"] or "")
+    c = compare(img, reference.render(frame))
+    assert c.mismatch_fraction == 0 and c.compared > 3000, str(c)
