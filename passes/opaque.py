@@ -20,6 +20,5 @@ class OpaquePass(Pass):
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
         rc.apply(self.state, view)
         rc.painter.set_lights(frame, view)
-        for item in frame.items:
-            if not item.transparent and view.draws(item):
-                rc.painter.draw(item, view)
+        rc.painter.draw_batch([it for it in frame.items if not it.transparent and view.draws(it)],
+                              view)

@@ -21,16 +21,24 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def counting(renderer) -> Counter:
-    """Count draws per item name through ``renderer``'s scene painter (real draws, counted)."""
+    """Count draws per item name through ``renderer``'s scene painter (real draws, counted;
+    an item drawn within a batch counts once)."""
     painter = renderer.chain.painter
     counts: Counter = Counter()
-    draw = painter.draw
+    draw, draw_batch = painter.draw, painter.draw_batch
 
     def counted(item, view, **kw):
         counts[item.name] += 1
         return draw(item, view, **kw)
 
+    def counted_batch(items, view):
+        batched = [it for it in items if it.mesh.triangle_count <= painter.BATCH_MAX_TRIANGLES]
+        if len(batched) > 1:  # the others go through (the counted) draw
+            counts.update(it.name for it in batched)
+        return draw_batch(items, view)
+
     painter.draw = counted
+    painter.draw_batch = counted_batch
     return counts
 
 
