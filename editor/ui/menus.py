@@ -41,14 +41,7 @@ def build(state: AppState) -> None:
             dpg.add_menu_item(label="Delete", shortcut="Del",
                               callback=lambda: actions.delete_selected(state))
         with dpg.menu(label="Add"):
-            for prim in PRIMITIVES:
-                dpg.add_menu_item(label=prim.capitalize(), user_data=prim,
-                                  callback=lambda s, a, u: actions.add_primitive(state, u))
-            dpg.add_separator()
-            dpg.add_menu_item(label="Point Light",
-                              callback=lambda: actions.add_light(state, False))
-            dpg.add_menu_item(label="Directional Light",
-                              callback=lambda: actions.add_light(state, True))
+            add_items(state)
             dpg.add_menu_item(label="Mesh File...",
                               callback=lambda: actions.request_dialog(state, "import"))
         with dpg.menu(label="View"):
@@ -78,3 +71,13 @@ def build_recent(state: AppState) -> None:
     for path in state.recent.files:
         dpg.add_menu_item(label=str(path), parent=tags.MENU_RECENT, user_data=path,
                           callback=lambda s, a, u: actions.guarded(state, "open", u))
+
+
+def add_items(state) -> None:
+    """Menu items adding a primitive or a light (the Add menu and the outliner's Add... popup)."""
+    for prim in PRIMITIVES:
+        dpg.add_menu_item(label=prim.capitalize(), user_data=prim,
+                          callback=lambda s, a, u: actions.add_primitive(state, u))
+    dpg.add_separator()
+    dpg.add_menu_item(label="Point Light", callback=lambda: actions.add_light(state, False))
+    dpg.add_menu_item(label="Directional Light", callback=lambda: actions.add_light(state, True))

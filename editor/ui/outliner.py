@@ -9,9 +9,8 @@ from __future__ import annotations
 import dearpygui.dearpygui as dpg
 
 from .. import actions
-from ..scene import PRIMITIVES
 from ..state import AppState, Selection
-from . import tags
+from . import menus, tags
 
 
 def key(state: AppState) -> tuple:
@@ -33,14 +32,7 @@ def build_toolbar(state: AppState, parent) -> None:
     with dpg.group(horizontal=True, parent=parent):
         add = dpg.add_button(label="Add...")
         with dpg.popup(add, mousebutton=dpg.mvMouseButton_Left):
-            for prim in PRIMITIVES:
-                dpg.add_menu_item(label=prim, user_data=prim,
-                                  callback=lambda s, a, u: actions.add_primitive(state, u))
-            dpg.add_separator()
-            dpg.add_menu_item(label="point light",
-                              callback=lambda: actions.add_light(state, False))
-            dpg.add_menu_item(label="directional light",
-                              callback=lambda: actions.add_light(state, True))
+            menus.add_items(state)
         dpg.add_button(label="Import...",
                        callback=lambda: actions.request_dialog(state, "import"))
         dpg.add_button(label="Dup", callback=lambda: actions.duplicate_selected(state))
