@@ -6,7 +6,6 @@ A pass leaves its own bits at 0 when it ends.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import TYPE_CHECKING, Callable, ClassVar

@@ -5,11 +5,10 @@ import math
 import time
 
 import numpy as np
-import pytest
 
 import reference
 from passes import math3d
-from passes.frame import PassSettings, Plane
+from passes.frame import PassSettings
 from refscenes import (box_mesh, dir_light, frame, item, point_light, quad_mesh, showcase_like,
                        sphere_mesh, top_camera)
 
