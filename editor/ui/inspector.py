@@ -47,12 +47,17 @@ def _header(text: str) -> None:
     dpg.add_text(text, color=(150, 190, 255))
 
 
+def _name_field(state: AppState, kind: str, name: str) -> None:
+    """The inspector's heading and its rename field (Enter renames)."""
+    _header(f"{kind}: {name}")
+    dpg.add_input_text(label="name", tag=tags.INSP_NAME, default_value=name, on_enter=True,
+                       width=_W - 60,
+                       callback=lambda s, a, u: actions.rename(state, u, a), user_data=name)
+
+
 def _object(state: AppState, obj) -> None:
     n = obj.name
-    _header(f"Object: {n}")
-    dpg.add_input_text(label="name", tag=tags.INSP_NAME, default_value=n, on_enter=True,
-                       width=_W - 60,
-                       callback=lambda s, a, u: actions.rename(state, u, a), user_data=n)
+    _name_field(state, "Object", n)
     _header("Transform")
     dpg.add_drag_floatx(label="translate", tag=tags.INSP_TRANSLATION, size=3, speed=0.02,
                         width=_W - 60, format="%.3f",
@@ -122,10 +127,7 @@ def _object(state: AppState, obj) -> None:
 
 def _light(state: AppState, li) -> None:
     n = li.name
-    _header(f"Light: {n}")
-    dpg.add_input_text(label="name", tag=tags.INSP_NAME, default_value=n, on_enter=True,
-                       width=_W - 60,
-                       callback=lambda s, a, u: actions.rename(state, u, a), user_data=n)
+    _name_field(state, "Light", n)
     dpg.add_radio_button(("point", "directional"), tag=tags.INSP_LIGHT_DIRECTIONAL,
                          horizontal=True, user_data=n,
                          callback=lambda s, a, u: actions.set_light_directional(
