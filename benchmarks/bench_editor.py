@@ -138,8 +138,8 @@ def main(argv=None) -> int:
     if not usable_display(os.environ.get("DISPLAY")):
         server = Xvfb("1920x1080x24")
         os.environ["DISPLAY"] = server.display
-    from editor.app import EditorApp, make_state
-    from editor.state import RecentFiles
+    from planefx.editor.app import EditorApp, make_state
+    from planefx.editor.state import RecentFiles
     try:
         state = make_state(Path(args.project), RecentFiles(path=None))
         app = EditorApp(state, size=(1602, 605), samples=4).setup()

@@ -19,11 +19,11 @@ import statistics
 from dataclasses import replace
 from pathlib import Path
 
-from editor.build import build_frame
-from editor.project import parse_project
-from passes.base import View
-from passes.reflection import ReflectionPass
-from passes.renderer import BUILTIN_PASS_NAMES, Renderer, builtin_passes
+from planefx.editor.build import build_frame
+from planefx.editor.project import parse_project
+from planefx.passes.base import View
+from planefx.passes.reflection import ReflectionPass
+from planefx.passes.renderer import BUILTIN_PASS_NAMES, Renderer, builtin_passes
 
 ROOT = Path(__file__).resolve().parent.parent
 

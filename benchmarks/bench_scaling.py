@@ -35,13 +35,13 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from passes import gl, math3d  # noqa: E402
-from passes.base import View  # noqa: E402
-from passes.frame import DrawItem, Mesh  # noqa: E402
-from passes.glstate import BASELINE, StateTracker  # noqa: E402
-from passes.lit import ScenePainter  # noqa: E402
-from passes.renderer import Renderer  # noqa: E402
-from passes.target import FrameTarget, create_context  # noqa: E402
+from planefx.passes import gl, math3d  # noqa: E402
+from planefx.passes.base import View  # noqa: E402
+from planefx.passes.frame import DrawItem, Mesh  # noqa: E402
+from planefx.passes.glstate import BASELINE, StateTracker  # noqa: E402
+from planefx.passes.lit import ScenePainter  # noqa: E402
+from planefx.passes.renderer import Renderer  # noqa: E402
+from planefx.passes.target import FrameTarget, create_context  # noqa: E402
 from tests.stress.scenes import frame_of  # noqa: E402
 
 COUNTS = (1, 16, 64, 256)

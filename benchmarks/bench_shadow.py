@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
-import reference
-from editor.build import build_frame
-from editor.project import parse_project
-from passes.frame import StitchingOffset
-from passes.renderer import Renderer
+from planefx import reference
+from planefx.editor.build import build_frame
+from planefx.editor.project import parse_project
+from planefx.passes.frame import StitchingOffset
+from planefx.passes.renderer import Renderer
 
 ROOT = Path(__file__).resolve().parent.parent
 OTHERS = ("reflection", "transparent")

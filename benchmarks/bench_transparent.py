@@ -21,9 +21,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 import reference  # noqa: E402
-from editor.build import build_frame  # noqa: E402
-from editor.project import load_project  # noqa: E402
-from passes.renderer import Renderer  # noqa: E402
+from planefx.editor.build import build_frame  # noqa: E402
+from planefx.editor.project import load_project  # noqa: E402
+from planefx.passes.renderer import Renderer  # noqa: E402
 from pixels import compare  # noqa: E402
 
 MODES = ("sorted", "unsorted", "depth_peel")

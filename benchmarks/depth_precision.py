@@ -18,8 +18,8 @@ import math
 import moderngl
 import numpy as np
 
-from passes import gl, math3d
-from passes.target import FrameTarget, create_context
+from planefx.passes import gl, math3d
+from planefx.passes.target import FrameTarget, create_context
 
 GAPS = (1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6)
 NEARS = (1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6)

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from passes import math3d
+from planefx.passes import math3d
 
 from . import meshes
 from .build import build_frame, world_from_local
@@ -696,7 +696,7 @@ def set_pass_enabled(state: AppState, name: str, enabled) -> bool:
 @functools.lru_cache(maxsize=1)
 def plugin_registry():
     """The plugin passes found on this machine (:func:`passes.registry.discover`, once)."""
-    from passes.registry import discover
+    from planefx.passes.registry import discover
     return discover()
 
 
@@ -714,7 +714,7 @@ def pass_enabled(state: AppState, name: str) -> bool:
 
 def plugin_settings(state: AppState, name: str) -> dict:
     """Plugin ``name``'s settings as it will render with them (defaults filled in)."""
-    from passes.registry import validate_settings
+    from planefx.passes.registry import validate_settings
     return validate_settings(plugin_registry()[name].cls,
                              state.project.passes.plugins.get(name, {}), name=name)
 
@@ -745,7 +745,7 @@ def set_plugin_setting(state: AppState, name: str, key: str, value) -> bool:
     reg = plugin_registry()
     if name not in reg:
         raise ValueError(f"no plugin pass named {name!r} is installed")
-    from passes.registry import validate_settings
+    from planefx.passes.registry import validate_settings
     field = next((f for f in reg.settings_for_editor(name) if f["key"] == key), None)
     if field is None:
         raise ValueError(f"plugin pass {name!r} has no setting {key!r}")
@@ -855,7 +855,7 @@ def open_project(state: AppState, path) -> bool:
 def _check_plugins(project: Project, path: Path) -> None:
     """Plugin settings are checked against the installed plugins' schemas, as
     ``planefx render`` does; a bad one is a :class:`ProjectError`."""
-    from passes.registry import PluginSettingsError, validate_settings
+    from planefx.passes.registry import PluginSettingsError, validate_settings
     reg = plugin_registry()
     for name, raw in project.passes.plugins.items():
         if name in reg:

@@ -26,14 +26,14 @@ from pathlib import Path
 
 import dearpygui.dearpygui as dpg
 
+from planefx.bundled import showcase
+
 from . import actions
 from .render_thread import RenderThread
 from .state import AppState, RecentFiles
 from .ui import dialogs, inspector, menus, navigation, outliner, passes, tags
 from .viewport import ViewportImage, available_size, draw_overlay
 
-ROOT = Path(__file__).resolve().parent.parent
-SHOWCASE = ROOT / "projects" / "showcase.json"
 LEFT_W, RIGHT_W, STATUS_H = 290, 320, 26
 
 _KEYS = {"mvKey_Z": "z", "mvKey_Y": "y", "mvKey_S": "s", "mvKey_O": "o", "mvKey_N": "n",
@@ -379,7 +379,7 @@ def make_state(project_path: Path | None, recent: RecentFiles | None = None) -> 
     state = AppState(project=actions.starter_project(),
                      recent=recent if recent is not None else RecentFiles.load())
     state.saved = copy.deepcopy(state.project)
-    path = Path(project_path) if project_path is not None else SHOWCASE
+    path = Path(project_path) if project_path is not None else showcase()
     actions.open_project(state, path)
     state.view.samples = 4
     return state

@@ -43,7 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
+from planefx.bundled import projects_dir
+
 ERROR_SIZE = (320, 180)
 SUPERSAMPLE = 4
 OPAQUE_ONLY = ("reflection", "shadow", "transparent")
@@ -174,8 +175,8 @@ class References:
     """Reference images of one frame at the error size, computed once per run."""
 
     def __init__(self, frame, error_size, k: int):
-        import reference
-        from reference.image import quantize
+        from planefx import reference
+        from planefx.reference.image import quantize
         t0 = time.perf_counter()
         small = frame.with_size(error_size)
         point = reference.render(small)
@@ -225,7 +226,7 @@ class _Renderers:
         self.ctx, self.make_plugins, self._r = ctx, make_plugins, {}
 
     def get(self, samples: int, depth: str, *, role: str = "setting"):
-        from passes.renderer import Renderer
+        from planefx.passes.renderer import Renderer
         key = (role, samples, depth)
         if key not in self._r:
             self._r[key] = Renderer(ctx=self.ctx, extra_passes=self.make_plugins(),
@@ -243,15 +244,15 @@ _GL_SAMPLES = 0x80A9
 
 def gl_samples(renderer) -> int:
     """The sample count the driver gave the renderer's current target (GL_SAMPLES)."""
-    from passes import gl
+    from planefx.passes import gl
     renderer.target.bind()
     return int(gl.get_int(_GL_SAMPLES))
 
 
 def probe_samples(ctx, counts) -> dict[int, int]:
     """{requested MSAA count: the count the driver allocates} (llvmpipe rounds 2 up to 4)."""
-    from passes import gl
-    from passes.target import FrameTarget
+    from planefx.passes import gl
+    from planefx.passes.target import FrameTarget
     out = {0: 0}
     for n in counts:
         t = FrameTarget(ctx, (4, 4), samples=n)
@@ -318,7 +319,7 @@ def _plugins_for(frame, path: Path) -> list:
     """Fresh instances of the plugin passes the project names."""
     if not frame.passes.plugins:
         return []
-    from editor.cli import make_plugins
+    from planefx.editor.cli import make_plugins
     passes, _problems = make_plugins(frame, path)
     return passes
 
@@ -403,7 +404,7 @@ def write_csv(rows: list[dict], path: Path) -> None:
 
 
 def _atomic_text(path: Path, text: str) -> None:
-    from editor.cli import atomic_write
+    from planefx.editor.cli import atomic_write
     atomic_write(path, lambda tmp: tmp.write_text(text))
 
 
@@ -490,7 +491,7 @@ def plot(rows: list[dict], projects: list[str], path: Path, *, x: str = "time_ra
                 d.line([X + 2, Y + 2, X + 8, ty + 4], fill=col)
             placed.append(box)
             d.multiline_text((X + 8, ty), text, fill=col, font=font, spacing=1)
-    from editor.cli import atomic_write
+    from planefx.editor.cli import atomic_write
     atomic_write(path, lambda tmp: img.save(tmp, format="PNG"))
 
 
@@ -528,9 +529,9 @@ def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
     at a small size (for tests). ``stream``: where the progress bar goes (stderr); ``ctx``: a
     moderngl context to use (default: a headless one made and released here). Project errors
     propagate as :class:`editor.project.ProjectError`."""
-    from editor.cli import UsageError, load_frame
-    from passes.target import create_context
-    paths = [Path(p) for p in projects] or sorted((ROOT / "projects").glob("*.json"))
+    from planefx.editor.cli import UsageError, load_frame
+    from planefx.passes.target import create_context
+    paths = [Path(p) for p in projects] or sorted(projects_dir().glob("*.json"))
     if quick:
         paths = paths[:1]
     if not paths:

@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
-from passes import frame as fr
-from passes import math3d
+from planefx.passes import frame as fr
+from planefx.passes import math3d
 
 from . import meshes
 from .scene import ObjectSpec, PassesSpec, Project

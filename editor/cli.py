@@ -12,8 +12,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-SHOWCASE = ROOT / "projects" / "showcase.json"
+from planefx.bundled import showcase
+
 EXIT_BAD_INPUT = 2
 
 
@@ -55,16 +55,16 @@ def save_png(image, path: Path) -> None:
 
 def load_frame(project_path: Path, size):
     """Project file -> (Project, Frame) or ProjectError."""
-    from editor.build import build_frame
-    from editor.project import load_project
+    from planefx.editor.build import build_frame
+    from planefx.editor.project import load_project
     project = load_project(project_path)
     return project, build_frame(project, size=size)
 
 
 def make_plugins(frame, project_path: Path):
     """Plugin passes the project names, and the problems found (plugins missing, unloadable...)."""
-    from editor.project import ProjectError
-    from passes.registry import PluginSettingsError, discover
+    from planefx.editor.project import ProjectError
+    from planefx.passes.registry import PluginSettingsError, discover
     registry = discover()
     try:
         plugin_passes, problems = registry.instantiate(frame.passes.plugins)
@@ -74,8 +74,8 @@ def make_plugins(frame, project_path: Path):
 
 
 def cmd_render(args) -> int:
-    from passes.registry import reports
-    from passes.renderer import BUILTIN_PASS_NAMES, Renderer
+    from planefx.passes.registry import reports
+    from planefx.passes.renderer import BUILTIN_PASS_NAMES, Renderer
     size = parse_size(args.size) if args.size else None
     if args.samples < 0:
         raise UsageError(f"--samples: must be >= 0, got {args.samples}")
@@ -112,7 +112,7 @@ def cmd_render(args) -> int:
 
 
 def cmd_reference(args) -> int:
-    import reference
+    from planefx import reference
     size = parse_size(args.size) if args.size else None
     _, frame = load_frame(Path(args.project), size)
     image = reference.render(frame).to_uint8()
@@ -126,9 +126,9 @@ def has_display() -> bool:
 
 
 def cmd_edit(args) -> int:
-    project = Path(args.project) if args.project else SHOWCASE
+    project = Path(args.project) if args.project else showcase()
     if not has_display():
-        from editor.project import load_project  # validate before saying anything
+        from planefx.editor.project import load_project  # validate before saying anything
         load_project(project)
         out = Path("out").resolve()
         out.mkdir(exist_ok=True)
@@ -139,12 +139,12 @@ def cmd_edit(args) -> int:
         cmd_render(ns)
         print(f"the image went to {png}")
         return 0
-    from editor.app import run
+    from planefx.editor.app import run
     return run(project)
 
 
 def cmd_bench(args) -> int:
-    from editor.bench import run_bench
+    from planefx.editor.bench import run_bench
     return run_bench([Path(p) for p in args.projects], Path(args.out), quick=args.quick)
 
 
@@ -183,8 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from editor.project import ProjectError
-    from passes.target import ContextError
+    from planefx.editor.project import ProjectError
+    from planefx.passes.target import ContextError
     try:
         return args.func(args)
     except (ProjectError, UsageError) as e:

@@ -26,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from passes.frame import Mesh
-from passes.math3d import DegenerateError
+from planefx.passes.frame import Mesh
+from planefx.passes.math3d import DegenerateError
 
 from .scene import PRIMITIVES, MeshSpec
 

@@ -19,9 +19,9 @@ from typing import Any, Callable, NoReturn
 
 import numpy as np
 
-from passes.jsonpath import child as _child
-from passes.lit import MAX_LIGHTS
-from passes.math3d import DegenerateError
+from planefx.passes.jsonpath import child as _child
+from planefx.passes.lit import MAX_LIGHTS
+from planefx.passes.math3d import DegenerateError
 
 from . import meshes
 from .scene import (FORMAT, PRIMITIVES, SORT_MODES, VERSION, CameraSpec,

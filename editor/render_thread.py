@@ -22,7 +22,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-from passes.frame import Frame
+from planefx.passes.frame import Frame
 
 __all__ = ["RenderThread", "ViewResult", "ExportResult"]
 
@@ -177,7 +177,7 @@ class RenderThread:
             self._s.disabled_notes.append(f"pass {name!r} was disabled: {why}")
 
     def _main(self) -> None:
-        from passes.renderer import Renderer
+        from planefx.passes.renderer import Renderer
         try:
             extra, problems = self._make_passes() if self._make_passes else ([], [])
             renderer = Renderer(extra_passes=extra, samples=self.samples, on_disable=self._note)

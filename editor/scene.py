@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from passes.frame import StitchingOffset, TransparentSettings
+from planefx.passes.frame import StitchingOffset, TransparentSettings
 
 __all__ = [
     "FORMAT", "VERSION", "SORT_MODES", "BUILTIN_PASSES", "ParamSpec", "PRIMITIVES",

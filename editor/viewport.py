@@ -17,7 +17,7 @@ import math
 import dearpygui.dearpygui as dpg
 import numpy as np
 
-from passes import math3d
+from planefx.passes import math3d
 
 from .ui import tags
 

@@ -42,6 +42,8 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 
+from planefx.bundled import bundled_dir
+
 from .base import Pass
 from .chain import ChainError, PassReport, order_passes
 from .frame import Frame
@@ -50,7 +52,7 @@ from .renderer import BUILTIN_PASS_NAMES
 
 ENTRY_POINT_GROUP = "planefx.passes"
 PLUGIN_PATH_ENV = "PLANEFX_PLUGIN_PATH"
-DEFAULT_PLUGIN_DIR = Path(__file__).resolve().parent.parent / "plugins"
+DEFAULT_PLUGIN_DIR = bundled_dir("plugins")
 
 __all__ = ["ENTRY_POINT_GROUP", "PLUGIN_PATH_ENV", "DEFAULT_PLUGIN_DIR", "RGB", "Range",
            "PluginPass", "PluginMeshes", "PluginInfo", "PluginProblem", "PluginRegistry", "PluginSettingsError",

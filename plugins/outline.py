@@ -16,11 +16,11 @@ from typing import Annotated
 import moderngl
 import numpy as np
 
-from passes import math3d
-from passes.base import STENCIL_PLUGIN_BITS, RenderContext, View
-from passes.frame import Frame
-from passes.glstate import BLEND_ALPHA, GLState, Stencil
-from passes.registry import RGB, PluginMeshes, PluginPass, Range
+from planefx.passes import math3d
+from planefx.passes.base import STENCIL_PLUGIN_BITS, RenderContext, View
+from planefx.passes.frame import Frame
+from planefx.passes.glstate import BLEND_ALPHA, GLState, Stencil
+from planefx.passes.registry import RGB, PluginMeshes, PluginPass, Range
 
 BIT = 0x10
 assert BIT & STENCIL_PLUGIN_BITS == BIT

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 
-from passes.rules import (REASON_BEHIND, REASON_MIRROR_BEHIND, REASON_MIRROR_EDGE_ON,
+from planefx.passes.rules import (REASON_BEHIND, REASON_MIRROR_BEHIND, REASON_MIRROR_EDGE_ON,
                           REASON_ON_PLANE, REASON_PARALLEL, light_casts_on, mirror_faces_eye,
                           plane_of)
 

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from passes import math3d
-from passes.frame import Frame
+from planefx.passes import math3d
+from planefx.passes.frame import Frame
 
 from .accel import Geometry
 from .image import RefImage
-from passes.rules import light_casts_on, plane_of
+from planefx.passes.rules import light_casts_on, plane_of
 
 # ---------------------------------------------------------------------------- signatures
 _U = np.uint64

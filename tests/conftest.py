@@ -13,9 +13,9 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from passes import gl  # noqa: E402
-from passes.glstate import BASELINE, read_back  # noqa: E402
-from passes.target import create_context  # noqa: E402
+from planefx.passes import gl  # noqa: E402
+from planefx.passes.glstate import BASELINE, read_back  # noqa: E402
+from planefx.passes.target import create_context  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -29,7 +29,7 @@ def gl_ctx():
 def make_renderer(gl_ctx):
     """``make_renderer(**kw)`` -> a Renderer on the shared context; released after the test,
     which also checks that no GL error is pending and the state is back at the baseline."""
-    from passes.renderer import Renderer
+    from planefx.passes.renderer import Renderer
     made = []
 
     def make(**kw):

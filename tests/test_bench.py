@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from editor import bench
-from passes import gl
-from passes.glstate import BASELINE, read_back
+from planefx.editor import bench
+from planefx.passes import gl
+from planefx.passes.glstate import BASELINE, read_back
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -60,7 +60,7 @@ def test_quick_run_writes_csv_json_png(gl_ctx, tmp_path):
 
 
 def test_cli_bench_quick(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "editor", "bench",
+    proc = subprocess.run([sys.executable, "-m", "planefx", "bench",
                            str(ROOT / "projects" / "opaque.json"), "--out", str(tmp_path),
                            "--quick"], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
@@ -69,7 +69,7 @@ def test_cli_bench_quick(tmp_path):
 
 
 def test_cli_bench_bad_project_exits_2(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "editor", "bench", str(tmp_path / "nope.json"),
+    proc = subprocess.run([sys.executable, "-m", "planefx", "bench", str(tmp_path / "nope.json"),
                            "--out", str(tmp_path / "o"), "--quick"], cwd=ROOT,
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
@@ -113,8 +113,8 @@ def test_errors_metrics():
 
 
 def test_settings_skip_what_a_scene_lacks():
-    from editor.build import build_frame
-    from editor.project import load_project
+    from planefx.editor.build import build_frame
+    from planefx.editor.project import load_project
     frame = build_frame(load_project(ROOT / "projects" / "opaque.json"))
     groups = {s.group for s in bench.settings_for(frame, max_samples=4)}
     assert groups == {"default", "resolution", "msaa", "depth"}  # no sort/offset/stencil rows

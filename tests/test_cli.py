@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def planefx(*args, cwd=None, env=None):
     e = {**os.environ, **(env or {})}
     e["PYTHONPATH"] = str(ROOT)
-    return subprocess.run([sys.executable, "-m", "editor", *map(str, args)], cwd=cwd or ROOT,
+    return subprocess.run([sys.executable, "-m", "planefx", *map(str, args)], cwd=cwd or ROOT,
                           capture_output=True, text=True, env=e, timeout=300)
 
 

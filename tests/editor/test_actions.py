@@ -12,10 +12,10 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from editor import actions as A
-from editor.build import build_frame
-from editor.project import load_project, project_to_json
-from editor.state import AppState, RecentFiles, Selection
+from planefx.editor import actions as A
+from planefx.editor.build import build_frame
+from planefx.editor.project import load_project, project_to_json
+from planefx.editor.state import AppState, RecentFiles, Selection
 
 ROOT = Path(__file__).resolve().parents[2]
 SHOWCASE = ROOT / "projects" / "showcase.json"
@@ -254,7 +254,7 @@ def test_rotation_between_is_a_rotation_taking_a_to_b(a, b):
 @example(rx=30.0, ry=90.0, rz=10.0)
 @example(rx=0.0, ry=-90.0, rz=0.0)
 def test_euler_angles_round_trip_through_the_matrix(rx, ry, rz):
-    from passes import math3d
+    from planefx.passes import math3d
     def rot(a, b, c):
         return (math3d.rotation_z(math.radians(c)) @ math3d.rotation_y(math.radians(b))
                 @ math3d.rotation_x(math.radians(a)))[:3, :3]
@@ -482,7 +482,7 @@ def test_export_requests_are_checked_and_queued(state, tmp_path):
 
 
 def test_unique_names():
-    from editor.scene import ObjectSpec, Project
+    from planefx.editor.scene import ObjectSpec, Project
     p = Project(objects=[ObjectSpec(name="box"), ObjectSpec(name="box.001")])
     assert A.unique_name(p, "box") == "box.002"
     assert A.unique_name(p, "box.001") == "box.002"

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from editor.build import build_frame, world_from_local
-from editor.project import load_project, parse_project
-from editor.scene import MeshSpec, ObjectSpec, Project, TransformSpec
-from passes import frame as fr
-from passes import math3d
+from planefx.editor.build import build_frame, world_from_local
+from planefx.editor.project import load_project, parse_project
+from planefx.editor.scene import MeshSpec, ObjectSpec, Project, TransformSpec
+from planefx.passes import frame as fr
+from planefx.passes import math3d
 
 ROOT = Path(__file__).resolve().parents[2]
 OPAQUE = ROOT / "projects" / "opaque.json"

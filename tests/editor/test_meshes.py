@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from editor.meshes import (MeshLoadError, build_mesh, fit_deviation, is_planar, mesh_plane,
+from planefx.editor.meshes import (MeshLoadError, build_mesh, fit_deviation, is_planar, mesh_plane,
                            plane_deviation)
-from editor.scene import MeshSpec
-from passes.math3d import DegenerateError
+from planefx.editor.scene import MeshSpec
+from planefx.passes.math3d import DegenerateError
 
 
 def face_normals(mesh):

@@ -13,12 +13,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from editor import project as projmod
-from editor.project import (ProjectError, check_project, format_project_json, load_project,
+from planefx.editor import project as projmod
+from planefx.editor.project import (ProjectError, check_project, format_project_json, load_project,
                             parse_project, project_to_json, save_project)
-from editor.scene import (PRIMITIVES, CameraSpec, LightSpec, MaterialSpec, MeshSpec,
+from planefx.editor.scene import (PRIMITIVES, CameraSpec, LightSpec, MaterialSpec, MeshSpec,
                           ObjectSpec, PassesSpec, Project, TransformSpec)
-from passes.frame import StitchingOffset
+from planefx.passes.frame import StitchingOffset
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from editor import actions
-from editor.project import load_project
-from editor.render_thread import RenderThread
-from passes.frame import Light
+from planefx.editor import actions
+from planefx.editor.project import load_project
+from planefx.editor.render_thread import RenderThread
+from planefx.passes.frame import Light
 
 ROOT = Path(__file__).resolve().parents[2]
 

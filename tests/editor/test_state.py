@@ -4,9 +4,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from editor.project import load_project
-from editor.scene import LightSpec, Project
-from editor.state import AppState, History, RecentFiles, Selection, config_dir
+from planefx.editor.project import load_project
+from planefx.editor.scene import LightSpec, Project
+from planefx.editor.state import AppState, History, RecentFiles, Selection, config_dir
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -8,10 +8,10 @@ from pathlib import Path
 import dearpygui.dearpygui as dpg
 import pytest
 
-from editor import actions
-from editor.project import load_project
-from editor.state import AppState, Selection
-from editor.ui import dialogs, inspector, menus, outliner, passes, tags
+from planefx.editor import actions
+from planefx.editor.project import load_project
+from planefx.editor.state import AppState, Selection
+from planefx.editor.ui import dialogs, inspector, menus, outliner, passes, tags
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -85,7 +85,7 @@ class Driver:
 
     def viewport_rect(self) -> tuple[int, int, int, int]:
         import dearpygui.dearpygui as dpg
-        from editor.ui import tags
+        from planefx.editor.ui import tags
         x, y = (int(v) for v in dpg.get_item_rect_min(tags.VIEWPORT_DRAWLIST))
         w, h = self.app.image.display_px
         return x, y, w, h
@@ -112,8 +112,8 @@ class Driver:
 @pytest.fixture(scope="module")
 def editor(display, tmp_path_factory):
     """The editor on a copy of the showcase (so saving never touches the repository)."""
-    from editor.app import EditorApp, make_state
-    from editor.state import RecentFiles
+    from planefx.editor.app import EditorApp, make_state
+    from planefx.editor.state import RecentFiles
     if _egl_context_current():
         pytest.fail("an EGL context is current in this thread, so Dear PyGui's GLX context "
                     "cannot be: run the GUI tests before GL tests (tests/gui/conftest.py "

@@ -15,10 +15,10 @@ import dearpygui.dearpygui as dpg
 import numpy as np
 import pytest
 
-import reference
-from editor import actions
-from editor.project import load_project
-from editor.ui import navigation, outliner, tags
+from planefx import reference
+from planefx.editor import actions
+from planefx.editor.project import load_project
+from planefx.editor.ui import navigation, outliner, tags
 from pixels import compare, non_edge_mask
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -270,7 +270,7 @@ def test_export_png_through_the_headless_path(editor, tmp_path):
     assert out.exists(), app.state.messages
     from PIL import Image
     png = np.asarray(Image.open(out).convert("RGB"))
-    cli = subprocess.run([str(ROOT / ".venv" / "bin" / "python"), "-m", "editor", "render",
+    cli = subprocess.run([str(ROOT / ".venv" / "bin" / "python"), "-m", "planefx", "render",
                           str(app.state.project.path), "-o", str(tmp_path / "cli.png"),
                           "--size", "200x120"], cwd=ROOT, capture_output=True, text=True,
                          env={**os.environ, "PYTHONPATH": str(ROOT)})
@@ -326,7 +326,7 @@ def test_real_mouse_drag_orbits_and_ctrl_z_undoes(editor):
 def test_plugin_passes_are_listed_with_inspectors_that_render(editor):
     """The pass panel lists the plugin passes in chain order with their settings widgets;
     enabling the fog plugin and editing its density go through those widgets and re-render."""
-    from editor.ui import passes as pass_panel
+    from planefx.editor.ui import passes as pass_panel
     app = editor.app
     names = app.state.pass_names
     assert names.index("fog") > names.index("shadow") and "outline" in names

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from passes import math3d
-from passes.frame import Camera, DrawItem, Frame, Light, Mesh, Plane
+from planefx.passes import math3d
+from planefx.passes.frame import Camera, DrawItem, Frame, Light, Mesh, Plane
 
 QUAD = Mesh("test:quad",
             np.array([[-1, 0, -1], [-1, 0, 1], [1, 0, 1], [-1, 0, -1], [1, 0, 1], [1, 0, -1]], float),

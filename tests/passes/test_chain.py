@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from passes.base import Pass
-from passes.chain import ChainError, order_passes
-from passes.glstate import BASELINE, Blend, GLState, Stencil, read_back
-from passes.renderer import BUILTIN_PASS_NAMES, builtin_passes
+from planefx.passes.base import Pass
+from planefx.passes.chain import ChainError, order_passes
+from planefx.passes.glstate import BASELINE, Blend, GLState, Stencil, read_back
+from planefx.passes.renderer import BUILTIN_PASS_NAMES, builtin_passes
 
 from glscenes import box_item, frame_of, quad_item
 

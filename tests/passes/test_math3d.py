@@ -8,7 +8,7 @@ import pytest
 from hypothesis import assume, example, given
 from hypothesis import strategies as st
 
-from passes import math3d
+from planefx.passes import math3d
 
 coord = st.floats(-1e3, 1e3, allow_nan=False)
 vec3 = st.tuples(coord, coord, coord).map(np.array)

@@ -18,8 +18,8 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from passes.frame import Plane
-from passes.math3d import DegenerateError, normalize, reflection_matrix
+from planefx.passes.frame import Plane
+from planefx.passes.math3d import DegenerateError, normalize, reflection_matrix
 
 EPS = float(np.finfo(np.float64).eps)
 BOUND_SQUARE = 2 * 8.0   # entries of M·M − I, in units of ε (1 + |P·V|)

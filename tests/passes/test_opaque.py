@@ -6,11 +6,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import reference
-from editor.build import build_frame
-from editor.project import load_project
+from planefx import reference
+from planefx.editor.build import build_frame
+from planefx.editor.project import load_project
 from glscenes import box_item, frame_of, quad_item
-from passes.frame import Light
+from planefx.passes.frame import Light
 from pixels import compare
 
 PROJECTS = sorted(Path(__file__).resolve().parents[2].joinpath("projects").glob("*.json"))

@@ -12,15 +12,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-import reference
-from editor.build import build_frame
-from editor.project import load_project, parse_project
-from passes.base import STENCIL_MIRROR_BIT, Pass, View
-from passes.glstate import BASELINE, GLState, Stencil, read_back
-from passes.opaque import OpaquePass
-from passes.reflection import (REASON_NO_MIRRORS, REASON_OFF_SCREEN, REASON_OPAQUE,
+from planefx import reference
+from planefx.editor.build import build_frame
+from planefx.editor.project import load_project, parse_project
+from planefx.passes.base import STENCIL_MIRROR_BIT, Pass, View
+from planefx.passes.glstate import BASELINE, GLState, Stencil, read_back
+from planefx.passes.opaque import OpaquePass
+from planefx.passes.reflection import (REASON_NO_MIRRORS, REASON_OFF_SCREEN, REASON_OPAQUE,
                                ReflectionPass)
-from passes.renderer import builtin_passes
+from planefx.passes.renderer import builtin_passes
 from pixels import TOLERANCE, compare, non_edge_mask
 
 SIZE = (128, 96)

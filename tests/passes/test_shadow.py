@@ -14,15 +14,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import reference
-from editor.build import build_frame
-from editor.project import load_project, parse_project
-from passes.base import STENCIL_SHADOW_BITS, Pass
-from passes.glstate import GLState, Stencil
-from passes.opaque import OpaquePass
-from passes.reflection import ReflectionPass
-from passes.renderer import builtin_passes
-from passes.shadow import ShadowPass
+from planefx import reference
+from planefx.editor.build import build_frame
+from planefx.editor.project import load_project, parse_project
+from planefx.passes.base import STENCIL_SHADOW_BITS, Pass
+from planefx.passes.glstate import GLState, Stencil
+from planefx.passes.opaque import OpaquePass
+from planefx.passes.reflection import ReflectionPass
+from planefx.passes.renderer import builtin_passes
+from planefx.passes.shadow import ShadowPass
 from pixels import compare, non_edge_mask
 
 SIZE = (160, 120)
@@ -392,9 +392,9 @@ def test_a_transparent_receiver_receives_no_shadow_in_either_renderer(make_rende
     alpha < 1 shows no shadow; the GL pass says why and matches the reference."""
     import numpy as np
 
-    import reference
+    from planefx import reference
     from glscenes import box_item, frame_of, quad_item
-    from passes.frame import Light
+    from planefx.passes.frame import Light
     from pixels import compare
 
     glass_floor = quad_item("glass_floor", size=5, receiver=True, alpha=0.5)

@@ -14,15 +14,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import reference
-from editor.build import build_frame
-from editor.project import load_project, parse_project
-from passes import math3d
-from passes.base import Pass, View
-from passes.frame import DrawItem, Frame, Light, Mesh, Plane
-from passes.glstate import GLState, Stencil
-from passes.opaque import OpaquePass
-from passes.transparent import TransparentPass, view_depth
+from planefx import reference
+from planefx.editor.build import build_frame
+from planefx.editor.project import load_project, parse_project
+from planefx.passes import math3d
+from planefx.passes.base import Pass, View
+from planefx.passes.frame import DrawItem, Frame, Light, Mesh, Plane
+from planefx.passes.glstate import GLState, Stencil
+from planefx.passes.opaque import OpaquePass
+from planefx.passes.transparent import TransparentPass, view_depth
 from pixels import compare
 
 SIZE = (128, 96)

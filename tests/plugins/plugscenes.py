@@ -6,9 +6,9 @@ import copy
 
 import numpy as np
 
-from editor.build import build_frame
-from editor.project import parse_project
-from passes.registry import discover
+from planefx.editor.build import build_frame
+from planefx.editor.project import parse_project
+from planefx.passes.registry import discover
 
 SIZE = (128, 96)
 

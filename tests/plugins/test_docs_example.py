@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-import reference
-from passes.registry import PLUGIN_PATH_ENV, discover
+from planefx import reference
+from planefx.passes.registry import PLUGIN_PATH_ENV, discover
 from plugscenes import BOX, FLOOR, SIZE, SPHERE, dilate, frame, project_dict, without_plugins
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "plugins.md"

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import reference
+from planefx import reference
 from fog import fog_factor  # noqa: F401  (plugins/ is on sys.path via conftest)
-from passes.registry import validate_settings, PluginSettingsError
+from planefx.passes.registry import validate_settings, PluginSettingsError
 from plugscenes import BOX, FLOOR, frame, render_both
 
 BOX_LO = np.array([-1.7, 0.0, -1.0])

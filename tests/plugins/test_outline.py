@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import reference
+from planefx import reference
 from outline import ring_mask
 from plugscenes import BOX, FLOOR, SPHERE, dilate, frame, render_both, without_plugins
-from passes.registry import PluginSettingsError, validate_settings
+from planefx.passes.registry import PluginSettingsError, validate_settings
 
 ORANGE = np.array([255, 153, 0])
 

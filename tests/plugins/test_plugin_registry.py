@@ -7,15 +7,15 @@ from typing import Annotated, Literal
 
 import pytest
 
-from passes.base import Pass
-from passes.chain import ChainError, order_passes
-from passes.registry import (ENTRY_POINT_GROUP, PLUGIN_PATH_ENV, RGB, PluginPass, PluginRegistry,
+from planefx.passes.base import Pass
+from planefx.passes.chain import ChainError, order_passes
+from planefx.passes.registry import (ENTRY_POINT_GROUP, PLUGIN_PATH_ENV, RGB, PluginPass, PluginRegistry,
                              PluginSettingsError, Range, describe_setting, discover, reports,
                              settings_to_json, validate_settings)
-from passes.renderer import builtin_passes
+from planefx.passes.renderer import builtin_passes
 
 GOOD = '''
-from passes.registry import PluginPass
+from planefx.passes.registry import PluginPass
 
 class {cls}(PluginPass):
     name = "{name}"
@@ -48,7 +48,7 @@ def test_folder_scan_and_its_problems(tmp_path):
     write(tmp_path, "notpass", "class Thing: name = 'thing'\nPASSES = [Thing]\n")
     write(tmp_path, "empty", "X = 1\n")
     write(tmp_path, "badschema", '''
-        from passes.registry import PluginPass
+        from planefx.passes.registry import PluginPass
         class Bad(PluginPass):
             name = "bad"
             settings_schema = {"n": (int, "three"), "s": (set, set())}
@@ -204,7 +204,7 @@ def test_order_errors_in_the_chain_and_in_a_project():
 # --- settings round trip --------------------------------------------------------------------
 
 def test_settings_round_trip_through_a_project_file(tmp_path, projects_dir):
-    from editor.project import load_project, save_project
+    from planefx.editor.project import load_project, save_project
     reg = discover(entry_points=False)
     project = load_project(projects_dir / "plugins.json")
     first = {p.name: p.settings for p in reg.instantiate(project.passes.plugins)[0]}

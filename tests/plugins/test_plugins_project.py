@@ -5,9 +5,9 @@ from dataclasses import replace
 
 import numpy as np
 
-import reference
-from editor.build import build_frame
-from editor.project import load_project
+from planefx import reference
+from planefx.editor.build import build_frame
+from planefx.editor.project import load_project
 from outline import ring_mask
 from plugscenes import bundled_passes, dilate, without_plugins
 

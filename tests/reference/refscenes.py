@@ -6,8 +6,8 @@ import math
 import numpy as np
 import trimesh
 
-from passes import math3d
-from passes.frame import (Camera, DrawItem, Frame, Light, Mesh, PassSettings, Plane)
+from planefx.passes import math3d
+from planefx.passes.frame import (Camera, DrawItem, Frame, Light, Mesh, PassSettings, Plane)
 
 
 def quad_mesh(sx=1.0, sz=1.0, key=None) -> Mesh:

@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from passes.frame import DrawItem, Mesh
-from reference.accel import BRANCH, CLUSTER, Geometry, smoothing_groups
+from planefx.passes.frame import DrawItem, Mesh
+from planefx.reference.accel import BRANCH, CLUSTER, Geometry, smoothing_groups
 from refscenes import box_mesh, quad_mesh, sphere_mesh
 
 

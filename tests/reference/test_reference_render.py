@@ -6,9 +6,9 @@ import time
 
 import numpy as np
 
-import reference
-from passes import math3d
-from passes.frame import PassSettings
+from planefx import reference
+from planefx.passes import math3d
+from planefx.passes.frame import PassSettings
 from refscenes import (box_mesh, dir_light, frame, item, point_light, quad_mesh, showcase_like,
                        sphere_mesh, top_camera)
 
@@ -243,7 +243,7 @@ def test_light_on_receiver_plane_casts_nothing_and_does_not_crash():
 
 # ---------------------------------------------------------------------------- §3
 def _mirror_scene(eye_z=5.0, far=100.0, passes=None, mirror_alpha=0.3):
-    from passes.frame import Camera
+    from planefx.passes.frame import Camera
     cam = Camera(eye=np.array([0.0, 0.0, eye_z]), target=np.zeros(3), fov_y_rad=math.radians(30),
                  near=0.1, far=far, size_px=(W, H))
     mirror = item("mirror", quad_mesh(4, 4), math3d.rotation_x(math.radians(90)),
@@ -387,7 +387,7 @@ def test_signature_changes_at_silhouette():
 
 
 def test_box_face_creases_are_signature_edges():
-    from passes.frame import Camera
+    from planefx.passes.frame import Camera
     cam = Camera(eye=np.array([3.0, 2.5, 3.5]), target=np.zeros(3), size_px=(W, H))
     img = reference.render(frame(cam, [item("box", box_mesh((1, 1, 1)))], [dir_light([1, 2, 3])]))
     box = img.signature[img.item == 0]

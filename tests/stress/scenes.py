@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from editor.build import build_frame
-from editor.project import parse_project
+from planefx.editor.build import build_frame
+from planefx.editor.project import parse_project
 
 
 def frame_of(doc: dict, size=None):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import reference
+from planefx import reference
 from pixels import compare
 from stress import scenes
 

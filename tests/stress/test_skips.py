@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-import reference
-from editor.build import build_frame
-from editor.project import load_project
+from planefx import reference
+from planefx.editor.build import build_frame
+from planefx.editor.project import load_project
 from pixels import compare
 from stress import scenes
 
