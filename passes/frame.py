@@ -111,12 +111,24 @@ def box_corners(items: list[DrawItem]) -> np.ndarray:
 @dataclass(frozen=True)
 class Light:
     """``position`` homogeneous (4,): w = 1 a point light at xyz; w = 0 directional, xyz
-    pointing from the scene towards the light. ``color`` linear RGB."""
+    pointing from the scene towards the light. ``color`` linear RGB.
+
+    An area light (SPEC "Soft shadows") casts from ``samples`` sample lights: a point light
+    of ``radius`` (scene units) > 0, or a directional light of angular radius ``angle_rad``
+    > 0. Shading (SPEC §1) always uses the centre / direction."""
 
     position: np.ndarray
     color: np.ndarray = field(default_factory=lambda: np.ones(3))
     intensity: float = 1.0
     name: str = ""
+    radius: float = 0.0
+    angle_rad: float = 0.0
+    samples: int = 16
+
+    @property
+    def area(self) -> bool:
+        """Does it cast soft shadows (a radius or an angle > 0)?"""
+        return self.radius > 0.0 or self.angle_rad > 0.0
 
     @property
     def directional(self) -> bool:
@@ -157,8 +169,11 @@ class TransparentSettings:
 
 @dataclass
 class ReflectionSettings:
+    """``bounces``: how many reflections a ray may take (1..4, SPEC "Mirrors in mirrors")."""
+
     enabled: bool = True
     stencil_clip: bool = True
+    bounces: int = 1
 
 
 @dataclass

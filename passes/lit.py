@@ -14,14 +14,16 @@ skips it (docs/numerics.md, "Where the time goes").
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
-import moderngl
 import numpy as np
 
-from . import math3d
+from . import gl, math3d
 from .base import View
 from .frame import DrawItem, Frame, Mesh
+
+if TYPE_CHECKING:
+    import moderngl
 
 MAX_LIGHTS = 16
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
@@ -184,7 +186,7 @@ class ScenePainter:
             u["u_clip_local"].write(clip.astype(np.float32).tobytes())
         else:
             u["u_clip_local"].write(_NO_CLIP_BYTES)
-        self.vao(item.mesh, flat=flat is not None).render(moderngl.TRIANGLES)
+        self.vao(item.mesh, flat=flat is not None).render(gl.TRIANGLES)
 
     def draw_batch(self, items: list[DrawItem], view: View) -> None:
         """Draw ``items`` with SPEC shading in one draw call, exactly as :meth:`draw` would one
@@ -219,7 +221,7 @@ class ScenePainter:
         tex.write(table.astype(np.float32).tobytes(), viewport=(0, 0, 9, len(items)))
         tex.use(location=self.ITEMS_UNIT)
         u["u_clip_from_view"].write(math3d.gl_bytes(view.clip_from_view))
-        self._batch_vao(items, prog).render(moderngl.TRIANGLES)
+        self._batch_vao(items, prog).render(gl.TRIANGLES)
 
     def _batch_vao(self, items: list[DrawItem], prog: moderngl.Program) -> moderngl.VertexArray:
         key = tuple(it.mesh.key for it in items)
@@ -260,7 +262,7 @@ class ScenePainter:
         self._uf["u_clip_from_view"].write(math3d.gl_bytes(np.eye(4)))
         self._uf["u_flat"].value = tuple(float(c) for c in rgba)
         self._uf["u_clip_local"].write(_NO_CLIP_BYTES)
-        self.vao(self._screen, flat=True).render(moderngl.TRIANGLES)
+        self.vao(self._screen, flat=True).render(gl.TRIANGLES)
 
     def release(self) -> None:
         for vbo, vaos in self._meshes.values():

@@ -38,8 +38,8 @@ import ctypes
 import itertools
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import moderngl
 import numpy as np
 
 from . import gl
@@ -47,6 +47,9 @@ from .base import Pass, RenderContext, View, intersect_rects
 from .frame import DrawItem, Frame
 from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState
 from .lit import LIT_SOURCE, ScenePainter, load_program
+
+if TYPE_CHECKING:
+    import moderngl
 
 SORT_MODES = ("sorted", "unsorted", "depth_peel")
 MAX_PEEL_LAYERS = 64
@@ -280,7 +283,7 @@ class TransparentPass(Pass):
         _use_texture(_UNITS["source"], source)
         self._composite["u_premultiply"].value = False
         rc.apply(replace(state, scissor=rect), view)
-        self._quad.render(moderngl.TRIANGLES, vertices=3)
+        self._quad.render(gl.TRIANGLES, vertices=3)
         for unit in _UNITS.values():
             _use_texture(unit, 0)
         gl.glActiveTexture(gl.TEXTURE0)
@@ -341,6 +344,6 @@ class TransparentPass(Pass):
             _use_texture(_UNITS["source"], t.layer)
             self._composite["u_premultiply"].value = True
             rc.apply(replace(self.under, scissor=rect))
-            self._quad.render(moderngl.TRIANGLES, vertices=3)
+            self._quad.render(gl.TRIANGLES, vertices=3)
             layers += 1
         self._composite_into_target(rc, view, t.accum, self.over, rect)
