@@ -23,7 +23,8 @@ from planefx.editor.build import build_frame
 from planefx.editor.project import parse_project
 from planefx.passes.base import View
 from planefx.passes.reflection import ReflectionPass
-from planefx.passes.renderer import BUILTIN_PASS_NAMES, Renderer, builtin_passes
+from planefx.passes.builtin import BUILTIN_PASS_NAMES, builtin_passes
+from planefx.passes.renderer import Renderer
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -10,7 +10,7 @@
    For the offset off and for each candidate (factor, units), printed is the fraction of the
    receiver's non-edge pixels that differ from ``reference.render`` by more than 2/255, and
    the same fraction of the pixels the reference shadows. The default in
-   :class:`passes.frame.StitchingOffset` is chosen from this table (docs/shadows.md): one
+   :class:`passes.shadow.StitchingOffset` is chosen from this table (docs/shadows.md): one
    step inside the candidates that are clean everywhere.
 
 Usage: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_shadow.py [--size 1280x720]
@@ -30,7 +30,7 @@ import numpy as np
 from planefx import reference
 from planefx.editor.build import build_frame
 from planefx.editor.project import parse_project
-from planefx.passes.frame import StitchingOffset
+from planefx.passes.shadow import StitchingOffset
 from planefx.passes.renderer import Renderer
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -25,9 +25,10 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from planefx.editor.cli import load_frame  # noqa: E402
+from planefx.api import load_frame  # noqa: E402
 from planefx.passes.opaque import OpaquePass  # noqa: E402
-from planefx.passes.renderer import BUILTIN_PASS_NAMES, Renderer  # noqa: E402
+from planefx.passes.builtin import BUILTIN_PASS_NAMES
+from planefx.passes.renderer import Renderer  # noqa: E402
 from planefx.passes.target import create_context  # noqa: E402
 
 LIMIT = 1.05

@@ -1,6 +1,6 @@
 """``python -m editor`` is the ``planefx`` command."""
 import sys
 
-from planefx.editor.cli import main
+from planefx.cli import main
 
 sys.exit(main())

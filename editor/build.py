@@ -15,9 +15,9 @@ from planefx.passes import frame as fr
 from planefx.passes import math3d
 
 from . import meshes
-from .scene import ObjectSpec, PassesSpec, Project
+from .scene import CameraSpec, ObjectSpec, Project
 
-__all__ = ["build_frame", "build_item", "world_from_local", "pass_settings"]
+__all__ = ["build_frame", "build_item", "world_from_local", "camera_of"]
 
 
 def world_from_local(obj: ObjectSpec) -> np.ndarray:
@@ -48,23 +48,13 @@ def build_item(obj: ObjectSpec, base_dir=".") -> fr.DrawItem:
         plane=plane)
 
 
-def pass_settings(passes: PassesSpec) -> fr.PassSettings:
-    """The model's pass settings as :class:`passes.frame.PassSettings` (plugins deep-copied)."""
-    s = passes.shadow
-    return fr.PassSettings(
-        transparent=fr.TransparentSettings(enabled=passes.transparent.enabled,
-                                           sort=passes.transparent.sort,
-                                           peel_layers=passes.transparent.peel_layers),
-        reflection=fr.ReflectionSettings(enabled=passes.reflection.enabled,
-                                         stencil_clip=passes.reflection.stencil_clip),
-        shadow=fr.ShadowSettings(
-            enabled=s.enabled, stencil_clip=s.stencil_clip,
-            color=np.array(s.color, dtype=np.float64), alpha=float(s.alpha),
-            stitching_offset=fr.StitchingOffset(enabled=s.stitching_offset.enabled,
-                                                factor=float(s.stitching_offset.factor),
-                                                units=float(s.stitching_offset.units))),
-        plugins=copy.deepcopy(passes.plugins),
-    )
+def camera_of(spec: CameraSpec, size_px) -> fr.Camera:
+    """The :class:`passes.frame.Camera` of a camera spec at ``size_px`` (width, height)."""
+    return fr.Camera(eye=np.array(spec.eye, dtype=np.float64),
+                     target=np.array(spec.target, dtype=np.float64),
+                     up=np.array(spec.up, dtype=np.float64),
+                     fov_y_rad=math.radians(spec.fov_y_deg), near=float(spec.near),
+                     far=float(spec.far), size_px=tuple(int(x) for x in size_px))
 
 
 def build_frame(project: Project, size: tuple[int, int] | None = None) -> fr.Frame:
@@ -76,17 +66,14 @@ def build_frame(project: Project, size: tuple[int, int] | None = None) -> fr.Fra
     size = tuple(int(x) for x in size)
     if len(size) != 2 or min(size) < 1:
         raise ValueError(f"size must be (width, height) with both >= 1, got {size!r}")
-    camera = fr.Camera(eye=np.array(c.eye, dtype=np.float64),
-                       target=np.array(c.target, dtype=np.float64),
-                       up=np.array(c.up, dtype=np.float64),
-                       fov_y_rad=math.radians(c.fov_y_deg), near=float(c.near),
-                       far=float(c.far), size_px=size)
+    camera = camera_of(c, size)
     lights = [fr.Light(position=np.array(li.position, dtype=np.float64),
                        color=np.array(li.color, dtype=np.float64),
-                       intensity=float(li.intensity), name=li.name)
+                       intensity=float(li.intensity), name=li.name, radius=float(li.radius),
+                       angle_rad=math.radians(li.angle_deg), samples=int(li.samples))
               for li in project.lights]
     base = project.base_dir
     items = [build_item(o, base) for o in project.objects]
     return fr.Frame(camera=camera, items=items, lights=lights,
                     background=np.array(project.background, dtype=np.float64),
-                    ambient=float(project.ambient), passes=pass_settings(project.passes))
+                    ambient=float(project.ambient), passes=copy.deepcopy(project.passes))

@@ -230,7 +230,7 @@ class RenderThread:
             self._wake()
 
     def _export(self, renderer, job: _Job) -> ExportResult:
-        from .cli import save_png
+        from .files import save_png
         size = tuple(job.frame.camera.size_px)
         renderer.samples = job.samples
         try:

@@ -18,27 +18,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from planefx.passes.frame import StitchingOffset, TransparentSettings
+from planefx.passes.builtin import ChainSettings
+from planefx.passes.validate import At, num_str, show
 
 __all__ = [
-    "FORMAT", "VERSION", "SORT_MODES", "BUILTIN_PASSES", "ParamSpec", "PRIMITIVES",
-    "CameraSpec", "LightSpec", "MeshSpec", "TransformSpec", "MaterialSpec", "ObjectSpec",
-    "TransparentSpec", "ReflectionSpec", "StitchingOffsetSpec", "ShadowSpec", "PassesSpec",
-    "Project", "default_light_name",
+    "FORMAT", "VERSION", "ParamSpec", "PRIMITIVES", "CameraSpec", "LightSpec", "MeshSpec",
+    "TransformSpec", "MaterialSpec", "ObjectSpec", "Project", "default_light_name",
+    "mesh_params_problem",
 ]
 
 FORMAT = "planefx-project"
 VERSION = 1
-SORT_MODES = ("sorted", "unsorted", "depth_peel")
-BUILTIN_PASSES = ("transparent", "reflection", "shadow")
 
 Vec3 = tuple[float, float, float]
 Vec4 = tuple[float, float, float, float]
-
-# The stitching offset's defaults live in one place: passes.frame.StitchingOffset.
-_STITCH = StitchingOffset()
-_PEEL = TransparentSettings()
-
 
 @dataclass(frozen=True)
 class ParamSpec:
@@ -52,6 +45,15 @@ class ParamSpec:
     default: Any
     lo: int | None = None
     hi: int | None = None
+
+    def check(self, at: At) -> Any:
+        """The value at ``at`` as this parameter wants it (the loader and the editor both
+        check through here), or :class:`~passes.validate.InputError` there."""
+        if self.kind == "length":
+            return at.number(gt=0)
+        if self.kind in ("lengths2", "lengths3"):
+            return at.vector(2 if self.kind == "lengths2" else 3, lambda e: e.number(gt=0))
+        return at.integer(self.lo, self.hi)
 
 
 #: Parameters of each primitive, in file order, with defaults. The SPEC gives defaults only for
@@ -67,6 +69,15 @@ PRIMITIVES: dict[str, dict[str, ParamSpec]] = {
               "major_sections": ParamSpec("count", 32, 3, 1024),
               "minor_sections": ParamSpec("count", 16, 3, 1024)},
 }
+
+
+def mesh_params_problem(primitive: str, params: dict) -> tuple[str, str] | None:
+    """``(key, reason)`` when a primitive's parameters are each valid but wrong together
+    (a torus's minor radius not below its major radius), else None."""
+    if primitive == "torus" and not params["minor_radius"] < params["major_radius"]:
+        return "minor_radius", (f"must be < major_radius ({num_str(params['major_radius'])}), "
+                                f"got {show(params['minor_radius'])}")
+    return None
 
 
 def default_light_name(index: int) -> str:
@@ -91,16 +102,25 @@ class CameraSpec:
 @dataclass
 class LightSpec:
     """``position`` homogeneous (x, y, z, w): w = 1 a point light at xyz, w = 0 a directional
-    light whose xyz points from the scene towards the light."""
+    light whose xyz points from the scene towards the light. An area light (SPEC "Soft
+    shadows") has a ``radius`` (point, scene units) or an ``angle_deg`` (directional, its
+    angular radius in degrees) > 0, and casts from ``samples`` sample lights."""
 
     name: str = "light0"
     position: Vec4 = (4.0, 8.0, 3.0, 1.0)
     color: Vec3 = (1.0, 1.0, 1.0)
     intensity: float = 1.0
+    radius: float = 0.0
+    angle_deg: float = 0.0
+    samples: int = 16
 
     @property
     def directional(self) -> bool:
         return self.position[3] == 0.0
+
+    @property
+    def area(self) -> bool:
+        return self.radius > 0.0 or self.angle_deg > 0.0
 
 
 @dataclass
@@ -201,51 +221,6 @@ class ObjectSpec:
 
 
 @dataclass
-class TransparentSpec:
-    """``peel_layers``: surfaces per pixel ``depth_peel`` composites exactly (1..64)."""
-
-    enabled: bool = True
-    sort: str = "sorted"  # one of SORT_MODES
-    peel_layers: int = _PEEL.peel_layers
-
-
-@dataclass
-class ReflectionSpec:
-    enabled: bool = True
-    stencil_clip: bool = True
-
-
-@dataclass
-class StitchingOffsetSpec:
-    """glPolygonOffset(factor, units) of the shadow draw; defaults from
-    :class:`passes.frame.StitchingOffset` (the project's measured choice)."""
-
-    enabled: bool = _STITCH.enabled
-    factor: float = _STITCH.factor
-    units: float = _STITCH.units
-
-
-@dataclass
-class ShadowSpec:
-    enabled: bool = True
-    stencil_clip: bool = True
-    color: Vec3 = (0.0, 0.0, 0.0)
-    alpha: float = 0.5
-    stitching_offset: StitchingOffsetSpec = field(default_factory=StitchingOffsetSpec)
-
-
-@dataclass
-class PassesSpec:
-    """The file's ``passes``. ``plugins`` maps each plugin pass name to its settings dict
-    (always with a bool ``"enabled"``, first) in file order."""
-
-    transparent: TransparentSpec = field(default_factory=TransparentSpec)
-    reflection: ReflectionSpec = field(default_factory=ReflectionSpec)
-    shadow: ShadowSpec = field(default_factory=ShadowSpec)
-    plugins: dict[str, dict[str, Any]] = field(default_factory=dict)
-
-
-@dataclass
 class Project:
     """A whole project. ``path`` is where it was loaded from / saved to (None for a new one);
     mesh files resolve against its directory. ``path`` is not part of equality."""
@@ -255,7 +230,7 @@ class Project:
     ambient: float = 0.2
     lights: list[LightSpec] = field(default_factory=list)
     objects: list[ObjectSpec] = field(default_factory=list)
-    passes: PassesSpec = field(default_factory=PassesSpec)
+    passes: ChainSettings = field(default_factory=ChainSettings)
     path: Path | None = field(default=None, compare=False)
 
     @property

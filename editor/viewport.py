@@ -8,20 +8,16 @@ The image is drawn into the viewport's drawlist, stretched over its whole area, 
 handles are drawn over it.
 
 Also here: :func:`available_size`, the pixel size the viewport should render at for the room
-its window has, and :func:`project_points`, world points to drawlist pixels.
+its window has.
 """
 from __future__ import annotations
-
-import math
 
 import dearpygui.dearpygui as dpg
 import numpy as np
 
-from planefx.passes import math3d
-
 from .ui import tags
 
-__all__ = ["ViewportImage", "available_size", "project_points"]
+__all__ = ["ViewportImage", "available_size", "draw_overlay"]
 
 _SCALE = np.float32(1.0 / 255.0)
 NEW_TEXTURE_FRAMES = 4
@@ -82,28 +78,6 @@ def available_size(window_px: tuple[int, int], *, min_px: int = 16) -> tuple[int
     """The drawlist size for a viewport window whose content region is ``window_px``."""
     w, h = window_px
     return max(min_px, int(w)), max(min_px, int(h))
-
-
-def project_points(points, view_from_world, clip_from_view, size_px):
-    """World points (N, 3) to drawlist pixels (N, 2) (x right, y down) and a (N,) mask of the
-    points in front of the camera."""
-    p = np.c_[np.asarray(points, dtype=np.float64).reshape(-1, 3), np.ones(len(points))]
-    clip = p @ (np.asarray(clip_from_view) @ np.asarray(view_from_world)).T
-    front = clip[:, 3] > 1e-9
-    w = np.where(front, clip[:, 3], 1.0)
-    ndc = clip[:, :2] / w[:, None]
-    width, height = size_px
-    px = np.c_[(ndc[:, 0] + 1.0) * 0.5 * width, (1.0 - ndc[:, 1]) * 0.5 * height]
-    return px, front
-
-
-def camera_matrices(camera_spec, size_px):
-    """``(view_from_world, clip_from_view)`` of an :class:`~editor.scene.CameraSpec` at
-    ``size_px``."""
-    view = math3d.look_at(camera_spec.eye, camera_spec.target, camera_spec.up)
-    proj = math3d.perspective(math.radians(camera_spec.fov_y_deg), size_px[0] / size_px[1],
-                              camera_spec.near, camera_spec.far)
-    return view, proj
 
 
 def draw_overlay(handles, selected: str | None, display_px, render_px) -> None:

@@ -14,6 +14,7 @@ import numpy as np
 
 from .frame import DrawItem, Frame, Plane
 from .glstate import BASELINE, GLState, Stencil
+from .settings import PassSettings, settings_class
 
 if TYPE_CHECKING:
     import moderngl
@@ -154,19 +155,23 @@ class Pass:
     after: ClassVar[tuple[str, ...]] = ()
     before: ClassVar[tuple[str, ...]] = ()
     in_reflections: ClassVar[bool] = False
-    #: Settings schema for plugins: {key: (type, default)}; built-ins read Frame.passes.
+    #: The pass's declared settings (:mod:`passes.settings`); a plugin may give
+    #: ``settings_schema`` ({key: (type, default)}) instead. A frame carries every pass's
+    #: current settings (``frame.passes``).
+    Settings: ClassVar[type[PassSettings]] = PassSettings
     settings_schema: ClassVar[dict[str, tuple[type, object]]] = {}
 
     def __init__(self) -> None:
-        self.settings: dict = {k: d for k, (_, d) in self.settings_schema.items()}
+        self.settings: PassSettings = settings_class(type(self))()
 
     def setup(self, rc: RenderContext) -> None:
         """Compile programs and allocate what the pass owns (not timed)."""
 
     def enabled(self, frame: Frame) -> bool:
-        """Whether the project enables this pass: by default its ``"enabled"`` in
-        ``frame.passes.plugins`` (True when the project does not name it)."""
-        return bool(frame.passes.plugins.get(self.name, {}).get("enabled", True))
+        """Whether the project enables this pass: its ``enabled`` setting (True when the
+        project does not name it)."""
+        s = frame.passes.of(self.name)
+        return True if s is None else bool(s.get("enabled", True))
 
     def skip_reason(self, frame: Frame) -> str | None:
         """None when the frame needs this pass, else why it does not (shown in stats)."""

@@ -93,10 +93,12 @@ class FrameStats:
     height: int
     frame_ms: float
     passes: list[PassReport] = field(default_factory=list)
+    #: what went wrong finding the plugin passes the project names (one line each)
+    problems: list[str] = field(default_factory=list)
 
     def as_json(self) -> dict:
         return {"width": self.width, "height": self.height, "frame_ms": round(self.frame_ms, 4),
-                "passes": [p.as_json() for p in self.passes]}
+                "passes": [p.as_json() for p in self.passes], "problems": list(self.problems)}
 
     @staticmethod
     def median(runs: list["FrameStats"]) -> "FrameStats":

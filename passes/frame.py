@@ -9,10 +9,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import math3d
+
+#: Lights a frame may have (the lit program's arrays hold this many).
+MAX_LIGHTS = 16
+
+if TYPE_CHECKING:
+    from .builtin import ChainSettings
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,57 +163,14 @@ class Camera:
         w, h = self.size_px
         return math3d.perspective(self.fov_y_rad, w / h, self.near, self.far)
 
-
-@dataclass
-class TransparentSettings:
-    """``peel_layers``: how many transparent surfaces per pixel ``depth_peel`` composites
-    exactly (the nearest ones; farther surfaces are dropped)."""
-
-    enabled: bool = True
-    sort: str = "sorted"  # "sorted" | "unsorted" | "depth_peel"
-    peel_layers: int = 8
+    @property
+    def clip_from_world(self) -> np.ndarray:
+        return self.clip_from_view @ self.view_from_world
 
 
-@dataclass
-class ReflectionSettings:
-    """``bounces``: how many reflections a ray may take (1..4, SPEC "Mirrors in mirrors")."""
-
-    enabled: bool = True
-    stencil_clip: bool = True
-    bounces: int = 1
-
-
-@dataclass
-class StitchingOffset:
-    """glPolygonOffset(factor, units) for the shadow draw; negative pulls towards the viewer.
-
-    The defaults are measured (``benchmarks/bench_shadow.py``, docs/shadows.md): the smallest
-    offsets clean at every tested camera distance and elevation with both depth formats were
-    (-1, -2) and (-2, -2); (-2, -2) keeps a step of margin in both terms."""
-
-    enabled: bool = True
-    factor: float = -2.0
-    units: float = -2.0
-
-
-@dataclass
-class ShadowSettings:
-    enabled: bool = True
-    stencil_clip: bool = True
-    color: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    alpha: float = 0.5
-    stitching_offset: StitchingOffset = field(default_factory=StitchingOffset)
-
-
-@dataclass
-class PassSettings:
-    """Per-pass settings of a project. ``plugins`` maps a plugin pass name to its settings
-    dict (``{"enabled": bool, ...}``) in the order the project lists them."""
-
-    transparent: TransparentSettings = field(default_factory=TransparentSettings)
-    reflection: ReflectionSettings = field(default_factory=ReflectionSettings)
-    shadow: ShadowSettings = field(default_factory=ShadowSettings)
-    plugins: dict[str, dict] = field(default_factory=dict)
+def _default_settings() -> "ChainSettings":
+    from .builtin import ChainSettings  # the passes' declarations import this module
+    return ChainSettings()
 
 
 @dataclass(eq=False)
@@ -218,7 +182,7 @@ class Frame:
     lights: list[Light] = field(default_factory=list)
     background: np.ndarray = field(default_factory=lambda: np.zeros(3))
     ambient: float = 0.2
-    passes: PassSettings = field(default_factory=PassSettings)
+    passes: "ChainSettings" = field(default_factory=_default_settings)
 
     @cached_property
     def scene_size(self) -> float:

@@ -20,12 +20,11 @@ import numpy as np
 
 from . import gl, math3d
 from .base import View
-from .frame import DrawItem, Frame, Mesh
+from .frame import MAX_LIGHTS, DrawItem, Frame, Mesh
 
 if TYPE_CHECKING:
     import moderngl
 
-MAX_LIGHTS = 16
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
 LIT_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
 
@@ -98,15 +97,18 @@ class ScenePainter:
             hit = self._lit[(count, batched)] = (prog, u)
         return hit
 
-    def vao(self, mesh: Mesh, *, flat: bool = False) -> moderngl.VertexArray:
-        """The vertex array of ``mesh`` for the current lit (or the flat) program, uploaded on
-        first use."""
+    def vao(self, mesh: Mesh, *, flat: bool = False,
+            program: moderngl.Program | None = None) -> moderngl.VertexArray:
+        """The vertex array of ``mesh`` for ``program`` (default: the current lit program, or
+        the flat one), its vertices uploaded once per mesh key as float32: ``in_position``
+        and, when the program declares it, ``in_normal``. Plugins draw scene meshes with
+        their own programs through this."""
         hit = self._meshes.get(mesh.key)
         if hit is None:
             data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
             hit = self._meshes[mesh.key] = (self.ctx.buffer(data.tobytes()), {})
         vbo, vaos = hit
-        prog = self._flat_program() if flat else self.program
+        prog = program or (self._flat_program() if flat else self.program)
         vao = vaos.get(prog.glo)
         if vao is None:
             layout = (("3f 3f", "in_position", "in_normal") if "in_normal" in prog

@@ -18,7 +18,8 @@ import math
 import numpy as np
 
 __all__ = [
-    "DegenerateError", "look_at", "perspective", "translation", "rotation_x", "rotation_y",
+    "DegenerateError", "look_at", "camera_axes", "world_per_pixel", "project_to_pixels",
+    "perspective", "translation", "rotation_x", "rotation_y",
     "rotation_z", "scaling", "model_matrix", "normal_matrix", "reflection_matrix",
     "shadow_matrix", "plane_from_point_normal", "transform_plane", "gl_bytes", "normalize",
 ]
@@ -58,6 +59,32 @@ def look_at(eye, target, up, /) -> np.ndarray:
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
     m[:3, 3] = -m[:3, :3] @ eye
     return m
+
+
+def camera_axes(eye, target, up, /) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """``(right, up, back, distance)``: the camera's view-space x, y and z axes in world
+    space (unit; z points from the target back to the eye) and |target − eye|."""
+    m = look_at(eye, target, up)
+    dist = float(np.linalg.norm(np.subtract(target, eye)))
+    return m[0, :3].copy(), m[1, :3].copy(), m[2, :3].copy(), dist
+
+
+def world_per_pixel(depth: float, fov_y_rad: float, height_px: int, /) -> float:
+    """Scene units one pixel spans at view depth ``depth`` with vertical field of view
+    ``fov_y_rad`` over ``height_px`` pixels."""
+    return 2.0 * float(depth) * math.tan(fov_y_rad / 2.0) / max(1, int(height_px))
+
+
+def project_to_pixels(points, clip_from_world, size_px, /) -> tuple[np.ndarray, np.ndarray]:
+    """World points (N, 3) to window pixels (N, 2), x right and y *down* from the top-left
+    corner (as Dear PyGui draws), and a (N,) mask of the points in front of the eye."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    clip = p @ np.asarray(clip_from_world)[:, :3].T + np.asarray(clip_from_world)[:, 3]
+    front = clip[:, 3] > 1e-9
+    w = np.where(front, clip[:, 3], 1.0)
+    ndc = clip[:, :2] / w[:, None]
+    width, height = size_px
+    return np.c_[(ndc[:, 0] + 1.0) * 0.5 * width, (1.0 - ndc[:, 1]) * 0.5 * height], front
 
 
 def perspective(fov_y_rad: float, aspect: float, near: float, far: float, /) -> np.ndarray:

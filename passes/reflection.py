@@ -33,8 +33,18 @@ from .base import STENCIL_MIRROR_BIT, Pass, RenderContext, View, intersect_rects
 from .frame import DrawItem, Frame, Plane, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .rules import mirror_faces_eye, plane_of
+from .settings import Field, PassSettings
 
 BIT = STENCIL_MIRROR_BIT
+
+
+class ReflectionSettings(PassSettings):
+    """Planar reflections (SPEC §3)."""
+
+    stencil_clip: bool = Field(True, help="confine the reflection to the mirror's visible "
+                                          "pixels (off: it spills outside, SPEC §5)")
+    bounces: int = Field(1, ge=1, le=4, help="reflections a ray may take: mirrors seen in "
+                                             "mirrors reflect again up to this depth")
 REASON_NO_MIRRORS = "no mirrors"
 REASON_OPAQUE = "mirror alpha is 1 (its own colour hides the reflection)"
 REASON_OFF_SCREEN = "mirror is off screen"
@@ -42,6 +52,7 @@ REASON_OFF_SCREEN = "mirror is off screen"
 
 class ReflectionPass(Pass):
     name = "reflection"
+    Settings = ReflectionSettings
 
     #: 1. mark the visible mirror pixels; nothing but the stencil bit is written
     mark_state = GLState(depth_func="<=", depth_write=False, color_write=(False,) * 4,
@@ -52,9 +63,6 @@ class ReflectionPass(Pass):
     #: 4. the mirror over its reflection, its depth restored, the mark cleared
     resolve_state = GLState(depth_func="always", blend=BLEND_ALPHA,
                             stencil=Stencil("==", BIT, BIT, pass_="zero", write_mask=BIT))
-
-    def enabled(self, frame: Frame) -> bool:
-        return frame.passes.reflection.enabled
 
     def plan(self, frame: Frame, view: View):
         """``(work, notes)``: work is ``[(mirror, plane, scissor rect)]`` for the mirrors to

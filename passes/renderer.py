@@ -11,21 +11,10 @@ from typing import Callable, Iterable
 import numpy as np
 
 from .base import Pass
+from .builtin import builtin_passes
 from .chain import Chain, FrameStats
 from .frame import Frame
 from .target import FrameTarget, create_context
-
-BUILTIN_PASS_NAMES = ("opaque", "reflection", "shadow", "transparent")
-
-
-def builtin_passes() -> list[Pass]:
-    """Fresh instances of the built-in passes, in chain order."""
-    from .opaque import OpaquePass
-    from .reflection import ReflectionPass
-    from .shadow import ShadowPass
-    from .transparent import TransparentPass
-    return [OpaquePass(), ReflectionPass(), ShadowPass(), TransparentPass()]
-
 
 class Renderer:
     """Renders :class:`Frame` objects to (h, w, 3) uint8 images, top row first.

@@ -38,6 +38,34 @@ from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View
 from .frame import DrawItem, Frame, Light, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
+from .settings import RGB, Field, PassSettings, Settings
+
+
+class StitchingOffset(Settings):
+    """glPolygonOffset(factor, units) of the shadow draw; negative pulls it towards the viewer.
+
+    The defaults are measured (``benchmarks/bench_shadow.py``, docs/shadows.md): the smallest
+    offsets clean at every tested camera distance and elevation with both depth formats were
+    (-1, -2) and (-2, -2); (-2, -2) keeps a step of margin in both terms."""
+
+    enabled: bool = Field(True, help="offset the shadow against the receiver (off: they "
+                                     "z-fight, SPEC §5)")
+    factor: float = Field(-2.0, help="glPolygonOffset factor: times the polygon's depth slope")
+    units: float = Field(-2.0, help="glPolygonOffset units: times the depth buffer's "
+                                    "smallest step")
+
+
+class ShadowSettings(PassSettings):
+    """Projected planar shadows (SPEC §2)."""
+
+    stencil_clip: bool = Field(True, help="keep shadows on the receiver's visible pixels "
+                                          "(off: they hang over its edge, SPEC §5)")
+    color: RGB = Field((0.0, 0.0, 0.0), help="shadow colour (linear RGB)")
+    alpha: float = Field(0.5, ge=0.0, le=1.0, help="shadow opacity a_s: "
+                                                   "C = a_s·shadow + (1 − a_s)·C")
+    stitching_offset: StitchingOffset = Field(default_factory=StitchingOffset,
+                                              help="polygon offset against stitching")
+
 
 #: The stencil bit (one of STENCIL_SHADOW_BITS) marking "receiver pixel not yet darkened by
 #: this light".
@@ -140,10 +168,8 @@ def _union(rects) -> tuple[int, int, int, int]:
 
 class ShadowPass(Pass):
     name = "shadow"
+    Settings = ShadowSettings
     in_reflections = True
-
-    def enabled(self, frame: Frame) -> bool:
-        return frame.passes.shadow.enabled
 
     def skip_reason(self, frame: Frame) -> str | None:
         receivers = [it for it in frame.items if it.receiver]

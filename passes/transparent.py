@@ -38,7 +38,7 @@ import ctypes
 import itertools
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -47,12 +47,24 @@ from .base import Pass, RenderContext, View, intersect_rects
 from .frame import DrawItem, Frame
 from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState
 from .lit import LIT_SOURCE, ScenePainter, load_program
+from .settings import Field, PassSettings
 
 if TYPE_CHECKING:
     import moderngl
 
 SORT_MODES = ("sorted", "unsorted", "depth_peel")
 MAX_PEEL_LAYERS = 64
+
+
+class TransparentSettings(PassSettings):
+    """Transparency (SPEC §4): how transparent objects are ordered and blended."""
+
+    sort: Literal["sorted", "unsorted", "depth_peel"] = Field(
+        "sorted", help="sorted: back to front by object (exact unless objects interleave); "
+                       "unsorted: file order (the naive method); depth_peel: order independent")
+    peel_layers: int = Field(8, ge=1, le=MAX_PEEL_LAYERS,
+                             help="transparent surfaces per pixel depth_peel composites "
+                                  "exactly (the nearest ones)")
 _HERE = Path(__file__).parent
 _PEEL_SOURCE = "#define main lit_main\n" + LIT_SOURCE + (_HERE / "depth_peel.glsl").read_text()
 _COMPOSITE_SOURCE = (_HERE / "transparent_composite.glsl").read_text()
@@ -149,6 +161,7 @@ class TransparentPass(Pass):
     documentation's depth-writes-on experiment) overrides them in a subclass."""
 
     name = "transparent"
+    Settings = TransparentSettings
     after = ("opaque",)
     in_reflections = True
     #: sorted: back faces (cull front), then front faces (cull back)
@@ -186,9 +199,6 @@ class TransparentPass(Pass):
         self._composite["u_source"].value = _UNITS["source"]
         self._quad = rc.ctx.vertex_array(self._composite, [])
         gl.glGenQueries(1, ctypes.byref(self._query))
-
-    def enabled(self, frame: Frame) -> bool:
-        return bool(frame.passes.transparent.enabled)
 
     def skip_reason(self, frame: Frame) -> str | None:
         items = [it for it in frame.items if it.transparent]

@@ -1,6 +1,6 @@
 """``python -m planefx`` is the ``planefx`` command."""
 import sys
 
-from planefx.editor.cli import main
+from planefx.cli import main
 
 sys.exit(main())

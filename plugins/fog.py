@@ -15,16 +15,15 @@ transparent objects are not fogged.
 """
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Literal
 
-import moderngl
 import numpy as np
 
 from planefx.passes import math3d
 from planefx.passes.base import STENCIL_PLUGIN_BITS, RenderContext, View
 from planefx.passes.frame import Frame
 from planefx.passes.glstate import BLEND_ALPHA, GLState, Stencil
-from planefx.passes.registry import RGB, PluginMeshes, PluginPass, Range
+from planefx.passes.plugin import RGB, Field, PassSettings, PluginPass
 
 BIT = 0x20
 assert BIT & STENCIL_PLUGIN_BITS == BIT
@@ -43,18 +42,25 @@ def fog_factor(depth, settings: dict) -> np.ndarray:
     return np.clip(d / (settings["end"] - settings["start"]), 0.0, 1.0)
 
 
+class FogSettings(PassSettings):
+    """Distance fog: f = 1 − exp(−density·max(d − start, 0)) or linear from start to end."""
+
+    mode: Literal["exp", "linear"] = Field("exp", help="exp: exponential in the distance "
+                                                       "past start; linear: from start to end")
+    density: float = Field(0.1, ge=0.0, unit="1/scene unit", help="exp fog: how fast it "
+                                                                   "thickens")
+    start: float = Field(0.0, ge=0.0, unit="scene units", help="view depth where fog begins")
+    end: float = Field(30.0, ge=0.0, unit="scene units", help="linear fog: view depth of "
+                                                              "full fog")
+    color_from_background: bool = Field(True, help="fog in the background's colour")
+    color: RGB = Field((0.6, 0.65, 0.7), help="fog colour when not the background's")
+
+
 class FogPass(PluginPass):
     name = "fog"
     after = ("opaque", "reflection", "shadow")
     before = ("transparent",)
-    settings_schema = {
-        "mode": (Literal["exp", "linear"], "exp"),
-        "density": (Annotated[float, Range(0.0, None)], 0.1),
-        "start": (Annotated[float, Range(0.0, None)], 0.0),
-        "end": (Annotated[float, Range(0.0, None)], 30.0),
-        "color_from_background": (bool, True),
-        "color": (RGB, [0.6, 0.65, 0.7]),
-    }
+    Settings = FogSettings
 
     @classmethod
     def check_settings(cls, settings: dict) -> dict[str, str]:
@@ -65,7 +71,6 @@ class FogPass(PluginPass):
 
     def setup(self, rc: RenderContext) -> None:
         self.program = self.load_program(rc.ctx, "fog.glsl")
-        self.meshes = PluginMeshes(rc.ctx, self.program)
 
     def skip_reason(self, frame: Frame) -> str | None:
         s = self.settings_in(frame)
@@ -89,7 +94,7 @@ class FogPass(PluginPass):
             if it.transparent or not view.draws(it):
                 continue
             u["u_view_from_local"].write(math3d.gl_bytes(view.view_from_world @ it.world_from_local))
-            self.meshes.vao(it.mesh).render(moderngl.TRIANGLES)
+            rc.painter.vao(it.mesh, program=self.program).render()
         if fog != tuple(float(c) for c in frame.background):
             rc.painter.fill((*fog, 1.0), depth=1.0)  # the background: infinitely far, f = 1
         rc.apply(_CLEAR, view)
@@ -97,7 +102,6 @@ class FogPass(PluginPass):
 
     def release(self) -> None:
         if hasattr(self, "program"):
-            self.meshes.release()
             self.program.release()
 
 

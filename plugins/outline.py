@@ -11,16 +11,13 @@
 """
 from __future__ import annotations
 
-from typing import Annotated
-
-import moderngl
 import numpy as np
 
 from planefx.passes import math3d
 from planefx.passes.base import STENCIL_PLUGIN_BITS, RenderContext, View
 from planefx.passes.frame import Frame
 from planefx.passes.glstate import BLEND_ALPHA, GLState, Stencil
-from planefx.passes.registry import RGB, PluginMeshes, PluginPass, Range
+from planefx.passes.plugin import RGB, Field, PassSettings, PluginPass
 
 BIT = 0x10
 assert BIT & STENCIL_PLUGIN_BITS == BIT
@@ -32,19 +29,22 @@ _CLEAR = GLState(depth_test=False, depth_write=False, color_write=(False,) * 4,
 _RING_STENCIL = Stencil(func="==", ref=0, mask=BIT, pass_="invert", write_mask=BIT)
 
 
+class OutlineSettings(PassSettings):
+    """A ring of ``width_px`` pixels around the silhouettes of the named objects."""
+
+    objects: list[str] = Field(default_factory=list, help="names of the objects to outline")
+    color: RGB = Field((1.0, 0.6, 0.0), help="outline colour")
+    alpha: float = Field(1.0, ge=0.0, le=1.0, help="outline opacity")
+    width_px: int = Field(3, ge=1, le=16, unit="px", help="ring width")
+
+
 class OutlinePass(PluginPass):
     name = "outline"
     after = ("transparent",)
-    settings_schema = {
-        "objects": (list[str], []),
-        "color": (RGB, [1.0, 0.6, 0.0]),
-        "alpha": (Annotated[float, Range(0.0, 1.0)], 1.0),
-        "width_px": (Annotated[int, Range(1, 16)], 3),
-    }
+    Settings = OutlineSettings
 
     def setup(self, rc: RenderContext) -> None:
         self.program = self.load_program(rc.ctx, "outline.glsl")
-        self.meshes = PluginMeshes(rc.ctx, self.program)
 
     def _selected(self, frame: Frame, settings: dict):
         names = settings["objects"]
@@ -79,13 +79,12 @@ class OutlinePass(PluginPass):
         for it in items:
             self.program["u_view_from_local"].write(
                 math3d.gl_bytes(view.view_from_world @ it.world_from_local))
-            self.meshes.vao(it.mesh).render(moderngl.TRIANGLES, instances=(2 * r + 1) ** 2)
+            rc.painter.vao(it.mesh, program=self.program).render(instances=(2 * r + 1) ** 2)
         rc.apply(_CLEAR, view)
         rc.painter.fill((0.0, 0.0, 0.0, 0.0))
 
     def release(self) -> None:
         if hasattr(self, "program"):
-            self.meshes.release()
             self.program.release()
 
 

@@ -1,11 +1,9 @@
 """The reference image and PNG output."""
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
-from PIL import Image
 
 
 def quantize(rgb: np.ndarray) -> np.ndarray:
@@ -32,8 +30,10 @@ class RefImage:
         return quantize(self.rgb)
 
     def interior_mask(self) -> np.ndarray:
-        """(H, W) bool: pixels whose whole 3x3 neighbourhood (inside the image) has their
-        signature — the "non-edge" pixels where GL and reference must agree exactly."""
+        """(H, W) bool: the "non-edge" pixels where GL and reference must agree (SPEC): those
+        whose whole 3x3 neighbourhood inside the image has their signature (same object, same
+        reflected object, same shadow bits, same transparent layers). The tests and the
+        bench both use this mask."""
         s = self.signature
         h, w = s.shape
         pad = np.pad(s, 1, mode="edge")
@@ -42,12 +42,3 @@ class RefImage:
             for dx in (0, 1, 2):
                 ok &= pad[dy:dy + h, dx:dx + w] == s
         return ok
-
-
-def save_png(image_uint8: np.ndarray, path) -> None:
-    """Write an (H, W, 3) uint8 image (top row first) as an 8-bit RGB PNG."""
-    a = np.asarray(image_uint8)
-    if a.dtype != np.uint8 or a.ndim != 3 or a.shape[2] != 3:
-        raise ValueError(f"expected an (H, W, 3) uint8 image, got {a.dtype} {a.shape}")
-    path = os.fspath(path)
-    Image.fromarray(np.ascontiguousarray(a)).save(path, format="PNG")

@@ -8,20 +8,6 @@ import numpy as np
 TOLERANCE = 2  # /255, per channel
 
 
-def non_edge_mask(signature: np.ndarray) -> np.ndarray:
-    """True where the whole 3x3 neighbourhood has the same reference signature (same object,
-    same reflected object, same shadow bits, same transparent layers); image borders excluded."""
-    s = signature
-    ok = np.zeros(s.shape, dtype=bool)
-    core = np.ones((s.shape[0] - 2, s.shape[1] - 2), dtype=bool)
-    c = s[1:-1, 1:-1]
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            core &= s[1 + dy:s.shape[0] - 1 + dy, 1 + dx:s.shape[1] - 1 + dx] == c
-    ok[1:-1, 1:-1] = core
-    return ok
-
-
 @dataclass
 class Comparison:
     mismatch_fraction: float  # of the compared pixels, those off by more than TOLERANCE
@@ -38,7 +24,7 @@ def compare(gl_image: np.ndarray, ref, region: np.ndarray | None = None,
             tolerance: int = TOLERANCE) -> Comparison:
     """Compare (h, w, 3) uint8 ``gl_image`` with ``ref`` (a reference RefImage) on non-edge
     pixels, optionally only inside ``region`` (h, w) bool."""
-    mask = non_edge_mask(ref.signature)
+    mask = ref.interior_mask()
     if region is not None:
         mask &= region
     diff = np.abs(gl_image.astype(int) - ref.to_uint8().astype(int)).max(axis=2)

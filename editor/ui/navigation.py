@@ -16,7 +16,10 @@ import math
 
 import numpy as np
 
+from planefx.passes import math3d
+
 from .. import actions
+from ..build import camera_of
 from ..state import AppState
 
 HANDLE_RADIUS_PX = 9.0
@@ -28,9 +31,8 @@ def light_handles(state: AppState, size_px) -> list[tuple[str, tuple[float, floa
     pixels (x right, y down). A point light's handle is at its position; a directional
     light's at the camera target plus its direction (a third of the camera distance), with
     ``anchor`` the target's pixel (the arrow's tail). Lights behind the camera are left out."""
-    from ..viewport import camera_matrices, project_points
     cam = state.project.camera
-    view, proj = camera_matrices(cam, size_px)
+    clip_from_world = camera_of(cam, size_px).clip_from_world
     dist = float(np.linalg.norm(np.subtract(cam.eye, cam.target)))
     out = []
     for li in state.project.lights:
@@ -38,11 +40,11 @@ def light_handles(state: AppState, size_px) -> list[tuple[str, tuple[float, floa
         if li.directional:
             n = np.linalg.norm(xyz)
             world = np.array(cam.target) + xyz / (n or 1.0) * dist / 3.0
-            pts, front = project_points([world, cam.target], view, proj, size_px)
+            pts, front = math3d.project_to_pixels([world, cam.target], clip_from_world, size_px)
             if front.all():
                 out.append((li.name, tuple(pts[0]), True, tuple(pts[1])))
         else:
-            pts, front = project_points([xyz], view, proj, size_px)
+            pts, front = math3d.project_to_pixels([xyz], clip_from_world, size_px)
             if front[0]:
                 out.append((li.name, tuple(pts[0]), False, None))
     return out
@@ -111,19 +113,14 @@ class Navigator:
         if li is None:
             return
         cam = st.project.camera
-        f = np.subtract(cam.target, cam.eye)
-        dist = float(np.linalg.norm(f))
-        f = f / dist
-        r = np.cross(f, cam.up)
-        r /= np.linalg.norm(r)
-        up = np.cross(r, f)
+        r, up, back, dist = math3d.camera_axes(cam.eye, cam.target, cam.up)
         xyz = np.array(li.position[:3], dtype=np.float64)
         if li.directional:
             handle = np.array(cam.target) + xyz / np.linalg.norm(xyz) * dist / 3.0
         else:
             handle = xyz
-        depth = max(float((handle - np.array(cam.eye)) @ f), 1e-3)
-        per_px = 2.0 * depth * math.tan(math.radians(cam.fov_y_deg) / 2.0) / st.view.size_px[1]
+        depth = max(float((np.array(cam.eye) - handle) @ back), 1e-3)
+        per_px = math3d.world_per_pixel(depth, math.radians(cam.fov_y_deg), st.view.size_px[1])
         moved = handle + (dx * r - dy * up) * per_px
         new = moved - np.array(cam.target) if li.directional else moved
         actions.set_light_position(st, li.name, new)

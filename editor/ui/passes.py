@@ -1,31 +1,38 @@
 """The pass chain panel: every pass in chain order (plugins included) with its enable switch,
-whether it ran in the last frame (or why it was skipped) and its time; then the effects'
-settings (transparency sort mode, reflection and shadow stencil clipping, shadow colour and
-alpha, the stitching offset) and each plugin's settings, drawn from its ``settings_schema``.
-"""
+whether it ran in the last frame (or why it was skipped) and its time; then every pass's
+settings, built-in and plugin alike, drawn from its declaration (:mod:`passes.settings`):
+one widget per setting, its help text and unit as the tooltip."""
 from __future__ import annotations
 
 import dearpygui.dearpygui as dpg
 
 from .. import actions
-from ..scene import SORT_MODES
 from ..state import AppState
 from . import tags
 from .inspector import rgb, to_dpg_color
 
 _rows: dict[str, tuple[int, int, int]] = {}    # pass name -> (checkbox, status, ms)
-_plugin_items: dict[tuple[str, str], tuple[int, str]] = {}  # (pass, key) -> (item, kind)
+_widgets: dict[tuple[str, str], str] = {}      # (pass, dotted key) -> kind
+_W = -90
 
 
 def key(state: AppState) -> tuple:
     return tuple(state.pass_names)
 
 
+def _has_settings(name: str) -> bool:
+    try:
+        actions.settings_class_of(name)
+    except ValueError:
+        return False
+    return True
+
+
 def build(state: AppState) -> None:
     """(Re)build the panel for ``state.pass_names``."""
     dpg.delete_item(tags.PASS_PANEL, children_only=True)
     _rows.clear()
-    _plugin_items.clear()
+    _widgets.clear()
     with dpg.group(parent=tags.PASS_PANEL):
         dpg.add_text("Pass chain (in order)", color=(150, 190, 255))
         with dpg.table(tag=tags.PASS_TABLE, header_row=True, borders_innerH=True,
@@ -44,69 +51,76 @@ def build(state: AppState) -> None:
                 _rows[name] = (box, status, ms)
         dpg.add_text("", tag=tags.PASS_FRAME_MS)
         dpg.add_text("", tag=tags.PASS_PROBLEMS, color=(255, 170, 90), wrap=270)
-
-        dpg.add_spacer(height=6)
-        dpg.add_text("Transparency", color=(150, 190, 255))
-        dpg.add_combo(SORT_MODES, label="sort", tag=tags.SORT_MODE, width=-60,
-                      callback=lambda s, a: actions.set_sort(state, a))
-        dpg.add_text("Reflection", color=(150, 190, 255))
-        dpg.add_checkbox(label="stencil clip to the mirror", tag=tags.REFLECTION_STENCIL,
-                         callback=lambda s, a: actions.set_stencil_clip(state, "reflection", a))
-        dpg.add_text("Shadow", color=(150, 190, 255))
-        dpg.add_checkbox(label="stencil clip to the receiver", tag=tags.SHADOW_STENCIL,
-                         callback=lambda s, a: actions.set_stencil_clip(state, "shadow", a))
-        dpg.add_color_edit(label="color", tag=tags.SHADOW_COLOR, no_alpha=True, width=-60,
-                           callback=lambda s, a: actions.set_shadow_color(state, rgb(a)))
-        dpg.add_slider_float(label="alpha", tag=tags.SHADOW_ALPHA, min_value=0.0,
-                             max_value=1.0, width=-60,
-                             callback=lambda s, a: actions.set_shadow_alpha(state, a))
-        dpg.add_checkbox(label="stitching offset (polygon offset)", tag=tags.STITCH_ENABLED,
-                         callback=lambda s, a: actions.set_stitching(state, enabled=a))
-        dpg.add_drag_float(label="factor", tag=tags.STITCH_FACTOR, speed=0.05, width=-60,
-                           callback=lambda s, a: actions.set_stitching(state, factor=a))
-        dpg.add_drag_float(label="units", tag=tags.STITCH_UNITS, speed=0.05, width=-60,
-                           callback=lambda s, a: actions.set_stitching(state, units=a))
-        with dpg.group(tag=tags.PLUGIN_SETTINGS):
+        with dpg.group(tag=tags.PASS_SETTINGS):
             for name in state.pass_names:
-                if name in actions.plugin_registry():
-                    _plugin(state, name)
+                if _has_settings(name):
+                    dpg.add_spacer(height=6)
+                    dpg.add_text(name.replace("_", " ").capitalize(), color=(150, 190, 255))
+                    _settings(state, name, actions.settings_class_of(name).describe(), "")
     sync(state)
 
 
-def _plugin(state: AppState, name: str) -> None:
-    dpg.add_text(f"Plugin: {name}", color=(150, 190, 255))
-    for field in actions.plugin_registry().settings_for_editor(name):
-        k, kind = field["key"], field["kind"]
-        cb = (lambda s, a, u: actions.set_plugin_setting(state, u[0], u[1], a))
-        u = (name, k)
-        lo, hi = field.get("min"), field.get("max")
+def _tooltip(item, row: dict) -> None:
+    text = row.get("help", "")
+    if row.get("unit"):
+        text += f" ({row['unit']})"
+    if "min" in row or "max" in row:
+        text += f"\nrange [{row.get('min', '-inf')}, {row.get('max', 'inf')}]"
+    if text:
+        with dpg.tooltip(item):
+            dpg.add_text(text.strip(), wrap=300)
+
+
+def _settings(state: AppState, name: str, rows: list[dict], prefix: str) -> None:
+    """A widget per row of a :meth:`Settings.describe`, groups indented under their name."""
+    def set_(s, a, u, convert=lambda a: a):
+        actions.set_setting(state, u[0], u[1], convert(a))
+
+    for row in rows:
+        k, kind = prefix + row["key"], row["kind"]
+        if k == "enabled":
+            continue  # the pass table's switch
+        label = row["key"].replace("_", " ")
+        if kind == "group":
+            with dpg.group(indent=8):
+                item = dpg.add_text(label, color=(180, 180, 180))
+                _tooltip(item, row)
+                _settings(state, name, row["fields"], k + ".")
+            continue
+        tag, u = tags.setting(name, k), (name, k)
+        lo, hi = row.get("min"), row.get("max")
+        bounds = {**({"min_value": lo} if lo is not None else {}),
+                  **({"max_value": hi} if hi is not None else {})}
         if kind == "bool":
-            item = dpg.add_checkbox(label=k, user_data=u, callback=cb)
-        elif kind == "int":
-            item = dpg.add_input_int(label=k, user_data=u, callback=cb, on_enter=True,
-                                     width=-90)
-        elif kind == "float":
-            item = dpg.add_drag_float(label=k, user_data=u, callback=cb, speed=0.01, width=-90,
-                                      **({"min_value": lo} if lo is not None else {}),
-                                      **({"max_value": hi} if hi is not None else {}))
+            dpg.add_checkbox(label=label, tag=tag, user_data=u, callback=set_)
         elif kind == "choice":
-            item = dpg.add_combo([str(c) for c in field["choices"]], label=k, user_data=u,
-                                 callback=cb, width=-90)
+            dpg.add_combo([str(c) for c in row["choices"]], label=label, tag=tag, user_data=u,
+                          width=_W, callback=set_)
+        elif kind == "int":
+            dpg.add_input_int(label=label, tag=tag, user_data=u, width=_W, on_enter=True,
+                              min_clamped=lo is not None, max_clamped=hi is not None,
+                              callback=set_, **bounds)
+        elif kind == "float" and lo is not None and hi is not None:
+            dpg.add_slider_float(label=label, tag=tag, user_data=u, width=_W, callback=set_,
+                                 **bounds)
+        elif kind == "float":
+            dpg.add_drag_float(label=label, tag=tag, user_data=u, width=_W, speed=0.05,
+                               callback=set_, **bounds)
         elif kind == "rgb":
-            item = dpg.add_color_edit(label=k, no_alpha=True, user_data=u, width=-90,
-                                      callback=lambda s, a, u: actions.set_plugin_setting(
-                                          state, u[0], u[1], list(rgb(a))))
+            dpg.add_color_edit(label=label, tag=tag, user_data=u, width=_W, no_alpha=True,
+                               callback=lambda s, a, u: set_(s, a, u, rgb))
         elif kind == "vector":
-            n = field["length"]
-            item = dpg.add_input_floatx(label=k, size=n, user_data=(name, k, n), on_enter=True,
-                                        width=-90, callback=lambda s, a, u:
-                                        actions.set_plugin_setting(state, u[0], u[1],
-                                                                   list(a[:u[2]])))
-        else:  # str and list[str]: edited as text
-            item = dpg.add_input_text(label=k, user_data=(name, k, kind), on_enter=True,
-                                      width=-90, callback=lambda s, a, u:
-                                      actions.set_plugin_text(state, u[0], u[1], u[2], a))
-        _plugin_items[(name, k)] = (item, kind)
+            n = row["length"]
+            dpg.add_input_floatx(label=label, tag=tag, user_data=u, width=_W, size=n,
+                                 on_enter=True, callback=lambda s, a, u, n=n:
+                                 set_(s, a, u, lambda a: list(a[:n])))
+        else:  # str, and list[str] typed as comma-separated text
+            split = (lambda a: [t.strip() for t in a.split(",") if t.strip()]) \
+                if kind == "list" else (lambda a: a)
+            dpg.add_input_text(label=label, tag=tag, user_data=u, width=_W, on_enter=True,
+                               callback=lambda s, a, u, split=split: set_(s, a, u, split))
+        _widgets[(name, k)] = kind
+        _tooltip(tag, row)
 
 
 def _status(state: AppState, name: str) -> tuple[str, str]:
@@ -133,22 +147,19 @@ def sync(state: AppState) -> None:
         s = state.stats
         dpg.set_value(tags.PASS_FRAME_MS, f"frame {s.frame_ms:.1f} ms at {s.width}x{s.height}")
     dpg.set_value(tags.PASS_PROBLEMS, "\n".join(state.pass_problems))
-    p = state.project.passes
-    dpg.set_value(tags.SORT_MODE, p.transparent.sort)
-    dpg.set_value(tags.REFLECTION_STENCIL, p.reflection.stencil_clip)
-    dpg.set_value(tags.SHADOW_STENCIL, p.shadow.stencil_clip)
-    dpg.set_value(tags.SHADOW_COLOR, to_dpg_color(p.shadow.color))
-    dpg.set_value(tags.SHADOW_ALPHA, p.shadow.alpha)
-    so = p.shadow.stitching_offset
-    dpg.set_value(tags.STITCH_ENABLED, so.enabled)
-    dpg.set_value(tags.STITCH_FACTOR, so.factor)
-    dpg.set_value(tags.STITCH_UNITS, so.units)
-    for (name, k), (item, kind) in _plugin_items.items():
-        value = actions.plugin_settings(state, name)[k]
+    values = {}
+    for (name, k), kind in _widgets.items():
+        if name not in values:
+            values[name] = actions.pass_settings(state, name)
+        value = values[name]
+        for part in k.split("."):
+            value = value[part]
         if kind == "rgb":
             value = to_dpg_color(value)
         elif kind == "list":
             value = ", ".join(map(str, value))
         elif kind == "choice":
             value = str(value)
-        dpg.set_value(item, value)
+        elif kind == "vector":
+            value = list(value)
+        dpg.set_value(tags.setting(name, k), value)

@@ -62,15 +62,22 @@ PASS_PANEL = "pass_panel"
 PASS_TABLE = "pass_table"
 PASS_FRAME_MS = "pass_frame_ms"
 PASS_PROBLEMS = "pass_problems"
-REFLECTION_STENCIL = "reflection_stencil"
-SHADOW_STENCIL = "shadow_stencil"
-STITCH_ENABLED = "stitch_enabled"
-STITCH_FACTOR = "stitch_factor"
-STITCH_UNITS = "stitch_units"
-SORT_MODE = "sort_mode"
-SHADOW_COLOR = "shadow_color"
-SHADOW_ALPHA = "shadow_alpha"
-PLUGIN_SETTINGS = "plugin_settings"
+PASS_SETTINGS = "pass_settings"
+
+
+def setting(pass_name: str, key: str) -> str:
+    """The widget of setting ``key`` (dotted into groups) of pass ``pass_name``."""
+    return f"setting:{pass_name}.{key}"
+
+
+SORT_MODE = setting("transparent", "sort")
+REFLECTION_STENCIL = setting("reflection", "stencil_clip")
+SHADOW_STENCIL = setting("shadow", "stencil_clip")
+SHADOW_COLOR = setting("shadow", "color")
+SHADOW_ALPHA = setting("shadow", "alpha")
+STITCH_ENABLED = setting("shadow", "stitching_offset.enabled")
+STITCH_FACTOR = setting("shadow", "stitching_offset.factor")
+STITCH_UNITS = setting("shadow", "stitching_offset.units")
 
 # dialogs
 OPEN_DIALOG = "open_dialog"

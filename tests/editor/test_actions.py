@@ -47,7 +47,7 @@ def test_set_alpha_is_undoable_and_validated(state):
     assert not A.redo(state)
     with pytest.raises(ValueError, match=r"alpha must be in \[0, 1\], got 1.5"):
         A.set_alpha(state, "glass", 1.5)
-    with pytest.raises(TypeError, match="alpha must be a number, got 'x'"):
+    with pytest.raises(TypeError, match=r'alpha must be a number, got a string \("x"\)'):
         A.set_alpha(state, "glass", "x")
     with pytest.raises(ValueError, match="no object named 'nope'"):
         A.set_alpha(state, "nope", 0.5)
@@ -81,11 +81,11 @@ def test_transform_color_and_mesh_edits(state):
     assert o.transform.translation == (1, 2, 3) and o.transform.rotation_deg == (10, 20, 30)
     assert o.transform.scale == (1, 2, 0.5) and o.material.color == (0.1, 0.2, 0.3)
     assert state.project.object("ball").mesh.params["radius"] == 0.9
-    with pytest.raises(ValueError, match="scale components must be > 0"):
+    with pytest.raises(ValueError, match=r"scale\[1\] must be > 0, got 0"):
         A.set_scale(state, "crate", (1, 0, 1))
-    with pytest.raises(ValueError, match=r"color components must be in \[0, 1\]"):
+    with pytest.raises(ValueError, match=r"color\[0\] must be in \[0, 1\], got 2"):
         A.set_color(state, "crate", (2, 0, 0))
-    with pytest.raises(ValueError, match="translation must be finite"):
+    with pytest.raises(ValueError, match=r"translation\[1\] must be a finite number, got NaN"):
         A.set_translation(state, "crate", (1, float("nan"), 0))
     with pytest.raises(ValueError, match="minor_radius must be < major_radius"):
         A.set_mesh_param(state, "ring", "minor_radius", 0.6)
@@ -104,7 +104,7 @@ def test_rename_keeps_names_unique_and_the_selection(state):
         A.rename(state, "box", "glass")
     with pytest.raises(ValueError, match="the name 'key' is already taken"):
         A.rename(state, "box", "key")  # lights and objects share one namespace
-    with pytest.raises(ValueError, match="must not be empty"):
+    with pytest.raises(ValueError, match="must be a non-empty string"):
         A.rename(state, "box", "   ")
     A.rename(state, "key", "sun")
     assert [li.name for li in state.project.lights] == ["sun"]
@@ -273,7 +273,7 @@ def test_light_edits(state):
         A.set_light_position(state, "key", (0, 0, 0))
     A.set_light_color(state, "key", (1, 0.5, 0))
     A.set_light_intensity(state, "key", 2.5)
-    with pytest.raises(ValueError, match=r"intensity must be in \[0, 1e\+06\]"):
+    with pytest.raises(ValueError, match="intensity must be >= 0, got -1"):
         A.set_light_intensity(state, "key", -1)
     with pytest.raises(ValueError, match="no light named 'sun'"):
         A.set_light_color(state, "sun", (1, 1, 1))
@@ -323,7 +323,7 @@ def test_pan_zoom_and_frame(state):
     hi = np.max([it.bounds[1] for it in frame.items], axis=0)
     assert np.allclose(state.project.camera.target, (lo + hi) / 2)
     assert len(state.history.undo) == 3
-    with pytest.raises(ValueError, match="far .* must be > near"):
+    with pytest.raises(ValueError, match=r"camera.far must be > camera.near \(200\)"):
         A.set_camera(state, near=200.0)
     with pytest.raises(ValueError, match="parallel to the view direction"):
         A.set_camera(state, up=np.subtract(cam.target, cam.eye))
@@ -338,22 +338,23 @@ def test_pass_switches_and_effect_settings(state):
     assert not state.project.passes.reflection.enabled
     A.set_pass_enabled(state, "opaque", False)  # no switch in the file: this session only
     assert state.disabled_passes == {"opaque"} and not A.pass_enabled(state, "opaque")
-    A.set_stencil_clip(state, "reflection", False)
-    A.set_stencil_clip(state, "shadow", False)
-    A.set_stitching(state, enabled=False)
-    A.set_stitching(state, factor=-2.0, units=-4.0)
-    A.set_sort(state, "depth_peel")
-    A.set_shadow_color(state, (0.1, 0, 0.2))
-    A.set_shadow_alpha(state, 0.8)
+    A.set_setting(state, "reflection", "stencil_clip", False)
+    A.set_setting(state, "shadow", "stencil_clip", False)
+    A.set_setting(state, "shadow", "stitching_offset.enabled", False)
+    A.set_setting(state, "shadow", "stitching_offset.factor", -2.0)
+    A.set_setting(state, "shadow", "stitching_offset.units", -4.0)
+    A.set_setting(state, "transparent", "sort", "depth_peel")
+    A.set_setting(state, "shadow", "color", (0.1, 0, 0.2))
+    A.set_setting(state, "shadow", "alpha", 0.8)
     p = state.project.passes
     assert not p.reflection.stencil_clip and not p.shadow.stencil_clip
     so = p.shadow.stitching_offset
     assert (so.enabled, so.factor, so.units) == (False, -2.0, -4.0)
     assert p.transparent.sort == "depth_peel" and p.shadow.alpha == 0.8
-    with pytest.raises(ValueError, match="sort must be one of sorted, unsorted, depth_peel"):
-        A.set_sort(state, "random")
-    with pytest.raises(ValueError, match="stencil clipping belongs to reflection or shadow"):
-        A.set_stencil_clip(state, "transparent", True)
+    with pytest.raises(ValueError, match="sort must be one of 'sorted', 'unsorted', 'depth_peel'"):
+        A.set_setting(state, "transparent", "sort", "random")
+    with pytest.raises(ValueError, match="pass 'transparent' has no setting 'stencil_clip'"):
+        A.set_setting(state, "transparent", "stencil_clip", True)
     while A.undo(state):
         pass
     assert state.project == load_project(SHOWCASE) and state.disabled_passes == set()
@@ -367,13 +368,13 @@ def test_plugin_passes_are_listed_but_off_unless_the_project_names_them(state):
     assert not A.pass_enabled(state, "fog")
     A.set_pass_enabled(state, "fog", True)
     assert state.project.passes.plugins["fog"] == {"enabled": True}
-    A.set_plugin_setting(state, "fog", "density", 0.5)
-    A.set_plugin_setting(state, "fog", "mode", "linear")
-    assert A.plugin_settings(state, "fog")["density"] == 0.5
-    with pytest.raises(ValueError, match=r"\$\.passes\.fog\.density: must be in \[0, inf\]"):
-        A.set_plugin_setting(state, "fog", "density", -1.0)
+    A.set_setting(state, "fog", "density", 0.5)
+    A.set_setting(state, "fog", "mode", "linear")
+    assert A.pass_settings(state, "fog")["density"] == 0.5
+    with pytest.raises(ValueError, match=r"density must be in \[0, inf\]"):
+        A.set_setting(state, "fog", "density", -1.0)
     with pytest.raises(ValueError, match="has no setting 'colour'"):
-        A.set_plugin_setting(state, "fog", "colour", [1, 1, 1])
+        A.set_setting(state, "fog", "colour", [1, 1, 1])
     data = project_to_json(state.project)["passes"]["fog"]
     assert data == {"enabled": True, "density": 0.5, "mode": "linear"}
     A.undo(state)
@@ -388,7 +389,7 @@ def test_save_and_load_an_edited_scene(state, tmp_path):
     A.set_alpha(state, "glass", 0.65)
     A.set_mirror_plane(state, "mirror", normal=(0.2, 0.1, 1.0))
     A.add_primitive(state, "sphere")
-    A.set_stitching(state, enabled=False)
+    A.set_setting(state, "shadow", "stitching_offset.enabled", False)
     A.set_pass_enabled(state, "fog", True)
     out = tmp_path / "edited"
     assert A.save_as(state, out)  # ".json" added

@@ -13,6 +13,8 @@ from planefx.editor.build import build_frame, world_from_local
 from planefx.editor.project import load_project, parse_project
 from planefx.editor.scene import MeshSpec, ObjectSpec, Project, TransformSpec
 from planefx.passes import frame as fr
+from planefx.passes.builtin import ChainSettings
+from planefx.passes.shadow import StitchingOffset
 from planefx.passes import math3d
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -83,9 +85,9 @@ def test_items_transforms_flags_planes():
     assert np.allclose(mirror.plane.distance(mirror.world_positions), 0, atol=1e-12)
     assert glass.plane is None
     # passes converted, colors as arrays
-    assert isinstance(f.passes, fr.PassSettings)
+    assert isinstance(f.passes, ChainSettings)
     assert np.array_equal(f.passes.shadow.color, [0, 0, 0])
-    assert f.passes.shadow.stitching_offset.factor == fr.StitchingOffset().factor
+    assert f.passes.shadow.stitching_offset.factor == StitchingOffset().factor
     assert isinstance(glass.color, np.ndarray)
 
 

@@ -17,8 +17,9 @@ from planefx.editor import project as projmod
 from planefx.editor.project import (ProjectError, check_project, format_project_json, load_project,
                             parse_project, project_to_json, save_project)
 from planefx.editor.scene import (PRIMITIVES, CameraSpec, LightSpec, MaterialSpec, MeshSpec,
-                          ObjectSpec, PassesSpec, Project, TransformSpec)
-from planefx.passes.frame import StitchingOffset
+                          ObjectSpec, Project, TransformSpec)
+from planefx.passes.builtin import ChainSettings
+from planefx.passes.shadow import StitchingOffset
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -574,7 +575,7 @@ def projects(draw):
             material=MaterialSpec(draw(col), draw(unit)),
             mirror=mirror, shadow_receiver=receiver,
             casts_shadow=draw(st.sampled_from([None, True, False]))))
-    passes = PassesSpec()
+    passes = ChainSettings()
     passes.transparent.sort = draw(st.sampled_from(["sorted", "unsorted", "depth_peel"]))
     passes.transparent.enabled = draw(st.booleans())
     passes.reflection.stencil_clip = draw(st.booleans())

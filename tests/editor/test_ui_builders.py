@@ -87,8 +87,7 @@ def test_the_pass_panel_lists_the_chain_and_drives_the_settings(ui):
     assert dpg.get_value(box) is False and dpg.get_value(status) == "not rendered yet"
     _call(box, True)
     assert ui.project.passes.plugins["fog"]["enabled"] is True
-    density = passes._plugin_items[("fog", "density")][0]
-    _call(density, 0.3)
+    _call(tags.setting("fog", "density"), 0.3)
     assert ui.project.passes.plugins["fog"]["density"] == 0.3
     passes.sync(ui)
     assert dpg.get_value(box) is True

@@ -19,7 +19,7 @@ from planefx import reference
 from planefx.editor import actions
 from planefx.editor.project import load_project
 from planefx.editor.ui import navigation, outliner, tags
-from pixels import compare, non_edge_mask
+from pixels import compare
 
 ROOT = Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "artifacts" / "gui"
@@ -74,11 +74,11 @@ def test_alpha_edited_in_the_inspector_changes_the_pixels_as_equation_1_says(edi
     cmp = compare(after, ref_after)
     assert cmp.mismatch_fraction < MAX_MISMATCH, str(cmp)
     # the glass's pixels moved, the way the reference says they must
-    region = _changed(ref_before.to_uint8(), ref_after.to_uint8()) & non_edge_mask(ref_after.signature)
+    region = _changed(ref_before.to_uint8(), ref_after.to_uint8()) & ref_after.interior_mask()
     assert region.sum() > 500
     assert _changed(before, after)[region].mean() > 0.98
     assert not _changed(before, after)[~_changed(ref_before.to_uint8(), ref_after.to_uint8(), 0)
-                                       & non_edge_mask(ref_after.signature)].any()
+                                       & ref_after.interior_mask()].any()
     # undo through the Edit menu restores the image
     editor.click(tags.MENU_UNDO)
     editor.settle()
@@ -91,7 +91,7 @@ def test_reflection_stencil_clipping_off_spills_the_reflection(editor):
     app = editor.app
     frame, ref = _reference(app)
     mirror = [it.name for it in frame.items].index("mirror")
-    outside = (ref.item != mirror) & non_edge_mask(ref.signature)
+    outside = (ref.item != mirror) & ref.interior_mask()
     _, clipped = editor.shot("05_stencil_on")
     editor.click(tags.REFLECTION_STENCIL, False)
     assert not app.state.project.passes.reflection.stencil_clip
@@ -332,8 +332,8 @@ def test_plugin_passes_are_listed_with_inspectors_that_render(editor):
     assert names.index("fog") > names.index("shadow") and "outline" in names
     assert set(pass_panel._rows) >= {"opaque", "reflection", "shadow", "transparent", "fog",
                                      "outline"}
-    assert ("fog", "density") in pass_panel._plugin_items
-    assert ("outline", "width_px") in pass_panel._plugin_items
+    assert ("fog", "density") in pass_panel._widgets
+    assert ("outline", "width_px") in pass_panel._widgets
     before = editor.shot("16_fog_off")[1]
     status = dpg.get_value(pass_panel._rows["fog"][1])
     assert status.startswith("skipped")
@@ -345,7 +345,7 @@ def test_plugin_passes_are_listed_with_inspectors_that_render(editor):
     assert reports["fog"].ran and dpg.get_value(pass_panel._rows["fog"][1]).startswith("ran")
     assert _changed(before, fogged).mean() > 0.2  # fog over the whole scene
 
-    editor.click(pass_panel._plugin_items[("fog", "density")][0], 0.5)
+    editor.click(tags.setting("fog", "density"), 0.5)
     editor.settle()
     denser = editor.shot("18_fog_denser")[1]
     assert app.state.project.passes.plugins["fog"]["density"] == pytest.approx(0.5)

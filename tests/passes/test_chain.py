@@ -7,7 +7,7 @@ import pytest
 from planefx.passes.base import Pass
 from planefx.passes.chain import ChainError, order_passes
 from planefx.passes.glstate import BASELINE, Blend, GLState, Stencil, read_back
-from planefx.passes.renderer import BUILTIN_PASS_NAMES, builtin_passes
+from planefx.passes.builtin import BUILTIN_PASS_NAMES, builtin_passes
 
 from glscenes import box_item, frame_of, quad_item
 
@@ -95,7 +95,7 @@ def test_stats_shape_and_injected_clock(make_renderer):
     r = make_renderer(clock=lambda: next(ticks))
     _, stats = r.render(frame_of([box_item()]), repeat=3)
     doc = stats.as_json()
-    assert set(doc) == {"width", "height", "frame_ms", "passes"}
+    assert set(doc) == {"width", "height", "frame_ms", "passes", "problems"}
     assert (doc["width"], doc["height"]) == (96, 72)
     assert all(set(p) == {"name", "ran", "ms", "reason"} for p in doc["passes"])
     opaque = next(p for p in doc["passes"] if p["name"] == "opaque")

@@ -20,8 +20,8 @@ from planefx.passes.glstate import BASELINE, GLState, Stencil, read_back
 from planefx.passes.opaque import OpaquePass
 from planefx.passes.reflection import (REASON_NO_MIRRORS, REASON_OFF_SCREEN, REASON_OPAQUE,
                                ReflectionPass)
-from planefx.passes.renderer import builtin_passes
-from pixels import TOLERANCE, compare, non_edge_mask
+from planefx.passes.builtin import builtin_passes
+from pixels import TOLERANCE, compare
 
 SIZE = (128, 96)
 
@@ -110,7 +110,7 @@ def test_mirror_pixels_match_the_reference(make_renderer):
     assert report(stats).ran and report(stats).reason is None
     # the reflection is really there: the mirror differs from its own shaded colour
     plain, _ = make_renderer().render(frame, disabled=["reflection"])
-    assert (_diff(img, plain)[mirror & non_edge_mask(ref.signature)] > 10).mean() > 0.5
+    assert (_diff(img, plain)[mirror & ref.interior_mask()] > 10).mean() > 0.5
 
 
 def test_object_behind_the_mirror_never_shows(make_renderer):
@@ -156,7 +156,7 @@ def test_stencil_clip_off_spills_outside_the_mirror(make_renderer):
     loose_frame = frame_of(data)
     loose, stats = make_renderer().render(loose_frame)
     assert report(stats).ran
-    outside = ~mirror & non_edge_mask(ref.signature)
+    outside = ~mirror & ref.interior_mask()
     spilled = (_diff(loose, ref.to_uint8()) > TOLERANCE) & outside
     assert compare(clipped, ref, region=outside).mismatch_fraction == 0.0
     assert spilled.sum() > 200, spilled.sum()
@@ -243,7 +243,7 @@ def test_floor_mirror_with_shadows_and_transparency_in_the_reflection(make_rende
     # the reflection really holds shadow and glass: turning each off changes the floor
     for off in ("shadow", "transparent"):
         other, _ = make_renderer().render(frame, disabled=[off])
-        assert (_diff(img, other)[floor & non_edge_mask(ref.signature)] > 8).sum() > 30, off
+        assert (_diff(img, other)[floor & ref.interior_mask()] > 8).sum() > 30, off
 
 
 def test_msaa_keeps_the_mirror_clean(make_renderer):

@@ -21,9 +21,9 @@ from planefx.passes.base import STENCIL_SHADOW_BITS, Pass
 from planefx.passes.glstate import GLState, Stencil
 from planefx.passes.opaque import OpaquePass
 from planefx.passes.reflection import ReflectionPass
-from planefx.passes.renderer import builtin_passes
+from planefx.passes.builtin import builtin_passes
 from planefx.passes.shadow import ShadowPass
-from pixels import compare, non_edge_mask
+from pixels import compare
 
 SIZE = (160, 120)
 ROOT = Path(__file__).resolve().parents[2]
@@ -88,7 +88,7 @@ def shadowed(frame):
     """(reference, (h, w) bool: the non-edge pixels the reference darkens with shadows)."""
     ref = reference.render(frame)
     bare = reference.render(without_shadows(frame))
-    return ref, (ref.rgb < bare.rgb - 1e-9).any(axis=2) & non_edge_mask(ref.signature)
+    return ref, (ref.rgb < bare.rgb - 1e-9).any(axis=2) & ref.interior_mask()
 
 
 def reason(stats, name="shadow"):
@@ -152,7 +152,7 @@ def test_no_anti_shadow_behind_the_receiver_or_beyond_the_light(render):
     # without the ball the receiver is identical: it cast no anti-shadow anywhere
     f2 = scene([FLOOR, sunk, post], [light], eye=(3.5, 4.5, 4.5))
     img2, _ = render(f2)
-    m = receiver_mask(ref, f) & non_edge_mask(ref.signature)
+    m = receiver_mask(ref, f) & ref.interior_mask()
     assert np.array_equal(img[m], img2[m])
 
 
@@ -269,7 +269,7 @@ def test_stencil_clip_keeps_shadows_on_the_receiver(render):
     c = compare(img_on, ref)
     assert c.mismatch_fraction == 0.0, str(c)
     assert_receiver_matches(img_off, ref, off)
-    outside = non_edge_mask(ref.signature) & (ref.item == -1)
+    outside = ref.interior_mask() & (ref.item == -1)
     spill = outside & (np.abs(img_off.astype(int) - ref.to_uint8()) > 2).any(axis=2)
     assert spill.sum() > 50
     bg = np.floor(255 * np.array([0.3, 0.35, 0.4]) * 0.5 + 0.5)

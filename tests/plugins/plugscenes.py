@@ -8,7 +8,7 @@ import numpy as np
 
 from planefx.editor.build import build_frame
 from planefx.editor.project import parse_project
-from planefx.passes.registry import discover
+from planefx.passes.discovery import discover
 
 SIZE = (128, 96)
 

@@ -2,13 +2,16 @@
 from __future__ import annotations
 
 import json
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 
 from planefx import reference
-from planefx.passes.registry import PLUGIN_PATH_ENV, discover
+from planefx.passes.discovery import PLUGIN_PATH_ENV, discover
 from plugscenes import BOX, FLOOR, SIZE, SPHERE, dilate, frame, project_dict, without_plugins
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "plugins.md"
@@ -41,22 +44,18 @@ def test_tint_example_from_the_docs(tmp_path, make_renderer):
     assert np.array_equal(img[rest], plain[rest])
 
 
-def test_usage_block_runs(tmp_path, monkeypatch, gl_ctx, capsys):
+def test_usage_block_runs(tmp_path):
+    """The public-API snippet, run as a user would: a fresh process, the plugin on the path."""
     (tmp_path / "plugins").mkdir()
     (tmp_path / "plugins" / "tint.py").write_text(blocks("python")[0])
     data = project_dict([FLOOR, BOX], plugins={**json.loads(blocks("json")[0])["passes"],
                                                "smoke": {"enabled": True}})
     (tmp_path / "my_project.json").write_text(json.dumps(data))
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.setenv(PLUGIN_PATH_ENV, str(tmp_path / "plugins"))
-    usage = blocks("python")[1]
-    # the one change: draw on the test run's context instead of making a second one
-    usage = usage.replace("Renderer(extra_passes=passes)",
-                          "(RENDERER := Renderer(ctx=CTX, extra_passes=passes))")
-    ns = {"CTX": gl_ctx}
-    exec(compile(usage, "docs/plugins.md", "exec"), ns)
-    ns["RENDERER"].release()
-    assert [p.name for p in ns["passes"]] == ["tint"]
-    assert {p.name: p.ran for p in ns["stats"].passes}["tint"]
-    assert ns["image"].shape == (SIZE[1], SIZE[0], 3)
-    assert "plugin pass 'smoke' is not installed" in capsys.readouterr().out
+    usage = blocks("python")[1] + (
+        "\nassert image.shape == (%d, %d, 3)" % (SIZE[1], SIZE[0])
+        + "\nassert {p.name: p.ran for p in stats.passes}['tint']\n")
+    proc = subprocess.run([sys.executable, "-c", usage], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120,
+                          env={**os.environ, PLUGIN_PATH_ENV: str(tmp_path / "plugins")})
+    assert proc.returncode == 0, proc.stderr
+    assert "plugin pass 'smoke' is not installed" in proc.stdout

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from planefx import reference
-from fog import fog_factor  # noqa: F401  (plugins/ is on sys.path via conftest)
-from planefx.passes.registry import validate_settings, PluginSettingsError
+from planefx.plugins.fog import FogPass, fog_factor
+from planefx.passes.plugin import validate_settings
+from planefx.passes.settings import SettingsError as PluginSettingsError
 from plugscenes import BOX, FLOOR, frame, render_both
 
 BOX_LO = np.array([-1.7, 0.0, -1.0])
@@ -49,7 +50,7 @@ SCENES = {
 def test_fog_pixels_follow_the_formula(make_renderer, case):
     raw = {"enabled": True, **SCENES[case]}
     fr = frame([FLOOR, BOX], plugins={"fog": raw}, background=(0.55, 0.6, 0.68))
-    settings = validate_settings(__import__("fog").FogPass, raw)
+    settings = validate_settings(FogPass, raw)
     fog_rgb = fr.background if settings["color_from_background"] else settings["color"]
     img, plain, stats = render_both(make_renderer, fr)
     rep = {p.name: p for p in stats.passes}
@@ -80,7 +81,6 @@ def test_background_takes_the_fog_colour(make_renderer):
 
 
 def test_settings_are_checked():
-    from fog import FogPass
     with pytest.raises(PluginSettingsError, match=r"\$\.passes\.fog\.end: must be > start"):
         validate_settings(FogPass, {"mode": "linear", "start": 5, "end": 5})
     with pytest.raises(PluginSettingsError, match=r"\$\.passes\.fog\.mode: must be one of"):

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from planefx import reference
-from outline import ring_mask
+from planefx.plugins.outline import ring_mask
 from plugscenes import BOX, FLOOR, SPHERE, dilate, frame, render_both, without_plugins
-from planefx.passes.registry import PluginSettingsError, validate_settings
+from planefx.passes.plugin import validate_settings
+from planefx.passes.settings import SettingsError as PluginSettingsError
 
 ORANGE = np.array([255, 153, 0])
 
@@ -80,7 +81,7 @@ def test_missing_and_empty_selections(make_renderer):
 
 
 def test_settings_are_checked():
-    from outline import OutlinePass
+    from planefx.plugins.outline import OutlinePass
     with pytest.raises(PluginSettingsError, match=r"\$\.passes\.outline\.width_px: must be in \[1, 16\]"):
         validate_settings(OutlinePass, {"width_px": 0})
     with pytest.raises(PluginSettingsError, match=r"\$\.passes\.outline\.objects\[1\]: must be a string"):

@@ -12,7 +12,7 @@ from planefx.passes import gl
 from planefx.passes.base import Pass, STENCIL_PLUGIN_BITS
 from planefx.passes.glstate import GLState, Stencil
 from planefx.passes.opaque import OpaquePass
-from planefx.passes.registry import PluginPass
+from planefx.passes.plugin import PluginPass
 from plugscenes import BOX, FLOOR, SPHERE, bundled_passes, frame
 
 RED = (1.0, 0.0, 0.0, 1.0)
@@ -148,7 +148,7 @@ class StencilLeftovers(Pass):
 def test_bundled_plugins_leave_their_stencil_bits_at_zero(make_renderer):
     fr = frame([FLOOR, BOX, SPHERE], plugins={"outline": {"objects": ["box", "sphere"]},
                                               "fog": {"density": 0.2}})
-    from planefx.passes.renderer import builtin_passes
+    from planefx.passes.builtin import builtin_passes
     r = make_renderer(passes=[*builtin_passes(), StencilLeftovers()],
                       extra_passes=bundled_passes(fr))
     with_check, stats = r.render(fr)

@@ -9,13 +9,15 @@ import pytest
 
 from planefx.passes.base import Pass
 from planefx.passes.chain import ChainError, order_passes
-from planefx.passes.registry import (ENTRY_POINT_GROUP, PLUGIN_PATH_ENV, RGB, PluginPass, PluginRegistry,
-                             PluginSettingsError, Range, describe_setting, discover, reports,
-                             settings_to_json, validate_settings)
-from planefx.passes.renderer import builtin_passes
+from planefx.passes.discovery import ENTRY_POINT_GROUP, PLUGIN_PATH_ENV, discover
+from planefx.passes.plugin import RGB, PluginPass, Range, validate_settings
+from planefx.passes.registry import PluginRegistry, reports
+from planefx.passes.settings import SettingsError as PluginSettingsError
+from planefx.passes.settings import describe_setting
+from planefx.passes.builtin import builtin_passes
 
 GOOD = '''
-from planefx.passes.registry import PluginPass
+from planefx.passes.plugin import PluginPass
 
 class {cls}(PluginPass):
     name = "{name}"
@@ -48,7 +50,7 @@ def test_folder_scan_and_its_problems(tmp_path):
     write(tmp_path, "notpass", "class Thing: name = 'thing'\nPASSES = [Thing]\n")
     write(tmp_path, "empty", "X = 1\n")
     write(tmp_path, "badschema", '''
-        from planefx.passes.registry import PluginPass
+        from planefx.passes.plugin import PluginPass
         class Bad(PluginPass):
             name = "bad"
             settings_schema = {"n": (int, "three"), "s": (set, set())}
@@ -107,24 +109,26 @@ def test_instantiate_in_project_order_with_settings():
         "smoke": {"enabled": True, "x": 1},
     })
     assert [p.name for p in passes] == ["outline", "fog"]
-    assert passes[0].settings == {"objects": ["a"], "color": [1.0, 0.6, 0.0], "alpha": 1.0,
-                                  "width_px": 5}
+    assert passes[0].settings == {"enabled": True, "objects": ["a"], "color": (1.0, 0.6, 0.0),
+                                  "alpha": 1.0, "width_px": 5}
     assert problems == ["plugin pass 'smoke' is not installed (project renders without it)"]
     [rep] = reports(problems)
     assert rep.as_json() == {"name": "smoke", "ran": False, "ms": 0.0, "reason": "not installed"}
-    with pytest.raises(PluginSettingsError, match=r"^\$\.passes\.opaque\.sort: unknown setting"):
+    with pytest.raises(PluginSettingsError, match=r"^\$\.passes\.opaque\.sort: unknown field"):
         reg.instantiate({"opaque": {"sort": "x"}})
 
 
-@pytest.mark.parametrize("raw, path, reason", [
-    ({"width_px": "3"}, "$.passes.outline.width_px", "must be an integer, got \"3\""),
+@pytest.mark.parametrize("raw, path, reason", [  # the project file's wording (one toolkit)
+    ({"width_px": "3"}, "$.passes.outline.width_px", "must be an integer, got a string (\"3\")"),
     ({"width_px": 2.5}, "$.passes.outline.width_px", "must be an integer, got 2.5"),
     ({"colour": [1, 1, 1]}, "$.passes.outline.colour",
-     "unknown setting of plugin pass 'outline'; known: enabled, objects, color, alpha, width_px"),
-    ({"color": [1, 1]}, "$.passes.outline.color", "must be an RGB colour (3 numbers in [0, 1]), got 2 values"),
-    ({"alpha": True}, "$.passes.outline.alpha", "must be a number, got true"),
-    ({"enabled": "yes"}, "$.passes.outline.enabled", "must be a boolean, got \"yes\""),
-    ({"objects": "sphere"}, "$.passes.outline.objects", "must be an array of strings, got \"sphere\""),
+     "unknown field of passes.outline (did you mean 'color'?)"),
+    ({"color": [1, 1]}, "$.passes.outline.color", "must have 3 elements, got 2"),
+    ({"alpha": True}, "$.passes.outline.alpha", "must be a number, got a boolean (true)"),
+    ({"enabled": "yes"}, "$.passes.outline.enabled",
+     "must be true or false, got a string (\"yes\")"),
+    ({"objects": "sphere"}, "$.passes.outline.objects",
+     "must be an array, got a string (\"sphere\")"),
 ])
 def test_settings_errors_name_the_json_path(raw, path, reason):
     reg = discover(entry_points=False)
@@ -135,6 +139,7 @@ def test_settings_errors_name_the_json_path(raw, path, reason):
 
 
 def test_describe_setting_for_inspectors():
+    from planefx.plugins.fog import FogSettings
     assert describe_setting(bool) == {"kind": "bool"}
     assert describe_setting(Annotated[int, Range(1, 16)]) == {"kind": "int", "min": 1, "max": 16}
     assert describe_setting(RGB) == {"kind": "rgb", "min": 0.0, "max": 1.0}
@@ -146,11 +151,11 @@ def test_describe_setting_for_inspectors():
     assert [r["key"] for r in rows] == ["mode", "density", "start", "end",
                                         "color_from_background", "color"]
     assert rows[0] == {"key": "mode", "default": "exp", "kind": "choice",
-                       "choices": ["exp", "linear"]}
+                       "choices": ["exp", "linear"], "help": FogSettings._specs["mode"].field.help}
 
 
 def test_nan_and_infinity_are_refused():
-    from fog import FogPass
+    from planefx.plugins.fog import FogPass
     for bad in (float("nan"), float("inf")):
         with pytest.raises(PluginSettingsError, match=r"\$\.passes\.fog\.density: must be a finite"):
             validate_settings(FogPass, {"density": bad})
@@ -209,9 +214,10 @@ def test_settings_round_trip_through_a_project_file(tmp_path, projects_dir):
     project = load_project(projects_dir / "plugins.json")
     first = {p.name: p.settings for p in reg.instantiate(project.passes.plugins)[0]}
     assert set(first) == {"fog", "outline"}
-    # what an editor does: change settings, write them back with settings_to_json, save, load
-    first["outline"]["width_px"] = 5
-    project.passes.plugins["outline"] = settings_to_json(first["outline"], enabled=False)
+    # what an editor does: change settings, write them back in the file's form, save, load
+    first["outline"].width_px = 5
+    first["outline"].enabled = False
+    project.passes.plugins["outline"] = first["outline"].to_json()
     save_project(project, tmp_path / "p.json")
     again = load_project(tmp_path / "p.json")
     assert list(again.passes.plugins) == ["fog", "outline"]

@@ -8,7 +8,7 @@ import numpy as np
 from planefx import reference
 from planefx.editor.build import build_frame
 from planefx.editor.project import load_project
-from outline import ring_mask
+from planefx.plugins.outline import ring_mask
 from plugscenes import bundled_passes, dilate, without_plugins
 
 SIZE = (160, 90)

@@ -7,7 +7,8 @@ import numpy as np
 import trimesh
 
 from planefx.passes import math3d
-from planefx.passes.frame import (Camera, DrawItem, Frame, Light, Mesh, PassSettings, Plane)
+from planefx.passes.builtin import ChainSettings
+from planefx.passes.frame import Camera, DrawItem, Frame, Light, Mesh, Plane
 
 
 def quad_mesh(sx=1.0, sz=1.0, key=None) -> Mesh:
@@ -59,7 +60,7 @@ def frame(camera, items, lights=(), background=(0.1, 0.1, 0.12), ambient=0.2,
           passes=None) -> Frame:
     return Frame(camera=camera, items=list(items), lights=list(lights),
                  background=np.asarray(background, dtype=np.float64), ambient=ambient,
-                 passes=passes or PassSettings())
+                 passes=passes or ChainSettings())
 
 
 def point_light(xyz, color=(1, 1, 1), intensity=1.0) -> Light:

@@ -8,7 +8,8 @@ import numpy as np
 
 from planefx import reference
 from planefx.passes import math3d
-from planefx.passes.frame import PassSettings
+from planefx.editor.files import save_png
+from planefx.passes.builtin import ChainSettings
 from refscenes import (box_mesh, dir_light, frame, item, point_light, quad_mesh, showcase_like,
                        sphere_mesh, top_camera)
 
@@ -146,7 +147,7 @@ def test_shadow_on_receiver_exact():
     cam, f = _shadow_scene(L)
     img = reference.render(f)
     lit = shade((0.8, 0.8, 0.8), np.array([0, 1.0, 0]), None, [L], 0.2)
-    a_s, sc = f.passes.shadow.alpha, f.passes.shadow.color
+    a_s, sc = f.passes.shadow.alpha, np.asarray(f.passes.shadow.color)
     # the box at height 1 casts its shadow 1 unit towards -x
     np.testing.assert_allclose(at(img, cam, [-1.0, 0, 0]), a_s * sc + (1 - a_s) * lit,
                                atol=1e-15)
@@ -156,7 +157,7 @@ def test_shadow_on_receiver_exact():
     i1, j1 = pixel_of(cam, [2.5, 0, 1.5])
     assert img.signature[j0, i0] != img.signature[j1, i1]
     # shadows off: nothing
-    ps = PassSettings()
+    ps = ChainSettings()
     ps.shadow.enabled = False
     _, f2 = _shadow_scene(L, passes=ps)
     np.testing.assert_allclose(at(reference.render(f2), cam, [-1.0, 0, 0]), lit, atol=1e-15)
@@ -164,7 +165,7 @@ def test_shadow_on_receiver_exact():
 
 def test_shadow_color_alpha_and_overlap_once_per_light():
     L = dir_light([1.0, 1.0, 0.0])
-    ps = PassSettings()
+    ps = ChainSettings()
     ps.shadow.color = np.array([0.2, 0.0, 0.1])
     ps.shadow.alpha = 0.7
     # a second caster right above the first: overlapping shadows still darken once
@@ -292,7 +293,7 @@ def test_mirror_from_behind_and_disabled_show_own_color():
     np.testing.assert_allclose(img.rgb[H // 2, W // 2], [0.7, 0.8, 0.9], atol=1e-15)
     ok, why = reference.mirror_faces_eye(f.items[0].plane, cam.eye, f.scene_size)
     assert not ok and why == reference.REASON_MIRROR_BEHIND
-    ps = PassSettings()
+    ps = ChainSettings()
     ps.reflection.enabled = False
     cam, f = _mirror_scene(passes=ps)
     np.testing.assert_allclose(reference.render(f).rgb[H // 2, W // 2], [0.7, 0.8, 0.9],
@@ -349,7 +350,7 @@ def test_transparency_two_layers_back_to_front():
     # alpha 0 contributes nothing; the transparent pass off draws no transparent item
     img = reference.render(_layers(0.0, 0.7))
     np.testing.assert_allclose(img.rgb[H // 2, W // 2], 0.7 * c2 + 0.3 * floor, atol=1e-15)
-    ps = PassSettings()
+    ps = ChainSettings()
     ps.transparent.enabled = False
     img = reference.render(_layers(0.4, 0.7, passes=ps))
     np.testing.assert_allclose(img.rgb[H // 2, W // 2], floor, atol=1e-15)
@@ -402,7 +403,8 @@ def test_to_uint8_rounding_and_png_roundtrip(tmp_path):
     assert u8.dtype == np.uint8 and u8.tolist() == [[[0, 128, 255], [1, 255, 64]]]
     f = frame(top_camera((W, H)), [item("q", quad_mesh(2, 2))], [dir_light([0, 1, 0])])
     out = tmp_path / "ref.png"
-    r = reference.render_to_png(f, out)
+    r = reference.render(f)
+    save_png(r.to_uint8(), out)
     back = np.asarray(Image.open(out))
     assert back.shape == (H, W, 3) and back.dtype == np.uint8
     assert (back == r.to_uint8()).all()

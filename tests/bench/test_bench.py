@@ -11,17 +11,17 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from planefx.editor import bench
+from planefx.bench import metrics, pareto, run, sweep
 from planefx.passes import gl
 from planefx.passes.glstate import BASELINE, read_back
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_quick_run_writes_csv_json_png(gl_ctx, tmp_path):
     err = io.StringIO()
     _ = gl_ctx.error
-    code = bench.run_bench([ROOT / "projects" / "showcase.json"], tmp_path / "out", quick=True,
+    code = run.run_bench([ROOT / "projects" / "showcase.json"], tmp_path / "out", quick=True,
                            stream=err, ctx=gl_ctx)
     assert code == 0
     assert gl_ctx.error == "GL_NO_ERROR"
@@ -30,7 +30,7 @@ def test_quick_run_writes_csv_json_png(gl_ctx, tmp_path):
     out = tmp_path / "out"
 
     rows = list(csv.DictReader((out / "bench.csv").open()))
-    assert rows and tuple(rows[0].keys()) == bench.COLUMNS
+    assert rows and tuple(rows[0].keys()) == run.COLUMNS
     assert {r["group"] for r in rows} == {"default", "msaa", "depth"}
     for r in rows:
         assert r["project"] == "showcase"
@@ -46,7 +46,7 @@ def test_quick_run_writes_csv_json_png(gl_ctx, tmp_path):
 
     doc = json.loads((out / "bench.json").read_text())
     assert doc["format"] == "planefx-bench" and doc["quick"] is True
-    assert doc["columns"] == list(bench.COLUMNS)
+    assert doc["columns"] == list(run.COLUMNS)
     assert len(doc["rows"]) == len(rows)
     assert doc["projects"][0]["project"] == "showcase"
     assert doc["projects"][0]["pareto"]
@@ -81,7 +81,7 @@ def test_pareto_front():
     rows = [{"time_ratio": t, "mae_ss": e, "group": "g", "setting": str(i), "image": str(i)}
             for i, (t, e) in enumerate([(1.0, 0.5), (2.0, 0.2), (2.5, 0.3), (0.5, 0.9),
                                         (1.0, 0.6), (2.0, 0.2)])]
-    bench.mark_pareto(rows)
+    pareto.mark_pareto(rows)
     assert [r["pareto"] for r in rows] == [True, True, False, True, False, True]
 
 
@@ -90,17 +90,17 @@ def test_identical_images_are_one_point_led_by_the_project_setting():
             for t, g in [(1.2, "offset"), (1.0, "offset"), (1.1, "default")]]
     rows.append({"time_ratio": 1.05, "mae_ss": 0.4, "group": "sort", "setting": "x",
                  "image": "other"})
-    bench.mark_pareto(rows)
+    pareto.mark_pareto(rows)
     assert [r["pareto"] for r in rows] == [False, False, True, True]  # median 1.1 vs 1.05
     assert "same image as 'default1.1'" in rows[0]["notes"]
 
 
 def test_resample_and_box_filter():
     img = np.arange(2 * 3 * 3, dtype=np.uint8).reshape(2, 3, 3)
-    up = bench.resample_to(img, (6, 4))
+    up = metrics.resample_to(img, (6, 4))
     assert up.shape == (4, 6, 3) and (up[::2, ::2] == img).all() and (up[1::2, 1::2] == img).all()
-    assert (bench.resample_to(up, (3, 2)) == img).all()
-    assert bench.box_down(np.ones((4, 4, 1)) * [[0], [2], [0], [2]], 2).ravel().tolist() == [1] * 4
+    assert (metrics.resample_to(up, (3, 2)) == img).all()
+    assert metrics.box_down(np.ones((4, 4, 1)) * [[0], [2], [0], [2]], 2).ravel().tolist() == [1] * 4
 
 
 def test_errors_metrics():
@@ -108,7 +108,7 @@ def test_errors_metrics():
     b = a.copy()
     b[0, 0] = (3, 0, 0)   # off by 3 > 2
     b[1, 1] = (2, 2, 2)   # off by 2: not counted as off
-    mae, off = bench.errors(b, a)
+    mae, off = metrics.errors(b, a)
     assert abs(mae - (3 + 6) / (12 * 255)) < 1e-12 and off == 0.25
 
 
@@ -116,6 +116,6 @@ def test_settings_skip_what_a_scene_lacks():
     from planefx.editor.build import build_frame
     from planefx.editor.project import load_project
     frame = build_frame(load_project(ROOT / "projects" / "opaque.json"))
-    groups = {s.group for s in bench.settings_for(frame, max_samples=4)}
+    groups = {s.group for s in sweep.settings_for(frame, max_samples=4)}
     assert groups == {"default", "resolution", "msaa", "depth"}  # no sort/offset/stencil rows
-    assert all(s.samples <= 4 for s in bench.settings_for(frame, max_samples=4))
+    assert all(s.samples <= 4 for s in sweep.settings_for(frame, max_samples=4))

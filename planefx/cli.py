@@ -1,15 +1,14 @@
-"""The ``planefx`` command line (also ``python -m editor``): edit, render, reference, bench.
+"""The ``planefx`` command line (also ``python -m planefx``): edit, render, reference, bench.
 
 Bad input exits with code 2 and one line on stderr naming the file, the JSON path and the
-reason; nothing is written then. Outputs are written to a temporary file and renamed.
+reason; nothing is written then. Outputs are written atomically (:mod:`editor.files`).
+Nothing imports this module: it sits on top of :mod:`planefx.api`.
 """
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 from planefx.bundled import showcase
@@ -32,50 +31,13 @@ def parse_size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def atomic_write(path: Path, write) -> None:
-    """Call ``write(tmp_path)`` on a temporary file beside ``path``, then rename it to ``path``."""
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise UsageError(f"{path}: cannot write (no such directory {str(path.parent)!r})")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def save_png(image, path: Path) -> None:
-    """Write (h, w, 3) uint8 ``image`` (top row first) as an 8-bit RGB PNG, atomically."""
-    from PIL import Image
-    atomic_write(path, lambda tmp: Image.fromarray(image, "RGB").save(tmp, format="PNG"))
-
-
-def load_frame(project_path: Path, size):
-    """Project file -> (Project, Frame) or ProjectError."""
-    from planefx.editor.build import build_frame
-    from planefx.editor.project import load_project
-    project = load_project(project_path)
-    return project, build_frame(project, size=size)
-
-
-def make_plugins(frame, project_path: Path):
-    """Plugin passes the project names, and the problems found (plugins missing, unloadable...)."""
-    from planefx.editor.project import ProjectError
-    from planefx.passes.registry import PluginSettingsError, discover
-    registry = discover()
-    try:
-        plugin_passes, problems = registry.instantiate(frame.passes.plugins)
-    except PluginSettingsError as e:
-        raise ProjectError(str(project_path), e.json_path, e.reason) from None
-    return plugin_passes, [*registry.problems, *problems]
 
 
 def cmd_render(args) -> int:
+    from planefx.api import Renderer, load_frame, plugin_passes
+    from planefx.editor.files import save_png, write_json
+    from planefx.passes.builtin import BUILTIN_PASS_NAMES
     from planefx.passes.registry import reports
-    from planefx.passes.renderer import BUILTIN_PASS_NAMES, Renderer
     size = parse_size(args.size) if args.size else None
     if args.samples < 0:
         raise UsageError(f"--samples: must be >= 0, got {args.samples}")
@@ -84,28 +46,24 @@ def cmd_render(args) -> int:
     for out in filter(None, (args.output, args.stats)):
         if not Path(out).resolve().parent.is_dir():
             raise UsageError(f"{out}: cannot write (no such directory)")
-    project, frame = load_frame(Path(args.project), size)
-    plugin_passes, problems = make_plugins(frame, Path(args.project))
-    known = [*BUILTIN_PASS_NAMES, *(p.name for p in plugin_passes)]
+    _, frame = load_frame(Path(args.project), size)
+    plugins, problems = plugin_passes(frame, Path(args.project))
+    known = [*BUILTIN_PASS_NAMES, *(p.name for p in plugins)]
     for name in args.disable:
         if name not in known:
             raise UsageError(f"--disable: unknown pass {name!r} (known: {', '.join(known)})")
     for line in problems:
         print(f"planefx: {line}", file=sys.stderr)
-    renderer = Renderer(extra_passes=plugin_passes, samples=args.samples,
-                        on_disable=lambda n, why: print(f"planefx: plugin pass {n!r} disabled: "
-                                                        f"{why}", file=sys.stderr))
-    try:
-        image, stats = renderer.render(frame, disabled=args.disable, repeat=args.repeat)
-    finally:
-        renderer.release()
+    with Renderer(samples=args.samples,
+                  on_disable=lambda n, why: print(f"planefx: plugin pass {n!r} disabled: "
+                                                  f"{why}", file=sys.stderr)) as renderer:
+        image, stats = renderer.render_frame(frame, plugins, disable=args.disable,
+                                             repeat=args.repeat)
     stats.passes.extend(reports(problems))
+    stats.problems.extend(str(p) for p in problems)
     save_png(image, Path(args.output))
     if args.stats:
-        doc = stats.as_json()
-        doc["problems"] = [str(p) for p in problems]
-        atomic_write(Path(args.stats),
-                     lambda tmp: tmp.write_text(json.dumps(doc, indent=2) + "\n"))
+        write_json(Path(args.stats), stats.as_json())
     print(f"rendered {args.project} -> {args.output} ({stats.width}x{stats.height}, "
           f"{stats.frame_ms:.1f} ms/frame)")
     return 0
@@ -113,6 +71,8 @@ def cmd_render(args) -> int:
 
 def cmd_reference(args) -> int:
     from planefx import reference
+    from planefx.api import load_frame
+    from planefx.editor.files import save_png
     size = parse_size(args.size) if args.size else None
     _, frame = load_frame(Path(args.project), size)
     image = reference.render(frame).to_uint8()
@@ -144,7 +104,7 @@ def cmd_edit(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from planefx.editor.bench import run_bench
+    from planefx.bench.run import run_bench
     return run_bench([Path(p) for p in args.projects], Path(args.out), quick=args.quick)
 
 
@@ -189,6 +149,9 @@ def main(argv: list[str] | None = None) -> int:
         return args.func(args)
     except (ProjectError, UsageError) as e:
         print(str(e) if isinstance(e, ProjectError) else f"planefx: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as e:  # an output that cannot be written (a folder, no permission...)
+        print(f"planefx: {e.filename or ''}: cannot write ({e.strerror or e})", file=sys.stderr)
         return EXIT_BAD_INPUT
     except ContextError as e:
         print(f"planefx: {e}", file=sys.stderr)

@@ -1,0 +1,114 @@
+"""The scene's background and ambient light, the camera's fields, and navigation: orbit,
+pan, zoom, frame the scene. Navigation edits ``project.camera`` (it is saved with the
+project) and is undoable: one undo step per mouse gesture."""
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+
+from planefx.passes import math3d
+
+from ..build import build_frame
+from ..project import camera_json, parse_camera
+from ..state import AppState
+from .edits import checked, num, set_attr
+from .edits import color as rgb
+
+_CAMERA_FIELDS = ("eye", "target", "up", "fov_y_deg", "near", "far")
+
+
+def set_background(state: AppState, color) -> bool:
+    return set_attr(state, state.project, "background", rgb(color, "background"),
+                    "background", ("background",))
+
+
+def set_ambient(state: AppState, ambient) -> bool:
+    return set_attr(state, state.project, "ambient", num(ambient, "ambient", ge=0.0, le=1.0),
+                    "ambient", ("ambient",))
+
+
+def set_camera(state: AppState, **fields) -> bool:
+    """Set camera fields (``eye``, ``target``, ``up``, ``fov_y_deg``, ``near``, ``far``),
+    checked together as the project file's ``camera`` is."""
+    cam = copy.deepcopy(state.project.camera)
+    for key, value in fields.items():
+        if key not in _CAMERA_FIELDS:
+            raise ValueError(f"unknown camera field {key!r}")
+        setattr(cam, key, value)
+    new = checked(camera_json(cam), "camera", parse_camera)
+    return set_attr(state, state.project, "camera", new, "camera",
+                    ("camera", tuple(sorted(fields))))
+
+
+def _basis(up) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    u = math3d.normalize(up, what="camera up")
+    helper = np.eye(3)[int(np.argmin(np.abs(u)))]
+    e1 = math3d.normalize(helper - (helper @ u) * u)
+    return e1, u, np.cross(e1, u)
+
+
+def orbit(state: AppState, dx_px: float, dy_px: float) -> bool:
+    """Turn the camera about its target: dragging right turns the scene right, dragging down
+    looks from higher up. Elevation stays within ±89° of the horizon."""
+    cam = state.project.camera
+    k = state.view.orbit_rad_per_px
+    e1, u, e2 = _basis(cam.up)
+    off = np.subtract(cam.eye, cam.target)
+    dist = float(np.linalg.norm(off))
+    x, y, z = off @ e1, off @ u, off @ e2
+    azimuth = math.atan2(z, x) + float(dx_px) * k
+    elevation = math.atan2(y, math.hypot(x, z)) + float(dy_px) * k
+    elevation = max(-math.radians(89.0), min(math.radians(89.0), elevation))
+    new = dist * (math.cos(elevation) * (math.cos(azimuth) * e1 + math.sin(azimuth) * e2)
+                  + math.sin(elevation) * u)
+    eye = tuple(float(a) for a in np.add(cam.target, new))
+    return set_attr(state, cam, "eye", eye, "orbit", "camera")
+
+
+def pan(state: AppState, dx_px: float, dy_px: float) -> bool:
+    """Slide the camera and its target in the view plane so the scene follows the mouse
+    (at the target's depth)."""
+    cam = state.project.camera
+    r, up, _, dist = math3d.camera_axes(cam.eye, cam.target, cam.up)
+    per_px = math3d.world_per_pixel(dist, math.radians(cam.fov_y_deg), state.view.size_px[1])
+    delta = (-float(dx_px) * r + float(dy_px) * up) * per_px
+    new = copy.deepcopy(cam)
+    new.eye = tuple(float(a) for a in np.add(cam.eye, delta))
+    new.target = tuple(float(a) for a in np.add(cam.target, delta))
+    return set_attr(state, state.project, "camera", new, "pan", "camera")
+
+
+def zoom(state: AppState, steps: float) -> bool:
+    """Move the camera towards its target (``steps`` > 0, one per wheel notch) or away."""
+    cam = state.project.camera
+    off = np.subtract(cam.eye, cam.target)
+    dist = float(np.linalg.norm(off))
+    new_dist = min(max(dist * state.view.zoom_per_step ** float(steps), 1e-3), 1e6)
+    eye = tuple(float(a) for a in np.add(cam.target, off * (new_dist / dist)))
+    return set_attr(state, cam, "eye", eye, "zoom", "camera")
+
+
+def frame_scene(state: AppState) -> bool:
+    """Aim the camera at the centre of the scene's bounding box, from the current direction,
+    close enough that the bounding sphere fills the view."""
+    frame = build_frame(state.project, state.view.size_px)
+    if not frame.items:
+        state.status = "nothing to frame: the scene is empty"
+        return False
+    lo = np.min([it.bounds[0] for it in frame.items], axis=0)
+    hi = np.max([it.bounds[1] for it in frame.items], axis=0)
+    centre, radius = (lo + hi) / 2.0, max(float(np.linalg.norm(hi - lo)) / 2.0, 1e-3)
+    cam = state.project.camera
+    w, h = state.view.size_px
+    half_y = math.radians(cam.fov_y_deg) / 2.0
+    half = min(half_y, math.atan(math.tan(half_y) * w / h))
+    direction = math3d.normalize(np.subtract(cam.eye, cam.target))
+    new = copy.deepcopy(cam)
+    new.target = tuple(float(a) for a in centre)
+    new.eye = tuple(float(a) for a in centre + direction * (radius / math.sin(half) * 1.05))
+    state.history.seal()
+    changed = set_attr(state, state.project, "camera", new, "frame the scene")
+    state.history.seal()
+    return changed

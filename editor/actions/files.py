@@ -1,0 +1,181 @@
+"""Files and the session: new, open, save, save as, PNG export, the unsaved-changes guard,
+messages and dialogs."""
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+from planefx.passes.plugin import validate_settings
+from planefx.passes.validate import InputError
+
+from ..project import ProjectError, load_project, save_project
+from ..scene import LightSpec, Project
+from ..state import AppState, ExportRequest, Prompt, Selection
+from .edits import flag as boolean
+from .edits import num, vec
+from .passes import plugin_registry
+
+MAX_SIZE_PX = 16384
+
+
+def starter_project() -> Project:
+    """What File > New gives: the default camera, one white key light, no objects."""
+    return Project(lights=[LightSpec(name="key", position=(4.0, 8.0, 3.0, 1.0))])
+
+
+def _replace_project(state: AppState, project: Project) -> None:
+    state.project = project
+    state.saved = copy.deepcopy(project)
+    state.selection = Selection()
+    state.history.undo.clear()
+    state.history.redo.clear()
+    state.history.seal()
+    state.disabled_passes.clear()
+    state.changed()
+
+
+def new_project(state: AppState) -> None:
+    """Start an unsaved starter project (no guard: see :func:`guarded`)."""
+    _replace_project(state, starter_project())
+    state.status = "new project"
+
+
+def open_project(state: AppState, path) -> bool:
+    """Load the project at ``path``. A bad file leaves everything as it was and tells the
+    user the loader's one line (file, JSON path, reason); returns False then."""
+    try:
+        project = load_project(Path(path))
+        _check_plugins(project, Path(path))
+    except ProjectError as e:
+        state.tell(str(e))
+        return False
+    _replace_project(state, project)
+    state.status = f"opened {Path(path).name}"
+    problem = state.recent.add(Path(path))
+    if problem:
+        state.status += f" (recent files: {problem})"
+    return True
+
+
+def _check_plugins(project: Project, path: Path) -> None:
+    """Plugin settings are checked against the installed plugins' declarations, as
+    ``planefx render`` does; a bad one is a :class:`ProjectError`."""
+    reg = plugin_registry()
+    for name, raw in project.passes.plugins.items():
+        if name in reg:
+            try:
+                validate_settings(reg[name].cls, raw, name=name)
+            except InputError as e:
+                raise ProjectError.of(e, path) from None
+
+
+def dismiss_message(state: AppState) -> None:
+    """The user has read the oldest message."""
+    if state.messages:
+        state.messages.pop(0)
+        state.changed()
+
+
+def save(state: AppState) -> bool:
+    """Save to the project's file; with none yet, ask for a name (``state.dialog``)."""
+    if state.project.path is None:
+        state.dialog = "save_as"
+        state.changed()
+        return False
+    return save_as(state, state.project.path)
+
+
+def save_as(state: AppState, path) -> bool:
+    """Save atomically to ``path`` (".json" added when it has no suffix); a failure (e.g. no
+    permission) leaves the old file and is told to the user."""
+    path = Path(path)
+    if not path.suffix:
+        path = path.with_suffix(".json")
+    try:
+        save_project(state.project, path)
+    except OSError as e:
+        state.tell(f"{path}: cannot save ({e.strerror or e})")
+        return False
+    state.mark_saved()
+    state.status = f"saved {path}"
+    problem = state.recent.add(path)
+    if problem:
+        state.status += f" (recent files: {problem})"
+    then, state.after_save = state.after_save, None
+    if then is not None:
+        _run(state, then)
+    return True
+
+
+def export_png(state: AppState, path, size_px, samples: int = 0) -> ExportRequest:
+    """Queue a headless render of the project at ``size_px`` (width, height) with ``samples``
+    MSAA (0 like ``planefx render``), written as PNG to ``path`` (".png" added when missing);
+    the app hands it to the render thread."""
+    w, h = (int(num(v, "size", ge=1, le=MAX_SIZE_PX)) for v in vec(size_px, 2, "size"))
+    samples = int(num(samples, "samples", ge=0, le=64))
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        path = path.with_name(path.name + ".png")
+    if not path.parent.is_dir():
+        raise ValueError(f"{path}: cannot write (no such directory)")
+    req = ExportRequest(path=path, size_px=(w, h), samples=samples)
+    state.exports.append(req)
+    state.changed()
+    return req
+
+
+_OPS = {"new": new_project, "open": open_project,
+        "quit": lambda state: setattr(state, "quit_requested", True)}
+
+
+def _run(state: AppState, then: tuple) -> None:
+    op, *args = then
+    _OPS[op](state, *args)
+
+
+def guarded(state: AppState, op: str, *args) -> bool:
+    """Run ``op`` ("new", "open" with a path, "quit") now if there is nothing unsaved, else
+    ask first (``state.prompt``; answer with :func:`answer_prompt`). True if it ran."""
+    if op not in _OPS:
+        raise ValueError(f"unknown operation {op!r}")
+    if state.dirty:
+        what = {"new": "starting a new project", "open": f"opening {args[0] if args else ''}",
+                "quit": "quitting"}[op]
+        state.prompt = Prompt(f"The project has unsaved changes. Save them before {what}?",
+                              (op, *args))
+        state.changed()
+        return False
+    _run(state, (op, *args))
+    return True
+
+
+def answer_prompt(state: AppState, choice: str) -> None:
+    """``save`` (then continue; asks for a file name first when there is none), ``discard``
+    (continue without saving) or ``cancel``."""
+    prompt, state.prompt = state.prompt, None
+    state.changed()
+    if prompt is None or choice == "cancel":
+        return
+    if choice == "discard":
+        _run(state, prompt.then)
+    elif choice == "save":
+        if state.project.path is None:
+            state.after_save = prompt.then
+            state.dialog = "save_as"
+        elif save(state):
+            _run(state, prompt.then)
+    else:
+        raise ValueError(f"answer must be save, discard or cancel, got {choice!r}")
+
+
+def show_light_handles(state: AppState, on) -> None:
+    """Draw the lights' handles over the viewport (a view preference, not an edit)."""
+    state.view.show_light_handles = boolean(on, "show_light_handles")
+    state.changed()
+
+
+def request_dialog(state: AppState, dialog: str | None) -> None:
+    """Ask the GUI to show a file dialog: "open", "save_as", "import" or "export" (None:
+    close)."""
+    state.dialog = dialog
+    state.changed()

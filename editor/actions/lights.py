@@ -1,0 +1,55 @@
+"""Light edits: add, move (a point light's position, a directional light's direction),
+point or directional, colour, intensity."""
+from __future__ import annotations
+
+from ..scene import LightSpec
+from ..state import AppState, Selection
+from .edits import light_named, num, record, set_attr, unique_name, vec
+from .edits import color as rgb, flag as boolean
+
+
+def add_light(state: AppState, directional: bool = False) -> str:
+    """Add a white light (a point light above the camera target, or a directional one from
+    above); selects and returns its name."""
+    name = unique_name(state.project, "light")
+    t = state.project.camera.target
+    pos = (0.3, 1.0, 0.4, 0.0) if directional else (t[0] + 2.0, t[1] + 4.0, t[2] + 2.0, 1.0)
+    record(state, f"add {name}")
+    state.project.lights.append(LightSpec(name=name, position=pos))
+    state.selection = Selection("light", name)
+    state.changed()
+    return name
+
+
+def set_light_position(state: AppState, name: str, xyz) -> bool:
+    """A point light's position, or a directional light's direction towards the light."""
+    li = light_named(state, name)
+    v = vec(xyz, 3, "light position")
+    if li.directional and not any(v):
+        raise ValueError("a directional light needs a non-zero direction")
+    return set_attr(state, li, "position", (*v, li.position[3]), f"move {name}",
+                ("light position", name))
+
+
+def set_light_directional(state: AppState, name: str, directional) -> bool:
+    """Switch between a point light (w = 1) and a directional one (w = 0, xyz the direction
+    towards the light; a zero xyz becomes straight up)."""
+    li = light_named(state, name)
+    directional = boolean(directional, "directional")
+    xyz = li.position[:3]
+    if directional and not any(xyz):
+        xyz = (0.0, 1.0, 0.0)
+    return set_attr(state, li, "position", (*xyz, 0.0 if directional else 1.0),
+                f"{'directional' if directional else 'point'} {name}")
+
+
+def set_light_color(state: AppState, name: str, color) -> bool:
+    li = light_named(state, name)
+    return set_attr(state, li, "color", rgb(color, "light color"), f"color of {name}",
+                ("light color", name))
+
+
+def set_light_intensity(state: AppState, name: str, intensity) -> bool:
+    li = light_named(state, name)
+    return set_attr(state, li, "intensity", num(intensity, "intensity", ge=0.0),
+                f"intensity of {name}", ("intensity", name))

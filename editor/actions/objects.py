@@ -1,0 +1,194 @@
+"""Object edits: add, import, rename, duplicate, delete; transform, material, flags and mesh
+parameters. Each is one undo step (a drag of one field: one step until sealed)."""
+from __future__ import annotations
+
+import copy
+from dataclasses import replace
+from pathlib import Path
+
+from .. import meshes
+from ..scene import PRIMITIVES, MeshSpec, ObjectSpec, TransformSpec, mesh_params_problem
+from ..state import AppState, Selection
+from .edits import (checked, light_named, name_of, num, object_named, record, set_attr,
+                    unique_name, vec)
+from .edits import color as rgb, flag as boolean
+
+FLAGS = ("mirror", "shadow_receiver", "casts_shadow")
+
+
+def rename(state: AppState, old: str, new: str) -> bool:
+    """Rename the object or light ``old``; names are unique across objects and lights."""
+    new = name_of(new)
+    if new == old:
+        return False
+    if new in {o.name for o in state.project.objects} | {li.name for li in state.project.lights}:
+        raise ValueError(f"the name {new!r} is already taken")
+    target = next((o for o in state.project.objects if o.name == old), None) or light_named(state, old)
+    record(state, f"rename {old} to {new}")
+    target.name = new
+    if state.selection.name == old:
+        state.selection = replace(state.selection, name=new)
+    state.changed()
+    return True
+
+
+def set_color(state: AppState, name: str, color) -> bool:
+    obj = object_named(state, name)
+    c = rgb(color)
+    return set_attr(state, obj.material, "color", c, f"color of {name}", ("color", name))
+
+
+def set_alpha(state: AppState, name: str, alpha) -> bool:
+    """Material alpha in [0, 1] (on a mirror: the weight of its own colour)."""
+    obj = object_named(state, name)
+    a = num(alpha, "alpha", ge=0.0, le=1.0)
+    return set_attr(state, obj.material, "alpha", a, f"alpha of {name}", ("alpha", name))
+
+
+def set_translation(state: AppState, name: str, xyz) -> bool:
+    obj = object_named(state, name)
+    return set_attr(state, obj.transform, "translation", vec(xyz, 3, "translation"),
+                f"move {name}", ("translation", name))
+
+
+def set_rotation(state: AppState, name: str, deg_xyz) -> bool:
+    """Rotation in degrees about world X, then Y, then Z."""
+    obj = object_named(state, name)
+    return set_attr(state, obj.transform, "rotation_deg", vec(deg_xyz, 3, "rotation_deg"),
+                f"rotate {name}", ("rotation", name))
+
+
+def set_scale(state: AppState, name: str, xyz) -> bool:
+    """Scale factors, each > 0."""
+    obj = object_named(state, name)
+    s = vec(xyz, 3, "scale", lambda a: a.number(gt=0))
+    return set_attr(state, obj.transform, "scale", s, f"scale {name}", ("scale", name))
+
+
+def set_flag(state: AppState, name: str, flag: str, value) -> bool:
+    """``mirror``, ``shadow_receiver`` or ``casts_shadow``; mirrors and receivers must have a
+    planar mesh."""
+    obj = object_named(state, name)
+    if flag not in FLAGS:
+        raise ValueError(f"unknown flag {flag!r}; expected one of {', '.join(FLAGS)}")
+    value = boolean(value, flag)
+    if flag != "casts_shadow" and value and not obj.planar:
+        mesh = meshes.build_mesh(obj.mesh, state.project.base_dir)
+        if not meshes.is_planar(mesh):
+            what = "a mirror" if flag == "mirror" else "a shadow receiver"
+            raise ValueError(f"{name!r} cannot be {what}: its mesh is not planar")
+    if flag == "casts_shadow" and value == obj.casts_shadow_effective:
+        return False
+    return set_attr(state, obj, flag, value, f"{flag.replace('_', ' ')} of {name}")
+
+
+def set_mesh_param(state: AppState, name: str, key: str, value) -> bool:
+    """A primitive's parameter (``radius``, ``size``, ``sections``...), checked as the loader
+    checks it."""
+    obj = object_named(state, name)
+    table = PRIMITIVES.get(obj.mesh.primitive or "")
+    if table is None or key not in table:
+        raise ValueError(f"{name!r} has no mesh parameter {key!r}")
+    v = checked(value, key, table[key].check)
+    params = dict(obj.mesh.params, **{key: v})
+    problem = mesh_params_problem(obj.mesh.primitive, params)
+    if problem is not None:
+        raise ValueError(f"{problem[0]} {problem[1]}")
+    if params[key] == obj.mesh.params.get(key):
+        return False
+    record(state, f"{key} of {name}", ("mesh", name, key))
+    obj.mesh = MeshSpec(primitive=obj.mesh.primitive, params=params)
+    state.changed()
+    return True
+
+
+def add_primitive(state: AppState, primitive: str) -> str:
+    """Add a primitive with default parameters at the camera's target; selects and returns
+    its name."""
+    if primitive not in PRIMITIVES:
+        raise ValueError(f"unknown primitive {primitive!r}; expected one of "
+                         f"{', '.join(PRIMITIVES)}")
+    name = unique_name(state.project, primitive)
+    obj = ObjectSpec(name=name, mesh=MeshSpec.of(primitive),
+                     transform=TransformSpec(translation=tuple(state.project.camera.target)))
+    return _add_object(state, obj, f"add {name}")
+
+
+def import_mesh(state: AppState, path) -> str:
+    """Add an object whose mesh is the file at ``path`` (any format trimesh loads; stored
+    relative to the project's directory when the project has been saved)."""
+    path = Path(path).resolve()
+    shown = str(path)
+    if state.project.path is not None:
+        try:
+            shown = path.relative_to(state.project.base_dir.resolve()).as_posix()
+        except ValueError:
+            pass
+    spec = MeshSpec.from_file(shown)
+    try:
+        meshes.build_mesh(spec, state.project.base_dir)
+    except meshes.MeshLoadError as e:
+        raise ValueError(e.reason) from None
+    name = unique_name(state.project, path.stem or "mesh")
+    obj = ObjectSpec(name=name, mesh=spec,
+                     transform=TransformSpec(translation=tuple(state.project.camera.target)))
+    return _add_object(state, obj, f"import {path.name}")
+
+
+def _add_object(state: AppState, obj: ObjectSpec, label: str) -> str:
+    record(state, label)
+    state.project.objects.append(obj)
+    state.selection = Selection("object", obj.name)
+    state.changed()
+    return obj.name
+
+
+def delete(state: AppState, kind: str, name: str) -> None:
+    """Delete an object or a light."""
+    if kind == "object":
+        obj = object_named(state, name)
+        record(state, f"delete {name}")
+        state.project.objects.remove(obj)
+    elif kind == "light":
+        li = light_named(state, name)
+        record(state, f"delete {name}")
+        state.project.lights.remove(li)
+    else:
+        raise ValueError(f"cannot delete the {kind}; select an object or a light")
+    if state.selection == Selection(kind, name):
+        state.selection = Selection()
+    state.changed()
+
+
+def duplicate(state: AppState, kind: str, name: str) -> str:
+    """Copy an object (moved by half a unit along +X so it shows) or a light; selects the
+    copy and returns its name."""
+    new = unique_name(state.project, name)
+    if kind == "object":
+        copy_ = copy.deepcopy(object_named(state, name))
+        copy_.name = new
+        t = copy_.transform.translation
+        copy_.transform.translation = (t[0] + 0.5, t[1], t[2])
+        return _add_object(state, copy_, f"duplicate {name}")
+    if kind == "light":
+        li = copy.deepcopy(light_named(state, name))
+        li.name = new
+        record(state, f"duplicate {name}")
+        state.project.lights.append(li)
+        state.selection = Selection("light", new)
+        state.changed()
+        return new
+    raise ValueError(f"cannot duplicate the {kind}; select an object or a light")
+
+
+def delete_selected(state: AppState) -> None:
+    s = state.selection
+    if s.kind in ("object", "light"):
+        delete(state, s.kind, s.name)
+
+
+def duplicate_selected(state: AppState) -> str | None:
+    s = state.selection
+    if s.kind in ("object", "light"):
+        return duplicate(state, s.kind, s.name)
+    return None

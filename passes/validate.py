@@ -1,0 +1,274 @@
+"""Checking decoded JSON with its path: one toolkit for project files, pass settings (built-in
+and plugin alike) and the editor's edits, so every bad value gets the same one-line reason.
+
+``At(file, "$", data)`` wraps a value with its JSON path; its checks return the checked value
+or raise :class:`InputError` whose ``str`` is SPEC's line ``FILE: $.path: reason`` (``file``
+None: ``$.path: reason``). Paths are written as SPEC writes them: ``$.objects[1].mesh.radius``,
+keys that are not identifiers quoted (``$["my key"]``). Values quoted in a reason are cut to
+40 characters.
+"""
+from __future__ import annotations
+
+import copy
+import difflib
+import json
+import math
+import re
+from typing import Any, Callable, NoReturn
+
+__all__ = ["InputError", "WrongKind", "At", "Fields", "child", "kind", "show", "num_str", "read_json",
+           "scan"]
+
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+def child(path: str, key: str | int) -> str:
+    """The path of ``key`` (an array index or an object key) below ``path``."""
+    if isinstance(key, int):
+        return f"{path}[{key}]"
+    return f"{path}.{key}" if _IDENT.match(key) else f"{path}[{json.dumps(key)}]"
+
+
+class InputError(ValueError):
+    """A bad input value. ``str(e)`` is ``FILE: JSON_PATH: REASON`` (parts that are None left
+    out: ``json_path`` None for an unreadable file or invalid JSON)."""
+
+    def __init__(self, file: str | None, json_path: str | None, reason: str):
+        self.file = None if file is None else str(file)
+        self.json_path = json_path
+        self.reason = reason
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        return ": ".join(p for p in (self.file, self.json_path, self.reason) if p is not None)
+
+
+class WrongKind(InputError, TypeError):
+    """A value of the wrong kind (a string where a number belongs...): also a TypeError."""
+
+
+def kind(value: Any) -> str:
+    """What a JSON value is, in words: "a number", "an array", ..."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, (int, float)):
+        return "a number"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, (list, tuple)):
+        return "an array"
+    if isinstance(value, dict):
+        return "an object"
+    return type(value).__name__
+
+
+def show(value: Any) -> str:
+    """``value`` as JSON, at most 40 characters."""
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e16:
+        return repr(value)
+    try:
+        text = json.dumps(value)
+    except (TypeError, ValueError):
+        text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def num_str(x: float) -> str:
+    return f"{x:g}"
+
+
+class At:
+    """A JSON value together with its path; the checks raise :class:`InputError` there."""
+
+    __slots__ = ("file", "path", "value")
+
+    def __init__(self, file: str | None, path: str, value: Any):
+        self.file, self.path, self.value = file, path, value
+
+    def fail(self, reason: str) -> NoReturn:
+        raise InputError(self.file, self.path, reason)
+
+    def wrong_kind(self, what: str) -> NoReturn:
+        raise WrongKind(self.file, self.path,
+                        f"must be {what}, got {kind(self.value)} ({show(self.value)})")
+
+    def at(self, key: str | int, value: Any) -> "At":
+        return At(self.file, child(self.path, key), value)
+
+    # scalars
+    def number(self, *, gt=None, ge=None, lt=None, le=None) -> float:
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            self.wrong_kind("a number")
+        try:
+            f = float(v)
+        except OverflowError:
+            f = math.inf
+        if not math.isfinite(f):
+            self.fail(f"must be a finite number, got "
+                      f"{show(v) if isinstance(v, float) else 'a huge integer'}")
+        if ge is not None and le is not None and not ge <= f <= le:
+            self.fail(f"must be in [{num_str(ge)}, {num_str(le)}], got {show(v)}")
+        if gt is not None and not f > gt:
+            self.fail(f"must be > {num_str(gt)}, got {show(v)}")
+        if ge is not None and not f >= ge:
+            self.fail(f"must be >= {num_str(ge)}, got {show(v)}")
+        if lt is not None and not f < lt:
+            self.fail(f"must be < {num_str(lt)}, got {show(v)}")
+        if le is not None and not f <= le:
+            self.fail(f"must be <= {num_str(le)}, got {show(v)}")
+        return f
+
+    def unit(self) -> float:
+        """A number in [0, 1]."""
+        return self.number(ge=0.0, le=1.0)
+
+    def integer(self, lo: int | None = None, hi: int | None = None) -> int:
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            self.wrong_kind("an integer")
+        if isinstance(v, float):
+            if not math.isfinite(v):
+                self.fail(f"must be a finite integer, got {show(v)}")
+            if not v.is_integer():
+                self.fail(f"must be an integer, got {show(v)}")
+        i = int(v)
+        if lo is not None and i < lo:
+            self.fail(f"must be >= {lo}, got {show(v)}")
+        if hi is not None and i > hi:
+            self.fail(f"must be <= {hi}, got {show(v)}")
+        return i
+
+    def boolean(self) -> bool:
+        if not isinstance(self.value, bool):
+            self.wrong_kind("true or false")
+        return self.value
+
+    def string(self, *, nonempty: bool = True) -> str:
+        if not isinstance(self.value, str):
+            self.wrong_kind("a string")
+        if nonempty and not self.value.strip():
+            self.fail("must be a non-empty string")
+        return self.value
+
+    def choice(self, options) -> Any:
+        """One of ``options`` (strings, numbers or booleans, compared by type and value)."""
+        v = self.value
+        if isinstance(v, str) and all(isinstance(o, str) for o in options):
+            if v not in options:
+                self.fail(f"must be one of {', '.join(map(repr, options))}, got {v!r}")
+            return v
+        if not any(v == o and type(v) is type(o) for o in options):
+            self.fail(f"must be one of {', '.join(json.dumps(o) for o in options)}, "
+                      f"got {show(v)}")
+        return v
+
+    # containers
+    def array(self, n: int | None = None) -> list["At"]:
+        v = self.value
+        if not isinstance(v, (list, tuple)):
+            self.wrong_kind(f"an array of {n} numbers" if n else "an array")
+        if n is not None and len(v) != n:
+            self.fail(f"must have {n} elements, got {len(v)}")
+        return [self.at(i, x) for i, x in enumerate(v)]
+
+    def vector(self, n: int, check: Callable[["At"], Any] | None = None) -> tuple:
+        check = check or (lambda a: a.number())
+        return tuple(check(a) for a in self.array(n))
+
+    def color(self) -> tuple[float, float, float]:
+        return self.vector(3, At.unit)
+
+    def fields(self, allowed, what: str = "") -> "Fields":
+        return Fields(self, allowed, what)
+
+
+class Fields:
+    """An object's fields: rejects unknown keys up front (with a "did you mean"), then hands
+    out checked values."""
+
+    def __init__(self, at: At, allowed, what: str):
+        if not isinstance(at.value, dict):
+            at.wrong_kind("an object")
+        self.at = at
+        allowed = list(allowed)
+        for key in at.value:
+            if key not in allowed:
+                hint = difflib.get_close_matches(key, allowed, n=1)
+                extra = (f" (did you mean {hint[0]!r}?)" if hint else
+                         f" (expected {', '.join(allowed)})" if allowed else "")
+                at.at(key, None).fail(f"unknown field{(' of ' + what) if what else ''}{extra}")
+
+    def has(self, key: str) -> bool:
+        return key in self.at.value
+
+    def req(self, key: str) -> At:
+        if key not in self.at.value:
+            self.at.at(key, None).fail("required field is missing")
+        return self.at.at(key, self.at.value[key])
+
+    def get(self, key: str, check: Callable[[At], Any], default: Any) -> Any:
+        if key not in self.at.value:
+            return copy.deepcopy(default)
+        return check(self.at.at(key, self.at.value[key]))
+
+
+# --- reading JSON text ------------------------------------------------------------------------
+
+class _Obj(dict):
+    """A JSON object that remembers keys given more than once."""
+
+    dup_keys: list[str]
+
+
+def _pairs(pairs):
+    d = _Obj()
+    d.dup_keys = []
+    for k, v in pairs:
+        if k in d:
+            d.dup_keys.append(k)
+        d[k] = v
+    return d
+
+
+def scan(at: At) -> None:
+    """Reject NaN / infinity and duplicate keys anywhere in the document, with their path."""
+    v = at.value
+    if isinstance(v, float) and not math.isfinite(v):
+        at.fail(f"must be a finite number, got {show(v)}")
+    if isinstance(v, dict):
+        for k in getattr(v, "dup_keys", ()):
+            at.at(k, None).fail("field given more than once")
+        for k, x in v.items():
+            scan(at.at(k, x))
+    elif isinstance(v, list):
+        for i, x in enumerate(v):
+            scan(at.at(i, x))
+
+
+def _plain(v: Any) -> Any:
+    """Decoded JSON with plain dicts (no duplicate-key bookkeeping)."""
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_plain(x) for x in v]
+    return v
+
+
+def read_json(text: str, file: str | None) -> Any:
+    """Decode ``text``; invalid JSON, NaN / infinity or a key given twice anywhere is an
+    :class:`InputError` (``FILE: line L column C: not valid JSON (...)`` or with the path)."""
+    try:
+        data = json.loads(text, object_pairs_hook=_pairs)
+    except json.JSONDecodeError as e:
+        raise InputError(file, None, f"line {e.lineno} column {e.colno}: not valid JSON "
+                                     f"({e.msg})") from None
+    except RecursionError:
+        raise InputError(file, None, "not valid JSON (nested too deeply)") from None
+    try:
+        scan(At(file, "$", data))
+    except RecursionError:
+        raise InputError(file, "$", "nested too deeply") from None
+    return _plain(data)
