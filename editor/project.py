@@ -14,7 +14,6 @@ import copy
 import json
 import os
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -31,7 +30,7 @@ from .scene import (FORMAT, PRIMITIVES, VERSION, CameraSpec, LightSpec,
 
 __all__ = ["ProjectError", "load_project", "parse_project", "project_to_json", "save_project",
            "check_project", "format_project_json", "parse_camera", "camera_json", "parse_light",
-           "light_json"]
+           "light_json", "check_scale", "check_intensity"]
 
 _MAX_SIZE_PX = 16384
 
@@ -84,8 +83,8 @@ def parse_project(data: dict, file: str, base_dir) -> Project:
 def _parse(data: dict, file: str, base_dir) -> Project:
     root = At(file, "$", data)
     scan(root)
-    top = root.fields(("format", "version", "camera", "background", "ambient", "lights",
-                       "objects", "passes"))
+    top = root.fields(("$schema", "format", "version", "camera", "background", "ambient",
+                       "lights", "objects", "passes"))
     fmt = top.req("format")
     if fmt.value != FORMAT:
         fmt.fail(f"must be {FORMAT!r}, got {show(fmt.value)}")
@@ -106,6 +105,7 @@ def _parse(data: dict, file: str, base_dir) -> Project:
         objects=[],
         passes=top.get("passes", _passes, ChainSettings()),
         path=Path(base_dir) / Path(file).name,
+        schema=top.get("$schema", At.string, None),
     )
     seen: dict[str, str] = {}
     for a in top.req("objects").array():
@@ -115,6 +115,18 @@ def _parse(data: dict, file: str, base_dir) -> Project:
         seen[obj.name] = a.path
         project.objects.append(obj)
     return project
+
+
+# The checks of single fields that the editor's edits share with the loader.
+
+def check_scale(a: At) -> tuple:
+    """A transform's scale: three numbers, each > 0."""
+    return a.vector(3, lambda e: e.number(gt=0))
+
+
+def check_intensity(a: At) -> float:
+    """A light's intensity: a number >= 0."""
+    return a.number(ge=0)
 
 
 def parse_camera(a: At) -> CameraSpec:
@@ -161,7 +173,7 @@ def parse_light(a: At, index: int) -> LightSpec:
         name=f.get("name", At.string, default_light_name(index)),
         position=pos,
         color=f.get("color", At.color, (1.0, 1.0, 1.0)),
-        intensity=f.get("intensity", lambda x: x.number(ge=0), 1.0),
+        intensity=f.get("intensity", check_intensity, 1.0),
         radius=f.get("radius", lambda x: x.number(ge=0), 0.0),
         angle_deg=f.get("angle_deg", lambda x: x.number(ge=0, le=10), 0.0),
         samples=f.get("samples", lambda x: x.integer(1, 64), LightSpec.samples),
@@ -235,7 +247,7 @@ def _transform(a: At) -> TransformSpec:
     return TransformSpec(
         translation=f.get("translation", lambda x: x.vector(3), (0.0, 0.0, 0.0)),
         rotation_deg=f.get("rotation_deg", lambda x: x.vector(3), (0.0, 0.0, 0.0)),
-        scale=f.get("scale", lambda x: x.vector(3, lambda e: e.number(gt=0)), (1.0, 1.0, 1.0)),
+        scale=f.get("scale", check_scale, (1.0, 1.0, 1.0)),
     )
 
 
@@ -313,6 +325,7 @@ def project_to_json(project: Project) -> dict:
         passes[name] = {"enabled": settings.get("enabled", True),
                         **{k: copy.deepcopy(v) for k, v in settings.items() if k != "enabled"}}
     return {
+        **({"$schema": project.schema} if project.schema is not None else {}),
         "format": FORMAT,
         "version": VERSION,
         "camera": camera_json(project.camera),

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import threading
 import time
-import traceback
 from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +21,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from planefx.passes.failures import describe
 from planefx.passes.frame import Frame
 
 __all__ = ["RenderThread", "ViewResult", "ExportResult"]
@@ -221,7 +221,7 @@ class RenderThread:
                     done = ViewResult(job.tag, image, stats, (self._clock() - t0) * 1e3)
                     self.frames_rendered += 1
                 except Exception as e:  # a broken frame is reported, never fatal
-                    done = ViewResult(job.tag, None, error=_describe(e))
+                    done = ViewResult(job.tag, None, error=describe(e))
                 with self._cond:
                     self._s.view = done
             with self._cond:
@@ -238,12 +238,6 @@ class RenderThread:
             save_png(image, job.path)
             return ExportResult(job.path, size, stats=stats)
         except Exception as e:
-            return ExportResult(job.path, size, error=_describe(e))
+            return ExportResult(job.path, size, error=describe(e))
         finally:
             renderer.samples = self.samples
-
-
-def _describe(e: Exception) -> str:
-    where = traceback.extract_tb(e.__traceback__)[-1] if e.__traceback__ else None
-    at = f" (at {Path(where.filename).name}:{where.lineno})" if where else ""
-    return f"{type(e).__name__}: {e}{at}"

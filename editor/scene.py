@@ -232,6 +232,8 @@ class Project:
     objects: list[ObjectSpec] = field(default_factory=list)
     passes: ChainSettings = field(default_factory=ChainSettings)
     path: Path | None = field(default=None, compare=False)
+    #: the file's ``"$schema"`` (where an editor finds the JSON Schema), kept as it is
+    schema: str | None = None
 
     @property
     def base_dir(self) -> Path:

@@ -13,12 +13,12 @@ from __future__ import annotations
 import inspect
 import statistics
 import time
-import traceback
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
 from . import gl
 from .base import Pass, RenderContext, View
+from .failures import describe
 from .frame import Frame
 from .glstate import BASELINE, GLState, StateTracker, read_back
 from .lit import ScenePainter
@@ -248,17 +248,13 @@ class Chain:
 
 
 def _raised(p: Pass, e: Exception) -> str:
-    """``raised Type: message (at file:line)`` on one line, the line being the deepest one in
-    ``p``'s module (multi-line messages such as GLSL compiler logs are joined with " / ")."""
-    frames = traceback.extract_tb(e.__traceback__)
+    """``raised Type: message (at file:line)``, the line being the deepest one in ``p``'s
+    module."""
     try:
         own = inspect.getsourcefile(type(p))
     except TypeError:
         own = None
-    mine = [f for f in frames if f.filename == own] or frames[-1:]
-    where = f" (at {mine[-1].filename}:{mine[-1].lineno})" if mine else ""
-    lines = [ln.strip() for ln in str(e).splitlines() if ln.strip().strip("=")]
-    return f"raised {type(e).__name__}: {' / '.join(lines)}{where}"
+    return f"raised {describe(e, prefer=own)}"
 
 
 def _leaked_state(believed: GLState | None) -> str:

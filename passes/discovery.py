@@ -17,14 +17,14 @@ import importlib.util
 import os
 import pkgutil
 import sys
-import traceback
 import types
 from pathlib import Path
 
+from .failures import describe
 from .registry import PluginRegistry
 
 __all__ = ["ENTRY_POINT_GROUP", "PLUGIN_PATH_ENV", "BUNDLED_PACKAGE", "discover",
-           "plugin_folders", "load_file", "describe_failure"]
+           "plugin_folders", "load_file"]
 
 ENTRY_POINT_GROUP = "planefx.passes"
 PLUGIN_PATH_ENV = "PLANEFX_PLUGIN_PATH"
@@ -42,14 +42,6 @@ def plugin_folders(folders=None) -> list[Path]:
         if p.is_dir() and p not in out:
             out.append(p)
     return out
-
-
-def describe_failure(e: BaseException, path: str | None = None) -> str:
-    """``Type: message (at file:line)``, the line being the deepest one in ``path`` if given."""
-    frames = traceback.extract_tb(e.__traceback__)
-    mine = [f for f in frames if path is not None and f.filename == path] or frames[-1:]
-    where = f" (at {mine[-1].filename}:{mine[-1].lineno})" if mine else ""
-    return f"{type(e).__name__}: {e}{where}"
 
 
 def load_file(path: Path) -> types.ModuleType:
@@ -74,7 +66,7 @@ def _scan_folder(reg: PluginRegistry, folder: Path) -> None:
         try:
             module = load_file(path)
         except Exception as e:  # a plugin's bug: SyntaxError, ImportError, anything it raises
-            why = f"{path}: import failed: {describe_failure(e, str(path))}"
+            why = f"{path}: import failed: {describe(e, prefer=str(path))}"
             reg.failed.setdefault(path.stem, why)
             reg._problem(why, path.stem)
             continue
@@ -88,7 +80,7 @@ def _scan_entry_points(reg: PluginRegistry) -> None:
         try:
             obj = ep.load()
         except Exception as e:
-            why = f"{source}: import failed: {describe_failure(e)}"
+            why = f"{source}: import failed: {describe(e)}"
             reg.failed.setdefault(ep.name, why)
             reg._problem(why, ep.name)
             continue
@@ -110,7 +102,7 @@ def _scan_bundled(reg: PluginRegistry) -> None:
         try:
             module = importlib.import_module(source)
         except Exception as e:
-            why = f"{source}: import failed: {describe_failure(e)}"
+            why = f"{source}: import failed: {describe(e)}"
             reg.failed.setdefault(info.name, why)
             reg._problem(why, info.name)
             continue

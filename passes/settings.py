@@ -87,7 +87,7 @@ class _Spec:
 
     def check(self, at: At) -> Any:
         """The value at ``at`` as this setting wants it, or InputError there."""
-        k, f = self.kind, self.field
+        k = self.kind
         if k == "group":
             return self.group.parse(at)
         if k == "bool":

@@ -9,11 +9,12 @@ import math
 import numpy as np
 
 from planefx.passes import math3d
+from planefx.passes.validate import At
 
 from ..build import build_frame
 from ..project import camera_json, parse_camera
 from ..state import AppState
-from .edits import checked, num, set_attr
+from .edits import checked, set_attr
 from .edits import color as rgb
 
 _CAMERA_FIELDS = ("eye", "target", "up", "fov_y_deg", "near", "far")
@@ -25,7 +26,7 @@ def set_background(state: AppState, color) -> bool:
 
 
 def set_ambient(state: AppState, ambient) -> bool:
-    return set_attr(state, state.project, "ambient", num(ambient, "ambient", ge=0.0, le=1.0),
+    return set_attr(state, state.project, "ambient", checked(ambient, "ambient", At.unit),
                     "ambient", ("ambient",))
 
 

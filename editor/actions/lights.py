@@ -2,9 +2,10 @@
 point or directional, colour, intensity."""
 from __future__ import annotations
 
+from ..project import check_intensity
 from ..scene import LightSpec
 from ..state import AppState, Selection
-from .edits import light_named, num, record, set_attr, unique_name, vec
+from .edits import checked, light_named, record, set_attr, unique_name, vec
 from .edits import color as rgb, flag as boolean
 
 
@@ -51,5 +52,5 @@ def set_light_color(state: AppState, name: str, color) -> bool:
 
 def set_light_intensity(state: AppState, name: str, intensity) -> bool:
     li = light_named(state, name)
-    return set_attr(state, li, "intensity", num(intensity, "intensity", ge=0.0),
+    return set_attr(state, li, "intensity", checked(intensity, "intensity", check_intensity),
                 f"intensity of {name}", ("intensity", name))

@@ -6,10 +6,13 @@ import copy
 from dataclasses import replace
 from pathlib import Path
 
+from planefx.passes.validate import At
+
 from .. import meshes
+from ..project import check_scale
 from ..scene import PRIMITIVES, MeshSpec, ObjectSpec, TransformSpec, mesh_params_problem
 from ..state import AppState, Selection
-from .edits import (checked, light_named, name_of, num, object_named, record, set_attr,
+from .edits import (checked, light_named, name_of, object_named, record, set_attr,
                     unique_name, vec)
 from .edits import color as rgb, flag as boolean
 
@@ -41,7 +44,7 @@ def set_color(state: AppState, name: str, color) -> bool:
 def set_alpha(state: AppState, name: str, alpha) -> bool:
     """Material alpha in [0, 1] (on a mirror: the weight of its own colour)."""
     obj = object_named(state, name)
-    a = num(alpha, "alpha", ge=0.0, le=1.0)
+    a = checked(alpha, "alpha", At.unit)
     return set_attr(state, obj.material, "alpha", a, f"alpha of {name}", ("alpha", name))
 
 
@@ -61,7 +64,7 @@ def set_rotation(state: AppState, name: str, deg_xyz) -> bool:
 def set_scale(state: AppState, name: str, xyz) -> bool:
     """Scale factors, each > 0."""
     obj = object_named(state, name)
-    s = vec(xyz, 3, "scale", lambda a: a.number(gt=0))
+    s = checked(xyz, "scale", check_scale)
     return set_attr(state, obj.transform, "scale", s, f"scale {name}", ("scale", name))
 
 
