@@ -20,7 +20,7 @@ import numpy as np
 from planefx.passes.builtin import ChainSettings
 from planefx.passes.math3d import DegenerateError
 from planefx.passes.frame import MAX_LIGHTS
-from planefx.passes.validate import At, InputError, kind, num_str, read_json, scan, show
+from planefx.passes.validate import At, InputError, kind, num_str, plain, read_json, scan, show
 
 from . import meshes
 from .files import write_text
@@ -82,7 +82,10 @@ def parse_project(data: dict, file: str, base_dir) -> Project:
 
 def _parse(data: dict, file: str, base_dir) -> Project:
     root = At(file, "$", data)
-    scan(root)
+    try:
+        scan(root)
+    except RecursionError:
+        raise ProjectError(file, "$", "nested too deeply") from None
     top = root.fields(("$schema", "format", "version", "camera", "background", "ambient",
                        "lights", "objects", "passes"))
     fmt = top.req("format")
@@ -276,7 +279,7 @@ def _passes(a: At) -> ChainSettings:
                     f"({show(value)})")
         enabled = at.at("enabled", value["enabled"]).boolean() if "enabled" in value else True
         out.plugins[key] = {"enabled": enabled,
-                            **{k: copy.deepcopy(v) for k, v in value.items() if k != "enabled"}}
+                            **{k: plain(v) for k, v in value.items() if k != "enabled"}}
     return out
 
 

@@ -16,8 +16,8 @@ import math
 import re
 from typing import Any, Callable, NoReturn
 
-__all__ = ["InputError", "WrongKind", "At", "Fields", "child", "kind", "show", "num_str", "read_json",
-           "scan"]
+__all__ = ["InputError", "WrongKind", "At", "Fields", "child", "kind", "show", "num_str",
+           "read_json", "scan", "plain"]
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -234,7 +234,8 @@ def _pairs(pairs):
 
 
 def scan(at: At) -> None:
-    """Reject NaN / infinity and duplicate keys anywhere in the document, with their path."""
+    """Reject NaN / infinity and duplicate keys anywhere in the document, with their path
+    (RecursionError for a document nested too deeply)."""
     v = at.value
     if isinstance(v, float) and not math.isfinite(v):
         at.fail(f"must be a finite number, got {show(v)}")
@@ -248,27 +249,22 @@ def scan(at: At) -> None:
             scan(at.at(i, x))
 
 
-def _plain(v: Any) -> Any:
-    """Decoded JSON with plain dicts (no duplicate-key bookkeeping)."""
+def plain(v: Any) -> Any:
+    """A deep copy of decoded JSON with plain dicts (no duplicate-key bookkeeping)."""
     if isinstance(v, dict):
-        return {k: _plain(x) for k, x in v.items()}
+        return {k: plain(x) for k, x in v.items()}
     if isinstance(v, list):
-        return [_plain(x) for x in v]
+        return [plain(x) for x in v]
     return v
 
 
 def read_json(text: str, file: str | None) -> Any:
-    """Decode ``text``; invalid JSON, NaN / infinity or a key given twice anywhere is an
-    :class:`InputError` (``FILE: line L column C: not valid JSON (...)`` or with the path)."""
+    """Decode ``text``; invalid JSON is an :class:`InputError` (``FILE: line L column C: not
+    valid JSON (...)``). Objects remember keys given twice: :func:`scan` the result."""
     try:
-        data = json.loads(text, object_pairs_hook=_pairs)
+        return json.loads(text, object_pairs_hook=_pairs)
     except json.JSONDecodeError as e:
         raise InputError(file, None, f"line {e.lineno} column {e.colno}: not valid JSON "
                                      f"({e.msg})") from None
     except RecursionError:
         raise InputError(file, None, "not valid JSON (nested too deeply)") from None
-    try:
-        scan(At(file, "$", data))
-    except RecursionError:
-        raise InputError(file, "$", "nested too deeply") from None
-    return _plain(data)
