@@ -7,9 +7,10 @@ GUI tests and the editor benchmark.
 The loop, one :meth:`EditorApp.step`: draw one GUI frame (with ``wait_for_input`` DPG blocks
 there until there is input, or until the render thread wakes it with an empty GLFW event);
 run the queued callbacks (``manual_callback_management``: in this thread, each one line
-calling an action; a ValueError becomes a message, never a crash); follow the window's size;
-upload a frame the render thread delivered (the only upload, see :mod:`editor.viewport`);
-request a new frame only when the project, the pass switches, the viewport size or the
+calling an action; a ValueError becomes a message, never a crash); follow the window's size
+(the side panels give way to the viewport in a small window, :func:`panel_widths`); upload a
+frame the render thread delivered (the only upload, see :mod:`editor.viewport`); request a
+new frame only when the project, the pass switches, the viewport size, the overlays or the
 navigation state differ from what was last requested; refresh the panels when the state
 moved. When nothing changes, nothing is rendered and the process sleeps in DPG's wait.
 """
@@ -31,15 +32,26 @@ from planefx.bundled import showcase
 from . import actions
 from .render_thread import RenderThread
 from .state import AppState, RecentFiles
-from .ui import dialogs, inspector, menus, navigation, outliner, passes, tags
-from .viewport import ViewportImage, available_size, draw_overlay
+from .ui import dialogs, inputs, inspector, menus, navigation, outliner, passes, tags
+from .viewport import (OVERLAY_PASSES, ViewportImage, available_size, draw_overlay,
+                       overlay_passes, overlay_settings)
 
 LEFT_W, RIGHT_W, STATUS_H = 290, 320, 26
+#: the viewport keeps at least this share of the window's width (and MIN_VIEW_PX)
+MIN_VIEW_SHARE, MIN_VIEW_PX, MIN_PANEL_PX = 0.5, 320, 150
 
-_KEYS = {"mvKey_Z": "z", "mvKey_Y": "y", "mvKey_S": "s", "mvKey_O": "o", "mvKey_N": "n",
-         "mvKey_D": "d", "mvKey_F": "f", "mvKey_Delete": "delete", "mvKey_Escape": "escape"}
-_BUTTONS = {"mvMouseButton_Left": "left", "mvMouseButton_Right": "right",
-            "mvMouseButton_Middle": "middle"}
+
+def panel_widths(window_w: int) -> tuple[int, int]:
+    """(left, right) panel widths for a window ``window_w`` pixels wide: their full widths
+    when the viewport still gets MIN_VIEW_SHARE of the window (and MIN_VIEW_PX); else the
+    pass panel goes first, then the outliner narrows (0: hidden)."""
+    room = max(0, window_w - 32)
+    side = max(0, room - max(int(room * MIN_VIEW_SHARE), min(room, MIN_VIEW_PX)))
+    if side >= LEFT_W + RIGHT_W:
+        return LEFT_W, RIGHT_W
+    left = min(LEFT_W, side)
+    right = side - left
+    return (left if left >= MIN_PANEL_PX else 0), (right if right >= MIN_PANEL_PX else 0)
 
 
 def _glfw_wake():
@@ -64,8 +76,10 @@ class EditorApp:
         self.wait_for_input = wait_for_input
         self.size = size
         self.nav = navigation.Navigator(state)
+        self.inputs: inputs.Inputs | None = None
         self.thread: RenderThread | None = None
         self.image: ViewportImage | None = None
+        self.panels = (LEFT_W, RIGHT_W)
         self.frames_shown = 0
         self.shown_times: deque[float] = deque(maxlen=120)
         self.last_result = None
@@ -94,20 +108,23 @@ class EditorApp:
         self._wake = _glfw_wake()
         self.thread = RenderThread(samples=self.state.view.samples, make_passes=self._plugins,
                                    wake=self._wake).start()
-        self.state.pass_names = list(self.thread.pass_names)
+        self.state.pass_names = [n for n in self.thread.pass_names if n not in OVERLAY_PASSES]
         self.state.pass_problems = [str(p) for p in
                                     (*actions.plugin_registry().problems, *self.thread.problems)]
         return self
 
     def _plugins(self):
-        """Every discovered plugin pass, built in the render thread. They are made switched
-        off; each frame then carries the project's settings (:func:`actions.frame_plugins`)."""
+        """Every discovered plugin pass, built in the render thread, and the viewport's own
+        overlay passes (:func:`viewport.overlay_passes`). They are made switched off; each
+        frame then carries the project's settings (:func:`actions.frame_plugins`) and the
+        overlays' (:func:`viewport.overlay_settings`)."""
         reg = actions.plugin_registry()
         settings = {name: {"enabled": False} for name in reg.names()}
         try:
-            return reg.instantiate(settings)
+            found, problems = reg.instantiate(settings)
         except ValueError as e:
-            return [], [str(e)]
+            found, problems = [], [str(e)]
+        return [*found, *overlay_passes()], problems
 
     def _build(self) -> None:
         st = self.state
@@ -131,60 +148,8 @@ class EditorApp:
                 dpg.add_text("", tag=tags.STATUS_TEXT)
         self.image = ViewportImage()
         dialogs.build(st)
-        with dpg.handler_registry(tag=tags.GLOBAL_HANDLERS):
-            dpg.add_mouse_click_handler(callback=lambda s, a: self._press(a))
-            dpg.add_mouse_release_handler(callback=lambda s, a: self.nav.release())
-            dpg.add_mouse_move_handler(callback=lambda s, a: self.nav.move(self._local()))
-            dpg.add_mouse_wheel_handler(callback=lambda s, a: self._wheel(a))
-            dpg.add_key_press_handler(callback=lambda s, a: self._key(a))
-
-    # -- input (GUI-only glue: positions and modifiers, then an action)
-
-    def _local(self) -> tuple[float, float]:
-        """Mouse position in viewport-render pixels (drawlist pixels scaled to the render)."""
-        mx, my = dpg.get_mouse_pos(local=False)
-        x0, y0 = dpg.get_item_rect_min(tags.VIEWPORT_DRAWLIST)
-        dw, dh = self.image.display_px
-        rw, rh = self.state.view.size_px
-        return (mx - x0) * rw / max(dw, 1), (my - y0) * rh / max(dh, 1)
-
-    def _modal_open(self) -> bool:
-        return any(dpg.is_item_shown(t) for t in (
-            tags.OPEN_DIALOG, tags.SAVE_AS_DIALOG, tags.IMPORT_DIALOG, tags.EXPORT_WINDOW,
-            tags.PROMPT_WINDOW, tags.MESSAGE_WINDOW))
-
-    def _press(self, button) -> None:
-        if self._modal_open() or not dpg.is_item_hovered(tags.VIEWPORT_WINDOW):
-            return
-        name = next((v for k, v in _BUTTONS.items() if getattr(dpg, k) == button), None)
-        if name is not None:
-            self.nav.press(name, self._local(), shift=dpg.is_key_down(dpg.mvKey_LShift)
-                           or dpg.is_key_down(dpg.mvKey_RShift))
-
-    def _wheel(self, steps) -> None:
-        if not self._modal_open() and dpg.is_item_hovered(tags.VIEWPORT_WINDOW):
-            self.nav.wheel(steps, self._local())
-
-    def _key(self, key) -> None:
-        if self._modal_open() or self._typing():
-            return
-        name = next((v for k, v in _KEYS.items() if getattr(dpg, k) == key), None)
-        ctrl = dpg.is_key_down(dpg.mvKey_LControl) or dpg.is_key_down(dpg.mvKey_RControl)
-        shift = dpg.is_key_down(dpg.mvKey_LShift) or dpg.is_key_down(dpg.mvKey_RShift)
-        action = navigation.shortcut(name, ctrl=ctrl, shift=shift) if name else None
-        if action is not None:
-            action(self.state)
-
-    def _typing(self) -> bool:
-        """Is a text or number field being edited (so keys belong to it)?"""
-        for panel in (tags.INSPECTOR, tags.PASS_PANEL):
-            for item in _descendants(panel):
-                if dpg.get_item_type(item).endswith(("mvInputText", "mvInputFloat",
-                                                     "mvInputFloatMulti", "mvInputInt",
-                                                     "mvInputIntMulti")) \
-                        and dpg.is_item_active(item):
-                    return True
-        return False
+        self.inputs = inputs.Inputs(st, self.nav, self.image)
+        self.inputs.register()
 
     # -- the loop
 
@@ -200,6 +165,7 @@ class EditorApp:
             self.wake()
         dpg.render_dearpygui_frame()
         active = self._run_callbacks()
+        self.inputs.frame_done()
         active |= self._follow_size()
         active |= self._deliver()
         self._request()
@@ -230,6 +196,13 @@ class EditorApp:
         return bool(jobs)
 
     def _follow_size(self) -> bool:
+        panels = panel_widths(dpg.get_viewport_client_width())
+        if panels != self.panels:
+            self.panels = left, right = panels
+            dpg.configure_item(tags.LEFT_PANEL, width=max(left, 1), show=left > 0)
+            dpg.configure_item(tags.RIGHT_PANEL, width=max(right, 1), show=right > 0)
+            dpg.configure_item(tags.VIEWPORT_WINDOW, width=-right - 8 if right else -1)
+            return True
         w, h = dpg.get_item_rect_size(tags.VIEWPORT_WINDOW)
         if w <= 0 or h <= 0:
             return False
@@ -261,15 +234,17 @@ class EditorApp:
             st.status = f"exporting {req.path.name} at {req.size_px[0]}x{req.size_px[1]}..."
         st.exports.clear()
         size = self.render_size()
-        key = (st.project, frozenset(st.disabled_passes), size)
+        overlays = overlay_settings(st)
+        key = (st.project, frozenset(st.disabled_passes), size, overlays)
         if self._requested is not None and self._requested == key:
             return
-        self._requested = (copy.deepcopy(st.project), key[1], size)
+        self._requested = (copy.deepcopy(st.project), key[1], size, overlays)
         try:
             frame = actions.render_frame(st.project, size)
         except Exception as e:  # e.g. a mesh file deleted behind our back
             st.tell(f"cannot build the frame: {e}")
             return
+        frame.passes.plugins.update(overlays)
         self._seq += 1
         self.thread.request(frame, disabled=st.disabled_passes, tag=self._seq)
 
@@ -295,6 +270,7 @@ class EditorApp:
         self.frames_shown += 1
         self.shown_times.append(time.perf_counter())
         self.state.stats = res.stats
+        self.state.frame_history = self.thread.history()
         return True
 
     @property
@@ -326,9 +302,9 @@ class EditorApp:
         self._keys = keys
         menus.sync(st)
         dialogs.present(st)
-        handles = (navigation.light_handles(st, st.view.size_px)
-                   if st.view.show_light_handles else [])
-        draw_overlay(handles, st.selection.name if st.selection.kind == "light" else None,
+        lights = (navigation.light_handles(st, st.view.size_px)
+                  if st.view.show_light_handles else [])
+        draw_overlay(st, lights, navigation.gizmo_handles(st, st.view.size_px), self.nav.hover,
                      self.image.display_px, st.view.size_px)
         s = st.stats
         frame = f"{s.frame_ms:.0f} ms/frame at {s.width}x{s.height}" if s is not None else ""
@@ -365,12 +341,6 @@ def _inspector_key(state: AppState) -> tuple:
     if obj is None:
         return ()
     return (obj.name, obj.mirror, obj.shadow_receiver, obj.mesh.primitive, obj.mesh.file)
-
-
-def _descendants(item):
-    for child in dpg.get_item_children(item, 1) or []:
-        yield child
-        yield from _descendants(child)
 
 
 def make_state(project_path: Path | None, recent: RecentFiles | None = None) -> AppState:

@@ -9,6 +9,8 @@ Render on demand: the thread blocks on a condition variable until there is work,
 where nothing changes renders nothing and uses no CPU. Viewport requests are latest-wins (a
 request replaces one that has not started); PNG exports queue and go first. ``wake`` is called
 (from this thread) after every finished job so a GUI blocked waiting for input can draw it.
+The thread remembers each pass's time in the last :data:`HISTORY` viewport frames
+(:meth:`RenderThread.history`, the pass panel's plot).
 """
 from __future__ import annotations
 
@@ -24,7 +26,10 @@ import numpy as np
 from planefx.passes.failures import describe
 from planefx.passes.frame import Frame
 
-__all__ = ["RenderThread", "ViewResult", "ExportResult"]
+__all__ = ["RenderThread", "ViewResult", "ExportResult", "HISTORY"]
+
+#: viewport frames whose pass times :meth:`RenderThread.history` keeps
+HISTORY = 120
 
 
 @dataclass(frozen=True)
@@ -66,6 +71,7 @@ class _Shared:
     view: ViewResult | None = None
     exported: list = field(default_factory=list)
     disabled_notes: list = field(default_factory=list)
+    history: deque = field(default_factory=lambda: deque(maxlen=HISTORY))
     busy: bool = False
     stop: bool = False
 
@@ -128,6 +134,12 @@ class RenderThread:
         with self._cond:
             out, self._s.exported = self._s.exported, []
             return out
+
+    def history(self) -> list[tuple[int, dict[str, float]]]:
+        """``(frame number, {pass: ms})`` of the last :data:`HISTORY` viewport frames, oldest
+        first (a skipped pass: 0 ms)."""
+        with self._cond:
+            return list(self._s.history)
 
     def take_notes(self) -> list[str]:
         """Messages from the chain (a plugin pass disabled for misbehaving...)."""
@@ -220,6 +232,9 @@ class RenderThread:
                     image, stats = renderer.render(job.frame, disabled=job.disabled)
                     done = ViewResult(job.tag, image, stats, (self._clock() - t0) * 1e3)
                     self.frames_rendered += 1
+                    times = {r.name: (r.ms if r.ran else 0.0) for r in stats.passes}
+                    with self._cond:
+                        self._s.history.append((self.frames_rendered, times))
                 except Exception as e:  # a broken frame is reported, never fatal
                     done = ViewResult(job.tag, None, error=describe(e))
                 with self._cond:

@@ -22,7 +22,7 @@ from typing import Any
 from .scene import Project
 
 __all__ = ["Selection", "Snapshot", "History", "ViewState", "Prompt", "ExportRequest",
-           "RecentFiles", "AppState", "config_dir", "KINDS"]
+           "RecentFiles", "AppState", "FileDialog", "config_dir", "KINDS", "GIZMO_MODES"]
 
 #: What can be selected: an object, a light (by name) or the camera (name None).
 KINDS = ("object", "light", "camera")
@@ -31,10 +31,24 @@ KINDS = ("object", "light", "camera")
 @dataclass(frozen=True)
 class Selection:
     """``kind`` one of :data:`KINDS` or None (nothing selected); ``name`` the object's or
-    light's name (None for the camera)."""
+    light's name (None for the camera): the *active* item, the one the inspector and the gizmo
+    show. ``others`` are further selected objects (Shift+click), most recent first; only
+    objects are selected together."""
 
     kind: str | None = None
     name: str | None = None
+    others: tuple[str, ...] = ()
+
+    @property
+    def objects(self) -> tuple[str, ...]:
+        """Every selected object's name, the active one first (empty unless objects)."""
+        return (self.name, *self.others) if self.kind == "object" else ()
+
+    def holds(self, kind: str | None, name: str | None = None) -> bool:
+        """Is ``kind``/``name`` selected (actively or among the others)?"""
+        if kind == "object":
+            return name in self.objects
+        return (self.kind, self.name) == (kind, name) and kind is not None
 
 
 @dataclass
@@ -52,31 +66,50 @@ class Snapshot:
 class History:
     """Undo and redo stacks of :class:`Snapshot` (oldest first), at most ``limit`` deep.
 
-    Consecutive edits with the same ``merge`` key (a slider being dragged, an orbit) make one
-    undo step until :meth:`seal` is called (the mouse button is released, another kind of edit
-    starts), so undo returns to the state before the whole gesture.
+    A *gesture* (a mouse drag: an orbit, a slider or gizmo drag) is opened by :meth:`begin`
+    and closed by :meth:`seal`. While it is open, consecutive edits with the same ``merge`` key
+    make one undo step, so undo returns to the state before the whole gesture. Outside a
+    gesture every edit is its own step (two values typed one after the other undo one at a
+    time).
     """
 
     undo: list[Snapshot] = field(default_factory=list)
     redo: list[Snapshot] = field(default_factory=list)
     limit: int = 200
+    gesture: bool = False
     merge_key: Any = None
+    #: len(undo) when the open gesture began (what :meth:`cancel` goes back to)
+    gesture_start: int = 0
 
     def record(self, label: str, project: Project, selection: Selection,
                disabled: frozenset = frozenset(), merge=None) -> bool:
         """Remember the state before an edit (the project deep-copied). Returns False when the
-        edit joins the open gesture of the same ``merge`` key instead."""
+        edit joins the open gesture's step of the same ``merge`` key instead."""
         self.redo.clear()
-        if merge is not None and merge == self.merge_key and self.undo:
+        if self.gesture and merge is not None and merge == self.merge_key and self.undo:
             return False
-        self.merge_key = merge
+        self.merge_key = merge if self.gesture else None
         self.undo.append(Snapshot(label, copy.deepcopy(project), selection, disabled))
         del self.undo[:-self.limit]
         return True
 
+    def begin(self) -> None:
+        """A gesture starts (a mouse button went down on something draggable)."""
+        self.gesture, self.merge_key, self.gesture_start = True, None, len(self.undo)
+
+    def cancel(self) -> Snapshot | None:
+        """Forget the open gesture's steps; returns the snapshot from before it (None when it
+        changed nothing). Closes the gesture."""
+        snap = None
+        if self.gesture and len(self.undo) > self.gesture_start:
+            snap = self.undo[self.gesture_start]
+            del self.undo[self.gesture_start:]
+        self.seal()
+        return snap
+
     def seal(self) -> None:
         """End the current gesture: the next edit is a new undo step."""
-        self.merge_key = None
+        self.gesture, self.merge_key = False, None
 
     @property
     def undo_label(self) -> str | None:
@@ -87,11 +120,20 @@ class History:
         return self.redo[-1].label if self.redo else None
 
 
+#: The gizmo's modes (G, R, S: as in Blender).
+GIZMO_MODES = ("translate", "rotate", "scale")
+
+
 @dataclass
 class ViewState:
     """The viewport: its size in pixels, navigation while a mouse drag is in progress
     (``navigating``: frames are rendered at ``nav_scale`` of the size, then once at full size
-    when the drag ends), mouse sensitivities, MSAA samples, light handles on or off."""
+    when the drag ends), mouse sensitivities, MSAA samples, and the overlays drawn over the
+    picture (none of them is saved with the project): light handles, the ground grid, the
+    orientation axes, the selection outline and the transform gizmo (``gizmo_mode``, one of
+    :data:`GIZMO_MODES`). Snapping (Ctrl while dragging) moves in steps of ``snap_length``
+    scene units, turns in steps of ``snap_angle_deg`` and scales in steps of ``snap_factor``.
+    """
 
     size_px: tuple[int, int] = (960, 540)
     navigating: bool = False
@@ -100,6 +142,14 @@ class ViewState:
     zoom_per_step: float = 0.88
     samples: int = 4
     show_light_handles: bool = True
+    show_grid: bool = True
+    show_axes: bool = True
+    show_outline: bool = True
+    show_gizmo: bool = True
+    gizmo_mode: str = "translate"
+    snap_length: float = 0.25
+    snap_angle_deg: float = 15.0
+    snap_factor: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -109,6 +159,20 @@ class Prompt:
 
     message: str
     then: tuple
+
+
+@dataclass
+class FileDialog:
+    """An open file dialog: ``kind`` "open", "save_as" or "import"; the ``folder`` it shows
+    (absolute); ``name`` the path in its field (typed, or a file clicked in the list);
+    ``all_files`` lists every file, not only those of the kind's extensions; ``error`` why
+    the last choice was refused (shown in the dialog)."""
+
+    kind: str
+    folder: Path
+    name: str = ""
+    all_files: bool = False
+    error: str = ""
 
 
 @dataclass(frozen=True)
@@ -175,12 +239,17 @@ class AppState:
     ``version`` counts changes of anything that affects the image or the panels; the app loop
     renders and refreshes when it moves. ``saved`` is the project as last loaded or saved:
     :attr:`dirty` compares with it, so undoing back to it makes the project clean again.
-    ``dialog`` asks the GUI for a file dialog ("open", "save_as", "import", "export");
+    ``dialog`` asks the GUI for the export form ("export"); ``file_dialog`` is the open file
+    dialog, if any (:class:`FileDialog`);
     ``after_save`` is what to do once a save that a :class:`Prompt` asked for succeeded.
     ``disabled_passes`` are passes switched off for this session only (those the project file
     has no ``enabled`` field for, e.g. ``opaque``). ``stats`` is the
     :class:`passes.chain.FrameStats` of the latest displayed frame; ``pass_names`` the chain's
     passes in order (plugins included), ``pass_problems`` what went wrong finding plugins.
+    ``field_errors`` holds, per inspector field, why the last value committed there was refused
+    (shown next to the field; cleared when a value is accepted or the selection changes).
+    ``frame_history`` is each pass's time (ms) in the last viewport frames, oldest first, as
+    ``(frame number, {pass: ms})`` (for the pass panel's plot).
     """
 
     project: Project = field(default_factory=Project)
@@ -199,8 +268,11 @@ class AppState:
     pass_problems: list[str] = field(default_factory=list)
     recent: RecentFiles = field(default_factory=RecentFiles)
     dialog: str | None = None
+    file_dialog: FileDialog | None = None
     after_save: tuple | None = None
     quit_requested: bool = False
+    field_errors: dict[str, str] = field(default_factory=dict)
+    frame_history: list[tuple[int, dict[str, float]]] = field(default_factory=list)
 
     def __post_init__(self):
         if self.saved is None:

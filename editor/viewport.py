@@ -1,23 +1,45 @@
-"""The viewport image: the only code that copies rendered pixels into Dear PyGui.
+"""The viewport's picture: the only code that copies rendered pixels into Dear PyGui, and
+everything drawn over them.
 
 A frame from the render thread (uint8 (h, w, 3), top row first, like DPG textures) goes into a
 preallocated float32 RGB buffer in [0, 1] that backs a ``dpg.add_raw_texture``; DPG uploads
 that buffer when it draws. When a frame of another size arrives (the window was resized, or a
 reduced-resolution frame while navigating) a texture of the new size replaces the old one.
-The image is drawn into the viewport's drawlist, stretched over its whole area, and the light
-handles are drawn over it.
+The image is drawn into the viewport's drawlist, stretched over its whole area.
+
+Overlays (``state.view``'s switches; none of them is saved with the project or exported):
+
+- drawn by GL inside the frame, depth-tested against the scene: the ground grid
+  (:class:`passes.grid.GridPass`) and the selection outline (the bundled outline plugin's
+  pass under the name ``selection``): :func:`overlay_passes` makes them for the render thread,
+  :func:`overlay_settings` switches them on per viewport frame;
+- drawn by Dear PyGui over the image (:func:`draw_overlay`): the light handles, the transform
+  gizmo and the orientation axes.
 
 Also here: :func:`available_size`, the pixel size the viewport should render at for the room
 its window has.
 """
 from __future__ import annotations
 
+import math
+
 import dearpygui.dearpygui as dpg
 import numpy as np
 
-from .ui import tags
+from planefx.passes.grid import GridPass
 
-__all__ = ["ViewportImage", "available_size", "draw_overlay"]
+from . import actions
+from .build import camera_of
+from .state import AppState
+from .ui import gizmo, tags
+
+__all__ = ["ViewportImage", "available_size", "draw_overlay", "overlay_passes",
+           "overlay_settings", "OVERLAY_PASSES", "SELECTION_COLOR"]
+
+#: the editor's own passes (not listed in the pass panel)
+OVERLAY_PASSES = ("grid", "selection")
+SELECTION_COLOR = (1.0, 0.55, 0.1)
+GRID_LINES = 12
 
 _SCALE = np.float32(1.0 / 255.0)
 NEW_TEXTURE_FRAMES = 4
@@ -80,13 +102,85 @@ def available_size(window_px: tuple[int, int], *, min_px: int = 16) -> tuple[int
     return max(min_px, int(w)), max(min_px, int(h))
 
 
-def draw_overlay(handles, selected: str | None, display_px, render_px) -> None:
-    """Redraw the light handles (from :func:`editor.ui.navigation.light_handles` at
-    ``render_px``) over the image shown at ``display_px``: a ring for a point light, an arrow
-    from the camera target for a directional light; the selected light in yellow."""
+def overlay_passes() -> list:
+    """The grid and selection-outline passes for the viewport's render thread (the outline
+    only when the bundled outline plugin is installed)."""
+    out = [GridPass()]
+    reg = actions.plugin_registry()
+    if "outline" in reg:
+        base = reg["outline"].cls
+        cls = type("SelectionOutline", (base,), {
+            "name": "selection", "__module__": base.__module__,
+            "__doc__": "The editor's selection outline: the outline plugin under another name."})
+        out.append(cls())
+    return out
+
+
+def overlay_settings(state: AppState) -> dict[str, dict]:
+    """The overlay passes' settings for the next viewport frame (``frame.passes.plugins``)."""
+    v, cam = state.view, state.project.camera
+    dist = float(np.linalg.norm(np.subtract(cam.eye, cam.target)))
+    spacing = 10.0 ** math.floor(math.log10(max(dist, 1e-6) / 4.0))
+    return {
+        "grid": {"enabled": v.show_grid, "spacing": spacing, "lines": GRID_LINES,
+                 "centre": [round(cam.target[0] / spacing) * spacing,
+                            round(cam.target[2] / spacing) * spacing]},
+        "selection": {"enabled": v.show_outline and bool(state.selection.objects),
+                      "objects": list(state.selection.objects), "color": list(SELECTION_COLOR),
+                      "width_px": 2},
+    }
+
+
+def _axes_widget(view_from_world, display_px) -> None:
+    """World X, Y, Z seen from the camera, in the bottom-left corner."""
+    c = np.array([44.0, display_px[1] - 44.0])
+    ends = []
+    for k, name in enumerate("XYZ"):
+        v = view_from_world[:3, :3] @ np.eye(3)[k]
+        ends.append((float(v[2]), k, name, c + 30.0 * np.array([v[0], -v[1]])))
+    dpg.draw_circle(tuple(c), 38, color=(0, 0, 0, 0), fill=(20, 20, 24, 110),
+                    parent=tags.VIEWPORT_OVERLAY)
+    for _, k, name, end in sorted(ends):  # farthest first
+        col = (*gizmo.AXIS_COLORS[k], 255)
+        dpg.draw_line(tuple(c), tuple(end), color=col, thickness=2,
+                      parent=tags.VIEWPORT_OVERLAY)
+        dpg.draw_circle(tuple(end), 7, color=col, fill=col, parent=tags.VIEWPORT_OVERLAY)
+        dpg.draw_text((end[0] - 3.5, end[1] - 7), name, color=(20, 20, 20, 255), size=13,
+                      parent=tags.VIEWPORT_OVERLAY)
+
+
+def _gizmo(handles, hover, sx: float, sy: float) -> None:
+    key = None if hover is None else (hover.mode, hover.axis)
+    for h in handles:
+        hot = (h.mode, h.axis) == key
+        col = (255, 230, 60, 255) if hot else (*h.color, 235)
+        pts = [(float(x) * sx, float(y) * sy) for x, y in h.points]
+        if len(pts) > 1:
+            dpg.draw_polyline(pts + pts[:1] if h.closed else pts, color=col,
+                              thickness=4 if hot else 2.5, parent=tags.VIEWPORT_OVERLAY)
+            if h.mode == "translate":
+                dpg.draw_arrow(pts[-1], pts[-2], color=col, thickness=2.5, size=8,
+                               parent=tags.VIEWPORT_OVERLAY)
+        if h.box:
+            x, y = pts[-1]
+            dpg.draw_rectangle((x - h.box, y - h.box), (x + h.box, y + h.box), color=col,
+                               fill=(*col[:3], 120 if len(pts) == 1 else 255), thickness=2,
+                               parent=tags.VIEWPORT_OVERLAY)
+
+
+def draw_overlay(state: AppState, lights, gizmo_handles, hover, display_px, render_px) -> None:
+    """Redraw what goes over the image shown at ``display_px`` (positions computed at
+    ``render_px``): the light handles ``lights`` (from
+    :func:`editor.ui.navigation.light_handles`: a ring for a point light, an arrow from the
+    camera target for a directional light; the selected light in yellow), the gizmo's
+    ``gizmo_handles`` (``hover`` highlighted) and the orientation axes."""
     dpg.delete_item(tags.VIEWPORT_OVERLAY, children_only=True)
     sx, sy = display_px[0] / render_px[0], display_px[1] / render_px[1]
-    for name, (x, y), directional, anchor in handles:
+    selected = state.selection.name if state.selection.kind == "light" else None
+    _gizmo(gizmo_handles, hover, sx, sy)
+    if state.view.show_axes:
+        _axes_widget(camera_of(state.project.camera, render_px).view_from_world, display_px)
+    for name, (x, y), directional, anchor in lights:
         colour = (255, 220, 40, 255) if name == selected else (255, 255, 255, 220)
         p = (x * sx, y * sy)
         if directional and anchor is not None:

@@ -18,7 +18,7 @@ ALLOWED = {
     "reference": {"reference", "passes"},
     "plugins": {"plugins", "passes"},
     "model": {"model", "passes"},
-    "gui": {"gui", "model", "passes"},
+    "gui": {"gui", "model", "passes", "reference"},  # reference: picking by ray casting
     "api": {"api", "model", "passes"},
     "bench": {"bench", "api", "model", "passes", "reference", "bundled"},
     "bundled": {"bundled"},

@@ -1,6 +1,7 @@
 """The scene's background and ambient light, the camera's fields, and navigation: orbit,
-pan, zoom, frame the scene. Navigation edits ``project.camera`` (it is saved with the
-project) and is undoable: one undo step per mouse gesture."""
+pan, zoom, frame the scene or the selection. Navigation edits ``project.camera`` (it is saved
+with the project) and is undoable: one undo step per mouse gesture. Positions it computes are
+kept to 12 significant digits of the camera's distance (:func:`.edits.tidy`)."""
 from __future__ import annotations
 
 import copy
@@ -14,7 +15,7 @@ from planefx.passes.validate import At
 from ..build import build_frame
 from ..project import camera_json, parse_camera
 from ..state import AppState
-from .edits import checked, set_attr
+from .edits import checked, set_attr, tidy_vec
 from .edits import color as rgb
 
 _CAMERA_FIELDS = ("eye", "target", "up", "fov_y_deg", "near", "far")
@@ -64,7 +65,7 @@ def orbit(state: AppState, dx_px: float, dy_px: float) -> bool:
     elevation = max(-math.radians(89.0), min(math.radians(89.0), elevation))
     new = dist * (math.cos(elevation) * (math.cos(azimuth) * e1 + math.sin(azimuth) * e2)
                   + math.sin(elevation) * u)
-    eye = tuple(float(a) for a in np.add(cam.target, new))
+    eye = tidy_vec(np.add(cam.target, new), dist)
     return set_attr(state, cam, "eye", eye, "orbit", "camera")
 
 
@@ -76,8 +77,8 @@ def pan(state: AppState, dx_px: float, dy_px: float) -> bool:
     per_px = math3d.world_per_pixel(dist, math.radians(cam.fov_y_deg), state.view.size_px[1])
     delta = (-float(dx_px) * r + float(dy_px) * up) * per_px
     new = copy.deepcopy(cam)
-    new.eye = tuple(float(a) for a in np.add(cam.eye, delta))
-    new.target = tuple(float(a) for a in np.add(cam.target, delta))
+    new.eye = tidy_vec(np.add(cam.eye, delta), dist)
+    new.target = tidy_vec(np.add(cam.target, delta), dist)
     return set_attr(state, state.project, "camera", new, "pan", "camera")
 
 
@@ -87,8 +88,27 @@ def zoom(state: AppState, steps: float) -> bool:
     off = np.subtract(cam.eye, cam.target)
     dist = float(np.linalg.norm(off))
     new_dist = min(max(dist * state.view.zoom_per_step ** float(steps), 1e-3), 1e6)
-    eye = tuple(float(a) for a in np.add(cam.target, off * (new_dist / dist)))
+    eye = tidy_vec(np.add(cam.target, off * (new_dist / dist)), new_dist)
     return set_attr(state, cam, "eye", eye, "zoom", "camera")
+
+
+def _frame_box(state: AppState, lo, hi, label: str) -> bool:
+    """Aim at the centre of the box ``lo``..``hi`` from the current direction, close enough
+    that its bounding sphere fills the view; one undo step."""
+    centre, radius = (lo + hi) / 2.0, max(float(np.linalg.norm(hi - lo)) / 2.0, 1e-3)
+    cam = state.project.camera
+    w, h = state.view.size_px
+    half_y = math.radians(cam.fov_y_deg) / 2.0
+    half = min(half_y, math.atan(math.tan(half_y) * w / h))
+    direction = math3d.normalize(np.subtract(cam.eye, cam.target))
+    dist = radius / math.sin(half) * 1.05
+    new = copy.deepcopy(cam)
+    new.target = tidy_vec(centre, dist)
+    new.eye = tidy_vec(centre + direction * dist, dist)
+    state.history.seal()
+    changed = set_attr(state, state.project, "camera", new, label)
+    state.history.seal()
+    return changed
 
 
 def frame_scene(state: AppState) -> bool:
@@ -100,16 +120,22 @@ def frame_scene(state: AppState) -> bool:
         return False
     lo = np.min([it.bounds[0] for it in frame.items], axis=0)
     hi = np.max([it.bounds[1] for it in frame.items], axis=0)
-    centre, radius = (lo + hi) / 2.0, max(float(np.linalg.norm(hi - lo)) / 2.0, 1e-3)
-    cam = state.project.camera
-    w, h = state.view.size_px
-    half_y = math.radians(cam.fov_y_deg) / 2.0
-    half = min(half_y, math.atan(math.tan(half_y) * w / h))
-    direction = math3d.normalize(np.subtract(cam.eye, cam.target))
-    new = copy.deepcopy(cam)
-    new.target = tuple(float(a) for a in centre)
-    new.eye = tuple(float(a) for a in centre + direction * (radius / math.sin(half) * 1.05))
-    state.history.seal()
-    changed = set_attr(state, state.project, "camera", new, "frame the scene")
-    state.history.seal()
-    return changed
+    return _frame_box(state, lo, hi, "frame the scene")
+
+
+def frame_selected(state: AppState) -> bool:
+    """Frame the selected objects (or a point light, with a margin of a tenth of the scene);
+    the whole scene when nothing of the kind is selected."""
+    sel = state.selection
+    frame = build_frame(state.project, state.view.size_px)
+    items = [it for it in frame.items if it.name in sel.objects]
+    if items:
+        lo = np.min([it.bounds[0] for it in items], axis=0)
+        hi = np.max([it.bounds[1] for it in items], axis=0)
+        return _frame_box(state, lo, hi, f"frame {', '.join(sel.objects)}")
+    li = state.selected_light
+    if li is not None and not li.directional:
+        r = frame.scene_size / 20.0
+        p = np.array(li.position[:3], dtype=np.float64)
+        return _frame_box(state, p - r, p + r, f"frame {li.name}")
+    return frame_scene(state)

@@ -1,10 +1,16 @@
 """The edit protocol every action follows: check the value as the project file would
-(:mod:`passes.validate`), record an undo step, change the model, bump ``state.version``.
+(:mod:`passes.validate`), record an undo step, change the model, bump ``state.version``, and
+say what was done on the status line.
 
-An edit that changes nothing records nothing. Consecutive edits with the same ``merge`` key
-(a slider drag, an orbit) are one undo step until :func:`seal`. A bad value raises
-ValueError (TypeError for the wrong kind of value) reading ``what reason``, e.g.
-``alpha must be in [0, 1], got 1.5`` or ``scale[0] must be > 0, got 0``.
+An edit that changes nothing records nothing. Inside a gesture (:func:`begin_gesture` ...
+:func:`seal`: a mouse drag) consecutive edits with the same ``merge`` key are one undo step;
+outside one every edit is a step of its own. A bad value raises ValueError (TypeError for the
+wrong kind of value) reading ``what reason``, e.g. ``alpha must be in [0, 1], got 1.5`` or
+``scale[0] must be > 0, got 0``.
+
+Values computed by matrix math are :func:`tidy`'d before they reach the model, so a project
+file holds ``0`` and ``1.5`` where a person would write them, not ``-1.04e-16`` or
+``1.4999999999999998``.
 """
 from __future__ import annotations
 
@@ -18,8 +24,10 @@ from planefx.passes.validate import At, InputError, WrongKind
 from ..scene import LightSpec, ObjectSpec, Project
 from ..state import AppState, Selection, Snapshot
 
-__all__ = ["checked", "vec", "num", "color", "flag", "name_of", "record", "set_attr",
-           "object_named", "light_named", "unique_name", "seal", "undo", "redo", "select"]
+__all__ = ["checked", "vec", "num", "color", "flag", "name_of", "tidy", "tidy_vec", "to_precision",
+           "record",
+           "set_attr", "object_named", "light_named", "unique_name", "begin_gesture", "seal",
+           "cancel_gesture", "edit_field", "undo", "redo", "select"]
 
 
 # --- checking input -------------------------------------------------------------------------
@@ -59,12 +67,35 @@ def name_of(value) -> str:
     return checked(value, "a name", At.string).strip()
 
 
+def tidy(x: float, scale: float = 1.0, digits: int = 12) -> float:
+    """``x`` rounded to ``digits`` significant digits of ``scale`` (the size of the quantity:
+    a scene's extent, 1 for unit vectors): a value within ``scale``·10^-digits of zero becomes
+    0.0, and float noise such as ``1.4999999999999998`` becomes ``1.5``. Never -0.0."""
+    x, scale = float(x), abs(float(scale)) or 1.0
+    places = digits - 1 - int(np.floor(np.log10(scale)))
+    return round(x, places) + 0.0
+
+
+def tidy_vec(v, scale: float = 1.0, digits: int = 12) -> tuple[float, ...]:
+    """:func:`tidy` of each component."""
+    return tuple(tidy(x, scale, digits) for x in v)
+
+
+def to_precision(v, precision: float) -> tuple[float, ...]:
+    """Each component of ``v`` rounded to the decimal place of ``precision`` (0.003: to
+    thousandths): for values a mouse drag produced, kept finer than the drag can tell."""
+    places = max(0, -int(np.floor(np.log10(max(float(precision), 1e-12)))))
+    return tuple(round(float(x), places) + 0.0 for x in v)
+
+
 # --- the edit protocol ----------------------------------------------------------------------
 
 def record(state: AppState, label: str, merge=None) -> None:
-    """Remember the state before an edit (joins an open gesture of the same ``merge`` key)."""
+    """Remember the state before an edit (joins the open gesture's step of the same ``merge``
+    key) and put ``label`` on the status line."""
     state.history.record(label, state.project, state.selection,
                          frozenset(state.disabled_passes), merge)
+    state.status = label
 
 
 def set_attr(state: AppState, target, attr: str, value, label: str, merge=None) -> bool:
@@ -108,9 +139,48 @@ def unique_name(project: Project, base: str) -> str:
     return f"{base}.{i:03d}"
 
 
+def begin_gesture(state: AppState) -> None:
+    """A mouse drag starts: its edits (of one ``merge`` key) make one undo step."""
+    state.history.begin()
+
+
 def seal(state: AppState) -> None:
     """End the current gesture (mouse released): the next edit is a new undo step."""
     state.history.seal()
+
+
+def cancel_gesture(state: AppState) -> bool:
+    """Undo what the open gesture did (Escape or a right click during a G/R/S move) without
+    leaving a redo step; False when it had changed nothing."""
+    snap = state.history.cancel()
+    if snap is None:
+        return False
+    _restore(state, snap)
+    state.status = f"cancelled {snap.label}"
+    return True
+
+
+def edit_field(state: AppState, key: str, edit: Callable[[], Any], *,
+               gesture: bool = False) -> bool:
+    """Run ``edit()`` (an action) for the inspector field ``key``. A refused value (ValueError,
+    TypeError) does not raise: its reason becomes ``state.field_errors[key]``, shown next to the
+    field; an accepted one clears it. ``gesture``: a live change during a mouse drag (opens the
+    gesture if none is open, so the drag is one undo step); otherwise a committed value (Enter,
+    or leaving the field), which also ends any gesture. Returns whether the project changed."""
+    if gesture and not state.history.gesture:
+        state.history.begin()
+    try:
+        changed = bool(edit())
+    except (ValueError, TypeError) as e:
+        state.field_errors[key] = str(e)
+        state.changed()
+        return False
+    finally:
+        if not gesture:
+            state.history.seal()
+    if state.field_errors.pop(key, None) is not None:
+        state.changed()
+    return changed
 
 
 def _restore(state: AppState, snap: Snapshot) -> None:
@@ -149,8 +219,12 @@ def redo(state: AppState) -> bool:
     return True
 
 
-def select(state: AppState, kind: str | None, name: str | None = None) -> None:
-    """Select an object or light by name, the camera (``kind`` "camera"), or nothing."""
+def select(state: AppState, kind: str | None, name: str | None = None, *,
+           add: bool = False) -> None:
+    """Select an object or light by name, the camera (``kind`` "camera"), or nothing.
+
+    ``add`` (Shift+click) toggles an object in a selection of objects: an unselected one joins
+    it and becomes the active one, a selected one leaves it."""
     if kind == "object":
         object_named(state, name)
     elif kind == "light":
@@ -159,7 +233,16 @@ def select(state: AppState, kind: str | None, name: str | None = None) -> None:
         name = None
     elif kind is not None:
         raise ValueError(f"cannot select a {kind!r}; expected object, light or camera")
-    sel = Selection(kind, name if kind else None)
+    cur = state.selection
+    if add and kind == "object" and cur.kind == "object":
+        names = [n for n in cur.objects if n != name]
+        if name not in cur.objects:
+            names.insert(0, name)
+        sel = Selection("object", names[0], tuple(names[1:])) if names else Selection()
+    else:
+        sel = Selection(kind, name if kind else None)
     if sel != state.selection:
+        if (sel.kind, sel.name) != (cur.kind, cur.name):
+            state.field_errors.clear()
         state.selection = sel
         state.changed()

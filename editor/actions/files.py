@@ -1,8 +1,9 @@
 """Files and the session: new, open, save, save as, PNG export, the unsaved-changes guard,
-messages and dialogs."""
+messages and dialogs (the file dialog's browsing is :mod:`.browse`)."""
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 
 from planefx.passes.plugin import validate_settings
@@ -10,12 +11,17 @@ from planefx.passes.validate import InputError
 
 from ..project import ProjectError, load_project, save_project
 from ..scene import LightSpec, Project
-from ..state import AppState, ExportRequest, Prompt, Selection
+from ..state import GIZMO_MODES, AppState, ExportRequest, FileDialog, Prompt, Selection
 from .edits import flag as boolean
 from .edits import num, vec
+from .imports import localise_meshes
 from .passes import plugin_registry
 
 MAX_SIZE_PX = 16384
+MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
+#: the files each kind of file dialog lists (unless it lists all files), and its title
+EXTENSIONS = {"open": (".json",), "save_as": (".json",), "import": MESH_EXTENSIONS}
+TITLES = {"open": "Open project", "save_as": "Save project as", "import": "Import a mesh"}
 
 
 def starter_project() -> Project:
@@ -77,23 +83,34 @@ def dismiss_message(state: AppState) -> None:
 
 
 def save(state: AppState) -> bool:
-    """Save to the project's file; with none yet, ask for a name (``state.dialog``)."""
+    """Save to the project's file; with none yet, ask for a name (the Save As dialog)."""
     if state.project.path is None:
-        state.dialog = "save_as"
-        state.changed()
+        open_file_dialog(state, "save_as")
         return False
     return save_as(state, state.project.path)
 
 
 def save_as(state: AppState, path) -> bool:
     """Save atomically to ``path`` (".json" added when it has no suffix); a failure (e.g. no
-    permission) leaves the old file and is told to the user."""
+    permission) leaves the old file and is told to the user. Mesh files outside the new
+    file's folder are copied into its ``meshes/`` first (:func:`.imports.localise_meshes`), so
+    the saved project names them by relative paths."""
     path = Path(path)
     if not path.suffix:
         path = path.with_suffix(".json")
+    objects = state.project.objects
+    before = [o.mesh.file for o in objects]
     try:
+        folder = path.parent.resolve()
+        for i, rel in localise_meshes(state.project, folder).items():
+            # named relative to the current folder: save_project rebases it to the new one
+            objects[i].mesh.file = (Path(os.path.relpath(folder / rel, state.project.base_dir
+                                                         .resolve())).as_posix()
+                                    if state.project.path is not None else rel)
         save_project(state.project, path)
     except OSError as e:
+        for o, f in zip(objects, before):
+            o.mesh.file = f
         state.tell(f"{path}: cannot save ({e.strerror or e})")
         return False
     state.mark_saved()
@@ -161,21 +178,69 @@ def answer_prompt(state: AppState, choice: str) -> None:
     elif choice == "save":
         if state.project.path is None:
             state.after_save = prompt.then
-            state.dialog = "save_as"
+            open_file_dialog(state, "save_as")
         elif save(state):
             _run(state, prompt.then)
     else:
         raise ValueError(f"answer must be save, discard or cancel, got {choice!r}")
 
 
+OVERLAYS = ("light_handles", "grid", "axes", "outline", "gizmo")
+
+
+def set_overlay(state: AppState, which: str, on) -> None:
+    """Switch one of the viewport's overlays (:data:`OVERLAYS`) on or off: a view
+    preference, not an edit (never undone, never saved)."""
+    if which not in OVERLAYS:
+        raise ValueError(f"unknown overlay {which!r}; expected one of {', '.join(OVERLAYS)}")
+    setattr(state.view, f"show_{which}", boolean(on, which))
+    state.changed()
+
+
 def show_light_handles(state: AppState, on) -> None:
     """Draw the lights' handles over the viewport (a view preference, not an edit)."""
-    state.view.show_light_handles = boolean(on, "show_light_handles")
+    set_overlay(state, "light_handles", on)
+
+
+def set_gizmo_mode(state: AppState, mode: str) -> None:
+    """The gizmo moves ("translate"), turns ("rotate") or scales ("scale") the selection."""
+    if mode not in GIZMO_MODES:
+        raise ValueError(f"gizmo mode must be one of {', '.join(GIZMO_MODES)}, got {mode!r}")
+    state.view.gizmo_mode = mode
     state.changed()
+
+
+def start_folder(state: AppState) -> Path:
+    """Where a file dialog starts: the project's folder, else the current directory."""
+    return (state.project.base_dir if state.project.path is not None else Path.cwd()).resolve()
+
+
+def open_file_dialog(state: AppState, kind: str) -> FileDialog:
+    """Open the file dialog of ``kind`` ("open", "save_as", "import") in :func:`start_folder`;
+    Save As proposes the project's file name."""
+    if kind not in EXTENSIONS:
+        raise ValueError(f"unknown file dialog {kind!r}; expected one of {', '.join(EXTENSIONS)}")
+    name = ""
+    if kind == "save_as":
+        name = state.project.path.name if state.project.path is not None else "scene.json"
+    state.file_dialog = FileDialog(kind, start_folder(state), name=name)
+    state.changed()
+    return state.file_dialog
+
+
+def close_file_dialog(state: AppState) -> None:
+    if state.file_dialog is not None or state.dialog is not None:
+        state.file_dialog = state.dialog = None
+        state.changed()
 
 
 def request_dialog(state: AppState, dialog: str | None) -> None:
-    """Ask the GUI to show a file dialog: "open", "save_as", "import" or "export" (None:
-    close)."""
-    state.dialog = dialog
-    state.changed()
+    """Ask the GUI for a dialog: a file dialog ("open", "save_as", "import") or the PNG
+    export form ("export"); None closes them."""
+    if dialog is None:
+        close_file_dialog(state)
+    elif dialog in EXTENSIONS:
+        open_file_dialog(state, dialog)
+    else:
+        state.dialog = dialog
+        state.changed()

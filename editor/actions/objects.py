@@ -1,10 +1,10 @@
-"""Object edits: add, import, rename, duplicate, delete; transform, material, flags and mesh
-parameters. Each is one undo step (a drag of one field: one step until sealed)."""
+"""Object edits: add, rename, duplicate, delete; transform, material, flags and mesh
+parameters. Each is one undo step (a drag of one field inside a gesture: one step). Importing
+a mesh file is :mod:`.imports`."""
 from __future__ import annotations
 
 import copy
 from dataclasses import replace
-from pathlib import Path
 
 from planefx.passes.validate import At
 
@@ -114,31 +114,11 @@ def add_primitive(state: AppState, primitive: str) -> str:
     name = unique_name(state.project, primitive)
     obj = ObjectSpec(name=name, mesh=MeshSpec.of(primitive),
                      transform=TransformSpec(translation=tuple(state.project.camera.target)))
-    return _add_object(state, obj, f"add {name}")
+    return add_object(state, obj, f"add {name}")
 
 
-def import_mesh(state: AppState, path) -> str:
-    """Add an object whose mesh is the file at ``path`` (any format trimesh loads; stored
-    relative to the project's directory when the project has been saved)."""
-    path = Path(path).resolve()
-    shown = str(path)
-    if state.project.path is not None:
-        try:
-            shown = path.relative_to(state.project.base_dir.resolve()).as_posix()
-        except ValueError:
-            pass
-    spec = MeshSpec.from_file(shown)
-    try:
-        meshes.build_mesh(spec, state.project.base_dir)
-    except meshes.MeshLoadError as e:
-        raise ValueError(e.reason) from None
-    name = unique_name(state.project, path.stem or "mesh")
-    obj = ObjectSpec(name=name, mesh=spec,
-                     transform=TransformSpec(translation=tuple(state.project.camera.target)))
-    return _add_object(state, obj, f"import {path.name}")
-
-
-def _add_object(state: AppState, obj: ObjectSpec, label: str) -> str:
+def add_object(state: AppState, obj: ObjectSpec, label: str) -> str:
+    """Add ``obj`` as an undoable edit named ``label``; selects it and returns its name."""
     record(state, label)
     state.project.objects.append(obj)
     state.selection = Selection("object", obj.name)
@@ -158,8 +138,9 @@ def delete(state: AppState, kind: str, name: str) -> None:
         state.project.lights.remove(li)
     else:
         raise ValueError(f"cannot delete the {kind}; select an object or a light")
-    if state.selection == Selection(kind, name):
-        state.selection = Selection()
+    if state.selection.holds(kind, name):
+        rest = [n for n in state.selection.objects if n != name]
+        state.selection = Selection("object", rest[0], tuple(rest[1:])) if rest else Selection()
     state.changed()
 
 
@@ -172,7 +153,7 @@ def duplicate(state: AppState, kind: str, name: str) -> str:
         copy_.name = new
         t = copy_.transform.translation
         copy_.transform.translation = (t[0] + 0.5, t[1], t[2])
-        return _add_object(state, copy_, f"duplicate {name}")
+        return add_object(state, copy_, f"duplicate {name}")
     if kind == "light":
         li = copy.deepcopy(light_named(state, name))
         li.name = new
@@ -184,10 +165,21 @@ def duplicate(state: AppState, kind: str, name: str) -> str:
     raise ValueError(f"cannot duplicate the {kind}; select an object or a light")
 
 
-def delete_selected(state: AppState) -> None:
+def delete_selected(state: AppState) -> bool:
+    """Delete every selected object (one undo step), or the selected light; False when
+    nothing deletable is selected."""
     s = state.selection
-    if s.kind in ("object", "light"):
-        delete(state, s.kind, s.name)
+    if s.kind == "light":
+        delete(state, "light", s.name)
+        return True
+    names = [n for n in s.objects if any(o.name == n for o in state.project.objects)]
+    if not names:
+        return False
+    record(state, f"delete {names[0]}" if len(names) == 1 else f"delete {len(names)} objects")
+    state.project.objects = [o for o in state.project.objects if o.name not in names]
+    state.selection = Selection()
+    state.changed()
+    return True
 
 
 def duplicate_selected(state: AppState) -> str | None:

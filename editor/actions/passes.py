@@ -79,8 +79,10 @@ def set_setting(state: AppState, name: str, key: str, value) -> bool:
         target = target[part]
     if target[parts[-1]] == new_value:
         return False
+    label = (f"{'enable' if new_value else 'disable'} {name}" if key == "enabled"
+             else f"{name} {key}")
     if name in ChainSettings.declared():
-        record(state, f"{name} {key}", ("setting", name, key))
+        record(state, label, ("setting", name, key))
         target[parts[-1]] = new_value
     else:
         raw = copy.deepcopy(state.project.passes.plugins.get(name, {"enabled": True}))
@@ -89,8 +91,10 @@ def set_setting(state: AppState, name: str, key: str, value) -> bool:
             validate_settings(plugin_registry()[name].cls, raw, name=name)
         except InputError as e:  # a rule across settings (e.g. fog's end > start)
             raise ValueError(f"{e.json_path.rpartition('.')[2]} {e.reason}") from None
-        record(state, f"{name} {key}", ("setting", name, key))
+        record(state, label, ("setting", name, key))
         state.project.passes.plugins[name] = raw
+    if key != "enabled":
+        state.status = f"{label} = {_jsonable(new_value)}"
     state.changed()
     return True
 

@@ -16,7 +16,7 @@ from .. import meshes
 from ..build import world_from_local
 from ..scene import ObjectSpec
 from ..state import AppState
-from .edits import num, object_named, record, vec
+from .edits import num, object_named, record, tidy_vec, vec
 
 
 def object_plane(obj: ObjectSpec, base_dir=".") -> tuple[np.ndarray, np.ndarray, float]:
@@ -82,7 +82,8 @@ def _move_plane(state: AppState, obj: ObjectSpec, point, normal, label: str, mer
     q = rotation_between(n_old, normal)
     t_old = np.array(obj.transform.translation)
     rot = euler_xyz_deg(q @ _rotation3(obj))
-    t_new = tuple(float(x) + 0.0 for x in np.asarray(point) - q @ (p_old - t_old))
+    t_raw = np.asarray(point) - q @ (p_old - t_old)
+    t_new = tidy_vec(t_raw, max(1.0, float(np.max(np.abs(t_raw)))))
     if rot == tuple(obj.transform.rotation_deg) and np.allclose(t_new, t_old, rtol=0, atol=1e-12):
         return False
     record(state, label, merge)

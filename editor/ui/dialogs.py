@@ -1,5 +1,7 @@
-"""File dialogs (open, save as, import mesh), the PNG export form, the unsaved-changes prompt,
-messages, and the help window. :func:`present` shows whatever the state asks for."""
+"""Dialogs: the file dialog (:mod:`.filedialog`), the PNG export form, the unsaved-changes
+prompt, messages, and the help window. :func:`present` shows whatever the state asks for;
+before a modal window opens, an open menu is closed (Dear PyGui cannot open a modal over one).
+"""
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,45 +10,33 @@ import dearpygui.dearpygui as dpg
 
 from .. import actions
 from ..state import AppState
-from . import tags
-
-MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
+from . import filedialog, tags
 
 HELP = """Viewport
+  click            select the object under the cursor (also through a mirror)
+  Shift+click      add to / remove from the selection
+  drag the gizmo   move / turn / scale the selection (Ctrl: snap)
   left drag        orbit around the target
   right/middle drag, Shift + left drag   pan
   wheel            zoom
   drag a light's handle   move the light
-  F                frame the whole scene
 
-Keys
+Keys (in the viewport)
+  G / R / S        move / turn / scale with the mouse; X, Y, Z: along an axis;
+                   Ctrl: snap; click or Enter: done; right click or Escape: cancel
+  F                frame the selection      Home   frame the whole scene
+  Delete, X        delete the selection     Escape select nothing
   Ctrl+Z           undo        Ctrl+Shift+Z / Ctrl+Y   redo
   Ctrl+S           save        Ctrl+Shift+S            save as
   Ctrl+O           open        Ctrl+N                  new
-  Ctrl+D           duplicate   Delete                  delete
-  Escape           select nothing"""
+  Ctrl+D           duplicate
 
-
-def _file_dialog(tag: str, label: str, extensions, callback, *, default_filename=".") -> None:
-    with dpg.file_dialog(tag=tag, label=label, show=False, modal=True, width=640, height=420,
-                         directory_selector=False, default_filename=default_filename,
-                         callback=callback):
-        for ext in extensions:
-            dpg.add_file_extension(ext)
-        dpg.add_file_extension(".*")
-
-
-def _chosen(app_data) -> str:
-    return app_data["file_path_name"]
+Fields: drag a number, or Ctrl+click / double-click it and type; Enter or leaving the
+field applies the value, Escape gives the old one back."""
 
 
 def build(state: AppState) -> None:
-    _file_dialog(tags.OPEN_DIALOG, "Open project", (".json",),
-                 lambda s, a: actions.guarded(state, "open", _chosen(a)))
-    _file_dialog(tags.SAVE_AS_DIALOG, "Save project as", (".json",),
-                 lambda s, a: actions.save_as(state, _chosen(a)), default_filename="scene")
-    _file_dialog(tags.IMPORT_DIALOG, "Import a mesh", MESH_EXTENSIONS,
-                 lambda s, a: actions.import_mesh(state, _chosen(a)))
+    filedialog.build(state)
 
     with dpg.window(tag=tags.EXPORT_WINDOW, label="Export PNG", show=False, modal=True,
                     width=440, height=170, no_resize=True):
@@ -77,8 +67,8 @@ def build(state: AppState) -> None:
         dpg.add_text("", tag=tags.MESSAGE_TEXT, wrap=500)
         dpg.add_button(label="OK", callback=lambda: actions.dismiss_message(state))
 
-    with dpg.window(tag=tags.HELP_WINDOW, label="Mouse and keys", show=False, width=470,
-                    height=330):
+    with dpg.window(tag=tags.HELP_WINDOW, label="Mouse and keys", show=False, width=600,
+                    height=430):
         dpg.add_text(HELP)
 
 
@@ -89,32 +79,31 @@ def _centre(tag: str) -> None:
     dpg.set_item_pos(tag, (max(0, (w - cw) // 2), max(0, (h - ch) // 3)))
 
 
+def _show_modal(tag: str) -> None:
+    if not dpg.is_item_shown(tag):
+        dpg.focus_item(tags.MAIN_WINDOW)  # closes an open menu: a modal cannot open over one
+        _centre(tag)
+        dpg.show_item(tag)
+
+
 def present(state: AppState) -> None:
-    """Show the dialog ``state.dialog`` asks for, the prompt, or the oldest message."""
-    if state.dialog is not None:
-        which, state.dialog = state.dialog, None
-        if which == "open":
-            dpg.show_item(tags.OPEN_DIALOG)
-        elif which == "save_as":
-            dpg.show_item(tags.SAVE_AS_DIALOG)
-        elif which == "import":
-            dpg.show_item(tags.IMPORT_DIALOG)
-        elif which == "export":
-            stem = state.project.path.stem if state.project.path else "render"
-            folder = state.project.base_dir
-            dpg.set_value(tags.EXPORT_PATH, str(Path(folder).resolve() / f"{stem}.png"))
-            dpg.set_value(tags.EXPORT_SIZE, [*state.project.camera.size, 0, 0])
-            _centre(tags.EXPORT_WINDOW)
-            dpg.show_item(tags.EXPORT_WINDOW)
+    """Show the file dialog or the export form the state asks for, the prompt, or the oldest
+    message."""
+    filedialog.present(state)
+    if state.dialog == "export":
+        state.dialog = None
+        stem = state.project.path.stem if state.project.path else "render"
+        folder = state.project.base_dir
+        dpg.set_value(tags.EXPORT_PATH, str(Path(folder).resolve() / f"{stem}.png"))
+        dpg.set_value(tags.EXPORT_SIZE, [*state.view.size_px, 0, 0])  # what the viewport shows
+        _show_modal(tags.EXPORT_WINDOW)
     if state.prompt is not None:
         dpg.set_value(tags.PROMPT_TEXT, state.prompt.message)
-        _centre(tags.PROMPT_WINDOW)
-        dpg.show_item(tags.PROMPT_WINDOW)
+        _show_modal(tags.PROMPT_WINDOW)
     else:
         dpg.hide_item(tags.PROMPT_WINDOW)
     if state.messages and state.prompt is None:
         dpg.set_value(tags.MESSAGE_TEXT, state.messages[0])
-        _centre(tags.MESSAGE_WINDOW)
-        dpg.show_item(tags.MESSAGE_WINDOW)
+        _show_modal(tags.MESSAGE_WINDOW)
     else:
         dpg.hide_item(tags.MESSAGE_WINDOW)

@@ -2,8 +2,9 @@
 
 :func:`build` makes the widgets for the current selection under :data:`tags.INSPECTOR`
 (call it again when the selection changes); :func:`sync` writes the state's values into them.
-Every callback is one line calling an action. Colours: DPG hands callbacks floats in [0, 1]
-and takes values in 0..255 (:func:`to_dpg_color`).
+Every field comes from :data:`editor.ui.fields.INSPECTOR` (its widget, tooltip, range and
+when its value is applied: live while dragging, on Enter or on leaving the field while
+typing); each commit is one line calling an action.
 """
 from __future__ import annotations
 
@@ -12,26 +13,22 @@ import dearpygui.dearpygui as dpg
 from .. import actions
 from ..scene import PRIMITIVES
 from ..state import AppState
-from . import tags
+from . import fields, tags
+from .fields import to_dpg_color
 
 _W = -1  # fill the panel's width
-
-
-def to_dpg_color(rgb) -> list[float]:
-    return [float(c) * 255.0 for c in rgb] + [255.0]
-
-
-def rgb(app_data) -> tuple[float, float, float]:
-    """The RGB of a colour widget's callback value (floats in [0, 1], alpha dropped)."""
-    return tuple(float(c) for c in app_data[:3])
 
 
 def build(state: AppState) -> None:
     """(Re)build the inspector for ``state.selection``."""
     dpg.delete_item(tags.INSPECTOR, children_only=True)
+    fields.forget("insp:", state)
     sel = state.selection
     with dpg.group(parent=tags.INSPECTOR):
         if sel.kind == "object" and state.selected_object is not None:
+            if sel.others:
+                dpg.add_text(f"{len(sel.objects)} objects selected; showing {sel.name}",
+                             color=(150, 150, 150))
             _object(state, state.selected_object)
         elif sel.kind == "light" and state.selected_light is not None:
             _light(state, state.selected_light)
@@ -47,133 +44,97 @@ def _header(text: str) -> None:
     dpg.add_text(text, color=(150, 190, 255))
 
 
+def _field(state: AppState, key: str, label: str, commit, width: int = _W - 60) -> None:
+    fields.add(state, fields.INSPECTOR[key], tags.field(key), commit, label=label, width=width)
+
+
 def _name_field(state: AppState, kind: str, name: str) -> None:
     """The inspector's heading and its rename field (Enter renames)."""
     _header(f"{kind}: {name}")
-    dpg.add_input_text(label="name", tag=tags.INSP_NAME, default_value=name, on_enter=True,
-                       width=_W - 60,
-                       callback=lambda s, a, u: actions.rename(state, u, a), user_data=name)
+    _field(state, "name", "name", lambda v: actions.rename(state, name, v))
 
 
 def _object(state: AppState, obj) -> None:
     n = obj.name
     _name_field(state, "Object", n)
     _header("Transform")
-    dpg.add_drag_floatx(label="translate", tag=tags.INSP_TRANSLATION, size=3, speed=0.02,
-                        width=_W - 60, format="%.3f",
-                        callback=lambda s, a, u: actions.set_translation(state, u, a[:3]),
-                        user_data=n)
-    dpg.add_drag_floatx(label="rotate°", tag=tags.INSP_ROTATION, size=3, speed=0.5,
-                        width=_W - 60, format="%.2f",
-                        callback=lambda s, a, u: actions.set_rotation(state, u, a[:3]),
-                        user_data=n)
-    dpg.add_drag_floatx(label="scale", tag=tags.INSP_SCALE, size=3, speed=0.01,
-                        min_value=0.001, max_value=1e4, width=_W - 60, format="%.3f",
-                        callback=lambda s, a, u: actions.set_scale(state, u, a[:3]), user_data=n)
+    _field(state, "translation", "translate", lambda v: actions.set_translation(state, n, v))
+    _field(state, "rotation_deg", "rotate°", lambda v: actions.set_rotation(state, n, v))
+    _field(state, "scale", "scale", lambda v: actions.set_scale(state, n, v))
     _header("Mesh")
     if obj.mesh.file is not None:
         dpg.add_text(f"file: {obj.mesh.file}", wrap=250)
     else:
         dpg.add_text(f"primitive: {obj.mesh.primitive}")
-        for key, p in PRIMITIVES[obj.mesh.primitive].items():
-            tag = tags.INSP_MESH_PARAM + key
-            cb = (lambda s, a, u: actions.set_mesh_param(state, n, u, a))
-            if p.kind == "length":
-                dpg.add_drag_float(label=key, tag=tag, speed=0.01, min_value=0.001,
-                                   max_value=1e4, width=_W - 90, callback=cb, user_data=key)
-            elif p.kind == "count":
-                dpg.add_input_int(label=key, tag=tag, min_value=p.lo, max_value=p.hi,
-                                  min_clamped=True, max_clamped=True, on_enter=True,
-                                  width=_W - 90, callback=cb, user_data=key)
-            else:
-                size = 2 if p.kind == "lengths2" else 3
-                dpg.add_drag_floatx(label=key, tag=tag, size=size, speed=0.01,
-                                    min_value=0.001, max_value=1e4, width=_W - 90,
-                                    callback=lambda s, a, u: actions.set_mesh_param(
-                                        state, n, u[0], a[:u[1]]), user_data=(key, size))
+        for key in PRIMITIVES[obj.mesh.primitive]:
+            _field(state, f"mesh.{key}", key, width=_W - 110,
+                   commit=lambda v, k=key: actions.set_mesh_param(state, n, k, v))
     _header("Material")
-    dpg.add_color_edit(label="color", tag=tags.INSP_COLOR, no_alpha=True, width=_W - 60,
-                       callback=lambda s, a, u: actions.set_color(state, u, rgb(a)), user_data=n)
-    dpg.add_slider_float(label="alpha", tag=tags.INSP_ALPHA, min_value=0.0, max_value=1.0,
-                         width=_W - 60, format="%.3f",
-                         callback=lambda s, a, u: actions.set_alpha(state, u, a), user_data=n)
+    _field(state, "color", "color", lambda v: actions.set_color(state, n, v))
+    _field(state, "alpha", "alpha", lambda v: actions.set_alpha(state, n, v))
     _header("Effects")
-    dpg.add_checkbox(label="mirror", tag=tags.INSP_MIRROR, user_data=n,
-                     callback=lambda s, a, u: actions.set_flag(state, u, "mirror", a))
-    dpg.add_checkbox(label="shadow receiver", tag=tags.INSP_RECEIVER, user_data=n,
-                     callback=lambda s, a, u: actions.set_flag(state, u, "shadow_receiver", a))
-    dpg.add_checkbox(label="casts shadow", tag=tags.INSP_CASTS, user_data=n,
-                     callback=lambda s, a, u: actions.set_flag(state, u, "casts_shadow", a))
+    for flag, label in (("mirror", "mirror"), ("shadow_receiver", "shadow receiver"),
+                        ("casts_shadow", "casts shadow")):
+        _field(state, flag, label, lambda v, f=flag: actions.set_flag(state, n, f, v))
     if obj.mirror:
         _header("Mirror plane (point P, normal V)")
-        dpg.add_input_floatx(label="P", tag=tags.INSP_MIRROR_P, size=3, on_enter=True,
-                             width=_W - 30, format="%.4f", user_data=n,
-                             callback=lambda s, a, u: actions.set_mirror_plane(state, u,
-                                                                               point=a[:3]))
-        dpg.add_input_floatx(label="V", tag=tags.INSP_MIRROR_V, size=3, on_enter=True,
-                             width=_W - 30, format="%.4f", user_data=n,
-                             callback=lambda s, a, u: actions.set_mirror_plane(state, u,
-                                                                               normal=a[:3]))
+        _field(state, "mirror.point", "P", width=_W - 30,
+               commit=lambda v: actions.set_mirror_plane(state, n, point=v))
+        _field(state, "mirror.normal", "V", width=_W - 30,
+               commit=lambda v: actions.set_mirror_plane(state, n, normal=v))
     if obj.shadow_receiver:
         _header("Receiver plane (N·x + d = 0)")
-        dpg.add_input_floatx(label="N", tag=tags.INSP_RECEIVER_N, size=3, on_enter=True,
-                             width=_W - 30, format="%.4f", user_data=n,
-                             callback=lambda s, a, u: actions.set_receiver_plane(state, u,
-                                                                                 normal=a[:3]))
-        dpg.add_input_float(label="d", tag=tags.INSP_RECEIVER_D, on_enter=True, step=0,
-                            width=_W - 30, format="%.4f", user_data=n,
-                            callback=lambda s, a, u: actions.set_receiver_plane(state, u, d=a))
+        _field(state, "receiver.normal", "N", width=_W - 30,
+               commit=lambda v: actions.set_receiver_plane(state, n, normal=v))
+        _field(state, "receiver.d", "d", width=_W - 30,
+               commit=lambda v: actions.set_receiver_plane(state, n, d=v))
 
 
 def _light(state: AppState, li) -> None:
     n = li.name
     _name_field(state, "Light", n)
-    dpg.add_radio_button(("point", "directional"), tag=tags.INSP_LIGHT_DIRECTIONAL,
-                         horizontal=True, user_data=n,
-                         callback=lambda s, a, u: actions.set_light_directional(
-                             state, u, a == "directional"))
-    dpg.add_drag_floatx(label="position", tag=tags.INSP_LIGHT_POSITION, size=3, speed=0.05,
-                        width=_W - 70, format="%.3f", user_data=n,
-                        callback=lambda s, a, u: actions.set_light_position(state, u, a[:3]))
+    _field(state, "light.type", "type",
+           lambda v: actions.set_light_directional(state, n, v == "directional"))
+    _field(state, "light.position", "position", width=_W - 70,
+           commit=lambda v: actions.set_light_position(state, n, v))
     dpg.add_text("(directional: the direction towards the light)", color=(150, 150, 150))
-    dpg.add_color_edit(label="color", tag=tags.INSP_LIGHT_COLOR, no_alpha=True, width=_W - 70,
-                       user_data=n,
-                       callback=lambda s, a, u: actions.set_light_color(state, u, rgb(a)))
-    dpg.add_drag_float(label="intensity", tag=tags.INSP_LIGHT_INTENSITY, speed=0.01,
-                       min_value=0.0, max_value=100.0, width=_W - 70, user_data=n,
-                       callback=lambda s, a, u: actions.set_light_intensity(state, u, a))
+    _field(state, "light.color", "color", width=_W - 70,
+           commit=lambda v: actions.set_light_color(state, n, v))
+    _field(state, "light.intensity", "intensity", width=_W - 70,
+           commit=lambda v: actions.set_light_intensity(state, n, v))
 
 
 def _camera(state: AppState) -> None:
     _header("Camera")
-    dpg.add_drag_floatx(label="eye", tag=tags.INSP_CAM_EYE, size=3, speed=0.05, width=_W - 50,
-                        callback=lambda s, a: actions.set_camera(state, eye=a[:3]))
-    dpg.add_drag_floatx(label="target", tag=tags.INSP_CAM_TARGET, size=3, speed=0.05,
-                        width=_W - 50,
-                        callback=lambda s, a: actions.set_camera(state, target=a[:3]))
-    dpg.add_slider_float(label="fov y°", tag=tags.INSP_CAM_FOV, min_value=5.0, max_value=150.0,
-                         width=_W - 50,
-                         callback=lambda s, a: actions.set_camera(state, fov_y_deg=a))
-    dpg.add_input_float(label="near", tag=tags.INSP_CAM_NEAR, on_enter=True, step=0,
-                        width=_W - 50, callback=lambda s, a: actions.set_camera(state, near=a))
-    dpg.add_input_float(label="far", tag=tags.INSP_CAM_FAR, on_enter=True, step=0,
-                        width=_W - 50, callback=lambda s, a: actions.set_camera(state, far=a))
-    dpg.add_text("Orbit: left drag. Pan: right/middle drag.\nZoom: wheel. Frame all: F.",
+    for key, label in (("eye", "eye"), ("target", "target"), ("fov_y_deg", "fov y°"),
+                       ("near", "near"), ("far", "far")):
+        _field(state, f"camera.{key}", label, width=_W - 50,
+               commit=lambda v, k=key: actions.set_camera(state, **{k: v}))
+    dpg.add_text("Orbit: left drag. Pan: right/middle drag.\nZoom: wheel. Frame: F.",
                  color=(150, 150, 150))
     _scene(state)
 
 
 def _scene(state: AppState) -> None:
     _header("Scene")
-    dpg.add_color_edit(label="background", tag=tags.INSP_BACKGROUND, no_alpha=True,
-                       width=_W - 80, callback=lambda s, a: actions.set_background(state, rgb(a)))
-    dpg.add_slider_float(label="ambient", tag=tags.INSP_AMBIENT, min_value=0.0, max_value=1.0,
-                         width=_W - 80, callback=lambda s, a: actions.set_ambient(state, a))
+    _field(state, "background", "background", width=_W - 80,
+           commit=lambda v: actions.set_background(state, v))
+    _field(state, "ambient", "ambient", width=_W - 80,
+           commit=lambda v: actions.set_ambient(state, v))
 
 
 def _put(tag: str, value) -> None:
     if dpg.does_item_exist(tag):
+        if isinstance(value, float):
+            value += 0.0  # never show -0.000
+        elif isinstance(value, list):
+            value = [x + 0.0 if isinstance(x, float) else x for x in value]
         dpg.set_value(tag, value)
+
+
+def _shown(v, scale: float = 1.0) -> list[float]:
+    """Computed values as a person would write them (no -0.000, no 1e-16)."""
+    return [actions.tidy(x, scale, 9) for x in v]
 
 
 def sync(state: AppState) -> None:
@@ -202,12 +163,12 @@ def sync(state: AppState) -> None:
         _put(tags.INSP_CASTS, obj.casts_shadow_effective)
         if obj.mirror:
             pt, v = actions.mirror_plane(state, obj.name)
-            _put(tags.INSP_MIRROR_P, [float(x) for x in pt])
-            _put(tags.INSP_MIRROR_V, [float(x) for x in v])
+            _put(tags.INSP_MIRROR_P, _shown(pt, max(1.0, *map(abs, pt))))
+            _put(tags.INSP_MIRROR_V, _shown(v))
         if obj.shadow_receiver:
             nrm, d = actions.receiver_plane(state, obj.name)
-            _put(tags.INSP_RECEIVER_N, [float(x) for x in nrm])
-            _put(tags.INSP_RECEIVER_D, float(d))
+            _put(tags.INSP_RECEIVER_N, _shown(nrm))
+            _put(tags.INSP_RECEIVER_D, _shown([d], max(1.0, abs(d)))[0])
     li = state.selected_light
     if li is not None:
         _put(tags.INSP_NAME, li.name)
@@ -215,3 +176,4 @@ def sync(state: AppState) -> None:
         _put(tags.INSP_LIGHT_POSITION, list(li.position[:3]))
         _put(tags.INSP_LIGHT_COLOR, to_dpg_color(li.color))
         _put(tags.INSP_LIGHT_INTENSITY, li.intensity)
+    fields.sync_errors(state)

@@ -1,5 +1,6 @@
 """The menu bar: File, Edit, Add, View, Help. Items show their shortcuts; each callback is one
-action (guarded by the unsaved-changes prompt where work could be lost)."""
+action (guarded by the unsaved-changes prompt where work could be lost). View holds the
+overlays' switches (grid, axes, selection outline, gizmo, light handles) and the gizmo's mode."""
 from __future__ import annotations
 
 import dearpygui.dearpygui as dpg
@@ -10,9 +11,13 @@ from ..state import AppState
 from . import tags
 
 
+_OVERLAY_LABELS = {"grid": "Grid", "axes": "Orientation Axes", "outline": "Selection Outline",
+                   "gizmo": "Gizmo", "light_handles": "Light Handles"}
+
+
 def build(state: AppState) -> None:
     with dpg.menu_bar(tag=tags.MENU_BAR):
-        with dpg.menu(label="File"):
+        with dpg.menu(label="File", tag=tags.MENU_FILE):
             dpg.add_menu_item(label="New", shortcut="Ctrl+N",
                               callback=lambda: actions.guarded(state, "new"))
             dpg.add_menu_item(label="Open...", shortcut="Ctrl+O",
@@ -30,7 +35,7 @@ def build(state: AppState) -> None:
                               callback=lambda: actions.request_dialog(state, "export"))
             dpg.add_separator()
             dpg.add_menu_item(label="Quit", callback=lambda: actions.guarded(state, "quit"))
-        with dpg.menu(label="Edit"):
+        with dpg.menu(label="Edit", tag=tags.MENU_EDIT):
             dpg.add_menu_item(label="Undo", tag=tags.MENU_UNDO, shortcut="Ctrl+Z",
                               callback=lambda: actions.undo(state))
             dpg.add_menu_item(label="Redo", tag=tags.MENU_REDO, shortcut="Ctrl+Shift+Z",
@@ -38,30 +43,45 @@ def build(state: AppState) -> None:
             dpg.add_separator()
             dpg.add_menu_item(label="Duplicate", shortcut="Ctrl+D",
                               callback=lambda: actions.duplicate_selected(state))
-            dpg.add_menu_item(label="Delete", shortcut="Del",
+            dpg.add_menu_item(label="Delete", shortcut="Del, X",
                               callback=lambda: actions.delete_selected(state))
-        with dpg.menu(label="Add"):
+            dpg.add_menu_item(label="Select None", shortcut="Esc",
+                              callback=lambda: actions.select(state, None))
+        with dpg.menu(label="Add", tag=tags.MENU_ADD):
             add_items(state)
             dpg.add_menu_item(label="Mesh File...",
                               callback=lambda: actions.request_dialog(state, "import"))
-        with dpg.menu(label="View"):
-            dpg.add_menu_item(label="Frame the Scene", shortcut="F",
+        with dpg.menu(label="View", tag=tags.MENU_VIEW):
+            dpg.add_menu_item(label="Frame Selected", shortcut="F",
+                              callback=lambda: actions.frame_selected(state))
+            dpg.add_menu_item(label="Frame the Scene", shortcut="Home",
                               callback=lambda: actions.frame_scene(state))
-            dpg.add_menu_item(label="Light Handles", check=True, tag=tags.MENU_LIGHT_HANDLES,
-                              callback=lambda s, a: actions.show_light_handles(state, a))
-        with dpg.menu(label="Help"):
+            dpg.add_separator()
+            for mode, key in (("translate", "G"), ("rotate", "R"), ("scale", "S")):
+                dpg.add_menu_item(label=f"Gizmo: {mode.capitalize()}", shortcut=key, check=True,
+                                  tag=tags.menu_gizmo(mode), user_data=mode,
+                                  callback=lambda s, a, u: actions.set_gizmo_mode(state, u))
+            dpg.add_separator()
+            for which, label in _OVERLAY_LABELS.items():
+                dpg.add_menu_item(label=label, check=True, tag=tags.menu_overlay(which),
+                                  user_data=which,
+                                  callback=lambda s, a, u: actions.set_overlay(state, u, a))
+        with dpg.menu(label="Help", tag=tags.MENU_HELP):
             dpg.add_menu_item(label="Mouse and Keys...",
                               callback=lambda: dpg.show_item(tags.HELP_WINDOW))
 
 
 def sync(state: AppState) -> None:
-    """Undo/redo labels, the light-handles check, the recent files."""
+    """Undo/redo labels, the overlays' checks and the gizmo mode."""
     h = state.history
     dpg.configure_item(tags.MENU_UNDO, label=f"Undo {h.undo_label}" if h.undo_label else "Undo",
                        enabled=bool(h.undo))
     dpg.configure_item(tags.MENU_REDO, label=f"Redo {h.redo_label}" if h.redo_label else "Redo",
                        enabled=bool(h.redo))
-    dpg.set_value(tags.MENU_LIGHT_HANDLES, state.view.show_light_handles)
+    for which in _OVERLAY_LABELS:
+        dpg.set_value(tags.menu_overlay(which), getattr(state.view, f"show_{which}"))
+    for mode in ("translate", "rotate", "scale"):
+        dpg.set_value(tags.menu_gizmo(mode), state.view.gizmo_mode == mode)
 
 
 def build_recent(state: AppState) -> None:

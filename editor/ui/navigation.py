@@ -1,14 +1,20 @@
-"""Mouse and keyboard in the editor, mapped to actions.
+"""Mouse and keyboard in the viewport, mapped to actions.
 
-Viewport mouse: left drag orbits, right or middle drag (or Shift + left drag) pans, the wheel
-zooms, a left drag that starts on a light's handle moves that light in the view plane (and
-selects it). While a drag is in progress ``state.view.navigating`` is set, so frames are
-rendered at reduced resolution; releasing the button renders at full size again. Each drag
-is one undo step.
+Mouse (positions in viewport-render pixels, x right, y down):
 
-Keyboard (ignored while a text field has the focus): Ctrl+Z undo, Ctrl+Shift+Z or Ctrl+Y
-redo, Ctrl+S save, Ctrl+Shift+S save as, Ctrl+O open, Ctrl+N new, Ctrl+D duplicate,
-Delete delete, F frame the scene, Escape select nothing.
+- a left click (press and release within :data:`CLICK_PX`) selects the object under the
+  cursor (:func:`actions.click_select`; Shift+click adds or removes it), a click on the
+  background selects nothing;
+- a left drag that starts on the gizmo moves, turns or scales the selection along the grabbed
+  handle (:mod:`editor.ui.gizmo`; Ctrl snaps), one on a light's handle moves that light in the
+  view plane, any other left drag orbits; right or middle drag, or Shift + left drag, pans; the
+  wheel zooms. While a drag is in progress ``state.view.navigating`` is set (frames at reduced
+  resolution); each drag is one undo step.
+
+Keys, Blender style: G, R, S start moving, turning or scaling the selection with the mouse
+(no button held); X, Y, Z then constrain it to that axis (world axes; the object's own for S),
+Ctrl snaps, a left click or Enter confirms, a right click or Escape cancels. They also switch
+the gizmo to that mode. The rest is :func:`shortcut`.
 """
 from __future__ import annotations
 
@@ -21,8 +27,12 @@ from planefx.passes import math3d
 from .. import actions
 from ..build import camera_of
 from ..state import AppState
+from . import gizmo
 
 HANDLE_RADIUS_PX = 9.0
+#: a press and release closer than this (pixels) is a click, not a drag
+CLICK_PX = 4.0
+_MODAL_KEYS = {"g": "translate", "r": "rotate", "s": "scale"}
 
 
 def light_handles(state: AppState, size_px) -> list[tuple[str, tuple[float, float], bool,
@@ -50,38 +60,116 @@ def light_handles(state: AppState, size_px) -> list[tuple[str, tuple[float, floa
     return out
 
 
+def gizmo_frame(state: AppState, mode: str | None = None):
+    """``(origin, axes (3, 3) one per row, mode)`` of the gizmo on the selection: the centre
+    of the selected objects' bounding box (world axes; for scale the active object's own), or
+    a selected point light (translate only); None when there is nothing to move."""
+    mode = mode or state.view.gizmo_mode
+    obj = state.selected_object
+    if obj is not None:
+        axes = np.eye(3)
+        if mode == "scale":
+            rx, ry, rz = (math.radians(a) for a in obj.transform.rotation_deg)
+            r = (math3d.rotation_z(rz) @ math3d.rotation_y(ry) @ math3d.rotation_x(rx))[:3, :3]
+            axes = r.T.copy()
+        return actions.selection_centre(state), axes, mode
+    li = state.selected_light
+    if li is not None and not li.directional:
+        return np.array(li.position[:3], dtype=np.float64), np.eye(3), "translate"
+    return None
+
+
+def gizmo_handles(state: AppState, size_px) -> list[gizmo.Handle]:
+    """The gizmo's handles as drawn over a viewport of ``size_px`` (none when it is off or
+    nothing it can move is selected)."""
+    if not state.view.show_gizmo:
+        return []
+    frame = gizmo_frame(state)
+    if frame is None:
+        return []
+    return gizmo.handles(camera_of(state.project.camera, size_px), *frame)
+
+
 class Navigator:
-    """Turns viewport mouse events (positions in drawlist pixels) into camera and light
-    actions."""
+    """Turns viewport mouse events (positions in viewport-render pixels) and the G/R/S keys
+    into camera, selection and transform actions (see the module docstring)."""
 
     def __init__(self, state: AppState):
         self.state = state
-        self.mode: str | None = None
+        self.mode: str | None = None  # pending | orbit | pan | light | gizmo | modal
         self.last: tuple[float, float] | None = None
+        self.pressed: tuple[float, float] | None = None
+        self.shift = False
         self.light: str | None = None
+        self.drag: gizmo.Drag | None = None
+        self.starts = None  # transforms (objects) or position (a light) when the drag began
+        self.hover: gizmo.Handle | None = None
+        self.modal_kind: str | None = None
+
+    # -- mouse
+
+    def _inside(self, pos) -> bool:
+        w, h = self.state.view.size_px
+        return 0 <= pos[0] < w and 0 <= pos[1] < h
 
     def press(self, button: str, pos, *, shift: bool = False) -> bool:
         """``button`` "left", "right" or "middle" pressed at ``pos``; False if ``pos`` is
         outside the viewport."""
-        w, h = self.state.view.size_px
-        if not (0 <= pos[0] < w and 0 <= pos[1] < h):
+        if self.mode == "modal":
+            (self.confirm if button == "left" else self.cancel)()
+            return True
+        if not self._inside(pos):
             return False
-        actions.seal(self.state)
-        self.mode = "pan" if button != "left" or shift else "orbit"
-        if button == "left" and not shift and self.state.view.show_light_handles:
-            for name, xy, _, _ in light_handles(self.state, (w, h)):
-                if math.dist(xy, pos) <= HANDLE_RADIUS_PX:
-                    self.mode, self.light = "light", name
-                    actions.select(self.state, "light", name)
-                    break
-        self.last = (float(pos[0]), float(pos[1]))
-        self.state.view.navigating = True
-        self.state.changed()
+        st = self.state
+        actions.seal(st)
+        pos = (float(pos[0]), float(pos[1]))
+        self.last = self.pressed = pos
+        self.shift = shift
+        if button != "left":
+            self._start("pan")
+            return True
+        if not shift:
+            if st.view.show_light_handles:
+                for name, xy, _, _ in light_handles(st, st.view.size_px):
+                    if math.dist(xy, pos) <= HANDLE_RADIUS_PX:
+                        self.light = name
+                        actions.select(st, "light", name)
+                        self._start("light")
+                        return True
+            handle = gizmo.hit(gizmo_handles(st, st.view.size_px), pos)
+            if handle is not None:
+                self._grab(handle, pos)
+                self._start("gizmo")
+                return True
+        self.mode = "pending"  # a click, unless the mouse moves far enough to orbit / pan
         return True
 
-    def move(self, pos) -> None:
+    def _start(self, mode: str) -> None:
+        self.mode = mode
+        actions.begin_gesture(self.state)
+        self.state.view.navigating = True
+        self.state.changed()
+
+    def _grab(self, handle: gizmo.Handle, pos) -> None:
+        st = self.state
+        origin, axes, _ = gizmo_frame(st, handle.mode)
+        self.drag = gizmo.Drag(camera_of(st.project.camera, st.view.size_px), handle, origin,
+                               axes, pos)
+        li = st.selected_light
+        self.starts = (tuple(li.position[:3]) if li is not None
+                       else actions.starting_transforms(st))
+
+    def move(self, pos, *, ctrl: bool = False) -> None:
+        """The mouse is at ``pos``; ``ctrl`` snaps gizmo and G/R/S changes."""
+        if self.mode in ("gizmo", "modal"):
+            self._transform(pos, ctrl)
+            return
         if self.mode is None or self.last is None:
             return
+        if self.mode == "pending":
+            if math.dist(self.pressed, pos) < CLICK_PX:
+                return
+            self._start("pan" if self.shift else "orbit")
         dx, dy = pos[0] - self.last[0], pos[1] - self.last[1]
         self.last = (float(pos[0]), float(pos[1]))
         if dx == 0 and dy == 0:
@@ -90,21 +178,48 @@ class Navigator:
             actions.orbit(self.state, dx, dy)
         elif self.mode == "pan":
             actions.pan(self.state, dx, dy)
-        else:
+        elif self.mode == "light":
             self._drag_light(dx, dy)
 
-    def release(self) -> None:
-        if self.mode is None:
+    def _transform(self, pos, ctrl: bool) -> None:
+        st, v = self.state, self.state.view
+        change = self.drag.change(pos, snap=(v.snap_length, v.snap_angle_deg, v.snap_factor)
+                                  if ctrl else None)
+        if change is None:
             return
-        self.mode, self.last, self.light = None, None, None
+        if isinstance(self.starts, tuple):  # a point light
+            p = np.add(self.starts, change.get("translate", 0.0))
+            actions.set_light_position(st, st.selection.name,
+                                       actions.to_precision(p, self.drag.precision))
+            return
+        change.setdefault("pivot", self.drag.origin)
+        actions.apply_transform(st, self.starts, precision=self.drag.precision, **change)
+
+    def release(self) -> None:
+        if self.mode == "modal":
+            return  # the button that confirmed was pressed, not held
+        mode, self.mode = self.mode, None
+        if mode == "pending":
+            actions.click_select(self.state, self.pressed, add=self.shift)
+        self.last = self.pressed = self.light = self.drag = self.starts = None
         actions.seal(self.state)
-        self.state.view.navigating = False
-        self.state.changed()
+        if self.state.view.navigating:
+            self.state.view.navigating = False
+            self.state.changed()
 
     def wheel(self, steps: float, pos) -> None:
-        w, h = self.state.view.size_px
-        if 0 <= pos[0] < w and 0 <= pos[1] < h and steps:
+        if self._inside(pos) and steps:
             actions.zoom(self.state, steps)
+
+    def hovering(self, pos) -> bool:
+        """Track the gizmo handle under the mouse (drawn highlighted); True when it changed."""
+        h = None
+        if self.mode is None and self._inside(pos):
+            h = gizmo.hit(gizmo_handles(self.state, self.state.view.size_px), pos)
+        key = None if h is None else (h.mode, h.axis)
+        old = None if self.hover is None else (self.hover.mode, self.hover.axis)
+        self.hover = h
+        return key != old
 
     def _drag_light(self, dx: float, dy: float) -> None:
         """Move the dragged light parallel to the view plane so its handle follows the mouse."""
@@ -123,11 +238,68 @@ class Navigator:
         per_px = math3d.world_per_pixel(depth, math.radians(cam.fov_y_deg), st.view.size_px[1])
         moved = handle + (dx * r - dy * up) * per_px
         new = moved - np.array(cam.target) if li.directional else moved
-        actions.set_light_position(st, li.name, new)
+        actions.set_light_position(st, li.name, actions.to_precision(new, per_px / 10.0))
+
+    # -- G / R / S
+
+    def start_modal(self, key: str, pos) -> bool:
+        """G, R or S pressed with the mouse at ``pos``: move, turn or scale the selected
+        objects with the mouse until a click (see the module docstring)."""
+        st = self.state
+        kind = _MODAL_KEYS[key]
+        st.view.gizmo_mode = kind
+        st.changed()
+        if self.mode is not None or not st.selection.objects or not self._inside(pos):
+            return False
+        self.modal_kind = kind
+        self._modal_handle(None, pos)
+        self.mode = "modal"
+        actions.begin_gesture(st)
+        st.status = (f"{kind}: move the mouse; X, Y, Z constrain, Ctrl snaps; click or Enter "
+                     "confirms, right click or Escape cancels")
+        return True
+
+    def _modal_handle(self, axis: int | None, pos) -> None:
+        st = self.state
+        origin, axes, _ = gizmo_frame(st, self.modal_kind)
+        camera = camera_of(st.project.camera, st.view.size_px)
+        if self.modal_kind == "rotate" and axis is None:  # about the view direction
+            r, up, back, _ = math3d.camera_axes(st.project.camera.eye, st.project.camera.target,
+                                                st.project.camera.up)
+            axes, axis = np.array([back, up, r]), 0
+        handle = next((h for h in gizmo.handles(camera, origin, axes, self.modal_kind)
+                       if h.axis == axis), None)
+        if handle is None:  # an axis pointing at the viewer: keep the motion as it was
+            return
+        start = self.drag.start if self.drag is not None else pos
+        self.drag = gizmo.Drag(camera, handle, origin, axes, start)
+        if self.starts is None:
+            self.starts = actions.starting_transforms(st)
+
+    def constrain(self, key: str, pos) -> bool:
+        """X, Y or Z during G/R/S: constrain to that axis (pressed again: free again)."""
+        if self.mode != "modal":
+            return False
+        axis = "xyz".index(key)
+        self._modal_handle(None if self.drag.handle.axis == axis else axis, pos)
+        self._transform(pos, False)
+        return True
+
+    def confirm(self) -> None:
+        if self.mode == "modal":
+            self.mode, self.drag, self.starts = None, None, None
+            actions.seal(self.state)
+            self.state.changed()
+
+    def cancel(self) -> None:
+        if self.mode == "modal":
+            self.mode, self.drag, self.starts = None, None, None
+            actions.cancel_gesture(self.state)
+            self.state.changed()
 
 
 def shortcut(key: str, *, ctrl: bool, shift: bool):
-    """The action of a key press (``key`` a letter or "delete", "escape"), or None."""
+    """The action of a key press (``key`` a letter or "delete", "escape", "home"), or None."""
     table = {
         ("z", True, False): lambda s: actions.undo(s),
         ("z", True, True): lambda s: actions.redo(s),
@@ -138,7 +310,9 @@ def shortcut(key: str, *, ctrl: bool, shift: bool):
         ("n", True, False): lambda s: actions.guarded(s, "new"),
         ("d", True, False): lambda s: actions.duplicate_selected(s),
         ("delete", False, False): lambda s: actions.delete_selected(s),
-        ("f", False, False): lambda s: actions.frame_scene(s),
+        ("x", False, False): lambda s: actions.delete_selected(s),
+        ("f", False, False): lambda s: actions.frame_selected(s),
+        ("home", False, False): lambda s: actions.frame_scene(s),
         ("escape", False, False): lambda s: actions.select(s, None),
     }
     return table.get((key, ctrl, shift))

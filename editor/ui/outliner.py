@@ -1,5 +1,6 @@
-"""The outliner: the camera, the lights and the objects; select, add, import, duplicate,
-delete (renaming is the inspector's name field).
+"""The outliner: the camera, the lights and the objects; select (Shift+click adds an object to
+the selection or takes it out), add, import, duplicate, delete (renaming is the inspector's
+name field).
 
 :func:`build` lists the project under :data:`tags.OUTLINER`; call it again when the set of
 names or the selection changes (:func:`key` says when).
@@ -31,7 +32,7 @@ def build_toolbar(state: AppState, parent) -> None:
     """Add / import / duplicate / delete buttons above the list."""
     with dpg.group(horizontal=True, parent=parent):
         add = dpg.add_button(label="Add...")
-        with dpg.popup(add, mousebutton=dpg.mvMouseButton_Left):
+        with dpg.popup(add, mousebutton=dpg.mvMouseButton_Left, tag=tags.OUTLINER_ADD_POPUP):
             menus.add_items(state)
         dpg.add_button(label="Import...",
                        callback=lambda: actions.request_dialog(state, "import"))
@@ -48,29 +49,34 @@ def build(state: AppState) -> None:
     _rows.clear()
     sel = state.selection
     with dpg.group(parent=tags.OUTLINER):
-        row = dpg.add_selectable(label="Camera", default_value=sel.kind == "camera",
+        row = dpg.add_selectable(label="Camera", default_value=sel.holds("camera"),
                                  callback=lambda: actions.select(state, "camera"))
         _rows[row] = Selection("camera")
         dpg.add_text("Lights", color=(150, 190, 255))
         for li in state.project.lights:
             kind = "directional" if li.directional else "point"
             row = dpg.add_selectable(label=f"  {li.name}  ({kind})",
-                                     default_value=sel == Selection("light", li.name),
+                                     default_value=sel.holds("light", li.name),
                                      user_data=li.name,
                                      callback=lambda s, a, u: actions.select(state, "light", u))
             _rows[row] = Selection("light", li.name)
         dpg.add_text("Objects", color=(150, 190, 255))
         for obj in state.project.objects:
             row = dpg.add_selectable(label=f"  {obj.name}{_badges(obj)}",
-                                     default_value=sel == Selection("object", obj.name),
+                                     default_value=sel.holds("object", obj.name),
                                      user_data=obj.name,
-                                     callback=lambda s, a, u: actions.select(state, "object", u))
+                                     callback=lambda s, a, u: actions.select(
+                                         state, "object", u, add=_shift()))
             _rows[row] = Selection("object", obj.name)
         if not state.project.objects:
             dpg.add_text("  (none: Add... or Import...)", color=(150, 150, 150))
 
 
+def _shift() -> bool:
+    return dpg.is_key_down(dpg.mvKey_LShift) or dpg.is_key_down(dpg.mvKey_RShift)
+
+
 def sync(state: AppState) -> None:
-    """Highlight exactly the selected row (a click on the selected row toggles it off in DPG)."""
+    """Highlight exactly the selected rows (a click on a selected row toggles it off in DPG)."""
     for row, what in _rows.items():
-        dpg.set_value(row, what == state.selection)
+        dpg.set_value(row, state.selection.holds(what.kind, what.name))

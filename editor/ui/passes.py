@@ -1,19 +1,23 @@
 """The pass chain panel: every pass in chain order (plugins included) with its enable switch,
-whether it ran in the last frame (or why it was skipped) and its time; then every pass's
-settings, built-in and plugin alike, drawn from its declaration (:mod:`passes.settings`):
-one widget per setting, its help text and unit as the tooltip."""
+whether it ran in the last frame (or why it was skipped: one line, the whole reason in its
+tooltip, so rows never change height) and its time; a plot of each pass's time over the last
+frames (Dear PyGui's implot); then every pass's settings, built-in and plugin alike, drawn from
+its declaration (:mod:`passes.settings`) by :func:`editor.ui.fields.add`: one widget per
+setting, its help text, unit and range as the tooltip, applied on Enter or when dragged."""
 from __future__ import annotations
 
 import dearpygui.dearpygui as dpg
 
 from .. import actions
 from ..state import AppState
-from . import tags
-from .inspector import rgb, to_dpg_color
+from . import fields, tags
+from .fields import to_dpg_color
 
-_rows: dict[str, tuple[int, int, int]] = {}    # pass name -> (checkbox, status, ms)
-_widgets: dict[tuple[str, str], str] = {}      # (pass, dotted key) -> kind
+_rows: dict[str, tuple[int, int, int, int]] = {}  # pass name -> (checkbox, status, tip, ms)
+_widgets: dict[tuple[str, str], str] = {}         # (pass, dotted key) -> kind
 _W = -90
+#: characters of a skip reason shown in its row (the rest is in the tooltip)
+STATUS_CHARS = 27
 
 
 def key(state: AppState) -> tuple:
@@ -31,6 +35,7 @@ def _has_settings(name: str) -> bool:
 def build(state: AppState) -> None:
     """(Re)build the panel for ``state.pass_names``."""
     dpg.delete_item(tags.PASS_PANEL, children_only=True)
+    fields.forget("setting:")
     _rows.clear()
     _widgets.clear()
     with dpg.group(parent=tags.PASS_PANEL):
@@ -46,10 +51,13 @@ def build(state: AppState) -> None:
                                            actions.set_pass_enabled(state, u, a))
                     with dpg.group():
                         dpg.add_text(name)
-                        status = dpg.add_text("", color=(150, 150, 150), wrap=190)
+                        status = dpg.add_text("", color=(150, 150, 150))
+                        with dpg.tooltip(status):
+                            tip = dpg.add_text("", wrap=300)
                     ms = dpg.add_text("")
-                _rows[name] = (box, status, ms)
+                _rows[name] = (box, status, tip, ms)
         dpg.add_text("", tag=tags.PASS_FRAME_MS)
+        _plot(state)
         dpg.add_text("", tag=tags.PASS_PROBLEMS, color=(255, 170, 90), wrap=270)
         with dpg.group(tag=tags.PASS_SETTINGS):
             for name in state.pass_names:
@@ -60,22 +68,19 @@ def build(state: AppState) -> None:
     sync(state)
 
 
-def _tooltip(item, row: dict) -> None:
-    text = row.get("help", "")
-    if row.get("unit"):
-        text += f" ({row['unit']})"
-    if "min" in row or "max" in row:
-        text += f"\nrange [{row.get('min', '-inf')}, {row.get('max', 'inf')}]"
-    if text:
-        with dpg.tooltip(item):
-            dpg.add_text(text.strip(), wrap=300)
+def _plot(state: AppState) -> None:
+    """Each pass's time (ms) over the frames the render thread remembers."""
+    with dpg.plot(tag=tags.PASS_PLOT, height=170, width=-1, no_menus=True,
+                  no_box_select=True, no_mouse_pos=True, no_title=True):
+        dpg.add_plot_legend(location=dpg.mvPlot_Location_North, outside=True, horizontal=True)
+        dpg.add_plot_axis(dpg.mvXAxis, tag=tags.PASS_PLOT_X, no_tick_labels=True)
+        with dpg.plot_axis(dpg.mvYAxis, tag=tags.PASS_PLOT_Y, label="ms"):
+            for name in state.pass_names:
+                dpg.add_line_series([], [], label=name, tag=tags.plot_series(name))
 
 
 def _settings(state: AppState, name: str, rows: list[dict], prefix: str) -> None:
     """A widget per row of a :meth:`Settings.describe`, groups indented under their name."""
-    def set_(s, a, u, convert=lambda a: a):
-        actions.set_setting(state, u[0], u[1], convert(a))
-
     for row in rows:
         k, kind = prefix + row["key"], row["kind"]
         if k == "enabled":
@@ -84,43 +89,13 @@ def _settings(state: AppState, name: str, rows: list[dict], prefix: str) -> None
         if kind == "group":
             with dpg.group(indent=8):
                 item = dpg.add_text(label, color=(180, 180, 180))
-                _tooltip(item, row)
+                with dpg.tooltip(item):
+                    dpg.add_text(fields.tooltip_text(row), wrap=300)
                 _settings(state, name, row["fields"], k + ".")
             continue
-        tag, u = tags.setting(name, k), (name, k)
-        lo, hi = row.get("min"), row.get("max")
-        bounds = {**({"min_value": lo} if lo is not None else {}),
-                  **({"max_value": hi} if hi is not None else {})}
-        if kind == "bool":
-            dpg.add_checkbox(label=label, tag=tag, user_data=u, callback=set_)
-        elif kind == "choice":
-            dpg.add_combo([str(c) for c in row["choices"]], label=label, tag=tag, user_data=u,
-                          width=_W, callback=set_)
-        elif kind == "int":
-            dpg.add_input_int(label=label, tag=tag, user_data=u, width=_W, on_enter=True,
-                              min_clamped=lo is not None, max_clamped=hi is not None,
-                              callback=set_, **bounds)
-        elif kind == "float" and lo is not None and hi is not None:
-            dpg.add_slider_float(label=label, tag=tag, user_data=u, width=_W, callback=set_,
-                                 **bounds)
-        elif kind == "float":
-            dpg.add_drag_float(label=label, tag=tag, user_data=u, width=_W, speed=0.05,
-                               callback=set_, **bounds)
-        elif kind == "rgb":
-            dpg.add_color_edit(label=label, tag=tag, user_data=u, width=_W, no_alpha=True,
-                               callback=lambda s, a, u: set_(s, a, u, rgb))
-        elif kind == "vector":
-            n = row["length"]
-            dpg.add_input_floatx(label=label, tag=tag, user_data=u, width=_W, size=n,
-                                 on_enter=True, callback=lambda s, a, u, n=n:
-                                 set_(s, a, u, lambda a: list(a[:n])))
-        else:  # str, and list[str] typed as comma-separated text
-            split = (lambda a: [t.strip() for t in a.split(",") if t.strip()]) \
-                if kind == "list" else (lambda a: a)
-            dpg.add_input_text(label=label, tag=tag, user_data=u, width=_W, on_enter=True,
-                               callback=lambda s, a, u, split=split: set_(s, a, u, split))
+        fields.add(state, row, tags.setting(name, k), label=label, width=_W,
+                   commit=lambda v, k=k: actions.set_setting(state, name, k, v))
         _widgets[(name, k)] = kind
-        _tooltip(tag, row)
 
 
 def _status(state: AppState, name: str) -> tuple[str, str]:
@@ -136,16 +111,22 @@ def _status(state: AppState, name: str) -> tuple[str, str]:
     return ("ran" + (f" ({r.reason})" if r.reason else "")), f"{r.ms:.1f}"
 
 
+def _one_line(text: str, n: int = STATUS_CHARS) -> str:
+    return text if len(text) <= n else text[:n - 3] + "..."
+
+
 def sync(state: AppState) -> None:
     """Write the state's values (and the last frame's statistics) into the widgets."""
-    for name, (box, status, ms) in _rows.items():
+    for name, (box, status, tip, ms) in _rows.items():
         dpg.set_value(box, actions.pass_enabled(state, name))
         text, t = _status(state, name)
-        dpg.set_value(status, text)
+        dpg.set_value(status, _one_line(text))
+        dpg.set_value(tip, text)
         dpg.set_value(ms, t)
     if state.stats is not None:
         s = state.stats
         dpg.set_value(tags.PASS_FRAME_MS, f"frame {s.frame_ms:.1f} ms at {s.width}x{s.height}")
+    _sync_plot(state)
     dpg.set_value(tags.PASS_PROBLEMS, "\n".join(state.pass_problems))
     values = {}
     for (name, k), kind in _widgets.items():
@@ -163,3 +144,19 @@ def sync(state: AppState) -> None:
         elif kind == "vector":
             value = list(value)
         dpg.set_value(tags.setting(name, k), value)
+    fields.sync_errors(state)
+
+
+def _sync_plot(state: AppState) -> None:
+    hist = state.frame_history
+    if not dpg.does_item_exist(tags.PASS_PLOT) or not hist:
+        return
+    xs = [float(seq) for seq, _ in hist]
+    for name in state.pass_names:
+        series = tags.plot_series(name)
+        if dpg.does_item_exist(series):
+            ys = [float(ms.get(name, 0.0)) for _, ms in hist]
+            dpg.set_value(series, [xs, ys])
+            dpg.configure_item(series, show=any(ys))  # a pass that never ran: no line
+    dpg.fit_axis_data(tags.PASS_PLOT_X)
+    dpg.fit_axis_data(tags.PASS_PLOT_Y)

@@ -21,41 +21,73 @@ VIEWPORT_OVERLAY = "viewport_overlay"
 GLOBAL_HANDLERS = "global_handlers"
 
 # menus
+MENU_FILE = "menu_file"
+MENU_EDIT = "menu_edit"
+MENU_ADD = "menu_add"
+MENU_VIEW = "menu_view"
+MENU_HELP = "menu_help"
 MENU_RECENT = "menu_recent"
 MENU_UNDO = "menu_undo"
 MENU_REDO = "menu_redo"
-MENU_LIGHT_HANDLES = "menu_light_handles"
+
+
+def menu_overlay(which: str) -> str:
+    """The View menu's switch of overlay ``which`` (:data:`editor.actions.OVERLAYS`)."""
+    return f"menu_overlay:{which}"
+
+
+MENU_LIGHT_HANDLES = menu_overlay("light_handles")
+
+
+def menu_gizmo(mode: str) -> str:
+    """The View menu's item choosing gizmo mode ``mode``."""
+    return f"menu_gizmo:{mode}"
+
 
 # outliner
 OUTLINER = "outliner"
+OUTLINER_ADD_POPUP = "outliner_add_popup"
 
-# inspector
+# inspector: one tag per field of ui.fields.INSPECTOR
+
+
+def field(key: str) -> str:
+    """The inspector widget of field ``key`` (a key of :data:`editor.ui.fields.INSPECTOR`)."""
+    return f"insp:{key}"
+
+
+def field_error(tag: str) -> str:
+    """The red line under a field's widget saying why its last value was refused."""
+    return f"{tag}:error"
+
+
 INSPECTOR = "inspector"
-INSP_NAME = "insp_name"
-INSP_TRANSLATION = "insp_translation"
-INSP_ROTATION = "insp_rotation"
-INSP_SCALE = "insp_scale"
-INSP_COLOR = "insp_color"
-INSP_ALPHA = "insp_alpha"
-INSP_MIRROR = "insp_mirror"
-INSP_RECEIVER = "insp_receiver"
-INSP_CASTS = "insp_casts_shadow"
-INSP_MIRROR_P = "insp_mirror_p"
-INSP_MIRROR_V = "insp_mirror_v"
-INSP_RECEIVER_N = "insp_receiver_n"
-INSP_RECEIVER_D = "insp_receiver_d"
-INSP_MESH_PARAM = "insp_mesh_param_"  # + parameter name (fixed per primitive table)
-INSP_LIGHT_POSITION = "insp_light_position"
-INSP_LIGHT_DIRECTIONAL = "insp_light_directional"
-INSP_LIGHT_COLOR = "insp_light_color"
-INSP_LIGHT_INTENSITY = "insp_light_intensity"
-INSP_CAM_EYE = "insp_cam_eye"
-INSP_CAM_TARGET = "insp_cam_target"
-INSP_CAM_FOV = "insp_cam_fov"
-INSP_CAM_NEAR = "insp_cam_near"
-INSP_CAM_FAR = "insp_cam_far"
-INSP_BACKGROUND = "insp_background"
-INSP_AMBIENT = "insp_ambient"
+FIELD_HANDLERS = "field_handlers"
+INSP_NAME = field("name")
+INSP_TRANSLATION = field("translation")
+INSP_ROTATION = field("rotation_deg")
+INSP_SCALE = field("scale")
+INSP_COLOR = field("color")
+INSP_ALPHA = field("alpha")
+INSP_MIRROR = field("mirror")
+INSP_RECEIVER = field("shadow_receiver")
+INSP_CASTS = field("casts_shadow")
+INSP_MIRROR_P = field("mirror.point")
+INSP_MIRROR_V = field("mirror.normal")
+INSP_RECEIVER_N = field("receiver.normal")
+INSP_RECEIVER_D = field("receiver.d")
+INSP_MESH_PARAM = field("mesh.")  # + parameter name (fixed per primitive table)
+INSP_LIGHT_POSITION = field("light.position")
+INSP_LIGHT_DIRECTIONAL = field("light.type")
+INSP_LIGHT_COLOR = field("light.color")
+INSP_LIGHT_INTENSITY = field("light.intensity")
+INSP_CAM_EYE = field("camera.eye")
+INSP_CAM_TARGET = field("camera.target")
+INSP_CAM_FOV = field("camera.fov_y_deg")
+INSP_CAM_NEAR = field("camera.near")
+INSP_CAM_FAR = field("camera.far")
+INSP_BACKGROUND = field("background")
+INSP_AMBIENT = field("ambient")
 
 # pass chain panel
 PASS_PANEL = "pass_panel"
@@ -63,6 +95,14 @@ PASS_TABLE = "pass_table"
 PASS_FRAME_MS = "pass_frame_ms"
 PASS_PROBLEMS = "pass_problems"
 PASS_SETTINGS = "pass_settings"
+PASS_PLOT = "pass_plot"
+PASS_PLOT_X = "pass_plot_x"
+PASS_PLOT_Y = "pass_plot_y"
+
+
+def plot_series(pass_name: str) -> str:
+    """The frame-time line of pass ``pass_name`` in the pass panel's plot."""
+    return f"plot:{pass_name}"
 
 
 def setting(pass_name: str, key: str) -> str:
@@ -80,9 +120,13 @@ STITCH_FACTOR = setting("shadow", "stitching_offset.factor")
 STITCH_UNITS = setting("shadow", "stitching_offset.units")
 
 # dialogs
-OPEN_DIALOG = "open_dialog"
-SAVE_AS_DIALOG = "save_as_dialog"
-IMPORT_DIALOG = "import_dialog"
+FILE_DIALOG = "file_dialog"
+FILE_FOLDER = "file_folder"
+FILE_LIST = "file_list"
+FILE_PATH = "file_path"
+FILE_ERROR = "file_error"
+FILE_OK = "file_ok"
+FILE_ALL = "file_all"
 EXPORT_WINDOW = "export_window"
 EXPORT_PATH = "export_path"
 EXPORT_SIZE = "export_size"
@@ -91,6 +135,4 @@ PROMPT_WINDOW = "prompt_window"
 PROMPT_TEXT = "prompt_text"
 MESSAGE_WINDOW = "message_window"
 MESSAGE_TEXT = "message_text"
-RENAME_WINDOW = "rename_window"
-RENAME_INPUT = "rename_input"
 HELP_WINDOW = "help_window"

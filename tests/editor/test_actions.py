@@ -55,10 +55,11 @@ def test_set_alpha_is_undoable_and_validated(state):
 
 
 def test_a_slider_drag_is_one_undo_step_and_a_no_op_records_nothing(state):
+    A.begin_gesture(state)  # the mouse went down on the slider
     for a in (0.5, 0.6, 0.7):
         A.set_alpha(state, "glass", a)
     assert len(state.history.undo) == 1
-    A.seal(state)
+    A.seal(state)  # ... and up
     A.set_alpha(state, "glass", 0.1)
     assert len(state.history.undo) == 2
     assert not A.set_alpha(state, "glass", 0.1)
@@ -68,6 +69,55 @@ def test_a_slider_drag_is_one_undo_step_and_a_no_op_records_nothing(state):
     A.undo(state)
     assert state.project.object("glass").material.alpha == 0.4
     assert not A.undo(state)
+
+
+def test_values_typed_one_after_the_other_undo_one_at_a_time(state):
+    """Type 0.6 + Enter, then 0.8 + Enter: Ctrl+Z gives 0.6 back, not the original 0.4."""
+    A.set_alpha(state, "glass", 0.6)
+    A.set_alpha(state, "glass", 0.8)
+    A.undo(state)
+    assert state.project.object("glass").material.alpha == 0.6
+    A.undo(state)
+    assert state.project.object("glass").material.alpha == 0.4
+    # a drag, then two typed values: three steps
+    A.begin_gesture(state)
+    for x in (1.1, 1.2, 1.3):
+        A.set_translation(state, "ball", (x, 0.6, 1.2))
+    A.seal(state)
+    A.set_translation(state, "ball", (2.0, 0.6, 1.2))
+    A.set_translation(state, "ball", (3.0, 0.6, 1.2))
+    assert [s.label for s in state.history.undo] == ["move ball"] * 3
+    A.undo(state)
+    assert state.project.object("ball").transform.translation == (2.0, 0.6, 1.2)
+    A.undo(state)
+    A.undo(state)
+    assert state.project == load_project(SHOWCASE)
+
+
+def test_every_edit_says_what_it_did_on_the_status_line(state):
+    A.add_primitive(state, "box")
+    assert state.status == "add box"
+    A.delete_selected(state)
+    assert state.status == "delete box"
+    A.set_mirror_plane(state, "mirror", point=(0, 1.5, -2.5))
+    assert state.status == "plane of mirror"
+    A.set_pass_enabled(state, "reflection", False)
+    assert state.status == "disable reflection"
+    A.set_setting(state, "transparent", "peel_layers", 4)
+    assert state.status == "transparent peel_layers = 4"
+
+
+def test_a_refused_field_value_is_kept_as_that_field_s_error(state):
+    """What the inspector does with a typed value: no exception, the reason by the field."""
+    assert not A.edit_field(state, "insp:scale", lambda: A.set_scale(state, "ball", (0, 1, 1)))
+    assert state.field_errors == {"insp:scale": "scale[0] must be > 0, got 0"}
+    assert state.project.object("ball").transform.scale == (1.0, 1.0, 1.0)
+    assert A.edit_field(state, "insp:scale",
+                        lambda: A.set_scale(state, "ball", (0.05, 1, 1)))
+    assert state.field_errors == {} and len(state.history.undo) == 1
+    A.edit_field(state, "insp:scale", lambda: A.set_scale(state, "ball", (0, 1, 1)))
+    A.select(state, "object", "crate")
+    assert state.field_errors == {}  # another object: its fields start clean
 
 
 def test_transform_color_and_mesh_edits(state):
@@ -289,11 +339,12 @@ def test_light_edits(state):
 def test_orbit_keeps_target_and_distance_and_one_drag_is_one_undo_step(state):
     cam0 = copy.deepcopy(state.project.camera)
     dist0 = np.linalg.norm(np.subtract(cam0.eye, cam0.target))
+    A.begin_gesture(state)
     for _ in range(10):
         A.orbit(state, 12, -3)
     cam = state.project.camera
     assert cam.target == cam0.target
-    assert math.isclose(np.linalg.norm(np.subtract(cam.eye, cam.target)), dist0, rel_tol=1e-12)
+    assert math.isclose(np.linalg.norm(np.subtract(cam.eye, cam.target)), dist0, rel_tol=1e-10)
     # dragging right moves the eye towards the camera's left
     right = np.cross(np.subtract(cam0.target, cam0.eye), cam0.up)
     assert np.subtract(cam.eye, cam0.eye) @ right < 0
@@ -407,7 +458,8 @@ def test_save_and_load_an_edited_scene(state, tmp_path):
 def test_save_without_a_file_asks_for_one(state):
     A.new_project(state)
     assert state.project.path is None and [li.name for li in state.project.lights] == ["key"]
-    assert not A.save(state) and state.dialog == "save_as"
+    assert not A.save(state) and state.file_dialog.kind == "save_as"
+    assert state.file_dialog.name == "scene.json" and state.file_dialog.folder == Path.cwd()
 
 
 def test_opening_a_bad_file_leaves_everything_and_says_why(state, tmp_path):
@@ -466,7 +518,7 @@ def test_saving_from_the_guard_of_an_untitled_project_asks_for_a_name(state, tmp
     A.add_primitive(state, "box")
     A.guarded(state, "new")
     A.answer_prompt(state, "save")
-    assert state.dialog == "save_as" and state.after_save == ("new",)
+    assert state.file_dialog.kind == "save_as" and state.after_save == ("new",)
     A.save_as(state, tmp_path / "mine.json")  # the file dialog's answer
     assert state.project.objects == [] and state.project.path is None  # "new" ran after
     assert load_project(tmp_path / "mine.json").objects[0].name == "box"

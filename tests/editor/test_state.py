@@ -14,6 +14,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_history_records_deep_copies_and_merges_a_gesture():
     h = History()
     p = Project(lights=[LightSpec(name="a")])
+    h.begin()  # a drag starts
     assert h.record("move", p, Selection(), merge=("x",))
     p.lights[0].intensity = 3.0  # the snapshot must not follow the live project
     assert h.undo[-1].project.lights[0].intensity == 1.0
@@ -21,9 +22,30 @@ def test_history_records_deep_copies_and_merges_a_gesture():
     assert len(h.undo) == 1
     h.seal()
     assert h.record("move", p, Selection(), merge=("x",))
-    assert [s.label for s in h.undo] == ["move", "move"]
+    assert h.record("move", p, Selection(), merge=("x",))  # no gesture open: steps of their own
+    assert [s.label for s in h.undo] == ["move", "move", "move"]
     assert h.record("other", p, Selection())  # no merge key: always a new step
     assert h.undo_label == "other" and h.redo_label is None
+
+
+def test_a_cancelled_gesture_leaves_no_step():
+    h = History()
+    p = Project()
+    h.record("before", p, Selection())
+    h.begin()
+    assert h.cancel() is None  # nothing done yet
+    h.begin()
+    h.record("move", p, Selection(), merge=("g",))
+    h.record("move", p, Selection(), merge=("g",))
+    snap = h.cancel()
+    assert snap.label == "move" and [s.label for s in h.undo] == ["before"] and not h.gesture
+
+
+def test_selection_holds_its_active_item_and_the_others():
+    sel = Selection("object", "a", ("b", "c"))
+    assert sel.objects == ("a", "b", "c") and sel.holds("object", "c")
+    assert not sel.holds("light", "a") and Selection("light", "k").objects == ()
+    assert Selection("camera").holds("camera") and not Selection().holds(None)
 
 
 def test_history_is_bounded_and_a_new_edit_clears_redo():

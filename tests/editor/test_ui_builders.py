@@ -1,6 +1,7 @@
 """The panel builders under ``dpg.create_context()`` with no viewport (no window, no GL):
-they build for every kind of selection, show the state's values, and their callbacks are
-wired to actions."""
+they build for every kind of selection, show the state's values, every field has a tooltip,
+and a field's value reaches its action when it is committed (Enter, leaving the field), a
+refused one shown by the field."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -11,7 +12,7 @@ import pytest
 from planefx.editor import actions
 from planefx.editor.project import load_project
 from planefx.editor.state import AppState, Selection
-from planefx.editor.ui import dialogs, inspector, menus, outliner, passes, tags
+from planefx.editor.ui import dialogs, fields, inspector, menus, outliner, passes, tags
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -32,10 +33,16 @@ def ui():
 
 
 def _call(item, app_data=None):
+    """What Dear PyGui does after a user edit: the widget's value is set, its callback runs,
+    and (the field left, or Enter) its deactivated-after-edit handler runs."""
+    kind = dpg.get_item_type(item)
+    if app_data is not None and not kind.endswith(("Button", "ColorEdit")):
+        dpg.set_value(item, app_data)  # (a colour edit's value reads 0..255: not set here)
     cb = dpg.get_item_callback(item)
     args = [item, app_data, dpg.get_item_user_data(item)]
     import inspect
     cb(*args[:len(inspect.signature(cb).parameters)])
+    fields.committed(item)
 
 
 @pytest.mark.parametrize("selection", [Selection(), Selection("camera"),
@@ -83,7 +90,7 @@ def test_the_pass_panel_lists_the_chain_and_drives_the_settings(ui):
     p = ui.project.passes
     assert not p.reflection.stencil_clip and not p.shadow.stitching_offset.enabled
     assert p.transparent.sort == "unsorted" and p.shadow.alpha == 0.25
-    box, status, _ = passes._rows["fog"]
+    box, status, _, _ = passes._rows["fog"]
     assert dpg.get_value(box) is False and dpg.get_value(status) == "not rendered yet"
     _call(box, True)
     assert ui.project.passes.plugins["fog"]["enabled"] is True
@@ -113,3 +120,80 @@ def test_dialogs_present_what_the_state_asks_for(ui):
     assert dpg.get_value(tags.MESSAGE_TEXT) == "something went wrong"
     menus.sync(ui)
     menus.build_recent(ui)
+
+
+def test_typing_applies_nothing_until_the_field_is_committed(ui):
+    ui.selection = Selection("object", "ball")
+    inspector.build(ui)
+    dpg.set_value(tags.INSP_SCALE, [0.0, 1.0, 1.0, 0.0])  # "0" typed, still typing
+    fields.changed(tags.INSP_SCALE, [0.0, 1.0, 1.0, 0.0])  # no mouse button: not applied
+    assert ui.project.object("ball").transform.scale == (1.0, 1.0, 1.0) and not ui.messages
+    dpg.set_value(tags.INSP_SCALE, [0.05, 1.0, 1.0, 0.0])  # "0.05", then Enter
+    fields.committed(tags.INSP_SCALE)
+    assert ui.project.object("ball").transform.scale == (0.05, 1.0, 1.0)
+    assert len(ui.history.undo) == 1
+    dpg.set_value(tags.INSP_SCALE, [0.0, 1.0, 1.0, 0.0])
+    fields.committed(tags.INSP_SCALE)  # refused: said under the field, no dialog
+    inspector.sync(ui)
+    err = tags.field_error(tags.INSP_SCALE)
+    assert dpg.get_value(err) == "scale[0] must be > 0, got 0.0" and dpg.is_item_shown(err)
+    assert dpg.get_value(tags.INSP_SCALE)[:3] == [0.05, 1.0, 1.0] and not ui.messages
+    dpg.set_value(tags.INSP_SCALE, [0.5, 1.0, 1.0, 0.0])
+    fields.committed(tags.INSP_SCALE)
+    inspector.sync(ui)
+    assert not dpg.is_item_shown(err) and len(ui.history.undo) == 2
+
+
+@pytest.mark.parametrize("selection", [Selection(), Selection("camera"),
+                                       Selection("light", "key"),
+                                       Selection("object", "mirror"),
+                                       Selection("object", "floor"), Selection("object", "ring"),
+                                       Selection("object", "glass"), Selection("object", "ball"),
+                                       Selection("object", "crate")])
+def test_every_inspector_field_has_a_tooltip_with_its_unit_and_range(ui, selection):
+    ui.selection = selection
+    inspector.build(ui)
+    made = [t for t in fields.active_tags() if t.startswith("insp:")]
+    assert made
+
+    def tooltips(item):
+        for child in dpg.get_item_children(item, 1) or []:
+            if dpg.get_item_type(child).endswith("Tooltip"):
+                yield " ".join(dpg.get_value(t) for t in dpg.get_item_children(child, 1))
+            yield from tooltips(child)
+
+    shown = list(tooltips(tags.INSPECTOR))
+    for tag in made:
+        row = fields.INSPECTOR[tag[len("insp:"):]]
+        text = fields.tooltip_text(row)
+        assert text in shown, tag
+        assert row["help"] in text
+        if row.get("unit"):
+            assert f"({row['unit']})" in text
+        if row["kind"] in ("float", "int", "vector") and row.get("widget") != "input":
+            assert "range" in text or "min" not in row
+    for row in fields.INSPECTOR.values():
+        assert row.get("help"), row
+
+
+def test_peel_layers_has_a_control_with_its_range_and_tooltip(ui):
+    passes.build(ui)
+    tag = tags.setting("transparent", "peel_layers")
+    assert dpg.does_item_exist(tag) and dpg.get_value(tag) == 8
+    row = next(r for r in actions.settings_class_of("transparent").describe()
+               if r["key"] == "peel_layers")
+    assert "range: [1, 64]" in fields.tooltip_text(row) and row["help"]
+    _call(tag, 3)
+    assert ui.project.passes.transparent.peel_layers == 3
+    dpg.set_value(tag, 0)
+    fields.committed(tag)
+    assert ui.project.passes.transparent.peel_layers == 3
+    assert "peel_layers must be" in ui.field_errors[tag]
+
+
+def test_the_export_form_starts_at_the_viewport_s_size(ui):
+    dpg.create_viewport()
+    ui.view.size_px = (638, 735)
+    actions.request_dialog(ui, "export")
+    dialogs.present(ui)
+    assert dpg.get_value(tags.EXPORT_SIZE)[:2] == [638, 735]

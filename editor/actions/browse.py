@@ -1,0 +1,110 @@
+"""The file dialog's model (:class:`editor.state.FileDialog`): which folder it shows, what is
+in it, and what a typed path means.
+
+A dialog starts in the project's folder (the current directory for an untitled project). A
+path is taken as typed: ``~`` is expanded, an absolute path is used as it is, a relative one is
+relative to the folder shown; no extension is added or replaced (only Save As adds ``.json``
+to a name that has none). A path that is a folder opens that folder instead.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from ..state import AppState, FileDialog
+from .files import close_file_dialog, guarded, save_as
+from .imports import import_mesh
+
+__all__ = ["typed_path", "list_folder", "browse", "pick_file", "show_all_files", "choose_file"]
+
+
+def typed_path(folder, text: str) -> Path:
+    """What ``text`` typed into a dialog showing ``folder`` names (see the module docstring)."""
+    p = Path(os.path.expanduser(text.strip()))
+    return p if p.is_absolute() else Path(folder) / p
+
+
+def list_folder(folder, extensions=None) -> tuple[list[str], list[str]]:
+    """(sub-folders, files) of ``folder``, sorted, hidden ones left out; files only with one
+    of ``extensions`` (case-insensitive) unless it is None. An unreadable folder is empty."""
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return [], []
+    dirs, files = [], []
+    for e in entries:
+        if e.name.startswith("."):
+            continue
+        try:
+            is_dir = e.is_dir()
+        except OSError:
+            continue
+        if is_dir:
+            dirs.append(e.name)
+        elif extensions is None or e.name.lower().endswith(tuple(extensions)):
+            files.append(e.name)
+    return sorted(dirs, key=str.lower), sorted(files, key=str.lower)
+
+
+def _dialog(state: AppState) -> FileDialog:
+    if state.file_dialog is None:
+        raise ValueError("no file dialog is open")
+    return state.file_dialog
+
+
+def browse(state: AppState, folder) -> None:
+    """Show ``folder`` (relative to the one shown; ``..`` goes up)."""
+    fd = _dialog(state)
+    new = typed_path(fd.folder, str(folder)).resolve()
+    if not new.is_dir():
+        fd.error = f"{new}: no such folder"
+    else:
+        fd.folder, fd.error = new, ""
+    state.changed()
+
+
+def pick_file(state: AppState, name: str) -> None:
+    """The text of the dialog's field: typed, or the name of a file clicked in the list."""
+    fd = _dialog(state)
+    fd.name, fd.error = name, ""
+    state.changed()
+
+
+def show_all_files(state: AppState, on: bool) -> None:
+    _dialog(state).all_files = bool(on)
+    state.changed()
+
+
+def choose_file(state: AppState, text: str) -> bool:
+    """OK (or Enter) with ``text`` in the dialog's field: open, save or import that file, and
+    close the dialog. A folder is opened instead; a refused choice (no such file, a mesh
+    trimesh cannot read) keeps the dialog open with the reason. True when the file was used."""
+    fd = _dialog(state)
+    fd.name = text
+    if not text.strip():
+        fd.error = "type a file name, or click one in the list"
+        state.changed()
+        return False
+    path = typed_path(fd.folder, text)
+    if path.is_dir():
+        browse(state, path)
+        fd.name = ""
+        return False
+    if fd.kind == "open" and not path.is_file():
+        fd.error = f"{path}: no such file"
+        state.changed()
+        return False
+    if fd.kind == "import":
+        try:
+            import_mesh(state, path)
+        except ValueError as e:
+            fd.error = str(e)
+            state.changed()
+            return False
+        close_file_dialog(state)
+        return True
+    close_file_dialog(state)
+    if fd.kind == "open":
+        guarded(state, "open", path)
+        return True
+    return save_as(state, path)

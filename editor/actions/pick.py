@@ -1,0 +1,97 @@
+"""Picking: which object is under a viewport pixel, found by casting the pixel's ray through
+the CPU reference renderer's ray-casting structure (:class:`reference.accel.Geometry`, the
+float64 triangles the GL chain draws), and the selection that follows a click.
+
+The nearest surface the ray meets is picked, transparent ones included (what the user sees
+first), except surfaces of alpha 0. A ray that meets a mirror on its front side follows the
+reflection (as many bounces as ``passes.reflection.bounces``), so clicking an object seen in a
+mirror picks the real object; where the reflection shows nothing, or the mirror is opaque
+(alpha 1) or seen from behind, the mirror itself is picked. ``benchmarks/bench_pick.py``
+measures this against an ID render (docs/editor.md, "Picking").
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from planefx.passes import frame as fr
+from planefx.reference.accel import Geometry
+
+from ..scene import Project
+from ..state import AppState
+from .edits import select
+from .passes import render_frame
+
+__all__ = ["pixel_ray", "pick", "click_select"]
+
+
+def pixel_ray(camera: fr.Camera, pos_px) -> tuple[np.ndarray, np.ndarray]:
+    """``(origin, unit direction)`` of the ray through window position ``pos_px`` (x right, y
+    down from the top-left corner, in pixels: pixel (i, j)'s centre is (i + ½, j + ½)),
+    world space. Origin on the near plane."""
+    w, h = camera.size_px
+    x = 2.0 * float(pos_px[0]) / w - 1.0
+    y = 1.0 - 2.0 * float(pos_px[1]) / h
+    inv = np.linalg.inv(camera.clip_from_world)
+    near = inv @ np.array([x, y, -1.0, 1.0])
+    far = inv @ np.array([x, y, 1.0, 1.0])
+    a, b = near[:3] / near[3], far[:3] / far[3]
+    d = b - a
+    return a, d / np.linalg.norm(d)
+
+
+def _hit(geom: Geometry, frame: fr.Frame, o, d, candidates, plane: fr.Plane | None):
+    """The nearest hit ``(item index, t)`` of the ray among ``candidates`` in front of
+    ``plane`` (all of them when None), or None."""
+    rays, t, tri, _, _ = geom.intersect(o[None], d[None], 0.0, np.inf, candidates, mode="all")
+    if len(t) == 0:
+        return None
+    items = geom.tri_item[tri]
+    keep = np.ones(len(t), dtype=bool)
+    if plane is not None:
+        keep &= plane.distance(o + np.outer(t, d)) > 1e-9 * frame.scene_size
+    if not keep.any():
+        return None
+    k = int(np.argmin(np.where(keep, t, np.inf)))
+    return int(items[k]), float(t[k])
+
+
+def pick(project: Project, size_px, pos_px) -> str | None:
+    """The name of the object seen at ``pos_px`` in a viewport of ``size_px`` (None: the
+    background). See the module docstring."""
+    frame = render_frame(project, size_px)
+    items = frame.items
+    if not items:
+        return None
+    geom = Geometry(items, frame.scene_size)
+    o, d = pixel_ray(frame.camera, pos_px)
+    candidates = [k for k, it in enumerate(items) if it.alpha > 0.0 or it.mirror]
+    reflect = frame.passes.reflection
+    bounces = int(reflect.bounces) if reflect.enabled else 0
+    hit = _hit(geom, frame, o, d, candidates, None)
+    picked = None if hit is None else hit[0]
+    for _ in range(bounces):
+        if hit is None:
+            break
+        k, t = hit
+        it = items[k]
+        p = o + t * d
+        if not it.mirror or it.alpha >= 1.0 or it.plane is None or float(it.plane.normal @ d) >= 0:
+            break
+        n = it.plane.normal
+        o, d = p, d - 2.0 * float(d @ n) * n
+        hit = _hit(geom, frame, o, d, [c for c in candidates if c != k], it.plane)
+        if hit is not None:
+            picked = hit[0]
+    return None if picked is None else items[picked].name
+
+
+def click_select(state: AppState, pos_px, *, add: bool = False) -> str | None:
+    """A click in the viewport at ``pos_px``: select the object there (``add``: Shift, toggle
+    it in the selection); a click on the background selects nothing (with ``add``: keeps the
+    selection). Returns the picked name."""
+    name = pick(state.project, state.view.size_px, pos_px)
+    if name is not None:
+        select(state, "object", name, add=add)
+    elif not add:
+        select(state, None)
+    return name

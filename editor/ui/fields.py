@@ -1,0 +1,276 @@
+"""Editable fields, one way for the inspector and the pass panel alike: a widget from a
+description row, its tooltip, its inline error, and when its value reaches the model.
+
+A row is a dict in the shape of :meth:`passes.settings.Settings.describe`: ``kind`` (``bool``,
+``choice``, ``int``, ``float``, ``vector``, ``rgb``, ``str``, ``list``), ``help``, ``unit``,
+``min`` / ``max`` (inclusive bounds; ``range`` overrides how the bounds are said), ``length``
+(vectors), ``choices``, and for the inspector ``speed`` (drag speed per pixel), ``format`` and
+``widget`` ("input": typed only, no dragging). The inspector's rows are :data:`INSPECTOR`.
+
+When a value is applied:
+
+- dragging (the left mouse button is down: a drag, a slider, a colour picker, a +/- button)
+  applies every change live, as one undo step for the whole drag (:func:`actions.edit_field`
+  with ``gesture``; the mouse release seals it);
+- typing (Ctrl+click or double-click on a number, or any text field) applies nothing until
+  Enter or leaving the field (Dear PyGui's "deactivated after edit"), then applies the value
+  once, as one undo step;
+- switches, choices and combo boxes apply at once, one step each.
+
+A refused value never opens a dialog: its reason is shown in red under the field
+(``state.field_errors``) and the field shows the model's value again.
+"""
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import dearpygui.dearpygui as dpg
+import numpy as np
+
+from .. import actions
+from ..state import AppState
+from . import tags
+
+__all__ = ["INSPECTOR", "tooltip_text", "add", "changed", "committed", "sync_errors",
+           "to_dpg_color", "from_dpg_color", "forget", "active_tags"]
+
+ERROR_COLOR = (255, 110, 100)
+_LENGTH = "scene units"
+
+
+def _len(help_: str, **kw) -> dict:
+    return {"kind": "float", "unit": _LENGTH, "help": help_, "speed": 0.01, **kw}
+
+
+def _count(help_: str, lo: int, hi: int) -> dict:
+    return {"kind": "int", "min": lo, "max": hi, "help": help_}
+
+
+#: Every inspector field, by key (the model's name for it where there is one).
+INSPECTOR: dict[str, dict[str, Any]] = {
+    "name": {"kind": "str", "help": "the name; unique among the objects and the lights"},
+    "translation": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.02,
+                    "help": "where the object's origin is (world X, Y, Z)"},
+    "rotation_deg": {"kind": "vector", "length": 3, "unit": "degrees", "speed": 0.5,
+                     "format": "%.2f",
+                     "help": "rotation about world X, then Y, then Z (model = T·Rz·Ry·Rx·S)"},
+    "scale": {"kind": "vector", "length": 3, "unit": "factor", "speed": 0.01, "min": 0.001,
+              "range": "each > 0", "help": "scale along the object's own X, Y and Z axes"},
+    "mesh.size": {"kind": "vector", "length": 2, "unit": _LENGTH, "speed": 0.01, "min": 0.001,
+                  "range": "each > 0", "help": "the plane's size along its local X and Z"},
+    "mesh.extents": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.01,
+                     "min": 0.001, "range": "each > 0",
+                     "help": "the box's size along its local X, Y and Z"},
+    "mesh.radius": _len("radius (of the sphere, or of the cylinder's section)", min=0.001,
+                        range="> 0"),
+    "mesh.height": _len("the cylinder's height along its local Y axis", min=0.001, range="> 0"),
+    "mesh.major_radius": _len("distance from the torus's centre to the middle of its tube",
+                              min=0.001, range="> 0"),
+    "mesh.minor_radius": _len("the radius of the torus's tube", min=0.001,
+                              range="> 0 and < major_radius"),
+    "mesh.subdivisions": _count("icosphere subdivisions (20·4^n triangles)", 0, 7),
+    "mesh.sections": _count("facets around the cylinder", 3, 4096),
+    "mesh.major_sections": _count("segments around the torus's ring", 3, 1024),
+    "mesh.minor_sections": _count("segments around the torus's tube", 3, 1024),
+    "color": {"kind": "rgb", "min": 0, "max": 1, "unit": "linear RGB",
+              "help": "the surface's base colour"},
+    "alpha": {"kind": "float", "min": 0.0, "max": 1.0,
+              "help": "opacity: below 1 an ordinary object is transparent; on a mirror, the "
+                      "weight of its own colour over the reflection"},
+    "mirror": {"kind": "bool", "help": "reflects the scene on the side its normal points to "
+                                       "(the mesh must be planar)"},
+    "shadow_receiver": {"kind": "bool", "help": "receives projected shadows on the side its "
+                                                "normal points to (the mesh must be planar)"},
+    "casts_shadow": {"kind": "bool", "help": "casts shadows onto receivers (default: yes, "
+                                             "except for mirrors and receivers)"},
+    "mirror.point": {"kind": "vector", "length": 3, "unit": _LENGTH, "widget": "input",
+                     "format": "%.4f", "help": "P, a point of the mirror's plane: the centre of "
+                     "the mesh's bounding box on it; typing one moves the mirror"},
+    "mirror.normal": {"kind": "vector", "length": 3, "widget": "input", "format": "%.4f",
+                      "range": "not zero (need not be unit length)",
+                      "help": "V, the side the mirror reflects on; typing one turns the mirror "
+                              "about P by the smallest rotation"},
+    "receiver.normal": {"kind": "vector", "length": 3, "widget": "input", "format": "%.4f",
+                        "range": "not zero", "help": "N of the receiver's plane N·x + d = 0 "
+                        "(the side that receives); typing one turns the receiver"},
+    "receiver.d": {"kind": "float", "unit": _LENGTH, "widget": "input", "format": "%.4f",
+                   "help": "d of the receiver's plane N·x + d = 0; typing one slides it along N"},
+    "light.type": {"kind": "choice", "choices": ["point", "directional"],
+                   "help": "a point light at a position (w = 1), or a directional light from a "
+                           "direction, like the sun (w = 0)"},
+    "light.position": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.05,
+                       "help": "a point light's position; a directional light's direction "
+                               "towards the light (not zero)"},
+    "light.color": {"kind": "rgb", "min": 0, "max": 1, "unit": "linear RGB",
+                    "help": "the light's colour"},
+    "light.intensity": {"kind": "float", "min": 0.0, "speed": 0.01, "unit": "factor",
+                        "help": "multiplies the light's colour"},
+    "camera.eye": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.05,
+                   "help": "where the camera is"},
+    "camera.target": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.05,
+                      "help": "the point the camera looks at and orbits around"},
+    "camera.fov_y_deg": {"kind": "float", "min": 1.0, "max": 179.0, "unit": "degrees",
+                         "format": "%.1f", "help": "vertical field of view"},
+    "camera.near": {"kind": "float", "unit": _LENGTH, "widget": "input", "range": "> 0",
+                    "help": "near clipping distance"},
+    "camera.far": {"kind": "float", "unit": _LENGTH, "widget": "input",
+                   "range": "> near", "help": "far clipping distance"},
+    "background": {"kind": "rgb", "min": 0, "max": 1, "unit": "linear RGB",
+                   "help": "the colour where nothing is drawn"},
+    "ambient": {"kind": "float", "min": 0.0, "max": 1.0,
+                "help": "ambient light added to every surface's lighting (SPEC §1)"},
+}
+
+
+def tooltip_text(row: dict) -> str:
+    """What the field is, its unit and its range, one line each."""
+    lines = [row.get("help", "")]
+    if row.get("unit"):
+        lines[0] += f" ({row['unit']})"
+    if row.get("range"):
+        lines.append(f"range: {row['range']}")
+    elif row.get("kind") == "choice":
+        lines.append("one of: " + ", ".join(map(str, row.get("choices", ()))))
+    elif "min" in row or "max" in row:
+        lines.append(f"range: [{row.get('min', '-inf')}, {row.get('max', 'inf')}]")
+    return "\n".join(x for x in lines if x).strip()
+
+
+def to_dpg_color(rgb) -> list[float]:
+    return [float(c) * 255.0 for c in rgb] + [255.0]
+
+
+def from_dpg_color(app_data) -> tuple[float, float, float]:
+    """The RGB of a colour widget's value (floats in [0, 1], float32 inside Dear PyGui: the
+    shortest decimal that float32 rounds to, so 204/255 reads 0.8, not 0.800000011920929)."""
+    return tuple(float(np.format_float_positional(np.float32(c), unique=True, trim="0"))
+                 for c in app_data[:3])
+
+
+#: tag -> (the state, commit, widget value -> action value); errors are keyed by the tag
+_fields: dict[str, tuple[AppState, Callable[[Any], Any], Callable[[Any], Any]]] = {}
+#: colour fields' last value from their callback: ``get_value`` of a colour edit reads
+#: 0..255 with float32 noise (0.3 reads 76.498), the callback hands the [0, 1] floats
+_last_color: dict[str, Any] = {}
+
+
+def active_tags() -> list[str]:
+    """The tags of every field that exists (for "is one being typed into?")."""
+    return list(_fields)
+
+
+def forget(prefix: str, state: AppState | None = None) -> None:
+    """Drop the fields whose tags start with ``prefix`` (their panel is being rebuilt), and
+    their errors in ``state`` (they were about values of what the panel showed before)."""
+    for tag in [t for t in _fields if t.startswith(prefix)]:
+        del _fields[tag]
+        _last_color.pop(tag, None)
+    if state is not None:
+        for tag in [t for t in state.field_errors if t.startswith(prefix)]:
+            del state.field_errors[tag]
+
+
+def _handlers() -> str:
+    if not dpg.does_item_exist(tags.FIELD_HANDLERS):
+        with dpg.item_handler_registry(tag=tags.FIELD_HANDLERS):
+            dpg.add_item_deactivated_after_edit_handler(callback=lambda s, a: committed(a))
+    return tags.FIELD_HANDLERS
+
+
+def _convert(row: dict):
+    kind = row["kind"]
+    if kind == "vector":
+        n = row["length"]
+        return lambda a: [float(x) for x in a[:n]]
+    if kind == "rgb":
+        return from_dpg_color
+    if kind == "list":
+        return lambda a: [t.strip() for t in a.split(",") if t.strip()]
+    return lambda a: a
+
+
+def add(state: AppState, row: dict, tag: str, commit: Callable[[Any], Any], *,
+        label: str, width: int = -1) -> None:
+    """The widget for ``row`` (tag ``tag``), applying its value through ``commit(value)`` as
+    the module docstring says, with a tooltip and an error line under it."""
+    kind, typed = row["kind"], row.get("widget") == "input"
+    live = dict(callback=lambda s, a: changed(s, a))
+    now = dict(callback=lambda s, a: committed(s, a))
+    lo, hi = row.get("min"), row.get("max")
+    bounds = {**({"min_value": lo} if lo is not None else {}),
+              **({"max_value": hi} if hi is not None else {})}
+    fmt = {"format": row["format"]} if "format" in row else {}
+    common = dict(label=label, tag=tag, width=width)
+    if kind == "bool":
+        dpg.add_checkbox(label=label, tag=tag, **now)
+    elif kind == "choice":
+        if len(row["choices"]) <= 2:
+            dpg.add_radio_button([str(c) for c in row["choices"]], tag=tag, horizontal=True,
+                                 **now)
+        else:
+            dpg.add_combo([str(c) for c in row["choices"]], **common, **now)
+    elif kind == "int":
+        dpg.add_input_int(**common, **live)
+    elif kind == "float" and typed:
+        dpg.add_input_double(**common, step=0, **fmt, **live)
+    elif kind == "float" and lo is not None and hi is not None:
+        dpg.add_slider_double(**common, **bounds, **fmt, **live)
+    elif kind == "float":
+        dpg.add_drag_double(**common, speed=row.get("speed", 0.05), **bounds, **fmt, **live)
+    elif kind == "vector" and typed:
+        dpg.add_input_doublex(**common, size=row["length"], **fmt, **live)
+    elif kind == "vector":
+        dpg.add_drag_doublex(**common, size=row["length"], speed=row.get("speed", 0.01),
+                             **bounds, **fmt, **live)
+    elif kind == "rgb":
+        dpg.add_color_edit(**common, no_alpha=True, **live)
+    else:  # str, and list[str] typed as comma-separated text
+        dpg.add_input_text(**common, on_enter=True, **now)
+    dpg.bind_item_handler_registry(tag, _handlers())
+    text = tooltip_text(row)
+    if text:
+        with dpg.tooltip(tag):
+            dpg.add_text(text, wrap=300)
+    dpg.add_text("", tag=tags.field_error(tag), color=ERROR_COLOR, wrap=260, show=False)
+    _fields[tag] = (state, commit, _convert(row))
+
+
+def _tag(item) -> str:
+    return (dpg.get_item_alias(item) or item) if isinstance(item, int) else item
+
+
+def changed(tag, value) -> bool:
+    """A widget's value changed: applied live while the left mouse button is down (a drag),
+    else (typing) left for :func:`committed`."""
+    tag = _tag(tag)
+    if tag in _last_color or dpg.get_item_type(tag).endswith("ColorEdit"):
+        _last_color[tag] = value
+    if tag not in _fields or not dpg.is_mouse_button_down(dpg.mvMouseButton_Left):
+        return False
+    state, commit, convert = _fields[tag]
+    return actions.edit_field(state, tag, lambda: commit(convert(value)), gesture=True)
+
+
+def committed(tag, value=None) -> bool:
+    """Apply the field's value (``value``, or the widget's own): Enter, leaving the field, or a
+    click on a switch."""
+    tag = _tag(tag)
+    if tag not in _fields:
+        return False
+    state, commit, convert = _fields[tag]
+    v = value if value is not None else _last_color.pop(tag, None) \
+        if tag in _last_color or dpg.get_item_type(tag).endswith("ColorEdit") else \
+        dpg.get_value(tag)
+    if v is None:
+        return False
+    return actions.edit_field(state, tag, lambda: commit(convert(v)))
+
+
+def sync_errors(state: AppState) -> None:
+    """Show each field's refusal (``state.field_errors``, by tag) under it."""
+    for tag in _fields:
+        err = tags.field_error(tag)
+        if dpg.does_item_exist(err):
+            msg = state.field_errors.get(tag, "")
+            dpg.set_value(err, msg)
+            dpg.configure_item(err, show=bool(msg))

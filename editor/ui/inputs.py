@@ -1,0 +1,149 @@
+"""The GUI-only glue between Dear PyGui's input events and the editor: mouse positions in
+viewport-render pixels, modifier keys, open menus and dialogs, and which key does what
+(:func:`navigation.shortcut`, the G/R/S keys of :class:`navigation.Navigator`).
+
+Rules: keys belong to a text or number field while one is being typed into; with a dialog
+open, Escape closes it (Cancel) and nothing else reaches the editor; with a menu open, Escape
+only closes the menu, and a shortcut closes the menu before it runs (a menu left open would
+also stop a dialog from opening). Every callback ends in one action.
+"""
+from __future__ import annotations
+
+import dearpygui.dearpygui as dpg
+
+from .. import actions
+from ..state import AppState
+from . import fields, navigation, tags
+
+__all__ = ["Inputs", "MENUS", "DIALOGS"]
+
+_KEYS = {"mvKey_Z": "z", "mvKey_Y": "y", "mvKey_X": "x", "mvKey_S": "s", "mvKey_O": "o",
+         "mvKey_N": "n", "mvKey_D": "d", "mvKey_F": "f", "mvKey_G": "g", "mvKey_R": "r",
+         "mvKey_Delete": "delete", "mvKey_Escape": "escape", "mvKey_Home": "home",
+         "mvKey_Return": "enter", "mvKey_NumPadEnter": "enter"}
+_BUTTONS = {"mvMouseButton_Left": "left", "mvMouseButton_Right": "right",
+            "mvMouseButton_Middle": "middle"}
+#: the menus whose being open changes what keys do
+MENUS = (tags.MENU_FILE, tags.MENU_EDIT, tags.MENU_ADD, tags.MENU_VIEW, tags.MENU_HELP)
+#: modal windows, with what Escape does in each
+DIALOGS = {tags.MESSAGE_WINDOW: lambda s: actions.dismiss_message(s),
+           tags.PROMPT_WINDOW: lambda s: actions.answer_prompt(s, "cancel"),
+           tags.FILE_DIALOG: lambda s: actions.request_dialog(s, None),
+           tags.EXPORT_WINDOW: lambda s: dpg.hide_item(tags.EXPORT_WINDOW)}
+
+
+def _down(*keys) -> bool:
+    return any(dpg.is_key_down(k) for k in keys)
+
+
+class Inputs:
+    """Input handlers of one editor window: ``image`` is its
+    :class:`editor.viewport.ViewportImage` (for the drawlist's displayed size)."""
+
+    def __init__(self, state: AppState, nav: navigation.Navigator, image):
+        self.state, self.nav, self.image = state, nav, image
+        self.menu_was_open = False
+
+    def register(self) -> None:
+        with dpg.handler_registry(tag=tags.GLOBAL_HANDLERS):
+            dpg.add_mouse_click_handler(callback=lambda s, a: self.press(a))
+            dpg.add_mouse_release_handler(callback=lambda s, a: self.release())
+            dpg.add_mouse_move_handler(callback=lambda s, a: self.move())
+            dpg.add_mouse_wheel_handler(callback=lambda s, a: self.wheel(a))
+            dpg.add_key_press_handler(callback=lambda s, a: self.key(a))
+
+    # -- state of the window
+
+    def local(self) -> tuple[float, float]:
+        """Mouse position in viewport-render pixels (drawlist pixels scaled to the render)."""
+        mx, my = dpg.get_mouse_pos(local=False)
+        x0, y0 = dpg.get_item_rect_min(tags.VIEWPORT_DRAWLIST)
+        dw, dh = self.image.display_px
+        rw, rh = self.state.view.size_px
+        return (mx - x0) * rw / max(dw, 1), (my - y0) * rh / max(dh, 1)
+
+    def dialog_open(self) -> str | None:
+        return next((t for t in DIALOGS if dpg.is_item_shown(t)), None)
+
+    def menu_open(self) -> bool:
+        """Is a menu of the menu bar (or the outliner's Add popup) open now?"""
+        return any(dpg.get_item_state(m).get("rect_size", [0, 0])[0] > 0 for m in MENUS) \
+            or dpg.is_item_shown(tags.OUTLINER_ADD_POPUP)
+
+    def frame_done(self) -> None:
+        """Remember, after each GUI frame's callbacks, whether a menu is open (a key pressed
+        in the next frame was pressed while it was)."""
+        self.menu_was_open = self.menu_open()
+
+    @staticmethod
+    def close_menus() -> None:
+        dpg.focus_item(tags.MAIN_WINDOW)  # closes open menus and popups
+
+    def typing(self) -> bool:
+        """Is a text or number field being typed into (so keys belong to it)?"""
+        return any(dpg.does_item_exist(t) and dpg.is_item_active(t) for t in fields.active_tags())
+
+    @staticmethod
+    def ctrl() -> bool:
+        return _down(dpg.mvKey_LControl, dpg.mvKey_RControl)
+
+    @staticmethod
+    def shift() -> bool:
+        return _down(dpg.mvKey_LShift, dpg.mvKey_RShift)
+
+    # -- handlers
+
+    def press(self, button) -> None:
+        if self.dialog_open() or self.menu_was_open \
+                or not dpg.is_item_hovered(tags.VIEWPORT_WINDOW):
+            return
+        name = next((v for k, v in _BUTTONS.items() if getattr(dpg, k) == button), None)
+        if name is not None:
+            self.nav.press(name, self.local(), shift=self.shift())
+
+    def release(self) -> None:
+        self.nav.release()
+        actions.seal(self.state)  # a drag of a field ends with the button, wherever it is
+
+    def move(self) -> None:
+        pos = self.local()
+        self.nav.move(pos, ctrl=self.ctrl())
+        if self.nav.hovering(pos):
+            self.state.changed()
+
+    def wheel(self, steps) -> None:
+        if not self.dialog_open() and dpg.is_item_hovered(tags.VIEWPORT_WINDOW):
+            self.nav.wheel(steps, self.local())
+
+    def key(self, key) -> None:
+        name = next((v for k, v in _KEYS.items() if getattr(dpg, k, None) == key), None)
+        if name is None:
+            return
+        dialog = self.dialog_open()
+        if dialog is not None:
+            if name == "escape":
+                DIALOGS[dialog](self.state)
+            elif name == "enter" and dialog == tags.FILE_DIALOG:
+                actions.choose_file(self.state, self.state.file_dialog.name)
+            return
+        if self.typing():
+            return
+        ctrl, shift = self.ctrl(), self.shift()
+        if self.menu_was_open or self.menu_open():
+            self.close_menus()
+            if name == "escape":
+                return
+        if self.nav.mode == "modal" and not ctrl:
+            if name in ("x", "y", "z"):
+                self.nav.constrain(name, self.local())
+            elif name == "enter":
+                self.nav.confirm()
+            elif name == "escape":
+                self.nav.cancel()
+            return
+        if name in ("g", "r", "s") and not ctrl and not shift:
+            self.nav.start_modal(name, self.local())
+            return
+        action = navigation.shortcut(name, ctrl=ctrl, shift=shift)
+        if action is not None:
+            action(self.state)
