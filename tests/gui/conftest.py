@@ -100,13 +100,63 @@ class Driver:
 
     def click(self, item, app_data=None) -> None:
         """Drive ``item``'s registered callback as DPG would after a user edit: the widget's
-        value is set first, then its callback gets (sender, app_data, user_data)."""
+        value is set first, then its callback gets (sender, app_data, user_data), then (the
+        field left) its deactivated-after-edit handler runs, which applies a typed value."""
         import dearpygui.dearpygui as dpg
+        from planefx.editor.ui import fields
         if app_data is not None:
             dpg.set_value(item, app_data)
         cb = dpg.get_item_callback(item)
         assert cb is not None, f"item {item!r} has no callback"
         self.app.run_jobs([[cb, item, app_data, dpg.get_item_user_data(item)]])
+        if item in fields.active_tags():
+            self.app.run_jobs([[lambda s, a: fields.committed(a), None, item]])
+
+    def xdo(self, *args, steps: int = 4) -> None:
+        """Real X input (xdotool) on the editor's display, then a few turns of the loop."""
+        import subprocess
+        subprocess.run(["xdotool", *args], env={**os.environ, "DISPLAY": self.display},
+                       check=True)
+        for _ in range(steps):
+            self.app.wake()
+            self.app.step()
+
+    def until(self, condition, timeout: float = 30.0, what: str = "the condition") -> None:
+        """Step the loop until ``condition()`` holds (X events reach Dear PyGui over several
+        frames: it takes typed characters a few per frame)."""
+        import time
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                raise AssertionError(f"timed out waiting for {what}")
+            self.app.wake()
+            self.app.step()
+
+    def type_into(self, tag, text: str) -> None:
+        """Click field ``tag`` and type ``text`` with real key events, until it holds it."""
+        import dearpygui.dearpygui as dpg
+        self.xdo("mousemove", *map(str, self.item_xy(tag)), "click", "1")
+        self.until(lambda: dpg.is_item_active(tag), what=f"{tag} to be active")
+        self.xdo("type", "--delay", "20", text)
+        self.until(lambda: str(dpg.get_value(tag)).endswith(text),
+                   what=f"{text!r} in {tag}")
+
+    def screen_xy(self, pos_px) -> tuple[int, int]:
+        """The screen pixel of viewport-render pixel ``pos_px``."""
+        x, y, w, h = self.viewport_rect()
+        rw, rh = self.app.state.view.size_px
+        return int(round(x + pos_px[0] * w / rw)), int(round(y + pos_px[1] * h / rh))
+
+    def item_xy(self, tag, dx: float = 0.5, dy: float = 0.5) -> tuple[int, int]:
+        """The screen pixel at (dx, dy) of item ``tag``'s rectangle (fractions)."""
+        import dearpygui.dearpygui as dpg
+        x, y = dpg.get_item_rect_min(tag)
+        w, h = dpg.get_item_rect_size(tag)
+        return int(x + dx * w), int(y + dy * h)
+
+
+#: overlays the ``editor`` fixture switches off (the light handles stay: tests allow for them)
+OVERLAYS_OFF = ("grid", "axes", "outline", "gizmo")
 
 
 @pytest.fixture(scope="module")
@@ -123,6 +173,8 @@ def editor(display, tmp_path_factory):
     shutil.copy(ROOT / "projects" / "showcase.json", project)
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     state = make_state(project, RecentFiles(path=work / "recent.json"))
+    for which in OVERLAYS_OFF:  # the pixels are compared with the reference renderer's
+        setattr(state.view, f"show_{which}", False)
     app = EditorApp(state, size=(1280, 800)).setup()
     drv = Driver(app, display)
     drv.work = work

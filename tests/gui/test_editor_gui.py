@@ -242,9 +242,15 @@ def test_an_invalid_project_opens_to_a_message_not_a_crash(editor):
     bad = editor.work / "bad.json"
     bad.write_text('{"format": "planefx-project", "version": 1, "camera": {"eye": [0, 0, 1],'
                    ' "target": [0, 0, 1]}, "objects": []}')
-    app.run_jobs([[dpg.get_item_callback(tags.OPEN_DIALOG), tags.OPEN_DIALOG,
-                   {"file_path_name": str(bad)}, None]])
+    editor.xdo("key", "ctrl+o")  # real keys: the open dialog, then the typed path
     editor.settle()
+    assert dpg.is_item_shown(tags.FILE_DIALOG)
+    assert app.state.file_dialog.folder == editor.work.resolve()  # the project's folder
+    editor.type_into(tags.FILE_PATH, str(bad))
+    editor.xdo("key", "Return")
+    editor.until(lambda: app.state.messages, what="the message")
+    editor.settle()
+    assert not dpg.is_item_shown(tags.FILE_DIALOG)
     assert dpg.is_item_shown(tags.MESSAGE_WINDOW)
     assert dpg.get_value(tags.MESSAGE_TEXT) == (
         f"{bad}: $.camera.target: must differ from camera.eye (zero-length view direction)")
