@@ -38,7 +38,7 @@ from .viewport import (OVERLAY_PASSES, ViewportImage, available_size, draw_overl
 
 LEFT_W, RIGHT_W, STATUS_H = 290, 320, 26
 #: the viewport keeps at least this share of the window's width (and MIN_VIEW_PX)
-MIN_VIEW_SHARE, MIN_VIEW_PX, MIN_PANEL_PX = 0.5, 320, 150
+MIN_VIEW_SHARE, MIN_VIEW_PX, MIN_PANEL_PX = 0.5, 320, 120
 
 
 def panel_widths(window_w: int) -> tuple[int, int]:
@@ -357,8 +357,13 @@ def make_state(project_path: Path | None, recent: RecentFiles | None = None) -> 
 
 def run(project_path: Path | None = None) -> int:
     """Open the editor on ``project_path`` (None: the bundled showcase); returns the exit
-    code when the window closes."""
-    app = EditorApp(make_state(project_path))
+    code when the window closes. A project that does not load opens a new project with the
+    loader's one line in a message, and the line is printed on stderr too (the terminal that
+    started the editor)."""
+    state = make_state(project_path)
+    for message in state.messages:
+        print(message, file=sys.stderr)
+    app = EditorApp(state)
     try:
         app.setup()
     except Exception as e:

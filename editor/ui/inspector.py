@@ -124,7 +124,8 @@ def _scene(state: AppState) -> None:
 
 
 def _put(tag: str, value) -> None:
-    if dpg.does_item_exist(tag):
+    """Show ``value`` in field ``tag``, unless the user is typing into or dragging it."""
+    if dpg.does_item_exist(tag) and not dpg.is_item_active(tag):
         if isinstance(value, float):
             value += 0.0  # never show -0.000
         elif isinstance(value, list):

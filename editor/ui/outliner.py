@@ -34,7 +34,7 @@ def build_toolbar(state: AppState, parent) -> None:
         add = dpg.add_button(label="Add...")
         with dpg.popup(add, mousebutton=dpg.mvMouseButton_Left, tag=tags.OUTLINER_ADD_POPUP):
             menus.add_items(state)
-        dpg.add_button(label="Import...",
+        dpg.add_button(label="Import...", tag=tags.OUTLINER_IMPORT,
                        callback=lambda: actions.request_dialog(state, "import"))
         dpg.add_button(label="Dup", callback=lambda: actions.duplicate_selected(state))
         dpg.add_button(label="Del", callback=lambda: actions.delete_selected(state))

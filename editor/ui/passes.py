@@ -143,7 +143,8 @@ def sync(state: AppState) -> None:
             value = str(value)
         elif kind == "vector":
             value = list(value)
-        dpg.set_value(tags.setting(name, k), value)
+        if not dpg.is_item_active(tags.setting(name, k)):  # not while typed into / dragged
+            dpg.set_value(tags.setting(name, k), value)
     fields.sync_errors(state)
 
 

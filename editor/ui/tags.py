@@ -47,6 +47,7 @@ def menu_gizmo(mode: str) -> str:
 # outliner
 OUTLINER = "outliner"
 OUTLINER_ADD_POPUP = "outliner_add_popup"
+OUTLINER_IMPORT = "outliner_import"
 
 # inspector: one tag per field of ui.fields.INSPECTOR
 

@@ -150,7 +150,11 @@ class Driver:
     def item_xy(self, tag, dx: float = 0.5, dy: float = 0.5) -> tuple[int, int]:
         """The screen pixel at (dx, dy) of item ``tag``'s rectangle (fractions)."""
         import dearpygui.dearpygui as dpg
-        x, y = dpg.get_item_rect_min(tag)
+        state = dpg.get_item_state(tag)
+        if "rect_min" not in state:  # a menu of the menu bar: its label's position
+            x, y = state["pos"]
+            return int(x + 12), int(y + 9)
+        x, y = state["rect_min"]
         w, h = dpg.get_item_rect_size(tag)
         return int(x + dx * w), int(y + dy * h)
 
@@ -159,9 +163,9 @@ class Driver:
 OVERLAYS_OFF = ("grid", "axes", "outline", "gizmo")
 
 
-@pytest.fixture(scope="module")
-def editor(display, tmp_path_factory):
-    """The editor on a copy of the showcase (so saving never touches the repository)."""
+def _open_editor(display, tmp_path_factory, overlays_off=()):
+    """An editor window on a copy of the showcase (so saving never touches the repository),
+    settled; the given overlays switched off."""
     from planefx.editor.app import EditorApp, make_state
     from planefx.editor.state import RecentFiles
     if _egl_context_current():
@@ -173,13 +177,31 @@ def editor(display, tmp_path_factory):
     shutil.copy(ROOT / "projects" / "showcase.json", project)
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     state = make_state(project, RecentFiles(path=work / "recent.json"))
-    for which in OVERLAYS_OFF:  # the pixels are compared with the reference renderer's
+    for which in overlays_off:
         setattr(state.view, f"show_{which}", False)
     app = EditorApp(state, size=(1280, 800)).setup()
     drv = Driver(app, display)
     drv.work = work
     drv.settle()
+    return drv
+
+
+@pytest.fixture(scope="module")
+def editor(display, tmp_path_factory):
+    """The editor with the overlays that the reference renderer does not draw switched off
+    (:data:`OVERLAYS_OFF`: its pixels are compared with the reference's)."""
+    drv = _open_editor(display, tmp_path_factory, OVERLAYS_OFF)
     try:
         yield drv
     finally:
-        app.close()
+        drv.app.close()
+
+
+@pytest.fixture(scope="module")
+def live_editor(display, tmp_path_factory):
+    """The editor as a user gets it: every overlay on (grid, axes, outline, gizmo)."""
+    drv = _open_editor(display, tmp_path_factory)
+    try:
+        yield drv
+    finally:
+        drv.app.close()
