@@ -6,20 +6,35 @@ The nearest surface the ray meets is picked, transparent ones included (what the
 first), except surfaces of alpha 0. A ray that meets a mirror on its front side follows the
 reflection (as many bounces as ``passes.reflection.bounces``), so clicking an object seen in a
 mirror picks the real object; where the reflection shows nothing, or the mirror is opaque
-(alpha 1) or seen from behind, the mirror itself is picked. ``benchmarks/bench_pick.py``
-measures this against an ID render (docs/editor.md, "Picking").
+(alpha 1) or seen from behind, the mirror itself is picked. The triangle structure is kept
+while the objects stay as they are (clicks between edits cost the cast only).
+``benchmarks/bench_pick.py`` measures this against an ID render (docs/editor.md, "Picking").
 """
 from __future__ import annotations
+
+import copy
 
 import numpy as np
 
 from planefx.passes import frame as fr
 from planefx.reference.accel import Geometry
 
+from ..build import camera_of
 from ..scene import Project
 from ..state import AppState
 from .edits import select
 from .passes import render_frame
+
+_built: list = []  # [(objects and settings it was built from, frame, geometry)]
+
+
+def _scene(project: Project):
+    """(frame, geometry) of ``project``'s objects, rebuilt only when they changed."""
+    key = (project.objects, project.passes.reflection, project.base_dir)
+    if not _built or _built[0][0] != key:
+        frame = render_frame(project, (16, 16))
+        _built[:] = [(copy.deepcopy(key), frame, Geometry(frame.items, frame.scene_size))]
+    return _built[0][1], _built[0][2]
 
 __all__ = ["pixel_ray", "pick", "click_select"]
 
@@ -58,12 +73,11 @@ def _hit(geom: Geometry, frame: fr.Frame, o, d, candidates, plane: fr.Plane | No
 def pick(project: Project, size_px, pos_px) -> str | None:
     """The name of the object seen at ``pos_px`` in a viewport of ``size_px`` (None: the
     background). See the module docstring."""
-    frame = render_frame(project, size_px)
+    frame, geom = _scene(project)
     items = frame.items
     if not items:
         return None
-    geom = Geometry(items, frame.scene_size)
-    o, d = pixel_ray(frame.camera, pos_px)
+    o, d = pixel_ray(camera_of(project.camera, size_px), pos_px)
     candidates = [k for k, it in enumerate(items) if it.alpha > 0.0 or it.mirror]
     reflect = frame.passes.reflection
     bounces = int(reflect.bounces) if reflect.enabled else 0
