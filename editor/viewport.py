@@ -22,10 +22,13 @@ its window has.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import dearpygui.dearpygui as dpg
 import numpy as np
 
+from planefx.passes.base import intersect_rects
+from planefx.passes.frame import box_corners
 from planefx.passes.grid import GridPass
 
 from . import actions
@@ -39,7 +42,7 @@ __all__ = ["ViewportImage", "available_size", "draw_overlay", "overlay_passes",
 #: the editor's own passes (not listed in the pass panel)
 OVERLAY_PASSES = ("grid", "selection")
 SELECTION_COLOR = (1.0, 0.55, 0.1)
-GRID_LINES = 12
+GRID_LINES = 8
 
 _SCALE = np.float32(1.0 / 255.0)
 NEW_TEXTURE_FRAMES = 4
@@ -102,15 +105,31 @@ def available_size(window_px: tuple[int, int], *, min_px: int = 16) -> tuple[int
     return max(min_px, int(w)), max(min_px, int(h))
 
 
+def _scissored_draw(base):
+    """``base``'s draw confined to the selection's screen rectangle (its bounding box's, grown
+    by the ring's width): the outline plugin clears its stencil bit with a full-screen fill,
+    which on llvmpipe with 4x MSAA costs as much as the rest of the outline."""
+    def draw(self, rc, frame, view):
+        items = [it for it in frame.items if it.name in self.settings_in(frame)["objects"]]
+        rect = view.screen_rect(box_corners(items)[..., :3].reshape(-1, 3)) if items else None
+        if rect is not None:
+            r = int(self.settings_in(frame)["width_px"]) + 2
+            rect = intersect_rects(view.scissor, (rect[0] - r, rect[1] - r, rect[2] + 2 * r,
+                                                  rect[3] + 2 * r))
+            base.draw(self, rc, frame, replace(view, scissor=rect))
+    return draw
+
+
 def overlay_passes() -> list:
     """The grid and selection-outline passes for the viewport's render thread (the outline
-    only when the bundled outline plugin is installed)."""
+    only when the bundled outline plugin is installed: its pass, under the name
+    ``selection``, drawn only around the selection)."""
     out = [GridPass()]
     reg = actions.plugin_registry()
     if "outline" in reg:
         base = reg["outline"].cls
         cls = type("SelectionOutline", (base,), {
-            "name": "selection", "__module__": base.__module__,
+            "name": "selection", "__module__": base.__module__, "draw": _scissored_draw(base),
             "__doc__": "The editor's selection outline: the outline plugin under another name."})
         out.append(cls())
     return out
