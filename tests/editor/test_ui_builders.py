@@ -197,3 +197,17 @@ def test_the_export_form_starts_at_the_viewport_s_size(ui):
     actions.request_dialog(ui, "export")
     dialogs.present(ui)
     assert dpg.get_value(tags.EXPORT_SIZE)[:2] == [638, 735]
+
+
+def test_computed_values_never_show_minus_zero(ui):
+    import math
+    actions.set_mirror_plane(ui, "mirror", normal=(0.0, 0.0, 1.0))
+    actions.set_receiver_plane(ui, "floor", d=0.0)
+    for name, tag in (("mirror", tags.INSP_MIRROR_V), ("mirror", tags.INSP_MIRROR_P),
+                      ("floor", tags.INSP_RECEIVER_N)):
+        ui.selection = Selection("object", name)
+        inspector.build(ui)
+        shown = dpg.get_value(tag)[:3]
+        assert all(math.copysign(1.0, v) > 0 for v in shown if v == 0.0), (tag, shown)
+        assert all(v == 0.0 or abs(v) > 1e-9 for v in shown), (tag, shown)
+    assert math.copysign(1.0, dpg.get_value(tags.INSP_RECEIVER_D)) > 0

@@ -163,45 +163,55 @@ class Driver:
 OVERLAYS_OFF = ("grid", "axes", "outline", "gizmo")
 
 
-def _open_editor(display, tmp_path_factory, overlays_off=()):
-    """An editor window on a copy of the showcase (so saving never touches the repository),
-    settled; the given overlays switched off."""
+@pytest.fixture(scope="session")
+def _window(display, tmp_path_factory):
+    """One editor window for the whole run (Dear PyGui does not survive a second context in
+    one process reliably: a new one crashed in its first frames now and then)."""
     from planefx.editor.app import EditorApp, make_state
     from planefx.editor.state import RecentFiles
     if _egl_context_current():
         pytest.fail("an EGL context is current in this thread, so Dear PyGui's GLX context "
                     "cannot be: run the GUI tests before GL tests (tests/gui/conftest.py "
                     "orders them first) or in their own pytest process")
+    work = tmp_path_factory.mktemp("gui-start")
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    state = make_state(ROOT / "projects" / "showcase.json",
+                       RecentFiles(path=work / "recent.json"))
+    app = EditorApp(state, size=(1280, 800)).setup()
+    try:
+        yield Driver(app, display)
+    finally:
+        app.close()
+
+
+def _open_editor(drv, tmp_path_factory, overlays_off=()):
+    """The window on a fresh copy of the showcase (so saving never touches the repository),
+    nothing selected, no history, the given overlays switched off, settled."""
+    from planefx.editor import actions
+    from planefx.editor.state import ViewState
     work = tmp_path_factory.mktemp("gui")
     project = work / "showcase.json"
     shutil.copy(ROOT / "projects" / "showcase.json", project)
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    state = make_state(project, RecentFiles(path=work / "recent.json"))
-    for which in overlays_off:
-        setattr(state.view, f"show_{which}", False)
-    app = EditorApp(state, size=(1280, 800)).setup()
-    drv = Driver(app, display)
+    st = drv.app.state
+    assert actions.open_project(st, project)
+    st.messages.clear()
+    fresh = ViewState()
+    for which in ("light_handles", "grid", "axes", "outline", "gizmo"):
+        setattr(st.view, f"show_{which}", which not in overlays_off)
+    st.view.gizmo_mode, st.view.nav_scale = fresh.gizmo_mode, fresh.nav_scale
     drv.work = work
     drv.settle()
     return drv
 
 
 @pytest.fixture(scope="module")
-def editor(display, tmp_path_factory):
+def editor(_window, tmp_path_factory):
     """The editor with the overlays that the reference renderer does not draw switched off
     (:data:`OVERLAYS_OFF`: its pixels are compared with the reference's)."""
-    drv = _open_editor(display, tmp_path_factory, OVERLAYS_OFF)
-    try:
-        yield drv
-    finally:
-        drv.app.close()
+    return _open_editor(_window, tmp_path_factory, OVERLAYS_OFF)
 
 
 @pytest.fixture(scope="module")
-def live_editor(display, tmp_path_factory):
+def live_editor(_window, tmp_path_factory):
     """The editor as a user gets it: every overlay on (grid, axes, outline, gizmo)."""
-    drv = _open_editor(display, tmp_path_factory)
-    try:
-        yield drv
-    finally:
-        drv.app.close()
+    return _open_editor(_window, tmp_path_factory)

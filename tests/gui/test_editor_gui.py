@@ -1,7 +1,7 @@
 """The editor in a real Dear PyGui window (Xvfb when there is no display): the showcase on
 screen, edits through the real widgets' callbacks, and the viewport pixels read back from
-xwd screenshots compared with the CPU reference renderer. Screenshots: artifacts/gui/;
-``PLANEFX_DOCS_SCREENSHOT=1`` also writes docs/img/editor.png."""
+xwd screenshots compared with the CPU reference renderer (the overlays the reference does not
+draw are off here: see test_interaction_gui.py for them). Screenshots: artifacts/gui/."""
 from __future__ import annotations
 
 import json
@@ -62,9 +62,6 @@ def test_alpha_edited_in_the_inspector_changes_the_pixels_as_equation_1_says(edi
     _select(editor, "object", "glass")
     assert dpg.does_item_exist(tags.INSP_ALPHA) and dpg.get_value(tags.INSP_ALPHA) == pytest.approx(0.4)
     screen, before = editor.shot("02_glass_selected")
-    if os.environ.get("PLANEFX_DOCS_SCREENSHOT"):  # refresh the README's picture
-        from PIL import Image
-        Image.fromarray(screen).save(ROOT / "docs" / "img" / "editor.png", optimize=True)
     _, ref_before = _reference(app)
     editor.click(tags.INSP_ALPHA, 0.85)
     assert app.state.project.object("glass").material.alpha == 0.85

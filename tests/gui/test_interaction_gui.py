@@ -2,7 +2,8 @@
 (xdotool), checked on the screen's pixels (xwd) and in the model: click to select (the
 outline shows), drag the gizmo, Delete, Ctrl+Z; typing into fields (nothing applied until
 Enter, refusals inline, one undo step per value); importing a mesh by a typed absolute path;
-menus and keys; a small window; the pass panel. Screenshots: artifacts/gui/."""
+menus and keys; a small window; the pass panel. Screenshots: artifacts/gui/;
+``PLANEFX_DOCS_SCREENSHOT=1`` also writes the README's picture, docs/img/editor.png."""
 from __future__ import annotations
 
 import os
@@ -349,3 +350,48 @@ def test_the_grid_and_axes_are_drawn_and_can_be_switched_off(live_editor):
     actions.set_overlay(st, "axes", True)
     drv.settle()
     assert fields.tooltip_text(fields.INSPECTOR["alpha"])
+
+
+def test_the_readme_picture(live_editor):
+    """The glass clicked in the viewport: outline, gizmo, grid, axes, its inspector, the pass
+    panel with its plot."""
+    drv, st = live_editor, live_editor.app.state
+    actions.select(st, None)
+    drv.settle()
+    glass = st.project.object("glass").transform.translation
+    _click_viewport(drv, _px(drv, (glass[0], glass[1] + 0.6, glass[2])))
+    assert st.selection == Selection("object", "glass")
+    drv.xdo("mousemove", *map(str, drv.screen_xy((st.view.size_px[0] - 30, 30))))
+    drv.settle()
+    screen, view = drv.shot("44_readme")
+    assert _orange(view).sum() > 300
+    if os.environ.get("PLANEFX_DOCS_SCREENSHOT"):
+        from PIL import Image
+        Image.fromarray(screen).save(Path(__file__).resolve().parents[2] / "docs" / "img" /
+                                     "editor.png", optimize=True)
+
+
+def test_edit_on_a_bad_project_says_why_in_the_terminal(live_editor, tmp_path):
+    import subprocess
+    import sys
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "planefx-project", "version": 1, "camera": {"eye": [0, 0, 1],'
+                   ' "target": [0, 0, 1]}, "objects": []}')
+    root = Path(__file__).resolve().parents[2]
+    proc = subprocess.Popen([sys.executable, "-m", "planefx", "edit", str(bad)], cwd=root,
+                            env={**os.environ, "DISPLAY": live_editor.display,
+                                 "PYTHONPATH": str(root)},
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        import select
+        ready, _, _ = select.select([proc.stderr], [], [], 90)
+        line = proc.stderr.readline().strip() if ready else ""
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    assert line == (f"{bad}: $.camera.target: must differ from camera.eye "
+                    "(zero-length view direction)")
