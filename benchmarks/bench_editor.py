@@ -5,13 +5,19 @@ nothing changes.
 
 The orbit is driven through the same :class:`editor.ui.navigation.Navigator` the mouse
 handlers call, by a simulated mouse that moves 240 px/s and reports at 60 Hz (the GUI loop
-is woken at 60 Hz, as mouse events would). Measured twice: with the editor's default
-reduced resolution while dragging (``nav_scale``), and with full-resolution frames only.
+is woken at 60 Hz, as mouse events would). Measured with the editor's default reduced
+resolution while dragging (``nav_scale``) and with full-resolution frames only, each in two
+set-ups, in rotated blocks in one run: ``bare`` (no overlays, nothing selected: the editor
+before the viewport overlays) and ``editor`` (as shipped: grid, orientation axes, an object
+selected with its outline and gizmo). The ratio editor/bare is the overlays' cost.
+
+Aims (:data:`AIMS`): with the overlays the default orbit keeps 0.9 of the bare frame rate,
+and an idle editor renders nothing and uses under 2 % of one core.
 
 Idle CPU: the real loop (``wait_for_input``) runs for a few seconds with no input; CPU time
 of the whole process (all threads: GUI, render, llvmpipe) from ``resource.getrusage``.
 
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_editor.py [--seconds 5] [--json out.json]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_editor.py [--seconds 1.5] [--rounds 3] [--json out.json]
 
 Starts its own Xvfb (1920x1080) unless $DISPLAY answers.
 """
@@ -67,10 +73,32 @@ def _fit_view(app):
     raise RuntimeError(f"could not make the viewport {VIEW}, got {app.image.display_px}")
 
 
-def orbit_fps(app, seconds: float, nav_scale: float) -> dict:
-    """Frames shown per second while a simulated mouse drags across the viewport."""
+def _setup(app, variant: str) -> None:
+    """``bare``: no overlays, nothing selected; ``editor``: every overlay, the crate selected."""
+    from planefx.editor import actions
+    st = app.state
+    for which in ("grid", "axes", "outline", "gizmo"):
+        setattr(st.view, f"show_{which}", variant == "editor")
+    actions.select(st, *(("object", "crate") if variant == "editor" else (None,)))
+
+
+def _press_point(app):
+    """Where the simulated drag starts: the viewport's middle, or nearby off the gizmo."""
+    from planefx.editor.ui import gizmo, navigation
+    st = app.state
+    w, h = st.view.size_px
+    hs = navigation.gizmo_handles(st, st.view.size_px)
+    for dy in (0.5, 0.8, 0.2, 0.9):
+        if gizmo.hit(hs, (w / 4, h * dy)) is None:
+            return w / 4, h * dy
+    return w / 4, h / 2
+
+
+def orbit_block(app, seconds: float, nav_scale: float, variant: str) -> tuple[int, float, list]:
+    """(frames shown, seconds, render ms of each) while a simulated mouse drags."""
     st = app.state
     st.view.nav_scale = nav_scale
+    _setup(app, variant)
     _settle(app)
     stop = threading.Event()
 
@@ -79,15 +107,15 @@ def orbit_fps(app, seconds: float, nav_scale: float) -> dict:
             app.wake()
 
     ticker = threading.Thread(target=mouse, daemon=True)
-    w, h = st.view.size_px
-    app.nav.press("left", (w / 2, h / 2))
-    shown0, rendered0 = app.frames_shown, app.thread.frames_rendered
+    x0, y0 = _press_point(app)
+    app.nav.press("left", (x0, y0))
+    shown0 = app.frames_shown
     ms = []
     t0 = time.perf_counter()
     ticker.start()
     try:
         while (now := time.perf_counter()) - t0 < seconds:
-            app.nav.move((w / 2 + 240.0 * (now - t0), h / 2))
+            app.nav.move((x0 + 240.0 * (now - t0), y0))
             before = app.frames_shown
             app.step()
             if app.frames_shown > before:
@@ -98,15 +126,28 @@ def orbit_fps(app, seconds: float, nav_scale: float) -> dict:
     elapsed = time.perf_counter() - t0
     app.nav.release()
     _settle(app)
-    shown = app.frames_shown - shown0
-    sizes = app.render_size()
-    return {"nav_scale": nav_scale, "seconds": round(elapsed, 2), "frames_shown": shown,
-            "fps": round(shown / elapsed, 2),
-            "frames_rendered": app.thread.frames_rendered - rendered0,
-            "render_ms_median": round(sorted(ms)[len(ms) // 2], 1) if ms else None,
-            "render_size_while_dragging": [max(16, round(VIEW[0] * nav_scale)),
-                                           max(16, round(VIEW[1] * nav_scale))],
-            "full_size": list(sizes)}
+    return app.frames_shown - shown0, elapsed, ms
+
+
+def orbit_fps(app, seconds: float, rounds: int, nav_scale: float) -> dict:
+    """Frame rates of both set-ups in rotated blocks of ``seconds``, ``rounds`` each."""
+    names = ["bare", "editor"]
+    acc = {n: [0, 0.0, []] for n in names}
+    for r in range(rounds):
+        for name in names[r % 2:] + names[:r % 2]:
+            shown, elapsed, ms = orbit_block(app, seconds, nav_scale, name)
+            acc[name][0] += shown
+            acc[name][1] += elapsed
+            acc[name][2] += ms
+    out = {"nav_scale": nav_scale,
+           "render_size_while_dragging": [max(16, round(VIEW[0] * nav_scale)),
+                                          max(16, round(VIEW[1] * nav_scale))]}
+    for name, (shown, elapsed, ms) in acc.items():
+        out[name] = {"fps": round(shown / elapsed, 2), "frames_shown": shown,
+                     "seconds": round(elapsed, 2),
+                     "render_ms_median": round(sorted(ms)[len(ms) // 2], 1) if ms else None}
+    out["ratio_editor_to_bare"] = round(out["editor"]["fps"] / max(out["bare"]["fps"], 1e-9), 3)
+    return out
 
 
 def idle_cpu(app, seconds: float) -> dict:
@@ -127,9 +168,13 @@ def idle_cpu(app, seconds: float) -> dict:
             "frames_rendered": app.thread.frames_rendered - rendered}
 
 
+AIMS = {"overlay_fps_ratio_min": 0.9, "idle_cpu_percent_max": 2.0, "idle_frames_max": 0}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--seconds", type=float, default=1.5, help="length of one block")
+    ap.add_argument("--rounds", type=int, default=3, help="blocks of each set-up")
     ap.add_argument("--project", default=str(ROOT / "projects" / "showcase.json"))
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
@@ -140,27 +185,36 @@ def main(argv=None) -> int:
         os.environ["DISPLAY"] = server.display
     from planefx.editor.app import EditorApp, make_state
     from planefx.editor.state import RecentFiles
+    load0 = os.getloadavg()
     try:
         state = make_state(Path(args.project), RecentFiles(path=None))
         app = EditorApp(state, size=(1602, 605), samples=4).setup()
         try:
             _fit_view(app)
             out = {"project": args.project, "viewport": list(VIEW), "msaa": 4,
-                   "cpus": os.cpu_count(),
-                   "renderer": "llvmpipe (Mesa)",
-                   "orbit_default": orbit_fps(app, args.seconds, state.view.nav_scale),
-                   "orbit_full_resolution": orbit_fps(app, args.seconds, 1.0),
-                   "idle": idle_cpu(app, max(3.0, args.seconds))}
+                   "cpus": os.cpu_count(), "renderer": "llvmpipe (Mesa)",
+                   "load_average_before": [round(x, 2) for x in load0],
+                   "orbit_default": orbit_fps(app, args.seconds, args.rounds,
+                                              state.view.nav_scale),
+                   "orbit_full_resolution": orbit_fps(app, args.seconds, args.rounds, 1.0)}
+            _setup(app, "editor")
+            out["idle"] = idle_cpu(app, max(3.0, 2 * args.seconds))
         finally:
             app.close()
     finally:
         if server is not None:
             server.stop()
+    out["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
+    out["aims"] = AIMS
+    out["aims_met"] = (out["orbit_default"]["ratio_editor_to_bare"]
+                       >= AIMS["overlay_fps_ratio_min"]
+                       and out["idle"]["cpu_percent_of_one_core"] <= AIMS["idle_cpu_percent_max"]
+                       and out["idle"]["frames_rendered"] <= AIMS["idle_frames_max"])
     text = json.dumps(out, indent=2)
     print(text)
     if args.json:
         Path(args.json).write_text(text + "\n")
-    return 0
+    return 0 if out["aims_met"] else 1
 
 
 if __name__ == "__main__":

@@ -108,4 +108,7 @@ def click_select(state: AppState, pos_px, *, add: bool = False) -> str | None:
         select(state, "object", name, add=add)
     elif not add:
         select(state, None)
+    n = len(state.selection.objects)
+    state.status = (f"selected {name}" if name is not None and n == 1 else
+                    f"{n} objects selected" if n else "nothing selected")
     return name
