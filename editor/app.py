@@ -196,7 +196,8 @@ class EditorApp:
         return bool(jobs)
 
     def _follow_size(self) -> bool:
-        panels = panel_widths(dpg.get_viewport_client_width())
+        client_w = dpg.get_viewport_client_width()
+        panels = panel_widths(client_w) if client_w > 0 else self.panels
         if panels != self.panels:
             self.panels = left, right = panels
             dpg.configure_item(tags.LEFT_PANEL, width=max(left, 1), show=left > 0)

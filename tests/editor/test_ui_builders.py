@@ -211,3 +211,13 @@ def test_computed_values_never_show_minus_zero(ui):
         assert all(math.copysign(1.0, v) > 0 for v in shown if v == 0.0), (tag, shown)
         assert all(v == 0.0 or abs(v) > 1e-9 for v in shown), (tag, shown)
     assert math.copysign(1.0, dpg.get_value(tags.INSP_RECEIVER_D)) > 0
+
+
+def test_side_panels_give_way_to_the_viewport_in_a_small_window():
+    from planefx.editor.app import LEFT_W, RIGHT_W, panel_widths
+    assert panel_widths(1280) == (LEFT_W, RIGHT_W)
+    for w in (1000, 800, 640, 500, 420, 300):
+        left, right = panel_widths(w)
+        assert w - 32 - left - right >= min(w - 32, max((w - 32) // 2, 320)) - 1, w
+        assert right == 0 or left == LEFT_W  # the pass panel goes first
+    assert panel_widths(500)[0] > 0 and panel_widths(300) == (0, 0)

@@ -163,10 +163,26 @@ class Driver:
 OVERLAYS_OFF = ("grid", "axes", "outline", "gizmo")
 
 
+_shared: list = []  # the one window (a Driver), while it is open
+
+
+def _close_window() -> None:
+    while _shared:
+        _shared.pop().app.close()
+
+
+def pytest_runtest_teardown(item, nextitem):
+    """Close the shared window after the last GUI test, before the window-less builder tests
+    make Dear PyGui contexts of their own (a fixture of this folder would live to the end of
+    the session: the folder is no package)."""
+    if nextitem is None or HERE not in Path(str(nextitem.path)).resolve().parents:
+        _close_window()
+
+
 @pytest.fixture(scope="session")
 def _window(display, tmp_path_factory):
-    """One editor window for the whole run (Dear PyGui does not survive a second context in
-    one process reliably: a new one crashed in its first frames now and then)."""
+    """One editor window for all the GUI tests (Dear PyGui does not survive a second context
+    in one process reliably: a new one crashed in its first frames now and then)."""
     from planefx.editor.app import EditorApp, make_state
     from planefx.editor.state import RecentFiles
     if _egl_context_current():
@@ -178,10 +194,11 @@ def _window(display, tmp_path_factory):
     state = make_state(ROOT / "projects" / "showcase.json",
                        RecentFiles(path=work / "recent.json"))
     app = EditorApp(state, size=(1280, 800)).setup()
+    _shared.append(Driver(app, display))
     try:
-        yield Driver(app, display)
+        yield _shared[0]
     finally:
-        app.close()
+        _close_window()
 
 
 def _open_editor(drv, tmp_path_factory, overlays_off=()):
