@@ -11,39 +11,66 @@ from outside, with unit per-corner normals:
   side normals normalize(x, 0, z), cap normals the face normal.
 - ``torus``: ``trimesh.creation.torus`` rotated the same way (ring in local XZ); normals
   normalize(p - c), c the nearest point of the ring's centre circle.
-- a file: ``trimesh.load(path, force="mesh")`` relative to the project directory;
-  trimesh's ``vertex_normals``.
+- a file: one of :data:`MESH_FORMATS`, read with :func:`editor.inputs.read_bounded` (a
+  regular file, at most the ``mesh_bytes`` budget) and given to
+  ``trimesh.load(..., force="mesh")`` as bytes, so it cannot pull in other files (an OBJ's
+  material library, a glTF's buffers); trimesh's ``vertex_normals``. NaN or infinite
+  coordinates, faces naming vertices that are not there and meshes over the
+  ``mesh_triangles`` budget are refused before trimesh processes the mesh; trimesh's own
+  messages are not repeated (they can quote the file).
+
+Every mesh is checked once built: triangles of zero area are dropped, and a mesh with none
+left is refused (a primitive too small to have area, a file of degenerate faces). Warnings of
+numpy and trimesh about such meshes are silenced: the refusal says what is wrong.
 
 Built meshes are cached by content (:attr:`Mesh.key`): building the same spec twice returns the
-same object, so GPU buffers can be shared.
+same object while anything still uses it (a frame, an item), so GPU buffers can be shared. The
+cache holds the meshes nothing uses any more only within a small budget of triangles
+(:data:`RECENT_TRIANGLES`, the latest first): an editor whose edits make a new mesh each time
+keeps a bounded amount of memory.
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import json
-import os
+import warnings
+import weakref
 from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
 
 from planefx.passes.frame import Mesh
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.math3d import DegenerateError
+from planefx.passes.validate import quote
 
-from .scene import PRIMITIVES, MeshSpec
+from .inputs import InputFileError, mesh_path, read_bounded
+from .scene import MAX_MAGNITUDE, PRIMITIVES, MeshSpec, primitive_triangles
 
 __all__ = ["MeshLoadError", "build_mesh", "mesh_key", "mesh_plane", "plane_deviation",
-           "fit_deviation", "is_planar", "clear_cache", "PLANAR_TOLERANCE"]
+           "fit_deviation", "is_planar", "clear_cache", "held", "PLANAR_TOLERANCE",
+           "MESH_FORMATS", "RECENT_TRIANGLES"]
 
 #: Planar means every vertex within this fraction of the bounding-box diagonal from the plane.
 PLANAR_TOLERANCE = 1e-6
+#: Mesh file formats read (by the file's suffix); archives and formats that refer to other
+#: files are not.
+MESH_FORMATS = ("obj", "stl", "ply", "off", "glb")
+#: Triangles of unused meshes the cache keeps (about 72 MB), the most recently used first.
+RECENT_TRIANGLES = 500_000
 
-_CACHE_SIZE = 1024
-_cache: OrderedDict[str, Mesh] = OrderedDict()
-_plane_cache: dict[str, tuple[np.ndarray, float]] = {}
+_cache: "weakref.WeakValueDictionary[str, Mesh]" = weakref.WeakValueDictionary()
+_recent: OrderedDict[str, Mesh] = OrderedDict()
+_holds: list[list[Mesh]] = []
+_plane_cache: "weakref.WeakKeyDictionary[Mesh, tuple[np.ndarray, float]]" = (
+    weakref.WeakKeyDictionary())
 
 
 class MeshLoadError(ValueError):
-    """A mesh file is missing or trimesh cannot load it; ``reason`` says which, in words."""
+    """A mesh cannot be built: a file missing, unreadable or refused, a mesh over budget or
+    with no area; ``reason`` says which, in words."""
 
     def __init__(self, reason: str):
         super().__init__(reason)
@@ -52,7 +79,32 @@ class MeshLoadError(ValueError):
 
 def clear_cache() -> None:
     _cache.clear()
+    _recent.clear()
     _plane_cache.clear()
+
+
+@contextlib.contextmanager
+def held():
+    """Keep every mesh built inside the block alive until it ends (so loading a project and
+    then building its frame builds each mesh once, however large)."""
+    hold: list[Mesh] = []
+    _holds.append(hold)
+    try:
+        yield hold
+    finally:
+        _holds.remove(hold)
+
+
+def _remember(mesh: Mesh) -> None:
+    _cache[mesh.key] = mesh
+    _recent[mesh.key] = mesh
+    _recent.move_to_end(mesh.key)
+    for hold in _holds:
+        hold.append(mesh)
+    total = sum(m.triangle_count for m in _recent.values())
+    while total > RECENT_TRIANGLES and len(_recent) > 1:
+        _, old = _recent.popitem(last=False)
+        total -= old.triangle_count
 
 
 def _spec_dict(spec) -> dict:
@@ -60,8 +112,10 @@ def _spec_dict(spec) -> dict:
 
 
 def _resolve(file: str, base_dir) -> Path:
-    p = Path(file)
-    return p if p.is_absolute() else Path(base_dir) / p
+    try:
+        return mesh_path(file, base_dir, allow_outside=True)
+    except InputFileError as e:
+        raise MeshLoadError(f"cannot read {quote(file)} ({e.reason})") from None
 
 
 def mesh_key(spec, base_dir=".") -> str:
@@ -69,11 +123,11 @@ def mesh_key(spec, base_dir=".") -> str:
     ``file:<absolute path>:<mtime_ns>:<size>``. Raises :class:`MeshLoadError` for a missing file."""
     d = _spec_dict(spec)
     if "file" in d:
-        path = _resolve(d["file"], base_dir).resolve()
+        path = _resolve(d["file"], base_dir)
         try:
             st = path.stat()
         except OSError as e:
-            raise MeshLoadError(f"cannot read {d['file']!r} ({e.strerror})") from None
+            raise MeshLoadError(f"cannot read {quote(d['file'])} ({e.strerror})") from None
         return f"file:{path}:{st.st_mtime_ns}:{st.st_size}"
     prim = d.get("primitive")
     params = {k: v for k, v in d.items() if k != "primitive"}
@@ -85,36 +139,59 @@ def mesh_key(spec, base_dir=".") -> str:
     return f"primitive:{prim}:{json.dumps(canon, sort_keys=True, separators=(',', ':'))}"
 
 
-def build_mesh(spec, base_dir=".") -> Mesh:
+def build_mesh(spec, base_dir=".", *, limits: Limits = DEFAULT_LIMITS) -> Mesh:
     """The :class:`Mesh` of ``spec`` (a :class:`MeshSpec` or its dict form), cached by content.
 
-    ``base_dir`` is the directory a relative ``file`` resolves against. Raises
-    :class:`MeshLoadError` for a missing or unloadable file, ValueError for an unknown primitive.
+    ``base_dir`` is the directory a relative ``file`` resolves against (this does not confine
+    it: the project loader does, :func:`editor.inputs.mesh_path`). Raises
+    :class:`MeshLoadError` for a file that is missing, unreadable or refused, a mesh over the
+    ``mesh_triangles`` budget of ``limits`` or with no triangle of non-zero area;
+    ValueError for an unknown primitive.
     """
     key = mesh_key(spec, base_dir)
     mesh = _cache.get(key)
     if mesh is not None:
-        _cache.move_to_end(key)
+        _remember(mesh)
         return mesh
     d = _spec_dict(spec)
-    if "file" in d:
-        positions, normals = _file_mesh(_resolve(d["file"], base_dir), d["file"])
-    else:
-        prim = d.get("primitive")
-        if prim not in PRIMITIVES:
-            raise ValueError(f"unknown primitive {prim!r}; expected one of {', '.join(PRIMITIVES)}")
-        params = {k: d.get(k, p.default) for k, p in PRIMITIVES[prim].items()}
-        positions, normals = _BUILDERS[prim](**params)
-    positions = np.ascontiguousarray(positions, dtype=np.float64)
-    normals = np.ascontiguousarray(normals, dtype=np.float64)
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        if "file" in d:
+            positions, normals = _file_mesh(_resolve(d["file"], base_dir), d["file"], limits)
+        else:
+            prim = d.get("primitive")
+            if prim not in PRIMITIVES:
+                raise ValueError(f"unknown primitive {quote(str(prim))}; expected one of "
+                                 f"{', '.join(PRIMITIVES)}")
+            params = {k: d.get(k, p.default) for k, p in PRIMITIVES[prim].items()}
+            count = primitive_triangles(prim, params)
+            if count > limits.mesh_triangles:
+                raise MeshLoadError(limits.over("mesh_triangles", f"{count} triangles"))
+            positions, normals = _BUILDERS[prim](**params)
+        positions, normals = _checked(positions, normals)
     positions.flags.writeable = False
     normals.flags.writeable = False
     mesh = Mesh(key=key, positions=positions, normals=normals)
-    _cache[key] = mesh
-    if len(_cache) > _CACHE_SIZE:
-        old, _ = _cache.popitem(last=False)
-        _plane_cache.pop(old, None)
+    _remember(mesh)
     return mesh
+
+
+def _checked(positions, normals):
+    """Drop triangles of zero area or without finite unit normals; refuse a mesh with none
+    left."""
+    positions = np.ascontiguousarray(positions, dtype=np.float64)
+    normals = np.ascontiguousarray(normals, dtype=np.float64)
+    tri = positions.reshape(-1, 3, 3)
+    area2 = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    ok = (area2 > 0) & np.isfinite(area2)
+    ok &= np.isfinite(normals.reshape(-1, 9)).all(axis=1)
+    if not ok.all():
+        keep = np.repeat(ok, 3)
+        positions, normals = positions[keep], normals[keep]
+    if len(positions) == 0:
+        raise MeshLoadError("has no triangle of non-zero area (too small, or every face is "
+                            "degenerate)")
+    return positions, normals
 
 
 # --- primitives -------------------------------------------------------------------------------
@@ -203,23 +280,48 @@ _BUILDERS = {"plane": _plane, "box": _box, "sphere": _sphere, "cylinder": _cylin
              "torus": _torus}
 
 
-def _file_mesh(path: Path, shown: str):
+def _file_mesh(path: Path, shown: str, limits: Limits):
     import trimesh
-    if not path.is_file():
-        reason = "Is a directory" if path.is_dir() else os.strerror(2)
-        raise MeshLoadError(f"cannot read {shown!r} ({reason})")
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in MESH_FORMATS:
+        raise MeshLoadError(f"cannot load {quote(shown)}: {quote(fmt) if fmt else 'no suffix'} "
+                            f"is not a mesh format planefx reads ({', '.join(MESH_FORMATS)})")
     try:
-        m = trimesh.load(str(path), force="mesh")
-    except Exception as e:  # trimesh raises many kinds for bad files
-        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        raise MeshLoadError(f"trimesh cannot load {shown!r} ({msg})") from None
-    faces = np.asarray(getattr(m, "faces", np.zeros((0, 3))))
+        data = read_bounded(path, limits.mesh_bytes, "mesh_bytes", limits)
+    except InputFileError as e:
+        raise MeshLoadError(f"{quote(shown)}: {e.reason}"
+                            if "budget" in e.reason else f"cannot read {quote(shown)} "
+                            f"{e.reason.removeprefix('cannot read ')}") from None
+    try:
+        m = trimesh.load(io.BytesIO(data), file_type=fmt, force="mesh", process=False)
+        faces = np.asarray(getattr(m, "faces", np.zeros((0, 3))))
+        vertices = np.asarray(m.vertices, dtype=np.float64)
+    except Exception as e:  # trimesh raises many kinds; its words may quote the file
+        raise MeshLoadError(f"trimesh cannot load {quote(shown)} as {fmt.upper()} "
+                            f"({type(e).__name__})") from None
     if len(faces) == 0:
-        raise MeshLoadError(f"trimesh cannot load {shown!r} (no triangles in it)")
-    vertices = np.asarray(m.vertices, dtype=np.float64)
+        raise MeshLoadError(f"trimesh cannot load {quote(shown)} (no triangles in it)")
+    if len(faces) > limits.mesh_triangles:
+        raise MeshLoadError(f"{quote(shown)}: "
+                            + limits.over("mesh_triangles", f"{len(faces)} triangles"))
+    if faces.ndim != 2 or faces.shape[1] != 3 or faces.min() < 0 or faces.max() >= len(vertices):
+        raise MeshLoadError(f"{quote(shown)} has a face naming a vertex that is not there")
     if not np.all(np.isfinite(vertices)):
-        raise MeshLoadError(f"{shown!r} has non-finite vertex coordinates")
-    vn = np.asarray(m.vertex_normals, dtype=np.float64)
+        raise MeshLoadError(f"{quote(shown)} has non-finite vertex coordinates (NaN or "
+                            f"infinity)")
+    if np.abs(vertices).max() > MAX_MAGNITUDE:
+        raise MeshLoadError(f"{quote(shown)} has a vertex coordinate of "
+                            f"{np.abs(vertices).max():.3g} (at most {MAX_MAGNITUDE:g})")
+    try:
+        m.process()  # what trimesh.load does by default: merged vertices, smooth normals
+        faces = np.asarray(m.faces)
+        vertices = np.asarray(m.vertices, dtype=np.float64)
+        vn = np.asarray(m.vertex_normals, dtype=np.float64)
+    except Exception as e:
+        raise MeshLoadError(f"trimesh cannot process {quote(shown)} ({type(e).__name__})"
+                            ) from None
+    if len(faces) == 0:
+        raise MeshLoadError(f"{quote(shown)} has no triangle of non-zero area")
     positions = vertices[faces.reshape(-1)]
     normals = vn[faces.reshape(-1)]
     # trimesh gives zero normals to unreferenced / degenerate vertices: use the face normal.
@@ -242,7 +344,7 @@ def mesh_plane(mesh: Mesh) -> tuple[np.ndarray, float]:
     the mean corner. Raises :class:`passes.math3d.DegenerateError` when the area-weighted normal
     is zero (no area, or faces cancelling).
     """
-    cached = _plane_cache.get(mesh.key)
+    cached = _plane_cache.get(mesh)
     if cached is not None:
         return cached[0].copy(), cached[1]
     if mesh.key.startswith("primitive:plane:"):
@@ -256,7 +358,7 @@ def mesh_plane(mesh: Mesh) -> tuple[np.ndarray, float]:
             raise DegenerateError("the mesh has no plane normal (zero area-weighted normal)")
         n = s / length
         d = -float(n @ mesh.positions.mean(axis=0))
-    _plane_cache[mesh.key] = (n, d)
+    _plane_cache[mesh] = (n, d)
     return n.copy(), d
 
 

@@ -7,26 +7,40 @@ declaration, :mod:`passes.settings`). The loader fills every default in;
 :func:`project_to_json` writes every field explicitly in a stable order, so load → save →
 load gives back an equal :class:`~editor.scene.Project`. :func:`save_project` is atomic
 (:func:`editor.files.atomic_write`).
+
+A project may come from someone else (SPEC "Limits and trust"): the file is read with
+:func:`editor.inputs.read_bounded` (a regular file within the ``project_bytes`` budget), the
+document is scanned for depth and non-finite numbers before anything else walks it, every
+mesh path must stay inside the project's folder (unless ``allow_outside_meshes``), the
+triangles of the whole scene are counted from the primitives' parameters before any mesh is
+built, and then every mesh is built and checked (it has area, it fits the budgets, the
+object stays within :data:`~editor.scene.MAX_MAGNITUDE` of the origin).
 """
 from __future__ import annotations
 
 import copy
 import json
+import math
 import os
 from pathlib import Path
 
 import numpy as np
 
+from planefx.passes import math3d
 from planefx.passes.builtin import ChainSettings
-from planefx.passes.math3d import DegenerateError
 from planefx.passes.frame import MAX_LIGHTS
-from planefx.passes.validate import At, InputError, kind, num_str, plain, read_json, scan, show
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
+from planefx.passes.math3d import DegenerateError
+from planefx.passes.validate import (At, InputError, kind, num_str, plain, quote, read_json,
+                                     scan, show)
 
 from . import meshes
+from .build import world_from_local
 from .files import write_text
-from .scene import (FORMAT, PRIMITIVES, VERSION, CameraSpec, LightSpec,
+from .inputs import InputFileError, mesh_path, path_text_problem, read_bounded
+from .scene import (FORMAT, MAX_MAGNITUDE, PRIMITIVES, VERSION, CameraSpec, LightSpec,
                     MaterialSpec, MeshSpec, ObjectSpec, Project, TransformSpec,
-                    default_light_name, mesh_params_problem)
+                    default_light_name, mesh_params_problem, primitive_triangles)
 
 __all__ = ["ProjectError", "load_project", "parse_project", "project_to_json", "save_project",
            "check_project", "format_project_json", "parse_camera", "camera_json", "parse_light",
@@ -46,46 +60,51 @@ class ProjectError(InputError):
         return cls(str(file), e.json_path, e.reason)
 
 
-def load_project(path) -> Project:
-    """Read, parse and validate the project file at ``path`` (errors name ``str(path)``)."""
+def load_project(path, *, limits: Limits = DEFAULT_LIMITS,
+                 allow_outside_meshes: bool = False) -> Project:
+    """Read, parse and validate the project file at ``path`` (errors name ``str(path)``)
+    within ``limits``; mesh files outside its folder are refused unless
+    ``allow_outside_meshes``."""
     file = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except OSError as e:
-        raise ProjectError(file, None, f"cannot read ({e.strerror or e})") from None
+        raw = read_bounded(path, limits.project_bytes, "project_bytes", limits)
+    except InputFileError as e:
+        raise ProjectError(file, None, e.reason) from None
+    try:
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         raise ProjectError(file, None, f"cannot read (not UTF-8 text: byte {e.start})") from None
     try:
         data = read_json(text, file)
     except InputError as e:
         raise ProjectError.of(e, file) from None
-    project = parse_project(data, file, Path(path).parent)
+    project = parse_project(data, file, Path(path).parent, limits=limits,
+                            allow_outside_meshes=allow_outside_meshes)
     project.path = Path(path)
     return project
 
 
 # --- parsing --------------------------------------------------------------------------------
 
-def parse_project(data: dict, file: str, base_dir) -> Project:
+def parse_project(data: dict, file: str, base_dir, *, limits: Limits = DEFAULT_LIMITS,
+                  allow_outside_meshes: bool = False) -> Project:
     """Validate the decoded JSON ``data`` and build the model; defaults filled in.
 
-    ``file`` names the file in errors; relative mesh files resolve against ``base_dir``.
-    The returned project's ``path`` is ``base_dir / basename(file)``.
+    ``file`` names the file in errors; relative mesh files resolve against ``base_dir`` and
+    must stay inside it unless ``allow_outside_meshes``. The returned project's ``path`` is
+    ``base_dir / basename(file)``.
     """
     try:
-        return _parse(data, str(file), base_dir)
+        return _parse(data, str(file), base_dir, limits, allow_outside_meshes)
     except ProjectError:
         raise
     except InputError as e:
         raise ProjectError.of(e, file) from None
 
 
-def _parse(data: dict, file: str, base_dir) -> Project:
+def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool) -> Project:
     root = At(file, "$", data)
-    try:
-        scan(root)
-    except RecursionError:
-        raise ProjectError(file, "$", "nested too deeply") from None
+    scan(root, limits)
     top = root.fields(("$schema", "format", "version", "camera", "background", "ambient",
                        "lights", "objects", "passes"))
     fmt = top.req("format")
@@ -111,33 +130,79 @@ def _parse(data: dict, file: str, base_dir) -> Project:
         schema=top.get("$schema", At.string, None),
     )
     seen: dict[str, str] = {}
-    for a in top.req("objects").array():
-        obj = _object(a, base_dir)
+    ats = top.req("objects").array()
+    for a in ats:
+        obj = _object(a)
         if obj.name in seen:
-            a.at("name", None).fail(f"duplicate name {obj.name!r} (also {seen[obj.name]})")
+            a.at("name", None).fail(f"duplicate name {quote(obj.name)} (also {seen[obj.name]})")
         seen[obj.name] = a.path
         project.objects.append(obj)
+    _check_meshes(project.objects, ats, base_dir, limits, allow_outside)
     return project
+
+
+def _check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Limits,
+                  allow_outside: bool) -> None:
+    """The budgets first (the primitives' triangles counted, mesh paths confined), then
+    every mesh built and checked, files counted as they load."""
+    total = 0
+
+    def count(a: At, n: int) -> None:
+        nonlocal total
+        total += n
+        if total > limits.scene_triangles:
+            a.fail(limits.over("scene_triangles", f"{total} triangles up to this object"))
+
+    for obj, a in zip(objects, ats):
+        mesh_at = a.at("mesh", a.value["mesh"])
+        if obj.mesh.file is None:
+            n = primitive_triangles(obj.mesh.primitive, obj.mesh.params)
+            if n > limits.mesh_triangles:
+                mesh_at.fail(limits.over("mesh_triangles", f"{n} triangles"))
+            count(a, n)
+        else:
+            try:
+                mesh_path(obj.mesh.file, base_dir, allow_outside=allow_outside)
+            except InputFileError as e:
+                mesh_at.at("file", None).fail(e.reason)
+    for obj, a in zip(objects, ats):
+        mesh_at = a.at("mesh", a.value["mesh"])
+        try:
+            built = meshes.build_mesh(obj.mesh, base_dir, limits=limits)
+        except meshes.MeshLoadError as e:
+            (mesh_at if obj.mesh.file is None else mesh_at.at("file", None)).fail(e.reason)
+        if obj.mesh.file is not None:
+            count(a, built.triangle_count)
+        _check_object_mesh(obj, a, mesh_at, built)
 
 
 # The checks of single fields that the editor's edits share with the loader.
 
 def check_scale(a: At) -> tuple:
-    """A transform's scale: three numbers, each > 0."""
-    return a.vector(3, lambda e: e.number(gt=0))
+    """A transform's scale: three numbers, each > 0 (and at most MAX_MAGNITUDE)."""
+    return a.vector(3, lambda e: e.number(gt=0, max_abs=MAX_MAGNITUDE))
 
 
 def check_intensity(a: At) -> float:
-    """A light's intensity: a number >= 0."""
-    return a.number(ge=0)
+    """A light's intensity: a number >= 0 (and at most MAX_MAGNITUDE)."""
+    return a.number(ge=0, max_abs=MAX_MAGNITUDE)
+
+
+def _coord(a: At) -> float:
+    """A coordinate: a number of magnitude at most MAX_MAGNITUDE."""
+    return a.number(max_abs=MAX_MAGNITUDE)
+
+
+def _point(a: At) -> tuple:
+    return a.vector(3, _coord)
 
 
 def parse_camera(a: At) -> CameraSpec:
     f = a.fields(("eye", "target", "up", "fov_y", "near", "far", "size"), "camera")
-    eye = f.req("eye").vector(3)
+    eye = _point(f.req("eye"))
     target_at = f.req("target")
-    target = target_at.vector(3)
-    up = f.get("up", lambda x: x.vector(3), (0.0, 1.0, 0.0))
+    target = _point(target_at)
+    up = f.get("up", _point, (0.0, 1.0, 0.0))
     view = np.subtract(target, eye)
     if not np.linalg.norm(view) > 0:
         target_at.fail("must differ from camera.eye (zero-length view direction)")
@@ -148,21 +213,36 @@ def parse_camera(a: At) -> CameraSpec:
     if not np.linalg.norm(cross) > 1e-9:
         up_at.fail("must not be parallel to the view direction (camera.target - camera.eye)")
     fov = f.get("fov_y", lambda x: x.number(gt=0, lt=180), 45.0)
-    near = f.get("near", lambda x: x.number(gt=0), 0.1)
-    far = f.get("far", At.number, 100.0)
+    near = f.get("near", lambda x: x.number(gt=0, max_abs=MAX_MAGNITUDE), 0.1)
+    far = f.get("far", _coord, 100.0)
     if not far > near:
         a.at("far", far).fail(f"must be > camera.near ({num_str(near)}), got {show(far)}")
+    _check_projection(a, fov, near, far)
     size = f.get("size", lambda x: x.vector(2, lambda e: e.integer(1, _MAX_SIZE_PX)),
                  (1280, 720))
     return CameraSpec(eye=eye, target=target, up=up, fov_y_deg=fov, near=near, far=far,
                       size=size)
 
 
+def _check_projection(a: At, fov_deg: float, near: float, far: float) -> None:
+    """The projection matrix must exist in float32, as the GL renderer uploads it."""
+    try:
+        with np.errstate(all="ignore"):
+            m = math3d.perspective(math.radians(fov_deg), 1.0, near, far)
+            ok = bool(np.isfinite(m.astype(np.float32)).all())
+    except (DegenerateError, OverflowError, ZeroDivisionError):
+        ok = False
+    if not ok:
+        a.at("fov_y", fov_deg).fail(
+            f"the projection of fov_y {show(fov_deg)}, near {show(near)} and far {show(far)} "
+            f"is not finite in float32 (too narrow a field of view, or near and far too close)")
+
+
 def parse_light(a: At, index: int) -> LightSpec:
     f = a.fields(("name", "position", "color", "intensity", "radius", "angle_deg", "samples"),
                  "a light")
     pos_at = f.req("position")
-    pos = pos_at.vector(4)
+    pos = pos_at.vector(4, _coord)
     if pos[3] not in (0.0, 1.0):
         pos_at.at(3, pos[3]).fail(f"w must be 0 (directional) or 1 (point), got {show(pos[3])}")
     if pos[3] == 0.0 and not any(pos[:3]):
@@ -177,32 +257,38 @@ def parse_light(a: At, index: int) -> LightSpec:
         position=pos,
         color=f.get("color", At.color, (1.0, 1.0, 1.0)),
         intensity=f.get("intensity", check_intensity, 1.0),
-        radius=f.get("radius", lambda x: x.number(ge=0), 0.0),
+        radius=f.get("radius", lambda x: x.number(ge=0, max_abs=MAX_MAGNITUDE), 0.0),
         angle_deg=f.get("angle_deg", lambda x: x.number(ge=0, le=10), 0.0),
         samples=f.get("samples", lambda x: x.integer(1, 64), LightSpec.samples),
     )
 
 
-def _object(a: At, base_dir) -> ObjectSpec:
+def _object(a: At) -> ObjectSpec:
     f = a.fields(("name", "mesh", "transform", "material", "mirror", "shadow_receiver",
                   "casts_shadow"), "an object")
     name = f.req("name").string()
-    mesh_at = f.req("mesh")
-    mesh = _mesh(mesh_at)
-    obj = ObjectSpec(
+    return ObjectSpec(
         name=name,
-        mesh=mesh,
+        mesh=_mesh(f.req("mesh")),
         transform=f.get("transform", _transform, TransformSpec()),
         material=f.get("material", _material, MaterialSpec()),
         mirror=f.get("mirror", At.boolean, False),
         shadow_receiver=f.get("shadow_receiver", At.boolean, False),
         casts_shadow=f.get("casts_shadow", At.boolean, None),
     )
-    if mesh.file is not None or obj.planar:
-        try:
-            built = meshes.build_mesh(mesh, base_dir)
-        except meshes.MeshLoadError as e:
-            mesh_at.at("file", None).fail(e.reason)
+
+
+def _check_object_mesh(obj: ObjectSpec, a: At, mesh_at: At, built) -> None:
+    """What needs the built mesh: the object stays within MAX_MAGNITUDE of the origin; a
+    mirror or receiver is planar."""
+    lo, hi = built.positions.min(axis=0), built.positions.max(axis=0)
+    corners = np.array([[(hi if (i >> k) & 1 else lo)[k] for k in range(3)] for i in range(8)])
+    m = world_from_local(obj)
+    with np.errstate(all="ignore"):
+        reach = float(np.abs(corners @ m[:3, :3].T + m[:3, 3]).max())
+    if not reach <= MAX_MAGNITUDE:
+        a.at("transform", None).fail(f"puts the object {reach:.3g} scene units from the "
+                                     f"origin (at most {MAX_MAGNITUDE:g})")
     if obj.planar:
         flag = "mirror" if obj.mirror else "shadow_receiver"
         try:
@@ -219,7 +305,6 @@ def _object(a: At, base_dir) -> ObjectSpec:
             a.at(flag, True).fail(
                 f"the mesh is not planar (a vertex lies {dev:.3g} from its plane; at most "
                 f"{tol:.3g}, 1e-6 of the bounding-box diagonal)")
-    return obj
 
 
 def _mesh(a: At) -> MeshSpec:
@@ -228,13 +313,17 @@ def _mesh(a: At) -> MeshSpec:
         a.fail(f"must be an object, got {kind(d)} ({show(d)})")
     if "file" in d:
         f = a.fields(("file",), "a mesh file")
-        return MeshSpec.from_file(f.req("file").string())
+        file_at = f.req("file")
+        problem = path_text_problem(file_at.string())
+        if problem:
+            file_at.fail(problem)
+        return MeshSpec.from_file(file_at.value)
     if "primitive" not in d:
         a.fail('needs "primitive" (one of ' + ", ".join(PRIMITIVES) + ') or "file"')
     prim_at = a.at("primitive", d["primitive"])
     prim = prim_at.string()
     if prim not in PRIMITIVES:
-        prim_at.fail(f"unknown primitive {prim!r} (expected one of {', '.join(PRIMITIVES)}, "
+        prim_at.fail(f"unknown primitive {quote(prim)} (expected one of {', '.join(PRIMITIVES)}, "
                      f'or a "file" instead)')
     table = PRIMITIVES[prim]
     f = a.fields(("primitive", *table), f"a {prim}")
@@ -248,7 +337,7 @@ def _mesh(a: At) -> MeshSpec:
 def _transform(a: At) -> TransformSpec:
     f = a.fields(("translation", "rotation_deg", "scale"), "transform")
     return TransformSpec(
-        translation=f.get("translation", lambda x: x.vector(3), (0.0, 0.0, 0.0)),
+        translation=f.get("translation", _point, (0.0, 0.0, 0.0)),
         rotation_deg=f.get("rotation_deg", lambda x: x.vector(3), (0.0, 0.0, 0.0)),
         scale=f.get("scale", check_scale, (1.0, 1.0, 1.0)),
     )
@@ -369,11 +458,13 @@ def format_project_json(data: dict) -> str:
     return fmt(data, 0) + "\n"
 
 
-def check_project(project: Project) -> None:
-    """Validate an in-memory project exactly as a file would be; raises :class:`ProjectError`."""
+def check_project(project: Project, *, limits: Limits = DEFAULT_LIMITS,
+                  allow_outside_meshes: bool = True) -> None:
+    """Validate an in-memory project exactly as a file would be; raises :class:`ProjectError`.
+    The project is the user's own, so its meshes may lie outside its folder by default."""
     name = project.path.name if project.path else "<unsaved project>"
     parse_project(json.loads(format_project_json(project_to_json(project))), name,
-                  project.base_dir)
+                  project.base_dir, limits=limits, allow_outside_meshes=allow_outside_meshes)
 
 
 def save_project(project: Project, path) -> None:

@@ -19,12 +19,12 @@ from pathlib import Path
 from typing import Any
 
 from planefx.passes.builtin import ChainSettings
-from planefx.passes.validate import At, num_str, show
+from planefx.passes.validate import At, num_str, quote, show
 
 __all__ = [
     "FORMAT", "VERSION", "ParamSpec", "PRIMITIVES", "CameraSpec", "LightSpec", "MeshSpec",
     "TransformSpec", "MaterialSpec", "ObjectSpec", "Project", "default_light_name",
-    "mesh_params_problem",
+    "mesh_params_problem", "primitive_triangles", "MAX_MAGNITUDE",
 ]
 
 FORMAT = "planefx-project"
@@ -32,6 +32,10 @@ VERSION = 1
 
 Vec3 = tuple[float, float, float]
 Vec4 = tuple[float, float, float, float]
+
+#: The largest size, coordinate or intensity a project may give (beyond it float32
+#: shading overflows: squared lengths must stay below 3.4e38).
+MAX_MAGNITUDE = 1e15
 
 @dataclass(frozen=True)
 class ParamSpec:
@@ -50,9 +54,10 @@ class ParamSpec:
         """The value at ``at`` as this parameter wants it (the loader and the editor both
         check through here), or :class:`~passes.validate.InputError` there."""
         if self.kind == "length":
-            return at.number(gt=0)
+            return at.number(gt=0, max_abs=MAX_MAGNITUDE)
         if self.kind in ("lengths2", "lengths3"):
-            return at.vector(2 if self.kind == "lengths2" else 3, lambda e: e.number(gt=0))
+            return at.vector(2 if self.kind == "lengths2" else 3,
+                             lambda e: e.number(gt=0, max_abs=MAX_MAGNITUDE))
         return at.integer(self.lo, self.hi)
 
 
@@ -78,6 +83,22 @@ def mesh_params_problem(primitive: str, params: dict) -> tuple[str, str] | None:
         return "minor_radius", (f"must be < major_radius ({num_str(params['major_radius'])}), "
                                 f"got {show(params['minor_radius'])}")
     return None
+
+
+def primitive_triangles(primitive: str, params: dict) -> int:
+    """How many triangles the primitive builds (before degenerate ones are dropped): known
+    from its parameters, so a budget is checked before anything is allocated."""
+    if primitive == "plane":
+        return 2
+    if primitive == "box":
+        return 12
+    if primitive == "sphere":
+        return 20 * 4 ** int(params["subdivisions"])
+    if primitive == "cylinder":
+        return 4 * int(params["sections"])
+    if primitive == "torus":
+        return 2 * int(params["major_sections"]) * int(params["minor_sections"])
+    raise ValueError(f"unknown primitive {quote(primitive)}")
 
 
 def default_light_name(index: int) -> str:
@@ -146,7 +167,7 @@ class MeshSpec:
     def of(cls, primitive: str, **params) -> "MeshSpec":
         """A primitive with SPEC's defaults for the parameters not given."""
         if primitive not in PRIMITIVES:
-            raise ValueError(f"unknown primitive {primitive!r}; expected one of "
+            raise ValueError(f"unknown primitive {quote(primitive)}; expected one of "
                              f"{', '.join(PRIMITIVES)}")
         table = PRIMITIVES[primitive]
         unknown = set(params) - set(table)

@@ -4,8 +4,14 @@ and plugin alike) and the editor's edits, so every bad value gets the same one-l
 ``At(file, "$", data)`` wraps a value with its JSON path; its checks return the checked value
 or raise :class:`InputError` whose ``str`` is SPEC's line ``FILE: $.path: reason`` (``file``
 None: ``$.path: reason``). Paths are written as SPEC writes them: ``$.objects[1].mesh.radius``,
-keys that are not identifiers quoted (``$["my key"]``). Values quoted in a reason are cut to
-40 characters.
+keys that are not identifiers quoted (``$["my key"]``). Nothing a file says reaches a message
+whole (SPEC "Limits and trust"): values are shown cut to 40 characters (:func:`show`), names
+and other strings to about 80 (:func:`quote`), long keys in a path are cut, and the line itself
+is kept to a few hundred characters.
+
+:func:`read_json` and :func:`scan` bound what a document may make the checks do: integer
+literals too long to convert are refused with their path, and so is nesting deeper than the
+``json_depth`` budget (:mod:`passes.limits`), before anything walks the document recursively.
 """
 from __future__ import annotations
 
@@ -16,17 +22,38 @@ import math
 import re
 from typing import Any, Callable, NoReturn
 
-__all__ = ["InputError", "WrongKind", "At", "Fields", "child", "kind", "show", "num_str",
-           "read_json", "scan", "plain"]
+from .limits import DEFAULT_LIMITS
+
+__all__ = ["InputError", "WrongKind", "At", "Fields", "child", "kind", "show", "quote",
+           "clip", "num_str", "read_json", "scan", "plain"]
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+#: longest key written whole in a JSON path, longest path and reason in a message
+_KEY_CHARS, _PATH_CHARS, _REASON_CHARS = 40, 200, 300
+
+
+def clip(text: str, n: int) -> str:
+    """``text`` cut to about ``n`` characters, the cut said: ``abc... (12345 characters)``."""
+    return text if len(text) <= n else f"{text[:n]}... ({len(text)} characters)"
+
+
+def quote(text: str, n: int = 80) -> str:
+    """``repr(text)`` for a message, cut to about ``n`` characters (a name, a file path)."""
+    return repr(text) if len(text) <= n else f"{text[:n]!r}... ({len(text)} characters)"
 
 
 def child(path: str, key: str | int) -> str:
-    """The path of ``key`` (an array index or an object key) below ``path``."""
+    """The path of ``key`` (an array index or an object key) below ``path``; a long key is
+    cut (``$["aaaa...(5000 characters)"]``)."""
     if isinstance(key, int):
         return f"{path}[{key}]"
+    if len(key) > _KEY_CHARS:
+        return f"{path}[{json.dumps(f'{key[:_KEY_CHARS]}... ({len(key)} characters)')}]"
     return f"{path}.{key}" if _IDENT.match(key) else f"{path}[{json.dumps(key)}]"
+
+
+def _clip_middle(text: str, n: int) -> str:
+    return text if len(text) <= n else f"{text[:n // 2]}...{text[-n // 2:]}"
 
 
 class InputError(ValueError):
@@ -40,7 +67,9 @@ class InputError(ValueError):
         super().__init__(str(self))
 
     def __str__(self) -> str:
-        return ": ".join(p for p in (self.file, self.json_path, self.reason) if p is not None)
+        path = None if self.json_path is None else _clip_middle(self.json_path, _PATH_CHARS)
+        reason = clip(self.reason, _REASON_CHARS)
+        return ": ".join(p for p in (self.file, path, reason) if p is not None)
 
 
 class WrongKind(InputError, TypeError):
@@ -68,10 +97,14 @@ def show(value: Any) -> str:
     """``value`` as JSON, at most 40 characters."""
     if isinstance(value, float) and value.is_integer() and abs(value) < 1e16:
         return repr(value)
+    if isinstance(value, int) and value.bit_length() > 128:
+        return f"an integer of {len(str(value)) if value.bit_length() < 14000 else 'many'} digits"
+    if isinstance(value, str) and len(value) > 40:
+        value = value[:40]  # (cut before encoding: the value may be megabytes long)
     try:
         text = json.dumps(value)
-    except (TypeError, ValueError):
-        text = repr(value)
+    except Exception:  # not JSON, or nested too deeply to encode
+        text = f"<{type(value).__name__}>"
     return text if len(text) <= 40 else text[:37] + "..."
 
 
@@ -98,7 +131,8 @@ class At:
         return At(self.file, child(self.path, key), value)
 
     # scalars
-    def number(self, *, gt=None, ge=None, lt=None, le=None) -> float:
+    def number(self, *, gt=None, ge=None, lt=None, le=None, max_abs=None) -> float:
+        """A finite number within the bounds given; ``max_abs`` bounds its magnitude."""
         v = self.value
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             self.wrong_kind("a number")
@@ -119,6 +153,8 @@ class At:
             self.fail(f"must be < {num_str(lt)}, got {show(v)}")
         if le is not None and not f <= le:
             self.fail(f"must be <= {num_str(le)}, got {show(v)}")
+        if max_abs is not None and not abs(f) <= max_abs:
+            self.fail(f"must be at most {num_str(max_abs)} in magnitude, got {show(v)}")
         return f
 
     def unit(self) -> float:
@@ -196,7 +232,7 @@ class Fields:
         allowed = list(allowed)
         for key in at.value:
             if key not in allowed:
-                hint = difflib.get_close_matches(key, allowed, n=1)
+                hint = difflib.get_close_matches(key[:100], allowed, n=1)
                 extra = (f" (did you mean {hint[0]!r}?)" if hint else
                          f" (expected {', '.join(allowed)})" if allowed else "")
                 at.at(key, None).fail(f"unknown field{(' of ' + what) if what else ''}{extra}")
@@ -233,20 +269,41 @@ def _pairs(pairs):
     return d
 
 
-def scan(at: At) -> None:
-    """Reject NaN / infinity and duplicate keys anywhere in the document, with their path
-    (RecursionError for a document nested too deeply)."""
-    v = at.value
-    if isinstance(v, float) and not math.isfinite(v):
-        at.fail(f"must be a finite number, got {show(v)}")
-    if isinstance(v, dict):
-        for k in getattr(v, "dup_keys", ()):
-            at.at(k, None).fail("field given more than once")
-        for k, x in v.items():
-            scan(at.at(k, x))
-    elif isinstance(v, list):
-        for i, x in enumerate(v):
-            scan(at.at(i, x))
+class _HugeInt:
+    """An integer literal too long to convert (Python refuses more than 4300 digits)."""
+
+    __slots__ = ("digits",)
+
+    def __init__(self, digits: int):
+        self.digits = digits
+
+
+def _int(text: str):
+    return int(text) if len(text) <= 4000 else _HugeInt(len(text.lstrip("-")))
+
+
+def scan(at: At, limits=DEFAULT_LIMITS) -> None:
+    """Reject NaN / infinity, integer literals too long to convert, duplicate keys and nesting
+    deeper than ``limits.json_depth`` anywhere in the document, with their path; the first in
+    document order. Iterative: any depth is walked without recursion."""
+    stack = [(at, 1)]
+    while stack:
+        a, depth = stack.pop()
+        v = a.value
+        if isinstance(v, float) and not math.isfinite(v):
+            a.fail(f"must be a finite number, got {show(v)}")
+        if isinstance(v, _HugeInt):
+            a.fail(f"an integer literal of {v.digits} digits is out of range")
+        if isinstance(v, (dict, list)):
+            if depth > limits.json_depth:
+                a.fail(limits.over("json_depth", f"nested {depth} levels deep"))
+            if isinstance(v, dict):
+                for k in getattr(v, "dup_keys", ()):
+                    a.at(k, None).fail("field given more than once")
+                children = [(a.at(k, x), depth + 1) for k, x in v.items()]
+            else:
+                children = [(a.at(i, x), depth + 1) for i, x in enumerate(v)]
+            stack.extend(reversed(children))
 
 
 def plain(v: Any) -> Any:
@@ -260,11 +317,12 @@ def plain(v: Any) -> Any:
 
 def read_json(text: str, file: str | None) -> Any:
     """Decode ``text``; invalid JSON is an :class:`InputError` (``FILE: line L column C: not
-    valid JSON (...)``). Objects remember keys given twice: :func:`scan` the result."""
+    valid JSON (...)``). Objects remember keys given twice and integer literals too long to
+    convert are kept as markers: :func:`scan` the result before using it."""
     try:
-        return json.loads(text, object_pairs_hook=_pairs)
+        return json.loads(text, object_pairs_hook=_pairs, parse_int=_int)
     except json.JSONDecodeError as e:
         raise InputError(file, None, f"line {e.lineno} column {e.colno}: not valid JSON "
                                      f"({e.msg})") from None
     except RecursionError:
-        raise InputError(file, None, "not valid JSON (nested too deeply)") from None
+        raise InputError(file, None, "not valid JSON (nested too deeply to decode)") from None

@@ -158,7 +158,7 @@ def test_missing_file(tmp_path):
 
 
 def test_directory_is_unreadable(tmp_path):
-    with pytest.raises(ProjectError, match=r": cannot read \(Is a directory\)$"):
+    with pytest.raises(ProjectError, match=r": cannot read \(it is a directory, not a regular file\)$"):
         load_project(tmp_path)
 
 
@@ -512,7 +512,10 @@ def test_save_rebases_mesh_files(tmp_path):
     p = load_project(tmp_path / "a" / "p.json")
     save_project(p, tmp_path / "b" / "p.json")
     assert p.objects[0].mesh.file == "../a/meshes/tri.obj"
-    assert load_project(tmp_path / "b" / "p.json") == p
+    # the rebased path now lies outside the project's folder (SPEC "Limits and trust")
+    with pytest.raises(ProjectError, match=r"mesh\.file: is outside the project's folder"):
+        load_project(tmp_path / "b" / "p.json")
+    assert load_project(tmp_path / "b" / "p.json", allow_outside_meshes=True) == p
 
 
 finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
@@ -535,8 +538,8 @@ def meshes_(draw):
             params[k] = draw(st.tuples(pos, pos))
         elif p.kind == "lengths3":
             params[k] = draw(st.tuples(pos, pos, pos))
-        else:
-            params[k] = draw(st.integers(p.lo, p.hi))
+        else:  # small counts: the loader builds every mesh (budgets are tested elsewhere)
+            params[k] = draw(st.integers(p.lo, min(p.hi, 3 if k == "subdivisions" else 24)))
     if prim == "torus" and not params["minor_radius"] < params["major_radius"]:
         params["minor_radius"] = params["major_radius"] / 2
     return MeshSpec(primitive=prim, params=params)

@@ -1,0 +1,79 @@
+"""The budgets input is checked against before anything is allocated (SPEC "Limits and trust").
+
+A project may come from someone else, so everything that costs memory or time in proportion
+to what a file says is bounded: triangles per mesh and per scene, pixels (width x height x
+MSAA samples), JSON nesting depth, bytes read from a project or mesh file, ``--repeat``.
+Each budget has a name; ``planefx render --limit NAME=N`` (and the editor's limits setting)
+raises it, and an input over a budget is refused with a message naming the budget and how
+to raise it (:meth:`Limits.over`).
+
+The defaults keep the heaviest accepted input to about a gigabyte of memory on these
+machines (docs/limits.md has the measurements).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+__all__ = ["Limits", "DEFAULT_LIMITS", "LIMIT_HELP", "MAX_JSON_DEPTH"]
+
+#: the json_depth budget may be raised this far (the checks and the writer recurse per level)
+MAX_JSON_DEPTH = 400
+
+#: What each budget bounds, in words (docs, ``--help`` and messages).
+LIMIT_HELP = {
+    "mesh_triangles": "triangles in one mesh",
+    "scene_triangles": "triangles in the whole scene (every object's mesh counted)",
+    "pixels": "pixels of one image times its MSAA samples (width x height x max(1, samples))",
+    "json_depth": "nesting depth of a JSON document (objects and arrays)",
+    "project_bytes": "bytes of a project file",
+    "mesh_bytes": "bytes of a mesh file",
+    "repeat": "frames one --repeat may render",
+}
+
+
+@dataclass(frozen=True)
+class Limits:
+    """One value per budget (see :data:`LIMIT_HELP`); all positive integers."""
+
+    mesh_triangles: int = 1_000_000
+    scene_triangles: int = 2_000_000
+    pixels: int = 1 << 25
+    json_depth: int = 32
+    project_bytes: int = 16 << 20
+    mesh_bytes: int = 128 << 20
+    repeat: int = 1000
+
+    def over(self, name: str, amount) -> str:
+        """The reason for ``amount`` going over budget ``name``: what the budget is and how
+        to raise it, e.g. ``2097152 triangles, over the mesh_triangles budget of 1000000
+        (raise it with --limit mesh_triangles=N)``."""
+        return (f"{amount}, over the {name} budget of {getattr(self, name)} "
+                f"(raise it with --limit {name}=N)")
+
+    def with_overrides(self, items) -> "Limits":
+        """These limits with ``NAME=N`` texts applied (ValueError saying what is wrong)."""
+        known = {f.name for f in fields(self)}
+        changes = {}
+        for text in items:
+            name, sep, value = str(text).partition("=")
+            name = name.strip()
+            if not sep or name not in known:
+                raise ValueError(f"--limit: expected NAME=N with NAME one of "
+                                 f"{', '.join(sorted(known))}, got {text[:80]!r}")
+            try:
+                f = float(value)
+            except ValueError:
+                f = math.nan
+            if not (f.is_integer() and 1 <= f <= 2.0 ** 62):
+                raise ValueError(f"--limit {name}: must be a positive integer, got "
+                                 f"{value[:40]!r}")
+            n = int(f)
+            if name == "json_depth" and n > MAX_JSON_DEPTH:
+                raise ValueError(f"--limit json_depth: at most {MAX_JSON_DEPTH} (deeper "
+                                 f"documents cannot be checked and saved), got {n}")
+            changes[name] = n
+        return replace(self, **changes)
+
+
+DEFAULT_LIMITS = Limits()
