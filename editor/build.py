@@ -2,7 +2,9 @@
 GL chain and the CPU reference render.
 
 Degrees become radians here, once (``fov_y_deg``, ``rotation_deg``). Meshes come from the
-content cache of :mod:`editor.meshes`, so rebuilding a frame after an edit is cheap.
+content cache of :mod:`editor.meshes`, so rebuilding a frame after an edit is cheap. The
+scene's triangles are counted from the primitives' parameters before any mesh is built, so an
+edit that would go over the ``scene_triangles`` budget is refused before it costs memory.
 """
 from __future__ import annotations
 
@@ -13,9 +15,10 @@ import numpy as np
 
 from planefx.passes import frame as fr
 from planefx.passes import math3d
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
 
 from . import meshes
-from .scene import CameraSpec, ObjectSpec, Project
+from .scene import CameraSpec, ObjectSpec, Project, primitive_triangles
 
 __all__ = ["build_frame", "build_item", "world_from_local", "camera_of"]
 
@@ -27,13 +30,15 @@ def world_from_local(obj: ObjectSpec) -> np.ndarray:
                                t.scale)
 
 
-def build_item(obj: ObjectSpec, base_dir=".") -> fr.DrawItem:
+def build_item(obj: ObjectSpec, base_dir=".", *, limits: Limits = DEFAULT_LIMITS
+               ) -> fr.DrawItem:
     """One :class:`passes.frame.DrawItem`; mirrors and receivers get their world plane.
 
     Raises :class:`passes.math3d.DegenerateError` for a mirror/receiver without a plane normal
-    (the loader reports that as a project error first).
+    (the loader reports that as a project error first), :class:`editor.meshes.MeshLoadError`
+    for a mesh that cannot be built within ``limits``.
     """
-    mesh = meshes.build_mesh(obj.mesh, base_dir)
+    mesh = meshes.build_mesh(obj.mesh, base_dir, limits=limits)
     m = world_from_local(obj)
     plane = None
     if obj.mirror or obj.shadow_receiver:
@@ -57,9 +62,15 @@ def camera_of(spec: CameraSpec, size_px) -> fr.Camera:
                      far=float(spec.far), size_px=tuple(int(x) for x in size_px))
 
 
-def build_frame(project: Project, size: tuple[int, int] | None = None) -> fr.Frame:
+def build_frame(project: Project, size: tuple[int, int] | None = None, *,
+                limits: Limits = DEFAULT_LIMITS) -> fr.Frame:
     """The :class:`passes.frame.Frame` of ``project``; ``size`` (width, height) in pixels
-    overrides ``camera.size``."""
+    overrides ``camera.size``. :class:`editor.meshes.MeshLoadError` when its meshes go over
+    ``limits`` (the primitives' triangles counted before anything is built)."""
+    total = sum(primitive_triangles(o.mesh.primitive, o.mesh.params)
+                for o in project.objects if o.mesh.file is None)
+    if total > limits.scene_triangles:
+        raise meshes.MeshLoadError(limits.over("scene_triangles", f"{total} triangles"))
     c = project.camera
     if size is None:
         size = c.size
@@ -73,7 +84,7 @@ def build_frame(project: Project, size: tuple[int, int] | None = None) -> fr.Fra
                        angle_rad=math.radians(li.angle_deg), samples=int(li.samples))
               for li in project.lights]
     base = project.base_dir
-    items = [build_item(o, base) for o in project.objects]
+    items = [build_item(o, base, limits=limits) for o in project.objects]
     return fr.Frame(camera=camera, items=items, lights=lights,
                     background=np.array(project.background, dtype=np.float64),
                     ambient=float(project.ambient), passes=copy.deepcopy(project.passes))

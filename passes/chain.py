@@ -6,7 +6,9 @@ pass in order; after each, the baseline :data:`~passes.glstate.BASELINE` is rest
 is not *trusted* (plugins) is checked after it runs: if it raised, or left GL state different
 from the baseline (read back with glGet), it is disabled for good with the reason in its
 report, and the frame is drawn again without it, so its failure costs one frame's time and
-changes no pixel.
+changes no pixel. Its code runs contained (:mod:`passes.containment`: a time budget per call,
+exits and every exception stopped at the boundary) and sees the frame read-only
+(:mod:`passes.readonly`).
 """
 from __future__ import annotations
 
@@ -18,9 +20,10 @@ from typing import Callable, Iterable
 
 from . import gl
 from .base import Pass, RenderContext, View
-from .failures import describe
+from .containment import Containment, PluginFailure
 from .frame import Frame
-from .glstate import BASELINE, GLState, StateTracker, read_back
+from .glstate import BASELINE, GLState, StateTracker, read_back, read_target_binding
+from .readonly import read_only
 from .lit import ScenePainter
 from .target import FrameTarget
 
@@ -117,11 +120,15 @@ class Chain:
 
     ``trusted`` names the passes whose state hygiene is not checked (the built-ins, which only
     change state through ``rc.apply``). ``clock`` returns seconds (injectable for tests).
+    The others run contained: ``plugin_seconds`` per call, then ``on_stuck(name, what)``
+    for a call that cannot be interrupted (:class:`passes.containment.Containment`).
     """
 
     def __init__(self, ctx, passes: Iterable[Pass], *, trusted: Iterable[str] | None = None,
                  clock: Callable[[], float] = time.perf_counter,
-                 on_disable: Callable[[str, str], None] | None = None):
+                 on_disable: Callable[[str, str], None] | None = None,
+                 plugin_seconds: float = 10.0,
+                 on_stuck: Callable[[str, str], None] | None = None):
         self.ctx = ctx
         self.passes = order_passes(passes)
         self.trusted = set(p.name for p in self.passes) if trusted is None else set(trusted)
@@ -131,6 +138,9 @@ class Chain:
         self.tracker = StateTracker()
         self.broken: dict[str, str] = {}  # pass name -> why it was disabled
         self._ready: set[str] = set()
+        self.containment = Containment(seconds=plugin_seconds, passthrough=(_Restart,),
+                                       on_stuck=on_stuck)
+        self._read_only: tuple[Frame, Frame] | None = None  # (frame, its read-only view)
 
     def pass_named(self, name: str) -> Pass:
         for p in self.passes:
@@ -147,12 +157,10 @@ class Chain:
             if p.name in self._ready or p.name in self.broken:
                 continue
             try:
-                p.setup(self._context(target))
+                self._run(p, "setup", p.setup, self._context(target))
                 self._ready.add(p.name)
-            except Exception as e:
-                if p.name in self.trusted:
-                    raise
-                self._disable(p, f"setup failed: {_raised(p, e)}")
+            except PluginFailure as e:
+                self._disable(p, f"setup failed: {e.reason}")
         self.tracker.force(BASELINE)
 
     def _disable(self, p: Pass, why: str) -> None:
@@ -169,13 +177,13 @@ class Chain:
             elif p.name in disabled:
                 out.append((p, "disabled on the command line"))
             else:
+                seen = self._frame_for(p, frame)
                 try:
-                    out.append((p, "disabled in the project" if not p.enabled(frame)
-                                else p.skip_reason(frame)))
-                except Exception as e:
-                    if p.name in self.trusted:
-                        raise
-                    self._disable(p, _raised(p, e))
+                    out.append((p, "disabled in the project"
+                                if not self._run(p, "enabled", p.enabled, seen)
+                                else self._run(p, "skip_reason", p.skip_reason, seen)))
+                except PluginFailure as e:
+                    self._disable(p, e.reason)
                     out.append((p, f"disabled: {self.broken[p.name]}"))
         return out
 
@@ -185,11 +193,11 @@ class Chain:
             p.draw(rc, frame, view)
             return
         try:
-            p.draw(rc, frame, view)
-        except Exception as e:
-            self._disable(p, _raised(p, e))
+            self._run(p, "draw", p.draw, rc, self._frame_for(p, frame), view)
+        except PluginFailure as e:
+            self._disable(p, e.reason)
             raise _Restart from None
-        leaked = _leaked_state(self.tracker.current)
+        leaked = _leaked_state(self.tracker.current, rc.target)
         if leaked:
             self._disable(p, f"left GL state changed: {leaked}")
             raise _Restart
@@ -242,25 +250,55 @@ class Chain:
         return image, FrameStats(*target.size_px, (self.clock() - t_start) * 1e3, reports)
 
     def release(self) -> None:
+        """Free every pass's GL objects; a plugin failing to is reported (``on_disable``),
+        never raised: the frames it drew are not lost."""
         for p in self.passes:
-            p.release()
+            try:
+                self._run(p, "release", p.release)
+            except PluginFailure as e:
+                if self.on_disable is not None:
+                    self.on_disable(p.name, f"release failed: {e.reason}")
         self.painter.release()
 
+    # -- containment of untrusted passes
 
-def _raised(p: Pass, e: Exception) -> str:
-    """``raised Type: message (at file:line)``, the line being the deepest one in ``p``'s
-    module."""
+    def _run(self, p: Pass, what: str, fn, *args):
+        """``fn(*args)``: directly for a trusted pass, else contained (PluginFailure)."""
+        if p.name in self.trusted:
+            return fn(*args)
+        return self.containment.call(p.name, what, fn, *args, prefer=_source(p))
+
+    def _frame_for(self, p: Pass, frame: Frame) -> Frame:
+        """``frame`` for a trusted pass, its read-only view (made once per frame) else."""
+        if p.name in self.trusted:
+            return frame
+        if self._read_only is None or self._read_only[0] is not frame:
+            self._read_only = (frame, read_only(frame))
+        return self._read_only[1]
+
+
+def _source(p: Pass) -> str | None:
+    """The file of ``p``'s class (the place its failures are reported at)."""
     try:
-        own = inspect.getsourcefile(type(p))
+        return inspect.getsourcefile(type(p))
     except TypeError:
-        own = None
-    return f"raised {describe(e, prefer=own)}"
+        return None
 
 
-def _leaked_state(believed: GLState | None) -> str:
-    """What the driver's state differs in from what the tracker believes (empty: nothing)."""
+def _leaked_state(believed: GLState | None, target: FrameTarget | None = None) -> str:
+    """What the driver's state differs in from what the tracker believes, and from the
+    target's binding (framebuffer, draw buffer, viewport); empty: nothing."""
     actual = read_back()
     believed = believed or BASELINE
     diffs = [f"{k}={getattr(actual, k)!r}" for k in GLState.__dataclass_fields__
-             if getattr(actual, k) != getattr(believed, k)]
+             if k != "raster" and getattr(actual, k) != getattr(believed, k)]
+    diffs += believed.raster.diff(actual.raster)
+    if target is not None:
+        viewport, fbo, draw_buffer = read_target_binding()
+        if viewport != (0, 0, *target.size_px):
+            diffs.append(f"viewport={viewport!r}")
+        if fbo != target.glo:
+            diffs.append(f"draw framebuffer={fbo} (not the frame target's)")
+        elif draw_buffer != gl.COLOR_ATTACHMENT0:
+            diffs.append(f"draw buffer=0x{draw_buffer:04x}")
     return ", ".join(diffs)

@@ -163,3 +163,37 @@ _fn("glDeleteQueries", GLsizei, ctypes.POINTER(GLuint))
 _fn("glBeginQuery", GLenum, GLuint)
 _fn("glEndQuery", GLenum)
 _fn("glGetQueryObjectuiv", GLuint, GLenum, ctypes.POINTER(GLuint))
+
+# The rest of the rasterizer state (glstate's RasterState: checked after plugins, restored
+# with the baseline).
+POLYGON_MODE, FILL, LINE, POINT = 0x0B40, 0x1B02, 0x1B01, 0x1B00
+RASTERIZER_DISCARD, DEPTH_CLAMP, DEPTH_RANGE = 0x8C89, 0x864F, 0x0B70
+COLOR_LOGIC_OP, SAMPLE_ALPHA_TO_COVERAGE, SAMPLE_ALPHA_TO_ONE = 0x0BF2, 0x809E, 0x809F
+SAMPLE_COVERAGE, SAMPLE_SHADING, SAMPLE_MASK = 0x80A0, 0x8C36, 0x8E51
+POLYGON_SMOOTH, DITHER, FRAMEBUFFER_SRGB = 0x0B41, 0x0BD0, 0x8DB9
+PRIMITIVE_RESTART, PRIMITIVE_RESTART_FIXED_INDEX, PROGRAM_POINT_SIZE = 0x8F9D, 0x8D69, 0x8642
+BLEND_EQUATION_RGB, BLEND_EQUATION_ALPHA, BLEND_COLOR = 0x8009, 0x883D, 0x8005
+POINT_SIZE, LINE_WIDTH, PROVOKING_VERTEX = 0x0B11, 0x0B21, 0x8E4F
+FIRST_VERTEX_CONVENTION, LAST_VERTEX_CONVENTION = 0x8E4D, 0x8E4E
+CLIP_ORIGIN, CLIP_DEPTH_MODE = 0x935C, 0x935D
+LOWER_LEFT, UPPER_LEFT, NEGATIVE_ONE_TO_ONE, ZERO_TO_ONE = 0x8CA1, 0x8CA2, 0x935E, 0x935F
+STENCIL_BACK_FUNC, STENCIL_BACK_FAIL = 0x8800, 0x8801
+STENCIL_BACK_PASS_DEPTH_FAIL, STENCIL_BACK_PASS_DEPTH_PASS = 0x8802, 0x8803
+STENCIL_BACK_REF, STENCIL_BACK_VALUE_MASK, STENCIL_BACK_WRITEMASK = 0x8CA3, 0x8CA4, 0x8CA5
+DRAW_FRAMEBUFFER_BINDING, DRAW_BUFFER0 = 0x8CA6, 0x8825
+
+_fn("glPolygonMode", GLenum, GLenum)
+_fn("glDepthRange", GLdouble, GLdouble)
+_fn("glBlendEquationSeparate", GLenum, GLenum)
+_fn("glBlendColor", GLfloat, GLfloat, GLfloat, GLfloat)
+_fn("glPointSize", GLfloat)
+_fn("glLineWidth", GLfloat)
+_fn("glProvokingVertex", GLenum)
+_fn("glClipControl", GLenum, GLenum)
+
+
+def get_floats(name: int, n: int) -> tuple:
+    """glGetFloatv of ``n`` values."""
+    buf = (GLfloat * n)()
+    __getattr__("glGetFloatv")(name, buf)
+    return tuple(buf)

@@ -3,7 +3,14 @@
 A pass declares the :class:`GLState` each of its draws needs; :class:`StateTracker.apply`
 issues only what differs from what is current (cf. three.js ``WebGLState``), and the chain
 returns to ``GLState()``, the baseline, after every pass. :func:`read_back` asks the driver
-(glGet) what is really set, for tests.
+(glGet) what is really set, for tests and for the chain's check of plugins.
+
+:class:`RasterState` (a separate block, below the tracker) is the rest of what a draw's
+pixels depend on that no pass declares: polygon mode, rasterizer discard, depth range and
+clamp, blend equation and colour, clip control, the stencil's back-face state, multisample
+and sample-coverage switches... Its baseline is a fresh moderngl context's;
+``GLState.raster`` carries it, :meth:`StateTracker.force` restores it, :func:`read_back`
+reports it.
 
 Baseline: depth test on (LESS) with depth writes, colour writes on, no blending, no culling,
 counter-clockwise front faces, stencil test off with write mask 0xFF, no polygon offset, no
@@ -81,6 +88,62 @@ class Stencil:
                        write_mask=self.write_mask & ~mask & 0xFF)
 
 
+# --- The rest of the rasterizer's state ------------------------------------------------------
+# No pass declares these; a plugin that sets one (glPolygonMode(GL_LINE), rasterizer discard,
+# glDepthRange...) changes pixels without touching the fields above, so the chain's check
+# compares them too, and force() puts them back.
+
+#: switches (glEnable caps) of RasterState.enabled, by name
+RASTER_CAPS = {
+    "rasterizer_discard": gl.RASTERIZER_DISCARD, "depth_clamp": gl.DEPTH_CLAMP,
+    "color_logic_op": gl.COLOR_LOGIC_OP, "multisample": gl.MULTISAMPLE,
+    "sample_alpha_to_coverage": gl.SAMPLE_ALPHA_TO_COVERAGE,
+    "sample_alpha_to_one": gl.SAMPLE_ALPHA_TO_ONE, "sample_coverage": gl.SAMPLE_COVERAGE,
+    "sample_shading": gl.SAMPLE_SHADING, "sample_mask": gl.SAMPLE_MASK,
+    "polygon_smooth": gl.POLYGON_SMOOTH, "dither": gl.DITHER,
+    "framebuffer_srgb": gl.FRAMEBUFFER_SRGB, "primitive_restart": gl.PRIMITIVE_RESTART,
+    "primitive_restart_fixed_index": gl.PRIMITIVE_RESTART_FIXED_INDEX,
+    "program_point_size": gl.PROGRAM_POINT_SIZE,
+}
+_POLYGON_MODES = {"fill": gl.FILL, "line": gl.LINE, "point": gl.POINT}
+_EQUATIONS = {"add": gl.FUNC_ADD, "subtract": 0x800A, "reverse_subtract": 0x800B,
+              "min": 0x8007, "max": 0x8008}
+_PROVOKING = {"first": gl.FIRST_VERTEX_CONVENTION, "last": gl.LAST_VERTEX_CONVENTION}
+_CLIP = {"lower_left": gl.LOWER_LEFT, "upper_left": gl.UPPER_LEFT,
+         "negative_one_to_one": gl.NEGATIVE_ONE_TO_ONE, "zero_to_one": gl.ZERO_TO_ONE}
+
+
+@dataclass(frozen=True)
+class RasterState:
+    """The rest of the rasterizer's state, as data; ``RasterState()`` is a fresh moderngl
+    context's (which switches primitive restart on). ``enabled`` names the
+    :data:`RASTER_CAPS` that are on; ``stencil_back_same``: the back-face stencil state is
+    the front's (the tracker sets both faces at once)."""
+
+    polygon_mode: str = "fill"
+    depth_range: tuple[float, float] = (0.0, 1.0)
+    blend_equation: tuple[str, str] = ("add", "add")  # rgb, alpha
+    blend_color: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    point_size: float = 1.0
+    line_width: float = 1.0
+    provoking_vertex: str = "last"
+    clip_control: tuple[str, str] = ("lower_left", "negative_one_to_one")
+    enabled: frozenset = frozenset({"multisample", "dither", "primitive_restart"})
+    stencil_back_same: bool = True
+
+    def diff(self, other: "RasterState") -> list[str]:
+        """``other``'s fields that differ from these, as ``name=value`` (caps as
+        ``+name`` / ``-name``)."""
+        out = [f"{k}={getattr(other, k)!r}" for k in RasterState.__dataclass_fields__
+               if k != "enabled" and getattr(other, k) != getattr(self, k)]
+        out += [f"+{c}" for c in sorted(other.enabled - self.enabled)]
+        out += [f"-{c}" for c in sorted(self.enabled - other.enabled)]
+        return out
+
+
+RASTER_BASELINE = RasterState()
+
+
 @dataclass(frozen=True)
 class GLState:
     """Everything a draw may change, as data. ``GLState()`` is the baseline."""
@@ -96,6 +159,7 @@ class GLState:
     polygon_offset: tuple[float, float] | None = None  # (factor, units), FILL
     clip_distances: int = 0
     scissor: tuple[int, int, int, int] | None = None  # x, y, w, h in pixels from bottom-left
+    raster: RasterState = RASTER_BASELINE  # what no pass declares (above)
 
     def __post_init__(self):
         if self.depth_func not in DEPTH_FUNCS:
@@ -171,6 +235,8 @@ class StateTracker:
             _set_cap(gl.SCISSOR_TEST, s.scissor is not None)
             if s.scissor is not None:
                 gl.glScissor(*s.scissor)
+        if full or (c.raster is not s.raster and c.raster != s.raster):
+            _issue_raster(s.raster)
         self.current = s
 
 
@@ -210,6 +276,7 @@ def read_back() -> GLState:
             clips = i + 1
     scissor = tuple(gl.get_int(gl.SCISSOR_BOX, 4)) if gl.is_enabled(gl.SCISSOR_TEST) else None
     return GLState(
+        raster=read_raster(),
         depth_test=gl.is_enabled(gl.DEPTH_TEST),
         depth_func=inv_depth[gl.get_int(gl.DEPTH_FUNC)],
         depth_write=gl.get_bools(gl.DEPTH_WRITEMASK, 1)[0],
@@ -217,3 +284,56 @@ def read_back() -> GLState:
         blend=blend, cull=cull,
         front_face="ccw" if gl.get_int(gl.FRONT_FACE_Q) == gl.CCW else "cw",
         stencil=stencil, polygon_offset=offset, clip_distances=clips, scissor=scissor)
+
+
+# --- The rest of the rasterizer's state: issuing and reading it back ----------------------
+
+
+
+def _name(table: dict, value: int) -> str:
+    return next((k for k, v in table.items() if v == value), hex(value))
+
+
+def _issue_raster(r: RasterState) -> None:
+    gl.glPolygonMode(gl.FRONT_AND_BACK, _POLYGON_MODES[r.polygon_mode])
+    gl.glDepthRange(*r.depth_range)
+    gl.glBlendEquationSeparate(*(_EQUATIONS[e] for e in r.blend_equation))
+    gl.glBlendColor(*r.blend_color)
+    gl.glPointSize(r.point_size)
+    gl.glLineWidth(r.line_width)
+    gl.glProvokingVertex(_PROVOKING[r.provoking_vertex])
+    gl.glClipControl(*(_CLIP[c] for c in r.clip_control))
+    for name, cap in RASTER_CAPS.items():
+        _set_cap(cap, name in r.enabled)
+    # the stencil's back face: the stencil block of apply() sets both faces
+
+
+def read_raster() -> RasterState:
+    """The :class:`RasterState` the driver reports."""
+    front = [gl.get_int(q) for q in (gl.STENCIL_FUNC, gl.STENCIL_REF, gl.STENCIL_VALUE_MASK,
+                                     gl.STENCIL_FAIL, gl.STENCIL_PASS_DEPTH_FAIL,
+                                     gl.STENCIL_PASS_DEPTH_PASS, gl.STENCIL_WRITEMASK)]
+    back = [gl.get_int(q) for q in (gl.STENCIL_BACK_FUNC, gl.STENCIL_BACK_REF,
+                                    gl.STENCIL_BACK_VALUE_MASK, gl.STENCIL_BACK_FAIL,
+                                    gl.STENCIL_BACK_PASS_DEPTH_FAIL,
+                                    gl.STENCIL_BACK_PASS_DEPTH_PASS, gl.STENCIL_BACK_WRITEMASK)]
+    return RasterState(
+        polygon_mode=_name(_POLYGON_MODES, gl.get_int(gl.POLYGON_MODE, 2)[0]),
+        depth_range=gl.get_floats(gl.DEPTH_RANGE, 2),
+        blend_equation=(_name(_EQUATIONS, gl.get_int(gl.BLEND_EQUATION_RGB)),
+                        _name(_EQUATIONS, gl.get_int(gl.BLEND_EQUATION_ALPHA))),
+        blend_color=gl.get_floats(gl.BLEND_COLOR, 4),
+        point_size=gl.get_float(gl.POINT_SIZE), line_width=gl.get_float(gl.LINE_WIDTH),
+        provoking_vertex=_name(_PROVOKING, gl.get_int(gl.PROVOKING_VERTEX)),
+        clip_control=(_name(_CLIP, gl.get_int(gl.CLIP_ORIGIN)),
+                      _name(_CLIP, gl.get_int(gl.CLIP_DEPTH_MODE))),
+        enabled=frozenset(n for n, cap in RASTER_CAPS.items() if gl.is_enabled(cap)),
+        stencil_back_same=[v & 0xFF if i in (2, 6) else v for i, v in enumerate(front)]
+        == [v & 0xFF if i in (2, 6) else v for i, v in enumerate(back)])
+
+
+def read_target_binding() -> tuple[tuple[int, int, int, int], int, int]:
+    """``(viewport, draw framebuffer, its first draw buffer)`` as the driver reports them: a
+    pass must leave them as the chain bound them."""
+    return (gl.get_int(gl.VIEWPORT, 4), gl.get_int(gl.DRAW_FRAMEBUFFER_BINDING),
+            gl.get_int(gl.DRAW_BUFFER0))

@@ -2,7 +2,8 @@
 
 A project may come from someone else, so everything that costs memory or time in proportion
 to what a file says is bounded: triangles per mesh and per scene, pixels (width x height x
-MSAA samples), JSON nesting depth, bytes read from a project or mesh file, ``--repeat``.
+MSAA samples), JSON nesting depth, bytes read from a project or mesh file, ``--repeat``, and
+the seconds a plugin's code may run per call.
 Each budget has a name; ``planefx render --limit NAME=N`` (and the editor's limits setting)
 raises it, and an input over a budget is refused with a message naming the budget and how
 to raise it (:meth:`Limits.over`).
@@ -29,6 +30,7 @@ LIMIT_HELP = {
     "project_bytes": "bytes of a project file",
     "mesh_bytes": "bytes of a mesh file",
     "repeat": "frames one --repeat may render",
+    "plugin_seconds": "seconds one call into a plugin (its import, setup, draw, release) may take",
 }
 
 
@@ -43,6 +45,7 @@ class Limits:
     project_bytes: int = 16 << 20
     mesh_bytes: int = 128 << 20
     repeat: int = 1000
+    plugin_seconds: int = 10
 
     def over(self, name: str, amount) -> str:
         """The reason for ``amount`` going over budget ``name``: what the budget is and how

@@ -3,7 +3,8 @@
 Every pass that draws scene geometry goes through :meth:`ScenePainter.draw`, so all of them
 compute the very same vertex positions (stencil marks and redraws line up exactly). Matrices
 are composed in float64 relative to the camera and uploaded as float32 (:func:`math3d.gl_bytes`).
-Meshes are uploaded once per content key and kept until :meth:`release`.
+Meshes are uploaded once per content key and kept until :meth:`evict` (which the editor
+calls after each frame) or :meth:`release`.
 
 Flat draws (stencil marks, shadows, fills) use a second program compiled from the same source
 with ``FLAT_ONLY`` defined in the fragment stage only: the vertex stage is the very same code,
@@ -127,6 +128,24 @@ class ScenePainter:
     def mesh_count(self) -> int:
         return len(self._meshes)
 
+    @property
+    def gl_object_count(self) -> int:
+        """Buffers and vertex arrays the painter holds for scene meshes and batches."""
+        return sum(1 + len(hit[-1]) for hit in (*self._meshes.values(),
+                                                 *self._batches.values()))
+
+    def evict(self, keep_keys) -> int:
+        """Free the GPU buffers of every mesh whose key is not in ``keep_keys`` (e.g. those of
+        the frame just drawn), and the batches holding one: an editor whose edits make new
+        meshes keeps a bounded number. Returns how many meshes were freed."""
+        keep = set(keep_keys) | {self._screen.key}
+        gone = [k for k in self._meshes if k not in keep]
+        for k in gone:
+            self._release_batch(self._meshes.pop(k))
+        for k in [k for k in self._batches if not keep.issuperset(k)]:
+            self._release_batch(self._batches.pop(k))
+        return len(gone)
+
     def set_lights(self, frame: Frame, view: View) -> None:
         """Select the lit program for the frame's light count and upload ambient and the
         lights, moved into ``view``'s space (float64 → float32)."""
@@ -247,7 +266,8 @@ class ScenePainter:
 
     @staticmethod
     def _release_batch(batch) -> None:
-        vbo, vaos = batch
+        """Free a ``(buffer, ..., {program: vertex array})`` entry (a batch or a mesh)."""
+        vbo, vaos = batch[0], batch[-1]
         for vao in vaos.values():
             vao.release()
         vbo.release()

@@ -6,9 +6,18 @@ Nothing a plugin does wrong stops the registry: a non-pass, a duplicate name, a 
 pass name or a bad settings declaration each become a line of
 :attr:`PluginRegistry.problems`; a project naming a plugin that is missing, broken or
 unorderable renders without it (:func:`reports` gives its ``--stats`` line).
+
+A named plugin that does not run is one of: *not installed* (nothing provides that name; a
+"did you mean" when one is close), *refused* (found, but its registration was refused: no
+usable name, a bad settings declaration, ``after`` not a tuple...), *could not be loaded*
+(its import failed), *construction failed*, *cannot be ordered*. Their ``--stats`` reasons
+start with those words (:data:`FAILED_REASONS`), as does ``disabled:`` for a pass the chain
+disabled for misbehaving: ``planefx render --strict`` fails on any of them
+(:func:`planefx.api.strict_problems`).
 """
 from __future__ import annotations
 
+import difflib
 import inspect
 import types
 from dataclasses import dataclass, field
@@ -20,7 +29,11 @@ from .chain import ChainError, PassReport, order_passes
 from .plugin import validate_settings
 from .settings import settings_class
 
-__all__ = ["PluginInfo", "PluginProblem", "PluginRegistry", "reports"]
+__all__ = ["PluginInfo", "PluginProblem", "PluginRegistry", "reports", "FAILED_REASONS"]
+
+#: How the ``--stats`` reason of a named plugin pass that did not run as asked begins.
+FAILED_REASONS = ("not installed", "refused", "could not be loaded", "construction failed",
+                  "cannot be ordered", "disabled: ")
 
 
 @dataclass(frozen=True)
@@ -33,15 +46,20 @@ class PluginInfo:
 
 
 class PluginProblem(str):
-    """A problem message (a str) that also knows the pass ``name`` it concerns (or None) and,
-    when it stops that pass from running at all, a short ``reason`` for ``--stats``."""
+    """A problem message (a str) that also knows the pass ``name`` it concerns (or None),
+    when it stops that pass from running at all a short ``reason`` for ``--stats``, and its
+    ``kind``: "missing", "refused", "unloadable", "unconstructible", "unorderable" (the
+    named pass does not run), "constraint" (an order constraint dropped), "registration",
+    "import", "path" (found while discovering)."""
 
     name: str | None
     reason: str | None
+    kind: str | None
 
-    def __new__(cls, message: str, name: str | None = None, reason: str | None = None):
+    def __new__(cls, message: str, name: str | None = None, reason: str | None = None,
+                kind: str | None = None):
         s = super().__new__(cls, message)
-        s.name, s.reason = name, reason
+        s.name, s.reason, s.kind = name, reason, kind
         return s
 
     def report(self) -> PassReport:
@@ -55,8 +73,13 @@ class PluginRegistry:
 
     plugins: dict[str, PluginInfo] = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
-    #: source-derived names (entry point name, file stem) of plugins that failed to load
+    #: names (entry point name, file stem, names its source declares) of plugins whose
+    #: import failed -> why
     failed: dict[str, str] = field(default_factory=dict)
+    #: names of plugins found but refused at registration -> why
+    refused: dict[str, str] = field(default_factory=dict)
+    #: every pass name discovery saw, imported or not (for "did you mean")
+    available: set[str] = field(default_factory=set)
 
     def names(self) -> list[str]:
         return list(self.plugins)
@@ -67,22 +90,28 @@ class PluginRegistry:
     def __getitem__(self, name: str) -> PluginInfo:
         return self.plugins[name]
 
-    def _problem(self, message: str, name: str | None = None) -> None:
-        self.problems.append(PluginProblem(message, name))
+    def _problem(self, message: str, name: str | None = None, *,
+                 kind: str = "registration") -> None:
+        self.problems.append(PluginProblem(message, name, kind=kind))
+
+    def _refuse(self, message: str, name: str | None) -> bool:
+        self._problem(message, name)
+        if name:
+            self.refused.setdefault(name, message)
+        return False
 
     def register(self, obj: Any, source: str) -> bool:
         """Register pass class ``obj`` found in ``source``; False (and a problem) if refused."""
         if not (inspect.isclass(obj) and issubclass(obj, Pass)):
-            self._problem(f"{source}: {obj!r} is not a Pass subclass (ignored)")
+            self._problem(f"{source}: {_short(repr(obj))} is not a Pass subclass (ignored)")
             return False
         name = obj.name
         what = f"{source}: plugin pass {obj.__qualname__}"
         if not isinstance(name, str) or not name.strip() or name != name.strip():
-            self._problem(f"{what} has no usable name ({name!r}; ignored)")
+            self._problem(f"{what} has no usable name ({_short(repr(name))}; ignored)")
             return False
         if name in BUILTIN_PASS_NAMES:
-            self._problem(f"{what} is named {name!r}, a built-in pass (ignored)", name)
-            return False
+            return self._refuse(f"{what} is named {name!r}, a built-in pass (ignored)", None)
         prior = self.plugins.get(name)
         if prior is not None:
             if prior.cls is obj:
@@ -99,9 +128,9 @@ class PluginRegistry:
                 raise TypeError(f"in_reflections must be a bool, not {obj.in_reflections!r}")
             settings_class(obj)
         except (TypeError, ValueError) as e:
-            self._problem(f"{what} ({name!r}): {e} (ignored)", name)
-            return False
+            return self._refuse(f"{what} ({name!r}): {e} (ignored)", name)
         self.plugins[name] = PluginInfo(name, obj, source)
+        self.available.add(name)
         return True
 
     def register_module(self, module: types.ModuleType, source: str) -> None:
@@ -141,14 +170,7 @@ class PluginRegistry:
                 continue
             info = self.plugins.get(name)
             if info is None:
-                if name in self.failed:
-                    problems.append(PluginProblem(
-                        f"plugin pass {name!r} could not be loaded (project renders without it): "
-                        f"{self.failed[name]}", name, "could not be loaded"))
-                else:
-                    problems.append(PluginProblem(
-                        f"plugin pass {name!r} is not installed (project renders without it)",
-                        name, "not installed"))
+                problems.append(self._not_running(name))
                 continue
             settings = validate_settings(info.cls, raw, name=name)
             try:
@@ -156,8 +178,9 @@ class PluginRegistry:
             except Exception as e:
                 problems.append(PluginProblem(
                     f"plugin pass {name!r} ({info.source}) failed to construct: "
-                    f"{type(e).__name__}: {e} (project renders without it)", name,
-                    f"construction failed: {type(e).__name__}: {e}"))
+                    f"{type(e).__name__}: {_short(str(e))} (project renders without it)",
+                    name, f"construction failed: {type(e).__name__}: {_short(str(e))}",
+                    kind="unconstructible"))
                 continue
             p.settings = settings
             passes.append(p)
@@ -169,7 +192,8 @@ class PluginRegistry:
             except ChainError as e:
                 problems.append(PluginProblem(
                     f"plugin pass {p.name!r} cannot be placed in the chain: {e} "
-                    f"(project renders without it)", p.name, f"cannot be ordered: {e}"))
+                    f"(project renders without it)", p.name, f"cannot be ordered: {e}",
+                    kind="unorderable"))
                 continue
             placed.append(p)
         chain = set(BUILTIN_PASS_NAMES) | {p.name for p in placed}
@@ -181,8 +205,26 @@ class PluginRegistry:
                     problems.append(PluginProblem(
                         f"plugin pass {p.name!r} is ordered {attr} "
                         f"{', '.join(map(repr, missing))}, not in this chain "
-                        f"(that constraint is ignored)", p.name))
+                        f"(that constraint is ignored)", p.name, kind="constraint"))
         return placed, problems
+
+    def _not_running(self, name: str) -> PluginProblem:
+        """Why plugin ``name``, which the project names and nothing registered, does not
+        run: refused, could not be loaded, or not installed (with a "did you mean")."""
+        shown = _short(repr(name))
+        if name in self.refused:
+            return PluginProblem(f"plugin pass {shown} was refused when it registered "
+                                 f"(project renders without it): {self.refused[name]}", name,
+                                 f"refused: {_short(self.refused[name], 200)}", kind="refused")
+        if name in self.failed:
+            return PluginProblem(f"plugin pass {shown} could not be loaded (project renders "
+                                 f"without it): {self.failed[name]}", name,
+                                 f"could not be loaded: {_short(self.failed[name], 200)}",
+                                 kind="unloadable")
+        close = difflib.get_close_matches(name[:100], sorted(self.available - {name}), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        return PluginProblem(f"plugin pass {shown} is not installed{hint} (project renders "
+                             f"without it)", name, f"not installed{hint}", kind="missing")
 
     def settings_for_editor(self, name: str) -> list[dict]:
         """The inspector rows of plugin ``name`` (:meth:`Settings.describe`, ``enabled``
@@ -202,6 +244,10 @@ def _without_unknown(passes: list[Pass], names: set[str]) -> list[Pass]:
         stub.before = tuple(o for o in p.before if o in keep)
         out.append(stub)
     return out
+
+
+def _short(text: str, n: int = 120) -> str:
+    return text if len(text) <= n else text[:n] + "..."
 
 
 def reports(problems: list[str]) -> list[PassReport]:

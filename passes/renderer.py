@@ -20,20 +20,24 @@ class Renderer:
     """Renders :class:`Frame` objects to (h, w, 3) uint8 images, top row first.
 
     ``passes`` defaults to the built-ins; ``extra_passes`` (plugins) are added and checked for
-    state hygiene. ``samples`` is the MSAA sample count (0: none), ``depth`` the depth-buffer
-    format ("depth24" or "depth32f").
+    state hygiene and run contained (``plugin_seconds`` per call, ``on_stuck``: see
+    :class:`passes.chain.Chain`). ``samples`` is the MSAA sample count (0: none), ``depth``
+    the depth-buffer format ("depth24" or "depth32f").
     """
 
     def __init__(self, *, ctx=None, passes: Iterable[Pass] | None = None,
                  extra_passes: Iterable[Pass] = (), samples: int = 0, depth: str = "depth24",
                  clock: Callable[[], float] = time.perf_counter,
-                 on_disable: Callable[[str, str], None] | None = None):
+                 on_disable: Callable[[str, str], None] | None = None,
+                 plugin_seconds: float = 10.0,
+                 on_stuck: Callable[[str, str], None] | None = None):
         self.ctx = ctx or create_context()
         self._own_ctx = ctx is None
         base = list(passes) if passes is not None else builtin_passes()
         extra = list(extra_passes)
         self.chain = Chain(self.ctx, base + extra, trusted=[p.name for p in base], clock=clock,
-                           on_disable=on_disable)
+                           on_disable=on_disable, plugin_seconds=plugin_seconds,
+                           on_stuck=on_stuck)
         self.samples, self.depth = samples, depth
         self.target: FrameTarget | None = None
 

@@ -1,18 +1,25 @@
 """The ``planefx`` command line (also ``python -m planefx``): edit, render, reference, bench.
 
 Bad input exits with code 2 and one line on stderr naming the file, the JSON path and the
-reason; nothing is written then. Outputs are written atomically (:mod:`editor.files`).
+reason; nothing is written then. Input is checked against budgets a user can raise
+(``--limit NAME=N``, :mod:`passes.limits`) before anything is allocated, and outputs before
+anything is rendered (:func:`editor.files.check_outputs`). Outputs are written atomically
+(:mod:`editor.files`). No traceback reaches the terminal: library warnings are silenced, and
+an unexpected failure is one line and exit code 1 (``PLANEFX_TRACEBACK=1`` shows it whole).
 Nothing imports this module: it sits on top of :mod:`planefx.api`.
 """
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
+import warnings
 from pathlib import Path
 
 from planefx.bundled import showcase
 
+EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
 
 
@@ -25,38 +32,87 @@ def parse_size(text: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
-        raise UsageError(f"--size: must be WxH with positive integers, got {text!r}") from None
+        raise UsageError(f"--size: must be WxH with positive integers, got {text[:40]!r}") from None
     if w <= 0 or h <= 0 or w > 16384 or h > 16384:
-        raise UsageError(f"--size: width and height must be 1..16384, got {text!r}")
+        raise UsageError(f"--size: width and height must be 1..16384, got {text[:40]!r}")
     return w, h
 
 
+def parse_limits(args):
+    """The :class:`Limits` of ``--limit NAME=N ...`` (UsageError for a bad one)."""
+    from planefx.passes.limits import DEFAULT_LIMITS
+    try:
+        return DEFAULT_LIMITS.with_overrides(getattr(args, "limit", None) or ())
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+
+
+def _load(args, size, limits):
+    """``(project, frame)`` of ``args.project``, its image checked against the budget."""
+    from planefx.api import BudgetError, check_image, load_frame
+    from planefx.editor.project import ProjectError
+    project, frame = load_frame(Path(args.project), size, limits=limits,
+                                allow_outside_meshes=args.allow_outside_meshes)
+    try:
+        check_image(frame.camera.size_px, getattr(args, "samples", 0), limits)
+    except BudgetError as e:
+        if size is not None:
+            raise UsageError(f"--size {args.size}: {e}") from None
+        raise ProjectError(str(args.project), "$.camera.size", str(e)) from None
+    return project, frame
+
+
+def _check_outputs(args, project) -> None:
+    from planefx.api import OutputPathError, check_outputs, input_files
+    try:
+        check_outputs({"-o": args.output, "--stats": getattr(args, "stats", None)},
+                      inputs=[Path(args.project), *input_files(project)])
+    except OutputPathError as e:
+        raise UsageError(str(e)) from None
+
+
+def _say(line: str) -> None:
+    print(f"planefx: {line}", file=sys.stderr)
+
+
+def _stuck(name: str, what: str) -> None:
+    """A plugin call that could not be interrupted: give up, saying why (the watchdog's
+    thread; the render thread is stuck, so nothing is written)."""
+    _say(f"plugin pass {name!r} is stuck in {what} (it did not stop when interrupted); "
+         f"giving up, nothing written")
+    sys.stderr.flush()
+    os._exit(EXIT_FAILED)
 
 
 def cmd_render(args) -> int:
-    from planefx.api import Renderer, load_frame, plugin_passes
+    from planefx.api import Renderer, plugin_passes, strict_problems
     from planefx.editor.files import save_png, write_json
     from planefx.passes.builtin import BUILTIN_PASS_NAMES
     from planefx.passes.registry import reports
+    limits = parse_limits(args)
     size = parse_size(args.size) if args.size else None
-    if args.samples < 0:
-        raise UsageError(f"--samples: must be >= 0, got {args.samples}")
+    if args.samples < 0 or args.samples & (args.samples - 1):
+        raise UsageError(f"--samples: must be 0 or a power of two (1, 2, 4, ...), "
+                         f"got {args.samples}")
     if args.repeat < 1:
         raise UsageError(f"--repeat: must be >= 1, got {args.repeat}")
-    for out in filter(None, (args.output, args.stats)):
-        if not Path(out).resolve().parent.is_dir():
-            raise UsageError(f"{out}: cannot write (no such directory)")
-    _, frame = load_frame(Path(args.project), size)
-    plugins, problems = plugin_passes(frame, Path(args.project))
+    if args.repeat > limits.repeat:
+        raise UsageError(f"--repeat: {limits.over('repeat', f'{args.repeat} frames')}")
+    project, frame = _load(args, size, limits)
+    _check_outputs(args, project)
+    plugins, problems = plugin_passes(frame, Path(args.project), limits=limits)
     known = [*BUILTIN_PASS_NAMES, *(p.name for p in plugins)]
     for name in args.disable:
         if name not in known:
-            raise UsageError(f"--disable: unknown pass {name!r} (known: {', '.join(known)})")
+            raise UsageError(f"--disable: unknown pass {name[:80]!r} (known: {', '.join(known)})")
     for line in problems:
-        print(f"planefx: {line}", file=sys.stderr)
-    with Renderer(samples=args.samples,
-                  on_disable=lambda n, why: print(f"planefx: plugin pass {n!r} disabled: "
-                                                  f"{why}", file=sys.stderr)) as renderer:
+        _say(line)
+    try:
+        renderer = Renderer(samples=args.samples, limits=limits, on_stuck=_stuck,
+                            on_disable=lambda n, why: _say(f"plugin pass {n!r} disabled: {why}"))
+    except ValueError as e:  # the sample count this GL driver cannot do
+        raise UsageError(f"--samples: {e}") from None
+    with renderer:
         image, stats = renderer.render_frame(frame, plugins, disable=args.disable,
                                              repeat=args.repeat)
     stats.passes.extend(reports(problems))
@@ -66,15 +122,19 @@ def cmd_render(args) -> int:
         write_json(Path(args.stats), stats.as_json())
     print(f"rendered {args.project} -> {args.output} ({stats.width}x{stats.height}, "
           f"{stats.frame_ms:.1f} ms/frame)")
-    return 0
+    failed = strict_problems(stats) if args.strict else []
+    for line in failed:
+        _say(f"--strict: {line}")
+    return EXIT_FAILED if failed else 0
 
 
 def cmd_reference(args) -> int:
     from planefx import reference
-    from planefx.api import load_frame
     from planefx.editor.files import save_png
+    limits = parse_limits(args)
     size = parse_size(args.size) if args.size else None
-    _, frame = load_frame(Path(args.project), size)
+    project, frame = _load(args, size, limits)
+    _check_outputs(args, project)
     image = reference.render(frame).to_uint8()
     save_png(image, Path(args.output))
     print(f"reference {args.project} -> {args.output} ({image.shape[1]}x{image.shape[0]})")
@@ -95,7 +155,8 @@ def cmd_edit(args) -> int:
         png = out / f"{project.stem}.png"
         print(f"no display: rendering {project} headless instead of opening the editor")
         ns = argparse.Namespace(project=str(project), output=str(png), size=None, samples=4,
-                                stats=None, disable=[], repeat=1)
+                                stats=None, disable=[], repeat=1, limit=[], strict=False,
+                                allow_outside_meshes=False)
         cmd_render(ns)
         print(f"the image went to {png}")
         return 0
@@ -106,6 +167,17 @@ def cmd_edit(args) -> int:
 def cmd_bench(args) -> int:
     from planefx.bench.run import run_bench
     return run_bench([Path(p) for p in args.projects], Path(args.out), quick=args.quick)
+
+
+def _trust_options(p: argparse.ArgumentParser) -> None:
+    """``--limit NAME=N`` and ``--allow-outside-meshes`` (SPEC "Limits and trust")."""
+    from planefx.passes.limits import DEFAULT_LIMITS, LIMIT_HELP
+    p.add_argument("--limit", action="append", default=[], metavar="NAME=N",
+                   help="raise a budget: " + "; ".join(
+                       f"{k} ({v}, default {getattr(DEFAULT_LIMITS, k)})"
+                       for k, v in LIMIT_HELP.items()))
+    p.add_argument("--allow-outside-meshes", action="store_true",
+                   help="let the project read mesh files outside its folder")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -125,12 +197,17 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--disable", nargs="+", default=[], metavar="PASS", help="passes to skip")
     r.add_argument("--repeat", type=int, default=1, metavar="N",
                    help="render N frames; stats are medians")
+    r.add_argument("--strict", action="store_true",
+                   help="exit 1 when a plugin the project names is missing, refused or "
+                        "disabled for misbehaving")
+    _trust_options(r)
     r.set_defaults(func=cmd_render)
 
     f = sub.add_parser("reference", help="render a project with the CPU reference renderer")
     f.add_argument("project")
     f.add_argument("-o", "--output", required=True, metavar="OUT.png")
     f.add_argument("--size", metavar="WxH")
+    _trust_options(f)
     f.set_defaults(func=cmd_reference)
 
     b = sub.add_parser("bench", help="run time against error: CSV, JSON and a plot")
@@ -142,6 +219,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    warnings.simplefilter("ignore")  # numpy's and trimesh's: the one line says what is wrong
+    logging.getLogger().addHandler(logging.NullHandler())  # (trimesh logs; no last resort)
     args = build_parser().parse_args(argv)
     from planefx.editor.project import ProjectError
     from planefx.passes.target import ContextError
@@ -150,12 +229,21 @@ def main(argv: list[str] | None = None) -> int:
     except (ProjectError, UsageError) as e:
         print(str(e) if isinstance(e, ProjectError) else f"planefx: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except OSError as e:  # an output that cannot be written (a folder, no permission...)
-        print(f"planefx: {e.filename or ''}: cannot write ({e.strerror or e})", file=sys.stderr)
+    except OSError as e:  # an output that cannot be written after all (a full disk...)
+        _say(f"{e.filename or ''}: cannot write ({e.strerror or e})")
         return EXIT_BAD_INPUT
     except ContextError as e:
-        print(f"planefx: {e}", file=sys.stderr)
-        return 1
+        _say(str(e))
+        return EXIT_FAILED
+    except MemoryError:
+        _say("out of memory (lower the size, the samples or the scene; see --limit)")
+        return EXIT_FAILED
+    except Exception as e:  # a bug, or a GL driver failing: one line, never a traceback
+        if os.environ.get("PLANEFX_TRACEBACK"):
+            raise
+        from planefx.passes.failures import describe
+        _say(f"failed: {describe(e)[:300]} (PLANEFX_TRACEBACK=1 shows the traceback)")
+        return EXIT_FAILED
 
 
 if __name__ == "__main__":

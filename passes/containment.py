@@ -1,0 +1,257 @@
+"""Running plugin code contained: a time budget per call, and a boundary nothing gets through.
+
+:meth:`Containment.call` runs one call into plugin code (its ``setup``, ``draw``,
+``release``, ``enabled``, ``skip_reason``, a plugin module's import) and turns whatever goes
+wrong into a :class:`PluginFailure` whose ``reason`` is one line for ``--stats`` and the
+problems list:
+
+- an exception of any kind, ``SystemExit`` (``sys.exit``, ``exit()``) and other
+  ``BaseException`` included (only ``KeyboardInterrupt``, the user's own Ctrl-C, and the
+  caller's ``passthrough`` exceptions go through);
+- ``os._exit()`` and ``os.abort()``: while plugin code runs in a thread, those two raise
+  :class:`PluginExit` there instead of ending the process (:func:`guard_exits` installs the
+  guard, which calls the real functions from any other code);
+- a call that overruns its budget: a watchdog thread interrupts it, with a
+  :class:`PluginTimeout` raised in the plugin's thread (``PyThreadState_SetAsyncExc``: stops
+  Python code, loops included), and in the main thread also with a signal (SIGALRM, when no
+  one else handles it), which interrupts a blocking ``time.sleep`` or ``select`` too. A call
+  still running ``grace`` seconds after that is *stuck*: ``on_stuck(owner, what)`` is called
+  from the watchdog's thread (the editor then abandons its render thread and starts another;
+  the command line gives up with a message).
+
+What cannot be contained in-process, and is documented as such (docs/plugins.md): code
+stuck in C that holds the GIL (no Python thread runs then, the watchdog included); a blocking
+call in a thread other than the main one that ignores asynchronous exceptions (only
+``on_stuck`` helps: the thread is left behind); ``os.kill``, signals, crashes in native code;
+threads a plugin starts; a plugin that bound ``os._exit`` before the guard was installed.
+Containment is against mistakes, not a sandbox: a plugin is code the user chose to run.
+"""
+from __future__ import annotations
+
+import ctypes
+import heapq
+import itertools
+import os
+import signal
+import threading
+import time
+import traceback
+from typing import Callable
+
+from .failures import describe
+
+__all__ = ["Containment", "PluginFailure", "PluginTimeout", "PluginExit", "guard_exits"]
+
+
+class PluginTimeout(BaseException):
+    """Raised in a plugin's thread when its call overran the time budget."""
+
+
+class PluginExit(BaseException):
+    """Raised instead of ending the process when plugin code calls ``os._exit`` or
+    ``os.abort``; ``str(e)`` is the call (``os._exit(0)``)."""
+
+
+class PluginFailure(Exception):
+    """A contained plugin call failed; ``reason`` is one line: ``raised Type: message (at
+    file:line)``, ``did not return from draw within 10 s``, ``tried to end the process
+    (os._exit(0)) in draw``."""
+
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
+
+
+# --- os._exit / os.abort ------------------------------------------------------------------------
+
+_inside: dict[int, int] = {}  # thread id -> contained calls running in it (the watchdog's)
+_real_exit, _real_abort = os._exit, os.abort
+_guard_lock = threading.Lock()
+
+
+def _guarded_exit(code):
+    if _inside.get(threading.get_ident()):
+        raise PluginExit(f"os._exit({code!r})")
+    _real_exit(code)
+
+
+def _guarded_abort():
+    if _inside.get(threading.get_ident()):
+        raise PluginExit("os.abort()")
+    _real_abort()
+
+
+def guard_exits() -> None:
+    """Make ``os._exit`` and ``os.abort`` raise :class:`PluginExit` while plugin code runs
+    in the calling thread (from any other code they do what they always do). Idempotent;
+    call it before plugin modules are imported, so that ``from os import _exit`` binds the
+    guarded function too."""
+    with _guard_lock:
+        if os._exit is not _guarded_exit:
+            os._exit, os.abort = _guarded_exit, _guarded_abort
+
+
+# --- the watchdog -------------------------------------------------------------------------------
+
+class _Call:
+    """One contained call being watched."""
+
+    __slots__ = ("tid", "deadline", "owner", "what", "seconds", "grace", "on_stuck",
+                 "active", "fired", "stuck_reported")
+
+    def __init__(self, tid, seconds, grace, owner, what, on_stuck):
+        self.tid, self.seconds, self.grace = tid, seconds, grace
+        self.deadline = time.monotonic() + seconds
+        self.owner, self.what, self.on_stuck = owner, what, on_stuck
+        self.active, self.fired, self.stuck_reported = True, False, False
+
+
+class _Watchdog:
+    """One daemon thread for the process: fires the calls that overrun their deadline."""
+
+    def __init__(self):
+        self._cond = threading.Condition()
+        self._heap: list = []
+        self._seq = itertools.count()
+        self._thread: threading.Thread | None = None
+        self._signal_ready = False
+
+    def watch(self, call: _Call) -> None:
+        """Watch ``call`` (its thread now runs plugin code)."""
+        with self._cond:
+            _inside[call.tid] = _inside.get(call.tid, 0) + 1
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._run, name="planefx-watchdog",
+                                                daemon=True)
+                self._thread.start()
+            heapq.heappush(self._heap, (call.deadline, next(self._seq), call))
+            self._cond.notify()
+
+    def done(self, call: _Call) -> None:
+        """The call returned (or raised): it is no longer watched, and an interruption still
+        pending for it is withdrawn."""
+        with self._cond:
+            if call.active:  # once per call, however often it is said
+                call.active = False
+                n = _inside.pop(call.tid, 1) - 1
+                if n:
+                    _inside[call.tid] = n
+            if call.fired:
+                _set_async_exc(call.tid, None)
+
+    def _run(self) -> None:
+        with self._cond:
+            while True:
+                while self._heap and not self._heap[0][2].active:
+                    heapq.heappop(self._heap)
+                if not self._heap:
+                    self._cond.wait()
+                    continue
+                deadline, _, call = self._heap[0]
+                now = time.monotonic()
+                if now < deadline:
+                    self._cond.wait(deadline - now)
+                    continue
+                heapq.heappop(self._heap)
+                if not call.fired:
+                    call.fired = True
+                    self._interrupt(call)
+                    call.deadline = now + call.grace  # then: is it stuck?
+                    heapq.heappush(self._heap, (call.deadline, next(self._seq), call))
+                elif not call.stuck_reported:
+                    call.stuck_reported = True
+                    if call.on_stuck is not None:
+                        self._cond.release()
+                        try:
+                            call.on_stuck(call.owner, call.what)
+                        finally:
+                            self._cond.acquire()
+
+    def _interrupt(self, call: _Call) -> None:
+        main = threading.main_thread().ident
+        if call.tid == main and self._signal_ready:
+            signal.pthread_kill(main, signal.SIGALRM)  # wakes a blocking call as well
+        else:
+            _set_async_exc(call.tid, PluginTimeout)
+
+    def prepare_signal(self) -> None:
+        """In the main thread: handle SIGALRM (unless someone else does) to interrupt calls
+        of the main thread."""
+        if self._signal_ready or threading.current_thread() is not threading.main_thread():
+            return
+        if signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, signal.SIG_IGN, None):
+            signal.signal(signal.SIGALRM, _on_alarm)
+            self._signal_ready = True
+
+    def fired_call(self, tid: int) -> _Call | None:
+        with self._cond:
+            for _, _, call in self._heap:
+                if call.tid == tid and call.active and call.fired:
+                    return call
+            return None
+
+
+def _on_alarm(signum, frame):
+    call = _WATCHDOG.fired_call(threading.get_ident())
+    if call is not None:
+        raise PluginTimeout
+
+
+def _set_async_exc(tid: int, exc) -> None:
+    ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(tid),
+                                               ctypes.py_object(exc) if exc else None)
+
+
+_WATCHDOG = _Watchdog()
+
+
+# --- the boundary -------------------------------------------------------------------------------
+
+class Containment:
+    """Runs plugin calls under a time budget of ``seconds`` each (``grace`` more before a
+    call counts as stuck, then ``on_stuck(owner, what)``), turning every failure into
+    :class:`PluginFailure`; exceptions in ``passthrough`` (and KeyboardInterrupt) are
+    re-raised as they are."""
+
+    def __init__(self, *, seconds: float = 10.0, grace: float = 2.0,
+                 passthrough: tuple[type[BaseException], ...] = (),
+                 on_stuck: Callable[[str, str], None] | None = None):
+        self.seconds, self.grace = float(seconds), float(grace)
+        self.passthrough = (KeyboardInterrupt, *passthrough)
+        self.on_stuck = on_stuck
+        guard_exits()
+        _WATCHDOG.prepare_signal()
+
+    def call(self, owner: str, what: str, fn: Callable, *args, prefer: str | None = None):
+        """``fn(*args)``, plugin ``owner``'s ``what`` (e.g. "draw"); its result, or
+        :class:`PluginFailure`. ``prefer`` is the plugin's source file (the place named in
+        the reason)."""
+        watched = _Call(threading.get_ident(), self.seconds, self.grace, owner, what,
+                        self.on_stuck)
+        try:
+            try:
+                _WATCHDOG.watch(watched)
+                return fn(*args)
+            finally:
+                _WATCHDOG.done(watched)
+        except PluginTimeout:
+            _WATCHDOG.done(watched)  # again: the interruption may have cut the first short
+            raise PluginFailure(f"did not return from {what} within {self.seconds:g} s "
+                                f"(interrupted)") from None
+        except self.passthrough:
+            raise
+        except PluginExit as e:
+            raise PluginFailure(f"tried to end the process ({e}) in {what}"
+                                + _where(e, prefer)) from None
+        except SystemExit as e:
+            raise PluginFailure(f"tried to end the process (SystemExit({e.code!r})) in "
+                                f"{what}" + _where(e, prefer)) from None
+        except BaseException as e:
+            raise PluginFailure(f"raised {describe(e, prefer=prefer)}") from None
+
+
+def _where(e: BaseException, prefer: str | None) -> str:
+    """`` (at file:line)`` of the plugin's call that tried to end the process."""
+    frames = [f for f in traceback.extract_tb(e.__traceback__) if f.filename != __file__]
+    mine = [f for f in frames if prefer is not None and f.filename == prefer] or frames[-1:]
+    return f" (at {mine[-1].filename}:{mine[-1].lineno})" if mine else ""
