@@ -10,37 +10,31 @@ load gives back an equal :class:`~editor.scene.Project`. :func:`save_project` is
 
 A project may come from someone else (SPEC "Limits and trust"): the file is read with
 :func:`editor.inputs.read_bounded` (a regular file within the ``project_bytes`` budget), the
-document is scanned for depth and non-finite numbers before anything else walks it, every
-mesh path must stay inside the project's folder (unless ``allow_outside_meshes``), the
-triangles of the whole scene are counted from the primitives' parameters before any mesh is
-built, and then every mesh is built and checked (it has area, it fits the budgets, the
-object stays within :data:`~editor.scene.MAX_MAGNITUDE` of the origin).
+document is scanned for depth and non-finite numbers before anything else walks it, numbers
+stay within :data:`~editor.scene.MAX_MAGNITUDE`, and :mod:`editor.checks`
+keeps mesh paths in the project's folder, the triangles within budget and every mesh sound.
 """
 from __future__ import annotations
 
 import copy
 import json
-import math
 import os
 from pathlib import Path
 
 import numpy as np
 
-from planefx.passes import math3d
 from planefx.passes.builtin import ChainSettings
 from planefx.passes.frame import MAX_LIGHTS
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
-from planefx.passes.math3d import DegenerateError
 from planefx.passes.validate import (At, InputError, kind, num_str, plain, quote, read_json,
                                      scan, show)
 
-from . import meshes
-from .build import world_from_local
 from .files import write_text
-from .inputs import InputFileError, mesh_path, path_text_problem, read_bounded
+from .inputs import InputFileError, path_text_problem, read_bounded
+from .checks import check_meshes, check_projection
 from .scene import (FORMAT, MAX_MAGNITUDE, PRIMITIVES, VERSION, CameraSpec, LightSpec,
                     MaterialSpec, MeshSpec, ObjectSpec, Project, TransformSpec,
-                    default_light_name, mesh_params_problem, primitive_triangles)
+                    default_light_name, mesh_params_problem)
 
 __all__ = ["ProjectError", "load_project", "parse_project", "project_to_json", "save_project",
            "check_project", "format_project_json", "parse_camera", "camera_json", "parse_light",
@@ -137,43 +131,8 @@ def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool)
             a.at("name", None).fail(f"duplicate name {quote(obj.name)} (also {seen[obj.name]})")
         seen[obj.name] = a.path
         project.objects.append(obj)
-    _check_meshes(project.objects, ats, base_dir, limits, allow_outside)
+    check_meshes(project.objects, ats, base_dir, limits, allow_outside)
     return project
-
-
-def _check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Limits,
-                  allow_outside: bool) -> None:
-    """The budgets first (the primitives' triangles counted, mesh paths confined), then
-    every mesh built and checked, files counted as they load."""
-    total = 0
-
-    def count(a: At, n: int) -> None:
-        nonlocal total
-        total += n
-        if total > limits.scene_triangles:
-            a.fail(limits.over("scene_triangles", f"{total} triangles up to this object"))
-
-    for obj, a in zip(objects, ats):
-        mesh_at = a.at("mesh", a.value["mesh"])
-        if obj.mesh.file is None:
-            n = primitive_triangles(obj.mesh.primitive, obj.mesh.params)
-            if n > limits.mesh_triangles:
-                mesh_at.fail(limits.over("mesh_triangles", f"{n} triangles"))
-            count(a, n)
-        else:
-            try:
-                mesh_path(obj.mesh.file, base_dir, allow_outside=allow_outside)
-            except InputFileError as e:
-                mesh_at.at("file", None).fail(e.reason)
-    for obj, a in zip(objects, ats):
-        mesh_at = a.at("mesh", a.value["mesh"])
-        try:
-            built = meshes.build_mesh(obj.mesh, base_dir, limits=limits)
-        except meshes.MeshLoadError as e:
-            (mesh_at if obj.mesh.file is None else mesh_at.at("file", None)).fail(e.reason)
-        if obj.mesh.file is not None:
-            count(a, built.triangle_count)
-        _check_object_mesh(obj, a, mesh_at, built)
 
 
 # The checks of single fields that the editor's edits share with the loader.
@@ -217,25 +176,11 @@ def parse_camera(a: At) -> CameraSpec:
     far = f.get("far", _coord, 100.0)
     if not far > near:
         a.at("far", far).fail(f"must be > camera.near ({num_str(near)}), got {show(far)}")
-    _check_projection(a, fov, near, far)
+    check_projection(a, fov, near, far)
     size = f.get("size", lambda x: x.vector(2, lambda e: e.integer(1, _MAX_SIZE_PX)),
                  (1280, 720))
     return CameraSpec(eye=eye, target=target, up=up, fov_y_deg=fov, near=near, far=far,
                       size=size)
-
-
-def _check_projection(a: At, fov_deg: float, near: float, far: float) -> None:
-    """The projection matrix must exist in float32, as the GL renderer uploads it."""
-    try:
-        with np.errstate(all="ignore"):
-            m = math3d.perspective(math.radians(fov_deg), 1.0, near, far)
-            ok = bool(np.isfinite(m.astype(np.float32)).all())
-    except (DegenerateError, OverflowError, ZeroDivisionError):
-        ok = False
-    if not ok:
-        a.at("fov_y", fov_deg).fail(
-            f"the projection of fov_y {show(fov_deg)}, near {show(near)} and far {show(far)} "
-            f"is not finite in float32 (too narrow a field of view, or near and far too close)")
 
 
 def parse_light(a: At, index: int) -> LightSpec:
@@ -276,35 +221,6 @@ def _object(a: At) -> ObjectSpec:
         shadow_receiver=f.get("shadow_receiver", At.boolean, False),
         casts_shadow=f.get("casts_shadow", At.boolean, None),
     )
-
-
-def _check_object_mesh(obj: ObjectSpec, a: At, mesh_at: At, built) -> None:
-    """What needs the built mesh: the object stays within MAX_MAGNITUDE of the origin; a
-    mirror or receiver is planar."""
-    lo, hi = built.positions.min(axis=0), built.positions.max(axis=0)
-    corners = np.array([[(hi if (i >> k) & 1 else lo)[k] for k in range(3)] for i in range(8)])
-    m = world_from_local(obj)
-    with np.errstate(all="ignore"):
-        reach = float(np.abs(corners @ m[:3, :3].T + m[:3, 3]).max())
-    if not reach <= MAX_MAGNITUDE:
-        a.at("transform", None).fail(f"puts the object {reach:.3g} scene units from the "
-                                     f"origin (at most {MAX_MAGNITUDE:g})")
-    if obj.planar:
-        flag = "mirror" if obj.mirror else "shadow_receiver"
-        try:
-            dev, tol = meshes.plane_deviation(built)
-        except DegenerateError:
-            dev, tol = meshes.fit_deviation(built)
-            if not dev <= tol:  # not flat at all (a closed mesh): say so
-                a.at(flag, True).fail(
-                    f"the mesh is not planar (a vertex lies {dev:.3g} from its best-fit "
-                    f"plane; at most {tol:.3g}, 1e-6 of the bounding-box diagonal)")
-            mesh_at.fail(f"has no plane normal (zero area-weighted normal), but a {flag} "
-                         f"must be planar")
-        if not dev <= tol:
-            a.at(flag, True).fail(
-                f"the mesh is not planar (a vertex lies {dev:.3g} from its plane; at most "
-                f"{tol:.3g}, 1e-6 of the bounding-box diagonal)")
 
 
 def _mesh(a: At) -> MeshSpec:

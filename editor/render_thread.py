@@ -9,6 +9,13 @@ Render on demand: the thread blocks on a condition variable until there is work,
 where nothing changes renders nothing and uses no CPU. Viewport requests are latest-wins (a
 request replaces one that has not started); PNG exports queue and go first. ``wake`` is called
 (from this thread) after every finished job so a GUI blocked waiting for input can draw it.
+
+Bounded: after each job the GPU buffers of meshes that job's frame does not use are freed
+(:meth:`passes.lit.ScenePainter.evict`), so edits that make new meshes keep memory flat.
+Contained: plugin code runs under a time budget (:mod:`passes.containment`); a plugin call
+that cannot be interrupted (stuck outside Python, e.g. in a blocking sleep) makes the thread
+*abandoned*: a new thread with a new GL context takes over the queued work, the plugin
+disabled, and the stuck one is left to finish or not (its results are dropped).
 """
 from __future__ import annotations
 
@@ -21,8 +28,10 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from planefx.passes.containment import overrunning
 from planefx.passes.failures import describe
 from planefx.passes.frame import Frame
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
 
 __all__ = ["RenderThread", "ViewResult", "ExportResult"]
 
@@ -68,6 +77,9 @@ class _Shared:
     disabled_notes: list = field(default_factory=list)
     busy: bool = False
     stop: bool = False
+    current: _Job | None = None  # the job being rendered
+    generation: int = 0  # of the thread doing the work; an abandoned one has an older one
+    banned: dict = field(default_factory=dict)  # plugin pass name -> why (stuck)
 
 
 class RenderThread:
@@ -76,14 +88,17 @@ class RenderThread:
     ``samples``: MSAA of the viewport (4 by default in the editor). ``make_passes`` returns the
     plugin passes to add (called in the thread; ``(passes, problems)``). ``wake`` is called
     after each finished job. ``clock`` returns seconds. Raises the context error in
-    :meth:`start` if the thread cannot make a GL context.
+    :meth:`start` if the thread cannot make a GL context. ``limits.plugin_seconds`` is the
+    time budget of each plugin call.
     """
 
     def __init__(self, *, samples: int = 4,
                  make_passes: Callable[[], tuple[list, list]] | None = None,
                  wake: Callable[[], None] | None = None,
-                 clock: Callable[[], float] = time.perf_counter):
+                 clock: Callable[[], float] = time.perf_counter,
+                 limits: Limits = DEFAULT_LIMITS):
         self.samples = samples
+        self.limits = limits
         self._make_passes = make_passes
         self._wake = wake or (lambda: None)
         self._clock = clock
@@ -94,7 +109,12 @@ class RenderThread:
         self.problems: list[str] = []
         self.pass_names: list[str] = []
         self.frames_rendered = 0
-        self._thread = threading.Thread(target=self._main, name="planefx-render", daemon=True)
+        self.abandoned: list[threading.Thread] = []  # threads left stuck in plugin code
+        self._thread = self._new_thread(0)
+
+    def _new_thread(self, generation: int) -> threading.Thread:
+        return threading.Thread(target=self._main, args=(generation,), name="planefx-render",
+                                daemon=True)
 
     # -- GUI-thread side
 
@@ -164,11 +184,16 @@ class RenderThread:
             return True
 
     def stop(self) -> None:
+        """Stop the thread: wait for the job in progress (at most 30 s), not for one stuck
+        in plugin code."""
         with self._cond:
             self._s.stop = True
             self._cond.notify_all()
-        if self._thread.is_alive():
-            self._thread.join(timeout=30)
+        deadline = time.monotonic() + 30
+        while self._thread.is_alive() and time.monotonic() < deadline:
+            if overrunning(self._thread.ident):
+                break
+            self._thread.join(timeout=0.05)
 
     # -- render-thread side
 
@@ -176,44 +201,77 @@ class RenderThread:
         with self._cond:
             self._s.disabled_notes.append(f"pass {name!r} was disabled: {why}")
 
-    def _main(self) -> None:
+    def _stuck(self, name: str, what: str) -> None:
+        """(the watchdog's thread) Plugin ``name`` is stuck in ``what`` in the render thread:
+        abandon that thread, give its work to a new one, the plugin disabled there."""
+        why = f"stuck in {what} (it did not stop when interrupted); its render was abandoned"
+        with self._cond:
+            if self._s.stop or not overrunning(self._thread.ident):
+                return  # closing anyway, or an abandoned thread stuck again
+            self._s.banned[name] = why
+            self._s.generation += 1
+            job, self._s.current = self._s.current, None
+            if job is not None:  # redo it in the new thread
+                if job.path is not None:
+                    self._s.exports.appendleft(job)
+                elif self._s.pending is None:
+                    self._s.pending = job
+            self._s.busy = False
+            self.abandoned.append(self._thread)
+            self._thread = self._new_thread(self._s.generation)
+            self._s.disabled_notes.append(f"pass {name!r} was disabled: {why}")
+            self._thread.start()
+        self._wake()
+
+    def _main(self, generation: int) -> None:
         from planefx.passes.renderer import Renderer
         try:
             extra, problems = self._make_passes() if self._make_passes else ([], [])
-            renderer = Renderer(extra_passes=extra, samples=self.samples, on_disable=self._note)
+            renderer = Renderer(extra_passes=extra, samples=self.samples, on_disable=self._note,
+                                plugin_seconds=self.limits.plugin_seconds,
+                                on_stuck=self._stuck)
+            with self._cond:
+                renderer.chain.broken.update(self._s.banned)
             self.problems = list(problems)
             self.pass_names = [p.name for p in renderer.chain.passes]
         except BaseException as e:  # reported by start() in the GUI thread
+            if generation:
+                self._note("render thread", f"could not start again: {describe(e)}")
             self._startup_error = e
             self._ready.set()
             return
         self._ready.set()
         try:
-            self._loop(renderer)
+            self._loop(renderer, generation)
         finally:
-            renderer.release()
+            if generation == self._s.generation:  # an abandoned thread's context is let go
+                renderer.release()
 
-    def _next(self) -> _Job | None:
+    def _next(self, generation: int) -> _Job | None:
         with self._cond:
-            while not (self._s.stop or self._s.pending or self._s.exports):
+            while not (self._s.stop or self._s.pending or self._s.exports
+                       or generation != self._s.generation):
                 self._cond.wait()
-            if self._s.stop:
+            if self._s.stop or generation != self._s.generation:
                 return None
             self._s.busy = True
             if self._s.exports:
-                return self._s.exports.popleft()
-            job, self._s.pending = self._s.pending, None
+                job = self._s.exports.popleft()
+            else:
+                job, self._s.pending = self._s.pending, None
+            self._s.current = job
             return job
 
-    def _loop(self, renderer) -> None:
+    def _loop(self, renderer, generation: int) -> None:
         while True:
-            job = self._next()
+            job = self._next(generation)
             if job is None:
                 return
             if job.path is not None:
                 done = self._export(renderer, job)
                 with self._cond:
-                    self._s.exported.append(done)
+                    if generation == self._s.generation:
+                        self._s.exported.append(done)
             else:
                 t0 = self._clock()
                 try:
@@ -223,9 +281,14 @@ class RenderThread:
                 except Exception as e:  # a broken frame is reported, never fatal
                     done = ViewResult(job.tag, None, error=describe(e))
                 with self._cond:
-                    self._s.view = done
+                    if generation == self._s.generation:
+                        self._s.view = done
+            renderer.chain.painter.evict(it.mesh.key for it in job.frame.items)
             with self._cond:
+                if generation != self._s.generation:
+                    return  # abandoned meanwhile: a new thread has the work
                 self._s.busy = False
+                self._s.current = None
                 self._cond.notify_all()
             self._wake()
 

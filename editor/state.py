@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
+
 from .scene import Project
 
 __all__ = ["Selection", "Snapshot", "History", "ViewState", "Prompt", "ExportRequest",
@@ -91,7 +93,9 @@ class History:
 class ViewState:
     """The viewport: its size in pixels, navigation while a mouse drag is in progress
     (``navigating``: frames are rendered at ``nav_scale`` of the size, then once at full size
-    when the drag ends), mouse sensitivities, MSAA samples, light handles on or off."""
+    when the drag ends), mouse sensitivities, MSAA samples, light handles on or off, and
+    whether opened projects may read mesh files outside their folder (SPEC "Limits and
+    trust"; off by default, like ``planefx render`` without ``--allow-outside-meshes``)."""
 
     size_px: tuple[int, int] = (960, 540)
     navigating: bool = False
@@ -100,6 +104,7 @@ class ViewState:
     zoom_per_step: float = 0.88
     samples: int = 4
     show_light_handles: bool = True
+    allow_outside_meshes: bool = False
 
 
 @dataclass(frozen=True)
@@ -181,6 +186,7 @@ class AppState:
     has no ``enabled`` field for, e.g. ``opaque``). ``stats`` is the
     :class:`passes.chain.FrameStats` of the latest displayed frame; ``pass_names`` the chain's
     passes in order (plugins included), ``pass_problems`` what went wrong finding plugins.
+    ``limits`` are the budgets opened projects are checked against (:mod:`passes.limits`).
     """
 
     project: Project = field(default_factory=Project)
@@ -201,6 +207,7 @@ class AppState:
     dialog: str | None = None
     after_save: tuple | None = None
     quit_requested: bool = False
+    limits: Limits = DEFAULT_LIMITS
 
     def __post_init__(self):
         if self.saved is None:

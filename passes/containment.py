@@ -40,7 +40,8 @@ from typing import Callable
 
 from .failures import describe
 
-__all__ = ["Containment", "PluginFailure", "PluginTimeout", "PluginExit", "guard_exits"]
+__all__ = ["Containment", "PluginFailure", "PluginTimeout", "PluginExit", "guard_exits",
+           "overrunning"]
 
 
 class PluginTimeout(BaseException):
@@ -189,6 +190,11 @@ class _Watchdog:
                 if call.tid == tid and call.active and call.fired:
                     return call
             return None
+
+
+def overrunning(tid: int | None) -> bool:
+    """Is thread ``tid`` in a contained call that overran its budget (and has not stopped)?"""
+    return tid is not None and _WATCHDOG.fired_call(tid) is not None
 
 
 def _on_alarm(signum, frame):

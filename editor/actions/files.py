@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
+from planefx.passes.failures import describe
 from planefx.passes.plugin import validate_settings
 from planefx.passes.validate import InputError
 
@@ -44,7 +45,8 @@ def open_project(state: AppState, path) -> bool:
     """Load the project at ``path``. A bad file leaves everything as it was and tells the
     user the loader's one line (file, JSON path, reason); returns False then."""
     try:
-        project = load_project(Path(path))
+        project = load_project(Path(path), limits=state.limits,
+                               allow_outside_meshes=state.view.allow_outside_meshes)
         _check_plugins(project, Path(path))
     except ProjectError as e:
         state.tell(str(e))
@@ -95,6 +97,9 @@ def save_as(state: AppState, path) -> bool:
         save_project(state.project, path)
     except OSError as e:
         state.tell(f"{path}: cannot save ({e.strerror or e})")
+        return False
+    except Exception as e:  # any other failure of the writer: the work stays, the user is told
+        state.tell(f"{path}: cannot save ({describe(e)[:200]})")
         return False
     state.mark_saved()
     state.status = f"saved {path}"

@@ -1,0 +1,108 @@
+"""The checks of a parsed project that need more than its fields, for :mod:`editor.project`
+(SPEC "Limits and trust"): the camera's projection must exist in float32
+(:func:`check_projection`), and the meshes (:func:`check_meshes`).
+
+The meshes are checked in this order, so that nothing is allocated for a project over budget: the triangles of the
+primitives are counted from their parameters (the ``mesh_triangles`` and ``scene_triangles``
+budgets) and every mesh path is confined to the project's folder
+(:func:`editor.inputs.mesh_path`) before any mesh is built; then each mesh is built
+(:func:`editor.meshes.build_mesh`: files read within the ``mesh_bytes`` budget, refused
+without a triangle of non-zero area) and files are counted as they load; each object must
+stay within :data:`~editor.scene.MAX_MAGNITUDE` of the origin, and a mirror or receiver must
+be planar.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planefx.passes import math3d
+from planefx.passes.limits import Limits
+from planefx.passes.math3d import DegenerateError
+from planefx.passes.validate import At, show
+
+from . import meshes
+from .build import world_from_local
+from .inputs import InputFileError, mesh_path
+from .scene import MAX_MAGNITUDE, ObjectSpec, primitive_triangles
+
+__all__ = ["check_meshes", "check_projection"]
+
+
+def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Limits,
+                  allow_outside: bool) -> None:
+    """The budgets first (the primitives' triangles counted, mesh paths confined), then
+    every mesh built and checked, files counted as they load."""
+    total = 0
+
+    def count(a: At, n: int) -> None:
+        nonlocal total
+        total += n
+        if total > limits.scene_triangles:
+            a.fail(limits.over("scene_triangles", f"{total} triangles up to this object"))
+
+    for obj, a in zip(objects, ats):
+        mesh_at = a.at("mesh", a.value["mesh"])
+        if obj.mesh.file is None:
+            n = primitive_triangles(obj.mesh.primitive, obj.mesh.params)
+            if n > limits.mesh_triangles:
+                mesh_at.fail(limits.over("mesh_triangles", f"{n} triangles"))
+            count(a, n)
+        else:
+            try:
+                mesh_path(obj.mesh.file, base_dir, allow_outside=allow_outside)
+            except InputFileError as e:
+                mesh_at.at("file", None).fail(e.reason)
+    for obj, a in zip(objects, ats):
+        mesh_at = a.at("mesh", a.value["mesh"])
+        try:
+            built = meshes.build_mesh(obj.mesh, base_dir, limits=limits)
+        except meshes.MeshLoadError as e:
+            (mesh_at if obj.mesh.file is None else mesh_at.at("file", None)).fail(e.reason)
+        if obj.mesh.file is not None:
+            count(a, built.triangle_count)
+        _check_object(obj, a, mesh_at, built)
+
+
+def _check_object(obj: ObjectSpec, a: At, mesh_at: At, built) -> None:
+    """What needs the built mesh: the object stays within MAX_MAGNITUDE of the origin; a
+    mirror or receiver is planar."""
+    lo, hi = built.positions.min(axis=0), built.positions.max(axis=0)
+    corners = np.array([[(hi if (i >> k) & 1 else lo)[k] for k in range(3)] for i in range(8)])
+    m = world_from_local(obj)
+    with np.errstate(all="ignore"):
+        reach = float(np.abs(corners @ m[:3, :3].T + m[:3, 3]).max())
+    if not reach <= MAX_MAGNITUDE:
+        a.at("transform", None).fail(f"puts the object {reach:.3g} scene units from the "
+                                     f"origin (at most {MAX_MAGNITUDE:g})")
+    if obj.planar:
+        flag = "mirror" if obj.mirror else "shadow_receiver"
+        try:
+            dev, tol = meshes.plane_deviation(built)
+        except DegenerateError:
+            dev, tol = meshes.fit_deviation(built)
+            if not dev <= tol:  # not flat at all (a closed mesh): say so
+                a.at(flag, True).fail(
+                    f"the mesh is not planar (a vertex lies {dev:.3g} from its best-fit "
+                    f"plane; at most {tol:.3g}, 1e-6 of the bounding-box diagonal)")
+            mesh_at.fail(f"has no plane normal (zero area-weighted normal), but a {flag} "
+                         f"must be planar")
+        if not dev <= tol:
+            a.at(flag, True).fail(
+                f"the mesh is not planar (a vertex lies {dev:.3g} from its plane; at most "
+                f"{tol:.3g}, 1e-6 of the bounding-box diagonal)")
+
+
+def check_projection(a: At, fov_deg: float, near: float, far: float) -> None:
+    """The projection matrix must exist in float32, as the GL renderer uploads it."""
+    try:
+        with np.errstate(all="ignore"):
+            m = math3d.perspective(math.radians(fov_deg), 1.0, near, far)
+            ok = bool(np.isfinite(m.astype(np.float32)).all())
+    except (DegenerateError, OverflowError, ZeroDivisionError):
+        ok = False
+    if not ok:
+        a.at("fov_y", fov_deg).fail(
+            f"the projection of fov_y {show(fov_deg)}, near {show(near)} and far {show(far)} "
+            f"is not finite in float32 (too narrow a field of view, or near and far too close)")
