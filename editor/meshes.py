@@ -282,7 +282,7 @@ _BUILDERS = {"plane": _plane, "box": _box, "sphere": _sphere, "cylinder": _cylin
 
 def _file_mesh(path: Path, shown: str, limits: Limits):
     import trimesh
-    fmt = path.suffix.lower().lstrip(".")
+    fmt = Path(shown).suffix.lower().lstrip(".")  # the format is the name as written
     if fmt not in MESH_FORMATS:
         raise MeshLoadError(f"cannot load {quote(shown)}: {quote(fmt) if fmt else 'no suffix'} "
                             f"is not a mesh format planefx reads ({', '.join(MESH_FORMATS)})")

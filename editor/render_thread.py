@@ -19,6 +19,7 @@ disabled, and the stuck one is left to finish or not (its results are dropped).
 """
 from __future__ import annotations
 
+import dataclasses
 import threading
 import time
 from collections import deque
@@ -40,13 +41,15 @@ __all__ = ["RenderThread", "ViewResult", "ExportResult"]
 class ViewResult:
     """A finished viewport frame: ``image`` (h, w, 3) uint8 top row first (None when the
     render failed: see ``error``), the chain's ``stats``, ``tag`` as given to
-    :meth:`RenderThread.request`, ``wall_ms`` render + readback as the thread measured it."""
+    :meth:`RenderThread.request`, ``wall_ms`` render + readback as the thread measured it,
+    ``gl_objects`` the buffers and vertex arrays the renderer's painter holds afterwards."""
 
     tag: object
     image: np.ndarray | None
     stats: object = None
     wall_ms: float = 0.0
     error: str | None = None
+    gl_objects: int = 0
 
 
 @dataclass(frozen=True)
@@ -269,6 +272,7 @@ class RenderThread:
                 return
             if job.path is not None:
                 done = self._export(renderer, job)
+                renderer.chain.painter.evict(it.mesh.key for it in job.frame.items)
                 with self._cond:
                     if generation == self._s.generation:
                         self._s.exported.append(done)
@@ -280,10 +284,12 @@ class RenderThread:
                     self.frames_rendered += 1
                 except Exception as e:  # a broken frame is reported, never fatal
                     done = ViewResult(job.tag, None, error=describe(e))
+                painter = renderer.chain.painter
+                painter.evict(it.mesh.key for it in job.frame.items)
+                done = dataclasses.replace(done, gl_objects=painter.gl_object_count)
                 with self._cond:
                     if generation == self._s.generation:
                         self._s.view = done
-            renderer.chain.painter.evict(it.mesh.key for it in job.frame.items)
             with self._cond:
                 if generation != self._s.generation:
                     return  # abandoned meanwhile: a new thread has the work

@@ -65,7 +65,7 @@ class PluginFailure(Exception):
 
 # --- os._exit / os.abort ------------------------------------------------------------------------
 
-_inside: dict[int, int] = {}  # thread id -> contained calls running in it (the watchdog's)
+_inside: dict[int, list] = {}  # thread id -> its contained calls running (the watchdog's)
 _real_exit, _real_abort = os._exit, os.abort
 _guard_lock = threading.Lock()
 
@@ -120,7 +120,7 @@ class _Watchdog:
     def watch(self, call: _Call) -> None:
         """Watch ``call`` (its thread now runs plugin code)."""
         with self._cond:
-            _inside[call.tid] = _inside.get(call.tid, 0) + 1
+            _inside.setdefault(call.tid, []).append(call)
             if self._thread is None:
                 self._thread = threading.Thread(target=self._run, name="planefx-watchdog",
                                                 daemon=True)
@@ -134,9 +134,11 @@ class _Watchdog:
         with self._cond:
             if call.active:  # once per call, however often it is said
                 call.active = False
-                n = _inside.pop(call.tid, 1) - 1
-                if n:
-                    _inside[call.tid] = n
+                running = _inside.get(call.tid, [])
+                if call in running:
+                    running.remove(call)
+                if not running:
+                    _inside.pop(call.tid, None)
             if call.fired:
                 _set_async_exc(call.tid, None)
 
@@ -185,11 +187,9 @@ class _Watchdog:
             self._signal_ready = True
 
     def fired_call(self, tid: int) -> _Call | None:
+        """A call of thread ``tid`` still running after the watchdog interrupted it."""
         with self._cond:
-            for _, _, call in self._heap:
-                if call.tid == tid and call.active and call.fired:
-                    return call
-            return None
+            return next((c for c in _inside.get(tid, ()) if c.active and c.fired), None)
 
 
 def overrunning(tid: int | None) -> bool:

@@ -190,6 +190,7 @@ _fn("glPointSize", GLfloat)
 _fn("glLineWidth", GLfloat)
 _fn("glProvokingVertex", GLenum)
 _fn("glClipControl", GLenum, GLenum)
+_fn("glStencilFuncSeparate", GLenum, GLenum, GLint, GLuint)
 
 
 def get_floats(name: int, n: int) -> tuple:
