@@ -27,6 +27,14 @@ class UsageError(Exception):
     """Bad command-line input; the message is the one line to print."""
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (SPEC: bad input is one line, exit 2)."""
+
+    def error(self, message: str):
+        raise UsageError(f"{self.prog.removeprefix('planefx ')}: {message[:300]} "
+                         f"(see {self.prog} --help)")
+
+
 def parse_size(text: str) -> tuple[int, int]:
     """``"WxH"`` -> (W, H), both positive integers."""
     try:
@@ -181,8 +189,8 @@ def _trust_options(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="planefx", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
+    p = _Parser(prog="planefx", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     e = sub.add_parser("edit", help="open the desktop editor")
     e.add_argument("project", nargs="?", help="project file (default: the bundled showcase)")
@@ -220,8 +228,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     warnings.simplefilter("ignore")  # numpy's and trimesh's: the one line says what is wrong
-    logging.getLogger().addHandler(logging.NullHandler())  # (trimesh logs; no last resort)
-    args = build_parser().parse_args(argv)
+    root = logging.getLogger()
+    if not any(isinstance(h, logging.NullHandler) for h in root.handlers):
+        root.addHandler(logging.NullHandler())  # (trimesh logs; no "last resort" printing)
+    try:
+        args = build_parser().parse_args(argv)
+    except UsageError as e:
+        _say(str(e))
+        return EXIT_BAD_INPUT
     from planefx.editor.project import ProjectError
     from planefx.passes.target import ContextError
     try:

@@ -1,0 +1,376 @@
+"""A seeded mutator over the bundled projects, run against ``planefx render`` in-process, and
+the judge of its outcome classes (:mod:`hostile_cases`: *rendered* or *refused*; anything
+else is a bug). ``test_fuzz.py`` runs a few hundred cases in about a minute; for the
+numbers of the issue's closing note run it alone::
+
+    .venv/bin/python tests/hostile/fuzz.py --cases 2400 --seed 13
+
+which prints the counts (tried / refused cleanly / rendered / bugs), the most common
+refusals, and writes the heaviest accepted case to ``--keep DIR`` for an RSS measurement in
+a process of its own (``/usr/bin/time -v planefx render ...``).
+
+A case is a mutated project (values, keys, types, structure, mesh files, plugins, the text
+itself) plus mutated arguments (size, samples, repeat, outputs). Mesh files and plugins the
+mutations point at live in a workspace made once: hostile meshes (NaN, degenerate, huge,
+a zip, a FIFO, a device, a symlink loop, links outside the folder, a "secret" file outside)
+and plugins that raise, exit or leak GL state.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import os
+import random
+import resource
+import shutil
+import sys
+import time
+import zipfile
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from hostile_cases import MAX_LINE, ROOT, run_cli  # noqa: E402
+
+SECRET = "SECRET-5d41402abc"
+TRI = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+QUAD = "v -1 0 -1\nv -1 0 1\nv 1 0 1\nv 1 0 -1\nf 1 2 3\nf 1 3 4\n"
+
+PLUGINS = {
+    "raiser": "raise RuntimeError('boom')",
+    "exiter": "sys.exit(0)",
+    "hardexit": "os._exit(0)",
+    "emptier": "frame.items.clear()",
+    "wireframe": "gl.glPolygonMode(gl.FRONT_AND_BACK, gl.LINE)",
+    "discard": "gl.glEnable(gl.RASTERIZER_DISCARD)",
+    "quiet": "pass",
+}
+PLUGIN_SRC = '''
+import os, sys
+from planefx.passes import gl
+from planefx.passes.plugin import PluginPass
+
+
+class P(PluginPass):
+    name = "{name}"
+
+    def draw(self, rc, frame, view):
+        {body}
+'''
+
+MESH_FILES = ["ok.obj", "quad.obj", "tri.stl", "nan.obj", "inf.obj", "degen.obj", "huge.obj",
+              "tiny.obj", "zero.obj", "nofaces.obj", "big.zip", "fifo.obj", "dev.obj",
+              "dir.obj", "loop.obj", "link_out.obj", "secret.obj", "secret.xyz", "missing.obj",
+              "../outside/real.obj", "../../etc/passwd", "/etc/passwd", "a\0b.obj",
+              "\ud800.obj", "", "x" * 5000 + ".obj", "junk.ply", "text.stl"]
+VALUES = [-1, 0, 1, -0.0, 1e300, -1e300, 5e-324, 1e-300, 1e16, 2 ** 64, 3.5, 1000000, "",
+          "x" * 100_000, "sorted", [], {}, None, True, False, [1e300, 0, 0], [0, 0, 0],
+          [1, 2], [[1]], {"a": {}}, [0.5, 0.5, 0.5], [1, 1, 1, 1], 7, 1024, 4096, 65]
+TEXT_VALUES = ["NaN", "Infinity", "-Infinity", "1" * 5000, '"\\ud800"', '"\\u0000"',
+               '{"a": ' * 700 + "{}" + "}" * 700, "[" * 40 + "]" * 40]
+KEYS = ["colour", "x", "file", "primitive", "enabled", "name", "", "k" * 50_000, "__proto__",
+        "radius", "passes", "fog", "outline", "fgo", *PLUGINS]
+SIZES = ["24x16"] * 60 + ["1x1", "64x48", "0x0", "99999x2", "16384x16384", "abc", "3x",
+                          "-4x4", "8192x4096", "200x200"]
+SAMPLES = [0] * 50 + [1, 2, 3, 4, 64, -1]
+REPEATS = [1] * 50 + [0, 2, 100_000, -5]
+LIMITS = ["mesh_triangles=100", "scene_triangles=2000", "pixels=100", "json_depth=3",
+          "project_bytes=100", "mesh_bytes=10", "repeat=1", "bogus=1", "pixels=-1",
+          "json_depth=999999"]
+
+
+def make_workspace(root: Path) -> Path:
+    """The project folder every case is written into, with its hostile meshes and plugins."""
+    proj = root / "proj"
+    (root / "outside").mkdir(parents=True, exist_ok=True)
+    proj.mkdir(parents=True, exist_ok=True)
+    (root / "outside" / "real.obj").write_text(TRI)
+    (root / "outside" / "secret.txt").write_text(f"{SECRET} 1 2\n{SECRET} 3 4\n")
+    files = {"ok.obj": TRI, "quad.obj": QUAD, "nan.obj": TRI + "v nan 0 0\nf 1 2 4\n",
+             "inf.obj": TRI + "v 0 inf 0\nf 1 2 4\n",
+             "degen.obj": "v 0 0 0\nv 0 0 0\nv 0 0 0\nf 1 2 3\n",
+             "huge.obj": "v 0 0 0\nv 1e300 0 0\nv 0 1e300 0\nf 1 2 3\n",
+             "tiny.obj": "v 0 0 0\nv 1e-300 0 0\nv 0 1e-300 0\nf 1 2 3\n",
+             "zero.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 0 0\n", "nofaces.obj": "v 0 0 0\n",
+             "junk.ply": "ply\nformat nonsense\n", "text.stl": f"solid {SECRET}\n"}
+    for name, text in files.items():
+        (proj / name).write_text(text)
+    import trimesh
+    trimesh.creation.box().export(proj / "tri.stl")
+    with zipfile.ZipFile(proj / "big.zip", "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("big.obj", TRI * 100_000)
+    links = {"dev.obj": "/dev/zero", "loop.obj": str(proj / "loop.obj"),
+             "link_out.obj": str(root / "outside" / "real.obj"),
+             "secret.obj": str(root / "outside" / "secret.txt"),
+             "secret.xyz": str(root / "outside" / "secret.txt")}
+    for name, target in links.items():
+        if not os.path.lexists(proj / name):
+            os.symlink(target, proj / name)
+    if not (proj / "fifo.obj").exists():
+        os.mkfifo(proj / "fifo.obj")
+    (proj / "dir.obj").mkdir(exist_ok=True)
+    plugins = root / "plugins"
+    plugins.mkdir(exist_ok=True)
+    for name, body in PLUGINS.items():
+        (plugins / f"{name}.py").write_text(PLUGIN_SRC.format(name=name, body=body))
+    return proj
+
+
+@dataclass
+class Case:
+    index: int
+    text: str  # the project file
+    args: list = field(default_factory=list)  # after "render PROJECT"
+    what: list = field(default_factory=list)  # the mutations, in words
+
+
+def _nodes(doc, path=()):
+    """Every (path, value) of ``doc``, containers included."""
+    yield path, doc
+    if isinstance(doc, dict):
+        for k, v in doc.items():
+            yield from _nodes(v, path + (k,))
+    elif isinstance(doc, list):
+        for i, v in enumerate(doc):
+            yield from _nodes(v, path + (i,))
+
+
+def _set(doc, path, value):
+    if not path:
+        return value
+    node = doc
+    for k in path[:-1]:
+        node = node[k]
+    node[path[-1]] = value
+    return doc
+
+
+def _mutate_doc(rng: random.Random, doc, what: list, markers: dict):
+    op = rng.choice(["tweak", "tweak", "tweak", "leaf", "leaf", "delete", "add", "grow", "mesh",
+                     "mesh", "prim", "plugin", "plugin", "text_value"])
+    nodes = list(_nodes(doc))
+    path, value = rng.choice(nodes)
+    if op == "tweak":  # a plausible edit: a number scaled, a flag flipped
+        numbers = [(p, v) for p, v in nodes if isinstance(v, (int, float))]
+        p, v = rng.choice(numbers)
+        new = (not v) if isinstance(v, bool) else type(v)(v * rng.choice([0.5, 0.9, 1.1, 2]))
+        what.append(f"{'/'.join(map(str, p))} ~ {new}")
+        return _set(doc, p, new)
+    if op == "leaf":
+        new = copy.deepcopy(rng.choice(VALUES))
+        what.append(f"{'/'.join(map(str, path))} = {str(new)[:30]}")
+        return _set(doc, path, new)
+    if op == "text_value":
+        marker = f"@@{len(markers)}@@"
+        markers[marker] = rng.choice(TEXT_VALUES)
+        what.append(f"{'/'.join(map(str, path))} = {markers[marker][:20]}")
+        return _set(doc, path, marker)
+    if op == "delete":
+        dicts = [(p, v) for p, v in nodes if isinstance(v, dict) and v]
+        if dicts:
+            p, d = rng.choice(dicts)
+            k = rng.choice(list(d))
+            del d[k]
+            what.append(f"delete {'/'.join(map(str, p + (k,)))}")
+        return doc
+    if op == "add":
+        dicts = [(p, v) for p, v in nodes if isinstance(v, dict)]
+        p, d = rng.choice(dicts)
+        k = rng.choice(KEYS)
+        d[k] = copy.deepcopy(rng.choice(VALUES))
+        what.append(f"add {'/'.join(map(str, p))}/{k[:20]}")
+        return doc
+    objects = doc.get("objects") if isinstance(doc, dict) else None
+    if not isinstance(objects, list) or not objects or not isinstance(objects[0], dict):
+        return doc
+    if op == "grow":
+        n = rng.choice([2, 50, 400, 3000, 12000])
+        base = objects[rng.randrange(len(objects))]
+        for i in range(n):
+            o = copy.deepcopy(base)
+            o["name"] = f"copy{i}"
+            o["mesh"] = {"primitive": "sphere", "radius": 0.1 + i * 1e-5,
+                         "subdivisions": rng.choice([1, 3, 5])}
+            objects.append(o)
+        what.append(f"{n} more spheres")
+    elif op == "mesh":
+        o = rng.choice(objects)
+        if isinstance(o, dict):
+            o["mesh"] = {"file": rng.choice(MESH_FILES)}
+            o.pop("mirror", None)
+            o.pop("shadow_receiver", None)
+            what.append(f"mesh file {o['mesh']['file'][:30]!r}")
+    elif op == "prim":
+        o = rng.choice(objects)
+        if isinstance(o, dict):
+            o["mesh"] = rng.choice([
+                {"primitive": "sphere", "subdivisions": rng.choice([5, 6, 7, 8])},
+                {"primitive": "torus", "major_sections": 1024, "minor_sections": 1024},
+                {"primitive": "cylinder", "sections": 4096},
+                {"primitive": "sphere", "radius": 1e-300},
+                {"primitive": "torus", "minor_radius": 1e-46},
+                {"primitive": "box", "extents": [1e15, 1e15, 1e15]},
+                {"primitive": "x" * rng.choice([5, 10_000_000])}])
+            what.append(f"primitive {str(o['mesh'])[:40]}")
+    elif op == "plugin":
+        passes = doc.setdefault("passes", {})
+        if isinstance(passes, dict):
+            name = rng.choice([*PLUGINS, "fog", "outline", "fgo", "missing"])
+            passes[name] = rng.choice([{}, {"enabled": False}, {"density": -1},
+                                       {"objects": ["box"]}, {"x": 1}])
+            what.append(f"plugin {name}")
+    return doc
+
+
+def generate(index: int, seed: int = 13) -> Case:
+    """Case ``index`` of the mutation stream ``seed`` (the same every run)."""
+    rng = random.Random(seed * 1_000_003 + index)
+    source = sorted((ROOT / "projects").glob("*.json"))[index % 6]
+    doc = json.loads(source.read_text())
+    what = [source.name]
+    markers: dict[str, str] = {}
+    for _ in range(rng.choice([0, 1, 1, 1, 2, 3])):
+        doc = _mutate_doc(rng, doc, what, markers)
+    text = json.dumps(doc)
+    for marker, raw in markers.items():
+        text = text.replace(json.dumps(marker), raw)
+    roll = rng.random()
+    if roll < 0.05:
+        cut = rng.randrange(len(text) + 1)
+        text = text[:cut]
+        what.append(f"truncated at {cut}")
+    elif roll < 0.10:
+        chars = list(text)
+        for _ in range(rng.randint(1, 5)):
+            chars[rng.randrange(len(chars))] = rng.choice(["\0", "{", "]", '"', "\ufffd", "é"])
+        text = "".join(chars)
+        what.append("bytes flipped")
+    elif roll < 0.12:
+        text = "\ufeff" + text
+    args = ["--size", rng.choice(SIZES), "--samples", str(rng.choice(SAMPLES)),
+            "--repeat", str(rng.choice(REPEATS))]
+    if rng.random() < 0.2:
+        args += ["--limit", rng.choice(LIMITS)]
+    if rng.random() < 0.1:
+        args += ["--disable", rng.choice(["shadow", "fog", "nosuch", "x" * 1000])]
+    if rng.random() < 0.1:
+        args.append("--allow-outside-meshes")
+    out = rng.random()
+    args.append(("out:project" if out < 0.03 else "out:dir" if out < 0.06 else
+                 "out:same" if out < 0.09 else "out:proc" if out < 0.11 else "out:normal"))
+    return Case(index, text, args, what)
+
+
+@dataclass
+class Result:
+    case: Case
+    kind: str  # "rendered", "refused" or "bug"
+    detail: str
+    seconds: float
+    peak_kib: int
+
+
+def run_case(case: Case, proj: Path, scratch: Path) -> Result:
+    """Run ``case`` and judge it."""
+    project = proj / f"case{case.index}.json"
+    project.write_bytes(case.text.encode("utf-8", "surrogatepass"))
+    out_dir = scratch / f"out{case.index}"
+    out_dir.mkdir()
+    png, stats = out_dir / "o.png", out_dir / "s.json"
+    *args, out = case.args
+    target = {"out:project": project, "out:dir": out_dir, "out:proc": Path("/proc/o.png")
+              }.get(out, png)
+    args = [*args, "-o", target, "--stats", png if out == "out:same" else stats]
+    t0 = time.monotonic()
+    o = run_cli("render", project, *args)
+    seconds = time.monotonic() - t0
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    kind, detail = _judge(o, project, case, png, stats, out_dir)
+    project.unlink(missing_ok=True)
+    shutil.rmtree(out_dir, ignore_errors=True)
+    return Result(case, kind, detail, seconds, peak)
+
+
+def _judge(o, project: Path, case: Case, png: Path, stats: Path, out_dir: Path):
+    if o.crash is not None:
+        return "bug", "exception escaped: " + o.crash.strip().splitlines()[-1][:200]
+    if "Traceback" in o.stderr or "Warning" in o.stderr or SECRET in o.stderr:
+        return "bug", "stderr: " + o.stderr[:300]
+    if project.read_bytes() != case.text.encode("utf-8", "surrogatepass"):
+        return "bug", "the project file was changed"
+    if o.code == 2:
+        if len(o.lines) != 1 or len(o.lines[0]) > MAX_LINE:
+            return "bug", f"refused with {len(o.lines)} lines: {o.stderr[:300]}"
+        if list(out_dir.iterdir()):
+            return "bug", f"refused but wrote {[p.name for p in out_dir.iterdir()]}"
+        return "refused", o.lines[0]
+    if o.code == 0:
+        if not png.is_file():
+            return "bug", "exit 0 without the PNG"
+        if any(not ln.startswith("planefx: ") for ln in o.lines):
+            return "bug", "unexpected stderr: " + o.stderr[:300]
+        return "rendered", o.stdout.strip()[:200]
+    return "bug", f"exit {o.code}: {o.stderr[:300]}"
+
+
+def run(n: int, seed: int, root: Path, *, budget_s: float | None = None) -> list[Result]:
+    """Cases 0..n-1 (stopping early, with ``budget_s``, when the time is up)."""
+    proj = make_workspace(root)
+    scratch = root / "scratch"
+    scratch.mkdir(exist_ok=True)
+    old = os.environ.get("PLANEFX_PLUGIN_PATH")
+    os.environ["PLANEFX_PLUGIN_PATH"] = str(root / "plugins")
+    results, t0 = [], time.monotonic()
+    try:
+        for i in range(n):
+            results.append(run_case(generate(i, seed), proj, scratch))
+            if budget_s is not None and time.monotonic() - t0 > budget_s:
+                break
+    finally:
+        if old is None:
+            os.environ.pop("PLANEFX_PLUGIN_PATH", None)
+        else:
+            os.environ["PLANEFX_PLUGIN_PATH"] = old
+    return results
+
+
+def main(argv=None) -> int:
+    import argparse
+    import tempfile
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=int, default=2400)
+    ap.add_argument("--seed", type=int, default=13)
+    ap.add_argument("--keep", type=Path, help="write the heaviest accepted case here")
+    a = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.monotonic()
+        results = run(a.cases, a.seed, Path(tmp))
+        took = time.monotonic() - t0
+        kinds = Counter(r.kind for r in results)
+        print(f"tried {len(results)}: refused cleanly {kinds['refused']}, rendered "
+              f"{kinds['rendered']}, bugs {kinds['bug']} ({took:.0f} s)")
+        for r in results:
+            if r.kind == "bug":
+                print(f"  BUG case {r.case.index} {r.case.what} {r.case.args}: {r.detail}")
+        reasons = Counter(r.detail.split(": ", 2)[-1][:70] for r in results
+                          if r.kind == "refused")
+        for reason, count in reasons.most_common(12):
+            print(f"  {count:5d}  {reason}")
+        accepted = [r for r in results if r.kind == "rendered"]
+        if accepted:
+            heavy = max(accepted, key=lambda r: r.seconds)
+            print(f"slowest accepted: case {heavy.case.index} ({heavy.seconds:.2f} s) "
+                  f"{heavy.case.what} {heavy.case.args}")
+            print(f"peak RSS of this process: {max(r.peak_kib for r in results) / 1024:.0f} MiB")
+            if a.keep:
+                a.keep.mkdir(parents=True, exist_ok=True)
+                make_workspace(a.keep)
+                (a.keep / "proj" / "heaviest.json").write_bytes(
+                    heavy.case.text.encode("utf-8", "surrogatepass"))
+                (a.keep / "heaviest.args").write_text(json.dumps(heavy.case.args))
+    return 1 if kinds["bug"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
