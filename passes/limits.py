@@ -38,9 +38,9 @@ LIMIT_HELP = {
 class Limits:
     """One value per budget (see :data:`LIMIT_HELP`); all positive integers."""
 
-    mesh_triangles: int = 1_000_000
-    scene_triangles: int = 2_000_000
-    pixels: int = 1 << 25
+    mesh_triangles: int = 500_000
+    scene_triangles: int = 1_000_000
+    pixels: int = 1 << 23
     json_depth: int = 32
     project_bytes: int = 16 << 20
     mesh_bytes: int = 128 << 20

@@ -37,7 +37,7 @@ def test_sixteen_big_tori_are_refused_before_any_is_built(tmp_path):
     p = write_project(tmp_path, minimal(objects=tori))
     before, t0 = peak_kib(), time.monotonic()
     refused(render(p), "$.objects[0].mesh", "2097152 triangles, over the mesh_triangles "
-                                            "budget of 1000000 (raise it with --limit "
+                                            "budget of 500000 (raise it with --limit "
                                             "mesh_triangles=N)")
     assert time.monotonic() - t0 < 5 and peak_kib() - before < 100_000
 
@@ -47,7 +47,7 @@ def test_ten_thousand_distinct_spheres_are_refused_before_any_is_built(tmp_path)
                for i in range(10_000)]
     p = write_project(tmp_path, minimal(objects=spheres))
     before, t0 = peak_kib(), time.monotonic()
-    refused(render(p), "$.objects[1562]", "over the scene_triangles budget of 2000000")
+    refused(render(p), "$.objects[781]", "over the scene_triangles budget of 1000000")
     assert time.monotonic() - t0 < 10 and peak_kib() - before < 200_000
 
 
@@ -80,7 +80,7 @@ def test_the_pixel_budget_refuses_a_documented_valid_16384_square(tmp_path):
     before = peak_kib()
     refused(run_cli("render", p, "-o", tmp_path / "o.png", "--size", "16384x16384"),
             "--size 16384x16384: 16384x16384 x 1 sample(s) = 268435456 pixels, over the "
-            "pixels budget of 33554432 (raise it with --limit pixels=N)")
+            "pixels budget of 8388608 (raise it with --limit pixels=N)")
     assert peak_kib() - before < 100_000
     doc = minimal()
     doc["camera"]["size"] = [8192, 8192]
