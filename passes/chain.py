@@ -12,6 +12,7 @@ exits and every exception stopped at the boundary) and sees the frame read-only
 """
 from __future__ import annotations
 
+import functools
 import inspect
 import statistics
 import time
@@ -23,8 +24,8 @@ from .base import Pass, RenderContext, View
 from .containment import Containment, PluginFailure
 from .frame import Frame
 from .glstate import BASELINE, GLState, StateTracker, read_back, read_target_binding
-from .readonly import read_only
 from .lit import ScenePainter
+from .readonly import read_only
 from .target import FrameTarget
 
 
@@ -266,7 +267,7 @@ class Chain:
         """``fn(*args)``: directly for a trusted pass, else contained (PluginFailure)."""
         if p.name in self.trusted:
             return fn(*args)
-        return self.containment.call(p.name, what, fn, *args, prefer=_source(p))
+        return self.containment.call(p.name, what, fn, *args, prefer=_source(type(p)))
 
     def _frame_for(self, p: Pass, frame: Frame) -> Frame:
         """``frame`` for a trusted pass, its read-only view (made once per frame) else."""
@@ -277,10 +278,11 @@ class Chain:
         return self._read_only[1]
 
 
-def _source(p: Pass) -> str | None:
-    """The file of ``p``'s class (the place its failures are reported at)."""
+@functools.lru_cache(maxsize=256)
+def _source(cls: type) -> str | None:
+    """The file of pass class ``cls`` (the place its failures are reported at)."""
     try:
-        return inspect.getsourcefile(type(p))
+        return inspect.getsourcefile(cls)
     except TypeError:
         return None
 

@@ -215,3 +215,42 @@ def test_a_plugin_may_copy_the_frame_and_change_its_copy(make_renderer):
 
     make_renderer(extra_passes=[Copier()]).render(fr)
     assert seen == [("Frame", 2, True)]
+
+
+EDITOR_EXIT = '''
+import sys
+sys.path.insert(0, {root!r})
+from planefx.editor import actions
+from planefx.editor.render_thread import RenderThread
+from planefx.editor.scene import LightSpec, MeshSpec, ObjectSpec, Project
+from planefx.passes.plugin import PluginPass
+
+class Exiter(PluginPass):
+    name = "exiter"
+    def draw(self, rc, frame, view):
+        import os
+        os.{call}
+
+project = Project(lights=[LightSpec()], objects=[ObjectSpec("b", MeshSpec.of("box"))])
+thread = RenderThread(samples=0, make_passes=lambda: ([Exiter()], [])).start()
+for tag in ("one", "two"):
+    thread.request(actions.render_frame(project, (16, 16)), tag=tag)
+    res = thread.wait(timeout=60)
+    print(tag, res.image.shape, {{p.name: p.reason for p in res.stats.passes}}["exiter"])
+thread.stop()
+print("still here")
+'''
+
+
+@pytest.mark.parametrize("call", ["_exit(0)", "abort()"])
+def test_an_exit_in_the_editor_s_render_thread_does_not_end_the_editor(tmp_path, call):
+    import subprocess
+    import sys
+    from hostile_cases import ROOT
+    script = tmp_path / "editor_exit.py"
+    script.write_text(EDITOR_EXIT.format(root=str(ROOT), call=call))
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0 and r.stdout.endswith("still here\n"), (r.stdout, r.stderr)
+    assert f"one (16, 16, 3) disabled: tried to end the process (os.{call}) in draw" in r.stdout
+    assert "two (16, 16, 3) disabled:" in r.stdout

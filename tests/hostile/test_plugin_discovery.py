@@ -187,3 +187,17 @@ def test_strict_problems_reads_stats_and_their_json():
             "plugin pass 'haze': could not be loaded: boom"]
     assert strict_problems(stats) == want
     assert strict_problems(stats.as_json()) == want
+
+
+def test_the_editor_s_full_discovery_survives_hostile_imports(tmp_path):
+    """The editor imports every plugin (its pass panel lists them): each hostile import is a
+    problem, none ends or hangs the process."""
+    folder = folder_with(tmp_path, **HOSTILE)
+    t0 = time.monotonic()
+    reg = discover([folder], entry_points=False, plugin_seconds=1)
+    assert time.monotonic() - t0 < 20
+    assert reg.names() == ["glow"]
+    text = "\n".join(reg.problems)
+    assert "bomb.py: import failed: tried to end the process (os._exit(3)) in import" in text
+    assert "sleepy.py: import failed: did not return from import within 1 s" in text
+    assert "quitter.py: import failed: tried to end the process (SystemExit(4))" in text
