@@ -58,9 +58,10 @@ def _not_regular(mode: int) -> str | None:
     return f"cannot read (it is {what}, not a regular file)"
 
 
-def read_bounded(path, max_bytes: int, budget: str, limits: Limits = DEFAULT_LIMITS) -> bytes:
-    """The bytes of the regular file at ``path``, at most ``max_bytes`` of them (``budget``
-    names that limit in the refusal). :class:`InputFileError` otherwise."""
+def read_bounded(path, budget: str, limits: Limits = DEFAULT_LIMITS) -> bytes:
+    """The bytes of the regular file at ``path``, at most the ``budget`` of ``limits`` of
+    them (``"project_bytes"``, ``"mesh_bytes"``). :class:`InputFileError` otherwise."""
+    max_bytes = getattr(limits, budget)
     text = os.fspath(path)
     problem = path_text_problem(text)
     if problem:

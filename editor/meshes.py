@@ -287,11 +287,9 @@ def _file_mesh(path: Path, shown: str, limits: Limits):
         raise MeshLoadError(f"cannot load {quote(shown)}: {quote(fmt) if fmt else 'no suffix'} "
                             f"is not a mesh format planefx reads ({', '.join(MESH_FORMATS)})")
     try:
-        data = read_bounded(path, limits.mesh_bytes, "mesh_bytes", limits)
+        data = read_bounded(path, "mesh_bytes", limits)
     except InputFileError as e:
-        raise MeshLoadError(f"{quote(shown)}: {e.reason}"
-                            if "budget" in e.reason else f"cannot read {quote(shown)} "
-                            f"{e.reason.removeprefix('cannot read ')}") from None
+        raise MeshLoadError(f"{quote(shown)}: {e.reason}") from None
     try:
         m = trimesh.load(io.BytesIO(data), file_type=fmt, force="mesh", process=False)
         faces = np.asarray(getattr(m, "faces", np.zeros((0, 3))))

@@ -61,7 +61,7 @@ def load_project(path, *, limits: Limits = DEFAULT_LIMITS,
     ``allow_outside_meshes``."""
     file = str(path)
     try:
-        raw = read_bounded(path, limits.project_bytes, "project_bytes", limits)
+        raw = read_bounded(path, "project_bytes", limits)
     except InputFileError as e:
         raise ProjectError(file, None, e.reason) from None
     try:

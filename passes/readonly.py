@@ -67,23 +67,34 @@ class ReadOnlyFrame(_kind(Frame)):
         return copy.deepcopy(self.__dict__["_passes"])
 
 
-def _view(value):
-    if isinstance(value, np.ndarray):
-        v = value.view()
-        v.flags.writeable = False
-        return v
-    return value
+def _view(a: np.ndarray) -> np.ndarray:
+    v = a.view()
+    v.flags.writeable = False
+    return v
 
 
 def _frozen(obj, cls, **over):
     new = object.__new__(cls)
-    new.__dict__.update({k: _view(v) for k, v in vars(obj).items()})
-    new.__dict__.update(over)
+    d = new.__dict__
+    for k, v in vars(obj).items():
+        d[k] = _view(v) if type(v) is np.ndarray else v
+    d.update(over)
     return new
 
 
-def _item(it: DrawItem) -> DrawItem:
-    over = {"mesh": _frozen(it.mesh, _ReadOnlyMesh)}
+def _mesh(mesh: Mesh, seen: dict) -> Mesh:
+    """``mesh`` itself when it is read-only already (frozen, arrays not writeable: the
+    editor's meshes), else a read-only copy; one per mesh however many items share it."""
+    if not (mesh.positions.flags.writeable or mesh.normals.flags.writeable):
+        return mesh
+    hit = seen.get(id(mesh))
+    if hit is None:
+        hit = seen[id(mesh)] = _frozen(mesh, _ReadOnlyMesh)
+    return hit
+
+
+def _item(it: DrawItem, seen: dict) -> DrawItem:
+    over = {"mesh": _mesh(it.mesh, seen)}
     if it.plane is not None:
         over["plane"] = _frozen(it.plane, _ReadOnlyPlane)
     return _frozen(it, ReadOnlyItem, **over)
@@ -93,7 +104,7 @@ def read_only(frame: Frame) -> Frame:
     """A read-only view of ``frame`` (itself if it is one already)."""
     if isinstance(frame, ReadOnlyFrame):
         return frame
-    d = vars(frame)
-    return _frozen(frame, ReadOnlyFrame, items=tuple(_item(it) for it in frame.items),
+    d, seen = vars(frame), {}
+    return _frozen(frame, ReadOnlyFrame, items=tuple(_item(it, seen) for it in frame.items),
                    lights=tuple(_frozen(li, _ReadOnlyLight) for li in frame.lights),
                    camera=_frozen(frame.camera, _ReadOnlyCamera), _passes=d["passes"])

@@ -8,7 +8,7 @@ from collections import Counter
 
 import fuzz
 
-CASES, BUDGET_S = 300, 50.0
+CASES, BUDGET_S = 1000, 45.0
 
 
 def test_mutated_projects_are_rendered_or_refused_cleanly(tmp_path):
