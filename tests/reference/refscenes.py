@@ -109,3 +109,29 @@ def showcase_like(size=(320, 240), sphere_subdiv=3) -> Frame:
                  size_px=tuple(size))
     lights = [point_light([4, 8, 3]), dir_light([-1, 2, 1], color=(0.3, 0.3, 0.4))]
     return frame(cam, items, lights, ambient=0.2)
+
+
+def facing_mirrors(size=(192, 108), *, gap=4.0, eye_z=2.0, colors=((0.2, 0.3, 0.9),
+                   (0.9, 0.6, 0.1)), alphas=(0.3, 0.4), ball=(1.0, 0.0, 3.0), ball_radius=0.3,
+                   ball_color=(0.9, 0.2, 0.2), far=100.0, bounces=1, floor=False,
+                   lights=(), ambient=1.0, b_faces_a=True) -> Frame:
+    """Two large parallel mirrors: "A" in the plane z = 0 facing +Z and "B" in z = ``gap``
+    facing −Z (``b_faces_a`` False: facing +Z too, so rays from A meet its back); a ball at
+    ``ball`` between them, the camera at (0, 0, ``eye_z``) looking down −Z at A. With
+    ``floor``, a receiver at y = −1 between the mirrors (its far edge short of both planes)."""
+    rx = math3d.rotation_x
+    a = item("A", quad_mesh(40, 40), rx(math.radians(90)), color=colors[0], alpha=alphas[0],
+             mirror=True)
+    b_rot = rx(math.radians(-90 if b_faces_a else 90))
+    b = item("B", quad_mesh(40, 40), math3d.translation([0, 0, gap]) @ b_rot, color=colors[1],
+             alpha=alphas[1], mirror=True)
+    items = [a, b, item("ball", sphere_mesh(ball_radius, 3), math3d.translation(ball),
+                        color=ball_color)]
+    if floor:
+        items.append(item("floor", quad_mesh(6, gap * 0.9), math3d.translation([0, -1, gap / 2]),
+                          color=(0.8, 0.8, 0.8), receiver=True))
+    cam = Camera(eye=np.array([0.0, 0.0, eye_z]), target=np.array([0.0, 0.0, 0.0]),
+                 fov_y_rad=math.radians(40), near=0.1, far=far, size_px=tuple(size))
+    ps = PassSettings()
+    ps.reflection.bounces = bounces
+    return frame(cam, items, lights, ambient=ambient, passes=ps)
