@@ -253,6 +253,17 @@ class Geometry:
                 & (t > tmin[r]) & (t < tmax[r])
         return m, t, u, v
 
+    def pair_hits(self, origins, dirs, tri, t_min, t_max) -> np.ndarray:
+        """Möller–Trumbore of ray i (``origins[i] + t·dirs[i]``, ``t_min[i] < t < t_max[i]``)
+        against triangle ``tri[i]`` alone, (R,) bool: bit for bit the test :meth:`intersect`
+        makes for that ray and triangle."""
+        o = [np.ascontiguousarray(origins[:, i], dtype=np.float64) for i in range(3)]
+        d = [np.ascontiguousarray(dirs[:, i], dtype=np.float64) for i in range(3)]
+        r = np.arange(len(tri))
+        return self._triangles(o, d, r, np.asarray(tri, dtype=np.int64),
+                               np.asarray(t_min, dtype=np.float64),
+                               np.asarray(t_max, dtype=np.float64))[0]
+
     # ------------------------------------------------------------------ intersect
     def intersect(self, origins, dirs, t_min, t_max, items, mode="nearest"):
         """Intersect rays ``origins + t·dirs`` (R, 3), ``t_min < t < t_max`` (R,) with the

@@ -4,8 +4,13 @@ One ray per pixel centre from the eye. Per ray: the nearest opaque hit (§1 shad
 mirror seen from its front; then §2 for a receiver seen from its front), then every
 transparent surface in front of it, shaded by §1 alone (so a transparent receiver receives
 no shadow) and composited back to front (§4).
-Reflected rays see §1, §2 and §4 with mirrors showing their shaded color; their depth range
-is that of the mirrored point seen through the real camera.
+A ray reflected k < B times (B = ``passes.reflection.bounces``) that meets a mirror from its
+front is reflected again; after B reflections a mirror shows its shaded color. A reflected
+ray starts on the mirror it left (so it sees only what lies in front of that plane), and its
+depth range is that of the mirrored point seen through the real camera: the unfolded path's
+length in view depth, which must lie in (near, far) at every level.
+Shadows (§2, "Soft shadows") count, per receiver point and light, the light's samples
+(``passes.area_light``; a hard light is its own one sample) that casters hide it from.
 """
 from __future__ import annotations
 
@@ -14,9 +19,12 @@ import numpy as np
 from planefx.passes import math3d
 from planefx.passes.frame import Frame
 
+from planefx.passes.area_light import sample_lights
+from planefx.passes.rules import light_casts_on, plane_of
+
 from .accel import Geometry
 from .image import RefImage
-from planefx.passes.rules import light_casts_on, plane_of
+from .shadow_rays import blocked_counts
 
 # ---------------------------------------------------------------------------- signatures
 _U = np.uint64
@@ -25,6 +33,7 @@ _BACKGROUND = 0x5BD1E995
 _TAG_MIRROR = 0x1F3D5B79
 _TAG_LAYER = 0x2545F491
 _TAG_SHADOW = 0x7FEB352D
+_TAG_SOFT = 0x68E31DA4
 _TAG_AMBIGUOUS = 0x3C6EF372 << 20
 
 #: relative view-depth difference below which two surfaces along a ray count as coplanar
@@ -85,6 +94,7 @@ class _Tracer:
         ps = frame.passes
         tr_on = bool(ps.transparent.enabled)
         self.reflect_on = bool(ps.reflection.enabled)
+        self.bounces = int(ps.reflection.bounces)
         self.shadow_on = bool(ps.shadow.enabled)
         self.shadow_color = np.asarray(ps.shadow.color, np.float64)[:3]
         self.shadow_alpha = float(ps.shadow.alpha)
@@ -98,12 +108,14 @@ class _Tracer:
         # lights
         self.lights = list(frame.lights)
         self.ambient = float(frame.ambient)
-        # which (receiver, light) pairs cast at all, with the reasons
+        # per light its sample lights; per receiver and light, the samples that cast on it
+        self.samples = [sample_lights(L) for L in self.lights]
         self.casts = {}
         for k, it in enumerate(items):
             if it.receiver:
-                self.casts[k] = [light_casts_on(self.planes[k], L, self.size)[0]
-                                 for L in self.lights]
+                self.casts[k] = [np.array([i for i, s in enumerate(ss)
+                                           if light_casts_on(self.planes[k], s, self.size)[0]],
+                                          dtype=np.int64) for ss in self.samples]
         self.eps = 1e-7 * self.size
         self.background = np.asarray(frame.background, np.float64)[:3]
         self._tri_item = g.tri_item
@@ -135,7 +147,8 @@ class _Tracer:
 
     # ------------------------------------------------------------------ §2
     def _shadows(self, rgb, sig, p, d, item):
-        """Darken receiver points seen from their front side, once per shadowing light."""
+        """Darken receiver points seen from their front side, once per light in file order:
+        C = a_s·f·shadow.color + (1 − a_s·f)·C, f = (samples hidden) / k."""
         if not self.shadow_on or not self.casts:
             return rgb, sig
         for rc, casts in self.casts.items():
@@ -146,32 +159,26 @@ class _Tracer:
             casters = [c for c in self.casters if c != rc]
             ps = p[sel]
             for li, L in enumerate(self.lights):
-                if not casts[li]:
+                if len(casts[li]) == 0:
                     continue
-                pos = np.asarray(L.position, np.float64)
-                if pos[3] == 0.0:
-                    sd = np.broadcast_to(math3d.normalize(pos[:3]), ps.shape)
-                    t0 = np.full(len(sel), self.eps)
-                    t1 = np.full(len(sel), np.inf)
+                count = blocked_counts(self.geom, ps, self.planes[rc],
+                                       self.samples[li][casts[li]], casters, eps=self.eps)
+                hit = count > 0
+                af = (self.shadow_alpha * (count[hit] / len(self.samples[li])))[:, None]
+                rgb[sel[hit]] = af * self.shadow_color + (1.0 - af) * rgb[sel[hit]]
+                if L.area:
+                    sig[sel] = hash_combine(hash_combine(sig[sel], _TAG_SOFT + li), count)
                 else:
-                    sd = pos[:3] / pos[3] - ps
-                    ln = np.linalg.norm(sd, axis=1)
-                    ln = np.where(ln > 0, ln, 1.0)
-                    t0 = self.eps / ln
-                    t1 = 1.0 - self.eps / ln
-                hit = (self.geom.intersect(ps, sd, t0, t1, casters, "any")
-                       if casters else np.zeros(len(sel), dtype=bool))
-                a = self.shadow_alpha
-                rgb[sel[hit]] = a * self.shadow_color + (1.0 - a) * rgb[sel[hit]]
-                sig[sel] = hash_combine(sig[sel], _TAG_SHADOW + 2 * li + hit.astype(np.int64))
+                    sig[sel] = hash_combine(sig[sel], _TAG_SHADOW + 2 * li + count)
         return rgb, sig
 
     # ------------------------------------------------------------------ one level
-    def trace(self, o, d, tmin, tmax, reflect: bool, exclude=(), depth0=None, pix=None):
+    def trace(self, o, d, tmin, tmax, level: int, exclude=(), depth0=None, pix=None):
         """Color, signature and opaque item of rays ``o + t·d``, t in (tmin, tmax); ``d`` is
         scaled so that the view depth of the hit is ``depth0 + t`` (for reflected rays: of the
-        mirrored point). ``reflect``: mirrors show reflections (primary rays only). ``pix``:
-        the pixel index of each ray (for per-pixel ambiguity marks in the signature)."""
+        mirrored point). ``level``: how many reflections the rays have taken (mirrors reflect
+        while it is below ``bounces``). ``pix``: the pixel index of each ray (for per-pixel
+        ambiguity marks in the signature)."""
         nr = len(d)
         depth0 = np.zeros(nr) if depth0 is None else depth0
         pix = np.arange(nr) if pix is None else pix
@@ -187,7 +194,7 @@ class _Tracer:
             ph = o[hit] + t[hit, None] * dh
             c, s, item, _ = self._surface(ph, dh, tri[hit], u[hit], v[hit])
             first[hit] = item
-            if reflect and self.reflect_on:
+            if self.reflect_on and level < self.bounces:
                 for m in np.nonzero(self.is_mirror)[0]:
                     if self.alpha[m] >= 1.0:  # the reflection has no weight
                         continue
@@ -201,7 +208,7 @@ class _Tracer:
                     scale = np.linalg.norm(dm, axis=1)
                     lo = np.maximum(tmin[hit[sel]] - th, self.eps / scale)
                     hi = tmax[hit[sel]] - th
-                    cr, sr, _ = self.trace(ph[sel], rd, lo, hi, False, exclude=(int(m),),
+                    cr, sr, _ = self.trace(ph[sel], rd, lo, hi, level + 1, exclude=(int(m),),
                                            depth0=depth0[hit[sel]] + th, pix=pix[hit[sel]])
                     am = self.alpha[m]
                     c[sel] = am * c[sel] + (1.0 - am) * cr
@@ -284,6 +291,6 @@ def render(frame: Frame) -> RefImage:
     # GL keeps depth exactly at near/far: widen the open interval by a hair
     tmin *= 1.0 - 1e-12
     tmax *= 1.0 + 1e-12
-    rgb, sig, first = tr.trace(eye, dirs, tmin, tmax, True)
+    rgb, sig, first = tr.trace(eye, dirs, tmin, tmax, 0)
     return RefImage(rgb=rgb.reshape(h, w, 3), signature=sig.view(np.int64).reshape(h, w),
                     item=first.reshape(h, w))
