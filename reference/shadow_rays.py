@@ -27,9 +27,11 @@ from planefx.passes.area_light import disc_basis
 #: growth of every culling region, times the scene size (far above the rays' rounding)
 MARGIN_REL = 1e-6
 #: (sample, triangle) projections per batch
-PROJECTIONS = 1 << 17
+PROJECTIONS = 1 << 13
 #: candidate (point, projection) pairs per batch
-PAIRS = 1 << 20
+PAIRS = 1 << 17
+#: a projected triangle over more grid rows than this is clipped row by row (else: its box)
+BAND_ROWS = 4
 
 
 class _PointGrid:
@@ -55,9 +57,11 @@ class _PointGrid:
         """Yield ``(triangle, point)`` index arrays: every point within ``tol`` of one of the
         2D triangles ``tri2d`` (R, 3, 2), found through the grid cells each row of the
         triangle covers, then its three edge tests; in batches of about :data:`PAIRS`."""
-        x, y = tri2d[..., 0], tri2d[..., 1]
-        xlo, xhi = x.min(axis=1) - tol, x.max(axis=1) + tol
-        ylo, yhi = y.min(axis=1) - tol, y.max(axis=1) + tol
+        (x0, y0), (x1, y1), (x2, y2) = (tri2d[:, i].T for i in range(3))
+        xlo = np.minimum(np.minimum(x0, x1), x2) - tol
+        xhi = np.maximum(np.maximum(x0, x1), x2) + tol
+        ylo = np.minimum(np.minimum(y0, y1), y2) - tol
+        yhi = np.maximum(np.maximum(y0, y1), y2) + tol
         keep = np.nonzero((xhi >= self.lo[0]) & (xlo <= self.hi[0]) & (yhi >= self.lo[1])
                           & (ylo <= self.hi[1]))[0]
         if len(keep) == 0:
@@ -68,8 +72,8 @@ class _PointGrid:
         ent = np.repeat(np.arange(len(keep)), nrow)  # one entry per (triangle, grid row)
         row = r0[ent] + np.arange(len(ent)) - np.repeat(np.cumsum(nrow) - nrow, nrow)
         ex0, ex1 = xlo[keep][ent], xhi[keep][ent]
-        multi = np.nonzero(nrow[ent] > 1)[0]
-        if len(multi):  # a triangle over several rows: its x extent within each row's band
+        multi = np.nonzero(nrow[ent] > BAND_ROWS)[0]
+        if len(multi):  # a tall triangle: its x extent within each row's band
             band0 = self.lo[1] + row[multi] * self.cell[1] - tol
             bx0, bx1 = _x_range_in_band(tri2d[keep[ent[multi]]], band0,
                                         band0 + self.cell[1] + 2.0 * tol)
