@@ -48,6 +48,45 @@ def item(name, mesh, model=None, color=(0.8, 0.8, 0.8), alpha=1.0, mirror=False,
                     receiver=receiver, casts_shadow=casts_shadow, plane=plane)
 
 
+def shade(color, n, p, lights, ambient):
+    """SPEC §1 written out for one point."""
+    acc = np.full(3, ambient, dtype=np.float64)
+    for L in lights:
+        pos = L.position
+        l = pos[:3] if pos[3] == 0 else pos[:3] - p
+        l = l / np.linalg.norm(l)
+        acc = acc + L.intensity * L.color * max(0.0, float(np.dot(n, l)))
+    return np.clip(np.asarray(color) * acc, 0.0, 1.0)
+
+
+def pixel_of(cam, p):
+    """(i, j) of the pixel whose centre is nearest the projection of world point p."""
+    clip = cam.clip_from_view @ cam.view_from_world @ np.array([*p, 1.0])
+    ndc = clip[:3] / clip[3]
+    w, h = cam.size_px
+    return int(round((ndc[0] + 1) / 2 * w - 0.5)), int(round((1 - ndc[1]) / 2 * h - 0.5))
+
+
+def at(img, cam, p):
+    i, j = pixel_of(cam, p)
+    assert img.interior_mask()[j, i], "test point lies on an edge"
+    return img.rgb[j, i]
+
+
+def pixel_ray(cam, i, j):
+    """``(eye, direction)`` of the ray through the centre of pixel (i, j) (i from the left, j
+    from the top), from the camera's look-at basis (SPEC: NDC x = 2(i + ½)/W − 1,
+    y = 1 − 2(j + ½)/H); the direction has unit length along the view axis."""
+    w, h = cam.size_px
+    f = (cam.target - cam.eye) / np.linalg.norm(cam.target - cam.eye)
+    s = np.cross(f, cam.up)
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    th = math.tan(cam.fov_y_rad / 2)
+    x, y = 2 * (i + 0.5) / w - 1, 1 - 2 * (j + 0.5) / h
+    return cam.eye, f + x * th * w / h * s + y * th * u
+
+
 def top_camera(size=(64, 48), height=5.0, fov_deg=30.0, near=0.1, far=100.0) -> Camera:
     """Looking straight down -Y at the origin (up = -Z so +X is right, -Z is the image top)."""
     return Camera(eye=np.array([0.0, height, 0.0]), target=np.zeros(3),
@@ -111,27 +150,30 @@ def showcase_like(size=(320, 240), sphere_subdiv=3) -> Frame:
     return frame(cam, items, lights, ambient=0.2)
 
 
-def facing_mirrors(size=(192, 108), *, gap=4.0, eye_z=2.0, colors=((0.2, 0.3, 0.9),
-                   (0.9, 0.6, 0.1)), alphas=(0.3, 0.4), ball=(1.0, 0.0, 3.0), ball_radius=0.3,
-                   ball_color=(0.9, 0.2, 0.2), far=100.0, bounces=1, floor=False,
-                   lights=(), ambient=1.0, b_faces_a=True) -> Frame:
-    """Two large parallel mirrors: "A" in the plane z = 0 facing +Z and "B" in z = ``gap``
-    facing −Z (``b_faces_a`` False: facing +Z too, so rays from A meet its back); a ball at
-    ``ball`` between them, the camera at (0, 0, ``eye_z``) looking down −Z at A. With
-    ``floor``, a receiver at y = −1 between the mirrors (its far edge short of both planes)."""
+def facing_mirrors(size=(192, 108), *, gap=4.0, eye=(0.0, 0.0, 2.0), target=(0.0, 0.0, 0.0),
+                   fov_deg=40.0, sizes=(40.0, 40.0), colors=((0.2, 0.3, 0.9), (0.9, 0.6, 0.1)),
+                   alphas=(0.3, 0.4), ball=(1.0, 0.0, 3.0), ball_radius=0.3,
+                   ball_color=(0.9, 0.2, 0.2), far=100.0, bounces=1, floor=False, lights=(),
+                   ambient=1.0, b_faces_a=True) -> Frame:
+    """Two parallel square mirrors (side ``sizes``): "A" in the plane z = 0 facing +Z and "B"
+    in z = ``gap`` facing −Z (``b_faces_a`` False: facing +Z too, so rays from A meet its
+    back); a ball at ``ball`` (None: no ball), the camera at ``eye`` looking at ``target``.
+    With ``floor``, a receiver at y = −1 between the mirrors (short of both planes)."""
     rx = math3d.rotation_x
-    a = item("A", quad_mesh(40, 40), rx(math.radians(90)), color=colors[0], alpha=alphas[0],
-             mirror=True)
+    a = item("A", quad_mesh(sizes[0], sizes[0]), rx(math.radians(90)), color=colors[0],
+             alpha=alphas[0], mirror=True)
     b_rot = rx(math.radians(-90 if b_faces_a else 90))
-    b = item("B", quad_mesh(40, 40), math3d.translation([0, 0, gap]) @ b_rot, color=colors[1],
-             alpha=alphas[1], mirror=True)
-    items = [a, b, item("ball", sphere_mesh(ball_radius, 3), math3d.translation(ball),
-                        color=ball_color)]
+    b = item("B", quad_mesh(sizes[1], sizes[1]), math3d.translation([0, 0, gap]) @ b_rot,
+             color=colors[1], alpha=alphas[1], mirror=True)
+    items = [a, b]
+    if ball is not None:
+        items.append(item("ball", sphere_mesh(ball_radius, 3), math3d.translation(ball),
+                          color=ball_color))
     if floor:
         items.append(item("floor", quad_mesh(6, gap * 0.9), math3d.translation([0, -1, gap / 2]),
                           color=(0.8, 0.8, 0.8), receiver=True))
-    cam = Camera(eye=np.array([0.0, 0.0, eye_z]), target=np.array([0.0, 0.0, 0.0]),
-                 fov_y_rad=math.radians(40), near=0.1, far=far, size_px=tuple(size))
+    cam = Camera(eye=np.asarray(eye, np.float64), target=np.asarray(target, np.float64),
+                 fov_y_rad=math.radians(fov_deg), near=0.1, far=far, size_px=tuple(size))
     ps = PassSettings()
     ps.reflection.bounces = bounces
     return frame(cam, items, lights, ambient=ambient, passes=ps)

@@ -9,23 +9,12 @@ import numpy as np
 from planefx import reference
 from planefx.passes import math3d
 from planefx.passes.frame import PassSettings
-from refscenes import (box_mesh, dir_light, frame, item, point_light, quad_mesh, showcase_like,
-                       sphere_mesh, top_camera)
+from refscenes import (at, box_mesh, dir_light, frame, item, pixel_of, point_light,
+                       quad_mesh, shade, showcase_like, sphere_mesh, top_camera)
 
 T = math3d.translation
 W, H = 64, 48
 BG = np.array([0.1, 0.1, 0.12])
-
-
-def shade(color, n, p, lights, ambient):
-    """SPEC §1 written out for one point."""
-    acc = np.full(3, ambient, dtype=np.float64)
-    for L in lights:
-        pos = L.position
-        l = pos[:3] if pos[3] == 0 else pos[:3] - p
-        l = l / np.linalg.norm(l)
-        acc = acc + L.intensity * L.color * max(0.0, float(np.dot(n, l)))
-    return np.clip(np.asarray(color) * acc, 0.0, 1.0)
 
 
 def top_ray(cam, i, j):
@@ -35,20 +24,6 @@ def top_ray(cam, i, j):
     y = 1 - 2 * (j + 0.5) / h
     th = math.tan(cam.fov_y_rad / 2)
     return cam.eye, np.array([x * th * w / h, -1.0, -y * th])
-
-
-def pixel_of(cam, p):
-    """(i, j) of the pixel whose centre is nearest the projection of world point p."""
-    clip = cam.clip_from_view @ cam.view_from_world @ np.array([*p, 1.0])
-    ndc = clip[:3] / clip[3]
-    w, h = cam.size_px
-    return int(round((ndc[0] + 1) / 2 * w - 0.5)), int(round((1 - ndc[1]) / 2 * h - 0.5))
-
-
-def at(img, cam, p):
-    i, j = pixel_of(cam, p)
-    assert img.interior_mask()[j, i], "test point lies on an edge"
-    return img.rgb[j, i]
 
 
 def floor_point(cam, p):
