@@ -146,16 +146,29 @@ def _x_range_in_band(t, y0, y1):
     return x0, x1
 
 
-def _rays(points, pt, dirs_or_points, si, eps, directional):
+def _rays(points, pt, target, si, eps, directional):
     """Origins, directions and parameter ranges of the shadow rays of points ``pt`` towards
-    samples ``si`` (see the module docstring)."""
+    samples ``si`` of ``target`` (sample points, or unit directions; module docstring)."""
     o = points[pt]
     if directional:
-        return o, dirs_or_points[si], np.full(len(pt), eps), np.full(len(pt), np.inf)
-    sd = dirs_or_points[si] - o
+        return o, target[si], np.full(len(pt), eps), np.full(len(pt), np.inf)
+    sd = target[si] - o
     ln = np.linalg.norm(sd, axis=1)
     ln = np.where(ln > 0, ln, 1.0)
     return o, sd, eps / ln, 1.0 - eps / ln
+
+
+def _caster_triangles(geom, casters, n, d, basis, tol):
+    """Global ids (T,), vertex heights above the plane (T, 3), vertex plane coordinates
+    (T, 3, 2) and caster slot (T,) of the casters' triangles not wholly behind the plane."""
+    tri = np.concatenate([np.arange(geom.blocks[c].start, geom.blocks[c].start
+                                    + geom.blocks[c].count) for c in casters])
+    v0 = geom.v0[tri]
+    verts = np.stack([v0, v0 + geom.e1[tri], v0 + geom.e2[tri]], axis=1)
+    h = verts @ n + d
+    front = h.max(axis=1) >= -tol
+    tri = tri[front]
+    return tri, h[front], (verts @ basis)[front], np.searchsorted(casters, geom.tri_item[tri])
 
 
 def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.ndarray:
@@ -172,23 +185,15 @@ def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.n
     tol = MARGIN_REL * geom.scene_size
     _, u, v = disc_basis(n)
     basis = np.stack([u, v], axis=1)
-    grid = _PointGrid(points @ basis)
-    tri = np.concatenate([np.arange(geom.blocks[c].start, geom.blocks[c].start
-                                    + geom.blocks[c].count) for c in casters])
-    v0 = geom.v0[tri]
-    verts = np.stack([v0, v0 + geom.e1[tri], v0 + geom.e2[tri]], axis=1)
-    h = verts @ n + d  # (T, 3) heights above the plane
-    front = h.max(axis=1) >= -tol
-    tri, h, a = tri[front], h[front], (verts @ basis)[front]
+    tri, h, a, owner = _caster_triangles(geom, casters, n, d, basis, tol)
     if len(tri) == 0:
         return count
-    owner = np.searchsorted(casters, geom.tri_item[tri])  # caster slot of each triangle
+    grid = _PointGrid(points @ basis)
     hmin, hmax = h.min(axis=1), h.max(axis=1)
     directional = samples[0, 3] == 0.0
     if directional:
         target = np.array([math3d.normalize(s[:3]) for s in samples])
-        dn = target @ n
-        tau = (target @ basis) / dn[:, None]  # plane-coordinate drift per unit height
+        tau = (target @ basis) / (target @ n)[:, None]  # plane-coordinate drift per height
     else:
         target = samples[:, :3] / samples[:, 3:4]
         hs, s2 = target @ n + d, target @ basis
@@ -197,12 +202,12 @@ def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.n
     for s0 in range(0, len(samples), step):
         s1 = min(s0 + step, len(samples))
         blocked = np.zeros((len(points), s1 - s0), dtype=bool)
-        if directional:
+        if directional:  # parallel projection: p = x − h·tau
             proj = a[None] - h[None, :, :, None] * tau[s0:s1, None, None, :]
             use = np.ones((s1 - s0, nt), dtype=bool)
-        else:
+        else:  # central projection from S: p = s + h_S/(h_S − h)·(x − s)
             hs_ = hs[s0:s1, None]
-            use = hmin[None] <= hs_ + tol
+            use = hmin[None] <= hs_ + tol  # not wholly beyond the sample
             whole = use & (hmax[None] >= hs_ - tol)
             for c in np.unique(owner[np.nonzero(whole)[1]]):
                 # a caster reaching the sample's height: its rays through the hierarchy
@@ -215,17 +220,13 @@ def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.n
                 use[np.ix_(ss, mine)] = False
             with np.errstate(divide="ignore", invalid="ignore"):
                 lam = hs_[..., None] / (hs_[..., None] - h[None])
-            proj = s2[s0:s1, None, None, :] + lam[..., None] * (a[None] - s2[s0:s1, None, None, :])
+            s_ = s2[s0:s1, None, None, :]
+            proj = s_ + lam[..., None] * (a[None] - s_)
         sel = np.nonzero(use.ravel())[0]
-        if len(sel) == 0:
-            count += blocked.sum(axis=1)
-            continue
         for r, pt in grid.candidates(proj.reshape(-1, 3, 2)[sel], tol):
             si, ti = np.divmod(sel[r], nt)
             open_ = ~blocked[pt, si]
             si, ti, pt = si[open_], ti[open_], pt[open_]
-            if len(pt) == 0:
-                continue
             o, sd, t0, t1 = _rays(points, pt, target, s0 + si, eps, directional)
             hit = geom.pair_hits(o, sd, tri[ti], t0, t1)
             blocked[pt[hit], si[hit]] = True
