@@ -8,18 +8,19 @@ A ray reflected k < B times (B = ``passes.reflection.bounces``) that meets a mir
 front is reflected again; after B reflections a mirror shows its shaded color. A reflected
 ray starts on the mirror it left (so it sees only what lies in front of that plane), and its
 depth range is that of the mirrored point seen through the real camera: the unfolded path's
-length in view depth, which must lie in (near, far) at every level.
+length in view depth, which must lie in (near, far) at every level. Every level is shaded,
+shadowed (in the real scene) and composited like the primary one.
 Shadows (§2, "Soft shadows") count, per receiver point and light, the light's samples
-(``passes.area_light``; a hard light is its own one sample) that casters hide it from.
+(``passes.area_light``; a hard light is its own one sample) that casters hide it from
+(``shadow_rays``). docs/reflection.md and docs/shadows.md state the definitions.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from planefx.passes import math3d
-from planefx.passes.frame import Frame
-
 from planefx.passes.area_light import sample_lights
+from planefx.passes.frame import Frame
 from planefx.passes.rules import light_casts_on, plane_of
 
 from .accel import Geometry

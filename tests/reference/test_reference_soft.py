@@ -200,3 +200,35 @@ def test_soft_shadow_seen_in_a_mirror_is_the_real_scenes():
     want = 0.3 * c_m + 0.7 * (1 - A_S * c[ok, None] / k) * lit
     np.testing.assert_allclose(img.rgb[pixels[:, 0], pixels[:, 1]], want, atol=1e-12)
     assert len(pixels) > 200 and {0, k} <= set(c[ok]) and len(set(c[ok])) > 5
+
+
+def time_shadow_project(repeats=3):
+    """Seconds per reference render of projects/shadow.json, its lamp given radius 0.5 and k
+    samples (k = 1: the project as it is, a hard light), at 160x90 and 320x180: the fastest of
+    ``repeats`` renders, as a markdown table."""
+    import dataclasses
+    import time
+    from pathlib import Path
+
+    from planefx.editor.build import build_frame
+    from planefx.editor.project import load_project
+
+    path = Path(__file__).resolve().parents[2] / "projects" / "shadow.json"
+    project = load_project(path)
+    print("| size | k | seconds (best of %d) |\n|---|---:|---:|" % repeats)
+    for size in ((160, 90), (320, 180)):
+        f = build_frame(project, size)
+        for k in (1, 16, 64, 1024):
+            lamp = f.lights[0] if k == 1 else dataclasses.replace(f.lights[0], radius=0.5,
+                                                                   samples=k)
+            fk = dataclasses.replace(f, lights=[lamp])
+            best = math.inf
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                reference.render(fk)
+                best = min(best, time.perf_counter() - t0)
+            print(f"| {size[0]}x{size[1]} | {k} | {best:.2f} |", flush=True)
+
+
+if __name__ == "__main__":
+    time_shadow_project()
