@@ -14,7 +14,8 @@ sample onto the receiver plane (a projective map while the triangle stays below 
 height; an affine one for a direction), rasterised row by row into a grid over the points, and
 a point is tested against it only inside the projected triangle grown by :data:`MARGIN_REL` ·
 scene size. A triangle reaching the sample's height projects to infinity: its caster's rays
-for that sample go through the box hierarchy instead (:meth:`accel.Geometry.intersect`).
+for that sample go through the box hierarchy instead (:meth:`accel.Geometry.intersect`), and
+so do all rays when the casters have many more triangles than the receiver has points.
 Vectorised over points, samples and triangles, in bounded batches.
 """
 from __future__ import annotations
@@ -30,6 +31,12 @@ MARGIN_REL = 1e-6
 PROJECTIONS = 1 << 13
 #: candidate (point, projection) pairs per batch
 PAIRS = 1 << 17
+#: (point, sample) pairs per batch (the blocked mask, the rays of a fallback)
+POINT_SAMPLES = 1 << 20
+#: more caster triangles than this per receiver point: one ray per (point, sample) through
+#: the box hierarchy beats projecting every triangle for every sample (measured crossover:
+#: about 3 for one sample, 12 for 16; icosphere over a floor, 96x72)
+RAYS_OVER = 8.0
 #: a projected triangle over more grid rows than this is clipped row by row (else: its box)
 BAND_ROWS = 4
 
@@ -171,6 +178,18 @@ def _caster_triangles(geom, casters, n, d, basis, tol):
     return tri, h[front], (verts @ basis)[front], np.searchsorted(casters, geom.tri_item[tri])
 
 
+def _count_by_rays(geom, points, target, casters, eps, directional):
+    """The counts from one ray per (point, sample) through the box hierarchy."""
+    count = np.zeros(len(points), dtype=np.int64)
+    step = max(1, POINT_SAMPLES // len(points))
+    for s0 in range(0, len(target), step):
+        m = min(step, len(target) - s0)
+        pt, si = np.divmod(np.arange(len(points) * m), m)
+        o, sd, t0, t1 = _rays(points, pt, target, s0 + si, eps, directional)
+        count += geom.intersect(o, sd, t0, t1, casters, "any").reshape(-1, m).sum(axis=1)
+    return count
+
+
 def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.ndarray:
     """``(P,)`` int64: for each of ``points`` (P, 3) on the receiver ``plane`` (n, d), how many
     of the sample lights ``samples`` (k, 4: all points, w ≠ 0, or all directions, w = 0; each
@@ -182,6 +201,13 @@ def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.n
     casters = sorted(int(c) for c in casters if geom.blocks[c].count)
     if len(points) == 0 or len(samples) == 0 or not casters:
         return count
+    directional = samples[0, 3] == 0.0
+    if directional:
+        target = np.array([math3d.normalize(s[:3]) for s in samples])
+    else:
+        target = samples[:, :3] / samples[:, 3:4]
+    if sum(geom.blocks[c].count for c in casters) > RAYS_OVER * len(points):
+        return _count_by_rays(geom, points, target, casters, eps, directional)
     tol = MARGIN_REL * geom.scene_size
     _, u, v = disc_basis(n)
     basis = np.stack([u, v], axis=1)
@@ -190,15 +216,12 @@ def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.n
         return count
     grid = _PointGrid(points @ basis)
     hmin, hmax = h.min(axis=1), h.max(axis=1)
-    directional = samples[0, 3] == 0.0
     if directional:
-        target = np.array([math3d.normalize(s[:3]) for s in samples])
         tau = (target @ basis) / (target @ n)[:, None]  # plane-coordinate drift per height
     else:
-        target = samples[:, :3] / samples[:, 3:4]
         hs, s2 = target @ n + d, target @ basis
     nt = len(tri)
-    step = max(1, PROJECTIONS // nt)
+    step = max(1, min(PROJECTIONS // nt, POINT_SAMPLES // len(points)))
     for s0 in range(0, len(samples), step):
         s1 = min(s0 + step, len(samples))
         blocked = np.zeros((len(points), s1 - s0), dtype=bool)

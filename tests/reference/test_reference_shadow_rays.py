@@ -9,6 +9,7 @@ import pytest
 from planefx.passes import area_light
 from planefx.passes.frame import DrawItem, Mesh
 from planefx.passes.rules import light_casts_on
+from planefx.reference import shadow_rays
 from planefx.reference.accel import Geometry
 from planefx.reference.shadow_rays import blocked_counts
 from test_reference_accel import soup_item
@@ -45,9 +46,17 @@ def plane_points(rng, n, d, count, spread=4.0):
     return -d * n + a[:, :1] * u + a[:, 1:] * v
 
 
+@pytest.fixture(params=["projected", "rays"])
+def path(request, monkeypatch):
+    """Both ways of counting: triangles projected per sample, or every ray through the box
+    hierarchy (chosen by the triangles per receiver point)."""
+    monkeypatch.setattr(shadow_rays, "RAYS_OVER", 1e12 if request.param == "projected" else 0.0)
+    return request.param
+
+
 @pytest.mark.parametrize("seed", range(6))
 @pytest.mark.parametrize("kind", ["point", "directional"])
-def test_culled_counts_equal_one_ray_per_sample(seed, kind):
+def test_culled_counts_equal_one_ray_per_sample(seed, kind, path):
     rng = np.random.default_rng(seed)
     n, d = tilted_plane(rng)
     base = -d * n
@@ -79,7 +88,7 @@ def test_culled_counts_equal_one_ray_per_sample(seed, kind):
         assert (hs < top).any()
 
 
-def test_axis_aligned_caster_edge_on_to_the_samples():
+def test_axis_aligned_caster_edge_on_to_the_samples(path):
     """A box whose side faces contain sample points and directions (Möller–Trumbore's
     det = 0 case) and a light straight above an edge: counts still agree."""
     from refscenes import box_mesh
