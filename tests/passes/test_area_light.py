@@ -48,7 +48,8 @@ def test_disc_directions_match_spec_formula_for_a_light_overhead():
 
 def test_disc_basis_switches_to_world_z_near_the_x_axis():
     ell, u, v = al.disc_basis([1.0, 0.1, 0.0])  # |ℓ·X| = 0.995 ≥ 0.9: e = Z
-    np.testing.assert_allclose(u, np.cross(ell, [0, 0, 1]) / np.linalg.norm(np.cross(ell, [0, 0, 1])))
+    e_x_z = np.cross(ell, [0, 0, 1])
+    np.testing.assert_allclose(u, e_x_z / np.linalg.norm(e_x_z))
     ell, u, v = al.disc_basis([1.0, 0.5, 0.0])  # |ℓ·X| = 0.894 < 0.9: e = X
     np.testing.assert_allclose(u, [0, 0, -1], atol=1e-15)
 
