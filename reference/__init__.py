@@ -3,8 +3,9 @@
 Computes exactly SPEC "What an image means" §1–§4 (the ideal image; the §5 toggles are
 ignored) with the "Extensions" mirrors in mirrors (``passes.reflection.bounces``) and soft
 shadows (area lights, samples from ``passes.area_light``). ``render(frame)`` →
-:class:`RefImage` (``rgb`` float64, ``signature`` int64, ``to_uint8()``); ``save_png``; ``render_to_png``. ``light_casts_on`` and ``mirror_faces_eye``
-(from :mod:`passes.rules`) are the degenerate-case rules shared with the GL passes.
+:class:`RefImage` (``rgb`` float64, ``signature`` int64, ``to_uint8()``); ``save_png``;
+``render_to_png``. ``light_casts_on`` and ``mirror_faces_eye`` (from :mod:`passes.rules`) are
+the degenerate-case rules shared with the GL passes.
 """
 from __future__ import annotations
 
