@@ -16,7 +16,7 @@ from planefx.editor.project import Project, ProjectError, load_project
 from planefx.passes.validate import InputError
 
 __all__ = ["load_project", "load_frame", "plugin_passes", "Renderer", "render",
-           "ProjectError"]
+           "ProjectError", "strict_problems"]
 
 
 def load_frame(project: Project | str | PathLike, size: tuple[int, int] | None = None):
@@ -38,6 +38,22 @@ def plugin_passes(frame, project_path=None) -> tuple[list, list[str]]:
     except InputError as e:
         raise ProjectError.of(e, project_path or "<project>") from None
     return passes, [*registry.problems, *problems]
+
+
+#: report reasons of a plugin pass the project names that did not run because it could not
+#: (passes.registry's problems) or was disabled for failing (passes.chain: "disabled: why")
+_STOPPED = ("not installed", "could not be loaded", "construction failed", "cannot be ordered",
+            "disabled: ")
+
+
+def strict_problems(stats) -> list[str]:
+    """What ``--strict`` fails on in ``stats`` (a FrameStats of :meth:`Renderer.render`): one
+    line per plugin pass the project names that is missing, could not be loaded, constructed
+    or ordered, or was disabled for failing. Passes disabled on purpose do not count."""
+    from planefx.passes.builtin import BUILTIN_PASS_NAMES
+    return [f"plugin pass {p.name!r}: {p.reason}" for p in stats.passes
+            if not p.ran and p.name not in BUILTIN_PASS_NAMES and p.reason
+            and p.reason.startswith(_STOPPED)]
 
 
 class Renderer:

@@ -1,4 +1,5 @@
-"""The ``planefx`` command line (also ``python -m planefx``): edit, render, reference, bench.
+"""The ``planefx`` command line (also ``python -m planefx``): edit, render, reference, bench,
+batch.
 
 Bad input exits with code 2 and one line on stderr naming the file, the JSON path and the
 reason; nothing is written then. Outputs are written atomically (:mod:`editor.files`).
@@ -108,6 +109,18 @@ def cmd_bench(args) -> int:
     return run_bench([Path(p) for p in args.projects], Path(args.out), quick=args.quick)
 
 
+def cmd_batch(args) -> int:
+    from planefx.batch import BadBatchInput, BatchOptions, run_batch
+    try:
+        return run_batch(BatchOptions(
+            inputs=args.inputs, out=Path(args.out), size=parse_size(args.size) if args.size
+            else None, samples=args.samples, disable=tuple(args.disable), workers=args.workers,
+            engine=args.engine, address=args.address, strict=args.strict,
+            check=Path(args.check) if args.check else None, tolerance=args.tolerance))
+    except BadBatchInput as e:
+        raise UsageError(str(e)) from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="planefx", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -138,6 +151,23 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default="bench-out", metavar="DIR")
     b.add_argument("--quick", action="store_true", help="a short run (fewer settings, small size)")
     b.set_defaults(func=cmd_bench)
+    a = sub.add_parser("batch", help="render many projects (a process pool or a Dask cluster)")
+    a.add_argument("inputs", nargs="+", metavar="PROJECT_OR_FOLDER",
+                   help="project files, and folders whose *.json are rendered")
+    a.add_argument("--out", required=True, metavar="DIR", help="DIR/NAME.png, DIR/manifest.jsonl")
+    a.add_argument("--size", metavar="WxH", help="default: each project's camera.size")
+    a.add_argument("--samples", type=int, default=0, help="MSAA samples (default 0: exact)")
+    a.add_argument("--disable", nargs="+", default=[], metavar="PASS", help="passes to skip")
+    a.add_argument("--workers", type=int, metavar="N", help="worker processes (default: CPUs)")
+    a.add_argument("--engine", choices=("local", "dask"), default="local")
+    a.add_argument("--address", metavar="ADDR", help="a Dask scheduler (--engine dask)")
+    a.add_argument("--check", metavar="GOLDEN_DIR", help="compare with GOLDEN_DIR/NAME.png")
+    a.add_argument("--tolerance", type=float, metavar="FRACTION",
+                   help="non-edge pixels allowed to differ (default 0)")
+    a.add_argument("--strict", action="store_true",
+                   help="a named plugin pass missing or disabled fails the project")
+    a.set_defaults(func=cmd_batch)
+    a.error = lambda message: a.exit(EXIT_BAD_INPUT, f"planefx batch: {message}\n")  # one line
     return p
 
 

@@ -1,0 +1,100 @@
+"""``--engine dask``: the batch's tasks on a Dask distributed cluster — an existing scheduler
+(``--address``), or a local cluster of worker processes started for the run.
+
+Each task is :func:`planefx.batch.worker.render_task`, sent by reference (the workers import
+planefx); a worker keeps its renderer between tasks in the worker thread that made it, so a
+worker with one thread makes one GL context for all its projects. Workers read the projects
+and write the images at the paths the client names: on other machines, those paths must be
+on a shared filesystem. Dask resubmits the task of a worker that died to another worker; a
+task that killed ``distributed.scheduler.allowed-failures`` + 1 workers is reported as
+having crashed them. Dask's log messages and warnings are kept off the terminal: failures
+are reported by the batch itself.
+"""
+from __future__ import annotations
+
+import logging
+import uuid
+import warnings
+from contextlib import ExitStack
+from typing import Iterable, Iterator
+
+from planefx.passes.failures import describe
+
+from .jobs import BadBatchInput
+from .worker import Task, failure, render_task
+
+__all__ = ["DaskEngine", "require_dask", "CONNECT_TIMEOUT_S"]
+
+INSTALL_HINT = "pip install 'planefx[dask]'"
+CONNECT_TIMEOUT_S = 10
+
+
+def require_dask() -> None:
+    """BadBatchInput (with the install command) when Dask distributed is not installed."""
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise BadBatchInput(f"--engine dask needs Dask distributed: {INSTALL_HINT}") from None
+
+
+class DaskEngine:
+    """A Dask client for one batch: connected to ``address``, or to a local cluster of
+    ``workers`` single-threaded worker processes (made here, closed on exit)."""
+
+    def __init__(self, *, workers: int | None = None, address: str | None = None):
+        self.workers, self.address = workers, address
+        self.client = None
+        self._stack = ExitStack()
+
+    def __enter__(self) -> "DaskEngine":
+        from distributed import Client, LocalCluster
+        stack = self._stack
+        for name in ("distributed", "tornado", "asyncio"):
+            log = logging.getLogger(name)
+            stack.callback(log.setLevel, log.level)
+            log.setLevel(logging.CRITICAL + 1)
+        stack.enter_context(warnings.catch_warnings())
+        warnings.simplefilter("ignore")
+        try:
+            if self.address is not None:
+                try:
+                    self.client = Client(self.address, timeout=CONNECT_TIMEOUT_S)
+                except (OSError, ValueError, TypeError) as e:
+                    raise BadBatchInput(f"--address {self.address}: cannot connect to a Dask "
+                                        f"scheduler ({type(e).__name__}: {e})") from None
+            else:
+                cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                       processes=True, dashboard_address=None,
+                                       silence_logs=logging.CRITICAL + 1,
+                                       env={"PYTHONWARNINGS": "ignore"})
+                stack.callback(cluster.close)
+                self.client = Client(cluster)
+            stack.callback(self.client.close)
+        except BaseException:
+            stack.close()
+            raise
+        return self
+
+    def results(self, tasks: Iterable[Task]) -> Iterator[tuple[Task, dict]]:
+        """``(task, result)`` as each task finishes, in completion order."""
+        from distributed import KilledWorker, as_completed
+        run = uuid.uuid4().hex[:12]
+        futures = {self.client.submit(render_task, t, key=f"planefx-batch-{run}-{i}",
+                                      pure=False): t for i, t in enumerate(tasks)}
+        try:
+            for fut in as_completed(futures):
+                task = futures[fut]
+                try:
+                    yield task, fut.result()
+                except KilledWorker as e:
+                    yield task, failure(f"{task.project}: each of the {e.allowed_failures + 1}"
+                                        f" Dask workers rendering it crashed; not rendered",
+                                        getattr(e.last_worker, "address", None))
+                except Exception as e:
+                    yield task, failure(f"{task.project}: render failed on a Dask worker: "
+                                        f"{describe(e)}")
+        finally:
+            self.client.cancel([f for f in futures if not f.done()])
+
+    def __exit__(self, *exc) -> None:
+        self._stack.close()

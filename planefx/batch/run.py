@@ -1,0 +1,232 @@
+"""``planefx batch``: check the options, skip the projects the manifest says are current,
+render the others on the chosen engine, record each result as it comes, report.
+
+Exit status (SPEC): 0 when every project rendered (or was current) and every check passed,
+1 otherwise, 2 for bad command-line input (:class:`BadBatchInput`, raised before anything is
+written), 130 when interrupted (what finished is in the manifest: run again to resume).
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from .check import TOLERANCE, check_image, read_png
+from .jobs import BadBatchInput, Job, collect, input_sha256
+from .manifest import CHECK_FIELDS, Manifest
+from .worker import Task
+
+__all__ = ["BatchOptions", "run_batch", "ENGINES"]
+
+ENGINES = ("local", "dask")
+
+
+@dataclass
+class BatchOptions:
+    """``planefx batch``'s command line, parsed (``size`` already (w, h) or None)."""
+
+    inputs: list[str]
+    out: Path
+    size: tuple[int, int] | None = None
+    samples: int = 0
+    disable: tuple[str, ...] = ()
+    workers: int | None = None
+    engine: str = "local"
+    address: str | None = None
+    check: Path | None = None
+    tolerance: float | None = None
+    strict: bool = False
+
+    def validate(self) -> None:
+        """BadBatchInput for options that contradict or are out of range."""
+        if self.samples < 0:
+            raise BadBatchInput(f"--samples: must be >= 0, got {self.samples}")
+        if self.workers is not None and self.workers < 1:
+            raise BadBatchInput(f"--workers: must be >= 1, got {self.workers}")
+        if self.engine not in ENGINES:
+            raise BadBatchInput(f"--engine: must be one of {', '.join(ENGINES)}, "
+                                f"got {self.engine!r}")
+        if self.address is not None and self.engine != "dask":
+            raise BadBatchInput("--address: only with --engine dask")
+        if self.address is not None and self.workers is not None:
+            raise BadBatchInput("--workers: not with --address (the cluster has its workers)")
+        if self.tolerance is not None:
+            if self.check is None:
+                raise BadBatchInput("--tolerance: only with --check")
+            if not 0 <= self.tolerance <= 1:
+                raise BadBatchInput(f"--tolerance: a fraction in [0, 1], got {self.tolerance}")
+        if self.check is not None and not self.check.is_dir():
+            raise BadBatchInput(f"--check: {self.check}: no such folder")
+        if self.out.exists() and not self.out.is_dir():
+            raise BadBatchInput(f"--out: {self.out}: not a folder")
+        known = known_passes()
+        for name in self.disable:
+            if name not in known:
+                raise BadBatchInput(f"--disable: unknown pass {name!r} "
+                                    f"(known: {', '.join(known)})")
+
+    @property
+    def render_options(self) -> dict:
+        """What, besides the inputs, the image depends on (a skip needs the same)."""
+        return {"size": list(self.size) if self.size else None, "samples": self.samples,
+                "disable": sorted(self.disable)}
+
+
+def known_passes() -> list[str]:
+    """The built-in passes and every plugin pass found."""
+    from planefx.passes.builtin import BUILTIN_PASS_NAMES
+    from planefx.passes.discovery import discover
+    return [*BUILTIN_PASS_NAMES, *discover().names()]
+
+
+def default_workers() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+class Reporter:
+    """The progress bar (on a terminal only) and the lines on stderr."""
+
+    def __init__(self, total: int, stream=None):
+        from tqdm import tqdm
+        self.stream = stream if stream is not None else sys.stderr
+        self.bar = tqdm(total=total, unit="project", file=self.stream, leave=False,
+                        disable=not _isatty(self.stream), dynamic_ncols=True)
+        self._said: set[str] = set()
+
+    def say(self, text: str) -> None:
+        if text in self._said:
+            return
+        self._said.add(text)
+        if self.bar.disable:
+            print(text, file=self.stream, flush=True)
+        else:
+            self.bar.write(text, file=self.stream)
+
+    def step(self, label: str) -> None:
+        self.bar.set_postfix_str(label, refresh=False)
+        self.bar.update(1)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _isatty(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def run_batch(opts: BatchOptions, *, stdout=None, stderr=None) -> int:
+    """Run the batch ``opts`` describes; the exit status. BadBatchInput (nothing written)
+    for bad command-line input."""
+    opts.validate()
+    jobs = collect(opts.inputs)
+    if opts.engine == "dask":
+        from .engine_dask import require_dask
+        require_dask()
+    batch = Batch(opts, Manifest.load(opts.out), Reporter(len(jobs), stderr))
+    t0 = time.perf_counter()
+    try:
+        todo: dict[str, tuple[Job, str | None]] = {}
+        for job in jobs:
+            sha = input_sha256(job.project)
+            if batch.manifest.is_current(job.output_name, sha, opts.render_options):
+                batch.current(job)
+            else:
+                todo[job.name] = (job, sha)
+        if todo:
+            with _engine(opts, len(todo)) as engine:  # may refuse --address: nothing written
+                opts.out.mkdir(parents=True, exist_ok=True)
+                for task, result in engine.results(_task(opts, job) for job, _ in todo.values()):
+                    batch.rendered(*todo[task.name], result)
+    except KeyboardInterrupt:
+        batch.report.close()
+        print(f"planefx: interrupted ({sum(batch.counts.values())} of {len(jobs)} projects "
+              f"done, in {batch.manifest.path}; run again to resume)", file=batch.report.stream)
+        return 130
+    finally:
+        batch.report.close()
+    c, dt = batch.counts, time.perf_counter() - t0
+    print(f"batch: {c['rendered']} rendered, {c['current']} current, {c['failed']} failed"
+          + (f", {batch.check_failed} failed the check" if opts.check is not None else "")
+          + f" -> {batch.manifest.path} ({dt:.1f} s, {c['rendered'] / dt:.2f} projects/s)",
+          file=stdout if stdout is not None else sys.stdout)
+    return 1 if c["failed"] or batch.check_failed else 0
+
+
+def _engine(opts: BatchOptions, n_tasks: int):
+    workers = min(opts.workers or default_workers(), n_tasks)
+    if opts.engine == "dask":
+        from .engine_dask import DaskEngine
+        return DaskEngine(workers=None if opts.address else workers, address=opts.address)
+    from .engine_local import LocalPool
+    return LocalPool(workers)
+
+
+def _task(opts: BatchOptions, job: Job) -> Task:
+    """``job``'s task; its paths absolute for a cluster at ``--address`` (whose workers run
+    in folders of their own), as named for workers started here (in this folder)."""
+    place = Path.absolute if opts.address else (lambda p: p)
+    golden = _golden(opts, job)
+    return Task(name=job.name, project=str(place(job.project)),
+                output=str(place(opts.out / job.output_name)), size=opts.size,
+                samples=opts.samples, disable=tuple(opts.disable),
+                golden=None if golden is None else str(place(Path(golden))),
+                tolerance=opts.tolerance or 0.0, strict=opts.strict)
+
+
+def _golden(opts: BatchOptions, job: Job) -> str | None:
+    return None if opts.check is None else str(opts.check / job.output_name)
+
+
+class Batch:
+    """One run's bookkeeping: each project's line into the manifest, what went wrong onto
+    stderr, the counts (``rendered``, ``current``, ``failed``; ``check_failed``)."""
+
+    def __init__(self, opts: BatchOptions, manifest: Manifest, report: Reporter):
+        self.opts, self.manifest, self.report = opts, manifest, report
+        self.counts = {"rendered": 0, "current": 0, "failed": 0}
+        self.check_failed = 0
+
+    def current(self, job: Job) -> None:
+        """``job`` is current: kept, its image checked again with ``--check`` (its old
+        check's fields dropped without)."""
+        opts = self.opts
+        line = {k: v for k, v in self.manifest.get(job.output_name).items()
+                if k not in CHECK_FIELDS}
+        if opts.check is not None:
+            image = read_png(opts.out / job.output_name)
+            line.update(check_image(image, Path(_golden(opts, job)), opts.tolerance or 0.0))
+        self.counts["current"] += 1
+        self._record(job, line)
+        self.report.step(f"{job.name} (current)")
+
+    def rendered(self, job: Job, sha: str | None, result: dict) -> None:
+        """``result`` (a worker's fields) came back for ``job``, whose inputs hash to ``sha``."""
+        line = {"project": str(job.project), "output": job.output_name, "input_sha256": sha,
+                **result, "options": self.opts.render_options}
+        self.counts["rendered" if line["error"] is None else "failed"] += 1
+        for problem in line.get("problems") or []:
+            self.report.say(f"planefx: {problem}")
+        if line["error"] is not None:
+            self.report.say(line["error"])
+        self._record(job, line)
+        self.report.step(job.name)
+
+    def _record(self, job: Job, line: dict) -> None:
+        self.manifest.record(line)
+        opts = self.opts
+        if opts.check is None or line["output_sha256"] is None or line.get("ok"):
+            return
+        self.check_failed += 1
+        self.report.say(f"planefx: {opts.out / job.output_name}: " + (
+            line["check_error"] or
+            f"{line['mismatch_fraction']:.4%} of {line['compared_pixels']} non-edge pixels "
+            f"differ from {_golden(opts, job)} by more than {TOLERANCE}/255 "
+            f"(tolerance {opts.tolerance or 0.0:.4%})"))

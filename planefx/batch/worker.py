@@ -1,0 +1,134 @@
+"""One batch task, run in a worker process (a local pool's or a Dask worker's): render a
+project with the process's kept renderer, write its PNG, check it against a golden image.
+
+The renderer (one GL context and its compiled programs) is made on the first task of each
+thread, in that thread, and kept for the next tasks (:func:`kept_renderer`): nothing GL is
+ever pickled. A task that disabled a plugin pass, or failed inside the renderer, drops it, so
+the next project starts from a fresh one and an image never depends on what the worker
+rendered before. The image goes through the very calls ``planefx render`` makes
+(:meth:`planefx.api.Renderer.render`, :func:`planefx.editor.files.save_png`), so the two
+write the same bytes.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import socket
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from planefx.api import ProjectError, Renderer, strict_problems
+from planefx.editor.files import save_png
+from planefx.passes.failures import describe
+
+from .check import check_image
+
+__all__ = ["Task", "render_task", "failure", "kept_renderer", "drop_renderer", "file_sha256",
+           "worker_name"]
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker needs for one project (plain data: it crosses process boundaries).
+
+    ``size`` (width, height) or None for the project's own; ``golden`` the golden PNG to
+    compare with (None: no check); ``tolerance`` the fraction of non-edge pixels allowed to
+    differ; ``strict``: a plugin pass the project names that is missing or was disabled makes
+    the project fail.
+    """
+
+    name: str
+    project: str
+    output: str
+    size: tuple[int, int] | None = None
+    samples: int = 0
+    disable: tuple[str, ...] = ()
+    golden: str | None = None
+    tolerance: float = 0.0
+    strict: bool = False
+
+
+_local = threading.local()
+
+
+def kept_renderer(samples: int) -> Renderer:
+    """This thread's renderer for ``samples`` (made, in this thread, on first use)."""
+    r = getattr(_local, "renderer", None)
+    if r is not None and r.samples != samples:
+        drop_renderer()
+        r = None
+    if r is None:
+        _local.disabled = []
+        r = _local.renderer = Renderer(samples=samples,
+                                       on_disable=lambda n, why: _local.disabled.append(n))
+    return r
+
+
+def drop_renderer() -> None:
+    """Release this thread's kept renderer, if any."""
+    r = getattr(_local, "renderer", None)
+    _local.renderer = None
+    if r is not None:
+        r.release()
+
+
+def file_sha256(path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def worker_name(pid: int | None = None) -> str:
+    """``host:pid`` of process ``pid`` of this machine (default: this process): the
+    manifest's ``worker``, who rendered a project."""
+    return f"{socket.gethostname()}:{os.getpid() if pid is None else pid}"
+
+
+def failure(error: str | None, worker: str | None = None) -> dict:
+    """The worker's fields of a project that was not rendered: ``error`` says why."""
+    return {"output_sha256": None, "frame_ms": None, "passes": None, "problems": [],
+            "error": error, "worker": worker}
+
+
+def render_task(task: Task) -> dict:
+    """Render ``task``'s project to ``task.output``; the manifest fields the worker knows:
+    ``output_sha256``, ``frame_ms``, ``passes``, ``problems``, ``error`` (None or one line),
+    ``worker``, ``warm`` (the worker's renderer was already made: no context creation),
+    ``wall_ms`` (load + render + write), and with a golden image the check's fields
+    (:func:`planefx.batch.check.check_image`)."""
+    t0 = time.perf_counter()
+    line = failure(None, worker_name())
+    try:
+        kept = getattr(_local, "renderer", None)
+        line["warm"] = kept is not None and kept.samples == task.samples
+        renderer = kept_renderer(task.samples)
+        try:
+            image, stats = renderer.render(Path(task.project), size=task.size,
+                                           disable=task.disable)
+        except Exception as e:
+            if not isinstance(e, ProjectError):
+                drop_renderer()  # a GL failure may leave the context unusable
+            raise
+        if _local.disabled:
+            drop_renderer()
+        doc = stats.as_json()
+        line.update(frame_ms=doc["frame_ms"], passes=doc["passes"], problems=doc["problems"])
+        save_png(image, Path(task.output))
+        line["output_sha256"] = file_sha256(task.output)
+        if task.golden is not None:
+            line.update(check_image(image, Path(task.golden), task.tolerance))
+        strict = strict_problems(stats) if task.strict else []
+        if strict:
+            line["error"] = f"{task.project}: --strict: {'; '.join(strict)}"
+    except ProjectError as e:
+        line["error"] = str(e)
+    except OSError as e:
+        line["error"] = f"{e.filename or task.output}: cannot write ({e.strerror or e})"
+    except Exception as e:  # a failure of the renderer itself: reported, the batch goes on
+        line["error"] = f"{task.project}: render failed: {describe(e)}"
+    line["wall_ms"] = round((time.perf_counter() - t0) * 1e3, 3)
+    return line

@@ -1,0 +1,104 @@
+"""``planefx batch --engine dask`` on a real Dask local cluster (2 worker processes): the
+images are byte-identical to ``planefx render``'s and the local engine's, a second run
+resumes, workers keep their renderers, a worker killed mid-batch costs nothing."""
+from __future__ import annotations
+
+import logging
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from batchtools import (PLUGINS, ROOT, batch, hang_folder, kill_mid_batch, manifest, pixels,
+                        start_batch, write_project)
+
+SIZE = "96x54"
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A LocalCluster of 2 single-threaded worker processes that find the test plugins
+    (Dask is in the test extra: no skipping when it is missing)."""
+    import distributed
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("PLANEFX_PLUGIN_PATH", str(PLUGINS))  # the workers inherit it
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                      dashboard_address=None,
+                                      silence_logs=logging.CRITICAL) as c:
+            yield c
+
+
+def render_cli(project, png) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "planefx", "render", project, "-o", png,
+                             "--size", SIZE], cwd=ROOT, env={**os.environ,
+                                                             "PYTHONPATH": str(ROOT)},
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+
+def test_images_are_byte_identical_to_planefx_render_on_every_engine(tmp_path, cluster,
+                                                                     projects_dir):
+    """``planefx render`` against the local engine, the cluster at --address and a local
+    cluster the command starts (and stops) itself, on projects drawing every built-in pass
+    (showcase), two mirrors (mirror) and the bundled plugins (plugins)."""
+    chosen = [projects_dir / f"{n}.json" for n in ("mirror", "plugins", "showcase")]
+    solo = tmp_path / "render"
+    solo.mkdir()
+    procs = [render_cli(p, solo / f"{p.stem}.png") for p in chosen]
+    for proc in procs:
+        assert proc.wait(timeout=300) == 0, proc.stderr.read()
+
+    own = start_batch(*chosen, "--out", tmp_path / "own", "--size", SIZE, "--engine", "dask",
+                      "--workers", "2")
+    runs = {"local": ["--workers", "2"], "dask": ["--engine", "dask", "--address",
+                                                  cluster.scheduler_address]}
+    for engine, extra in runs.items():
+        code, _, err = batch(*chosen, "--out", tmp_path / engine, "--size", SIZE, *extra)
+        assert code == 0, err
+    stdout, stderr = own.communicate(timeout=300)
+    assert own.returncode == 0 and stderr == "", stderr  # no Dask log lines on the terminal
+    assert "3 rendered, 0 current, 0 failed" in stdout
+    dask_lines = manifest(tmp_path / "dask")
+    assert len({line["worker"] for line in dask_lines.values()}) == 2  # both workers rendered
+    for p in chosen:
+        name = f"{p.stem}.png"
+        want = (solo / name).read_bytes()
+        for engine in ("local", "dask", "own"):
+            got = tmp_path / engine / name
+            assert np.array_equal(pixels(got), pixels(solo / name)), (engine, name)
+            assert got.read_bytes() == want, (engine, name)
+
+
+def test_a_second_run_resumes_and_workers_keep_their_renderers(tmp_path, cluster):
+    src, out = tmp_path / "in", tmp_path / "out"
+    for name in "abcd":
+        write_project(src, name)
+    address = ["--engine", "dask", "--address", cluster.scheduler_address]
+    code, stdout, err = batch(src, "--out", out, *address)
+    assert code == 0 and "4 rendered, 0 current" in stdout, err
+    first = manifest(out)
+    code, stdout, _ = batch(src, "--out", out, *address)
+    assert code == 0 and "0 rendered, 4 current" in stdout
+    assert manifest(out) == first
+    write_project(src, "b", background=[0.3, 0.3, 0.5])
+    code, stdout, _ = batch(src, "--out", out, *address)
+    assert code == 0 and "1 rendered, 3 current" in stdout
+    b = manifest(out)["b.png"]
+    assert b["output_sha256"] != first["b.png"]["output_sha256"]
+    assert b["warm"] is True  # the worker's renderer outlived the previous batch
+    assert b["worker"] in {line["worker"] for line in first.values()}
+
+
+def test_a_worker_killed_mid_batch_gives_its_project_to_another(tmp_path, cluster):
+    """Dask runs a killed worker's task again elsewhere (the nanny restarts the worker):
+    every project renders."""
+    src, out, pidfile = tmp_path / "in", tmp_path / "out", tmp_path / "hang.pid"
+    hang_folder(src, pidfile)
+    pid, r = kill_mid_batch(pidfile, src, "--out", out, "--engine", "dask", "--address",
+                            cluster.scheduler_address)
+    assert r.returncode == 0, r.stderr
+    assert "5 rendered, 0 current, 0 failed" in r.stdout
+    lines = manifest(out)
+    assert all(line["error"] is None for line in lines.values())
+    assert not lines["c.png"]["worker"].endswith(f":{pid}")
