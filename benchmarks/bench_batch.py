@@ -107,16 +107,21 @@ def fixed_cost(rounds: int) -> list[tuple[str, float, float, float]]:
     return out
 
 
+def uptime() -> str:
+    """How busy the (shared) machine is: ``uptime``'s load averages."""
+    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--copies", type=int, default=20)
     ap.add_argument("--blocks", type=int, default=4)
     ap.add_argument("--rounds", type=int, default=7, help="fixed cost: rounds per project")
     args = ap.parse_args(argv)
-    print(f"uptime before: {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
+    print(f"uptime before: {uptime()}")
     with tempfile.TemporaryDirectory(prefix="bench_batch_") as tmp:
         rates = throughput(Path(tmp), args.copies, args.blocks)
-    print(f"uptime after throughput: {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
+    print(f"uptime after throughput: {uptime()}")
     n = rates.pop("projects")
     base = rates["shell loop of planefx render"]
     print(f"\nthroughput, {n} projects (bundled x {args.copies}), {args.blocks} rotated blocks:")
@@ -129,10 +134,11 @@ def main(argv=None) -> int:
           "| kept renderer's render (load, frame) | fixed cost without reuse |")
     print("|---|---|---|---|---|")
     for name, make, first, again in costs:
-        print(f"| {name} | {make:.0f} | {first:.0f} | {again:.0f} | {make + first - again:.0f} |")
+        fixed = make + first - again
+        print(f"| {name} | {make:.0f} | {first:.0f} | {again:.0f} | {fixed:.0f} |")
     fixed = statistics.median(m + f - a for _, m, f, a in costs)
     print(f"| median | | | | {fixed:.0f} |")
-    print(f"uptime after: {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
+    print(f"uptime after: {uptime()}")
     return 0
 
 

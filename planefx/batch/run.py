@@ -15,7 +15,7 @@ from pathlib import Path
 
 from .check import TOLERANCE, check_image, read_png
 from .jobs import BadBatchInput, Job, collect, input_sha256
-from .manifest import CHECK_FIELDS, Manifest
+from .manifest import CHECK_FIELDS, MANIFEST, Manifest
 from .worker import Task
 
 __all__ = ["BatchOptions", "run_batch", "ENGINES"]
@@ -130,7 +130,11 @@ def run_batch(opts: BatchOptions, *, stdout=None, stderr=None) -> int:
     if opts.engine == "dask":
         from .engine_dask import require_dask
         require_dask()
-    batch = Batch(opts, Manifest.load(opts.out), Reporter(len(jobs), stderr))
+    try:
+        manifest = Manifest.load(opts.out)
+    except OSError as e:
+        raise BadBatchInput(f"{opts.out / MANIFEST}: cannot read ({e.strerror or e})") from None
+    batch = Batch(opts, manifest, Reporter(len(jobs), stderr))
     t0 = time.perf_counter()
     try:
         todo: dict[str, tuple[Job, str | None]] = {}

@@ -3,14 +3,20 @@ bad command lines, failures that do not stop the batch, resuming, --check, --str
 worker killed mid-batch."""
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
+import pty
+import struct
+import subprocess
+import sys
+import termios
 
 import numpy as np
 import pytest
 
-from batchtools import (PLUGINS, batch, hang_folder, kill_mid_batch, manifest, pixels, planefx,
-                        sphere, write_project)
+from batchtools import (PLUGINS, ROOT, batch, hang_folder, kill_mid_batch, manifest, pixels,
+                        planefx, sphere, write_project)
 
 
 def one_line(code, err, *parts):
@@ -195,3 +201,25 @@ def test_a_worker_killed_mid_batch_is_reported_and_replaced(tmp_path):
     r = planefx("batch", src, "--out", out, env={"PLANEFX_PLUGIN_PATH": str(PLUGINS)})
     assert r.returncode == 0 and "1 rendered, 4 current, 0 failed" in r.stdout, r.stderr
     assert manifest(out)["c.png"]["error"] is None
+
+
+def test_a_progress_bar_on_a_terminal_only(tmp_path):
+    """stderr a terminal: tqdm's bar; the tests above (stderr a pipe) see none."""
+    write_project(tmp_path / "in", "a")
+    leader, follower = pty.openpty()
+    # a terminal of 24 x 100 (tqdm draws nothing on one of size 0 x 0, as openpty makes it)
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    r = subprocess.run([sys.executable, "-m", "planefx", "batch", tmp_path / "in", "--out",
+                        tmp_path / "out"], cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
+                       stdout=subprocess.PIPE, stderr=follower, timeout=300)
+    os.close(follower)
+    seen = b""
+    try:
+        while chunk := os.read(leader, 65536):
+            seen += chunk
+    except OSError:  # the terminal's other end is closed: everything is read
+        pass
+    os.close(leader)
+    assert r.returncode == 0
+    assert b"1/1" in seen and b"100%" in seen and b"project" in seen, seen
+    assert b"1 rendered" in r.stdout
