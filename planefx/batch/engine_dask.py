@@ -3,7 +3,8 @@
 
 Each task is :func:`planefx.batch.worker.render_task`, sent by reference (the workers import
 planefx); a worker keeps its renderer between tasks in the worker thread that made it, so a
-worker with one thread makes one GL context for all its projects. Workers read the projects
+worker with one thread makes one GL context for all its projects. The client keeps no more
+tasks on the cluster than it has worker threads. Workers read the projects
 and write the images at the paths the client names: on other machines, those paths must be
 on a shared filesystem. Dask resubmits the task of a worker that died to another worker; a
 task that killed ``distributed.scheduler.allowed-failures`` + 1 workers is reported as
@@ -15,6 +16,7 @@ from __future__ import annotations
 import logging
 import uuid
 import warnings
+from collections import deque
 from contextlib import ExitStack
 from typing import Iterable, Iterator
 
@@ -76,25 +78,46 @@ class DaskEngine:
         return self
 
     def results(self, tasks: Iterable[Task]) -> Iterator[tuple[Task, dict]]:
-        """``(task, result)`` as each task finishes, in completion order."""
+        """``(task, result)`` as each task finishes, in completion order.
+
+        No more tasks are on the cluster than it has worker threads (counted again as each
+        one finishes): none waits in a worker's queue behind a long render, and a worker that
+        dies takes only the project it was rendering with it.
+        """
         from distributed import KilledWorker, as_completed
         run = uuid.uuid4().hex[:12]
-        futures = {self.client.submit(render_task, t, key=f"planefx-batch-{run}-{i}",
-                                      pure=False): t for i, t in enumerate(tasks)}
+        waiting = deque(enumerate(tasks))
+        running: dict = {}
+        finished = as_completed()
+
+        def submit() -> None:
+            slots = max(1, sum(self.client.nthreads().values()))
+            while waiting and len(running) < slots:
+                i, t = waiting.popleft()
+                fut = self.client.submit(render_task, t, key=f"planefx-batch-{run}-{i}",
+                                         pure=False)
+                running[fut] = t
+                finished.add(fut)
+
         try:
-            for fut in as_completed(futures):
-                task = futures[fut]
+            submit()
+            for fut in finished:
+                task = running.pop(fut)
                 try:
-                    yield task, fut.result()
+                    result = fut.result()
                 except KilledWorker as e:
-                    yield task, failure(f"{task.project}: each of the {e.allowed_failures + 1}"
-                                        f" Dask workers rendering it crashed; not rendered",
-                                        getattr(e.last_worker, "address", None))
+                    tries = e.allowed_failures + 1
+                    who = ("the Dask worker rendering it" if tries == 1 else
+                           f"each of the {tries} Dask workers that tried it")
+                    result = failure(f"{task.project}: {who} crashed; not rendered",
+                                     getattr(e.last_worker, "address", None))
                 except Exception as e:
-                    yield task, failure(f"{task.project}: render failed on a Dask worker: "
-                                        f"{describe(e)}")
+                    result = failure(f"{task.project}: render failed on a Dask worker: "
+                                     f"{describe(e)}")
+                submit()
+                yield task, result
         finally:
-            self.client.cancel([f for f in futures if not f.done()])
+            self.client.cancel(list(running))
 
     def __exit__(self, *exc) -> None:
         self._stack.close()

@@ -1,6 +1,7 @@
 """``planefx batch --engine dask`` on a real Dask local cluster (2 worker processes): the
 images are byte-identical to ``planefx render``'s and the local engine's, a second run
-resumes, workers keep their renderers, a worker killed mid-batch costs nothing."""
+resumes, workers keep their renderers, a worker killed mid-batch costs nothing, a project
+that kills its worker is reported."""
 from __future__ import annotations
 
 import logging
@@ -12,7 +13,7 @@ import numpy as np
 import pytest
 
 from batchtools import (PLUGINS, ROOT, batch, hang_folder, kill_mid_batch, manifest, pixels,
-                        start_batch, write_project)
+                        write_project)
 
 SIZE = "96x54"
 
@@ -39,9 +40,8 @@ def render_cli(project, png) -> subprocess.Popen:
 
 def test_images_are_byte_identical_to_planefx_render_on_every_engine(tmp_path, cluster,
                                                                      projects_dir):
-    """``planefx render`` against the local engine, the cluster at --address and a local
-    cluster the command starts (and stops) itself, on projects drawing every built-in pass
-    (showcase), two mirrors (mirror) and the bundled plugins (plugins)."""
+    """``planefx render`` against the local engine and the Dask cluster, on projects drawing
+    every built-in pass (showcase), two mirrors (mirror) and the bundled plugins (plugins)."""
     chosen = [projects_dir / f"{n}.json" for n in ("mirror", "plugins", "showcase")]
     solo = tmp_path / "render"
     solo.mkdir()
@@ -49,22 +49,17 @@ def test_images_are_byte_identical_to_planefx_render_on_every_engine(tmp_path, c
     for proc in procs:
         assert proc.wait(timeout=300) == 0, proc.stderr.read()
 
-    own = start_batch(*chosen, "--out", tmp_path / "own", "--size", SIZE, "--engine", "dask",
-                      "--workers", "2")
     runs = {"local": ["--workers", "2"], "dask": ["--engine", "dask", "--address",
                                                   cluster.scheduler_address]}
     for engine, extra in runs.items():
         code, _, err = batch(*chosen, "--out", tmp_path / engine, "--size", SIZE, *extra)
         assert code == 0, err
-    stdout, stderr = own.communicate(timeout=300)
-    assert own.returncode == 0 and stderr == "", stderr  # no Dask log lines on the terminal
-    assert "3 rendered, 0 current, 0 failed" in stdout
     dask_lines = manifest(tmp_path / "dask")
     assert len({line["worker"] for line in dask_lines.values()}) == 2  # both workers rendered
     for p in chosen:
         name = f"{p.stem}.png"
         want = (solo / name).read_bytes()
-        for engine in ("local", "dask", "own"):
+        for engine in runs:
             got = tmp_path / engine / name
             assert np.array_equal(pixels(got), pixels(solo / name)), (engine, name)
             assert got.read_bytes() == want, (engine, name)
@@ -102,3 +97,20 @@ def test_a_worker_killed_mid_batch_gives_its_project_to_another(tmp_path, cluste
     lines = manifest(out)
     assert all(line["error"] is None for line in lines.values())
     assert not lines["c.png"]["worker"].endswith(f":{pid}")
+
+
+def test_a_project_that_kills_every_worker_it_runs_on_is_reported(tmp_path):
+    """On the local cluster the command starts (and stops) for the run, with Dask's
+    ``allowed-failures`` 0 (default 3): the first worker killed under a project makes Dask
+    give up on it. It is reported as crashing its worker, the others render (none was
+    queued behind it on that worker), and no Dask log line reaches the terminal."""
+    src, out, pidfile = tmp_path / "in", tmp_path / "out", tmp_path / "hang.pid"
+    hang_folder(src, pidfile)
+    _, r = kill_mid_batch(pidfile, src, "--out", out, "--engine", "dask", "--workers", "2",
+                          env={"PLANEFX_PLUGIN_PATH": str(PLUGINS),
+                               "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"})
+    assert r.returncode == 1, r.stderr
+    assert "4 rendered, 0 current, 1 failed" in r.stdout
+    error = f"{src / 'c.json'}: the Dask worker rendering it crashed; not rendered"
+    assert manifest(out)["c.png"]["error"] == error
+    assert r.stderr.strip().splitlines() == [error]
