@@ -8,6 +8,10 @@ into a fresh folder (nothing is resumed); projects/s is all projects over each v
 summed wall time, process start-up, pool start-up and PNG writing included. The shell loop
 is ``for f in DIR/*.json; do planefx render "$f" -o OUT/NAME.png; done`` run by bash.
 
+Per project: a loop iteration's share of the loop's time against the batch workers' own
+``wall_ms`` (load, render, write) from the manifests, for each worker's first project (its
+renderer made then: context, compilation) and for the others (renderer kept).
+
 Fixed cost, in this process at the projects' own size: per bundled project, rounds of
 "fresh" (a new :class:`planefx.Renderer`: context, compile, load, render, release) and "warm"
 (render it again on a renderer that already rendered it), alternating which goes first. The
@@ -19,6 +23,7 @@ not a test (timing):
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import statistics
@@ -65,12 +70,15 @@ def variants(env) -> dict:
             "planefx batch --workers 2": batch(2)}
 
 
-def throughput(work: Path, copies: int, blocks: int) -> dict[str, float]:
+def throughput(work: Path, copies: int, blocks: int) -> tuple[int, dict, dict]:
+    """(projects, projects/s per variant, the batch workers' wall_ms per project:
+    ``{"first": [...], "kept": [...]}``, a worker's first project and the others)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     folders = make_blocks(work, copies, blocks)
     runs = variants(env)
     names = list(runs)
     spent = {n: 0.0 for n in names}
+    walls: dict[str, list[float]] = {"first": [], "kept": []}
     for b, src in enumerate(folders):
         order = names[b % len(names):] + names[:b % len(names)]
         for n in order:
@@ -80,8 +88,12 @@ def throughput(work: Path, copies: int, blocks: int) -> dict[str, float]:
             runs[n](src, out)
             spent[n] += time.perf_counter() - t0
             print(f"  block {b}: {n}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+            manifest = out / "manifest.jsonl"
+            for line in manifest.read_text().splitlines() if manifest.exists() else []:
+                doc = json.loads(line)
+                walls["kept" if doc["warm"] else "first"].append(doc["wall_ms"])
     total = sum(len(list(f.glob("*.json"))) for f in folders)
-    return {n: total / spent[n] for n in names} | {"projects": total}
+    return total, {n: total / spent[n] for n in names}, walls
 
 
 def fixed_cost(rounds: int) -> list[tuple[str, float, float, float]]:
@@ -120,14 +132,20 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     print(f"uptime before: {uptime()}")
     with tempfile.TemporaryDirectory(prefix="bench_batch_") as tmp:
-        rates = throughput(Path(tmp), args.copies, args.blocks)
+        n, rates, walls = throughput(Path(tmp), args.copies, args.blocks)
     print(f"uptime after throughput: {uptime()}")
-    n = rates.pop("projects")
     base = rates["shell loop of planefx render"]
     print(f"\nthroughput, {n} projects (bundled x {args.copies}), {args.blocks} rotated blocks:")
     print("| variant | projects/s | vs shell loop |\n|---|---|---|")
     for name, rate in rates.items():
         print(f"| {name} | {rate:.2f} | {rate / base:.2f}x |")
+    print("\nper project, wall time (ms):")
+    print("| | median ms | projects |\n|---|---|---|")
+    print(f"| `planefx render` in the shell loop (process, context, compile, frame, PNG) "
+          f"| {1e3 / base:.0f} | {n} |")
+    for key, what in (("first", "a batch worker's first project (imports, context, compile)"),
+                      ("kept", "a batch worker's other projects (renderer kept)")):
+        print(f"| {what} | {statistics.median(walls[key]):.0f} | {len(walls[key])} |")
     costs = fixed_cost(args.rounds)
     print(f"\nper-project cost in one process, median of {args.rounds} rounds (ms):")
     print("| project | make renderer (context) | first render (compile, load, frame) "
