@@ -4,12 +4,12 @@
 Each task is :func:`planefx.batch.worker.render_task`, sent by reference (the workers import
 planefx); a worker keeps its renderer between tasks in the worker thread that made it, so a
 worker with one thread makes one GL context for all its projects. The client keeps no more
-tasks on the cluster than it has worker threads. Workers read the projects
-and write the images at the paths the client names: on other machines, those paths must be
-on a shared filesystem. Dask resubmits the task of a worker that died to another worker; a
-task that killed ``distributed.scheduler.allowed-failures`` + 1 workers is reported as
-having crashed them. Dask's log messages and warnings are kept off the terminal: failures
-are reported by the batch itself.
+tasks on the cluster than it has worker threads. Workers read the projects and write the
+images at the paths the client names: on other machines, those must be on a shared
+filesystem. Dask runs the task of a worker that died again on another worker; a task that
+killed ``distributed.scheduler.allowed-failures`` + 1 workers is reported as having crashed
+them. Dask's log messages and warnings are kept off the terminal: the batch reports
+failures itself.
 """
 from __future__ import annotations
 
