@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
+
 from .scene import Project
 
 __all__ = ["Selection", "Snapshot", "History", "ViewState", "Prompt", "ExportRequest",
@@ -128,11 +130,14 @@ GIZMO_MODES = ("translate", "rotate", "scale")
 class ViewState:
     """The viewport: its size in pixels, navigation while a mouse drag is in progress
     (``navigating``: frames are rendered at ``nav_scale`` of the size, then once at full size
-    when the drag ends), mouse sensitivities, MSAA samples, and the overlays drawn over the
+    when the drag ends), mouse sensitivities, MSAA samples, the overlays drawn over the
     picture (none of them is saved with the project): light handles, the ground grid, the
     orientation axes, the selection outline and the transform gizmo (``gizmo_mode``, one of
-    :data:`GIZMO_MODES`). Snapping (Ctrl while dragging) moves in steps of ``snap_length``
-    scene units, turns in steps of ``snap_angle_deg`` and scales in steps of ``snap_factor``.
+    :data:`GIZMO_MODES`), and whether opened projects may read mesh files outside their folder
+    (SPEC "Limits and trust"; off by default, like ``planefx render`` without
+    ``--allow-outside-meshes``). Snapping (Ctrl while dragging) moves in steps of
+    ``snap_length`` scene units, turns in steps of ``snap_angle_deg`` and scales in steps of
+    ``snap_factor``.
     """
 
     size_px: tuple[int, int] = (960, 540)
@@ -150,6 +155,7 @@ class ViewState:
     snap_length: float = 0.25
     snap_angle_deg: float = 15.0
     snap_factor: float = 0.1
+    allow_outside_meshes: bool = False
 
 
 @dataclass(frozen=True)
@@ -250,6 +256,7 @@ class AppState:
     (shown next to the field; cleared when a value is accepted or the selection changes).
     ``frame_history`` is each pass's time (ms) in the last viewport frames, oldest first, as
     ``(frame number, {pass: ms})`` (for the pass panel's plot).
+    ``limits`` are the budgets opened projects are checked against (:mod:`passes.limits`).
     """
 
     project: Project = field(default_factory=Project)
@@ -273,6 +280,7 @@ class AppState:
     quit_requested: bool = False
     field_errors: dict[str, str] = field(default_factory=dict)
     frame_history: list[tuple[int, dict[str, float]]] = field(default_factory=list)
+    limits: Limits = DEFAULT_LIMITS
 
     def __post_init__(self):
         if self.saved is None:
