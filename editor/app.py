@@ -32,7 +32,7 @@ from planefx.bundled import showcase
 from . import actions
 from .render_thread import RenderThread
 from .state import AppState, RecentFiles
-from .ui import dialogs, inputs, inspector, menus, navigation, outliner, passes, tags
+from .ui import dialogs, events, inspector, menus, navigation, outliner, passes, tags
 from .viewport import (OVERLAY_PASSES, ViewportImage, available_size, draw_overlay,
                        overlay_passes, overlay_settings)
 
@@ -76,7 +76,7 @@ class EditorApp:
         self.wait_for_input = wait_for_input
         self.size = size
         self.nav = navigation.Navigator(state)
-        self.inputs: inputs.Inputs | None = None
+        self.events: events.Events | None = None
         self.thread: RenderThread | None = None
         self.image: ViewportImage | None = None
         self.panels = (LEFT_W, RIGHT_W)
@@ -148,8 +148,8 @@ class EditorApp:
                 dpg.add_text("", tag=tags.STATUS_TEXT)
         self.image = ViewportImage()
         dialogs.build(st)
-        self.inputs = inputs.Inputs(st, self.nav, self.image)
-        self.inputs.register()
+        self.events = events.Events(st, self.nav, self.image)
+        self.events.register()
 
     # -- the loop
 
@@ -165,7 +165,7 @@ class EditorApp:
             self.wake()
         dpg.render_dearpygui_frame()
         active = self._run_callbacks()
-        self.inputs.frame_done()
+        self.events.frame_done()
         active |= self._follow_size()
         active |= self._deliver()
         self._request()

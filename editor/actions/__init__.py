@@ -12,7 +12,8 @@ from .camera import (frame_scene, frame_selected, orbit, pan, set_ambient, set_b
 from .edits import (begin_gesture, cancel_gesture, edit_field, redo, seal, select, tidy,
                     tidy_vec, to_precision, undo, unique_name)
 from .browse import browse, choose_file, list_folder, pick_file, show_all_files, typed_path
-from .files import (EXTENSIONS, OVERLAYS, TITLES, answer_prompt, close_file_dialog,
+from .files import (EXTENSIONS, OVERLAYS, TITLES, allow_outside_meshes, answer_prompt,
+                    close_file_dialog,
                     dismiss_message, export_png, guarded, new_project, open_file_dialog,
                     open_project, request_dialog, save, save_as, set_gizmo_mode, set_overlay,
                     show_light_handles, start_folder, starter_project)
@@ -35,7 +36,8 @@ __all__ = [
     "begin_gesture", "cancel_gesture", "edit_field", "redo", "seal", "select", "tidy",
     "tidy_vec", "to_precision", "undo", "unique_name",
     "browse", "choose_file", "list_folder", "pick_file", "show_all_files", "typed_path",
-    "EXTENSIONS", "OVERLAYS", "TITLES", "answer_prompt", "close_file_dialog",
+    "EXTENSIONS", "OVERLAYS", "TITLES", "allow_outside_meshes", "answer_prompt",
+    "close_file_dialog",
     "dismiss_message", "export_png", "guarded", "new_project", "open_file_dialog",
     "open_project", "request_dialog", "save", "save_as", "set_gizmo_mode", "set_overlay",
     "show_light_handles", "start_folder", "starter_project",

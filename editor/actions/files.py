@@ -207,6 +207,15 @@ def show_light_handles(state: AppState, on) -> None:
     set_overlay(state, "light_handles", on)
 
 
+def allow_outside_meshes(state: AppState, on) -> None:
+    """Let projects opened from now on read mesh files outside their folder (SPEC "Limits
+    and trust": off by default); a preference, not an edit."""
+    state.view.allow_outside_meshes = boolean(on, "allow_outside_meshes")
+    state.status = ("projects opened from now on may read meshes outside their folder" if on
+                    else "projects may read meshes only inside their folder")
+    state.changed()
+
+
 def set_gizmo_mode(state: AppState, mode: str) -> None:
     """The gizmo moves ("translate"), turns ("rotate") or scales ("scale") the selection."""
     if mode not in GIZMO_MODES:

@@ -3,7 +3,7 @@
 :mod:`editor.actions.browse`). The folder it shows, a list of its sub-folders and files (a
 click on a folder opens it, a click on a file puts its name in the field), a field that takes
 any path as typed (absolute, relative to the folder shown, ``~``; what it holds is
-``state.file_dialog.name``), OK / Enter (:mod:`editor.ui.inputs`), Cancel / Escape, and the
+``state.file_dialog.name``), OK / Enter (:mod:`editor.ui.events`), Cancel / Escape, and the
 reason when a choice is refused."""
 from __future__ import annotations
 

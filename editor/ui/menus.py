@@ -34,6 +34,10 @@ def build(state: AppState) -> None:
             dpg.add_menu_item(label="Export PNG...",
                               callback=lambda: actions.request_dialog(state, "export"))
             dpg.add_separator()
+            dpg.add_menu_item(label="Allow Meshes Outside a Project's Folder", check=True,
+                              tag=tags.MENU_ALLOW_OUTSIDE,
+                              callback=lambda s, a: actions.allow_outside_meshes(state, a))
+            dpg.add_separator()
             dpg.add_menu_item(label="Quit", callback=lambda: actions.guarded(state, "quit"))
         with dpg.menu(label="Edit", tag=tags.MENU_EDIT):
             dpg.add_menu_item(label="Undo", tag=tags.MENU_UNDO, shortcut="Ctrl+Z",
@@ -82,6 +86,7 @@ def sync(state: AppState) -> None:
         dpg.set_value(tags.menu_overlay(which), getattr(state.view, f"show_{which}"))
     for mode in ("translate", "rotate", "scale"):
         dpg.set_value(tags.menu_gizmo(mode), state.view.gizmo_mode == mode)
+    dpg.set_value(tags.MENU_ALLOW_OUTSIDE, state.view.allow_outside_meshes)
 
 
 def build_recent(state: AppState) -> None:

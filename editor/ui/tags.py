@@ -29,6 +29,7 @@ MENU_HELP = "menu_help"
 MENU_RECENT = "menu_recent"
 MENU_UNDO = "menu_undo"
 MENU_REDO = "menu_redo"
+MENU_ALLOW_OUTSIDE = "menu_allow_outside_meshes"
 
 
 def menu_overlay(which: str) -> str:

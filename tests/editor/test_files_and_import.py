@@ -176,3 +176,16 @@ def test_tidy_snaps_matrix_noise_only():
     assert A.tidy(0.123456789) == 0.123456789 and A.tidy(1e-9) == 1e-9
     assert A.tidy(1e-13, 1.0) == 0.0 and A.tidy(1e-13, 1e-12) == 1e-13
     assert A.to_precision((1.23456, -0.00004), 0.001) == (1.235, 0.0)
+
+
+def test_projects_reading_meshes_elsewhere_open_only_when_allowed(state, tmp_path):
+    import trimesh
+    elsewhere = tmp_path / "elsewhere.obj"
+    trimesh.creation.box().export(elsewhere)
+    data = json.loads(SHOWCASE.read_text())
+    data["objects"].append({"name": "far", "mesh": {"file": str(elsewhere)}})
+    p = tmp_path / "project" / "far.json"
+    p.write_text(json.dumps(data))
+    assert not A.open_project(state, p) and "outside the project's folder" in state.messages[0]
+    A.allow_outside_meshes(state, True)
+    assert A.open_project(state, p) and state.project.object("far")

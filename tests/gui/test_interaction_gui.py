@@ -219,18 +219,18 @@ def test_escape_closes_a_menu_and_shortcuts_work_with_one_open(live_editor):
     actions.set_alpha(st, "crate", 0.9)  # unsaved: Ctrl+N will ask
     drv.settle()
     drv.xdo("mousemove", *map(str, drv.item_xy(tags.MENU_FILE)), "click", "1")
-    drv.until(drv.app.inputs.menu_open, what="the File menu")
+    drv.until(drv.app.events.menu_open, what="the File menu")
     drv.xdo("key", "Escape")
-    drv.until(lambda: not drv.app.inputs.menu_open(), what="the menu to close")
+    drv.until(lambda: not drv.app.events.menu_open(), what="the menu to close")
     drv.settle()
     assert st.selection == Selection("object", "crate")  # Escape only closed the menu
     drv.xdo("mousemove", *map(str, drv.item_xy(tags.MENU_EDIT)), "click", "1")
-    drv.until(drv.app.inputs.menu_open, what="the Edit menu")
+    drv.until(drv.app.events.menu_open, what="the Edit menu")
     drv.xdo("key", "ctrl+n")
     drv.until(lambda: dpg.get_item_state(tags.PROMPT_WINDOW).get("visible"),
               what="the unsaved-changes prompt")
     drv.shot("40_prompt_over_closed_menu")
-    assert not drv.app.inputs.menu_open()
+    assert not drv.app.events.menu_open()
     drv.xdo("key", "Escape")  # Cancel
     drv.until(lambda: st.prompt is None, what="the prompt to close")
     drv.settle()

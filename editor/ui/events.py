@@ -15,7 +15,7 @@ from .. import actions
 from ..state import AppState
 from . import fields, navigation, tags
 
-__all__ = ["Inputs", "MENUS", "DIALOGS"]
+__all__ = ["Events", "MENUS", "DIALOGS"]
 
 _KEYS = {"mvKey_Z": "z", "mvKey_Y": "y", "mvKey_X": "x", "mvKey_S": "s", "mvKey_O": "o",
          "mvKey_N": "n", "mvKey_D": "d", "mvKey_F": "f", "mvKey_G": "g", "mvKey_R": "r",
@@ -36,7 +36,7 @@ def _down(*keys) -> bool:
     return any(dpg.is_key_down(k) for k in keys)
 
 
-class Inputs:
+class Events:
     """Input handlers of one editor window: ``image`` is its
     :class:`editor.viewport.ViewportImage` (for the drawlist's displayed size)."""
 
