@@ -174,9 +174,16 @@ def _gizmo(handles, hover, sx: float, sy: float) -> None:
         hot = (h.mode, h.axis) == key
         col = (255, 230, 60, 255) if hot else (*h.color, 235)
         pts = [(float(x) * sx, float(y) * sy) for x, y in h.points]
-        if len(pts) > 1:
-            dpg.draw_polyline(pts + pts[:1] if h.closed else pts, color=col,
-                              thickness=4 if hot else 2.5, parent=tags.VIEWPORT_OVERLAY)
+        if h.closed and h.facing is not None:  # a ring: its far half faint
+            n = len(pts)
+            for i in range(n):
+                near = h.facing[i] and h.facing[(i + 1) % n]
+                dpg.draw_line(pts[i], pts[(i + 1) % n], color=col if near or hot else
+                              (*col[:3], 70), thickness=4 if hot else 2.5,
+                              parent=tags.VIEWPORT_OVERLAY)
+        elif len(pts) > 1:
+            dpg.draw_polyline(pts, color=col, thickness=4 if hot else 2.5,
+                              parent=tags.VIEWPORT_OVERLAY)
             if h.mode == "translate":
                 dpg.draw_arrow(pts[-1], pts[-2], color=col, thickness=2.5, size=8,
                                parent=tags.VIEWPORT_OVERLAY)

@@ -43,7 +43,8 @@ _RING_POINTS = 64
 @dataclass(frozen=True)
 class Handle:
     """One grabbable part: ``axis`` 0, 1, 2 or None (the centre: the view plane, or all
-    axes); ``points`` (N, 2) window pixels of its polyline (``closed``: a ring); ``box`` a
+    axes); ``points`` (N, 2) window pixels of its polyline (``closed``: a ring, whose
+    ``facing`` (N,) says which points are on the half turned to the viewer); ``box`` a
     square's half size in pixels drawn at the last point (0: none)."""
 
     mode: str
@@ -52,6 +53,7 @@ class Handle:
     color: tuple[int, int, int]
     closed: bool = False
     box: float = 0.0
+    facing: np.ndarray | None = None
 
 
 def size_px(camera: fr.Camera) -> float:
@@ -91,7 +93,8 @@ def handles(camera: fr.Camera, origin, axes, mode: str) -> list[Handle]:
             ring = origin + length * (np.outer(np.cos(ang), u) + np.outer(np.sin(ang), v))
             pts, ok = _px(camera, ring)
             if ok.all():
-                out.append(Handle(mode, k, pts, col, closed=True))
+                facing = (ring - origin) @ (np.asarray(camera.eye) - origin) >= 0.0
+                out.append(Handle(mode, k, pts, col, closed=True, facing=facing))
             continue
         pts, ok = _px(camera, [origin, origin + length * a])
         if not ok.all() or np.linalg.norm(pts[1] - pts[0]) < 0.15 * size_px(camera):

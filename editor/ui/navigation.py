@@ -287,14 +287,19 @@ class Navigator:
 
     def confirm(self) -> None:
         if self.mode == "modal":
+            st = self.state
+            moved = len(st.history.undo) > st.history.gesture_start
             self.mode, self.drag, self.starts = None, None, None
-            actions.seal(self.state)
-            self.state.changed()
+            actions.seal(st)
+            if not moved:
+                st.status = f"{self.modal_kind}: nothing changed"
+            st.changed()
 
     def cancel(self) -> None:
         if self.mode == "modal":
             self.mode, self.drag, self.starts = None, None, None
-            actions.cancel_gesture(self.state)
+            if not actions.cancel_gesture(self.state):
+                self.state.status = f"{self.modal_kind} cancelled"
             self.state.changed()
 
 
