@@ -9,7 +9,8 @@ is woken at 60 Hz, as mouse events would). Measured with the editor's default re
 resolution while dragging (``nav_scale``) and with full-resolution frames only, each in two
 set-ups, in rotated blocks in one run: ``bare`` (no overlays, nothing selected: the editor
 before the viewport overlays) and ``editor`` (as shipped: grid, orientation axes, an object
-selected with its outline and gizmo). The ratio editor/bare is the overlays' cost.
+selected with its outline and gizmo). The ratio editor/bare is the overlays' cost; the chain's
+own times of the grid and selection passes are given too (less disturbed by other load).
 
 Aims (:data:`AIMS`): with the overlays the default orbit keeps 0.9 of the bare frame rate,
 and an idle editor renders nothing and uses under 2 % of one core.
@@ -17,7 +18,7 @@ and an idle editor renders nothing and uses under 2 % of one core.
 Idle CPU: the real loop (``wait_for_input``) runs for a few seconds with no input; CPU time
 of the whole process (all threads: GUI, render, llvmpipe) from ``resource.getrusage``.
 
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_editor.py [--seconds 1.5] [--rounds 3] [--json out.json]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_editor.py [--seconds 1.5] [--rounds 6] [--json out.json]
 
 Starts its own Xvfb (1920x1080) unless $DISPLAY answers.
 """
@@ -111,6 +112,7 @@ def orbit_block(app, seconds: float, nav_scale: float, variant: str) -> tuple[in
     app.nav.press("left", (x0, y0))
     shown0 = app.frames_shown
     ms = []
+    n0 = app.thread.frames_rendered
     t0 = time.perf_counter()
     ticker.start()
     try:
@@ -124,28 +126,36 @@ def orbit_block(app, seconds: float, nav_scale: float, variant: str) -> tuple[in
         stop.set()
         ticker.join()
     elapsed = time.perf_counter() - t0
+    passes = [times for n, times in app.thread.history() if n > n0]
     app.nav.release()
     _settle(app)
-    return app.frames_shown - shown0, elapsed, ms
+    return app.frames_shown - shown0, elapsed, ms, passes
 
 
 def orbit_fps(app, seconds: float, rounds: int, nav_scale: float) -> dict:
     """Frame rates of both set-ups in rotated blocks of ``seconds``, ``rounds`` each."""
     names = ["bare", "editor"]
-    acc = {n: [0, 0.0, []] for n in names}
+    acc = {n: [0, 0.0, [], []] for n in names}
     for r in range(rounds):
         for name in names[r % 2:] + names[:r % 2]:
-            shown, elapsed, ms = orbit_block(app, seconds, nav_scale, name)
+            shown, elapsed, ms, passes = orbit_block(app, seconds, nav_scale, name)
             acc[name][0] += shown
             acc[name][1] += elapsed
             acc[name][2] += ms
+            acc[name][3] += passes
     out = {"nav_scale": nav_scale,
            "render_size_while_dragging": [max(16, round(VIEW[0] * nav_scale)),
                                           max(16, round(VIEW[1] * nav_scale))]}
-    for name, (shown, elapsed, ms) in acc.items():
+    for name, (shown, elapsed, ms, passes) in acc.items():
         out[name] = {"fps": round(shown / elapsed, 2), "frames_shown": shown,
                      "seconds": round(elapsed, 2),
                      "render_ms_median": round(sorted(ms)[len(ms) // 2], 1) if ms else None}
+        # the chain's own times of the overlay passes, and of the whole chain
+        for key in ("grid", "selection"):
+            vals = sorted(p.get(key, 0.0) for p in passes)
+            out[name][f"{key}_ms_median"] = round(vals[len(vals) // 2], 2) if vals else None
+        chain = sorted(sum(p.values()) for p in passes)
+        out[name]["passes_ms_median"] = round(chain[len(chain) // 2], 1) if chain else None
     out["ratio_editor_to_bare"] = round(out["editor"]["fps"] / max(out["bare"]["fps"], 1e-9), 3)
     return out
 
@@ -174,7 +184,7 @@ AIMS = {"overlay_fps_ratio_min": 0.9, "idle_cpu_percent_max": 2.0, "idle_frames_
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=1.5, help="length of one block")
-    ap.add_argument("--rounds", type=int, default=3, help="blocks of each set-up")
+    ap.add_argument("--rounds", type=int, default=6, help="blocks of each set-up")
     ap.add_argument("--project", default=str(ROOT / "projects" / "showcase.json"))
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
