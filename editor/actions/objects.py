@@ -29,8 +29,10 @@ def rename(state: AppState, old: str, new: str) -> bool:
     target = next((o for o in state.project.objects if o.name == old), None) or light_named(state, old)
     record(state, f"rename {old} to {new}")
     target.name = new
-    if state.selection.name == old:
-        state.selection = replace(state.selection, name=new)
+    sel = state.selection
+    if old in (sel.name, *sel.others):
+        state.selection = replace(sel, name=new if sel.name == old else sel.name,
+                                  others=tuple(new if n == old else n for n in sel.others))
     state.changed()
     return True
 

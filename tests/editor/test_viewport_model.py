@@ -244,3 +244,10 @@ def test_frame_selected_aims_at_the_selection(state):
     A.select(state, None)
     A.frame_selected(state)  # nothing selected: the whole scene
     assert state.history.undo_label == "frame the scene"
+
+
+def test_renaming_keeps_every_selected_name(state):
+    A.select(state, "object", "ball")
+    A.select(state, "object", "crate", add=True)
+    A.rename(state, "ball", "moon")
+    assert state.selection == Selection("object", "crate", ("moon",))
