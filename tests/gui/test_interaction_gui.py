@@ -173,6 +173,40 @@ def test_typed_values_apply_on_enter_refusals_show_inline(live_editor):
     drv.settle()
 
 
+def test_a_field_drag_then_two_typed_values_are_three_undo_steps(live_editor):
+    drv, st = live_editor, live_editor.app.state
+    actions.select(st, "object", "crate")
+    drv.settle()
+    steps = len(st.history.undo)
+    x0, y = drv.item_xy(tags.INSP_TRANSLATION, 0.12)
+    drv.xdo("mousemove", str(x0), str(y))
+    drv.xdo("mousedown", "1")
+    seen = set()
+    for k in range(1, 9):
+        drv.xdo("mousemove", str(x0 + 6 * k), str(y))
+        seen.add(st.project.object("crate").transform.translation[0])
+    drv.xdo("mouseup", "1")
+    drv.settle()
+    assert len(seen) > 2  # applied live while dragging
+    dragged = st.project.object("crate").transform.translation
+    assert len(st.history.undo) == steps + 1  # ... as one step
+    for text in ("0.25", "0.75"):
+        _type_field(drv, tags.INSP_TRANSLATION, text, dx=0.4)
+        drv.xdo("key", "Return")
+        drv.until(lambda: st.project.object("crate").transform.translation[1] == float(text),
+                  what=f"y = {text}")
+    assert len(st.history.undo) == steps + 3
+    drv.xdo("key", "ctrl+z")
+    drv.until(lambda: st.project.object("crate").transform.translation[1] == 0.25,
+              what="the last typed value undone")
+    drv.xdo("key", "ctrl+z")
+    drv.until(lambda: st.project.object("crate").transform.translation == dragged,
+              what="the first typed value undone")
+    drv.xdo("key", "ctrl+z")
+    drv.until(lambda: len(st.history.undo) == steps, what="the drag undone")
+    drv.settle()
+
+
 def test_import_a_mesh_by_a_typed_absolute_path(live_editor, tmp_path_factory):
     import trimesh
     drv, st = live_editor, live_editor.app.state
