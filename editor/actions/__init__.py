@@ -27,7 +27,7 @@ from .passes import (frame_plugins, pass_enabled, pass_settings, plugin_registry
                      render_frame, set_pass_enabled, set_setting, settings_class_of)
 from .pick import click_select, pick, pixel_ray
 from .planes import (euler_xyz_deg, mirror_plane, object_plane, receiver_plane,
-                     rotation_between, set_mirror_plane, set_receiver_plane)
+                     rotation_between, rotation_of, set_mirror_plane, set_receiver_plane)
 from .transforms import apply_transform, selection_centre, starting_transforms
 
 __all__ = [
@@ -52,5 +52,6 @@ __all__ = [
     "click_select", "pick", "pixel_ray",
     "apply_transform", "selection_centre", "starting_transforms",
     "euler_xyz_deg", "mirror_plane", "object_plane", "receiver_plane", "rotation_between",
+    "rotation_of",
     "set_mirror_plane", "set_receiver_plane",
 ]

@@ -63,8 +63,10 @@ def euler_xyz_deg(r) -> tuple[float, float, float]:
     return tuple(round(math.degrees(x), 9) + 0.0 for x in (a, b, c))
 
 
-def _rotation3(obj: ObjectSpec) -> np.ndarray:
-    rx, ry, rz = (math.radians(x) for x in obj.transform.rotation_deg)
+def rotation_of(deg_xyz) -> np.ndarray:
+    """(3, 3) rotation Rz · Ry · Rx of angles in degrees about X, then Y, then Z (a
+    transform's ``rotation_deg``)."""
+    rx, ry, rz = (math.radians(x) for x in deg_xyz)
     return (math3d.rotation_z(rz) @ math3d.rotation_y(ry) @ math3d.rotation_x(rx))[:3, :3]
 
 
@@ -81,7 +83,7 @@ def _move_plane(state: AppState, obj: ObjectSpec, point, normal, label: str, mer
     p_old, n_old, _ = object_plane(obj, state.project.base_dir)
     q = rotation_between(n_old, normal)
     t_old = np.array(obj.transform.translation)
-    rot = euler_xyz_deg(q @ _rotation3(obj))
+    rot = euler_xyz_deg(q @ rotation_of(obj.transform.rotation_deg))
     t_raw = np.asarray(point) - q @ (p_old - t_old)
     t_new = tidy_vec(t_raw, max(1.0, float(np.max(np.abs(t_raw)))))
     if rot == tuple(obj.transform.rotation_deg) and np.allclose(t_new, t_old, rtol=0, atol=1e-12):

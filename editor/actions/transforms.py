@@ -13,48 +13,32 @@ significant digits, so files stay readable.
 from __future__ import annotations
 
 import copy
-import math
 
 import numpy as np
 
-from planefx.passes import math3d
-
-from .. import meshes
-from ..build import world_from_local
+from ..build import build_item
 from ..scene import TransformSpec
 from ..state import AppState
 from .edits import object_named, record, tidy, to_precision
-from .planes import euler_xyz_deg
+from .planes import euler_xyz_deg, rotation_of
 
 __all__ = ["starting_transforms", "apply_transform", "selection_centre"]
-
-_CORNERS = np.array([[(i >> 2) & 1, (i >> 1) & 1, i & 1] for i in range(8)], dtype=np.float64)
 
 
 def selection_centre(state: AppState) -> np.ndarray | None:
     """The centre of the world bounding box of the selected objects (None: none selected)."""
-    pts = []
-    for name in state.selection.objects:
-        obj = object_named(state, name)
-        p = meshes.build_mesh(obj.mesh, state.project.base_dir).positions
-        lo, hi = p.min(axis=0), p.max(axis=0)
-        corners = lo + _CORNERS * (hi - lo)
-        m = world_from_local(obj)
-        pts.append(corners @ m[:3, :3].T + m[:3, 3])
-    if not pts:
+    items = [build_item(object_named(state, n), state.project.base_dir)
+             for n in state.selection.objects]
+    if not items:
         return None
-    pts = np.concatenate(pts)
-    return (pts.min(axis=0) + pts.max(axis=0)) / 2.0
+    lo = np.min([it.bounds[0] for it in items], axis=0)
+    hi = np.max([it.bounds[1] for it in items], axis=0)
+    return (lo + hi) / 2.0
 
 
 def starting_transforms(state: AppState) -> dict[str, TransformSpec]:
     """Copies of the selected objects' transforms (the start of a drag)."""
     return {n: copy.deepcopy(object_named(state, n).transform) for n in state.selection.objects}
-
-
-def _rotation3(deg_xyz) -> np.ndarray:
-    rx, ry, rz = (math.radians(a) for a in deg_xyz)
-    return (math3d.rotation_z(rz) @ math3d.rotation_y(ry) @ math3d.rotation_x(rx))[:3, :3]
 
 
 def apply_transform(state: AppState, starts: dict[str, TransformSpec], *, translate=None,
@@ -71,7 +55,7 @@ def apply_transform(state: AppState, starts: dict[str, TransformSpec], *, transl
         if translate is not None:
             pos = pos + np.asarray(translate, dtype=np.float64)
         c = np.asarray(pivot if pivot is not None else t0.translation, dtype=np.float64)
-        r0 = _rotation3(t0.rotation_deg)
+        r0 = rotation_of(t0.rotation_deg)
         if rotate is not None:
             q = np.asarray(rotate, dtype=np.float64)
             pos = c + q @ (pos - c)

@@ -239,13 +239,19 @@ def _tag(item) -> str:
     return (dpg.get_item_alias(item) or item) if isinstance(item, int) else item
 
 
+def _is_color(tag: str) -> bool:
+    return dpg.get_item_type(tag).endswith("ColorEdit")
+
+
 def changed(tag, value) -> bool:
     """A widget's value changed: applied live while the left mouse button is down (a drag),
     else (typing) left for :func:`committed`."""
     tag = _tag(tag)
-    if tag in _last_color or dpg.get_item_type(tag).endswith("ColorEdit"):
+    if tag not in _fields:
+        return False
+    if _is_color(tag):
         _last_color[tag] = value
-    if tag not in _fields or not dpg.is_mouse_button_down(dpg.mvMouseButton_Left):
+    if not dpg.is_mouse_button_down(dpg.mvMouseButton_Left):
         return False
     state, commit, convert = _fields[tag]
     return actions.edit_field(state, tag, lambda: commit(convert(value)), gesture=True)
@@ -258,12 +264,11 @@ def committed(tag, value=None) -> bool:
     if tag not in _fields:
         return False
     state, commit, convert = _fields[tag]
-    v = value if value is not None else _last_color.pop(tag, None) \
-        if tag in _last_color or dpg.get_item_type(tag).endswith("ColorEdit") else \
-        dpg.get_value(tag)
-    if v is None:
-        return False
-    return actions.edit_field(state, tag, lambda: commit(convert(v)))
+    if value is None:
+        value = _last_color.pop(tag, None) if _is_color(tag) else dpg.get_value(tag)
+        if value is None:  # a colour edit left without a change
+            return False
+    return actions.edit_field(state, tag, lambda: commit(convert(value)))
 
 
 def sync_errors(state: AppState) -> None:

@@ -67,11 +67,8 @@ def gizmo_frame(state: AppState, mode: str | None = None):
     mode = mode or state.view.gizmo_mode
     obj = state.selected_object
     if obj is not None:
-        axes = np.eye(3)
-        if mode == "scale":
-            rx, ry, rz = (math.radians(a) for a in obj.transform.rotation_deg)
-            r = (math3d.rotation_z(rz) @ math3d.rotation_y(ry) @ math3d.rotation_x(rx))[:3, :3]
-            axes = r.T.copy()
+        axes = actions.rotation_of(obj.transform.rotation_deg).T if mode == "scale" else \
+            np.eye(3)
         return actions.selection_centre(state), axes, mode
     li = state.selected_light
     if li is not None and not li.directional:
