@@ -40,7 +40,8 @@ void main() {
 #endif
     vec4 pv = view_from_local * p;
     v_pos_view = pv.xyz;
-    v_normal_view = normal_view * in_normal;
+    // renormalised per corner (SPEC), then interpolated and renormalised per fragment
+    v_normal_view = normalize(normal_view * in_normal);
     gl_Position = u_clip_from_view * pv;
     for (int i = 0; i < 3; ++i) gl_ClipDistance[i] = dot(clip_local[i], p);
 }

@@ -68,3 +68,45 @@ def test_several_lights_and_clamping(make_renderer):
     assert (ref.to_uint8() == 255).any()  # clamping is exercised
     c = compare(img, ref)
     assert c.mismatch_fraction == 0, str(c)
+
+
+_COARSE = {  # coarse tessellations: interpolating unnormalised corner normals shows most
+    "plane": {"primitive": "plane", "size": [1.2, 1.2]},
+    "box": {"primitive": "box", "extents": [0.8, 0.8, 0.8]},
+    "sphere": {"primitive": "sphere", "radius": 0.5, "subdivisions": 1},
+    "cylinder": {"primitive": "cylinder", "radius": 0.4, "height": 1.0, "sections": 8},
+    "torus": {"primitive": "torus", "major_radius": 0.45, "minor_radius": 0.18,
+              "major_sections": 10, "minor_sections": 6},
+    "file": None,  # an icosphere from an OBJ file (trimesh's vertex normals)
+}
+
+
+@pytest.mark.parametrize("mirrored", [False, True], ids=["direct", "in_a_floor_mirror"])
+@pytest.mark.parametrize("kind", list(_COARSE))
+def test_non_uniform_scale_renormalises_the_normals(make_renderer, tmp_path, kind, mirrored):
+    """Scale (3, 0.6, 1): the inverse transpose changes the corner normals' lengths, so they
+    must be renormalised per corner before interpolation (SPEC), also through a mirror."""
+    import trimesh
+
+    from stress.scenes import _obj, frame_of as project_frame
+    mesh = _COARSE[kind]
+    if mesh is None:
+        trimesh.creation.icosphere(subdivisions=1, radius=0.5).export(tmp_path / "ball.obj")
+        mesh = {"file": str(tmp_path / "ball.obj")}
+    floor = _obj("floor", {"primitive": "plane", "size": [8, 8]}, (0, -0.4, 0),
+                 color=(0.5, 0.5, 0.55), alpha=0.4 if mirrored else 1.0, mirror=mirrored)
+    doc = {"format": "planefx-project", "version": 1,
+           "camera": {"eye": [0, 2.2, 3.6], "target": [0, 0.2 if mirrored else 0.4, 0],
+                      "size": [128, 96]},
+           "background": [0.1, 0.1, 0.12], "ambient": 0.15,
+           "lights": [{"position": [2, 4, 3, 1], "intensity": 0.8},
+                      {"position": [-1, 0.5, 1, 0], "intensity": 0.4}],
+           "objects": [floor, _obj(kind, mesh, (0, 0.5, 0), (25, 40, 10), (3, 0.6, 1),
+                                   color=(0.9, 0.7, 0.3))]}
+    frame = project_frame(doc)
+    img, _ = make_renderer().render(frame)
+    ref = reference.render(frame)
+    c = compare(img, ref)
+    assert c.compared > 5000 and c.mismatch_fraction == 0, str(c)
+    if kind != "plane":  # the object really is curved or faceted in view, not a sliver
+        assert (ref.item == 1).sum() > 800
