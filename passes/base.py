@@ -111,6 +111,18 @@ class View:
         return out
 
 
+def bounding_rect(rects):
+    """The rectangle (x, y, w, h) holding all of ``rects`` (None when there are none)."""
+    rects = list(rects)
+    if not rects:
+        return None
+    x0 = min(r[0] for r in rects)
+    y0 = min(r[1] for r in rects)
+    x1 = max(r[0] + r[2] for r in rects)
+    y1 = max(r[1] + r[3] for r in rects)
+    return x0, y0, x1 - x0, y1 - y0
+
+
 def intersect_rects(a, b):
     if a is None:
         return b
@@ -130,10 +142,27 @@ class RenderContext:
     _apply: Callable[[GLState], None]
     draw_scene: Callable[[Frame, View], None] = field(default=lambda frame, view: None)
     notes: list[str] = field(default_factory=list)
+    #: id(view) -> (view, names of the items already final in it); one frame's worth
+    _resolved: dict = field(default_factory=dict)
 
     def apply(self, state: GLState, view: View | None = None) -> None:
         """Make ``state`` (confined by ``view``) the current GL state."""
         self._apply(view.confine(state) if view is not None else state)
+
+    def resolve(self, view: View, name: str) -> None:
+        """Say that item ``name`` is final in ``view`` (colour and depth): a reflected mirror,
+        which the reflection pass has drawn over its reflection. Passes that draw an item's
+        own shading (the opaque pass) leave it out of that view; passes that work on what is
+        there (shadows, fog) still see it."""
+        entry = self._resolved.get(id(view))
+        if entry is None or entry[0] is not view:
+            entry = self._resolved[id(view)] = (view, set())
+        entry[1].add(name)
+
+    def resolved(self, view: View) -> set[str]:
+        """Names of the items already final in ``view`` (see :meth:`resolve`)."""
+        entry = self._resolved.get(id(view))
+        return entry[1] if entry is not None and entry[0] is view else set()
 
     def note(self, message: str) -> None:
         """Record a detail for this pass's report (e.g. a mirror skipped, and why)."""
@@ -181,4 +210,4 @@ class Pass:
 
 
 __all__ = ["Pass", "View", "RenderContext", "BASELINE", "STENCIL_SHADOW_BITS",
-           "STENCIL_PLUGIN_BITS", "STENCIL_MIRROR_BIT", "intersect_rects"]
+           "STENCIL_PLUGIN_BITS", "STENCIL_MIRROR_BIT", "intersect_rects", "bounding_rect"]

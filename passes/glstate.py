@@ -131,7 +131,7 @@ class StateTracker:
 
     def apply(self, s: GLState) -> None:
         c = self.current
-        if c == s:
+        if c is s or c == s:
             return
         full = c is None
         if full or c.depth_test != s.depth_test:
@@ -143,35 +143,52 @@ class StateTracker:
         if full or c.color_write != s.color_write:
             gl.glColorMask(*(int(b) for b in s.color_write))
         if full or c.blend != s.blend:
-            _set_cap(gl.BLEND, s.blend is not None)
-            if s.blend is not None:
+            if full or (c.blend is None) != (s.blend is None):
+                _set_cap(gl.BLEND, s.blend is not None)
+            if full:
+                gl.glBlendEquation(gl.FUNC_ADD)  # the only equation GLState uses
+            if s.blend is not None and (full or c.blend is None or c.blend != s.blend):
                 b = s.blend
                 gl.glBlendFuncSeparate(BLEND_FACTORS[b.src_rgb], BLEND_FACTORS[b.dst_rgb],
                                        BLEND_FACTORS[b.src_alpha], BLEND_FACTORS[b.dst_alpha])
-                gl.glBlendEquation(gl.FUNC_ADD)
         if full or c.cull != s.cull:
-            _set_cap(gl.CULL_FACE, s.cull is not None)
+            if full or (c.cull is None) != (s.cull is None):
+                _set_cap(gl.CULL_FACE, s.cull is not None)
             if s.cull is not None:
                 gl.glCullFace(gl.BACK if s.cull == "back" else gl.FRONT)
         if full or c.front_face != s.front_face:
             gl.glFrontFace(gl.CCW if s.front_face == "ccw" else gl.CW)
         if full or c.stencil != s.stencil:
-            _set_cap(gl.STENCIL_TEST, s.stencil is not None)
-            st = s.stencil or Stencil()
-            gl.glStencilFunc(DEPTH_FUNCS[st.func], st.ref, st.mask)
-            gl.glStencilOp(STENCIL_OPS[st.fail], STENCIL_OPS[st.depth_fail], STENCIL_OPS[st.pass_])
-            gl.glStencilMask(st.write_mask)
+            if full or (c.stencil is None) != (s.stencil is None):
+                _set_cap(gl.STENCIL_TEST, s.stencil is not None)
+            st = s.stencil or _NO_STENCIL
+            old = _NO_STENCIL if full else (c.stencil or _NO_STENCIL)
+            if full or (old.func, old.ref, old.mask) != (st.func, st.ref, st.mask):
+                gl.glStencilFunc(DEPTH_FUNCS[st.func], st.ref, st.mask)
+            if full or (old.fail, old.depth_fail, old.pass_) != (st.fail, st.depth_fail, st.pass_):
+                gl.glStencilOp(STENCIL_OPS[st.fail], STENCIL_OPS[st.depth_fail],
+                               STENCIL_OPS[st.pass_])
+            if full or old.write_mask != st.write_mask:
+                gl.glStencilMask(st.write_mask)
         if full or c.polygon_offset != s.polygon_offset:
-            _set_cap(gl.POLYGON_OFFSET_FILL, s.polygon_offset is not None)
-            gl.glPolygonOffset(*(s.polygon_offset or (0.0, 0.0)))
+            if full or (c.polygon_offset is None) != (s.polygon_offset is None):
+                _set_cap(gl.POLYGON_OFFSET_FILL, s.polygon_offset is not None)
+            if s.polygon_offset is not None:
+                gl.glPolygonOffset(*s.polygon_offset)
         if full or c.clip_distances != s.clip_distances:
-            for i in range(MAX_CLIP_DISTANCES):
+            lo, hi = (0, MAX_CLIP_DISTANCES) if full else sorted((c.clip_distances,
+                                                                   s.clip_distances))
+            for i in range(lo, hi):  # only the distances whose state changes
                 _set_cap(gl.CLIP_DISTANCE0 + i, i < s.clip_distances)
         if full or c.scissor != s.scissor:
-            _set_cap(gl.SCISSOR_TEST, s.scissor is not None)
+            if full or (c.scissor is None) != (s.scissor is None):
+                _set_cap(gl.SCISSOR_TEST, s.scissor is not None)
             if s.scissor is not None:
                 gl.glScissor(*s.scissor)
         self.current = s
+
+
+_NO_STENCIL = Stencil()
 
 
 def read_back() -> GLState:

@@ -1,5 +1,7 @@
-"""The opaque pass: every non-transparent item (mirrors included, with their own shaded
-colour) with SPEC §1 shading, depth test and writes on, no blending, both faces drawn."""
+"""The opaque pass: every non-transparent item with SPEC §1 shading, depth test and writes on,
+no blending, both faces drawn. Mirrors are drawn with their own shaded colour, except those an
+earlier pass has already made final in the view (``rc.resolved``: the reflection pass's
+reflected mirrors)."""
 from __future__ import annotations
 
 from .base import Pass, RenderContext, View
@@ -20,5 +22,6 @@ class OpaquePass(Pass):
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
         rc.apply(self.state, view)
         rc.painter.set_lights(frame, view)
-        rc.painter.draw_batch([it for it in frame.items if not it.transparent and view.draws(it)],
-                              view)
+        done = rc.resolved(view)
+        rc.painter.draw_batch([it for it in frame.items if not it.transparent and view.draws(it)
+                               and it.name not in done], view)

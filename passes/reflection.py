@@ -1,22 +1,31 @@
 """The reflection pass: planar mirrors by the reflection matrix, clipped by the stencil buffer
 (SPEC §3; eq. 2 of the seed; docs/reflection.md).
 
-The opaque pass has already drawn every mirror with its own shaded colour. For each mirror
-seen from its front side, with alpha < 1 and on screen, inside the mirror's screen rectangle
-(scissor):
+It runs first (``before = ("opaque",)``), as in the seed: the reflected scene is drawn into an
+empty frame, then the mirror is blended over it, then the real scene is drawn around and in
+front of it. For each mirror seen from its front side, with alpha < 1 and on screen, inside the
+mirror's screen rectangle (scissor):
 
-1. mark ``STENCIL_MIRROR_BIT`` where the mirror is visible: the mirror redrawn with colour and
-   depth writes off, depth test ``<=`` (the shared program's ``invariant gl_Position`` gives
-   the very depths the opaque pass wrote);
-2. inside the mark, reset colour to the background and depth to far;
+1. mark ``STENCIL_MIRROR_BIT`` where the mirror is in front of what is already there (nothing,
+   or an earlier mirror): the mirror drawn flat with colour and depth writes off, depth "<";
+2. only where an earlier mirror's rectangle overlaps this one: inside the mark, colour back to
+   the background and depth to far (the first mirror needs no reset: the frame was just
+   cleared);
 3. draw the scene again through ``view_from_world · R`` (R = :func:`math3d.reflection_matrix`
    of the mirror plane): every pass with ``in_reflections`` (opaque, shadow, transparent), the
    mirror itself excluded, only what lies on the mirror's front side (clip plane), confined to
    the mark; items that cannot show in the mirror are left out (:meth:`ReflectionPass.unseen`).
    The world is not moved, so lights stay where they are; the front face flips
    because det R = −1 (:meth:`View.confine`);
-4. draw the mirror over it with its alpha, C = a·C_mirror + (1 − a)·C_reflected, depth func
-   "always" inside the mark (restoring the mirror's depth), clearing the mark as it goes.
+4. draw the mirror over it with its own shading and alpha, C = a·C_mirror + (1 − a)·C_reflected,
+   depth func "always" inside the mark (so the mirror's depth is what the real scene is then
+   tested against), clearing the mark as it goes.
+
+The mirror is then final in this view (``rc.resolve``): the opaque pass does not draw it again
+(the floor is lit once), the passes after it (shadows, fog) still see it. Mirrors the pass does
+not reflect are drawn by the opaque pass with their own colour. Real objects in front of a
+mirror are drawn later over the reflection; where they hide it, its fill was wasted, which
+costs less than drawing the real scene twice.
 
 One bounce: this pass is not ``in_reflections``, so a mirror seen in a mirror shows its own
 shaded colour. With ``passes.reflection.stencil_clip`` off, step 3 is neither confined to the
@@ -29,7 +38,8 @@ from dataclasses import replace
 import numpy as np
 
 from . import math3d
-from .base import STENCIL_MIRROR_BIT, Pass, RenderContext, View, intersect_rects
+from .base import (STENCIL_MIRROR_BIT, Pass, RenderContext, View, bounding_rect,
+                   intersect_rects)
 from .frame import DrawItem, Frame, Plane, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .rules import mirror_faces_eye, plane_of
@@ -42,14 +52,15 @@ REASON_OFF_SCREEN = "mirror is off screen"
 
 class ReflectionPass(Pass):
     name = "reflection"
+    before = ("opaque",)
 
-    #: 1. mark the visible mirror pixels; nothing but the stencil bit is written
-    mark_state = GLState(depth_func="<=", depth_write=False, color_write=(False,) * 4,
+    #: 1. mark the mirror where it is in front; nothing but the stencil bit is written
+    mark_state = GLState(depth_write=False, color_write=(False,) * 4,
                          stencil=Stencil("always", BIT, BIT, pass_="replace", write_mask=BIT))
-    #: 2. inside the mark: colour to the background, depth to far
+    #: 2. (over an earlier mirror only) inside the mark: colour to the background, depth to far
     reset_state = GLState(depth_func="always",
                           stencil=Stencil("==", BIT, BIT, write_mask=0))
-    #: 4. the mirror over its reflection, its depth restored, the mark cleared
+    #: 4. the mirror over its reflection, its depth written, the mark cleared
     resolve_state = GLState(depth_func="always", blend=BLEND_ALPHA,
                             stencil=Stencil("==", BIT, BIT, pass_="zero", write_mask=BIT))
 
@@ -90,18 +101,24 @@ class ReflectionPass(Pass):
             rc.note(n)
         clip = frame.passes.reflection.stencil_clip
         bg = (*(float(c) for c in frame.background[:3]), 1.0)
+        done: list[tuple[int, int, int, int]] = []  # rectangles of the mirrors resolved so far
         for mirror, plane, rect in work:
             here = replace(view, scissor=intersect_rects(view.scissor, rect))
             rc.apply(self.mark_state, here)
-            rc.painter.draw(mirror, here)
-            rc.apply(self.reset_state, here)
-            rc.painter.fill(bg, depth=1.0)
+            rc.painter.draw(mirror, here, flat=(0.0, 0.0, 0.0, 0.0))
+            overlap = bounding_rect([r for r in (intersect_rects(rect, d) for d in done)
+                                 if r[2] and r[3]])
+            if overlap is not None:
+                rc.apply(self.reset_state, replace(view, scissor=overlap))
+                rc.painter.fill(bg, depth=1.0)
             sub = self.mirrored_view(view, mirror, plane, rect if clip else None)
             sub = replace(sub, exclude=sub.exclude | self.unseen(frame, sub))
             rc.draw_scene(frame, sub)
             rc.apply(self.resolve_state, here)
             rc.painter.set_lights(frame, view)
             rc.painter.draw(mirror, here)
+            rc.resolve(view, mirror.name)
+            done.append(rect)
 
     @staticmethod
     def unseen(frame: Frame, sub: View) -> set[str]:
@@ -134,3 +151,4 @@ class ReflectionPass(Pass):
                        mirrored=not view.mirrored, clip_plane=plane,
                        stencil_require=(BIT, BIT) if rect is not None else (0, 0),
                        scissor=rect, exclude=view.exclude | {mirror.name})
+

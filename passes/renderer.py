@@ -8,7 +8,6 @@ from __future__ import annotations
 import time
 from typing import Callable, Iterable
 
-import numpy as np
 
 from .base import Pass
 from .chain import Chain, FrameStats
@@ -58,7 +57,8 @@ class Renderer:
         return self.target
 
     def render(self, frame: Frame, *, disabled: Iterable[str] = (), repeat: int = 1):
-        """Render ``frame`` ``repeat`` times; returns (image copy, median FrameStats)."""
+        """Render ``frame`` ``repeat`` times; returns (image, median FrameStats). The image
+        (h, w, 3) uint8, top row first, is the caller's: no later frame writes into it."""
         if repeat < 1:
             raise ValueError(f"repeat must be >= 1, not {repeat!r}")
         target = self._target_for(frame.camera.size_px)
@@ -67,7 +67,7 @@ class Renderer:
         for _ in range(repeat):
             image, stats = self.chain.render(target, frame, disabled=disabled)
             runs.append(stats)
-        return np.array(image), FrameStats.median(runs)
+        return image, FrameStats.median(runs)
 
     def release(self) -> None:
         self.chain.release()

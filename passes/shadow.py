@@ -34,7 +34,7 @@ from dataclasses import replace
 import numpy as np
 
 from . import math3d
-from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View
+from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View, bounding_rect
 from .frame import DrawItem, Frame, Light, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
@@ -130,16 +130,9 @@ def shadow_extents(items: list[DrawItem], planes: list[np.ndarray], S_o: np.ndar
     return out
 
 
-def _union(rects) -> tuple[int, int, int, int]:
-    x0 = min(r[0] for r in rects)
-    y0 = min(r[1] for r in rects)
-    x1 = max(r[0] + r[2] for r in rects)
-    y1 = max(r[1] + r[3] for r in rects)
-    return x0, y0, x1 - x0, y1 - y0
-
-
 class ShadowPass(Pass):
     name = "shadow"
+    after = ("opaque",)  # after the surfaces it darkens (the reflection pass runs before opaque)
     in_reflections = True
 
     def enabled(self, frame: Frame) -> bool:
@@ -207,7 +200,7 @@ class ShadowPass(Pass):
                 if not todo:
                     continue
                 # mark, cast and clear only where the shadows can be (fill rate is the cost)
-                box = _union(rects)
+                box = bounding_rect(rects)
                 self._cover(rc, r, view, replace(MARK_RECEIVER if clip else MARK_ALL,
                                                  scissor=box))
                 rc.apply(replace(cast, scissor=box), view)
@@ -219,7 +212,7 @@ class ShadowPass(Pass):
                                     clip_planes_local=tuple(p @ m for p in planes))
             if marked:
                 self._cover(rc, r, view, replace(CLEAR_RECEIVER if clip else CLEAR_ALL,
-                                                 scissor=_union(marked)))
+                                                 scissor=bounding_rect(marked)))
 
     @staticmethod
     def _cover(rc: RenderContext, receiver: DrawItem, view: View, state: GLState) -> None:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import ctypes
+import sys
 
 import moderngl
 import numpy as np
@@ -54,7 +55,14 @@ class FrameTarget:
     With ``samples`` > 0 the draw target is multisampled and :meth:`read` resolves it into a
     single-sample framebuffer first. Rows of GL images start at the bottom; :meth:`read`
     returns the image top row first (the one flip).
+
+    Readback is RGBA (about a third of the cost of RGB on llvmpipe: 0.27 against 0.89 ms at
+    1280x720); the image is the RGB view of that buffer. A buffer is reused for a later frame
+    only once nothing refers to the image read into it any more (:data:`POOL` buffers).
     """
+
+    #: read buffers kept for reuse
+    POOL = 3
 
     def __init__(self, ctx: moderngl.Context, size_px, *, samples: int = 0, depth: str = "depth24"):
         if depth not in DEPTH_FORMATS:
@@ -72,7 +80,7 @@ class FrameTarget:
         if samples:
             self._resolve_color = ctx.renderbuffer(self.size_px, 4)
             self._resolve = ctx.framebuffer(color_attachments=[self._resolve_color])
-        self._pixels = np.empty((h, w, 3), dtype=np.uint8)
+        self._pool: list[np.ndarray] = []
 
     @property
     def glo(self) -> int:
@@ -91,8 +99,19 @@ class FrameTarget:
         gl.glClearStencil(0)
         gl.glClear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT)
 
+    def _free_buffer(self) -> np.ndarray:
+        """A (h, w, 4) uint8 buffer no image handed out still refers to."""
+        for buf in self._pool:
+            if sys.getrefcount(buf) == 3:  # the pool, the loop variable, getrefcount's argument
+                return buf
+        w, h = self.size_px
+        buf = np.empty((h, w, 4), dtype=np.uint8)
+        self._pool = [buf, *self._pool[:self.POOL - 1]]  # images in use keep the others alive
+        return buf
+
     def read(self) -> np.ndarray:
-        """The image as (h, w, 3) uint8, top row first (a view of a reused buffer: copy to keep)."""
+        """The image as (h, w, 3) uint8, top row first: the RGB view of an RGBA buffer that is
+        not written again while this image (or any view of it) is alive."""
         src = self._fbo
         if self.samples:
             w, h = self.size_px
@@ -100,8 +119,9 @@ class FrameTarget:
             gl.glBindFramebuffer(gl.DRAW_FRAMEBUFFER, self._resolve.glo)
             gl.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, gl.COLOR_BUFFER_BIT, gl.NEAREST)
             src = self._resolve
-        src.read_into(self._pixels, components=3, alignment=1)
-        return self._pixels[::-1]
+        buf = self._free_buffer()
+        src.read_into(buf, components=4, alignment=1)
+        return buf[::-1, :, :3]
 
     def release(self) -> None:
         self._ds.release()

@@ -37,8 +37,17 @@ def test_order_rejects_bad_chains(bad, match):
         order_passes(bad)
 
 
-def test_builtin_chain_order():
-    assert names(order_passes(builtin_passes())) == list(BUILTIN_PASS_NAMES)
+def test_builtin_chain_order_comes_from_the_declarations():
+    """The reflected scene is drawn first (the reflection pass declares ``before opaque``), the
+    shadows after the surfaces they darken, transparency over everything opaque."""
+    ordered = names(order_passes(builtin_passes()))
+    assert sorted(ordered) == sorted(BUILTIN_PASS_NAMES)
+    assert ordered == ["reflection", "opaque", "shadow", "transparent"]
+    for p in builtin_passes():
+        for before in p.after:
+            assert ordered.index(before) < ordered.index(p.name)
+        for after in p.before:
+            assert ordered.index(p.name) < ordered.index(after)
 
 
 class Probe(Pass):

@@ -172,7 +172,7 @@ def test_order_follows_after_and_before():
     passes, problems = reg.instantiate({"late": {}, "early": {}, "mid": {}})
     assert problems == []
     chain = [p.name for p in order_passes([*builtin_passes(), *passes])]
-    assert chain == ["opaque", "reflection", "early", "shadow", "mid", "transparent", "late"]
+    assert chain == ["reflection", "opaque", "early", "shadow", "mid", "transparent", "late"]
 
 
 def test_order_errors_in_the_chain_and_in_a_project():

@@ -1,0 +1,301 @@
+"""The frame against the physical limit: every effect on, as a ratio to a bare moderngl draw of
+the same objects, measured in one process in rotated blocks of frames.
+
+The standard scene: a 10 x 10 ground that is both a mirror (alpha 0.7) and a shadow receiver,
+an opaque box and cylinder and a transparent sphere (alpha 0.4), one point light, 1280x720,
+no MSAA. With N copies, the three objects are laid out on a ceil(sqrt N) grid over the ground,
+each copy scaled by 1 / ceil(sqrt N) to fit its cell.
+
+*Floor*: what a new user would write with moderngl for the same objects: clear, one Lambert
+draw per object (per-pixel diffuse from the one light plus ambient, a depth test), then
+``fbo.read()`` (RGB bytes). *Chain*: ``Renderer.render`` (every pass, readback and the copy of
+the image). Each case runs for a block of ``frames`` frames, the cases one after the other,
+and the order of the cases rotates from one round to the next; a case's time in a round is the
+median of its block, its ratio the median over the rounds of chain / floor of the same round
+(single alternating frames would distort the short 16x9 frame). The 16x9 row is the chain's
+16x9 frame of the N = 1 scene over the 1280x720 floor of N = 1: nearly all of it is fixed CPU
+cost. ``planefx bench`` calls :func:`measure`; as a script it prints the table:
+
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_floor.py [--rounds 9] [--frames 5]
+        [--against GIT_REV]
+
+``--against REV`` also measures the chain of that revision of ``passes/`` (exported with
+``git archive`` and imported as a package of its own, fed the same frames) in the same
+rounds: the before/after table of one run.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import io
+import math
+import statistics
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from planefx.editor.build import build_frame  # noqa: E402
+from planefx.editor.project import parse_project  # noqa: E402
+from planefx.passes import math3d  # noqa: E402
+
+COUNTS = (1, 16, 64)
+SIZE = (1280, 720)
+TINY = (16, 9)
+#: the goals of issue 11: chain / floor at N = 1, 16, 64, and the 16x9 frame over the floor
+GOALS = {1: 3.0, 16: 3.5, 64: 4.0, "16x9": 0.35}
+
+_LAMBERT = """#version 330 core
+#if defined VERTEX_SHADER
+uniform mat4 u_clip_from_local;
+uniform mat4 u_world_from_local;
+uniform mat3 u_normal_world;
+in vec3 in_position;
+in vec3 in_normal;
+out vec3 v_pos;
+out vec3 v_normal;
+void main() {
+    v_pos = (u_world_from_local * vec4(in_position, 1.0)).xyz;
+    v_normal = u_normal_world * in_normal;
+    gl_Position = u_clip_from_local * vec4(in_position, 1.0);
+}
+#else
+uniform vec3 u_color;
+uniform vec3 u_light;
+uniform float u_ambient;
+in vec3 v_pos;
+in vec3 v_normal;
+out vec4 f_color;
+void main() {
+    vec3 n = normalize(v_normal);
+    float diffuse = max(0.0, dot(n, normalize(u_light - v_pos)));
+    f_color = vec4(clamp(u_color * (u_ambient + diffuse), 0.0, 1.0), 1.0);
+}
+#endif
+"""
+
+
+def standard_scene(n: int = 1, size=SIZE) -> dict:
+    """The project dict of the standard scene with ``n`` copies of the three objects."""
+    side = math.ceil(math.sqrt(n))
+    s = 1.0 / side
+    cell = 10.0 / side
+    objects = [{"name": "ground", "mesh": {"primitive": "plane", "size": [10, 10]},
+                "material": {"color": [0.75, 0.75, 0.8], "alpha": 0.7},
+                "mirror": True, "shadow_receiver": True}]
+    for i in range(n):
+        cx = (i % side - (side - 1) / 2) * cell
+        cz = (i // side - (side - 1) / 2) * cell
+
+        def at(x, y, z):
+            return [cx + s * x, s * y, cz + s * z]
+
+        objects += [
+            {"name": f"box{i}", "mesh": {"primitive": "box", "extents": [1, 1, 1]},
+             "transform": {"translation": at(-2.0, 0.5, 0.5), "rotation_deg": [0, 30, 0],
+                           "scale": [s, s, s]},
+             "material": {"color": [0.85, 0.45, 0.2]}},
+            {"name": f"cylinder{i}", "mesh": {"primitive": "cylinder", "radius": 0.5,
+                                              "height": 2.0},
+             "transform": {"translation": at(0.0, 1.0, -1.0), "scale": [s, s, s]},
+             "material": {"color": [0.3, 0.75, 0.35]}},
+            {"name": f"sphere{i}", "mesh": {"primitive": "sphere", "radius": 0.6},
+             "transform": {"translation": at(1.8, 0.6, 1.2), "scale": [s, s, s]},
+             "material": {"color": [0.2, 0.4, 1.0], "alpha": 0.4}},
+        ]
+    return {"format": "planefx-project", "version": 1,
+            "camera": {"eye": [6.5, 4.2, 8.0], "target": [0, 0.8, -0.5], "fov_y": 45,
+                       "near": 0.1, "far": 100, "size": list(size)},
+            "background": [0.1, 0.1, 0.12], "ambient": 0.2,
+            "lights": [{"name": "key", "position": [4, 8, 3, 1], "intensity": 0.9}],
+            "objects": objects}
+
+
+def standard_frame(n: int = 1, size=SIZE):
+    return build_frame(parse_project(standard_scene(n, size), "standard.json", ROOT), size=size)
+
+
+class Floor:
+    """The bare moderngl frame of ``frame``'s objects: clear, one Lambert draw each, read."""
+
+    def __init__(self, ctx, frame):
+        import moderngl
+        self.ctx = ctx
+        src = _LAMBERT.split("\n", 1)[1]
+        self.prog = ctx.program(vertex_shader="#version 330 core\n#define VERTEX_SHADER\n" + src,
+                                fragment_shader="#version 330 core\n" + src)
+        cam = frame.camera
+        clip_from_world = cam.clip_from_view @ cam.view_from_world
+        self.draws = []
+        for it in frame.items:
+            data = np.hstack([it.mesh.positions, it.mesh.normals]).astype(np.float32)
+            vbo = ctx.buffer(data.tobytes())
+            vao = ctx.vertex_array(self.prog, [(vbo, "3f 3f", "in_position", "in_normal")])
+            m = it.world_from_local
+            self.draws.append((vbo, vao, math3d.gl_bytes(clip_from_world @ m), math3d.gl_bytes(m),
+                               math3d.gl_bytes(math3d.normal_matrix(m)),
+                               tuple(float(c) for c in it.color)))
+        self.prog["u_light"].value = tuple(float(c) for c in frame.lights[0].position[:3])
+        self.prog["u_ambient"].value = float(frame.ambient)
+        self.color = ctx.renderbuffer(cam.size_px, 4)
+        self.depth = ctx.depth_renderbuffer(cam.size_px)
+        self.fbo = ctx.framebuffer([self.color], self.depth)
+        self.background = tuple(float(c) for c in frame.background)
+        self.mode = moderngl.TRIANGLES
+
+    def render(self) -> bytes:
+        ctx, prog = self.ctx, self.prog
+        self.fbo.use()
+        ctx.enable(ctx.DEPTH_TEST)
+        self.fbo.clear(*self.background, 1.0, depth=1.0)
+        for _, vao, mvp, model, normal, color in self.draws:
+            prog["u_clip_from_local"].write(mvp)
+            prog["u_world_from_local"].write(model)
+            prog["u_normal_world"].write(normal)
+            prog["u_color"].value = color
+            vao.render(self.mode)
+        out = self.fbo.read()
+        ctx.disable(ctx.DEPTH_TEST)
+        return out
+
+    def release(self) -> None:
+        for vbo, vao, *_ in self.draws:
+            vao.release()
+            vbo.release()
+        for o in (self.fbo, self.color, self.depth, self.prog):
+            o.release()
+
+
+def renderer_of_revision(rev: str, directory: Path):
+    """The ``Renderer`` class of ``passes/`` at git revision ``rev`` of this repository,
+    exported into ``directory`` and imported as package ``planefx_rev_<rev>`` (its modules
+    import each other relatively, so it does not touch the current ``planefx.passes``)."""
+    name = "planefx_rev_" + "".join(c if c.isalnum() else "_" for c in rev)
+    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "passes"], check=True,
+                          capture_output=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(data)) as tar:
+        tar.extractall(directory / name)
+    (directory / name / "__init__.py").write_text("")
+    if str(directory) not in sys.path:
+        sys.path.insert(0, str(directory))
+    return importlib.import_module(f"{name}.passes.renderer").Renderer
+
+
+def _block_ms(fn, frames: int) -> float:
+    times = []
+    for _ in range(frames):
+        t0 = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t0) * 1e3)
+    return statistics.median(times)
+
+
+def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup: int = 12,
+            renderer_factory=None, chains=None) -> list[dict]:
+    """Rows ``{"case", "chain", "objects", "triangles", "frame_ms", "floor_ms", "ratio",
+    "ratio_iqr", "goal"}``: one per N of ``counts`` and one "16x9" row (the chain's 16x9 frame
+    of N = 1 over the 1280x720 floor of N = 1), per chain. ``ctx`` is a moderngl context
+    (None: a headless one, released after); ``renderer_factory(ctx)`` makes the chain's
+    Renderer (default: every built-in pass, no MSAA); ``chains`` = ``[(label, factory)]``
+    measures several chains in the same rounds (default: ``[("chain", renderer_factory)]``)."""
+    from planefx.passes.renderer import Renderer
+    from planefx.passes.target import create_context
+    own = ctx is None
+    ctx = ctx or create_context()
+    chains = chains or [("chain", renderer_factory or (lambda c: Renderer(ctx=c)))]
+    labels = [label for label, _ in chains]
+    cases, owned = [], []
+    try:
+        sizes = [(n, n, SIZE) for n in counts] + ([("16x9", 1, TINY)] if 1 in counts else [])
+        floors = {}
+        for key, n, size in sizes:
+            frame = standard_frame(n, size)
+            if n not in floors:
+                floors[n] = Floor(ctx, frame if size == SIZE else standard_frame(n))
+                owned.append(floors[n])
+            fns = {"floor": floors[n].render}
+            for label, make in chains:
+                r = make(ctx)
+                owned.append(r)
+                fns[label] = lambda r=r, f=frame: r.render(f)
+            cases.append((key, frame, fns))
+        runners = [(key, what, fn) for key, _, fns in cases for what, fn in fns.items()]
+        for _, _, fn in runners:
+            for _ in range(warmup):
+                fn()
+        times: dict = {(k, what): [] for k, what, _ in runners}
+        for r in range(rounds):
+            for i in range(len(runners)):
+                key, what, fn = runners[(i + r) % len(runners)]
+                times[(key, what)].append(_block_ms(fn, frames))
+        rows = []
+        for key, frame, _ in cases:
+            for label in labels:
+                ratios = sorted(c / f for c, f in zip(times[(key, label)],
+                                                      times[(key, "floor")]))
+                q = statistics.quantiles(ratios, n=4) if len(ratios) > 1 else [ratios[0]] * 3
+                rows.append({"case": f"N={key}" if key != "16x9" else "16x9", "chain": label,
+                             "objects": len(frame.items),
+                             "triangles": sum(it.mesh.triangle_count for it in frame.items),
+                             "frame_ms": statistics.median(times[(key, label)]),
+                             "floor_ms": statistics.median(times[(key, "floor")]),
+                             "ratio": statistics.median(ratios), "ratio_iqr": q[2] - q[0],
+                             "goal": GOALS.get(key)})
+        return rows
+    finally:
+        for o in owned:
+            o.release()
+        if own:
+            ctx.release()
+
+
+def table(rows: list[dict]) -> str:
+    out = ["| case | chain | objects | triangles | chain ms | floor ms | ratio (IQR) | goal | met |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        goal = r["goal"]
+        met = "" if goal is None else ("yes" if r["ratio"] <= goal else "no")
+        out.append(f"| {r['case']} | {r['chain']} | {r['objects']} | {r['triangles']:,} | "
+                   f"{r['frame_ms']:.2f} | {r['floor_ms']:.2f} | "
+                   f"{r['ratio']:.2f} ({r['ratio_iqr']:.2f}) | "
+                   f"{'' if goal is None else f'<= {goal}'} | {met} |")
+    return "\n".join(out)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rounds", type=int, default=9)
+    ap.add_argument("--frames", type=int, default=5, help="frames per block")
+    ap.add_argument("--counts", type=int, nargs="+", default=list(COUNTS))
+    ap.add_argument("--against", metavar="GIT_REV",
+                    help="also measure the chain of this revision (e.g. main), same rounds")
+    args = ap.parse_args(argv)
+    from planefx.passes.renderer import Renderer
+    chains = [("this", lambda c: Renderer(ctx=c))]
+    tmp = tempfile.TemporaryDirectory()
+    if args.against:
+        old = renderer_of_revision(args.against, Path(tmp.name))
+        chains.insert(0, (args.against, lambda c: old(ctx=c)))
+    try:
+        rows = measure(counts=tuple(args.counts), rounds=args.rounds, frames=args.frames,
+                       chains=chains)
+    finally:
+        tmp.cleanup()
+    with open("/proc/loadavg") as f:
+        load = f.read().split()[:3]
+    print(f"standard scene at {SIZE[0]}x{SIZE[1]}, no MSAA; {args.rounds} rounds of blocks of "
+          f"{args.frames} frames, rotated; load average {' '.join(load)}")
+    print(table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
