@@ -71,6 +71,14 @@ class View:
         return s
 
     @cached_property
+    def near_radius(self) -> float:
+        """Distance from the eye to the corners of the near plane (scene units): what lies
+        farther than this from the eye is not cut by the near plane."""
+        p = self.clip_from_view
+        near = p[2, 3] / (p[2, 2] - 1.0)
+        return float(abs(near) * np.sqrt(1.0 + 1.0 / p[0, 0] ** 2 + 1.0 / p[1, 1] ** 2))
+
+    @cached_property
     def clip_from_world(self) -> np.ndarray:
         """``clip_from_view @ view_from_world`` (computed once per View)."""
         return self.clip_from_view @ self.view_from_world

@@ -1,9 +1,16 @@
 """The scene painter: the shared program (``lit.glsl``) and the GPU mesh cache.
 
-Every pass that draws scene geometry goes through :meth:`ScenePainter.draw`, so all of them
-compute the very same vertex positions (stencil marks and redraws line up exactly). Matrices
-are composed in float64 relative to the camera and uploaded as float32 (:func:`math3d.gl_bytes`).
-Meshes are uploaded once per content key and kept until :meth:`release`.
+Every pass that draws scene geometry goes through :meth:`ScenePainter.draw_batch` (or
+:meth:`~ScenePainter.draw` for one item), so all of them run the very same vertex code (stencil
+marks and redraws line up exactly). Matrices are composed in float64 relative to the camera and
+uploaded as float32. Meshes are uploaded once per content key and kept until :meth:`release`.
+
+Every draw is instanced: the items of a call are grouped by mesh, their per-item data (the
+matrices, colour, clip planes) written into one instance buffer, and each mesh group is one
+``glDrawArraysInstancedBaseInstance``. So a frame's Python and GL work per pass does not grow
+with the number of items that share meshes, and on llvmpipe per-instance attributes cost less
+per vertex than any other way of feeding per-item data (uniforms per draw, or a table fetched
+with ``texelFetch`` in the vertex stage: 9.6 against 11.4 and 15.7 ms for 64 icospheres).
 
 Flat draws (stencil marks, shadows, fills) use a second program compiled from the same source
 with ``FLAT_ONLY`` defined in the fragment stage only: the vertex stage is the very same code,
@@ -29,6 +36,16 @@ MAX_LIGHTS = 16
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
 LIT_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
 
+#: per-instance float32 layout: view_from_local (16, column-major), normal matrix (9,
+#: column-major), rgba (4), three clip planes (12)
+_INSTANCE = (("i_view_from_local", 16), ("i_normal_view", 9), ("i_rgba", 4), ("i_clip0", 4),
+             ("i_clip1", 4), ("i_clip2", 4))
+INSTANCE_FLOATS = sum(n for _, n in _INSTANCE)
+_SCREEN_QUAD = Mesh("planefx:screen-quad",
+                    np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, 1], [1, 1, 1],
+                              [-1, 1, 1]], dtype=np.float64),
+                    np.tile([0.0, 0.0, 1.0], (6, 1)))
+
 
 def load_program(ctx: moderngl.Context, source: str, *, defines: tuple[str, ...] = (),
                  fragment_defines: tuple[str, ...] = ()) -> moderngl.Program:
@@ -43,9 +60,6 @@ def load_program(ctx: moderngl.Context, source: str, *, defines: tuple[str, ...]
                        fragment_shader=f"{version}\n#define FRAGMENT_SHADER\n{both}{extra}{body}")
 
 
-_NO_CLIP_BYTES = np.tile(NO_CLIP, (3, 1)).astype(np.float32).tobytes()
-
-
 class ScenePainter:
     """Draws DrawItems with SPEC shading (§1) or a flat colour, through a :class:`View`.
 
@@ -56,74 +70,36 @@ class ScenePainter:
     ``on_compile(program)`` sets up each lit program it compiles (e.g. sampler units).
     """
 
-    _LIT_UNIFORMS = ("u_view_from_local", "u_clip_from_view", "u_normal_view", "u_clip_local",
-                     "u_color", "u_alpha", "u_ambient", "u_light_pos", "u_light_rgb", "u_items")
-    #: texture unit of the batched programs' per-item table
-    ITEMS_UNIT = 5
-    #: batches (vertex buffers of several meshes) kept; the oldest is freed past this
-    MAX_BATCHES = 8
-    #: larger meshes are not batched
-    BATCH_MAX_TRIANGLES = 4096
-
     def __init__(self, ctx: moderngl.Context, source: str | None = None, *,
                  on_compile: Callable[[moderngl.Program], None] | None = None) -> None:
         self.ctx = ctx
         self._source = LIT_SOURCE if source is None else source
         self._on_compile = on_compile
-        # (light count, batched) -> (program, its uniforms)
-        self._lit: dict[tuple[int, bool], tuple[moderngl.Program, dict]] = {}
-        self.program, self._u = self._lit_program(0)
-        self._light_count = 0
-        # mesh keys of the items -> (vertex buffer, {program glo: vertex array})
-        self._batches: dict[tuple[str, ...], tuple[moderngl.Buffer, dict]] = {}
-        self._items_table: moderngl.Texture | None = None
+        self._lit: dict[int, moderngl.Program] = {}  # light count -> program
+        self.program = self._lit_program(0)
         self._flat: moderngl.Program | None = None  # compiled on the first flat draw
-        self._uf: dict = {}
-        # mesh key -> (vbo, {program glo: vertex array})
-        self._meshes: dict[str, tuple[moderngl.Buffer, dict]] = {}
-        quad = np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, 1], [1, 1, 1], [-1, 1, 1]],
-                        dtype=np.float64)
-        self._screen = Mesh("planefx:screen-quad", quad, np.tile([0.0, 0.0, 1.0], (6, 1)))
+        # mesh key -> (vbo, vertex count, {program glo: vertex array})
+        self._meshes: dict[str, tuple[moderngl.Buffer, int, dict]] = {}
+        self._instances: moderngl.Buffer | None = None
+        self._capacity = 0  # instances the buffer holds
+        self._clip_from_view: dict[int, bytes] = {}  # program glo -> last upload
+        self._lights_key = None
 
-    def _lit_program(self, count: int, batched: bool = False) -> tuple[moderngl.Program, dict]:
-        hit = self._lit.get((count, batched))
-        if hit is None:
-            prog = load_program(self.ctx, self._source, defines=("BATCHED",) if batched else (),
+    # ------------------------------------------------------------------ programs
+    def _lit_program(self, count: int) -> moderngl.Program:
+        prog = self._lit.get(count)
+        if prog is None:
+            prog = load_program(self.ctx, self._source,
                                 fragment_defines=(f"LIGHT_COUNT {count}",))
             if self._on_compile is not None:
                 self._on_compile(prog)
-            u = {n: prog[n] for n in self._LIT_UNIFORMS if n in prog}
-            if batched:
-                u["u_items"].value = self.ITEMS_UNIT
-            hit = self._lit[(count, batched)] = (prog, u)
-        return hit
-
-    def vao(self, mesh: Mesh, *, flat: bool = False) -> moderngl.VertexArray:
-        """The vertex array of ``mesh`` for the current lit (or the flat) program, uploaded on
-        first use."""
-        hit = self._meshes.get(mesh.key)
-        if hit is None:
-            data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
-            hit = self._meshes[mesh.key] = (self.ctx.buffer(data.tobytes()), {})
-        vbo, vaos = hit
-        prog = self._flat_program() if flat else self.program
-        vao = vaos.get(prog.glo)
-        if vao is None:
-            layout = (("3f 3f", "in_position", "in_normal") if "in_normal" in prog
-                      else ("3f 12x", "in_position"))  # a stage may drop the normal
-            vao = vaos[prog.glo] = self.ctx.vertex_array(prog, [(vbo, *layout)])
-        return vao
+            self._lit[count] = prog
+        return prog
 
     def _flat_program(self) -> moderngl.Program:
         if self._flat is None:
             self._flat = load_program(self.ctx, self._source, fragment_defines=("FLAT_ONLY",))
-            self._uf = {n: self._flat[n] for n in ("u_view_from_local", "u_clip_from_view",
-                                                   "u_clip_local", "u_flat")}
         return self._flat
-
-    @property
-    def mesh_count(self) -> int:
-        return len(self._meshes)
 
     def set_lights(self, frame: Frame, view: View) -> None:
         """Select the lit program for the frame's light count and upload ambient and the
@@ -131,23 +107,25 @@ class ScenePainter:
         if len(frame.lights) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
         count = len(frame.lights)
-        self._light_count = count
-        self.program, self._u = self._lit_program(count)
-        pos = rgb = None
-        if count:
-            pos = np.zeros((MAX_LIGHTS, 4))
-            rgb = np.zeros((MAX_LIGHTS, 3))
-            for i, light in enumerate(frame.lights):
-                pos[i] = view.view_from_world @ light.position
-                rgb[i] = np.asarray(light.color) * light.intensity
-        for batched in (False, True):
-            u = self._lit_program(count, batched)[1]
-            if count:  # the compiler may size the arrays down to the light count (none: no arrays)
-                n = u["u_light_pos"].array_length
-                u["u_light_pos"].write(pos[:n].astype(np.float32).tobytes())
-                u["u_light_rgb"].write(rgb[:n].astype(np.float32).tobytes())
-            u["u_ambient"].value = float(frame.ambient)
+        self.program = prog = self._lit_program(count)
+        pos = np.zeros((MAX_LIGHTS, 4))
+        rgb = np.zeros((MAX_LIGHTS, 3))
+        for i, light in enumerate(frame.lights):
+            pos[i] = view.view_from_world @ light.position
+            rgb[i] = np.asarray(light.color) * light.intensity
+        pos_b, rgb_b = pos.astype(np.float32).tobytes(), rgb.astype(np.float32).tobytes()
+        key = (prog.glo, pos_b, rgb_b, float(frame.ambient))
+        if key == self._lights_key:
+            return
+        self._lights_key = key
+        if count:  # the compiler may size the arrays down to the light count (none: no arrays)
+            n = prog["u_light_pos"].array_length
+            prog["u_light_pos"].write(pos_b[:16 * n])
+            prog["u_light_rgb"].write(rgb_b[:12 * n])
+        if "u_ambient" in prog:
+            prog["u_ambient"].value = float(frame.ambient)
 
+    # ------------------------------------------------------------------ drawing
     def draw(self, item: DrawItem, view: View, *, alpha: float | None = None,
              flat: tuple[float, float, float, float] | None = None,
              world_from_local: np.ndarray | None = None,
@@ -159,126 +137,152 @@ class ScenePainter:
         with a shadow matrix). ``clip_planes_local`` are extra clip planes (4,) in the item's
         local coordinates, after the view's clip plane; at most 3 in all.
         """
-        m = item.world_from_local if world_from_local is None else world_from_local
+        self.draw_batch(
+            [item], view, alpha=alpha, flat=flat,
+            world_from_local=None if world_from_local is None else world_from_local[None],
+            clip_planes_local=(np.asarray(clip_planes_local, dtype=np.float64)[None]
+                               if len(clip_planes_local) else None))
+
+    def draw_batch(self, items: list[DrawItem], view: View, *, alpha: float | None = None,
+                   flat: tuple[float, float, float, float] | None = None,
+                   world_from_local: np.ndarray | None = None,
+                   clip_planes_local: np.ndarray | None = None) -> None:
+        """Draw ``items`` as :meth:`draw` would one by one, in one instanced draw per mesh.
+
+        Items are drawn grouped by mesh (in the order the meshes first appear), so use it where
+        the order of the items does not matter (depth-tested opaque draws, stencil marks,
+        shadows blended once per pixel, transparent items that do not overlap on screen).
+        ``world_from_local`` (M, 4, 4) and ``clip_planes_local`` (M, k, 4) are per item.
+        """
+        if not items:
+            return
+        prog = self._flat_program() if flat is not None else self.program
+        m = (np.stack([it.world_from_local for it in items]) if world_from_local is None
+             else np.asarray(world_from_local, dtype=np.float64))
+        table = np.empty((len(items), INSTANCE_FLOATS), dtype=np.float32)
         view_from_local = view.view_from_world @ m
+        table[:, 0:16] = view_from_local.transpose(0, 2, 1).reshape(-1, 16)
         if flat is None:
-            u = self._u
+            table[:, 16:25] = np.linalg.inv(view_from_local[:, :3, :3]).reshape(-1, 9)
+            table[:, 25:28] = [it.color for it in items]
+            table[:, 28] = ([it.alpha for it in items] if alpha is None else alpha)
         else:
-            self._flat_program()
-            u = self._uf
-        u["u_view_from_local"].write(math3d.gl_bytes(view_from_local))
-        u["u_clip_from_view"].write(math3d.gl_bytes(view.clip_from_view))
-        if flat is None:
-            if "u_normal_view" in u:  # optimised away when there are no lights
-                nm = np.linalg.inv(view_from_local[:3, :3]).T
-                u["u_normal_view"].write(math3d.gl_bytes(nm))
-            u["u_color"].value = tuple(float(c) for c in item.color)
-            u["u_alpha"].value = float(item.alpha if alpha is None else alpha)
-        else:
-            u["u_flat"].value = tuple(float(c) for c in flat)
-        planes = [view.clip_plane.vec4 @ m] if view.clip_plane is not None else []
-        planes += list(clip_planes_local)
+            table[:, 16:25] = 0.0  # unused by the flat program
+            table[:, 25:29] = flat
+        planes = []
+        if view.clip_plane is not None:
+            planes.append(np.einsum("j,nji->ni", view.clip_plane.vec4, m))
+        if clip_planes_local is not None:
+            planes += list(np.asarray(clip_planes_local, dtype=np.float64).transpose(1, 0, 2))
         if len(planes) > 3:
             raise ValueError("at most 3 clip planes per draw")
-        if planes:
-            clip = np.tile(NO_CLIP, (3, 1))
-            clip[:len(planes)] = planes
-            u["u_clip_local"].write(clip.astype(np.float32).tobytes())
-        else:
-            u["u_clip_local"].write(_NO_CLIP_BYTES)
-        self.vao(item.mesh, flat=flat is not None).render(gl.TRIANGLES)
-
-    def draw_batch(self, items: list[DrawItem], view: View) -> None:
-        """Draw ``items`` with SPEC shading in one draw call, exactly as :meth:`draw` would one
-        by one (call :meth:`set_lights` first). Their vertices are concatenated once per list
-        of meshes; per draw only a table of their matrices, colours and clip planes (9 RGBA32F
-        texels an item) is uploaded, so a scene of many objects costs one draw, not one each.
-        Items of more than :data:`BATCH_MAX_TRIANGLES` are drawn on their own (a batch copies
-        its vertices, and one draw per large mesh costs nothing extra)."""
-        small = [it for it in items if it.mesh.triangle_count <= self.BATCH_MAX_TRIANGLES]
-        for it in items:
-            if len(small) < 2 or it.mesh.triangle_count > self.BATCH_MAX_TRIANGLES:
-                self.draw(it, view)
-        if len(small) < 2:
-            return
-        items = small
-        prog, u = self._lit_program(self._light_count, batched=True)
-        m = np.stack([it.world_from_local for it in items])
-        view_from_local = view.view_from_world @ m
-        table = np.zeros((len(items), 9, 4))
-        table[:, 0:4] = view_from_local.transpose(0, 2, 1)  # texel j = column j
-        table[:, 4:7, :3] = np.linalg.inv(view_from_local[:, :3, :3])  # columns of inv.T
-        table[:, 7, :3] = [it.color for it in items]
-        table[:, 7, 3] = [it.alpha for it in items]
-        table[:, 8] = (np.einsum("j,nji->ni", view.clip_plane.vec4, m)
-                       if view.clip_plane is not None else NO_CLIP)
-        tex = self._items_table
-        if tex is None or tex.height < len(items):
-            if tex is not None:
-                tex.release()
-            tex = self._items_table = self.ctx.texture(
-                (9, max(64, 1 << (len(items) - 1).bit_length())), 4, dtype="f4")
-        tex.write(table.astype(np.float32).tobytes(), viewport=(0, 0, 9, len(items)))
-        tex.use(location=self.ITEMS_UNIT)
-        u["u_clip_from_view"].write(math3d.gl_bytes(view.clip_from_view))
-        self._batch_vao(items, prog).render(gl.TRIANGLES)
-
-    def _batch_vao(self, items: list[DrawItem], prog: moderngl.Program) -> moderngl.VertexArray:
-        key = tuple(it.mesh.key for it in items)
-        hit = self._batches.pop(key, None)  # re-inserted last: the dict is in LRU order
-        if hit is None:
-            data = np.concatenate([
-                np.hstack([it.mesh.positions, it.mesh.normals,
-                           np.full((len(it.mesh.positions), 1), k)])
-                for k, it in enumerate(items)]).astype(np.float32)
-            hit = (self.ctx.buffer(data.tobytes()), {})
-            while len(self._batches) >= self.MAX_BATCHES:
-                self._release_batch(self._batches.pop(next(iter(self._batches))))
-        self._batches[key] = hit
-        vbo, vaos = hit
-        vao = vaos.get(prog.glo)
-        if vao is None:
-            layout = (("3f 3f 1f", "in_position", "in_normal", "in_item") if "in_normal" in prog
-                      else ("3f 12x 1f", "in_position", "in_item"))  # no lights: no normals
-            vao = vaos[prog.glo] = self.ctx.vertex_array(prog, [(vbo, *layout)])
-        return vao
-
-    @staticmethod
-    def _release_batch(batch) -> None:
-        vbo, vaos = batch
-        for vao in vaos.values():
-            vao.release()
-        vbo.release()
+        for k in range(3):
+            table[:, 29 + 4 * k:33 + 4 * k] = planes[k] if k < len(planes) else NO_CLIP
+        self._draw_instances(prog, view, [it.mesh for it in items], table)
 
     def fill(self, rgba, *, depth: float = 1.0) -> None:
         """Cover the whole viewport (within the current state's stencil and scissor) with a flat
         colour at window depth ``depth`` (0 near .. 1 far)."""
-        ndc_z = 2.0 * depth - 1.0
         quad = np.eye(4)
         quad[2, 2] = 0.0
-        quad[2, 3] = ndc_z
-        self._flat_program()
-        self._uf["u_view_from_local"].write(math3d.gl_bytes(quad))
-        self._uf["u_clip_from_view"].write(math3d.gl_bytes(np.eye(4)))
-        self._uf["u_flat"].value = tuple(float(c) for c in rgba)
-        self._uf["u_clip_local"].write(_NO_CLIP_BYTES)
-        self.vao(self._screen, flat=True).render(gl.TRIANGLES)
+        quad[2, 3] = 2.0 * depth - 1.0
+        table = np.zeros((1, INSTANCE_FLOATS), dtype=np.float32)
+        table[0, 0:16] = quad.T.ravel()
+        table[0, 25:29] = rgba
+        table[0, 29:41] = np.tile(NO_CLIP, 3)
+        self._draw_instances(self._flat_program(), None, [_SCREEN_QUAD], table)
 
-    def release(self) -> None:
-        for vbo, vaos in self._meshes.values():
+    def _draw_instances(self, prog, view: View | None, meshes: list[Mesh],
+                        table: np.ndarray) -> None:
+        """Upload ``table`` (one row per mesh of ``meshes``) and draw each mesh group."""
+        if len(meshes) == 1:
+            groups = [(meshes[0], 0, 1)]
+        else:
+            index: dict[str, int] = {}
+            uniq: list[Mesh] = []
+            for mesh in meshes:
+                if mesh.key not in index:
+                    index[mesh.key] = len(uniq)
+                    uniq.append(mesh)
+            ids = np.array([index[mesh.key] for mesh in meshes])
+            if len(uniq) < len(meshes) and (np.diff(ids) < 0).any():
+                order = np.argsort(ids, kind="stable")  # each mesh's items contiguous
+                table, ids = table[order], ids[order]
+            counts = np.bincount(ids)
+            starts = np.cumsum(counts) - counts
+            groups = [(mesh, int(starts[i]), int(counts[i])) for i, mesh in enumerate(uniq)]
+        self._upload(table)
+        cfv = math3d.gl_bytes(np.eye(4) if view is None else view.clip_from_view)
+        if self._clip_from_view.get(prog.glo) != cfv:
+            prog["u_clip_from_view"].write(cfv)
+            self._clip_from_view[prog.glo] = cfv
+        gl.glUseProgram(prog.glo)
+        for mesh, base, count in groups:
+            vao, vertices = self._vao(mesh, prog)
+            gl.glBindVertexArray(vao.glo)
+            gl.glDrawArraysInstancedBaseInstance(gl.TRIANGLES, 0, vertices, count, base)
+        gl.glBindVertexArray(0)
+
+    def _upload(self, table: np.ndarray) -> None:
+        if len(table) > self._capacity:
+            self._release_vaos()
+            if self._instances is not None:
+                self._instances.release()
+            self._capacity = max(64, 1 << (len(table) - 1).bit_length())
+            self._instances = self.ctx.buffer(reserve=self._capacity * INSTANCE_FLOATS * 4,
+                                              dynamic=True)
+        self._instances.write(table.tobytes())
+
+    def _vao(self, mesh: Mesh, prog) -> tuple[moderngl.VertexArray, int]:
+        """The vertex array of ``mesh`` for ``prog`` (mesh uploaded on first use), and its
+        vertex count."""
+        hit = self._meshes.get(mesh.key)
+        if hit is None:
+            data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
+            hit = self._meshes[mesh.key] = (self.ctx.buffer(data.tobytes()), len(data), {})
+        vbo, vertices, vaos = hit
+        vao = vaos.get(prog.glo)
+        if vao is None:
+            def layout(attrs):  # attributes a stage does not use are optimised away: skip them
+                fmt, names = [], []
+                for name, n in attrs:
+                    if name in prog:
+                        fmt.append(f"{n}f")
+                        names.append(name)
+                    else:
+                        fmt.append(f"{4 * n}x")
+                return " ".join(fmt), names
+
+            vfmt, vnames = layout((("in_position", 3), ("in_normal", 3)))
+            ifmt, inames = layout(_INSTANCE)
+            vao = vaos[prog.glo] = self.ctx.vertex_array(
+                prog, [(vbo, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])
+        return vao, vertices
+
+    @property
+    def mesh_count(self) -> int:
+        return len(self._meshes)
+
+    def _release_vaos(self) -> None:
+        for _, _, vaos in self._meshes.values():
             for vao in vaos.values():
                 vao.release()
+            vaos.clear()
+
+    def release(self) -> None:
+        self._release_vaos()
+        for vbo, _, _ in self._meshes.values():
             vbo.release()
         self._meshes.clear()
-        for batch in self._batches.values():
-            self._release_batch(batch)
-        self._batches.clear()
-        if self._items_table is not None:
-            self._items_table.release()
-            self._items_table = None
-        for prog, _ in self._lit.values():
+        if self._instances is not None:
+            self._instances.release()
+            self._instances = None
+            self._capacity = 0
+        for prog in self._lit.values():
             prog.release()
         self._lit.clear()
         if self._flat is not None:
             self._flat.release()
             self._flat = None
+        self._clip_from_view.clear()
+        self._lights_key = None

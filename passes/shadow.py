@@ -33,7 +33,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from . import math3d
+from . import math3d, topology
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View, bounding_rect
 from .frame import DrawItem, Frame, Light, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
@@ -203,16 +203,38 @@ class ShadowPass(Pass):
                 box = bounding_rect(rects)
                 self._cover(rc, r, view, replace(MARK_RECEIVER if clip else MARK_ALL,
                                                  scissor=box))
-                rc.apply(replace(cast, scissor=box), view)
                 marked.append(box)
-                for c in todo:
-                    m = c.world_from_local
-                    rc.painter.draw(c, view, flat=flat,
-                                    world_from_local=to_world @ (S_o @ (from_world @ m)),
-                                    clip_planes_local=tuple(p @ m for p in planes))
+                self._cast(rc, view, todo, light, planes, (to_world, S_o, from_world),
+                           replace(cast, scissor=box), flat)
             if marked:
                 self._cover(rc, r, view, replace(CLEAR_RECEIVER if clip else CLEAR_ALL,
                                                  scissor=bounding_rect(marked)))
+
+    @staticmethod
+    def _cast(rc: RenderContext, view: View, casters: list[DrawItem], light: Light,
+              planes: list[np.ndarray], shadow, state: GLState, flat) -> None:
+        """Every caster through the shadow matrix ``shadow`` = (T(o), S_o, T(−o)) (applied in
+        that order of factors, right first: see :func:`shadow_about`), clipped to the slab
+        ``planes``,
+        in one draw per mesh. Closed casters (:func:`topology.closed`) are drawn with the
+        faces turned away from the light culled: seen from the front side of the receiver,
+        where eye and light are, those project to clockwise triangles, and a closed surface's
+        light-facing faces alone cover its whole shadow (a ray from the light enters the solid
+        through one of them before it can leave it). Not when the light may be inside."""
+        m = np.stack([c.world_from_local for c in casters])
+        to_world, S_o, from_world = shadow
+        world = to_world @ (S_o @ (from_world @ m))
+        local_planes = np.einsum("kj,nji->nki", np.array(planes), m)
+        point = None if light.directional else light.position[:3] / light.position[3]
+        cull = np.array([topology.closed(c.mesh) and
+                         (point is None or not topology.encloses(c, point)) for c in casters])
+        for culled in (True, False):
+            pick = np.flatnonzero(cull == culled)
+            if len(pick):
+                rc.apply(replace(state, cull="back" if culled else None), view)
+                rc.painter.draw_batch([casters[i] for i in pick], view, flat=flat,
+                                      world_from_local=world[pick],
+                                      clip_planes_local=local_planes[pick])
 
     @staticmethod
     def _cover(rc: RenderContext, receiver: DrawItem, view: View, state: GLState) -> None:

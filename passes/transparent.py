@@ -35,7 +35,6 @@ bounding boxes. Items with alpha 0 are not drawn at all (the report names them).
 from __future__ import annotations
 
 import ctypes
-import itertools
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -43,8 +42,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from . import gl
-from .base import Pass, RenderContext, View, intersect_rects
-from .frame import DrawItem, Frame
+from .base import Pass, RenderContext, View, bounding_rect, intersect_rects
+from .frame import DrawItem, Frame, box_corners
 from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState
 from .lit import LIT_SOURCE, ScenePainter, load_program
 
@@ -137,11 +136,48 @@ def _clear(bits: int) -> None:
     gl.glClear(bits)
 
 
-def view_depth(item: DrawItem, view: View) -> float:
-    """View depth (scene units in front of the eye) of ``item``'s world bounding-box centre."""
-    lo, hi = item.bounds
-    c = view.view_from_world @ np.array([*(lo + hi) / 2.0, 1.0])
-    return float(-c[2])
+def view_depths(items: list[DrawItem], view: View) -> np.ndarray:
+    """View depths (scene units in front of the eye) of the items' world bounding-box centres."""
+    lo = np.array([it.bounds[0] for it in items]).reshape(-1, 3)
+    hi = np.array([it.bounds[1] for it in items]).reshape(-1, 3)
+    v = view.view_from_world
+    return -((lo + hi) / 2.0 @ v[2, :3] + v[2, 3])
+
+
+def screen_rects(view: View, items: list[DrawItem]) -> list:
+    """Per item, the pixel rectangle of its bounding box within the view's scissor, or None
+    when it is not on screen there."""
+    out = []
+    for r in view.screen_rects(box_corners(items)[..., :3]):
+        if r is not None and view.scissor is not None:
+            r = intersect_rects(r, view.scissor)
+        out.append(r if r is not None and r[2] > 0 and r[3] > 0 else None)
+    return out
+
+
+def overlap_matrix(rects: list) -> np.ndarray:
+    """(M, M) bool: rectangles i and j (x, y, w, h) share a pixel (i != j)."""
+    r = np.array(rects, dtype=np.int64).reshape(-1, 4)
+    x0, y0 = r[:, 0], r[:, 1]
+    x1, y1 = x0 + r[:, 2], y0 + r[:, 3]
+    out = ((x0[:, None] < x1[None]) & (x0[None] < x1[:, None])
+           & (y0[:, None] < y1[None]) & (y0[None] < y1[:, None]))
+    np.fill_diagonal(out, False)
+    return out
+
+
+def runs(overlaps: np.ndarray) -> list[list[int]]:
+    """Split 0..M-1 into consecutive runs whose members pairwise do not overlap."""
+    out: list[list[int]] = []
+    cur: list[int] = []
+    for k in range(len(overlaps)):
+        if cur and overlaps[k, cur].any():
+            out.append(cur)
+            cur = []
+        cur.append(k)
+    if cur:
+        out.append(cur)
+    return out
 
 
 class TransparentPass(Pass):
@@ -213,20 +249,20 @@ class TransparentPass(Pass):
         items = [it for it in items if it.alpha > 0.0]
         if not items:
             return
-        settings = frame.passes.transparent
-        if settings.sort == "unsorted":
-            rc.painter.set_lights(frame, view)
-            rc.apply(self.both_faces, view)
-            for it in items:
-                rc.painter.draw(it, view)
-            return
-        rect = self._screen_rect(view, items)
-        if rect is None:
+        rects = screen_rects(view, items)
+        shown = [i for i, r in enumerate(rects) if r is not None]
+        if not shown:
             return  # nothing transparent on screen (or inside the view's scissor)
+        settings = frame.passes.transparent
         if settings.sort == "depth_peel":
-            self._draw_peeled(rc, frame, view, items, rect, settings.peel_layers)
-        else:
-            self._draw_sorted(rc, frame, view, items, rect)
+            self._draw_peeled(rc, frame, view, [items[i] for i in shown],
+                              bounding_rect(rects[i] for i in shown), settings.peel_layers)
+            return
+        if settings.sort == "sorted":  # back to front; ties keep file order
+            depth = view_depths(items, view)
+            shown = sorted(shown, key=lambda i: -depth[i])
+        self._draw_in_order(rc, frame, view, [items[i] for i in shown],
+                            [rects[i] for i in shown], two_pass=settings.sort == "sorted")
 
     def release(self) -> None:
         if self._targets is not None:
@@ -244,17 +280,6 @@ class TransparentPass(Pass):
             self._peel_painter = None
 
     # ------------------------------------------------------------------ helpers
-    @staticmethod
-    def _screen_rect(view: View, items: list[DrawItem]):
-        """Pixel rectangle covering the items' bounding boxes, within the view's scissor."""
-        corners = [c for it in items for c in itertools.product(*zip(*it.bounds))]
-        rect = view.screen_rect(corners)
-        if rect is not None and view.scissor is not None:
-            rect = intersect_rects(rect, view.scissor)
-        if rect is None or rect[2] == 0 or rect[3] == 0:
-            return None
-        return rect
-
     def _any_samples(self) -> bool:
         """The result of the last query (waits for it)."""
         result = gl.GLuint(0)
@@ -288,23 +313,33 @@ class TransparentPass(Pass):
             _use_texture(unit, 0)
         gl.glActiveTexture(gl.TEXTURE0)
 
-    # ------------------------------------------------------------------ sorted
-    def _draw_sorted(self, rc: RenderContext, frame: Frame, view: View,
-                     items: list[DrawItem], rect) -> None:
-        depth = {it.name: view_depth(it, view) for it in items}
-        order = sorted(items, key=lambda it: -depth[it.name])  # stable: ties in file order
-        canvas = rc.target.samples == 0
+    # ------------------------------------------------------------------ sorted, unsorted
+    def _draw_in_order(self, rc: RenderContext, frame: Frame, view: View,
+                       items: list[DrawItem], rects: list, *, two_pass: bool) -> None:
+        """Blend ``items`` in this order: per item its back faces, then its front faces
+        (``two_pass``), or both at once. Consecutive items whose screen rectangles do not
+        overlap share one draw per mesh (:func:`runs`): no pixel can tell their order.
+
+        ``two_pass`` without MSAA: where two items overlap on screen, a pixel may take more
+        than two blends of transparent layers, and llvmpipe's 8-bit blending is off by up to
+        1.3/255 each (against 0.5 for one rounding), which four layers showed as 3/255; there
+        the layers go into the float canvas, rounded to 8 bits once. Where no items overlap,
+        straight 8-bit blending is within 1/255 and saves the canvas's two copies."""
+        overlaps = overlap_matrix(rects)
+        rect = bounding_rect(rects)
+        canvas = two_pass and rc.target.samples == 0 and overlaps.any()
         if canvas:
             t = self._own_targets(rc)
             self._blit_from_target(rc, t, rect, gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT
                                    | gl.STENCIL_BUFFER_BIT)
             _bind(t.canvas_fbo, rc.target.size_px)
         rc.painter.set_lights(frame, view)
-        for it in order:
-            rc.apply(replace(self.back_faces, scissor=rect), view)
-            rc.painter.draw(it, view)
-            rc.apply(replace(self.front_faces, scissor=rect), view)
-            rc.painter.draw(it, view)
+        states = (self.back_faces, self.front_faces) if two_pass else (self.both_faces,)
+        for run in runs(overlaps):
+            group = [items[i] for i in run]
+            for state in states:
+                rc.apply(replace(state, scissor=rect), view)
+                rc.painter.draw_batch(group, view)
         if canvas:
             self._composite_into_target(rc, view, t.canvas, self.copy, rect)
 
@@ -331,8 +366,7 @@ class TransparentPass(Pass):
             prog["u_first_layer"].value = layers == 0
             rc.apply(replace(self.peel, scissor=rect), view)
             gl.glBeginQuery(gl.ANY_SAMPLES_PASSED, self._query)
-            for it in items:
-                painter.draw(it, view)
+            painter.draw_batch(items, view)
             gl.glEndQuery(gl.ANY_SAMPLES_PASSED)
             if not self._any_samples():
                 break

@@ -22,7 +22,7 @@ from planefx.passes.base import Pass, View
 from planefx.passes.frame import DrawItem, Frame, Light, Mesh, Plane
 from planefx.passes.glstate import GLState, Stencil
 from planefx.passes.opaque import OpaquePass
-from planefx.passes.transparent import TransparentPass, view_depth
+from planefx.passes.transparent import TransparentPass, view_depths
 from pixels import compare
 
 SIZE = (128, 96)
@@ -299,14 +299,16 @@ def test_sort_key_is_the_view_depth_in_the_given_view():
     view = View.of_frame(frame)
     near, mid, far = (next(it for it in frame.items if it.name == n)
                       for n in ("near", "mid", "far"))
-    assert view_depth(near, view) < view_depth(mid, view) < view_depth(far, view)
+    d_near, d_mid, d_far = view_depths([near, mid, far], view)
+    assert d_near < d_mid < d_far
     # mirrored about the plane z = 0.3 (through mid's centre), the order turns around
     r = math3d.reflection_matrix(np.array([0.0, 0.0, 0.3]), np.array([0.0, 0.0, 1.0]))
     mirrored = replace(view, view_from_world=view.view_from_world @ r, mirrored=True)
-    assert view_depth(far, mirrored) < view_depth(mid, mirrored) < view_depth(near, mirrored)
+    m_near, m_mid, m_far = view_depths([near, mid, far], mirrored)
+    assert m_far < m_mid < m_near
     lo, hi = mid.bounds
     centre = view.view_from_world @ np.array([*(lo + hi) / 2, 1.0])
-    assert math.isclose(view_depth(mid, view), -centre[2])
+    assert math.isclose(d_mid, -centre[2])
 
 
 # ---------------------------------------------------------------------------- the seed's figure

@@ -1,6 +1,6 @@
 """Skip what a scene doesn't need: the stats name every skipped pass with its reason, and
 per-object work is not done for fully transparent objects, invisible mirrors and shadows that
-fall outside the view (counted at ScenePainter.draw, the one place scene geometry is drawn).
+fall outside the view (counted at ScenePainter.draw_batch, the one place scene geometry is drawn).
 Every image is still checked against the reference: skipping must change no pixel. The
 timing side (<= 1.05x the opaque pass alone) is benchmarks/bench_skip.py.
 """
@@ -21,23 +21,16 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def counting(renderer) -> Counter:
-    """Count draws per item name through ``renderer``'s scene painter (real draws, counted;
-    an item drawn within a batch counts once)."""
+    """Count draws per item name through ``renderer``'s scene painter (real draws, counted at
+    ``draw_batch``, which every draw goes through: an item drawn within a batch counts once)."""
     painter = renderer.chain.painter
     counts: Counter = Counter()
-    draw, draw_batch = painter.draw, painter.draw_batch
+    draw_batch = painter.draw_batch
 
-    def counted(item, view, **kw):
-        counts[item.name] += 1
-        return draw(item, view, **kw)
+    def counted_batch(items, view, **kw):
+        counts.update(it.name for it in items)
+        return draw_batch(items, view, **kw)
 
-    def counted_batch(items, view):
-        batched = [it for it in items if it.mesh.triangle_count <= painter.BATCH_MAX_TRIANGLES]
-        if len(batched) > 1:  # the others go through (the counted) draw
-            counts.update(it.name for it in batched)
-        return draw_batch(items, view)
-
-    painter.draw = counted
     painter.draw_batch = counted_batch
     return counts
 
