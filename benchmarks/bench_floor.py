@@ -154,7 +154,7 @@ class Floor:
     def render(self) -> bytes:
         ctx, prog = self.ctx, self.prog
         self.fbo.use()
-        ctx.enable(ctx.DEPTH_TEST)
+        ctx.enable_only(ctx.DEPTH_TEST)  # as the chain's baseline has it: it is left so
         self.fbo.clear(*self.background, 1.0, depth=1.0)
         for _, vao, mvp, model, normal, color in self.draws:
             prog["u_clip_from_local"].write(mvp)
@@ -162,9 +162,7 @@ class Floor:
             prog["u_normal_world"].write(normal)
             prog["u_color"].value = color
             vao.render(self.mode)
-        out = self.fbo.read()
-        ctx.disable(ctx.DEPTH_TEST)
-        return out
+        return self.fbo.read()
 
     def release(self) -> None:
         for vbo, vao, *_ in self.draws:

@@ -115,11 +115,18 @@ class Chain:
 
     ``trusted`` names the passes whose state hygiene is not checked (the built-ins, which only
     change state through ``rc.apply``). ``clock`` returns seconds (injectable for tests).
+
+    Per-pass times are glFinish-bounded, and a glFinish per pass costs what the rasterizer
+    threads would otherwise overlap (most of a tiny frame). So passes are timed on one frame
+    in ``pass_timing_every`` (the first one included, and whenever the set of passes that run
+    changes); the frames in between report the last times measured. ``frame_ms`` is measured
+    on every frame.
     """
 
     def __init__(self, ctx, passes: Iterable[Pass], *, trusted: Iterable[str] | None = None,
                  clock: Callable[[], float] = time.perf_counter,
-                 on_disable: Callable[[str, str], None] | None = None):
+                 on_disable: Callable[[str, str], None] | None = None,
+                 pass_timing_every: int = 16):
         self.ctx = ctx
         self.passes = order_passes(passes)
         self.trusted = set(p.name for p in self.passes) if trusted is None else set(trusted)
@@ -129,6 +136,12 @@ class Chain:
         self.tracker = StateTracker()
         self.broken: dict[str, str] = {}  # pass name -> why it was disabled
         self._ready: set[str] = set()
+        if pass_timing_every < 1:
+            raise ValueError(f"pass_timing_every must be >= 1, not {pass_timing_every!r}")
+        self.pass_timing_every = pass_timing_every
+        self._untimed = 0  # frames since passes were last timed
+        self._pass_ms: dict[str, float] = {}  # the last time measured per pass
+        self._clean = False  # GL state is known to be the baseline (a frame completed)
 
     def pass_named(self, name: str) -> Pass:
         for p in self.passes:
@@ -144,6 +157,7 @@ class Chain:
         for p in self.passes:
             if p.name in self._ready or p.name in self.broken:
                 continue
+            self._clean = False
             try:
                 p.setup(self._context(target))
                 self._ready.add(p.name)
@@ -151,10 +165,10 @@ class Chain:
                 if p.name in self.trusted:
                     raise
                 self._disable(p, f"setup failed: {_raised(p, e)}")
-        self.tracker.force(BASELINE)
 
     def _disable(self, p: Pass, why: str) -> None:
         self.broken[p.name] = why
+        self._clean = False
         if self.on_disable is not None:
             self.on_disable(p.name, why)
 
@@ -217,7 +231,14 @@ class Chain:
                 self.tracker.apply(BASELINE)
 
         rc.draw_scene = draw_scene
-        self.tracker.force(BASELINE)
+        if not self._clean:
+            self.tracker.force(BASELINE)
+        self._clean = False
+        running = {p.name for p, why in active if why is None}
+        timed = (self._untimed + 1 >= self.pass_timing_every
+                 or not running <= self._pass_ms.keys())
+        self._untimed = 0 if timed else self._untimed + 1
+        self.painter.exact_coverage = target.samples == 0
         target.bind()
         target.clear(frame.background)
         main_view = View.of_frame(frame)
@@ -233,10 +254,13 @@ class Chain:
             except _Restart:
                 return None
             self.tracker.apply(BASELINE)
-            gl.glFinish()
-            reports.append(PassReport(p.name, True, (self.clock() - t0) * 1e3,
+            if timed:
+                gl.glFinish()
+                self._pass_ms[p.name] = (self.clock() - t0) * 1e3
+            reports.append(PassReport(p.name, True, self._pass_ms[p.name],
                                       "; ".join(rc.notes) or None))
         image = target.read()
+        self._clean = True
         return image, FrameStats(*target.size_px, (self.clock() - t_start) * 1e3, reports)
 
     def release(self) -> None:

@@ -116,6 +116,9 @@ _fn("glBlitFramebuffer", GLint, GLint, GLint, GLint, GLint, GLint, GLint,
 _fn("glUseProgram", GLuint)
 _fn("glBindVertexArray", GLuint)
 _fn("glDrawArraysInstancedBaseInstance", GLenum, GLint, GLsizei, GLsizei, GLuint)
+_fn("glBindBuffer", GLenum, GLuint)
+_fn("glMultiDrawElementsIndirect", GLenum, GLenum, ctypes.c_void_p, GLsizei, GLsizei)
+ELEMENT_ARRAY_BUFFER, DRAW_INDIRECT_BUFFER, UNSIGNED_INT = 0x8893, 0x8F3F, 0x1405
 
 
 def get_int(name: int, n: int = 1):

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from . import gl, math3d
+from . import gl, math3d, triangles
 from .base import View
 from .frame import DrawItem, Frame, Mesh
 
@@ -78,10 +78,18 @@ class ScenePainter:
         self._lit: dict[int, moderngl.Program] = {}  # light count -> program
         self.program = self._lit_program(0)
         self._flat: moderngl.Program | None = None  # compiled on the first flat draw
-        # mesh key -> (vbo, vertex count, {program glo: vertex array})
-        self._meshes: dict[str, tuple[moderngl.Buffer, int, dict]] = {}
+        self._arena: moderngl.Buffer | None = None  # every mesh's corners
+        self._arena_used = 0  # vertices in it
+        self._bases: dict[str, int] = {}  # mesh key -> first vertex in the arena
+        self._vaos: dict[int, moderngl.VertexArray] = {}  # program glo -> arena + instances
         self._instances: moderngl.Buffer | None = None
         self._capacity = 0  # instances the buffer holds
+        self._elements: moderngl.Buffer | None = None  # culled draws' corner indices
+        self._indirect: moderngl.Buffer | None = None  # and their draw commands
+        #: triangles that cover no pixel centre may be left out (no MSAA; set per frame)
+        self.exact_coverage = False
+        #: False: GL sees every triangle of every draw (to measure or check the culling)
+        self.cpu_culling = True
         self._clip_from_view: dict[int, bytes] = {}  # program glo -> last upload
         self._lights_key = None
 
@@ -146,19 +154,28 @@ class ScenePainter:
     def draw_batch(self, items: list[DrawItem], view: View, *, alpha: float | None = None,
                    flat: tuple[float, float, float, float] | None = None,
                    world_from_local: np.ndarray | None = None,
-                   clip_planes_local: np.ndarray | None = None) -> None:
+                   clip_planes_local: np.ndarray | None = None, faces: str = "all",
+                   toward: np.ndarray | None = None) -> None:
         """Draw ``items`` as :meth:`draw` would one by one, in one instanced draw per mesh.
 
         Items are drawn grouped by mesh (in the order the meshes first appear), so use it where
         the order of the items does not matter (depth-tested opaque draws, stencil marks,
         shadows blended once per pixel, transparent items that do not overlap on screen).
         ``world_from_local`` (M, 4, 4) and ``clip_planes_local`` (M, k, 4) are per item.
+
+        ``faces`` "front" or "back" says that the current state culls the other side (GL
+        culling, the faces turned away from / towards ``toward``, a homogeneous world point
+        (4,), by default the view's eye): the painter may then leave those triangles out
+        before GL sees them (:mod:`triangles`), and those that cover no pixel centre, when
+        that saves time (small triangles, no MSAA: :attr:`exact_coverage`).
         """
         if not items:
             return
+        if faces not in ("all", "front", "back"):
+            raise ValueError(f"faces must be 'all', 'front' or 'back', not {faces!r}")
         prog = self._flat_program() if flat is not None else self.program
-        m = (np.stack([it.world_from_local for it in items]) if world_from_local is None
-             else np.asarray(world_from_local, dtype=np.float64))
+        own = np.stack([it.world_from_local for it in items])
+        m = own if world_from_local is None else np.asarray(world_from_local, dtype=np.float64)
         table = np.empty((len(items), INSTANCE_FLOATS), dtype=np.float32)
         view_from_local = view.view_from_world @ m
         table[:, 0:16] = view_from_local.transpose(0, 2, 1).reshape(-1, 16)
@@ -178,7 +195,11 @@ class ScenePainter:
             raise ValueError("at most 3 clip planes per draw")
         for k in range(3):
             table[:, 29 + 4 * k:33 + 4 * k] = planes[k] if k < len(planes) else NO_CLIP
-        self._draw_instances(prog, view, [it.mesh for it in items], table)
+        cull = None
+        if self.exact_coverage and self.cpu_culling:
+            cull = _Cull(view, view.clip_from_view @ view_from_local, own, faces,
+                         np.r_[view.eye, 1.0] if toward is None else toward)
+        self._draw_instances(prog, view, [it.mesh for it in items], table, cull)
 
     def fill(self, rgba, *, depth: float = 1.0) -> None:
         """Cover the whole viewport (within the current state's stencil and scissor) with a flat
@@ -190,11 +211,14 @@ class ScenePainter:
         table[0, 0:16] = quad.T.ravel()
         table[0, 25:29] = rgba
         table[0, 29:41] = np.tile(NO_CLIP, 3)
-        self._draw_instances(self._flat_program(), None, [_SCREEN_QUAD], table)
+        self._draw_instances(self._flat_program(), None, [_SCREEN_QUAD], table, None)
 
-    def _draw_instances(self, prog, view: View | None, meshes: list[Mesh],
-                        table: np.ndarray) -> None:
-        """Upload ``table`` (one row per mesh of ``meshes``) and draw each mesh group."""
+    def _draw_instances(self, prog, view: View | None, meshes: list[Mesh], table: np.ndarray,
+                        cull: "_Cull | None") -> None:
+        """Upload ``table`` (one row per mesh of ``meshes``) and draw each mesh group: whole
+        (one instanced draw), or, where ``cull`` finds it worth it, only its triangles that
+        may change a pixel (one indirect multi-draw for all such groups)."""
+        order = None
         if len(meshes) == 1:
             groups = [(meshes[0], 0, 1)]
         else:
@@ -212,16 +236,50 @@ class ScenePainter:
             starts = np.cumsum(counts) - counts
             groups = [(mesh, int(starts[i]), int(counts[i])) for i, mesh in enumerate(uniq)]
         self._upload(table)
+        bases = [self._arena_base(mesh) for mesh, _, _ in groups]
+        vao = self._vao(prog)
         cfv = math3d.gl_bytes(np.eye(4) if view is None else view.clip_from_view)
         if self._clip_from_view.get(prog.glo) != cfv:
             prog["u_clip_from_view"].write(cfv)
             self._clip_from_view[prog.glo] = cfv
         gl.glUseProgram(prog.glo)
-        for mesh, base, count in groups:
-            vao, vertices = self._vao(mesh, prog)
-            gl.glBindVertexArray(vao.glo)
-            gl.glDrawArraysInstancedBaseInstance(gl.TRIANGLES, 0, vertices, count, base)
+        gl.glBindVertexArray(vao.glo)
+        commands, indices = [], []
+        for (mesh, start, count), base in zip(groups, bases):
+            rows = slice(start, start + count)
+            keep = None if cull is None else cull.visible(mesh, order, rows)
+            if keep is None:
+                gl.glDrawArraysInstancedBaseInstance(gl.TRIANGLES, base, 3 * mesh.triangle_count,
+                                                     count, start)
+                continue
+            k, t = np.nonzero(keep)
+            per_item = np.bincount(k, minlength=count)  # triangles
+            first = sum(len(i) for i in indices) + 3 * (np.cumsum(per_item) - per_item)
+            live = per_item > 0
+            cmd = np.zeros((int(live.sum()), 5), dtype=np.uint32)
+            cmd[:, 0] = 3 * per_item[live]
+            cmd[:, 1] = 1
+            cmd[:, 2] = first[live]
+            cmd[:, 3] = base
+            cmd[:, 4] = start + np.flatnonzero(live)
+            commands.append(cmd)
+            indices.append((3 * t[:, None] + _CORNERS).astype(np.uint32).ravel())
+        if commands:
+            cmd = np.concatenate(commands)
+            if len(cmd):
+                self._multi_draw(cmd, np.concatenate(indices))
         gl.glBindVertexArray(0)
+
+    def _multi_draw(self, commands: np.ndarray, indices: np.ndarray) -> None:
+        """glMultiDrawElementsIndirect of ``commands`` (n, 5) uint32 over ``indices``."""
+        self._elements = _fit(self.ctx, self._elements, indices.nbytes)
+        self._indirect = _fit(self.ctx, self._indirect, commands.nbytes)
+        self._elements.write(indices.tobytes())
+        self._indirect.write(commands.tobytes())
+        gl.glBindBuffer(gl.ELEMENT_ARRAY_BUFFER, self._elements.glo)
+        gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, self._indirect.glo)
+        gl.glMultiDrawElementsIndirect(gl.TRIANGLES, gl.UNSIGNED_INT, None, len(commands), 0)
+        gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, 0)
 
     def _upload(self, table: np.ndarray) -> None:
         if len(table) > self._capacity:
@@ -233,15 +291,29 @@ class ScenePainter:
                                               dynamic=True)
         self._instances.write(table.tobytes())
 
-    def _vao(self, mesh: Mesh, prog) -> tuple[moderngl.VertexArray, int]:
-        """The vertex array of ``mesh`` for ``prog`` (mesh uploaded on first use), and its
-        vertex count."""
-        hit = self._meshes.get(mesh.key)
-        if hit is None:
+    def _arena_base(self, mesh: Mesh) -> int:
+        """The first vertex of ``mesh`` in the arena (every mesh's corners in one buffer),
+        uploaded on first use."""
+        base = self._bases.get(mesh.key)
+        if base is None:
             data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
-            hit = self._meshes[mesh.key] = (self.ctx.buffer(data.tobytes()), len(data), {})
-        vbo, vertices, vaos = hit
-        vao = vaos.get(prog.glo)
+            need = (self._arena_used + len(data)) * _VERTEX_BYTES
+            if self._arena is None or need > self._arena.size:
+                grown = self.ctx.buffer(reserve=max(need, 2 * (self._arena.size if self._arena
+                                                               else 0), 1 << 16))
+                if self._arena is not None:
+                    self.ctx.copy_buffer(grown, self._arena, self._arena_used * _VERTEX_BYTES)
+                    self._arena.release()
+                self._arena = grown
+                self._release_vaos()
+            self._arena.write(data.tobytes(), offset=self._arena_used * _VERTEX_BYTES)
+            base = self._bases[mesh.key] = self._arena_used
+            self._arena_used += len(data)
+        return base
+
+    def _vao(self, prog) -> moderngl.VertexArray:
+        """The vertex array of ``prog`` over the arena and the instance buffer."""
+        vao = self._vaos.get(prog.glo)
         if vao is None:
             def layout(attrs):  # attributes a stage does not use are optimised away: skip them
                 fmt, names = [], []
@@ -255,29 +327,27 @@ class ScenePainter:
 
             vfmt, vnames = layout((("in_position", 3), ("in_normal", 3)))
             ifmt, inames = layout(_INSTANCE)
-            vao = vaos[prog.glo] = self.ctx.vertex_array(
-                prog, [(vbo, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])
-        return vao, vertices
+            vao = self._vaos[prog.glo] = self.ctx.vertex_array(
+                prog, [(self._arena, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])
+        return vao
 
     @property
     def mesh_count(self) -> int:
-        return len(self._meshes)
+        return len(self._bases)
 
     def _release_vaos(self) -> None:
-        for _, _, vaos in self._meshes.values():
-            for vao in vaos.values():
-                vao.release()
-            vaos.clear()
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
 
     def release(self) -> None:
         self._release_vaos()
-        for vbo, _, _ in self._meshes.values():
-            vbo.release()
-        self._meshes.clear()
-        if self._instances is not None:
-            self._instances.release()
-            self._instances = None
-            self._capacity = 0
+        for buf in (self._arena, self._instances, self._elements, self._indirect):
+            if buf is not None:
+                buf.release()
+        self._arena = self._instances = self._elements = self._indirect = None
+        self._bases.clear()
+        self._arena_used = self._capacity = 0
         for prog in self._lit.values():
             prog.release()
         self._lit.clear()
@@ -286,3 +356,65 @@ class ScenePainter:
             self._flat = None
         self._clip_from_view.clear()
         self._lights_key = None
+
+
+_VERTEX_BYTES = 24  # position and normal, float32
+_CORNERS = np.arange(3)
+
+
+def _fit(ctx, buf, nbytes: int):
+    """``buf``, or a larger dynamic buffer when it cannot hold ``nbytes``."""
+    if buf is None or buf.size < nbytes:
+        if buf is not None:
+            buf.release()
+        buf = ctx.buffer(reserve=max(1 << 12, 1 << (nbytes - 1).bit_length()), dynamic=True)
+    return buf
+
+
+class _Cull:
+    """What :func:`triangles.visible` needs for one draw, and when it is worth asking: the
+    group has enough triangles, and they are small on screen (fewer than
+    :data:`SMALL_PX` pixels of the items' projected bounding boxes per triangle; larger ones
+    nearly all cover a pixel centre, and GL culls back faces cheaply enough)."""
+
+    MIN_TRIANGLES = 48
+    MAX_TRIANGLES = 400_000
+    SMALL_PX = 3.0
+
+    def __init__(self, view: View, clip_from_local, own, faces: str, toward) -> None:
+        self.view, self.clip_from_local, self.own = view, clip_from_local, own
+        self.faces, self.toward = faces, np.asarray(toward, dtype=np.float64)
+        w, h = view.size_px
+        self.window = (0, 0, w, h) if view.scissor is None else view.scissor
+
+    def visible(self, mesh: Mesh, order, rows: slice):
+        """(count, T) keep mask of the group at ``rows`` (of the table, sorted by ``order``),
+        or None to draw it whole."""
+        count = rows.stop - rows.start
+        if not (self.MIN_TRIANGLES <= mesh.triangle_count
+                and count * mesh.triangle_count <= self.MAX_TRIANGLES):
+            return None
+        idx = np.arange(len(self.own))[order][rows] if order is not None else np.arange(
+            rows.start, rows.stop)
+        cfl = self.clip_from_local[idx]
+        if not self._small(mesh, cfl):
+            return None
+        toward = None
+        if self.faces != "all":
+            toward = np.einsum("kij,j->ki", np.linalg.inv(self.own[idx]), self.toward)
+        return triangles.visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
+                                 toward_local=toward)
+
+    def _small(self, mesh: Mesh, cfl) -> bool:
+        lo = mesh.positions.min(axis=0)
+        hi = mesh.positions.max(axis=0)
+        box = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])])
+        clip = np.einsum("kij,uj->kui", cfl, box)
+        w = clip[..., 3]
+        if (w <= 0.0).any():
+            return False
+        ndc = clip[..., :2] / w[..., None]
+        span = (ndc.max(axis=1) - ndc.min(axis=1)).clip(0.0, 2.0)
+        px = span[:, 0] * span[:, 1] * (self.view.size_px[0] * self.view.size_px[1] / 4.0)
+        return float(px.sum()) < self.SMALL_PX * len(cfl) * mesh.triangle_count

@@ -42,4 +42,4 @@ class OpaquePass(Pass):
             group = [it for it, c in zip(items, closed) if c == culled]
             if group:
                 rc.apply(replace(self.state, cull="back") if culled else self.state, view)
-                rc.painter.draw_batch(group, view)
+                rc.painter.draw_batch(group, view, faces="front" if culled else "all")

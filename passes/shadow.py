@@ -234,7 +234,9 @@ class ShadowPass(Pass):
                 rc.apply(replace(state, cull="back" if culled else None), view)
                 rc.painter.draw_batch([casters[i] for i in pick], view, flat=flat,
                                       world_from_local=world[pick],
-                                      clip_planes_local=local_planes[pick])
+                                      clip_planes_local=local_planes[pick],
+                                      faces="front" if culled else "all",
+                                      toward=light.position)
 
     @staticmethod
     def _cover(rc: RenderContext, receiver: DrawItem, view: View, state: GLState) -> None:

@@ -334,12 +334,13 @@ class TransparentPass(Pass):
                                    | gl.STENCIL_BUFFER_BIT)
             _bind(t.canvas_fbo, rc.target.size_px)
         rc.painter.set_lights(frame, view)
-        states = (self.back_faces, self.front_faces) if two_pass else (self.both_faces,)
+        states = (((self.back_faces, "back"), (self.front_faces, "front")) if two_pass
+                  else ((self.both_faces, "all"),))
         for run in runs(overlaps):
             group = [items[i] for i in run]
-            for state in states:
+            for state, faces in states:
                 rc.apply(replace(state, scissor=rect), view)
-                rc.painter.draw_batch(group, view)
+                rc.painter.draw_batch(group, view, faces=faces)
         if canvas:
             self._composite_into_target(rc, view, t.canvas, self.copy, rect)
 
@@ -354,6 +355,7 @@ class TransparentPass(Pass):
         _clear(gl.COLOR_BUFFER_BIT)
         _use_texture(_UNITS["opaque"], t.opaque_depth)
         painter = self._peel_painter
+        painter.exact_coverage = rc.painter.exact_coverage
         painter.set_lights(frame, view)
         prog = painter.program
         layers = 0

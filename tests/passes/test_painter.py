@@ -1,0 +1,81 @@
+"""The scene painter's CPU culling (passes/triangles.py) leaves out only triangles that produce
+no fragment: images with it are bit-identical to images without it, in every pass and view."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planefx.editor.build import build_frame
+from planefx.editor.project import load_project
+from planefx.passes import lit, topology, triangles
+from stress import scenes
+
+ROOT = Path(__file__).resolve().parents[2]
+PROJECTS = sorted((ROOT / "projects").glob("*.json"))
+
+
+def _both(make_renderer, frame, monkeypatch, **kw):
+    """(image with every draw culled on the CPU, image without CPU culling, culled count)."""
+    monkeypatch.setattr(lit._Cull, "SMALL_PX", 1e30)  # cull every group, however large
+    monkeypatch.setattr(lit._Cull, "MIN_TRIANGLES", 1)  # or small
+    r = make_renderer(**kw)
+    calls = []
+    visible = triangles.visible
+
+    def counted(*a, **k):
+        keep = visible(*a, **k)
+        calls.append(keep.size - int(keep.sum()))
+        return keep
+
+    monkeypatch.setattr(triangles, "visible", counted)
+    culled, _ = r.render(frame)
+    culled = culled.copy()
+    r.chain.painter.cpu_culling = False
+    whole, _ = r.render(frame)
+    return culled, whole, sum(calls)
+
+
+@pytest.mark.parametrize("path", PROJECTS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("size", [(160, 90), (24, 14)], ids=["160x90", "24x14"])
+def test_culling_changes_no_pixel_in_the_projects(make_renderer, monkeypatch, path, size):
+    frame = build_frame(load_project(path), size=size)
+    if frame.passes.plugins:
+        pytest.skip("plugin passes are tested in tests/plugins")
+    culled, whole, dropped = _both(make_renderer, frame, monkeypatch)
+    assert dropped > 0
+    assert np.array_equal(culled, whole)
+
+
+@pytest.mark.parametrize("doc", [
+    scenes.showcase_like(size=(96, 54)),
+    scenes.showcase_like(size=(96, 54), offset=(1e6, 0.0, -1e6)),
+    scenes.grazing_mirror(0.05, size=(96, 72)),
+    scenes.light_near_plane(0.01, size=(96, 54)),
+    scenes.flattened((3.0, 1e-3, 1.0), size=(96, 54)),
+], ids=["showcase", "far_away", "grazing_mirror", "low_light", "flattened"])
+def test_culling_changes_no_pixel_in_the_stress_scenes(make_renderer, monkeypatch, doc):
+    culled, whole, dropped = _both(make_renderer, scenes.frame_of(doc), monkeypatch)
+    assert dropped > 0
+    assert np.array_equal(culled, whole)
+
+
+def test_no_culling_with_msaa(make_renderer, monkeypatch):
+    calls = []
+    monkeypatch.setattr(triangles, "visible", lambda *a, **k: calls.append(1))
+    make_renderer(samples=4).render(scenes.frame_of(scenes.showcase_like(size=(64, 36))))
+    assert calls == []
+
+
+def test_closed_meshes():
+    frame = scenes.frame_of(scenes.showcase_like())
+    closed = {it.name: topology.closed(it.mesh) for it in frame.items}
+    assert closed == {"floor": False, "crate": True, "ball": True, "glass": True,
+                      "mirror": False}
+    cube = frame.items[1].mesh
+    flipped = type(cube)("test:inside-out", cube.positions.reshape(-1, 3, 3)[:, ::-1]
+                         .reshape(-1, 3), cube.normals)
+    assert not topology.closed(flipped)  # inward winding: culling by facing would be wrong
+    open_box = type(cube)("test:open", cube.positions[6:], cube.normals[6:])
+    assert not topology.closed(open_box)
