@@ -6,6 +6,7 @@ A pass leaves its own bits at 0 when it ends.
 """
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import TYPE_CHECKING, Callable, ClassVar
@@ -24,6 +25,8 @@ if TYPE_CHECKING:
 STENCIL_SHADOW_BITS = 0x0F
 STENCIL_PLUGIN_BITS = 0x70
 STENCIL_MIRROR_BIT = 0x80
+
+_MAIN_VIEWS: "weakref.WeakKeyDictionary[Frame, tuple]" = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
@@ -49,15 +52,30 @@ class View:
 
     @classmethod
     def of_frame(cls, frame: Frame) -> "View":
-        cam = frame.camera
-        return cls(cam.view_from_world, cam.clip_from_view, np.asarray(cam.eye, dtype=float),
-                   tuple(cam.size_px))
+        """The camera's view of ``frame`` (made once per frame and camera)."""
+        hit = _MAIN_VIEWS.get(frame)
+        if hit is None or hit[0] is not frame.camera:
+            cam = frame.camera
+            hit = _MAIN_VIEWS[frame] = (cam, cls(cam.view_from_world, cam.clip_from_view,
+                                                 np.asarray(cam.eye, dtype=float),
+                                                 tuple(cam.size_px)))
+        return hit[1]
 
     def draws(self, item: DrawItem) -> bool:
         return item.name not in self.exclude
 
     def confine(self, state: GLState) -> GLState:
         """``state`` as this view requires it: front face, stencil region, clip plane, scissor."""
+        hit = self._confined.get(state)
+        if hit is None:
+            hit = self._confined[state] = self._confine(state)
+        return hit
+
+    @cached_property
+    def _confined(self) -> dict:
+        return {}
+
+    def _confine(self, state: GLState) -> GLState:
         s = state
         if self.mirrored:
             s = replace(s, front_face="cw" if s.front_face == "ccw" else "ccw")

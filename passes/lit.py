@@ -198,7 +198,7 @@ class ScenePainter:
         cull = None
         if self.exact_coverage and self.cpu_culling:
             cull = _Cull(view, view.clip_from_view @ view_from_local, own, faces,
-                         np.r_[view.eye, 1.0] if toward is None else toward)
+                         (*view.eye, 1.0) if toward is None else toward)
         self._draw_instances(prog, view, [it.mesh for it in items], table, cull)
 
     def fill(self, rgba, *, depth: float = 1.0) -> None:
@@ -384,6 +384,7 @@ class _Cull:
     def __init__(self, view: View, clip_from_local, own, faces: str, toward) -> None:
         self.view, self.clip_from_local, self.own = view, clip_from_local, own
         self.faces, self.toward = faces, np.asarray(toward, dtype=np.float64)
+        self._local_from_world = None  # inverse model matrices, when facing is asked
         w, h = view.size_px
         self.window = (0, 0, w, h) if view.scissor is None else view.scissor
 
@@ -401,20 +402,12 @@ class _Cull:
             return None
         toward = None
         if self.faces != "all":
-            toward = np.einsum("kij,j->ki", np.linalg.inv(self.own[idx]), self.toward)
+            if self._local_from_world is None:
+                self._local_from_world = np.linalg.inv(self.own)
+            toward = self._local_from_world[idx] @ self.toward
         return triangles.visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
                                  toward_local=toward)
 
     def _small(self, mesh: Mesh, cfl) -> bool:
-        lo = mesh.positions.min(axis=0)
-        hi = mesh.positions.max(axis=0)
-        box = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                        for z in (lo[2], hi[2])])
-        clip = np.einsum("kij,uj->kui", cfl, box)
-        w = clip[..., 3]
-        if (w <= 0.0).any():
-            return False
-        ndc = clip[..., :2] / w[..., None]
-        span = (ndc.max(axis=1) - ndc.min(axis=1)).clip(0.0, 2.0)
-        px = span[:, 0] * span[:, 1] * (self.view.size_px[0] * self.view.size_px[1] / 4.0)
-        return float(px.sum()) < self.SMALL_PX * len(cfl) * mesh.triangle_count
+        area = triangles.projected_area_px(mesh, cfl, self.view.size_px)
+        return area is not None and area < self.SMALL_PX * len(cfl) * mesh.triangle_count

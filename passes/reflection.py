@@ -92,11 +92,17 @@ class ReflectionPass(Pass):
     def skip_reason(self, frame: Frame) -> str | None:
         if not any(it.mirror for it in frame.items):
             return REASON_NO_MIRRORS
-        work, notes = self.plan(frame, View.of_frame(frame))
+        view = View.of_frame(frame)
+        work, notes = self.plan(frame, view)
+        self._planned = (frame, view, (work, notes))  # draw() comes next, for the same frame
         return None if work else "; ".join(notes)
 
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
-        work, notes = self.plan(frame, view)
+        planned, self._planned = getattr(self, "_planned", None), None
+        if planned is not None and planned[0] is frame and planned[1] is view:
+            work, notes = planned[2]
+        else:
+            work, notes = self.plan(frame, view)
         for n in notes:
             rc.note(n)
         clip = frame.passes.reflection.stencil_clip
@@ -146,7 +152,7 @@ class ReflectionPass(Pass):
         the mirror's screen rectangle) confined to it and to the mirror's stencil mark;
         without, not confined at all (stencil clipping off)."""
         r = math3d.reflection_matrix(plane.point, plane.normal)
-        eye = (r @ np.r_[np.asarray(view.eye, dtype=np.float64), 1.0])[:3]
+        eye = r[:3, :3] @ np.asarray(view.eye, dtype=np.float64) + r[:3, 3]
         return replace(view, view_from_world=view.view_from_world @ r, eye=eye,
                        mirrored=not view.mirrored, clip_plane=plane,
                        stencil_require=(BIT, BIT) if rect is not None else (0, 0),

@@ -92,7 +92,7 @@ def shadow_about(light: Light, n: np.ndarray, d: float, origin: np.ndarray) -> n
     shadow matrix is T(origin) · S_o · T(−origin).
     """
     pos = np.asarray(light.position, dtype=np.float64)
-    shifted = np.r_[pos[:3] - pos[3] * origin, pos[3]]
+    shifted = np.append(pos[:3] - pos[3] * origin, pos[3])
     return math3d.shadow_matrix(shifted, n, d + float(n @ origin))
 
 
@@ -109,7 +109,7 @@ def shadow_extents(items: list[DrawItem], planes: list[np.ndarray], S_o: np.ndar
     c = box_corners(items)
     behind = (c @ planes[0] <= 0.0).all(axis=1)
     beyond = (c @ planes[1] <= 0.0).all(axis=1) if len(planes) > 1 else np.zeros(len(c), bool)
-    proj = (c - np.r_[origin, 0.0]) @ S_o.T
+    proj = (c - np.append(origin, 0.0)) @ S_o.T
     w = proj[..., 3]
     finite = (w > 1e-12 * np.abs(proj[..., :3]).max(axis=(1, 2))[:, None]).all(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):

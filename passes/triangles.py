@@ -31,19 +31,26 @@ _MESHES: dict[str, tuple] = {}
 
 
 def mesh_data(mesh: Mesh):
-    """``(corners, tri, normals, offsets, radius)`` of ``mesh`` (cached by key): its distinct
-    corner positions (U, 3), each triangle's corner ids (T, 3), face normals by winding
-    (T, 3, unnormalised), n·p0 per triangle (T,) and the largest |p| (for tolerances)."""
+    """``(corners, tri, normals, offsets, tol, box)`` of ``mesh`` (cached by key): its distinct
+    corner positions (U, 3), each triangle's corner ids (3, T), face normals by winding
+    (3, T, unnormalised), n·p0 per triangle (T,), the facing tolerance per triangle and unit
+    of distance ((T,): :data:`EDGE_ON` |n|; and |n|·max|p|, for a light's w) and the 8 corners
+    of its bounding box, homogeneous (8, 4)."""
     hit = _MESHES.get(mesh.key)
     if hit is None:
         p = np.asarray(mesh.positions, dtype=np.float64)
         corners, ids = np.unique(p, axis=0, return_inverse=True)
-        tri = ids.reshape(-1, 3)
+        tri = np.ascontiguousarray(ids.reshape(-1, 3).T)
         q = p.reshape(-1, 3, 3)
         normals = np.cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])
         offsets = np.einsum("ij,ij->i", normals, q[:, 0])
-        radius = float(np.abs(p).max()) if len(p) else 0.0
-        hit = _MESHES[mesh.key] = (corners, tri, normals, offsets, radius)
+        length = EDGE_ON * np.linalg.norm(normals, axis=1)
+        tol = (length, length * (float(np.abs(p).max()) if len(p) else 0.0))
+        lo, hi = p.min(axis=0), p.max(axis=0)
+        box = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])])
+        hit = _MESHES[mesh.key] = (corners, tri, np.ascontiguousarray(normals.T), offsets, tol,
+                                   box)
     return hit
 
 
@@ -55,31 +62,45 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
     written (viewport within the scissor); ``size_px`` the viewport (w, h). ``faces`` "front" /
     "back" keeps only the triangles facing ``toward_local`` (K, 4): a homogeneous point in
     each item's local coordinates (the eye, or a light; w = 0 a direction) / facing away."""
-    corners, tri, normals, offsets, radius = mesh_data(mesh)
-    clip = np.einsum("kij,uj->kui", clip_from_local[:, :, :3], corners)
-    clip += clip_from_local[:, None, :, 3]
-    w = clip[..., 3]
+    corners, tri, normals, offsets, (tol_xyz, tol_w), _ = mesh_data(mesh)
+    clip = clip_from_local[:, :, :3] @ corners.T + clip_from_local[:, :, 3:]  # (K, 4, U)
+    w = clip[:, 3]
     behind = w <= 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv_w = np.where(behind, 0.0, 0.5 / w)
+    half = 0.5 / np.where(behind, 1.0, w)
     vw, vh = size_px
-    sx = (clip[..., 0] * inv_w + 0.5) * vw  # window x of each corner, pixels
-    sy = (clip[..., 1] * inv_w + 0.5) * vh
     x0, y0, ww, wh = window
-    keep = _holds_a_centre(sx[:, tri], x0, ww) & _holds_a_centre(sy[:, tri], y0, wh)
-    keep |= behind[:, tri].any(axis=2)
+    keep = _holds_a_centre((clip[:, 0] * half + 0.5) * vw, tri, x0, ww)
+    keep &= _holds_a_centre((clip[:, 1] * half + 0.5) * vh, tri, y0, wh)
+    if behind.any():
+        keep |= behind[:, tri[0]] | behind[:, tri[1]] | behind[:, tri[2]]
     if faces != "all":
         t = np.asarray(toward_local, dtype=np.float64)
-        f = t[:, :3] @ normals.T - t[:, 3:4] * offsets[None]
-        tol = EDGE_ON * np.linalg.norm(normals, axis=1)[None] * (
-            np.linalg.norm(t[:, :3], axis=1) + np.abs(t[:, 3]) * radius)[:, None]
+        f = t[:, :3] @ normals - t[:, 3:4] * offsets
+        scale = np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1, keepdims=True))
+        tol = scale * tol_xyz + np.abs(t[:, 3:4]) * tol_w
         keep &= (f > -tol) if faces == "front" else (f < tol)
     return keep
 
 
-def _holds_a_centre(t: np.ndarray, lo_px: int, n_px: int) -> np.ndarray:
-    """(K, T): the span of each triangle's window coordinates ``t`` (K, T, 3) holds a pixel
-    centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin)."""
-    first = np.maximum(np.ceil(t.min(axis=2) - 0.5 - MARGIN_PX), lo_px)
-    last = np.minimum(np.floor(t.max(axis=2) - 0.5 + MARGIN_PX), lo_px + n_px - 1)
-    return first <= last
+def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px: int, n_px: int) -> np.ndarray:
+    """(K, T): the span of each triangle's window coordinates (``s`` (K, U) per corner) holds
+    a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin)."""
+    a, b, c = s[:, tri[0]], s[:, tri[1]], s[:, tri[2]]
+    first = np.ceil(np.minimum(np.minimum(a, b), c) - (0.5 + MARGIN_PX))
+    last = np.floor(np.maximum(np.maximum(a, b), c) - (0.5 - MARGIN_PX))
+    return (np.maximum(first, lo_px) <= np.minimum(last, lo_px + n_px - 1))
+
+
+def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float | None:
+    """Pixels covered by the screen rectangles of the items' bounding boxes (summed), or None
+    when a box reaches behind the eye."""
+    box = mesh_data(mesh)[5]
+    clip = clip_from_local @ box.T  # (K, 4, 8)
+    w = clip[:, 3]
+    if (w <= 0.0).any():
+        return None
+    x, y = clip[:, 0] / w, clip[:, 1] / w
+    span_x = np.minimum(x.max(axis=1), 1.0) - np.maximum(x.min(axis=1), -1.0)
+    span_y = np.minimum(y.max(axis=1), 1.0) - np.maximum(y.min(axis=1), -1.0)
+    area = np.maximum(span_x, 0.0) * np.maximum(span_y, 0.0)
+    return float(area.sum()) * size_px[0] * size_px[1] / 4.0

@@ -450,3 +450,54 @@ def test_mirror_partly_off_screen_or_around_the_eye(make_renderer, where):
     ref = reference.render(frame)
     c = compare(img, ref, region=region_of(ref, frame, "mirror"))
     assert c.compared > 300 and c.mismatch_fraction == 0.0, c
+
+
+@pytest.mark.parametrize("first", [False, True], ids=["front_mirror_last", "front_mirror_first"])
+def test_a_mirror_in_front_of_another(make_renderer, first):
+    """The reflected scene is drawn first into an empty frame; a mirror that covers part of an
+    already resolved one must start from the background there (colour and depth), one behind
+    a resolved one is marked only where it shows, and each shows only its own reflection."""
+    data = copy.deepcopy(TWO)
+    data["objects"].insert(0 if first else len(data["objects"]),
+        {"name": "front", "mesh": {"primitive": "plane", "size": [1.2, 0.9]},
+         "transform": {"translation": [0.2, 1.1, -0.6], "rotation_deg": [90.0, 0.0, 0.0]},
+         "material": {"color": [0.6, 0.9, 0.6], "alpha": 0.35}, "mirror": True})
+    frame = frame_of(data)
+    probe = ViewProbe()
+    r = make_renderer(passes=[*builtin_passes(), probe])
+    img, stats = r.render(frame)
+    ref = reference.render(frame)
+    for name in ("back", "side", "front"):
+        c = compare(img, ref, region=region_of(ref, frame, name))
+        assert c.compared > 150 and c.mismatch_fraction == 0.0, (name, c)
+    assert compare(img, ref).mismatch_fraction == 0.0
+    # three reflections were drawn, and the front mirror covers part of the back one
+    assert sum(v.mirrored for v in probe.views) == 3
+    front = region_of(ref, frame, "front")
+    bare = without(data, "front")
+    behind = reference.render(frame_of(bare)).item == [o["name"] for o in bare["objects"]].index(
+        "back")
+    assert (front & behind).sum() > 100
+
+
+def test_a_reflected_mirror_is_shaded_once(make_renderer):
+    """The reflection pass draws a mirror it reflects with its own shading over the reflected
+    scene; the opaque pass then leaves it out of the main view (a floor mirror is lit once),
+    while it still draws mirrors that are not reflected (their own colour)."""
+    from collections import Counter
+    frame = frame_of(TWO)
+    r = make_renderer()
+    lit = Counter()
+    draw_batch = r.chain.painter.draw_batch
+
+    def counted(items, view, **kw):
+        if kw.get("flat") is None and not view.mirrored:
+            lit.update(it.name for it in items)
+        return draw_batch(items, view, **kw)
+
+    r.chain.painter.draw_batch = counted
+    img, _ = r.render(frame)
+    assert lit["back"] == 1 and lit["side"] == 1  # the resolves, nothing from the opaque pass
+    lit.clear()
+    r.render(frame_of(edit(TWO, "side", alpha=1.0)))
+    assert lit["back"] == 1 and lit["side"] == 1  # "side" not reflected: the opaque pass
