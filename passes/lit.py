@@ -167,12 +167,15 @@ class ScenePainter:
         culling, the faces turned away from / towards ``toward``, a homogeneous world point
         (4,), by default the view's eye): the painter may then leave those triangles out
         before GL sees them (:mod:`triangles`), and those that cover no pixel centre, when
-        that saves time (small triangles, no MSAA: :attr:`exact_coverage`).
+        that saves time (small triangles, no MSAA: :attr:`exact_coverage`). ``faces``
+        "back_then_front" (only where :meth:`splits_faces`, with no culling in the state) draws
+        each item's faces turned away from ``toward`` first, then the others: the two draws of
+        the transparent pass in one.
         """
         if not items:
             return
-        if faces not in ("all", "front", "back"):
-            raise ValueError(f"faces must be 'all', 'front' or 'back', not {faces!r}")
+        if faces not in _FACES:
+            raise ValueError(f"faces must be one of {_FACES}, not {faces!r}")
         prog = self._flat_program() if flat is not None else self.program
         own = np.stack([it.world_from_local for it in items])
         m = own if world_from_local is None else np.asarray(world_from_local, dtype=np.float64)
@@ -196,10 +199,17 @@ class ScenePainter:
         for k in range(3):
             table[:, 29 + 4 * k:33 + 4 * k] = planes[k] if k < len(planes) else NO_CLIP
         cull = None
-        if self.exact_coverage and self.cpu_culling:
+        if faces == "back_then_front" or (self.exact_coverage and self.cpu_culling):
             cull = _Cull(view, view.clip_from_view @ view_from_local, own, faces,
-                         (*view.eye, 1.0) if toward is None else toward)
+                         (*view.eye, 1.0) if toward is None else toward,
+                         coverage=self.exact_coverage and self.cpu_culling)
         self._draw_instances(prog, view, [it.mesh for it in items], table, cull)
+
+    @staticmethod
+    def splits_faces(items: list[DrawItem]) -> bool:
+        """Can :meth:`draw_batch` draw ``items`` with ``faces="back_then_front"``? (It sorts
+        their triangles on the CPU: not for more than :attr:`_Cull.MAX_TRIANGLES`.)"""
+        return sum(it.mesh.triangle_count for it in items) <= _Cull.MAX_TRIANGLES
 
     def fill(self, rgba, *, depth: float = 1.0) -> None:
         """Cover the whole viewport (within the current state's stencil and scissor) with a flat
@@ -252,16 +262,17 @@ class ScenePainter:
                 gl.glDrawArraysInstancedBaseInstance(gl.TRIANGLES, base, 3 * mesh.triangle_count,
                                                      count, start)
                 continue
-            k, t = np.nonzero(keep)
-            per_item = np.bincount(k, minlength=count)  # triangles
-            first = sum(len(i) for i in indices) + 3 * (np.cumsum(per_item) - per_item)
-            live = per_item > 0
-            cmd = np.zeros((int(live.sum()), 5), dtype=np.uint32)
-            cmd[:, 0] = 3 * per_item[live]
+            sides = keep.shape[1] if keep.ndim == 3 else 1  # back then front, per item
+            k, t = np.nonzero(keep.reshape(count * sides, -1))  # k = item * sides + side
+            per_draw = np.bincount(k, minlength=count * sides)  # triangles
+            first = sum(len(i) for i in indices) + 3 * (np.cumsum(per_draw) - per_draw)
+            live = np.flatnonzero(per_draw)
+            cmd = np.zeros((len(live), 5), dtype=np.uint32)
+            cmd[:, 0] = 3 * per_draw[live]
             cmd[:, 1] = 1
             cmd[:, 2] = first[live]
             cmd[:, 3] = base
-            cmd[:, 4] = start + np.flatnonzero(live)
+            cmd[:, 4] = start + live // sides
             commands.append(cmd)
             indices.append((3 * t[:, None] + _CORNERS).astype(np.uint32).ravel())
         if commands:
@@ -358,6 +369,7 @@ class ScenePainter:
         self._lights_key = None
 
 
+_FACES = ("all", "front", "back", "back_then_front")
 _VERTEX_BYTES = 24  # position and normal, float32
 _CORNERS = np.arange(3)
 
@@ -381,24 +393,29 @@ class _Cull:
     MAX_TRIANGLES = 400_000
     SMALL_PX = 3.0
 
-    def __init__(self, view: View, clip_from_local, own, faces: str, toward) -> None:
+    def __init__(self, view: View, clip_from_local, own, faces: str, toward, *,
+                 coverage: bool) -> None:
         self.view, self.clip_from_local, self.own = view, clip_from_local, own
         self.faces, self.toward = faces, np.asarray(toward, dtype=np.float64)
+        self.coverage = coverage
         self._local_from_world = None  # inverse model matrices, when facing is asked
         w, h = view.size_px
         self.window = (0, 0, w, h) if view.scissor is None else view.scissor
 
     def visible(self, mesh: Mesh, order, rows: slice):
         """(count, T) keep mask of the group at ``rows`` (of the table, sorted by ``order``),
-        or None to draw it whole."""
+        (count, 2, T) back and front for "back_then_front", or None to draw it whole."""
         count = rows.stop - rows.start
-        if not (self.MIN_TRIANGLES <= mesh.triangle_count
-                and count * mesh.triangle_count <= self.MAX_TRIANGLES):
+        split = self.faces == "back_then_front"
+        if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count
+                              and count * mesh.triangle_count <= self.MAX_TRIANGLES):
             return None
         idx = np.arange(len(self.own))[order][rows] if order is not None else np.arange(
             rows.start, rows.stop)
         cfl = self.clip_from_local[idx]
-        if not self._small(mesh, cfl):
+        coverage = self.coverage and (mesh.triangle_count >= self.MIN_TRIANGLES
+                                      and self._small(mesh, cfl))
+        if not (split or coverage):
             return None
         toward = None
         if self.faces != "all":
@@ -406,7 +423,7 @@ class _Cull:
                 self._local_from_world = np.linalg.inv(self.own)
             toward = self._local_from_world[idx] @ self.toward
         return triangles.visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
-                                 toward_local=toward)
+                                 toward_local=toward, coverage=coverage)
 
     def _small(self, mesh: Mesh, cfl) -> bool:
         area = triangles.projected_area_px(mesh, cfl, self.view.size_px)

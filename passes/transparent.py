@@ -187,7 +187,8 @@ class TransparentPass(Pass):
     name = "transparent"
     after = ("opaque",)
     in_reflections = True
-    #: sorted: back faces (cull front), then front faces (cull back)
+    #: sorted: back faces (cull front), then front faces (cull back); or, where the painter
+    #: sorts an item's triangles into back then front itself, ``both_faces`` once
     back_faces = GLState(depth_write=False, blend=BLEND_ALPHA, cull="front")
     front_faces = GLState(depth_write=False, blend=BLEND_ALPHA, cull="back")
     #: unsorted: both faces in one draw
@@ -334,10 +335,14 @@ class TransparentPass(Pass):
                                    | gl.STENCIL_BUFFER_BIT)
             _bind(t.canvas_fbo, rc.target.size_px)
         rc.painter.set_lights(frame, view)
-        states = (((self.back_faces, "back"), (self.front_faces, "front")) if two_pass
-                  else ((self.both_faces, "all"),))
         for run in runs(overlaps):
             group = [items[i] for i in run]
+            if not two_pass:
+                states = ((self.both_faces, "all"),)
+            elif rc.painter.splits_faces(group):  # both sides in one draw, sorted on the CPU
+                states = ((self.both_faces, "back_then_front"),)
+            else:
+                states = ((self.back_faces, "back"), (self.front_faces, "front"))
             for state, faces in states:
                 rc.apply(replace(state, scissor=rect), view)
                 rc.painter.draw_batch(group, view, faces=faces)

@@ -55,31 +55,39 @@ def mesh_data(mesh: Mesh):
 
 
 def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: str = "all",
-            toward_local: np.ndarray | None = None) -> np.ndarray:
+            toward_local: np.ndarray | None = None, coverage: bool = True) -> np.ndarray:
     """(K, T) bool: triangle t of item k may produce a fragment.
 
     ``clip_from_local`` (K, 4, 4) per item; ``window`` (x, y, w, h) the pixels that can be
     written (viewport within the scissor); ``size_px`` the viewport (w, h). ``faces`` "front" /
     "back" keeps only the triangles facing ``toward_local`` (K, 4): a homogeneous point in
-    each item's local coordinates (the eye, or a light; w = 0 a direction) / facing away."""
+    each item's local coordinates (the eye, or a light; w = 0 a direction) / facing away.
+    "back_then_front" returns (K, 2, T): each triangle on exactly one side (nothing is culled
+    by GL then: edge-on ones go by sign). ``coverage`` False: only the facing."""
     corners, tri, normals, offsets, (tol_xyz, tol_w), _ = mesh_data(mesh)
-    clip = clip_from_local[:, :, :3] @ corners.T + clip_from_local[:, :, 3:]  # (K, 4, U)
-    w = clip[:, 3]
-    behind = w <= 0.0
-    half = 0.5 / np.where(behind, 1.0, w)
-    vw, vh = size_px
-    x0, y0, ww, wh = window
-    keep = _holds_a_centre((clip[:, 0] * half + 0.5) * vw, tri, x0, ww)
-    keep &= _holds_a_centre((clip[:, 1] * half + 0.5) * vh, tri, y0, wh)
-    if behind.any():
-        keep |= behind[:, tri[0]] | behind[:, tri[1]] | behind[:, tri[2]]
-    if faces != "all":
-        t = np.asarray(toward_local, dtype=np.float64)
-        f = t[:, :3] @ normals - t[:, 3:4] * offsets
-        scale = np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1, keepdims=True))
-        tol = scale * tol_xyz + np.abs(t[:, 3:4]) * tol_w
-        keep &= (f > -tol) if faces == "front" else (f < tol)
-    return keep
+    keep = True
+    if coverage:
+        clip = clip_from_local[:, :, :3] @ corners.T + clip_from_local[:, :, 3:]  # (K, 4, U)
+        w = clip[:, 3]
+        behind = w <= 0.0
+        half = 0.5 / np.where(behind, 1.0, w)
+        vw, vh = size_px
+        x0, y0, ww, wh = window
+        keep = _holds_a_centre((clip[:, 0] * half + 0.5) * vw, tri, x0, ww)
+        keep &= _holds_a_centre((clip[:, 1] * half + 0.5) * vh, tri, y0, wh)
+        if behind.any():
+            keep |= behind[:, tri[0]] | behind[:, tri[1]] | behind[:, tri[2]]
+    if faces == "all":
+        return keep
+    t = np.asarray(toward_local, dtype=np.float64)
+    f = t[:, :3] @ normals - t[:, 3:4] * offsets
+    if faces == "back_then_front":
+        front = f > 0.0
+        sides = np.stack([~front, front], axis=1)
+        return sides & keep[:, None] if coverage else sides
+    scale = np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1, keepdims=True))
+    tol = scale * tol_xyz + np.abs(t[:, 3:4]) * tol_w
+    return keep & ((f > -tol) if faces == "front" else (f < tol))
 
 
 def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px: int, n_px: int) -> np.ndarray:

@@ -61,11 +61,19 @@ def test_culling_changes_no_pixel_in_the_stress_scenes(make_renderer, monkeypatc
     assert np.array_equal(culled, whole)
 
 
-def test_no_culling_with_msaa(make_renderer, monkeypatch):
+def test_no_coverage_culling_with_msaa(make_renderer, monkeypatch):
+    """MSAA samples lie off the pixel centre: only the transparent pass's facing split (back
+    faces then front faces in one draw) runs on the CPU then."""
     calls = []
-    monkeypatch.setattr(triangles, "visible", lambda *a, **k: calls.append(1))
+    visible = triangles.visible
+
+    def recorded(*a, **k):
+        calls.append((k.get("faces"), k.get("coverage")))
+        return visible(*a, **k)
+
+    monkeypatch.setattr(triangles, "visible", recorded)
     make_renderer(samples=4).render(scenes.frame_of(scenes.showcase_like(size=(64, 36))))
-    assert calls == []
+    assert calls and set(calls) == {("back_then_front", False)}
 
 
 def test_closed_meshes():

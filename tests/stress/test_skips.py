@@ -89,8 +89,8 @@ def test_fully_transparent_object_is_not_drawn(make_renderer):
     counts = counting(r)
     passes = render_checked(r, frame)
     assert "ghost" in (passes["transparent"].reason or "")
-    assert counts["glass"] == 2 + 1  # back faces, front faces, its shadow
-    assert counts["ghost"] == 1      # its shadow only
+    assert counts["glass"] >= 2  # its faces (one or two draws), its shadow
+    assert counts["ghost"] == 1  # its shadow only
 
 
 def test_only_invisible_transparent_objects_skip_the_pass(make_renderer):
