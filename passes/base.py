@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Callable, ClassVar
 
 import numpy as np
 
+from . import math3d
 from .frame import DrawItem, Frame, Plane
 from .glstate import BASELINE, GLState, Stencil
 
@@ -87,6 +88,11 @@ class View:
         if self.scissor is not None:
             s = replace(s, scissor=intersect_rects(s.scissor, self.scissor))
         return s
+
+    @cached_property
+    def clip_from_view_bytes(self) -> bytes:
+        """``clip_from_view`` as the float32 column-major bytes a shader reads."""
+        return math3d.gl_bytes(self.clip_from_view)
 
     @cached_property
     def near_radius(self) -> float:

@@ -91,7 +91,8 @@ class ScenePainter:
         #: False: GL sees every triangle of every draw (to measure or check the culling)
         self.cpu_culling = True
         self._clip_from_view: dict[int, bytes] = {}  # program glo -> last upload
-        self._lights_key = None
+        self._lights_key = None  # the light uniforms last uploaded
+        self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
 
     # ------------------------------------------------------------------ programs
     def _lit_program(self, count: int) -> moderngl.Program:
@@ -116,11 +117,17 @@ class ScenePainter:
             raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
         count = len(frame.lights)
         self.program = prog = self._lit_program(count)
+        same = (prog, view, frame, *frame.lights, frame.ambient)
+        if self._lights_for is not None and len(same) == len(self._lights_for) and all(
+                a is b for a, b in zip(same, self._lights_for)):
+            return  # uploaded for this very view and frame
+        self._lights_for = same
         pos = np.zeros((MAX_LIGHTS, 4))
         rgb = np.zeros((MAX_LIGHTS, 3))
-        for i, light in enumerate(frame.lights):
-            pos[i] = view.view_from_world @ light.position
-            rgb[i] = np.asarray(light.color) * light.intensity
+        if count:
+            pos[:count] = np.array([light.position for light in frame.lights]) @ \
+                view.view_from_world.T
+            rgb[:count] = [np.asarray(light.color) * light.intensity for light in frame.lights]
         pos_b, rgb_b = pos.astype(np.float32).tobytes(), rgb.astype(np.float32).tobytes()
         key = (prog.glo, pos_b, rgb_b, float(frame.ambient))
         if key == self._lights_key:
@@ -177,29 +184,39 @@ class ScenePainter:
         if faces not in _FACES:
             raise ValueError(f"faces must be one of {_FACES}, not {faces!r}")
         prog = self._flat_program() if flat is not None else self.program
-        own = np.stack([it.world_from_local for it in items])
+        n = len(items)
+        own = items[0].world_from_local[None] if n == 1 else np.stack(
+            [it.world_from_local for it in items])
         m = own if world_from_local is None else np.asarray(world_from_local, dtype=np.float64)
-        table = np.empty((len(items), INSTANCE_FLOATS), dtype=np.float32)
+        table = np.empty((n, INSTANCE_FLOATS), dtype=np.float32)
         view_from_local = view.view_from_world @ m
-        table[:, 0:16] = view_from_local.transpose(0, 2, 1).reshape(-1, 16)
+        table[:, 0:16] = view_from_local.transpose(0, 2, 1).reshape(n, 16)
         if flat is None:
-            table[:, 16:25] = np.linalg.inv(view_from_local[:, :3, :3]).reshape(-1, 9)
-            table[:, 25:28] = [it.color for it in items]
-            table[:, 28] = ([it.alpha for it in items] if alpha is None else alpha)
+            table[:, 16:25] = np.linalg.inv(view_from_local[:, :3, :3]).reshape(n, 9)
+            if n == 1:
+                table[0, 25:28] = items[0].color
+                table[0, 28] = items[0].alpha if alpha is None else alpha
+            else:
+                table[:, 25:28] = [it.color for it in items]
+                table[:, 28] = [it.alpha for it in items] if alpha is None else alpha
         else:
             table[:, 16:25] = 0.0  # unused by the flat program
             table[:, 25:29] = flat
-        planes = []
+        planes = 0
         if view.clip_plane is not None:
-            planes.append(np.einsum("j,nji->ni", view.clip_plane.vec4, m))
+            table[:, 29:33] = view.clip_plane.vec4 @ m
+            planes = 1
         if clip_planes_local is not None:
-            planes += list(np.asarray(clip_planes_local, dtype=np.float64).transpose(1, 0, 2))
-        if len(planes) > 3:
-            raise ValueError("at most 3 clip planes per draw")
-        for k in range(3):
-            table[:, 29 + 4 * k:33 + 4 * k] = planes[k] if k < len(planes) else NO_CLIP
+            extra = np.asarray(clip_planes_local, dtype=np.float64)
+            if planes + extra.shape[1] > 3:
+                raise ValueError("at most 3 clip planes per draw")
+            table[:, 29 + 4 * planes:29 + 4 * (planes + extra.shape[1])] = extra.reshape(n, -1)
+            planes += extra.shape[1]
+        table[:, 29 + 4 * planes:41] = _NO_CLIPS[:4 * (3 - planes)]
         cull = None
-        if faces == "back_then_front" or (self.exact_coverage and self.cpu_culling):
+        if faces == "back_then_front" or (
+                self.exact_coverage and self.cpu_culling
+                and any(it.mesh.triangle_count >= _Cull.MIN_TRIANGLES for it in items)):
             cull = _Cull(view, view.clip_from_view @ view_from_local, own, faces,
                          (*view.eye, 1.0) if toward is None else toward,
                          coverage=self.exact_coverage and self.cpu_culling)
@@ -248,7 +265,7 @@ class ScenePainter:
         self._upload(table)
         bases = [self._arena_base(mesh) for mesh, _, _ in groups]
         vao = self._vao(prog)
-        cfv = math3d.gl_bytes(np.eye(4) if view is None else view.clip_from_view)
+        cfv = _IDENTITY_BYTES if view is None else view.clip_from_view_bytes
         if self._clip_from_view.get(prog.glo) != cfv:
             prog["u_clip_from_view"].write(cfv)
             self._clip_from_view[prog.glo] = cfv
@@ -366,10 +383,12 @@ class ScenePainter:
             self._flat.release()
             self._flat = None
         self._clip_from_view.clear()
-        self._lights_key = None
+        self._lights_key = self._lights_for = None
 
 
 _FACES = ("all", "front", "back", "back_then_front")
+_NO_CLIPS = np.tile(NO_CLIP, 3)
+_IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))
 _VERTEX_BYTES = 24  # position and normal, float32
 _CORNERS = np.arange(3)
 

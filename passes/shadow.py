@@ -215,12 +215,12 @@ class ShadowPass(Pass):
               planes: list[np.ndarray], shadow, state: GLState, flat) -> None:
         """Every caster through the shadow matrix ``shadow`` = (T(o), S_o, T(−o)) (applied in
         that order of factors, right first: see :func:`shadow_about`), clipped to the slab
-        ``planes``,
-        in one draw per mesh. Closed casters (:func:`topology.closed`) are drawn with the
-        faces turned away from the light culled: seen from the front side of the receiver,
-        where eye and light are, those project to clockwise triangles, and a closed surface's
-        light-facing faces alone cover its whole shadow (a ray from the light enters the solid
-        through one of them before it can leave it). Not when the light may be inside."""
+        ``planes``, in one draw per mesh. Closed casters (:func:`topology.closed`) are drawn
+        with the faces turned away from the light culled: seen from the front side of the
+        receiver, where eye and light are, those project to clockwise triangles, and a closed
+        surface's light-facing faces alone cover its whole shadow (a ray from the light enters
+        the solid through one of them before it can leave it). Not when the light may be
+        inside."""
         m = np.stack([c.world_from_local for c in casters])
         to_world, S_o, from_world = shadow
         world = to_world @ (S_o @ (from_world @ m))
