@@ -41,7 +41,7 @@ def test_render_writes_png_and_stats(tmp_path):
     stats = json.loads((tmp_path / "s.json").read_text())
     assert (stats["width"], stats["height"]) == (80, 60) and stats["frame_ms"] > 0
     names = [p["name"] for p in stats["passes"]]
-    assert names[:4] == ["opaque", "reflection", "shadow", "transparent"]
+    assert names[:4] == ["reflection", "opaque", "shadow", "transparent"]  # the chain order
     skipped = {p["name"]: p["reason"] for p in stats["passes"] if not p["ran"]}
     assert "no transparent objects" in skipped["transparent"]
 

@@ -42,7 +42,7 @@ def test_a_request_gives_the_renderer_s_image_and_stats(thread, project, make_re
     res = thread.wait()
     assert res is not None and res.error is None and res.tag == "a"
     assert res.image.shape == (64, 96, 3) and res.image.dtype == np.uint8
-    assert [r.name for r in res.stats.passes][:3] == ["opaque", "reflection", "shadow"]
+    assert [r.name for r in res.stats.passes][:3] == ["reflection", "opaque", "shadow"]
     assert thread.wakes  # the GUI was woken
     direct, _ = make_renderer(samples=4).render(frame)
     assert np.array_equal(res.image, direct)

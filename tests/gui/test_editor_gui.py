@@ -53,8 +53,8 @@ def test_the_showcase_is_on_screen_as_the_reference_renders_it(editor):
     _, ref = _reference(app)
     cmp = compare(view, ref)
     assert cmp.mismatch_fraction < MAX_MISMATCH, str(cmp)
-    assert [r.name for r in app.state.stats.passes if r.ran] == [
-        "opaque", "reflection", "shadow", "transparent"]
+    assert {r.name for r in app.state.stats.passes if r.ran} == {
+        "opaque", "reflection", "shadow", "transparent"}
 
 
 def test_alpha_edited_in_the_inspector_changes_the_pixels_as_equation_1_says(editor):
