@@ -191,8 +191,10 @@ class ScenePainter:
         table = np.empty((n, INSTANCE_FLOATS), dtype=np.float32)
         view_from_local = view.view_from_world @ m
         table[:, 0:16] = view_from_local.transpose(0, 2, 1).reshape(n, 16)
+        local_from_view3 = None
         if flat is None:
-            table[:, 16:25] = np.linalg.inv(view_from_local[:, :3, :3]).reshape(n, 9)
+            local_from_view3 = np.linalg.inv(view_from_local[:, :3, :3])
+            table[:, 16:25] = local_from_view3.reshape(n, 9)
             if n == 1:
                 table[0, 25:28] = items[0].color
                 table[0, 28] = items[0].alpha if alpha is None else alpha
@@ -217,9 +219,14 @@ class ScenePainter:
         if faces == "back_then_front" or (
                 self.exact_coverage and self.cpu_culling
                 and any(it.mesh.triangle_count >= _Cull.MIN_TRIANGLES for it in items)):
+            eye_local = None
+            if toward is None and local_from_view3 is not None and world_from_local is None:
+                # the eye is the origin of view space: in local coordinates -A⁻¹ t
+                eye_local = np.ones((n, 4))
+                eye_local[:, :3] = -(local_from_view3 @ view_from_local[:, :3, 3:])[..., 0]
             cull = _Cull(view, view.clip_from_view @ view_from_local, own, faces,
                          (*view.eye, 1.0) if toward is None else toward,
-                         coverage=self.exact_coverage and self.cpu_culling)
+                         coverage=self.exact_coverage and self.cpu_culling, toward_local=eye_local)
         self._draw_instances(prog, view, [it.mesh for it in items], table, cull)
 
     @staticmethod
@@ -413,11 +420,11 @@ class _Cull:
     SMALL_PX = 3.0
 
     def __init__(self, view: View, clip_from_local, own, faces: str, toward, *,
-                 coverage: bool) -> None:
+                 coverage: bool, toward_local=None) -> None:
         self.view, self.clip_from_local, self.own = view, clip_from_local, own
         self.faces, self.toward = faces, np.asarray(toward, dtype=np.float64)
         self.coverage = coverage
-        self._local_from_world = None  # inverse model matrices, when facing is asked
+        self._toward_local = toward_local  # ``toward`` per item, local (computed when asked)
         w, h = view.size_px
         self.window = (0, 0, w, h) if view.scissor is None else view.scissor
 
@@ -438,9 +445,9 @@ class _Cull:
             return None
         toward = None
         if self.faces != "all":
-            if self._local_from_world is None:
-                self._local_from_world = np.linalg.inv(self.own)
-            toward = self._local_from_world[idx] @ self.toward
+            if self._toward_local is None:
+                self._toward_local = np.linalg.inv(self.own) @ self.toward
+            toward = self._toward_local[idx]
         return triangles.visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
                                  toward_local=toward, coverage=coverage)
 

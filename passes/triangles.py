@@ -96,7 +96,7 @@ def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px: int, n_px: int) -> np
     a, b, c = s[:, tri[0]], s[:, tri[1]], s[:, tri[2]]
     first = np.ceil(np.minimum(np.minimum(a, b), c) - (0.5 + MARGIN_PX))
     last = np.floor(np.maximum(np.maximum(a, b), c) - (0.5 - MARGIN_PX))
-    return (np.maximum(first, lo_px) <= np.minimum(last, lo_px + n_px - 1))
+    return np.maximum(first, lo_px) <= np.minimum(last, lo_px + n_px - 1)
 
 
 def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float | None:
