@@ -415,7 +415,8 @@ class _Cull:
     :data:`SMALL_PX` pixels of the items' projected bounding boxes per triangle; larger ones
     nearly all cover a pixel centre, and GL culls back faces cheaply enough)."""
 
-    MIN_TRIANGLES = 48
+    #: below this many triangles a mesh costs GL less than the numpy that would cull it
+    MIN_TRIANGLES = 256
     MAX_TRIANGLES = 400_000
     SMALL_PX = 3.0
 
@@ -452,5 +453,8 @@ class _Cull:
                                  toward_local=toward, coverage=coverage)
 
     def _small(self, mesh: Mesh, cfl) -> bool:
+        w, h = self.view.size_px
+        if w * h < self.SMALL_PX * mesh.triangle_count:
+            return True  # the whole view is smaller than that
         area = triangles.projected_area_px(mesh, cfl, self.view.size_px)
         return area is not None and area < self.SMALL_PX * len(cfl) * mesh.triangle_count
