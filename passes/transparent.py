@@ -259,7 +259,7 @@ class TransparentPass(Pass):
             self._draw_peeled(rc, frame, view, [items[i] for i in shown],
                               bounding_rect(rects[i] for i in shown), settings.peel_layers)
             return
-        if settings.sort == "sorted":  # back to front; ties keep file order
+        if settings.sort == "sorted" and len(shown) > 1:  # back to front; ties keep file order
             depth = view_depths(items, view)
             shown = sorted(shown, key=lambda i: -depth[i])
         self._draw_in_order(rc, frame, view, [items[i] for i in shown],
@@ -326,16 +326,19 @@ class TransparentPass(Pass):
         1.3/255 each (against 0.5 for one rounding), which four layers showed as 3/255; there
         the layers go into the float canvas, rounded to 8 bits once. Where no items overlap,
         straight 8-bit blending is within 1/255 and saves the canvas's two copies."""
-        overlaps = overlap_matrix(rects)
-        rect = bounding_rect(rects)
-        canvas = two_pass and rc.target.samples == 0 and overlaps.any()
+        if len(items) == 1:
+            overlaps, rect, groups = None, rects[0], [[0]]
+        else:
+            overlaps, rect = overlap_matrix(rects), bounding_rect(rects)
+            groups = runs(overlaps)
+        canvas = two_pass and rc.target.samples == 0 and overlaps is not None and overlaps.any()
         if canvas:
             t = self._own_targets(rc)
             self._blit_from_target(rc, t, rect, gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT
                                    | gl.STENCIL_BUFFER_BIT)
             _bind(t.canvas_fbo, rc.target.size_px)
         rc.painter.set_lights(frame, view)
-        for run in runs(overlaps):
+        for run in groups:
             group = [items[i] for i in run]
             if not two_pass:
                 states = ((self.both_faces, "all"),)
