@@ -412,13 +412,14 @@ def _fit(ctx, buf, nbytes: int):
 class _Cull:
     """What :func:`triangles.visible` needs for one draw, and when it is worth asking: the
     group has enough triangles, and they are small on screen (fewer than
-    :data:`SMALL_PX` pixels of the items' projected bounding boxes per triangle; larger ones
-    nearly all cover a pixel centre, and GL culls back faces cheaply enough)."""
+    :data:`SMALL_PX` pixels of the items' projected bounding boxes per triangle, about a
+    pixel per front face; larger ones nearly all cover a pixel centre, and GL culls back
+    faces cheaply enough)."""
 
     #: below this many triangles a mesh costs GL less than the numpy that would cull it
     MIN_TRIANGLES = 256
     MAX_TRIANGLES = 400_000
-    SMALL_PX = 3.0
+    SMALL_PX = 1.0
 
     def __init__(self, view: View, clip_from_local, own, faces: str, toward, *,
                  coverage: bool, toward_local=None) -> None:

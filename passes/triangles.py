@@ -92,11 +92,25 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
 
 def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px: int, n_px: int) -> np.ndarray:
     """(K, T): the span of each triangle's window coordinates (``s`` (K, U) per corner) holds
-    a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin)."""
-    a, b, c = s[:, tri[0]], s[:, tri[1]], s[:, tri[2]]
-    first = np.ceil(np.minimum(np.minimum(a, b), c) - (0.5 + MARGIN_PX))
-    last = np.floor(np.maximum(np.maximum(a, b), c) - (0.5 - MARGIN_PX))
-    return np.maximum(first, lo_px) <= np.minimum(last, lo_px + n_px - 1)
+    a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin).
+
+    For many triangles the first and last centre index are rounded per corner (ceil and floor
+    commute with min and max), as int32 clamped near the window, so the per-triangle work is
+    integer gathers (0.6x the time for 64 icospheres); for few, fewer numpy calls win."""
+    if s.size < 4096:
+        a, b, c = s[:, tri[0]], s[:, tri[1]], s[:, tri[2]]
+        first = np.ceil(np.minimum(np.minimum(a, b), c) - (0.5 + MARGIN_PX))
+        last = np.floor(np.maximum(np.maximum(a, b), c) - (0.5 - MARGIN_PX))
+        return np.maximum(first, lo_px) <= np.minimum(last, lo_px + n_px - 1)
+    np.maximum(s, lo_px - 2.0, out=s)  # (int32 cannot hold a corner near the eye plane)
+    np.minimum(s, lo_px + n_px + 2.0, out=s)
+    first = np.ceil(s - (0.5 + MARGIN_PX)).astype(np.int32)
+    last = np.floor(s - (0.5 - MARGIN_PX)).astype(np.int32)
+    lo = np.minimum(np.minimum(first[:, tri[0]], first[:, tri[1]]), first[:, tri[2]])
+    hi = np.maximum(np.maximum(last[:, tri[0]], last[:, tri[1]]), last[:, tri[2]])
+    np.maximum(lo, lo_px, out=lo)
+    np.minimum(hi, lo_px + n_px - 1, out=hi)
+    return lo <= hi
 
 
 def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float | None:

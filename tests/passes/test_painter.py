@@ -61,6 +61,22 @@ def test_culling_changes_no_pixel_in_the_stress_scenes(make_renderer, monkeypatc
     assert np.array_equal(culled, whole)
 
 
+def test_culling_changes_no_pixel_for_many_copies(make_renderer, monkeypatch):
+    """Sixteen small icospheres (glass and solid) over a polished floor, under a light: many
+    items of one mesh take the integer path of the coverage test."""
+    doc = scenes.showcase_like(size=(120, 68), transparent=False)
+    for i in range(16):
+        x, z = (i % 4 - 1.5) * 1.2, (i // 4 - 1.5) * 1.2
+        doc["objects"].append(scenes._obj(
+            f"s{i}", {"primitive": "sphere", "radius": 0.25, "subdivisions": 3},
+            (x, 0.3, z), color=(0.3, 0.5, 0.9), alpha=0.5 if i % 2 else 1.0))
+    doc["objects"][0]["mirror"] = True
+    doc["objects"][0]["material"]["alpha"] = 0.6
+    culled, whole, dropped = _both(make_renderer, scenes.frame_of(doc), monkeypatch)
+    assert dropped > 1000
+    assert np.array_equal(culled, whole)
+
+
 def test_no_coverage_culling_with_msaa(make_renderer, monkeypatch):
     """MSAA samples lie off the pixel centre: only the transparent pass's facing split (back
     faces then front faces in one draw) runs on the CPU then."""
