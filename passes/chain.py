@@ -118,9 +118,9 @@ class Chain:
 
     Per-pass times are glFinish-bounded, and a glFinish per pass costs what the rasterizer
     threads would otherwise overlap (most of a tiny frame). So passes are timed on one frame
-    in ``pass_timing_every`` (the first one included, and whenever the set of passes that run
-    changes); the frames in between report the last times measured. ``frame_ms`` is measured
-    on every frame.
+    in ``pass_timing_every``, and on the first two frames whenever the set of passes that run
+    changes (the first one includes compiling llvmpipe's state variants); the frames in
+    between report the last times measured. ``frame_ms`` is measured on every frame.
     """
 
     def __init__(self, ctx, passes: Iterable[Pass], *, trusted: Iterable[str] | None = None,
@@ -141,6 +141,8 @@ class Chain:
         self.pass_timing_every = pass_timing_every
         self._untimed = 0  # frames since passes were last timed
         self._pass_ms: dict[str, float] = {}  # the last time measured per pass
+        self._timed_set: set[str] = set()  # the passes that ran when timing last restarted
+        self._timed_count = 0  # frames timed since
         self._clean = False  # GL state is known to be the baseline (a frame completed)
 
     def pass_named(self, name: str) -> Pass:
@@ -235,9 +237,11 @@ class Chain:
             self.tracker.force(BASELINE)
         self._clean = False
         running = {p.name for p, why in active if why is None}
-        timed = (self._untimed + 1 >= self.pass_timing_every
-                 or not running <= self._pass_ms.keys())
+        if running != self._timed_set:  # time the first two frames of a new set of passes:
+            self._timed_set, self._timed_count = running, 0  # the first compiles GL state
+        timed = self._timed_count < 2 or self._untimed + 1 >= self.pass_timing_every
         self._untimed = 0 if timed else self._untimed + 1
+        self._timed_count += timed
         self.painter.exact_coverage = target.samples == 0
         target.bind()
         target.clear(frame.background)

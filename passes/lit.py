@@ -233,7 +233,8 @@ class ScenePainter:
     def splits_faces(items: list[DrawItem]) -> bool:
         """Can :meth:`draw_batch` draw ``items`` with ``faces="back_then_front"``? (It sorts
         their triangles on the CPU: not for more than :attr:`_Cull.MAX_TRIANGLES`.)"""
-        return sum(it.mesh.triangle_count for it in items) <= _Cull.MAX_TRIANGLES
+        return (sum(it.mesh.triangle_count for it in items) <= _Cull.MAX_TRIANGLES
+                and all(it.mesh.triangle_count <= _Cull.MAX_MESH for it in items))
 
     def fill(self, rgba, *, depth: float = 1.0) -> None:
         """Cover the whole viewport (within the current state's stencil and scissor) with a flat
@@ -418,7 +419,10 @@ class _Cull:
 
     #: below this many triangles a mesh costs GL less than the numpy that would cull it
     MIN_TRIANGLES = 256
+    #: at most this many triangles a draw (numpy's arrays), and per mesh (its first use
+    #: welds its corners: well under a second here)
     MAX_TRIANGLES = 400_000
+    MAX_MESH = 100_000
     SMALL_PX = 1.0
 
     def __init__(self, view: View, clip_from_local, own, faces: str, toward, *,
@@ -435,7 +439,7 @@ class _Cull:
         (count, 2, T) back and front for "back_then_front", or None to draw it whole."""
         count = rows.stop - rows.start
         split = self.faces == "back_then_front"
-        if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count
+        if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
                               and count * mesh.triangle_count <= self.MAX_TRIANGLES):
             return None
         idx = np.arange(len(self.own))[order][rows] if order is not None else np.arange(

@@ -14,25 +14,47 @@ import numpy as np
 from .frame import DrawItem, Mesh
 
 _CLOSED: dict[str, bool] = {}
+#: larger meshes are not examined (welding them takes seconds): treated as open, drawn whole
+MAX_TRIANGLES = 200_000
 
 
 def closed(mesh: Mesh) -> bool:
     """Is ``mesh`` a closed surface with outward, consistent winding? (Cached by mesh key.)
 
     Corners are welded by exact coordinates; degenerate triangles (a corner repeated) make the
-    answer False, as does any edge not matched by exactly one reverse edge.
+    answer False, as does any edge not matched by exactly one reverse edge, and so does a mesh
+    of more than :data:`MAX_TRIANGLES` triangles (not examined).
     """
     hit = _CLOSED.get(mesh.key)
     if hit is None:
-        hit = _CLOSED[mesh.key] = _is_closed(np.asarray(mesh.positions, dtype=np.float64))
+        hit = _CLOSED[mesh.key] = (mesh.triangle_count <= MAX_TRIANGLES and
+                                   _is_closed(np.asarray(mesh.positions, dtype=np.float64)))
     return hit
+
+
+def weld(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(corners, ids)``: the distinct rows of ``positions`` (N, 3) and each row's index into
+    them (exact coordinates, -0.0 equal to 0.0; a lexicographic sort of the bit patterns, a
+    few times faster than ``np.unique(axis=0)``)."""
+    q = np.ascontiguousarray(positions, dtype=np.float64) + 0.0  # -0.0 becomes 0.0
+    if not len(q):
+        return q, np.zeros(0, dtype=np.int64)
+    b = q.view(np.uint64).reshape(-1, 3)
+    order = np.lexsort((b[:, 2], b[:, 1], b[:, 0]))
+    s = b[order]
+    new = np.empty(len(s), dtype=bool)
+    new[0] = True
+    new[1:] = (s[1:] != s[:-1]).any(axis=1)
+    ids = np.empty(len(s), dtype=np.int64)
+    ids[order] = np.cumsum(new) - 1
+    return q[order[new]], ids
 
 
 def _is_closed(positions: np.ndarray) -> bool:
     if len(positions) < 12 or len(positions) % 3:
         return False
-    _, ids = np.unique(positions, axis=0, return_inverse=True)
-    tri = ids.reshape(-1, 3).astype(np.int64)
+    _, ids = weld(positions)
+    tri = ids.reshape(-1, 3)
     if ((tri[:, 0] == tri[:, 1]) | (tri[:, 1] == tri[:, 2]) | (tri[:, 2] == tri[:, 0])).any():
         return False
     n = int(ids.max()) + 1

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import topology
 from .frame import Mesh
 
 #: pixels of slack around each triangle's bounding box
@@ -39,7 +40,7 @@ def mesh_data(mesh: Mesh):
     hit = _MESHES.get(mesh.key)
     if hit is None:
         p = np.asarray(mesh.positions, dtype=np.float64)
-        corners, ids = np.unique(p, axis=0, return_inverse=True)
+        corners, ids = topology.weld(p)
         tri = np.ascontiguousarray(ids.reshape(-1, 3).T)
         q = p.reshape(-1, 3, 3)
         normals = np.cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])

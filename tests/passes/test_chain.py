@@ -122,3 +122,26 @@ def test_background_only_frame(make_renderer):
     img, stats = r.render(frame_of([], background=(0.2, 0.4, 0.6)))
     assert (img == np.floor(255 * np.array([0.2, 0.4, 0.6]) + 0.5)).all()
     assert {p.name: p.ran for p in stats.passes}["opaque"] is False
+
+
+def test_passes_are_timed_on_a_sample_of_frames(make_renderer, monkeypatch):
+    """A glFinish per pass only on the first two frames of a set of passes and then one frame
+    in ``pass_timing_every``; the frames in between report the last times measured."""
+    from planefx.passes import gl
+    finishes = []
+    real = gl.glFinish
+    monkeypatch.setattr(gl, "glFinish", lambda: (finishes.append(1), real())[1])
+    r = make_renderer()
+    r.chain.pass_timing_every = 4
+    frame = frame_of([box_item()])
+    per_frame = []
+    for _ in range(8):
+        before = len(finishes)
+        _, stats = r.render(frame)
+        per_frame.append(len(finishes) - before)
+        assert {p.name: p.ms > 0 for p in stats.passes if p.ran} == {"opaque": True}
+    assert [n > 0 for n in per_frame] == [True, True, False, False, False, True, False, False]
+    r.render(frame, disabled=["opaque"])  # another set of passes: timed again at once
+    before = len(finishes)
+    r.render(frame)
+    assert len(finishes) > before
