@@ -148,7 +148,7 @@ class Floor:
         self.target.release()
 
 
-def measure(ctx, n, size, frames: int, warmup: int = 2, profile: bool = False, big=None):
+def measure(ctx, n, size, frames: int, warmup: int = 5, profile: bool = False, big=None):
     frame = frame_of(scene(n, size, big))
     r = Renderer(ctx=ctx)
     floor = Floor(ctx, frame)

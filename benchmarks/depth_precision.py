@@ -25,7 +25,7 @@ GAPS = (1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6)
 NEARS = (1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
 SIZE = (96, 72)
 DISTANCE = 10.0
-_glClipControl = gl._fn("glClipControl", gl.GLenum, gl.GLenum)
+gl._fn("glClipControl", gl.GLenum, gl.GLenum)  # declared here, bound on first use
 LOWER_LEFT, NEGATIVE_ONE_TO_ONE, ZERO_TO_ONE = 0x8CA1, 0x935E, 0x935F
 
 VS = """#version 330 core
@@ -54,7 +54,7 @@ def _draw(prog, vao, target, near, gap, mode, layers) -> np.ndarray:
     proj = (reversed_infinite(fov, aspect, near) if rev
             else math3d.perspective(fov, aspect, near, 1000.0))
     target.bind()
-    _glClipControl(LOWER_LEFT, ZERO_TO_ONE if rev else NEGATIVE_ONE_TO_ONE)
+    gl.glClipControl(LOWER_LEFT, ZERO_TO_ONE if rev else NEGATIVE_ONE_TO_ONE)
     gl.glClearColor(0, 0, 0, 1)
     gl.glClearDepth(0.0 if rev else 1.0)
     gl.glClear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT)
@@ -66,7 +66,7 @@ def _draw(prog, vao, target, near, gap, mode, layers) -> np.ndarray:
         prog["u_color"].value = color
         vao.render(moderngl.TRIANGLES)
     img = target.read().copy()
-    _glClipControl(LOWER_LEFT, NEGATIVE_ONE_TO_ONE)
+    gl.glClipControl(LOWER_LEFT, NEGATIVE_ONE_TO_ONE)
     gl.glDepthFunc(gl.LESS)
     gl.glClearDepth(1.0)
     return img

@@ -125,8 +125,9 @@ def test_background_only_frame(make_renderer):
 
 
 def test_passes_are_timed_on_a_sample_of_frames(make_renderer, monkeypatch):
-    """A glFinish per pass only on the first two frames of a set of passes and then one frame
-    in ``pass_timing_every``; the frames in between report the last times measured."""
+    """The same frame drawn again: a glFinish per pass only on its first two frames and then
+    on one frame in ``pass_timing_every``; the frames in between report the last times
+    measured. A new frame, or another set of passes, is timed at once."""
     from planefx.passes import gl
     finishes = []
     real = gl.glFinish
@@ -144,4 +145,9 @@ def test_passes_are_timed_on_a_sample_of_frames(make_renderer, monkeypatch):
     r.render(frame, disabled=["opaque"])  # another set of passes: timed again at once
     before = len(finishes)
     r.render(frame)
+    assert len(finishes) > before
+    r.render(frame)
+    r.render(frame)
+    before = len(finishes)
+    r.render(frame_of([box_item()]))  # a new frame
     assert len(finishes) > before
