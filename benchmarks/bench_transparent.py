@@ -54,6 +54,7 @@ def main(argv=None) -> int:
     ref = reference.render(frame)
     ref_s = time.perf_counter() - t0
     renderer = Renderer(samples=0)
+    renderer.chain.pass_timing_every = 1  # the same frame, changed between modes: time each
     settings = [("opaque only", None)] + [(m, m) for m in MODES]
     times = {name: [] for name, _ in settings}
     pass_ms = {name: [] for name, _ in settings}
