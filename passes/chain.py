@@ -117,11 +117,12 @@ class Chain:
     change state through ``rc.apply``). ``clock`` returns seconds (injectable for tests).
 
     Per-pass times are glFinish-bounded, and a glFinish per pass costs what the rasterizer
-    threads would otherwise overlap (most of a tiny frame). So when the same frame is drawn
-    again (``--repeat``, benchmarks), passes are timed on its first two frames (the first one
-    may include compiling llvmpipe's state variants) and then on one in
-    ``pass_timing_every``; the frames in between report the last times measured. A new frame
-    (or another set of passes) is timed at once. ``frame_ms`` is measured on every frame.
+    threads would otherwise overlap (most of a tiny frame, 12 % of the editor's). So passes
+    are timed on one frame in ``pass_timing_every``, and on the first two frames whenever the
+    set of passes that run, the target's size or its samples change (the first one may include
+    compiling llvmpipe's state variants); the frames in between report the last times measured
+    (a display refreshed every 16 frames; a tool comparing passes across changed frames sets
+    ``pass_timing_every`` to 1). ``frame_ms`` is measured on every frame.
     """
 
     def __init__(self, ctx, passes: Iterable[Pass], *, trusted: Iterable[str] | None = None,
@@ -142,8 +143,7 @@ class Chain:
         self.pass_timing_every = pass_timing_every
         self._untimed = 0  # frames since passes were last timed
         self._pass_ms: dict[str, float] = {}  # the last time measured per pass
-        self._timed_set: set[str] = set()  # the passes that ran when timing last restarted
-        self._timed_frame: Frame | None = None  # and the frame
+        self._timed_set = None  # (passes that ran, size, samples) when timing last restarted
         self._timed_count = 0  # frames timed since
         self._clean = False  # GL state is known to be the baseline (a frame completed)
 
@@ -238,11 +238,11 @@ class Chain:
         if not self._clean:
             self.tracker.force(BASELINE)
         self._clean = False
-        running = {p.name for p, why in active if why is None}
-        if running != self._timed_set or frame is not self._timed_frame:
-            # a new frame or set of passes: time its first two frames (the first one may
+        running = ({p.name for p, why in active if why is None}, target.size_px, target.samples)
+        if running != self._timed_set:
+            # another set of passes or target: time its first two frames (the first one may
             # compile llvmpipe's state variants)
-            self._timed_set, self._timed_frame, self._timed_count = running, frame, 0
+            self._timed_set, self._timed_count = running, 0
         timed = self._timed_count < 2 or self._untimed + 1 >= self.pass_timing_every
         self._untimed = 0 if timed else self._untimed + 1
         self._timed_count += timed

@@ -125,9 +125,9 @@ def test_background_only_frame(make_renderer):
 
 
 def test_passes_are_timed_on_a_sample_of_frames(make_renderer, monkeypatch):
-    """The same frame drawn again: a glFinish per pass only on its first two frames and then
-    on one frame in ``pass_timing_every``; the frames in between report the last times
-    measured. A new frame, or another set of passes, is timed at once."""
+    """A glFinish per pass only on the first two frames of a set of passes (and target size)
+    and then on one frame in ``pass_timing_every``; the frames in between report the last
+    times measured."""
     from planefx.passes import gl
     finishes = []
     real = gl.glFinish
@@ -149,5 +149,5 @@ def test_passes_are_timed_on_a_sample_of_frames(make_renderer, monkeypatch):
     r.render(frame)
     r.render(frame)
     before = len(finishes)
-    r.render(frame_of([box_item()]))  # a new frame
+    r.render(frame.with_size((48, 36)))  # another target size
     assert len(finishes) > before
