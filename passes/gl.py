@@ -144,7 +144,7 @@ def is_enabled(cap: int) -> bool:
     return bool(__getattr__("glIsEnabled")(cap))
 
 # Textures, framebuffers and blits (the transparent pass's depth peeling).
-TEXTURE_2D, TEXTURE0 = 0x0DE1, 0x84C0
+TEXTURE_2D, TEXTURE0, TEXTURE_2D_MULTISAMPLE = 0x0DE1, 0x84C0, 0x9100
 TEXTURE_MAG_FILTER, TEXTURE_MIN_FILTER = 0x2800, 0x2801
 TEXTURE_WRAP_S, TEXTURE_WRAP_T = 0x2802, 0x2803
 CLAMP_TO_EDGE = 0x812F
