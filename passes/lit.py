@@ -27,12 +27,11 @@ import numpy as np
 
 from . import gl, math3d, triangles
 from .base import View
-from .frame import DrawItem, Frame, Mesh
+from .frame import MAX_LIGHTS, DrawItem, Frame, Mesh
 
 if TYPE_CHECKING:
     import moderngl
 
-MAX_LIGHTS = 16
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
 LIT_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
 
@@ -82,6 +81,8 @@ class ScenePainter:
         self._arena_used = 0  # vertices in it
         self._bases: dict[str, int] = {}  # mesh key -> first vertex in the arena
         self._vaos: dict[int, moderngl.VertexArray] = {}  # program glo -> arena + instances
+        # mesh key -> (vbo, {program glo: vertex array}) for plugins' own programs (vao())
+        self._plugin_meshes: dict[str, tuple[moderngl.Buffer, dict]] = {}
         self._instances: moderngl.Buffer | None = None
         self._capacity = 0  # instances the buffer holds
         self._elements: moderngl.Buffer | None = None  # culled draws' corner indices
@@ -104,6 +105,23 @@ class ScenePainter:
                 self._on_compile(prog)
             self._lit[count] = prog
         return prog
+
+    def vao(self, mesh: Mesh, *, program: moderngl.Program) -> moderngl.VertexArray:
+        """The vertex array of ``mesh`` for a plugin's own ``program``, its vertices uploaded
+        once per mesh key as float32: ``in_position`` and, when the program declares it,
+        ``in_normal``; ``render()`` draws the mesh. (The painter's own programs draw through
+        :meth:`draw` and :meth:`draw_batch`, from the arena.)"""
+        hit = self._plugin_meshes.get(mesh.key)
+        if hit is None:
+            data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
+            hit = self._plugin_meshes[mesh.key] = (self.ctx.buffer(data.tobytes()), {})
+        vbo, vaos = hit
+        vao = vaos.get(program.glo)
+        if vao is None:
+            layout = (("3f 3f", "in_position", "in_normal") if "in_normal" in program
+                      else ("3f 12x", "in_position"))  # a stage may drop the normal
+            vao = vaos[program.glo] = self.ctx.vertex_array(program, [(vbo, *layout)])
+        return vao
 
     def _flat_program(self) -> moderngl.Program:
         if self._flat is None:
@@ -378,6 +396,11 @@ class ScenePainter:
 
     def release(self) -> None:
         self._release_vaos()
+        for vbo, vaos in self._plugin_meshes.values():
+            for vao in vaos.values():
+                vao.release()
+            vbo.release()
+        self._plugin_meshes.clear()
         for buf in (self._arena, self._instances, self._elements, self._indirect):
             if buf is not None:
                 buf.release()
