@@ -256,8 +256,8 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
 
 
 def table(rows: list[dict]) -> str:
-    out = ["| case | chain | objects | triangles | chain ms | floor ms | ratio (IQR) | goal | met |",
-           "|---|---|---|---|---|---|---|---|---|"]
+    out = ["| case | chain | objects | triangles | chain ms | floor ms | ratio (IQR) | goal "
+           "| met |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         goal = r["goal"]
         met = "" if goal is None else ("yes" if r["ratio"] <= goal else "no")

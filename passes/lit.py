@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from . import gl, math3d, triangles
+from .drawbuffers import INSTANCE_FLOATS, DrawBuffers
 from .base import View
 from .frame import MAX_LIGHTS, DrawItem, Frame, Mesh
 
@@ -35,11 +36,6 @@ if TYPE_CHECKING:
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
 LIT_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
 
-#: per-instance float32 layout: view_from_local (16, column-major), normal matrix (9,
-#: column-major), rgba (4), three clip planes (12)
-_INSTANCE = (("i_view_from_local", 16), ("i_normal_view", 9), ("i_rgba", 4), ("i_clip0", 4),
-             ("i_clip1", 4), ("i_clip2", 4))
-INSTANCE_FLOATS = sum(n for _, n in _INSTANCE)
 _SCREEN_QUAD = Mesh("planefx:screen-quad",
                     np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, 1], [1, 1, 1],
                               [-1, 1, 1]], dtype=np.float64),
@@ -77,16 +73,9 @@ class ScenePainter:
         self._lit: dict[int, moderngl.Program] = {}  # light count -> program
         self.program = self._lit_program(0)
         self._flat: moderngl.Program | None = None  # compiled on the first flat draw
-        self._arena: moderngl.Buffer | None = None  # every mesh's corners
-        self._arena_used = 0  # vertices in it
-        self._bases: dict[str, int] = {}  # mesh key -> first vertex in the arena
-        self._vaos: dict[int, moderngl.VertexArray] = {}  # program glo -> arena + instances
+        self._buffers = DrawBuffers(ctx)
         # mesh key -> (vbo, {program glo: vertex array}) for plugins' own programs (vao())
         self._plugin_meshes: dict[str, tuple[moderngl.Buffer, dict]] = {}
-        self._instances: moderngl.Buffer | None = None
-        self._capacity = 0  # instances the buffer holds
-        self._elements: moderngl.Buffer | None = None  # culled draws' corner indices
-        self._indirect: moderngl.Buffer | None = None  # and their draw commands
         #: triangles that cover no pixel centre may be left out (no MSAA; set per frame)
         self.exact_coverage = False
         #: False: GL sees every triangle of every draw (to measure or check the culling)
@@ -236,13 +225,13 @@ class ScenePainter:
         cull = None
         if faces == "back_then_front" or (
                 self.exact_coverage and self.cpu_culling
-                and any(it.mesh.triangle_count >= _Cull.MIN_TRIANGLES for it in items)):
+                and any(it.mesh.triangle_count >= triangles.Culling.MIN_TRIANGLES for it in items)):
             eye_local = None
             if toward is None and local_from_view3 is not None and world_from_local is None:
                 # the eye is the origin of view space: in local coordinates -A⁻¹ t
                 eye_local = np.ones((n, 4))
                 eye_local[:, :3] = -(local_from_view3 @ view_from_local[:, :3, 3:])[..., 0]
-            cull = _Cull(view, view.clip_from_view @ view_from_local, own, faces,
+            cull = triangles.Culling(view, view.clip_from_view @ view_from_local, own, faces,
                          (*view.eye, 1.0) if toward is None else toward,
                          coverage=self.exact_coverage and self.cpu_culling, toward_local=eye_local)
         self._draw_instances(prog, view, [it.mesh for it in items], table, cull)
@@ -250,9 +239,9 @@ class ScenePainter:
     @staticmethod
     def splits_faces(items: list[DrawItem]) -> bool:
         """Can :meth:`draw_batch` draw ``items`` with ``faces="back_then_front"``? (It sorts
-        their triangles on the CPU: not for more than :attr:`_Cull.MAX_TRIANGLES`.)"""
-        return (sum(it.mesh.triangle_count for it in items) <= _Cull.MAX_TRIANGLES
-                and all(it.mesh.triangle_count <= _Cull.MAX_MESH for it in items))
+        their triangles on the CPU: not for more than :attr:`triangles.Culling.MAX_TRIANGLES`.)"""
+        return (sum(it.mesh.triangle_count for it in items) <= triangles.Culling.MAX_TRIANGLES
+                and all(it.mesh.triangle_count <= triangles.Culling.MAX_MESH for it in items))
 
     def fill(self, rgba, *, depth: float = 1.0) -> None:
         """Cover the whole viewport (within the current state's stencil and scissor) with a flat
@@ -267,7 +256,7 @@ class ScenePainter:
         self._draw_instances(self._flat_program(), None, [_SCREEN_QUAD], table, None)
 
     def _draw_instances(self, prog, view: View | None, meshes: list[Mesh], table: np.ndarray,
-                        cull: "_Cull | None") -> None:
+                        cull: triangles.Culling | None) -> None:
         """Upload ``table`` (one row per mesh of ``meshes``) and draw each mesh group: whole
         (one instanced draw), or, where ``cull`` finds it worth it, only its triangles that
         may change a pixel (one indirect multi-draw for all such groups)."""
@@ -288,9 +277,9 @@ class ScenePainter:
             counts = np.bincount(ids)
             starts = np.cumsum(counts) - counts
             groups = [(mesh, int(starts[i]), int(counts[i])) for i, mesh in enumerate(uniq)]
-        self._upload(table)
-        bases = [self._arena_base(mesh) for mesh, _, _ in groups]
-        vao = self._vao(prog)
+        self._buffers.instances(table)
+        bases = [self._buffers.base(mesh) for mesh, _, _ in groups]
+        vao = self._buffers.vao(prog)
         cfv = _IDENTITY_BYTES if view is None else view.clip_from_view_bytes
         if self._clip_from_view.get(prog.glo) != cfv:
             prog["u_clip_from_view"].write(cfv)
@@ -321,92 +310,20 @@ class ScenePainter:
         if commands:
             cmd = np.concatenate(commands)
             if len(cmd):
-                self._multi_draw(cmd, np.concatenate(indices))
+                self._buffers.multi_draw(cmd, np.concatenate(indices))
         gl.glBindVertexArray(0)
-
-    def _multi_draw(self, commands: np.ndarray, indices: np.ndarray) -> None:
-        """glMultiDrawElementsIndirect of ``commands`` (n, 5) uint32 over ``indices``."""
-        self._elements = _fit(self.ctx, self._elements, indices.nbytes)
-        self._indirect = _fit(self.ctx, self._indirect, commands.nbytes)
-        self._elements.write(indices.tobytes())
-        self._indirect.write(commands.tobytes())
-        gl.glBindBuffer(gl.ELEMENT_ARRAY_BUFFER, self._elements.glo)
-        gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, self._indirect.glo)
-        gl.glMultiDrawElementsIndirect(gl.TRIANGLES, gl.UNSIGNED_INT, None, len(commands), 0)
-        gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, 0)
-
-    def _upload(self, table: np.ndarray) -> None:
-        if len(table) > self._capacity:
-            self._release_vaos()
-            if self._instances is not None:
-                self._instances.release()
-            self._capacity = max(64, 1 << (len(table) - 1).bit_length())
-            self._instances = self.ctx.buffer(reserve=self._capacity * INSTANCE_FLOATS * 4,
-                                              dynamic=True)
-        self._instances.write(table.tobytes())
-
-    def _arena_base(self, mesh: Mesh) -> int:
-        """The first vertex of ``mesh`` in the arena (every mesh's corners in one buffer),
-        uploaded on first use."""
-        base = self._bases.get(mesh.key)
-        if base is None:
-            data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
-            need = (self._arena_used + len(data)) * _VERTEX_BYTES
-            if self._arena is None or need > self._arena.size:
-                grown = self.ctx.buffer(reserve=max(need, 2 * (self._arena.size if self._arena
-                                                               else 0), 1 << 16))
-                if self._arena is not None:
-                    self.ctx.copy_buffer(grown, self._arena, self._arena_used * _VERTEX_BYTES)
-                    self._arena.release()
-                self._arena = grown
-                self._release_vaos()
-            self._arena.write(data.tobytes(), offset=self._arena_used * _VERTEX_BYTES)
-            base = self._bases[mesh.key] = self._arena_used
-            self._arena_used += len(data)
-        return base
-
-    def _vao(self, prog) -> moderngl.VertexArray:
-        """The vertex array of ``prog`` over the arena and the instance buffer."""
-        vao = self._vaos.get(prog.glo)
-        if vao is None:
-            def layout(attrs):  # attributes a stage does not use are optimised away: skip them
-                fmt, names = [], []
-                for name, n in attrs:
-                    if name in prog:
-                        fmt.append(f"{n}f")
-                        names.append(name)
-                    else:
-                        fmt.append(f"{4 * n}x")
-                return " ".join(fmt), names
-
-            vfmt, vnames = layout((("in_position", 3), ("in_normal", 3)))
-            ifmt, inames = layout(_INSTANCE)
-            vao = self._vaos[prog.glo] = self.ctx.vertex_array(
-                prog, [(self._arena, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])
-        return vao
 
     @property
     def mesh_count(self) -> int:
-        return len(self._bases)
-
-    def _release_vaos(self) -> None:
-        for vao in self._vaos.values():
-            vao.release()
-        self._vaos.clear()
+        return len(self._buffers.bases)
 
     def release(self) -> None:
-        self._release_vaos()
+        self._buffers.release()
         for vbo, vaos in self._plugin_meshes.values():
             for vao in vaos.values():
                 vao.release()
             vbo.release()
         self._plugin_meshes.clear()
-        for buf in (self._arena, self._instances, self._elements, self._indirect):
-            if buf is not None:
-                buf.release()
-        self._arena = self._instances = self._elements = self._indirect = None
-        self._bases.clear()
-        self._arena_used = self._capacity = 0
         for prog in self._lit.values():
             prog.release()
         self._lit.clear()
@@ -420,69 +337,4 @@ class ScenePainter:
 _FACES = ("all", "front", "back", "back_then_front")
 _NO_CLIPS = np.tile(NO_CLIP, 3)
 _IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))
-_VERTEX_BYTES = 24  # position and normal, float32
 _CORNERS = np.arange(3)
-
-
-def _fit(ctx, buf, nbytes: int):
-    """``buf``, or a larger dynamic buffer when it cannot hold ``nbytes``."""
-    if buf is None or buf.size < nbytes:
-        if buf is not None:
-            buf.release()
-        buf = ctx.buffer(reserve=max(1 << 12, 1 << (nbytes - 1).bit_length()), dynamic=True)
-    return buf
-
-
-class _Cull:
-    """What :func:`triangles.visible` needs for one draw, and when it is worth asking: the
-    group has enough triangles, and they are small on screen (fewer than
-    :data:`SMALL_PX` pixels of the items' projected bounding boxes per triangle, about a
-    pixel per front face; larger ones nearly all cover a pixel centre, and GL culls back
-    faces cheaply enough)."""
-
-    #: below this many triangles a mesh costs GL less than the numpy that would cull it
-    MIN_TRIANGLES = 256
-    #: at most this many triangles a draw (numpy's arrays), and per mesh (its first use
-    #: welds its corners: well under a second here)
-    MAX_TRIANGLES = 400_000
-    MAX_MESH = 100_000
-    SMALL_PX = 1.0
-
-    def __init__(self, view: View, clip_from_local, own, faces: str, toward, *,
-                 coverage: bool, toward_local=None) -> None:
-        self.view, self.clip_from_local, self.own = view, clip_from_local, own
-        self.faces, self.toward = faces, np.asarray(toward, dtype=np.float64)
-        self.coverage = coverage
-        self._toward_local = toward_local  # ``toward`` per item, local (computed when asked)
-        w, h = view.size_px
-        self.window = (0, 0, w, h) if view.scissor is None else view.scissor
-
-    def visible(self, mesh: Mesh, order, rows: slice):
-        """(count, T) keep mask of the group at ``rows`` (of the table, sorted by ``order``),
-        (count, 2, T) back and front for "back_then_front", or None to draw it whole."""
-        count = rows.stop - rows.start
-        split = self.faces == "back_then_front"
-        if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
-                              and count * mesh.triangle_count <= self.MAX_TRIANGLES):
-            return None
-        idx = np.arange(len(self.own))[order][rows] if order is not None else np.arange(
-            rows.start, rows.stop)
-        cfl = self.clip_from_local[idx]
-        coverage = self.coverage and (mesh.triangle_count >= self.MIN_TRIANGLES
-                                      and self._small(mesh, cfl))
-        if not (split or coverage):
-            return None
-        toward = None
-        if self.faces != "all":
-            if self._toward_local is None:
-                self._toward_local = np.linalg.inv(self.own) @ self.toward
-            toward = self._toward_local[idx]
-        return triangles.visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
-                                 toward_local=toward, coverage=coverage)
-
-    def _small(self, mesh: Mesh, cfl) -> bool:
-        w, h = self.view.size_px
-        if w * h < self.SMALL_PX * mesh.triangle_count:
-            return True  # the whole view is smaller than that
-        area = triangles.projected_area_px(mesh, cfl, self.view.size_px)
-        return area is not None and area < self.SMALL_PX * len(cfl) * mesh.triangle_count

@@ -20,8 +20,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from typing import TYPE_CHECKING
+
 from . import topology
 from .frame import Mesh
+
+if TYPE_CHECKING:
+    from .base import View
 
 #: pixels of slack around each triangle's bounding box
 MARGIN_PX = 1.0 / 32.0
@@ -127,3 +132,58 @@ def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float
     span_y = np.minimum(y.max(axis=1), 1.0) - np.maximum(y.min(axis=1), -1.0)
     area = np.maximum(span_x, 0.0) * np.maximum(span_y, 0.0)
     return float(area.sum()) * size_px[0] * size_px[1] / 4.0
+
+
+class Culling:
+    """What :func:`visible` needs for one draw of the painter, and when it is worth asking: the
+    group has enough triangles, and they are small on screen (fewer than
+    :data:`SMALL_PX` pixels of the items' projected bounding boxes per triangle, about a
+    pixel per front face; larger ones nearly all cover a pixel centre, and GL culls back
+    faces cheaply enough)."""
+
+    #: below this many triangles a mesh costs GL less than the numpy that would cull it
+    MIN_TRIANGLES = 256
+    #: at most this many triangles a draw (numpy's arrays), and per mesh (its first use
+    #: welds its corners: well under a second here)
+    MAX_TRIANGLES = 400_000
+    MAX_MESH = 100_000
+    SMALL_PX = 1.0
+
+    def __init__(self, view: View, clip_from_local, own, faces: str, toward, *,
+                 coverage: bool, toward_local=None) -> None:
+        self.view, self.clip_from_local, self.own = view, clip_from_local, own
+        self.faces, self.toward = faces, np.asarray(toward, dtype=np.float64)
+        self.coverage = coverage
+        self._toward_local = toward_local  # ``toward`` per item, local (computed when asked)
+        w, h = view.size_px
+        self.window = (0, 0, w, h) if view.scissor is None else view.scissor
+
+    def visible(self, mesh: Mesh, order, rows: slice):
+        """(count, T) keep mask of the group at ``rows`` (of the table, sorted by ``order``),
+        (count, 2, T) back and front for "back_then_front", or None to draw it whole."""
+        count = rows.stop - rows.start
+        split = self.faces == "back_then_front"
+        if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
+                              and count * mesh.triangle_count <= self.MAX_TRIANGLES):
+            return None
+        idx = np.arange(len(self.own))[order][rows] if order is not None else np.arange(
+            rows.start, rows.stop)
+        cfl = self.clip_from_local[idx]
+        coverage = self.coverage and (mesh.triangle_count >= self.MIN_TRIANGLES
+                                      and self._small(mesh, cfl))
+        if not (split or coverage):
+            return None
+        toward = None
+        if self.faces != "all":
+            if self._toward_local is None:
+                self._toward_local = np.linalg.inv(self.own) @ self.toward
+            toward = self._toward_local[idx]
+        return visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
+                                 toward_local=toward, coverage=coverage)
+
+    def _small(self, mesh: Mesh, cfl) -> bool:
+        w, h = self.view.size_px
+        if w * h < self.SMALL_PX * mesh.triangle_count:
+            return True  # the whole view is smaller than that
+        area = projected_area_px(mesh, cfl, self.view.size_px)
+        return area is not None and area < self.SMALL_PX * len(cfl) * mesh.triangle_count

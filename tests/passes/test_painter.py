@@ -9,7 +9,7 @@ import pytest
 
 from planefx.editor.build import build_frame
 from planefx.editor.project import load_project
-from planefx.passes import lit, topology, triangles
+from planefx.passes import topology, triangles
 from stress import scenes
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -18,8 +18,8 @@ PROJECTS = sorted((ROOT / "projects").glob("*.json"))
 
 def _both(make_renderer, frame, monkeypatch, **kw):
     """(image with every draw culled on the CPU, image without CPU culling, culled count)."""
-    monkeypatch.setattr(lit._Cull, "SMALL_PX", 1e30)  # cull every group, however large
-    monkeypatch.setattr(lit._Cull, "MIN_TRIANGLES", 1)  # or small
+    monkeypatch.setattr(triangles.Culling, "SMALL_PX", 1e30)  # cull every group, however large
+    monkeypatch.setattr(triangles.Culling, "MIN_TRIANGLES", 1)  # or small
     r = make_renderer(**kw)
     calls = []
     visible = triangles.visible

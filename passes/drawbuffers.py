@@ -1,0 +1,125 @@
+"""The scene painter's GPU buffers: every mesh's corners in one arena, the per-instance rows of
+a draw, the corner indices and commands of its culled multi-draw, and one vertex array per
+program over them (:class:`DrawBuffers`)."""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from . import gl
+from .frame import Mesh
+
+if TYPE_CHECKING:
+    import moderngl
+
+#: per-instance float32 layout: view_from_local (16, column-major), normal matrix (9,
+#: column-major), rgba (4), three clip planes (12)
+INSTANCE = (("i_view_from_local", 16), ("i_normal_view", 9), ("i_rgba", 4), ("i_clip0", 4),
+            ("i_clip1", 4), ("i_clip2", 4))
+INSTANCE_FLOATS = sum(n for _, n in INSTANCE)
+_VERTEX_BYTES = 24  # position and normal, float32
+
+
+class DrawBuffers:
+    """Meshes are uploaded into the arena once per key (it grows by copying); the other buffers
+    are rewritten per draw: on llvmpipe the vertices of a draw are processed when it is
+    issued, so no draw waits for another."""
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self._arena: moderngl.Buffer | None = None
+        self._used = 0  # vertices in the arena
+        self.bases: dict[str, int] = {}  # mesh key -> first vertex in the arena
+        self._vaos: dict[int, moderngl.VertexArray] = {}  # program glo -> arena + instances
+        self._instances: moderngl.Buffer | None = None
+        self._capacity = 0  # instances the buffer holds
+        self._elements: moderngl.Buffer | None = None
+        self._indirect: moderngl.Buffer | None = None
+
+    def instances(self, table: np.ndarray) -> None:
+        """Write the per-instance rows (n, INSTANCE_FLOATS) float32 of the next draw."""
+        if len(table) > self._capacity:
+            self._release_vaos()
+            if self._instances is not None:
+                self._instances.release()
+            self._capacity = max(64, 1 << (len(table) - 1).bit_length())
+            self._instances = self.ctx.buffer(reserve=self._capacity * INSTANCE_FLOATS * 4,
+                                              dynamic=True)
+        self._instances.write(table.tobytes())
+
+    def base(self, mesh: Mesh) -> int:
+        """The first vertex of ``mesh`` in the arena, uploaded on first use."""
+        base = self.bases.get(mesh.key)
+        if base is None:
+            data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
+            need = (self._used + len(data)) * _VERTEX_BYTES
+            if self._arena is None or need > self._arena.size:
+                old = self._arena.size if self._arena is not None else 0
+                grown = self.ctx.buffer(reserve=max(need, 2 * old, 1 << 16))
+                if self._arena is not None:
+                    self.ctx.copy_buffer(grown, self._arena, self._used * _VERTEX_BYTES)
+                    self._arena.release()
+                self._arena = grown
+                self._release_vaos()
+            self._arena.write(data.tobytes(), offset=self._used * _VERTEX_BYTES)
+            base = self.bases[mesh.key] = self._used
+            self._used += len(data)
+        return base
+
+    def vao(self, prog) -> moderngl.VertexArray:
+        """The vertex array of ``prog`` over the arena and the instance buffer (call
+        :meth:`instances` and :meth:`base` first: they may replace the buffers)."""
+        vao = self._vaos.get(prog.glo)
+        if vao is None:
+            def layout(attrs):  # attributes a stage does not use are optimised away: skip them
+                fmt, names = [], []
+                for name, n in attrs:
+                    if name in prog:
+                        fmt.append(f"{n}f")
+                        names.append(name)
+                    else:
+                        fmt.append(f"{4 * n}x")
+                return " ".join(fmt), names
+
+            vfmt, vnames = layout((("in_position", 3), ("in_normal", 3)))
+            ifmt, inames = layout(INSTANCE)
+            vao = self._vaos[prog.glo] = self.ctx.vertex_array(
+                prog, [(self._arena, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])
+        return vao
+
+    def multi_draw(self, commands: np.ndarray, indices: np.ndarray) -> None:
+        """glMultiDrawElementsIndirect of ``commands`` (n, 5) uint32 (count, instances, first
+        index, base vertex, base instance) over ``indices`` (uint32), in the bound vertex
+        array."""
+        self._elements = _fit(self.ctx, self._elements, indices.nbytes)
+        self._indirect = _fit(self.ctx, self._indirect, commands.nbytes)
+        self._elements.write(indices.tobytes())
+        self._indirect.write(commands.tobytes())
+        gl.glBindBuffer(gl.ELEMENT_ARRAY_BUFFER, self._elements.glo)
+        gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, self._indirect.glo)
+        gl.glMultiDrawElementsIndirect(gl.TRIANGLES, gl.UNSIGNED_INT, None, len(commands), 0)
+        gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, 0)
+
+    def _release_vaos(self) -> None:
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+
+    def release(self) -> None:
+        self._release_vaos()
+        for buf in (self._arena, self._instances, self._elements, self._indirect):
+            if buf is not None:
+                buf.release()
+        self._arena = self._instances = self._elements = self._indirect = None
+        self.bases.clear()
+        self._used = self._capacity = 0
+
+
+def _fit(ctx, buf, nbytes: int):
+    """``buf``, or a larger dynamic buffer when it cannot hold ``nbytes``."""
+    if buf is None or buf.size < nbytes:
+        if buf is not None:
+            buf.release()
+        buf = ctx.buffer(reserve=max(1 << 12, 1 << (nbytes - 1).bit_length()), dynamic=True)
+    return buf
