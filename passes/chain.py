@@ -123,13 +123,22 @@ class Chain:
     change state through ``rc.apply``). ``clock`` returns seconds (injectable for tests).
     The others run contained: ``plugin_seconds`` per call, then ``on_stuck(name, what)``
     for a call that cannot be interrupted (:class:`passes.containment.Containment`).
+
+    Per-pass times are glFinish-bounded, and a glFinish per pass costs what the rasterizer
+    threads would otherwise overlap (most of a tiny frame, 12 % of the editor's). So passes
+    are timed on one frame in ``pass_timing_every``, and on the first two frames whenever the
+    set of passes that run, the target's size or its samples change (the first one may include
+    compiling llvmpipe's state variants); the frames in between report the last times measured
+    (a display refreshed every 16 frames; a tool comparing passes across changed frames sets
+    ``pass_timing_every`` to 1). ``frame_ms`` is measured on every frame.
     """
 
     def __init__(self, ctx, passes: Iterable[Pass], *, trusted: Iterable[str] | None = None,
                  clock: Callable[[], float] = time.perf_counter,
                  on_disable: Callable[[str, str], None] | None = None,
                  plugin_seconds: float = 10.0,
-                 on_stuck: Callable[[str, str], None] | None = None):
+                 on_stuck: Callable[[str, str], None] | None = None,
+                 pass_timing_every: int = 16):
         self.ctx = ctx
         self.passes = order_passes(passes)
         self.trusted = set(p.name for p in self.passes) if trusted is None else set(trusted)
@@ -142,6 +151,14 @@ class Chain:
         self.containment = Containment(seconds=plugin_seconds, passthrough=(_Restart,),
                                        on_stuck=on_stuck)
         self._read_only: tuple[Frame, Frame] | None = None  # (frame, its read-only view)
+        if pass_timing_every < 1:
+            raise ValueError(f"pass_timing_every must be >= 1, not {pass_timing_every!r}")
+        self.pass_timing_every = pass_timing_every
+        self._untimed = 0  # frames since passes were last timed
+        self._pass_ms: dict[str, float] = {}  # the last time measured per pass
+        self._timed_set = None  # (passes that ran, size, samples) when timing last restarted
+        self._timed_count = 0  # frames timed since
+        self._clean = False  # GL state is known to be the baseline (a frame completed)
 
     def pass_named(self, name: str) -> Pass:
         for p in self.passes:
@@ -157,15 +174,16 @@ class Chain:
         for p in self.passes:
             if p.name in self._ready or p.name in self.broken:
                 continue
+            self._clean = False
             try:
                 self._run(p, "setup", p.setup, self._context(target))
                 self._ready.add(p.name)
             except PluginFailure as e:
                 self._disable(p, f"setup failed: {e.reason}")
-        self.tracker.force(BASELINE)
 
     def _disable(self, p: Pass, why: str) -> None:
         self.broken[p.name] = why
+        self._clean = False
         if self.on_disable is not None:
             self.on_disable(p.name, why)
 
@@ -228,7 +246,18 @@ class Chain:
                 self.tracker.apply(BASELINE)
 
         rc.draw_scene = draw_scene
-        self.tracker.force(BASELINE)
+        if not self._clean:
+            self.tracker.force(BASELINE)
+        self._clean = False
+        running = ({p.name for p, why in active if why is None}, target.size_px, target.samples)
+        if running != self._timed_set:
+            # another set of passes or target: time its first two frames (the first one may
+            # compile llvmpipe's state variants)
+            self._timed_set, self._timed_count = running, 0
+        timed = self._timed_count < 2 or self._untimed + 1 >= self.pass_timing_every
+        self._untimed = 0 if timed else self._untimed + 1
+        self._timed_count += timed
+        self.painter.exact_coverage = target.samples == 0
         target.bind()
         target.clear(frame.background)
         main_view = View.of_frame(frame)
@@ -244,10 +273,13 @@ class Chain:
             except _Restart:
                 return None
             self.tracker.apply(BASELINE)
-            gl.glFinish()
-            reports.append(PassReport(p.name, True, (self.clock() - t0) * 1e3,
+            if timed:
+                gl.glFinish()
+                self._pass_ms[p.name] = (self.clock() - t0) * 1e3
+            reports.append(PassReport(p.name, True, self._pass_ms[p.name],
                                       "; ".join(rc.notes) or None))
         image = target.read()
+        self._clean = True
         return image, FrameStats(*target.size_px, (self.clock() - t_start) * 1e3, reports)
 
     def release(self) -> None:

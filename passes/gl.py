@@ -2,8 +2,8 @@
 
 They go through ctypes to ``libOpenGL.so.0`` (glvnd), which dispatches to whatever context is
 current in the calling thread: the moderngl context the renderer made. Only ``glstate`` and
-``target`` call these, and the transparent pass for its own textures, framebuffers, blits and
-queries; no pass sets GL state with them.
+``target`` call these, the scene painter for its instanced draws, and the transparent pass for
+its own textures, framebuffers, blits and queries; no pass sets GL state with them.
 
 The library is opened on the first call, not at import: the enums below are plain ints, so
 modules that only declare GL state (the passes' declarations, the project loader's view of
@@ -112,6 +112,13 @@ _fn("glCheckFramebufferStatus", GLenum, restype=GLenum)
 _fn("glFinish")
 _fn("glBlitFramebuffer", GLint, GLint, GLint, GLint, GLint, GLint, GLint,
                         GLint, GLbitfield, GLenum)
+# The scene painter's instanced draws (moderngl's render() has no base instance).
+_fn("glUseProgram", GLuint)
+_fn("glBindVertexArray", GLuint)
+_fn("glDrawArraysInstancedBaseInstance", GLenum, GLint, GLsizei, GLsizei, GLuint)
+_fn("glBindBuffer", GLenum, GLuint)
+_fn("glMultiDrawElementsIndirect", GLenum, GLenum, ctypes.c_void_p, GLsizei, GLsizei)
+ELEMENT_ARRAY_BUFFER, DRAW_INDIRECT_BUFFER, UNSIGNED_INT = 0x8893, 0x8F3F, 0x1405
 
 
 def get_int(name: int, n: int = 1):
@@ -137,7 +144,7 @@ def is_enabled(cap: int) -> bool:
     return bool(__getattr__("glIsEnabled")(cap))
 
 # Textures, framebuffers and blits (the transparent pass's depth peeling).
-TEXTURE_2D, TEXTURE0 = 0x0DE1, 0x84C0
+TEXTURE_2D, TEXTURE0, TEXTURE_2D_MULTISAMPLE = 0x0DE1, 0x84C0, 0x9100
 TEXTURE_MAG_FILTER, TEXTURE_MIN_FILTER = 0x2800, 0x2801
 TEXTURE_WRAP_S, TEXTURE_WRAP_T = 0x2802, 0x2803
 CLAMP_TO_EDGE = 0x812F

@@ -1,0 +1,191 @@
+"""Which triangles of a draw can change a pixel: the scene painter's CPU culling.
+
+On llvmpipe a triangle costs about 200 ns of single-threaded vertex and setup work whatever its
+size, one that GL culls (a back face) about 35 ns, and a frame of small objects spends most of
+its time on triangles that cover no pixel centre at all (an icosphere of 1280 triangles 10
+pixels across). numpy decides the same thing faster, for all items of a draw at once: a
+triangle is left out when
+
+- its screen bounding box holds no pixel centre inside the viewport and scissor (with a margin
+  of 1/32 pixel for rounding: llvmpipe snaps to 1/256 pixel; the float64 positions here and
+  the float32 ones of the GPU differ by far less), or
+- ``faces`` asks for one side and it clearly faces the other way (the same test as GL's
+  culling, kept on both sides when it is within rounding of edge-on, so GL decides those).
+
+Both rules only remove triangles that produce no fragment, so the image is the same to the bit.
+A triangle with a corner at or behind the eye plane (clip w <= 0) is always kept. Only valid
+without MSAA (samples sit off the pixel centre): the painter asks for it then.
+"""
+from __future__ import annotations
+
+import weakref
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from . import topology
+from .frame import Mesh
+
+if TYPE_CHECKING:
+    from .base import View
+
+#: pixels of slack around each triangle's bounding box
+MARGIN_PX = 1.0 / 32.0
+#: relative width of "edge-on" for the facing test
+EDGE_ON = 1e-6
+
+#: per mesh object (not key: a mesh the scene no longer holds takes its entry with it)
+_MESHES: "weakref.WeakKeyDictionary[Mesh, tuple]" = weakref.WeakKeyDictionary()
+
+
+def mesh_data(mesh: Mesh):
+    """``(corners, tri, normals, offsets, tol, box)`` of ``mesh`` (cached by key): its distinct
+    corner positions (U, 3), each triangle's corner ids (3, T), face normals by winding
+    (3, T, unnormalised), n·p0 per triangle (T,), the facing tolerance per triangle and unit
+    of distance ((T,): :data:`EDGE_ON` |n|; and |n|·max|p|, for a light's w) and the 8 corners
+    of its bounding box, homogeneous (8, 4)."""
+    hit = _MESHES.get(mesh)
+    if hit is None:
+        p = np.asarray(mesh.positions, dtype=np.float64)
+        corners, ids = topology.weld(p)
+        tri = np.ascontiguousarray(ids.reshape(-1, 3).T)
+        q = p.reshape(-1, 3, 3)
+        normals = np.cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])
+        offsets = np.einsum("ij,ij->i", normals, q[:, 0])
+        length = EDGE_ON * np.linalg.norm(normals, axis=1)
+        tol = (length, length * (float(np.abs(p).max()) if len(p) else 0.0))
+        lo, hi = p.min(axis=0), p.max(axis=0)
+        box = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])])
+        hit = _MESHES[mesh] = (corners, tri, np.ascontiguousarray(normals.T), offsets, tol,
+                                   box)
+    return hit
+
+
+def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: str = "all",
+            toward_local: np.ndarray | None = None, coverage: bool = True) -> np.ndarray:
+    """(K, T) bool: triangle t of item k may produce a fragment.
+
+    ``clip_from_local`` (K, 4, 4) per item; ``window`` (x, y, w, h) the pixels that can be
+    written (viewport within the scissor); ``size_px`` the viewport (w, h). ``faces`` "front" /
+    "back" keeps only the triangles facing ``toward_local`` (K, 4): a homogeneous point in
+    each item's local coordinates (the eye, or a light; w = 0 a direction) / facing away.
+    "back_then_front" returns (K, 2, T): each triangle on exactly one side (nothing is culled
+    by GL then: edge-on ones go by sign). ``coverage`` False: only the facing."""
+    corners, tri, normals, offsets, (tol_xyz, tol_w), _ = mesh_data(mesh)
+    keep = True
+    if coverage:
+        clip = clip_from_local[:, :, :3] @ corners.T + clip_from_local[:, :, 3:]  # (K, 4, U)
+        w = clip[:, 3]
+        behind = w <= 0.0
+        half = 0.5 / np.where(behind, 1.0, w)
+        vw, vh = size_px
+        x0, y0, ww, wh = window
+        keep = _holds_a_centre((clip[:, 0] * half + 0.5) * vw, tri, x0, ww)
+        keep &= _holds_a_centre((clip[:, 1] * half + 0.5) * vh, tri, y0, wh)
+        if behind.any():
+            keep |= behind[:, tri[0]] | behind[:, tri[1]] | behind[:, tri[2]]
+    if faces == "all":
+        return keep
+    t = np.asarray(toward_local, dtype=np.float64)
+    f = t[:, :3] @ normals - t[:, 3:4] * offsets
+    if faces == "back_then_front":
+        front = f > 0.0
+        sides = np.stack([~front, front], axis=1)
+        return sides & keep[:, None] if coverage else sides
+    scale = np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1, keepdims=True))
+    tol = scale * tol_xyz + np.abs(t[:, 3:4]) * tol_w
+    return keep & ((f > -tol) if faces == "front" else (f < tol))
+
+
+def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px: int, n_px: int) -> np.ndarray:
+    """(K, T): the span of each triangle's window coordinates (``s`` (K, U) per corner) holds
+    a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin).
+
+    For many triangles the first and last centre index are rounded per corner (ceil and floor
+    commute with min and max), as int32 clamped near the window, so the per-triangle work is
+    integer gathers (0.6x the time for 64 icospheres); for few, fewer numpy calls win."""
+    if s.size < 4096:
+        a, b, c = s[:, tri[0]], s[:, tri[1]], s[:, tri[2]]
+        first = np.ceil(np.minimum(np.minimum(a, b), c) - (0.5 + MARGIN_PX))
+        last = np.floor(np.maximum(np.maximum(a, b), c) - (0.5 - MARGIN_PX))
+        return np.maximum(first, lo_px) <= np.minimum(last, lo_px + n_px - 1)
+    np.maximum(s, lo_px - 2.0, out=s)  # (int32 cannot hold a corner near the eye plane)
+    np.minimum(s, lo_px + n_px + 2.0, out=s)
+    first = np.ceil(s - (0.5 + MARGIN_PX)).astype(np.int32)
+    last = np.floor(s - (0.5 - MARGIN_PX)).astype(np.int32)
+    lo = np.minimum(np.minimum(first[:, tri[0]], first[:, tri[1]]), first[:, tri[2]])
+    hi = np.maximum(np.maximum(last[:, tri[0]], last[:, tri[1]]), last[:, tri[2]])
+    np.maximum(lo, lo_px, out=lo)
+    np.minimum(hi, lo_px + n_px - 1, out=hi)
+    return lo <= hi
+
+
+def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float | None:
+    """Pixels covered by the screen rectangles of the items' bounding boxes (summed), or None
+    when a box reaches behind the eye."""
+    box = mesh_data(mesh)[5]
+    clip = clip_from_local @ box.T  # (K, 4, 8)
+    w = clip[:, 3]
+    if (w <= 0.0).any():
+        return None
+    x, y = clip[:, 0] / w, clip[:, 1] / w
+    span_x = np.minimum(x.max(axis=1), 1.0) - np.maximum(x.min(axis=1), -1.0)
+    span_y = np.minimum(y.max(axis=1), 1.0) - np.maximum(y.min(axis=1), -1.0)
+    area = np.maximum(span_x, 0.0) * np.maximum(span_y, 0.0)
+    return float(area.sum()) * size_px[0] * size_px[1] / 4.0
+
+
+class Culling:
+    """What :func:`visible` needs for one draw of the painter, and when it is worth asking: the
+    group has enough triangles, and they are small on screen (fewer than
+    :data:`SMALL_PX` pixels of the items' projected bounding boxes per triangle, about a
+    pixel per front face; larger ones nearly all cover a pixel centre, and GL culls back
+    faces cheaply enough)."""
+
+    #: below this many triangles a mesh costs GL less than the numpy that would cull it
+    MIN_TRIANGLES = 256
+    #: at most this many triangles a draw (numpy's arrays), and per mesh (its first use
+    #: welds its corners: well under a second here)
+    MAX_TRIANGLES = 400_000
+    MAX_MESH = 100_000
+    SMALL_PX = 1.0
+
+    def __init__(self, view: View, clip_from_local, own, faces: str, toward, *,
+                 coverage: bool, toward_local=None) -> None:
+        self.view, self.clip_from_local, self.own = view, clip_from_local, own
+        self.faces, self.toward = faces, np.asarray(toward, dtype=np.float64)
+        self.coverage = coverage
+        self._toward_local = toward_local  # ``toward`` per item, local (computed when asked)
+        w, h = view.size_px
+        self.window = (0, 0, w, h) if view.scissor is None else view.scissor
+
+    def visible(self, mesh: Mesh, order, rows: slice):
+        """(count, T) keep mask of the group at ``rows`` (of the table, sorted by ``order``),
+        (count, 2, T) back and front for "back_then_front", or None to draw it whole."""
+        count = rows.stop - rows.start
+        split = self.faces == "back_then_front"
+        if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
+                              and count * mesh.triangle_count <= self.MAX_TRIANGLES):
+            return None
+        idx = np.arange(len(self.own))[order][rows] if order is not None else np.arange(
+            rows.start, rows.stop)
+        cfl = self.clip_from_local[idx]
+        coverage = self.coverage and (mesh.triangle_count >= self.MIN_TRIANGLES
+                                      and self._small(mesh, cfl))
+        if not (split or coverage):
+            return None
+        toward = None
+        if self.faces != "all":
+            if self._toward_local is None:
+                self._toward_local = np.linalg.inv(self.own) @ self.toward
+            toward = self._toward_local[idx]
+        return visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
+                                 toward_local=toward, coverage=coverage)
+
+    def _small(self, mesh: Mesh, cfl) -> bool:
+        w, h = self.view.size_px
+        if w * h < self.SMALL_PX * mesh.triangle_count:
+            return True  # the whole view is smaller than that
+        area = projected_area_px(mesh, cfl, self.view.size_px)
+        return area is not None and area < self.SMALL_PX * len(cfl) * mesh.triangle_count
