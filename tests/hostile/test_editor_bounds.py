@@ -36,7 +36,8 @@ def test_a_thousand_mesh_edits_keep_rss_and_gl_objects_flat(tmp_path):
                 gl_objects.add(res.gl_objects)
             if i in (200, 999):
                 rss[i] = rss_mib()
-        assert len(gl_objects) == 1 and gl_objects.pop() <= 4  # one mesh: a buffer, its arrays
+        # one mesh: the arena, the draw's buffers and vertex arrays (rebuilt after compaction)
+        assert max(gl_objects) <= 6 and max(gl_objects) - min(gl_objects) <= 1, gl_objects
         # unbounded, 800 more meshes would be 560 MB on the CPU side alone
         assert rss[999] - rss[200] < 40, rss
         assert sum(m.triangle_count for m in meshes._recent.values()) <= \

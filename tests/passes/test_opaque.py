@@ -88,11 +88,13 @@ def test_non_uniform_scale_renormalises_the_normals(make_renderer, tmp_path, kin
     must be renormalised per corner before interpolation (SPEC), also through a mirror."""
     import trimesh
 
-    from stress.scenes import _obj, frame_of as project_frame
+    from planefx.editor.build import build_frame
+    from planefx.editor.project import parse_project
+    from stress.scenes import _obj
     mesh = _COARSE[kind]
     if mesh is None:
         trimesh.creation.icosphere(subdivisions=1, radius=0.5).export(tmp_path / "ball.obj")
-        mesh = {"file": str(tmp_path / "ball.obj")}
+        mesh = {"file": "ball.obj"}  # inside the project's folder (tmp_path)
     floor = _obj("floor", {"primitive": "plane", "size": [8, 8]}, (0, -0.4, 0),
                  color=(0.5, 0.5, 0.55), alpha=0.4 if mirrored else 1.0, mirror=mirrored)
     doc = {"format": "planefx-project", "version": 1,
@@ -103,7 +105,7 @@ def test_non_uniform_scale_renormalises_the_normals(make_renderer, tmp_path, kin
                       {"position": [-1, 0.5, 1, 0], "intensity": 0.4}],
            "objects": [floor, _obj(kind, mesh, (0, 0.5, 0), (25, 40, 10), (3, 0.6, 1),
                                    color=(0.9, 0.7, 0.3))]}
-    frame = project_frame(doc)
+    frame = build_frame(parse_project(doc, "stress.json", tmp_path))
     img, _ = make_renderer().render(frame)
     ref = reference.render(frame)
     c = compare(img, ref)

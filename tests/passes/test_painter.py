@@ -13,7 +13,8 @@ from planefx.passes import topology, triangles
 from stress import scenes
 
 ROOT = Path(__file__).resolve().parents[2]
-PROJECTS = sorted((ROOT / "projects").glob("*.json"))
+# plugins.json: plugin passes have their own pixel tests (tests/plugins)
+PROJECTS = sorted(p for p in (ROOT / "projects").glob("*.json") if p.stem != "plugins")
 
 
 def _both(make_renderer, frame, monkeypatch, **kw):
@@ -41,8 +42,6 @@ def _both(make_renderer, frame, monkeypatch, **kw):
 @pytest.mark.parametrize("size", [(160, 90), (24, 14)], ids=["160x90", "24x14"])
 def test_culling_changes_no_pixel_in_the_projects(make_renderer, monkeypatch, path, size):
     frame = build_frame(load_project(path), size=size)
-    if frame.passes.plugins:
-        pytest.skip("plugin passes are tested in tests/plugins")
     culled, whole, dropped = _both(make_renderer, frame, monkeypatch)
     assert dropped > 0
     assert np.array_equal(culled, whole)
