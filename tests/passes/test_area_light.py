@@ -82,6 +82,7 @@ def test_radius_zero_is_the_light_itself(c, k):
 @given(unit_dirs, st.floats(0.0, math.radians(10.0)), counts)
 @example((0.0, 1.0, 0.0), math.radians(10.0), 1024)
 @example((1.0, 0.0, 0.0), 1e-6, 3)
+@example((0.0, 0.75, 0.5), 1e-6, 95)  # offsets ~1e-7: cancellation leaves ~1e-16 absolute
 def test_disc_directions_are_unit_inside_the_cone_and_distinct(d, th, k):
     ell = np.array(d) / np.linalg.norm(d)
     out = al.disc_directions(d, angle_rad=th, count=k)
@@ -96,7 +97,7 @@ def test_disc_directions_are_unit_inside_the_cone_and_distinct(d, th, k):
         # sample i lies at tan θ · √((i + ½)/k) from the axis: the angle grows with i
         np.testing.assert_allclose(np.linalg.norm(off, axis=1),
                                    math.tan(th) * np.sqrt((np.arange(k) + 0.5) / k),
-                                   rtol=1e-9, atol=0)
+                                   rtol=1e-9, atol=8 * EPS)
 
 
 @given(unit_dirs, counts)
