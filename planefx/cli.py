@@ -196,7 +196,8 @@ def cmd_batch(args) -> int:
             inputs=args.inputs, out=Path(args.out), size=parse_size(args.size) if args.size
             else None, samples=args.samples, disable=tuple(args.disable), workers=args.workers,
             engine=args.engine, address=args.address, strict=args.strict,
-            check=Path(args.check) if args.check else None, tolerance=args.tolerance))
+            check=Path(args.check) if args.check else None, tolerance=args.tolerance,
+            limits=parse_limits(args), allow_outside_meshes=args.allow_outside_meshes))
     except BadBatchInput as e:
         raise UsageError(str(e)) from None
 
@@ -251,6 +252,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="non-edge pixels allowed to differ (default 0)")
     a.add_argument("--strict", action="store_true",
                    help="a named plugin pass missing or disabled fails the project")
+    _trust_options(a)
     a.set_defaults(func=cmd_batch)
     a.error = lambda message: a.exit(EXIT_BAD_INPUT, f"planefx batch: {message}\n")  # one line
     return p

@@ -13,6 +13,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
+
 from .check import TOLERANCE, check_image, read_png
 from .jobs import BadBatchInput, Job, collect, input_sha256
 from .manifest import CHECK_FIELDS, MANIFEST, Manifest
@@ -38,6 +40,8 @@ class BatchOptions:
     check: Path | None = None
     tolerance: float | None = None
     strict: bool = False
+    limits: Limits = DEFAULT_LIMITS
+    allow_outside_meshes: bool = False
 
     def validate(self) -> None:
         """BadBatchInput for options that contradict or are out of range."""
@@ -182,7 +186,8 @@ def _task(opts: BatchOptions, job: Job) -> Task:
                 output=str(place(opts.out / job.output_name)), size=opts.size,
                 samples=opts.samples, disable=tuple(opts.disable),
                 golden=None if golden is None else str(place(Path(golden))),
-                tolerance=opts.tolerance or 0.0, strict=opts.strict)
+                tolerance=opts.tolerance or 0.0, strict=opts.strict, limits=opts.limits,
+                allow_outside_meshes=opts.allow_outside_meshes)
 
 
 def _golden(opts: BatchOptions, job: Job) -> str | None:

@@ -19,9 +19,10 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from planefx.api import ProjectError, Renderer, strict_problems
+from planefx.api import BudgetError, ProjectError, Renderer, strict_problems
 from planefx.editor.files import save_png
 from planefx.passes.failures import describe
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
 
 from .check import check_image
 
@@ -48,20 +49,23 @@ class Task:
     golden: str | None = None
     tolerance: float = 0.0
     strict: bool = False
+    limits: Limits = DEFAULT_LIMITS
+    allow_outside_meshes: bool = False
 
 
 _local = threading.local()
 
 
-def kept_renderer(samples: int) -> Renderer:
-    """This thread's renderer for ``samples`` (made, in this thread, on first use)."""
+def kept_renderer(samples: int, limits: Limits = DEFAULT_LIMITS) -> Renderer:
+    """This thread's renderer for ``samples`` and ``limits`` (made, in this thread, on first
+    use)."""
     r = getattr(_local, "renderer", None)
-    if r is not None and r.samples != samples:
+    if r is not None and (r.samples, r.limits) != (samples, limits):
         drop_renderer()
         r = None
     if r is None:
         _local.disabled = []
-        r = _local.renderer = Renderer(samples=samples,
+        r = _local.renderer = Renderer(samples=samples, limits=limits,
                                        on_disable=lambda n, why: _local.disabled.append(n))
     return r
 
@@ -104,13 +108,15 @@ def render_task(task: Task) -> dict:
     line = failure(None, worker_name())
     try:
         kept = getattr(_local, "renderer", None)
-        line["warm"] = kept is not None and kept.samples == task.samples
-        renderer = kept_renderer(task.samples)
+        line["warm"] = kept is not None and (kept.samples, kept.limits) == (task.samples,
+                                                                             task.limits)
+        renderer = kept_renderer(task.samples, task.limits)
         try:
             image, stats = renderer.render(Path(task.project), size=task.size,
-                                           disable=task.disable)
+                                           disable=task.disable,
+                                           allow_outside_meshes=task.allow_outside_meshes)
         except Exception as e:
-            if not isinstance(e, ProjectError):
+            if not isinstance(e, (ProjectError, BudgetError)):
                 drop_renderer()  # a GL failure may leave the context unusable
             raise
         if _local.disabled:
@@ -126,6 +132,8 @@ def render_task(task: Task) -> dict:
             line["error"] = f"{task.project}: --strict: {'; '.join(strict)}"
     except ProjectError as e:
         line["error"] = str(e)
+    except BudgetError as e:  # bad input as much as a bad file: said the same way
+        line["error"] = f"{task.project}: {e}"
     except OSError as e:
         line["error"] = f"{e.filename or task.output}: cannot write ({e.strerror or e})"
     except Exception as e:  # a failure of the renderer itself: reported, the batch goes on

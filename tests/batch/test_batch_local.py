@@ -223,3 +223,24 @@ def test_a_progress_bar_on_a_terminal_only(tmp_path):
     assert r.returncode == 0
     assert b"1/1" in seen and b"100%" in seen and b"project" in seen, seen
     assert b"1 rendered" in r.stdout
+
+
+def test_trust_options_mesh_paths_and_budgets(tmp_path):
+    """SPEC "Limits and trust" holds for batch as for render: a mesh outside the project's
+    folder is refused unless --allow-outside-meshes, a budget is named and can be raised."""
+    import trimesh
+    trimesh.creation.icosphere(subdivisions=1, radius=0.6).export(tmp_path / "ball.obj")
+    inside = write_project(tmp_path / "in", "inside")
+    outside = write_project(tmp_path / "in", "outside", objects=[
+        {"name": "ball", "mesh": {"file": str(tmp_path / "ball.obj")}}])
+    code, _, err = batch(inside, outside, "--out", tmp_path / "out", "--workers", "1")
+    lines = manifest(tmp_path / "out")
+    assert code == 1 and lines["inside.png"]["error"] is None
+    assert "outside the project's folder" in lines["outside.png"]["error"]
+    code, _, _ = batch(outside, "--out", tmp_path / "out2", "--workers", "1",
+                       "--allow-outside-meshes")
+    assert code == 0 and manifest(tmp_path / "out2")["outside.png"]["error"] is None
+    code, _, err = batch(inside, "--out", tmp_path / "out3", "--workers", "1",
+                         "--limit", "pixels=1000")
+    error = manifest(tmp_path / "out3")["inside.png"]["error"]
+    assert code == 1 and "over the pixels budget of 1000" in error and "--limit pixels=N" in error
