@@ -6,12 +6,14 @@ A pass leaves its own bits at 0 when it ends.
 """
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import TYPE_CHECKING, Callable, ClassVar
 
 import numpy as np
 
+from . import math3d
 from .frame import DrawItem, Frame, Plane
 from .glstate import BASELINE, GLState, Stencil
 from .settings import PassSettings, settings_class
@@ -25,6 +27,8 @@ if TYPE_CHECKING:
 STENCIL_SHADOW_BITS = 0x0F
 STENCIL_PLUGIN_BITS = 0x70
 STENCIL_MIRROR_BIT = 0x80
+
+_MAIN_VIEWS: "weakref.WeakKeyDictionary[Frame, tuple]" = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
@@ -50,15 +54,30 @@ class View:
 
     @classmethod
     def of_frame(cls, frame: Frame) -> "View":
-        cam = frame.camera
-        return cls(cam.view_from_world, cam.clip_from_view, np.asarray(cam.eye, dtype=float),
-                   tuple(cam.size_px))
+        """The camera's view of ``frame`` (made once per frame and camera)."""
+        hit = _MAIN_VIEWS.get(frame)
+        if hit is None or hit[0] is not frame.camera:
+            cam = frame.camera
+            hit = _MAIN_VIEWS[frame] = (cam, cls(cam.view_from_world, cam.clip_from_view,
+                                                 np.asarray(cam.eye, dtype=float),
+                                                 tuple(cam.size_px)))
+        return hit[1]
 
     def draws(self, item: DrawItem) -> bool:
         return item.name not in self.exclude
 
     def confine(self, state: GLState) -> GLState:
         """``state`` as this view requires it: front face, stencil region, clip plane, scissor."""
+        hit = self._confined.get(state)
+        if hit is None:
+            hit = self._confined[state] = self._confine(state)
+        return hit
+
+    @cached_property
+    def _confined(self) -> dict:
+        return {}
+
+    def _confine(self, state: GLState) -> GLState:
         s = state
         if self.mirrored:
             s = replace(s, front_face="cw" if s.front_face == "ccw" else "ccw")
@@ -70,6 +89,19 @@ class View:
         if self.scissor is not None:
             s = replace(s, scissor=intersect_rects(s.scissor, self.scissor))
         return s
+
+    @cached_property
+    def clip_from_view_bytes(self) -> bytes:
+        """``clip_from_view`` as the float32 column-major bytes a shader reads."""
+        return math3d.gl_bytes(self.clip_from_view)
+
+    @cached_property
+    def near_radius(self) -> float:
+        """Distance from the eye to the corners of the near plane (scene units): what lies
+        farther than this from the eye is not cut by the near plane."""
+        p = self.clip_from_view
+        near = p[2, 3] / (p[2, 2] - 1.0)
+        return float(abs(near) * np.sqrt(1.0 + 1.0 / p[0, 0] ** 2 + 1.0 / p[1, 1] ** 2))
 
     @cached_property
     def clip_from_world(self) -> np.ndarray:
@@ -112,6 +144,18 @@ class View:
         return out
 
 
+def bounding_rect(rects):
+    """The rectangle (x, y, w, h) holding all of ``rects`` (None when there are none)."""
+    rects = list(rects)
+    if not rects:
+        return None
+    x0 = min(r[0] for r in rects)
+    y0 = min(r[1] for r in rects)
+    x1 = max(r[0] + r[2] for r in rects)
+    y1 = max(r[1] + r[3] for r in rects)
+    return x0, y0, x1 - x0, y1 - y0
+
+
 def intersect_rects(a, b):
     if a is None:
         return b
@@ -131,10 +175,27 @@ class RenderContext:
     _apply: Callable[[GLState], None]
     draw_scene: Callable[[Frame, View], None] = field(default=lambda frame, view: None)
     notes: list[str] = field(default_factory=list)
+    #: id(view) -> (view, names of the items already final in it); one frame's worth
+    _resolved: dict = field(default_factory=dict)
 
     def apply(self, state: GLState, view: View | None = None) -> None:
         """Make ``state`` (confined by ``view``) the current GL state."""
         self._apply(view.confine(state) if view is not None else state)
+
+    def resolve(self, view: View, name: str) -> None:
+        """Say that item ``name`` is final in ``view`` (colour and depth): a reflected mirror,
+        which the reflection pass has drawn over its reflection. Passes that draw an item's
+        own shading (the opaque pass) leave it out of that view; passes that work on what is
+        there (shadows, fog) still see it."""
+        entry = self._resolved.get(id(view))
+        if entry is None or entry[0] is not view:
+            entry = self._resolved[id(view)] = (view, set())
+        entry[1].add(name)
+
+    def resolved(self, view: View) -> set[str]:
+        """Names of the items already final in ``view`` (see :meth:`resolve`)."""
+        entry = self._resolved.get(id(view))
+        return entry[1] if entry is not None and entry[0] is view else set()
 
     def note(self, message: str) -> None:
         """Record a detail for this pass's report (e.g. a mirror skipped, and why)."""
@@ -186,4 +247,4 @@ class Pass:
 
 
 __all__ = ["Pass", "View", "RenderContext", "BASELINE", "STENCIL_SHADOW_BITS",
-           "STENCIL_PLUGIN_BITS", "STENCIL_MIRROR_BIT", "intersect_rects"]
+           "STENCIL_PLUGIN_BITS", "STENCIL_MIRROR_BIT", "intersect_rects", "bounding_rect"]

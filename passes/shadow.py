@@ -33,8 +33,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from . import math3d
-from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View
+from . import math3d, topology
+from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View, bounding_rect
 from .frame import DrawItem, Frame, Light, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
@@ -120,7 +120,7 @@ def shadow_about(light: Light, n: np.ndarray, d: float, origin: np.ndarray) -> n
     shadow matrix is T(origin) · S_o · T(−origin).
     """
     pos = np.asarray(light.position, dtype=np.float64)
-    shifted = np.r_[pos[:3] - pos[3] * origin, pos[3]]
+    shifted = np.append(pos[:3] - pos[3] * origin, pos[3])
     return math3d.shadow_matrix(shifted, n, d + float(n @ origin))
 
 
@@ -137,7 +137,7 @@ def shadow_extents(items: list[DrawItem], planes: list[np.ndarray], S_o: np.ndar
     c = box_corners(items)
     behind = (c @ planes[0] <= 0.0).all(axis=1)
     beyond = (c @ planes[1] <= 0.0).all(axis=1) if len(planes) > 1 else np.zeros(len(c), bool)
-    proj = (c - np.r_[origin, 0.0]) @ S_o.T
+    proj = (c - np.append(origin, 0.0)) @ S_o.T
     w = proj[..., 3]
     finite = (w > 1e-12 * np.abs(proj[..., :3]).max(axis=(1, 2))[:, None]).all(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -158,17 +158,10 @@ def shadow_extents(items: list[DrawItem], planes: list[np.ndarray], S_o: np.ndar
     return out
 
 
-def _union(rects) -> tuple[int, int, int, int]:
-    x0 = min(r[0] for r in rects)
-    y0 = min(r[1] for r in rects)
-    x1 = max(r[0] + r[2] for r in rects)
-    y1 = max(r[1] + r[3] for r in rects)
-    return x0, y0, x1 - x0, y1 - y0
-
-
 class ShadowPass(Pass):
     name = "shadow"
     Settings = ShadowSettings
+    after = ("opaque",)  # after the surfaces it darkens (the reflection pass runs before opaque)
     in_reflections = True
 
     def skip_reason(self, frame: Frame) -> str | None:
@@ -233,19 +226,43 @@ class ShadowPass(Pass):
                 if not todo:
                     continue
                 # mark, cast and clear only where the shadows can be (fill rate is the cost)
-                box = _union(rects)
+                box = bounding_rect(rects)
                 self._cover(rc, r, view, replace(MARK_RECEIVER if clip else MARK_ALL,
                                                  scissor=box))
-                rc.apply(replace(cast, scissor=box), view)
                 marked.append(box)
-                for c in todo:
-                    m = c.world_from_local
-                    rc.painter.draw(c, view, flat=flat,
-                                    world_from_local=to_world @ (S_o @ (from_world @ m)),
-                                    clip_planes_local=tuple(p @ m for p in planes))
+                self._cast(rc, view, todo, light, planes, (to_world, S_o, from_world),
+                           replace(cast, scissor=box), flat)
             if marked:
                 self._cover(rc, r, view, replace(CLEAR_RECEIVER if clip else CLEAR_ALL,
-                                                 scissor=_union(marked)))
+                                                 scissor=bounding_rect(marked)))
+
+    @staticmethod
+    def _cast(rc: RenderContext, view: View, casters: list[DrawItem], light: Light,
+              planes: list[np.ndarray], shadow, state: GLState, flat) -> None:
+        """Every caster through the shadow matrix ``shadow`` = (T(o), S_o, T(−o)) (applied in
+        that order of factors, right first: see :func:`shadow_about`), clipped to the slab
+        ``planes``, in one draw per mesh. Closed casters (:func:`topology.closed`) are drawn
+        with the faces turned away from the light culled: seen from the front side of the
+        receiver, where eye and light are, those project to clockwise triangles, and a closed
+        surface's light-facing faces alone cover its whole shadow (a ray from the light enters
+        the solid through one of them before it can leave it). Not when the light may be
+        inside."""
+        m = np.stack([c.world_from_local for c in casters])
+        to_world, S_o, from_world = shadow
+        world = to_world @ (S_o @ (from_world @ m))
+        local_planes = np.einsum("kj,nji->nki", np.array(planes), m)
+        point = None if light.directional else light.position[:3] / light.position[3]
+        cull = np.array([topology.closed(c.mesh) and
+                         (point is None or not topology.encloses(c, point)) for c in casters])
+        for culled in (True, False):
+            pick = np.flatnonzero(cull == culled)
+            if len(pick):
+                rc.apply(replace(state, cull="back" if culled else None), view)
+                rc.painter.draw_batch([casters[i] for i in pick], view, flat=flat,
+                                      world_from_local=world[pick],
+                                      clip_planes_local=local_planes[pick],
+                                      faces="front" if culled else "all",
+                                      toward=light.position)
 
     @staticmethod
     def _cover(rc: RenderContext, receiver: DrawItem, view: View, state: GLState) -> None:

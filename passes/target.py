@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import ctypes
+import sys
 
 import moderngl
 import numpy as np
@@ -9,6 +10,23 @@ import numpy as np
 from . import gl
 
 DEPTH_FORMATS = {"depth24": gl.DEPTH24_STENCIL8, "depth32f": gl.DEPTH32F_STENCIL8}
+
+_RESOLVE_UNIT = 7  # texture unit of the multisample resolve (the passes use 1-3)
+_RESOLVE_VS = """#version 450 core
+void main() {
+    vec2 p = vec2(float((gl_VertexID & 1) << 2) - 1.0, float((gl_VertexID & 2) << 1) - 1.0);
+    gl_Position = vec4(p, 0.0, 1.0);
+}"""
+_RESOLVE_FS = """#version 450 core
+uniform sampler2DMS u_samples;
+out vec4 f_color;
+void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
+    int n = textureSamples(u_samples);
+    vec4 sum = vec4(0.0);
+    for (int i = 0; i < n; ++i) sum += texelFetch(u_samples, px, i);
+    f_color = sum / float(n);
+}"""
 
 
 class ContextError(RuntimeError):
@@ -54,7 +72,14 @@ class FrameTarget:
     With ``samples`` > 0 the draw target is multisampled and :meth:`read` resolves it into a
     single-sample framebuffer first. Rows of GL images start at the bottom; :meth:`read`
     returns the image top row first (the one flip).
+
+    Readback is RGBA (about a third of the cost of RGB on llvmpipe: 0.27 against 0.89 ms at
+    1280x720); the image is the RGB view of that buffer. A buffer is reused for a later frame
+    only once nothing refers to the image read into it any more (:data:`POOL` buffers).
     """
+
+    #: read buffers kept for reuse
+    POOL = 3
 
     def __init__(self, ctx: moderngl.Context, size_px, *, samples: int = 0, depth: str = "depth24"):
         if depth not in DEPTH_FORMATS:
@@ -64,15 +89,19 @@ class FrameTarget:
             raise ValueError(f"samples must be 0..{max_samples}, not {samples!r}")
         self.ctx, self.size_px, self.samples, self.depth = ctx, tuple(size_px), samples, depth
         w, h = self.size_px
-        self._color = ctx.renderbuffer(self.size_px, 4, samples=samples)
+        self._color = (ctx.texture(self.size_px, 4, samples=samples) if samples
+                       else ctx.renderbuffer(self.size_px, 4))
         self._fbo = ctx.framebuffer(color_attachments=[self._color])
         self._ds = _DepthStencil(self.size_px, samples, DEPTH_FORMATS[depth])
         self._ds.attach(self._fbo.glo)
-        self.fbo = ctx.detect_framebuffer(self._fbo.glo)  # a wrapper that knows about depth
         if samples:
             self._resolve_color = ctx.renderbuffer(self.size_px, 4)
             self._resolve = ctx.framebuffer(color_attachments=[self._resolve_color])
-        self._pixels = np.empty((h, w, 3), dtype=np.uint8)
+            self._resolve_prog = ctx.program(vertex_shader=_RESOLVE_VS,
+                                             fragment_shader=_RESOLVE_FS)
+            self._resolve_prog["u_samples"].value = _RESOLVE_UNIT
+            self._resolve_quad = ctx.vertex_array(self._resolve_prog, [])
+        self._pool: list[np.ndarray] = []
 
     @property
     def glo(self) -> int:
@@ -91,21 +120,44 @@ class FrameTarget:
         gl.glClearStencil(0)
         gl.glClear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT)
 
+    def _free_buffer(self) -> np.ndarray:
+        """A (h, w, 4) uint8 buffer no image handed out still refers to."""
+        for buf in self._pool:
+            if sys.getrefcount(buf) == 3:  # the pool, the loop variable, getrefcount's argument
+                return buf
+        w, h = self.size_px
+        buf = np.empty((h, w, 4), dtype=np.uint8)
+        self._pool = [buf, *self._pool[:self.POOL - 1]]  # images in use keep the others alive
+        return buf
+
     def read(self) -> np.ndarray:
-        """The image as (h, w, 3) uint8, top row first (a view of a reused buffer: copy to keep)."""
+        """The image as (h, w, 3) uint8, top row first: the RGB view of an RGBA buffer that is
+        not written again while this image (or any view of it) is alive."""
         src = self._fbo
         if self.samples:
-            w, h = self.size_px
-            gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, self._fbo.glo)
-            gl.glBindFramebuffer(gl.DRAW_FRAMEBUFFER, self._resolve.glo)
-            gl.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, gl.COLOR_BUFFER_BIT, gl.NEAREST)
+            self._resolve_samples()
             src = self._resolve
-        src.read_into(self._pixels, components=3, alignment=1)
-        return self._pixels[::-1]
+        buf = self._free_buffer()
+        src.read_into(buf, components=4, alignment=1)
+        return buf[::-1, :, :3]
+
+    def _resolve_samples(self) -> None:
+        """Average each pixel's samples into the single-sample framebuffer: one full-screen
+        triangle reading the multisample texture (on llvmpipe 0.67x the time of the
+        ``glBlitFramebuffer`` resolve). Called at the chain's baseline state (no depth
+        attachment, blending, stencil or scissor in the way); it leaves it so."""
+        gl.glBindFramebuffer(gl.FRAMEBUFFER, self._resolve.glo)
+        gl.glViewport(0, 0, *self.size_px)
+        self._color.use(location=_RESOLVE_UNIT)
+        self._resolve_quad.render(moderngl.TRIANGLES, vertices=3)
+        gl.glActiveTexture(gl.TEXTURE0 + _RESOLVE_UNIT)
+        gl.glBindTexture(gl.TEXTURE_2D_MULTISAMPLE, 0)
+        gl.glActiveTexture(gl.TEXTURE0)
 
     def release(self) -> None:
         self._ds.release()
         for obj in (self._fbo, self._color, getattr(self, "_resolve", None),
-                    getattr(self, "_resolve_color", None)):
+                    getattr(self, "_resolve_color", None), getattr(self, "_resolve_quad", None),
+                    getattr(self, "_resolve_prog", None)):
             if obj is not None:
                 obj.release()
