@@ -42,7 +42,7 @@ __all__ = ["ViewportImage", "available_size", "draw_overlay", "overlay_passes",
 #: the editor's own passes (not listed in the pass panel)
 OVERLAY_PASSES = ("grid", "selection")
 SELECTION_COLOR = (1.0, 0.55, 0.1)
-GRID_LINES = 8
+GRID_LINES = 6
 
 _SCALE = np.float32(1.0 / 255.0)
 NEW_TEXTURE_FRAMES = 4

@@ -1,6 +1,6 @@
 """A ground grid for an editor's viewport: lines on the plane y = 0 every ``spacing`` scene
 units, ``lines`` of them either side of ``centre`` (x, z), the X axis red and the Z axis blue,
-fading out towards the grid's edge. Drawn after the opaque surfaces and their effects, before
+fading out towards the grid's edge (per vertex: the lines are cut in pieces). Drawn after the opaque surfaces and their effects, before
 the transparent ones, depth-tested against the scene (pulled towards the viewer by a tiny
 depth bias so it shows on a floor at y = 0) and not written to depth; never in reflections.
 
@@ -35,16 +35,24 @@ class GridSettings(PassSettings):
                                              "spacing)")
 
 
-def grid_lines(spacing: float, lines: int, centre) -> np.ndarray:
-    """(4N, 6) float32 line vertices ``(x, z, r, g, b, a)``: each line's two ends."""
+def grid_lines(spacing: float, lines: int, centre, *, pieces: int = 8) -> np.ndarray:
+    """(N, 6) float32 line-segment ends ``(x, z, r, g, b, a)``, two per segment: each line cut
+    in ``pieces``, alpha fading from full at half the grid's radius to 0 at its edge."""
     cx, cz = (round(float(c) / spacing) * spacing for c in centre)
     r = lines * spacing
+    t = np.linspace(-r, r, pieces + 1)
     out = []
     for i in range(-lines, lines + 1):
         x, z = cx + i * spacing, cz + i * spacing
-        out.append(((x, cz - r), (x, cz + r), _AXES[1] if abs(x) < 1e-9 * spacing else _MINOR))
-        out.append(((cx - r, z), (cx + r, z), _AXES[0] if abs(z) < 1e-9 * spacing else _MINOR))
-    return np.array([[*a, *c] for a, b, c in out for a in (a, b)], dtype=np.float32)
+        for ends, rgba in (
+                (np.c_[np.full_like(t, x), cz + t], _AXES[1] if abs(x) < 1e-9 * spacing else _MINOR),
+                (np.c_[cx + t, np.full_like(t, z)], _AXES[0] if abs(z) < 1e-9 * spacing else _MINOR)):
+            d = np.hypot(ends[:, 0] - cx, ends[:, 1] - cz)
+            fade = np.clip((r - d) / (0.5 * r), 0.0, 1.0)
+            for k in range(pieces):
+                for j in (k, k + 1):
+                    out.append([*ends[j], *rgba[:3], rgba[3] * fade[j]])
+    return np.array(out, dtype=np.float32)
 
 
 class GridPass(PluginPass):
@@ -75,11 +83,8 @@ class GridPass(PluginPass):
             self._vao = rc.ctx.vertex_array(self.program,
                                             [(self._vbo, "2f 4f", "in_xz", "in_rgba")])
             self._key = key
-        cx, cz = (round(c / key[0]) * key[0] for c in key[2])
         self.program["u_clip_from_world"].write(math3d.gl_bytes(view.clip_from_world))
         self.program["u_depth_bias"].value = self.DEPTH_BIAS
-        self.program["u_centre"].value = (cx, cz)
-        self.program["u_radius"].value = key[0] * key[1]
         rc.apply(_STATE, view)
         self._vao.render(rc.ctx.LINES)
 
