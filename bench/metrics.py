@@ -45,16 +45,38 @@ def errors(img_u8: np.ndarray, truth_u8: np.ndarray, mask: np.ndarray | None = N
 
 
 class References:
-    """Reference images of one frame at the error size, computed once per run."""
+    """Reference images of one project at the error size, computed once per run.
 
-    def __init__(self, frame, error_size, k: int):
+    ``point_u8`` and ``interior``: ``frame`` (the project's own settings) at ``error_size``,
+    one ray per pixel centre: the SPEC image and its non-edge mask (made here).
+    ``ss_u8``: the *truth* every row's error is measured against (:meth:`add_truth`): a frame
+    (the project's, or one refined by the sweep: e.g. area lights with many samples) rendered
+    at ``k`` times the size and box-filtered down, the anti-aliased ideal. ``seconds``: the
+    reference renderer's time so far."""
+
+    def __init__(self, frame, error_size):
+        from planefx import reference
+        t0 = time.perf_counter()
+        self.error_size = tuple(error_size)
+        point = reference.render(frame.with_size(self.error_size))
+        self.point_u8 = point.to_uint8()
+        self.interior = point.interior_mask()
+        self.point_seconds = self.seconds = time.perf_counter() - t0
+        self.ss_u8, self.truth_notes = None, []
+
+    def estimate_truth_seconds(self, k: int) -> float:
+        """About how long :meth:`add_truth` takes at ``k`` (k² times the rays; measured here:
+        a little more than that per ray)."""
+        return self.point_seconds * k * k * 1.6
+
+    def add_truth(self, truth, k: int, notes=()) -> None:
+        """Render the truth ``truth`` at ``k`` times the error size; ``notes`` say how it
+        differs from the project's own frame."""
         from planefx import reference
         from planefx.reference.image import quantize
         t0 = time.perf_counter()
-        small = frame.with_size(error_size)
-        point = reference.render(small)
-        self.point_u8 = point.to_uint8()
-        self.interior = point.interior_mask()
-        big = reference.render(frame.with_size((error_size[0] * k, error_size[1] * k)))
+        W, H = self.error_size
+        big = reference.render(truth.with_size((W * k, H * k)))
         self.ss_u8 = quantize(box_down(big.rgb, k))
-        self.seconds = time.perf_counter() - t0
+        self.truth_notes = list(notes)
+        self.seconds += time.perf_counter() - t0

@@ -1,32 +1,42 @@
-"""A plain-text progress bar for the bench."""
+"""The bench's progress: a tqdm bar on a terminal; on anything else (a log, a pipe) no bar and
+no carriage returns, only the lines the run prints (one per project)."""
 from __future__ import annotations
 
 import sys
-import time
+
 
 class Progress:
-    """A plain-text progress bar on ``stream`` (stderr), redrawn in place with ``\\r``."""
+    """``total`` steps on ``stream`` (default stderr): :meth:`step` advances the bar (a
+    terminal only), :meth:`line` prints a line above it or, off a terminal, plainly."""
 
-    def __init__(self, total: int, stream=None, width: int = 30):
-        self.total, self.done, self.width = max(total, 1), 0, width
+    def __init__(self, total: int, stream=None):
         self.stream = stream if stream is not None else sys.stderr
-        self.t0 = time.perf_counter()
-        self._last = 0
+        isatty = getattr(self.stream, "isatty", None)
+        self.bar = None
+        if isatty is not None and isatty():
+            from tqdm import tqdm
+            self.bar = tqdm(total=max(1, total), file=self.stream, unit="step",
+                            dynamic_ncols=True, leave=False,
+                            bar_format="bench {desc} {bar} {percentage:3.0f}% "
+                                       "[{elapsed} elapsed, {remaining} left]")
 
-    def step(self, label: str, n: int = 1) -> None:
-        self.done = min(self.done + n, self.total)
-        self.show(label)
+    def phase(self, text: str) -> None:
+        """What the run is doing now (the bar's description)."""
+        if self.bar is not None:
+            self.bar.set_description_str(text[:40])
 
-    def show(self, label: str) -> None:
-        filled = int(self.width * self.done / self.total)
-        bar = "#" * filled + "." * (self.width - filled)
-        line = (f"\rbench [{bar}] {self.done}/{self.total} "
-                f"{time.perf_counter() - self.t0:5.0f}s {label}")[:100]
-        pad = max(0, self._last - len(line))
-        self.stream.write(line + " " * pad)
-        self.stream.flush()
-        self._last = len(line)
+    def step(self, n: int = 1) -> None:
+        if self.bar is not None:
+            self.bar.update(n)
+
+    def line(self, text: str) -> None:
+        if self.bar is not None:
+            self.bar.write(text, file=self.stream)
+        else:
+            self.stream.write(text + "\n")
+            self.stream.flush()
 
     def close(self) -> None:
-        self.stream.write("\n")
-        self.stream.flush()
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None

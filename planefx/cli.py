@@ -104,8 +104,12 @@ def cmd_edit(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from planefx.bench.run import run_bench
-    return run_bench([Path(p) for p in args.projects], Path(args.out), quick=args.quick)
+    from planefx.bench.run import BenchError, run_bench
+    try:
+        return run_bench([Path(p) for p in args.projects], Path(args.out), quick=args.quick,
+                         rounds=args.rounds, clock=args.clock)
+    except BenchError as e:
+        raise UsageError(str(e)) from None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -137,6 +141,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("projects", nargs="*", help="default: every bundled project")
     b.add_argument("--out", default="bench-out", metavar="DIR")
     b.add_argument("--quick", action="store_true", help="a short run (fewer settings, small size)")
+    b.add_argument("--rounds", type=int, metavar="N",
+                   help="timing rounds (default 9; more rounds, narrower intervals)")
+    b.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                   help="the time the front and the plot use (both are always measured)")
     b.set_defaults(func=cmd_bench)
     return p
 
