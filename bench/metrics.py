@@ -65,9 +65,8 @@ class References:
         self.ss_u8, self.truth_notes = None, []
 
     def estimate_truth_seconds(self, k: int) -> float:
-        """About how long :meth:`add_truth` takes at ``k`` (k² times the rays; measured here:
-        a little more than that per ray)."""
-        return self.point_seconds * k * k * 1.6
+        """About how long :meth:`add_truth` takes at ``k``: k² times the rays."""
+        return self.point_seconds * k * k
 
     def add_truth(self, truth, k: int, notes=()) -> None:
         """Render the truth ``truth`` at ``k`` times the error size; ``notes`` say how it

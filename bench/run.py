@@ -54,6 +54,19 @@ def _load() -> float | None:
         return None
 
 
+#: GL renderers that rasterize on the CPU in this process: their frames are the process's CPU
+SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast")
+
+
+def resolve_clock(clock: str, gl_renderer: str | None) -> str:
+    """``"auto"`` -> ``"cpu"`` for a software rasterizer in the process (its GL work is this
+    process's CPU time, which other work on the machine does not add to), else ``"wall"``."""
+    if clock != "auto":
+        return clock
+    name = (gl_renderer or "").lower()
+    return "cpu" if any(s in name for s in SOFTWARE_RENDERERS) else "wall"
+
+
 def config(quick: bool, rounds: int | None = None, clock: str = "wall") -> Config:
     """The run's parameters (``rounds`` overrides the plan's)."""
     plan = QUICK_PLAN if quick else FULL_PLAN
@@ -66,17 +79,18 @@ def config(quick: bool, rounds: int | None = None, clock: str = "wall") -> Confi
 
 
 def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
-              rounds: int | None = None, clock: str = "wall", stream=None, ctx=None) -> int:
+              rounds: int | None = None, clock: str = "auto", stream=None, ctx=None) -> int:
     """Run the sweep over ``projects`` (default: every bundled project), write the outputs
     into ``out_dir`` (created if missing); returns the exit code (0). ``quick``: the first
     project only, a few settings at a small size (for tests); ``rounds``: timing rounds
-    (default 9); ``clock``: "wall" or "cpu", the time the front and the plot use.
+    (default 9); ``clock``: "wall", "cpu" or "auto" (:func:`resolve_clock`), the time the
+    front, the tables and the plot use (both are always measured).
     ``stream``: where progress goes (stderr); ``ctx``: a moderngl context to use (default: a
     headless one made and released here). Project errors propagate as
     :class:`editor.project.ProjectError`; bad arguments are :class:`BenchError`."""
     from planefx.passes.target import create_context
-    if clock not in BY_CLOCK:
-        raise BenchError(f"--clock: must be one of {', '.join(BY_CLOCK)}, not {clock!r}")
+    if clock not in (*BY_CLOCK, "auto"):
+        raise BenchError(f"--clock: must be one of {', '.join(BY_CLOCK)}, auto, not {clock!r}")
     if rounds is not None and not 1 <= rounds <= 99:
         raise BenchError(f"--rounds: must be 1..99, not {rounds!r}")
     paths = [Path(p) for p in projects] or sorted(projects_dir().glob("*.json"))
@@ -88,7 +102,6 @@ def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
     frames = [load_frame(p, None)[1] for p in paths]  # validate every project first
     if quick:
         frames = [f.with_size(QUICK_SIZE) for f in frames]
-    cfg = config(quick, rounds, clock)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
@@ -98,6 +111,8 @@ def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
     ctx = ctx or create_context()
     progress = None
     try:
+        clock = resolve_clock(clock, ctx.info.get("GL_RENDERER"))
+        cfg = config(quick, rounds, clock)
         max_samples = int(ctx.info.get("GL_MAX_SAMPLES", 8))
         unsupported = [f"msaa {n}x (GL_MAX_SAMPLES is {max_samples})" for n in sweep.MSAA_SAMPLES
                        if n > max_samples and not quick]
@@ -154,8 +169,9 @@ def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
     cores = os.cpu_count() or 1
     if max(load_before or 0, load_after or 0) > cores:
         print(f"note: the machine was busy (load {load_before:.1f} before, {load_after:.1f} "
-              f"after, {cores} cores): wall-clock ratios vary, read them with their intervals "
-              f"(--clock cpu times the process's CPU, which other work does not add to)")
+              f"after, {cores} cores): the wall-clock ratios vary, read them with their "
+              f"intervals" + ("" if clock == "cpu" else " (--clock cpu times the process's "
+                              "CPU, which other work does not add to)"))
     print(f"wrote {out_dir / 'bench.csv'}, bench.json, bench.md, bench.png, bench.svg "
           f"({doc['seconds']:.0f} s)")
     return 0

@@ -51,7 +51,8 @@ def test_quick_run_writes_csv_json_md_png_svg(gl_ctx, tmp_path):
 
     doc = json.loads((out / "bench.json").read_text())
     assert doc["format"] == "planefx-bench" and doc["version"] == 2 and doc["quick"] is True
-    assert doc["columns"] == list(output.COLUMNS) and doc["clock"] == "wall"
+    assert doc["columns"] == list(output.COLUMNS)
+    assert doc["clock"] == run.resolve_clock("auto", doc["gl_renderer"])
     assert len(doc["rows"]) == len(rows)
     assert doc["projects"][0]["project"] == "showcase"
     assert doc["projects"][0]["pareto"] and doc["projects"][0]["truth"] == []
@@ -115,3 +116,10 @@ def test_cli_bench_bad_arguments_exit_2(tmp_path):
         assert proc.returncode == 2, proc.stderr
         assert says in proc.stderr and "Traceback" not in proc.stderr
         assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_auto_clock_is_cpu_for_a_software_rasterizer_only():
+    assert run.resolve_clock("auto", "llvmpipe (LLVM 15.0.6, 256 bits)") == "cpu"
+    assert run.resolve_clock("auto", "NVIDIA GeForce RTX 3060/PCIe/SSE2") == "wall"
+    assert run.resolve_clock("auto", None) == "wall"
+    assert run.resolve_clock("wall", "llvmpipe") == "wall"
