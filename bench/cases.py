@@ -42,8 +42,8 @@ class Renderers:
     def __init__(self, ctx, make_plugins):
         self.ctx, self.make_plugins, self._r = ctx, make_plugins, {}
 
-    def get(self, samples: int, depth: str, size_px, *, role: str = "timed") -> Renderer:
-        key = (role, samples, depth, tuple(size_px))
+    def get(self, samples: int, depth: str, size_px) -> Renderer:
+        key = (samples, depth, tuple(size_px))
         if key not in self._r:
             self._r[key] = Renderer(ctx=self.ctx, extra_passes=self.make_plugins(),
                                     samples=samples, depth=depth)
@@ -65,15 +65,16 @@ class ChainCase:
         self.frame, self.scale, self.disabled = frame, scale, tuple(disabled)
         self.timed = frame.with_size(scaled(frame.camera.size_px, scale))
         self._r = renderers.get(samples, depth, self.timed.camera.size_px)
-        self._images = renderers.get(samples, depth, (0, 0), role="image")
         self.stats = None
 
     def run(self):
         _, self.stats = self._r.render(self.timed, disabled=self.disabled)
 
     def image(self, size_px):
-        img, _ = self._images.render(self.frame.with_size(scaled(size_px, self.scale)),
-                                     disabled=self.disabled)
+        """Rendered by the timing's renderer (before the warm-up, which reallocates its
+        target back to the timed size)."""
+        img, _ = self._r.render(self.frame.with_size(scaled(size_px, self.scale)),
+                                disabled=self.disabled)
         return img
 
     @property

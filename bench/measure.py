@@ -100,7 +100,7 @@ def measure_project(path: Path, frame, settings, ctx, cfg: Config, *, refs: Refe
             progress.step()
         progress.phase(f"{name}: warm-up")
         runs = {n: c.run for n, c in cases.items()}
-        warm = timing.warm_up(runs, cfg.plan)
+        warm = timing.warm_up(runs, cfg.plan, size_by=cfg.clock)
         estimate = timing.estimate_seconds(warm, BASELINE, cfg.plan)
         progress.phase(f"{name}: timing (~{estimate:.0f} s)")
         t0 = time.perf_counter()

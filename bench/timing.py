@@ -109,8 +109,9 @@ def bootstrap_interval(values, *, level: float = LEVEL, resamples: int = 4000,
 
 
 def estimate_seconds(frame_ms: Mapping[str, float], baseline: str, plan: Plan) -> float:
-    """Seconds :func:`measure` takes for cases with these warm (wall) frame times, on a quiet
-    machine (warm-up not included)."""
+    """Seconds :func:`measure` takes for cases with these warm frame times (on a quiet
+    machine, where a frame's wall time is about its time on either clock; warm-up not
+    included)."""
     others = [t for n, t in frame_ms.items() if n != baseline]
     b = frame_ms[baseline]
     per_round = (sum(plan.frames_for(t) * t for t in others)
@@ -125,14 +126,16 @@ def _timed(fn: Callable[[], object], clocks: Mapping[str, Callable[[], float]]) 
 
 
 def warm_up(cases: Mapping[str, Callable[[], object]], plan: Plan, *,
-            clocks: Mapping[str, Callable[[], float]] = CLOCKS) -> dict[str, float]:
+            clocks: Mapping[str, Callable[[], float]] = CLOCKS,
+            size_by: str | None = None) -> dict[str, float]:
     """Run each case ``plan.warmup`` times (compiling, allocating); {name: the fastest of its
-    later warm-up frames on the first clock, ms}, what :meth:`Plan.frames_for` sizes its
-    blocks with."""
-    first = next(iter(clocks))
+    later warm-up frames on clock ``size_by`` (default the first), ms}: what
+    :meth:`Plan.frames_for` sizes its blocks with. Sized by the CPU clock, the blocks hold
+    the same frames on a busy machine as on a quiet one."""
+    key = size_by or next(iter(clocks))
     out = {}
     for name, fn in cases.items():
-        times = [_timed(fn, clocks)[first] for _ in range(max(1, plan.warmup))]
+        times = [_timed(fn, clocks)[key] for _ in range(max(1, plan.warmup))]
         out[name] = min(times[1:] or times)
     return out
 
