@@ -19,6 +19,14 @@ BASELINE = "opaque only"
 
 
 @dataclass(frozen=True)
+class Steps:
+    """How far the progress bar moves per image and per timed block (estimated seconds)."""
+
+    image: float = 1.0
+    block: float = 1.0
+
+
+@dataclass(frozen=True)
 class Config:
     """A run's parameters: the error size and the reference's supersampling ``k``, the
     timing :class:`~.timing.Plan`, and the clock the front is taken on."""
@@ -62,9 +70,11 @@ def _times(t: timing.Timing) -> dict:
 
 
 def measure_project(path: Path, frame, settings, ctx, cfg: Config, *, refs: References,
-                    samples_gl: dict[int, int], progress) -> tuple[list[dict], dict]:
+                    samples_gl: dict[int, int], progress,
+                    steps: Steps = Steps()) -> tuple[list[dict], dict]:
     """Rows (one per setting) and a summary of ``frame``, the project at ``path``, against
-    ``refs``; ``samples_gl`` the driver's MSAA counts (:func:`.cases.probe_samples`)."""
+    ``refs``; ``samples_gl`` the driver's MSAA counts (:func:`.cases.probe_samples`);
+    ``progress`` a :class:`.progress.Progress` moved by ``steps``."""
     name = path.stem
     plugin_names = [p.name for p in plugins_for(frame, path)]
     pool = Renderers(ctx, lambda: plugins_for(frame, path))
@@ -97,14 +107,15 @@ def measure_project(path: Path, frame, settings, ctx, cfg: Config, *, refs: Refe
                    "passes": case.passes, "review": s.review, "notes": case.notes}
             by_key[key] = row
             rows.append(row)
-            progress.step()
+            progress.step(steps.image)
         progress.phase(f"{name}: warm-up")
         runs = {n: c.run for n, c in cases.items()}
         warm = timing.warm_up(runs, cfg.plan, size_by=cfg.clock)
         estimate = timing.estimate_seconds(warm, BASELINE, cfg.plan)
         progress.phase(f"{name}: timing (~{estimate:.0f} s)")
         t0 = time.perf_counter()
-        result = timing.measure(runs, BASELINE, cfg.plan, warm=warm, on_block=progress.step)
+        result = timing.measure(runs, BASELINE, cfg.plan, warm=warm,
+                                on_block=lambda: progress.step(steps.block))
         seconds = time.perf_counter() - t0
     finally:
         for c in cases.values():

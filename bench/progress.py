@@ -6,16 +6,17 @@ import sys
 
 
 class Progress:
-    """``total`` steps on ``stream`` (default stderr): :meth:`step` advances the bar (a
-    terminal only), :meth:`line` prints a line above it or, off a terminal, plainly."""
+    """A bar of ``total`` units (the bench counts estimated seconds, so the time left is
+    right from the start) on ``stream`` (default stderr): :meth:`step` advances it (a terminal
+    only), :meth:`line` prints a line above it or, off a terminal, plainly."""
 
-    def __init__(self, total: int, stream=None):
+    def __init__(self, total: float, stream=None):
         self.stream = stream if stream is not None else sys.stderr
         isatty = getattr(self.stream, "isatty", None)
         self.bar = None
         if isatty is not None and isatty():
             from tqdm import tqdm
-            self.bar = tqdm(total=max(1, total), file=self.stream, unit="step",
+            self.bar = tqdm(total=max(1e-3, total), file=self.stream, unit="s",
                             dynamic_ncols=True, leave=False,
                             bar_format="bench {desc} {bar} {percentage:3.0f}% "
                                        "[{elapsed} elapsed, {remaining} left]")
@@ -25,9 +26,15 @@ class Progress:
         if self.bar is not None:
             self.bar.set_description_str(text[:40])
 
-    def step(self, n: int = 1) -> None:
+    def step(self, n: float = 1.0) -> None:
         if self.bar is not None:
             self.bar.update(n)
+
+    def reach(self, n: float) -> None:
+        """Set the bar to ``n`` units done (after a project: its planned share, whatever the
+        steps added up to)."""
+        if self.bar is not None:
+            self.bar.update(n - self.bar.n)
 
     def line(self, text: str) -> None:
         if self.bar is not None:

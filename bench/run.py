@@ -29,7 +29,7 @@ from planefx.editor.files import write_json, write_text
 
 from . import sweep, timing
 from .cases import probe_samples
-from .measure import Config, measure_project
+from .measure import Config, Steps, measure_project
 from .metrics import ERROR_SIZE, SUPERSAMPLE, References
 from .output import COLUMNS, markdown, points_table, write_csv
 from .pareto import BY_CLOCK
@@ -78,6 +78,23 @@ def config(quick: bool, rounds: int | None = None, clock: str = "wall") -> Confi
     return Config(error_size=ERROR_SIZE, k=SUPERSAMPLE, plan=plan, clock=clock)
 
 
+#: the estimated seconds of one setting's images (a first frame: compiling) and the share of
+#: a block over its nominal length (frames longer than a block, switching)
+IMAGE_S, BLOCK_OVERHEAD = 0.25, 1.3
+
+
+def _budget(settings, refs: References, cfg: Config, samples_gl) -> dict:
+    """One project's estimated seconds: ``reference`` (the truth still to render),
+    ``timing``, ``total`` and the progress :class:`~.measure.Steps`."""
+    unique = len({s.key(samples_gl) for s in settings})
+    blocks = cfg.plan.rounds * timing.blocks_per_round(unique + 1, cfg.plan)
+    block_s = cfg.plan.block_ms * BLOCK_OVERHEAD / 1e3
+    reference = refs.estimate_truth_seconds(cfg.k)
+    return {"reference": reference, "timing": blocks * block_s,
+            "total": reference + unique * IMAGE_S + blocks * block_s,
+            "steps": Steps(image=IMAGE_S, block=block_s)}
+
+
 def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
               rounds: int | None = None, clock: str = "auto", stream=None, ctx=None) -> int:
     """Run the sweep over ``projects`` (default: every bundled project), write the outputs
@@ -119,21 +136,24 @@ def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
         plan = [sweep.settings_for(f, quick=quick, max_samples=max_samples) for f in frames]
         samples_gl = probe_samples(ctx, sorted({s.samples for p in plan for s in p} - {0}))
         refs = [References(f, cfg.error_size) for f in frames]
-        ref_s = sum(r.point_seconds + r.estimate_truth_seconds(cfg.k) for r in refs)
-        blocks = [cfg.plan.rounds * timing.blocks_per_round(len(p) + 1, cfg.plan) for p in plan]
-        time_s = sum(b * cfg.plan.block_ms * 1.3 / 1e3 for b in blocks)
-        progress = Progress(sum(len(p) + 1 + b for p, b in zip(plan, blocks)), stream=stream)
+        budgets = [_budget(settings, ref, cfg, samples_gl) for settings, ref in zip(plan, refs)]
+        ref_s = sum(r.point_seconds + b["reference"] for r, b in zip(refs, budgets))
+        time_s = sum(b["timing"] for b in budgets)
+        progress = Progress(sum(b["total"] for b in budgets), stream=stream)
         progress.line(f"bench: {len(paths)} project(s), {sum(map(len, plan))} settings; about "
                       f"{ref_s + time_s:.0f} s on a quiet machine (references ~{ref_s:.0f} s, "
                       f"timing ~{time_s:.0f} s: {cfg.plan.rounds} rounds)")
-        all_rows, summaries = [], []
-        for path, frame, settings, ref in zip(paths, frames, plan, refs):
+        all_rows, summaries, done = [], [], 0.0
+        for path, frame, settings, ref, budget in zip(paths, frames, plan, refs, budgets):
             progress.phase(f"{path.stem}: reference")
             truth, notes = sweep.truth_frame(frame)
             ref.add_truth(truth, cfg.k, notes)
-            progress.step()
+            progress.step(budget["reference"])
             rows, summary = measure_project(path, frame, settings, ctx, cfg, refs=ref,
-                                            samples_gl=samples_gl, progress=progress)
+                                            samples_gl=samples_gl, progress=progress,
+                                            steps=budget["steps"])
+            done += budget["total"]
+            progress.reach(done)
             all_rows += rows
             summaries.append(summary)
             progress.line(f"bench: {summary['project']}: {len(rows)} settings, references "
