@@ -98,8 +98,8 @@ def _panel(fig, axes, rows: list[dict], summary: dict, ax: Axes) -> None:
     axes.set_title(f"{summary['project']} ({summary['size'][0]}x{summary['size'][1]}; truth: "
                    f"{truth}; opaque-only frame {summary['baseline_ms']:.1f} ms)",
                    loc="left", fontsize=10)
-    axes.set_xlabel(f"frame time / opaque-only frame time ({'CPU' if ax.x.startswith('cpu') else 'wall'} "
-                    f"clock): median, 95 % interval")
+    clock = "CPU" if ax.x.startswith("cpu") else "wall"
+    axes.set_xlabel(f"frame time / opaque-only frame time ({clock} clock): median, 95 % interval")
     axes.set_ylabel("mean abs. error vs truth (1/255, log)")
     _labels(fig, axes, pts, ax)
 

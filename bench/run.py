@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from planefx.api import load_frame
@@ -71,8 +72,7 @@ def config(quick: bool, rounds: int | None = None, clock: str = "wall") -> Confi
     """The run's parameters (``rounds`` overrides the plan's)."""
     plan = QUICK_PLAN if quick else FULL_PLAN
     if rounds is not None:
-        plan = timing.Plan(rounds=rounds, block_ms=plan.block_ms, min_frames=plan.min_frames,
-                           baseline_every=plan.baseline_every, warmup=plan.warmup)
+        plan = replace(plan, rounds=rounds)
     if quick:
         return Config(error_size=(80, 45), k=2, plan=plan, clock=clock)
     return Config(error_size=ERROR_SIZE, k=SUPERSAMPLE, plan=plan, clock=clock)
@@ -133,18 +133,18 @@ def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
         max_samples = int(ctx.info.get("GL_MAX_SAMPLES", 8))
         unsupported = [f"msaa {n}x (GL_MAX_SAMPLES is {max_samples})" for n in sweep.MSAA_SAMPLES
                        if n > max_samples and not quick]
-        plan = [sweep.settings_for(f, quick=quick, max_samples=max_samples) for f in frames]
-        samples_gl = probe_samples(ctx, sorted({s.samples for p in plan for s in p} - {0}))
+        sweeps = [sweep.settings_for(f, quick=quick, max_samples=max_samples) for f in frames]
+        samples_gl = probe_samples(ctx, sorted({s.samples for p in sweeps for s in p} - {0}))
         refs = [References(f, cfg.error_size) for f in frames]
-        budgets = [_budget(settings, ref, cfg, samples_gl) for settings, ref in zip(plan, refs)]
+        budgets = [_budget(settings, ref, cfg, samples_gl) for settings, ref in zip(sweeps, refs)]
         ref_s = sum(r.point_seconds + b["reference"] for r, b in zip(refs, budgets))
         time_s = sum(b["timing"] for b in budgets)
         progress = Progress(sum(b["total"] for b in budgets), stream=stream)
-        progress.line(f"bench: {len(paths)} project(s), {sum(map(len, plan))} settings; about "
+        progress.line(f"bench: {len(paths)} project(s), {sum(map(len, sweeps))} settings; about "
                       f"{ref_s + time_s:.0f} s on a quiet machine (references ~{ref_s:.0f} s, "
                       f"timing ~{time_s:.0f} s: {cfg.plan.rounds} rounds)")
         all_rows, summaries, done = [], [], 0.0
-        for path, frame, settings, ref, budget in zip(paths, frames, plan, refs, budgets):
+        for path, frame, settings, ref, budget in zip(paths, frames, sweeps, refs, budgets):
             progress.phase(f"{path.stem}: reference")
             truth, notes = sweep.truth_frame(frame)
             ref.add_truth(truth, cfg.k, notes)

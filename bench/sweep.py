@@ -44,7 +44,8 @@ class Env:
 class Dimension:
     """``settings(frame, env)``: this dimension's rows for ``frame`` (empty where it affects
     nothing); ``truth(frame)``: ``(better frame, what changed)``, the truth frame refined for
-    this dimension, or None to leave it; ``quick``: its rows in ``--quick`` runs (then only the first ``quick`` of them)."""
+    this dimension, or None to leave it; ``quick``: how many of its rows ``--quick`` runs
+    keep (0: none)."""
 
     group: str
     settings: Callable[[object, Env], list[Setting]]

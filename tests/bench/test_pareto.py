@@ -74,8 +74,8 @@ def test_the_points_table_puts_the_times_of_one_image_side_by_side():
     pareto.mark_front(rows)
     lines = output.points_table(rows).splitlines()
     assert lines[2].startswith("| 2 | scale 0.5 | 1.50 [1.40, 1.60] | 0.9 |")
-    assert ("| 1 | project settings · offset -1,-1 | 3.00 [2.80, 3.20] · 2.90 [2.70, 3.10] | 0.3 |"
-            in lines[3])
+    assert lines[3].startswith("| 1 | project settings · offset -1,-1 | "
+                               "3.00 [2.80, 3.20] · 2.90 [2.70, 3.10] | 0.3 |")
     assert lines[3].endswith("| yes |")
 
 

@@ -56,8 +56,8 @@ def test_the_figure_has_one_label_per_point_and_none_overlap():
         for b in boxes[i + 1:]:
             assert not a.overlaps(b), "labels overlap"
     assert axes.get_yscale() == "log"
-    text = "\n".join(t.get_text() for t in labels)
-    assert "offset 0 2.50 · offset 5 2.55 · offset 10 2.60 (same image)" in text.replace("\n", " ")
+    text = " ".join(t.get_text() for t in labels).replace("\n", " ")
+    assert "offset 0 2.50 · offset 5 2.55 · offset 10 2.60 (same image)" in text
     assert fig.axes[1].texts[0].get_text() == "no settings with an image"  # project q
 
 
