@@ -9,7 +9,7 @@ from pathlib import Path
 
 from planefx.editor.files import write_text
 
-from .pareto import Axes, fastest, points
+from .pareto import Axes, fastest, member_label, points
 
 #: one row per (project, setting); docs/bench.md explains each
 COLUMNS = ("project", "group", "setting", "point", "same_image", "width", "height", "samples",
@@ -51,7 +51,7 @@ def points_table(rows: list[dict], ax: Axes = Axes()) -> str:
         f = fastest(g, ax)
         err = "–" if f[ax.y] is None else f"{f[ax.y] * 255:.3g}"
         off = "–" if f.get("off_interior") is None else f"{f['off_interior']:.2%}"
-        lines.append(f"| {f['point']} | {' · '.join(m['setting'] for m in g)} | "
+        lines.append(f"| {f['point']} | {' · '.join(member_label(m, g) for m in g)} | "
                      f"{' · '.join(_interval(m, ax) for m in g)} | {err} | {off} | "
                      f"{_front(g)} |")
     return "\n".join(lines)

@@ -47,6 +47,13 @@ def fastest(members: list[dict], ax: Axes = Axes()) -> dict:
     return min(members, key=lambda r: r[ax.x])
 
 
+def member_label(m: dict, members: list[dict]) -> str:
+    """A point member's name; "(slower)" when its point is on the front but it is not (the
+    same image, slower beyond the interval)."""
+    slower = not m["pareto"] and any(o["pareto"] for o in members)
+    return f"{m['setting']} (slower)" if slower else m["setting"]
+
+
 def _beats(q: dict, p: dict, ax: Axes) -> bool:
     """q is at least as good as p on both medians and better on one."""
     x, y = ax.x, ax.y

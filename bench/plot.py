@@ -16,7 +16,7 @@ from matplotlib.ticker import FuncFormatter
 
 from planefx.editor.files import atomic_write
 
-from .pareto import Axes, fastest, points
+from .pareto import Axes, fastest, member_label, points
 
 FRONT, OFF = "#d62728", "#7f7f7f"
 #: errors below this (1/255 levels) are drawn at it (log axis)
@@ -55,7 +55,7 @@ def spread(targets: list[float], heights: list[float], lo: float, hi: float) -> 
 
 def _label(members: list[dict], ax: Axes) -> str:
     """The settings of a point with their time ratios (``name ratio``, ``·``-joined)."""
-    text = " · ".join(f"{m['setting']} {m[ax.x]:.2f}" for m in members)
+    text = " · ".join(f"{member_label(m, members)} {m[ax.x]:.2f}" for m in members)
     if len(members) > 1:
         text += " (same image)"
     return "\n".join(textwrap.wrap(text, 60, break_on_hyphens=False))

@@ -53,6 +53,7 @@ def test_identical_images_are_one_point_with_every_name():
     # place, one slower beyond the interval (depth32f) is off the front
     assert [r["pareto"] for r in rows] == [True, True, True, False, True]
     assert "same image as 'offset -1,-1', slower beyond the interval" in rows[3]["notes"]
+    assert "offset -16,-16 · depth32f (slower) |" in output.points_table(rows)
 
 
 def test_ties_name_the_point_by_its_first_setting():
