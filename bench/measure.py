@@ -20,9 +20,11 @@ BASELINE = "opaque only"
 
 @dataclass(frozen=True)
 class Steps:
-    """How far the progress bar moves per image and per timed block (estimated seconds)."""
+    """How far the progress bar moves per image, for the warm-up and per timed block
+    (estimated seconds)."""
 
     image: float = 1.0
+    warm: float = 1.0
     block: float = 1.0
 
 
@@ -111,6 +113,7 @@ def measure_project(path: Path, frame, settings, ctx, cfg: Config, *, refs: Refe
         progress.phase(f"{name}: warm-up")
         runs = {n: c.run for n, c in cases.items()}
         warm = timing.warm_up(runs, cfg.plan, size_by=cfg.clock)
+        progress.step(steps.warm)
         estimate = timing.estimate_seconds(warm, BASELINE, cfg.plan)
         progress.phase(f"{name}: timing (~{estimate:.0f} s)")
         t0 = time.perf_counter()

@@ -28,9 +28,9 @@ from planefx.api import load_frame
 from planefx.bundled import projects_dir
 from planefx.editor.files import write_json, write_text
 
-from . import sweep, timing
+from . import estimate, sweep, timing
 from .cases import probe_samples
-from .measure import Config, Steps, measure_project
+from .measure import Config, measure_project
 from .metrics import ERROR_SIZE, SUPERSAMPLE, References
 from .output import COLUMNS, markdown, points_table, write_csv
 from .pareto import BY_CLOCK
@@ -78,29 +78,12 @@ def config(quick: bool, rounds: int | None = None, clock: str = "wall") -> Confi
     return Config(error_size=ERROR_SIZE, k=SUPERSAMPLE, plan=plan, clock=clock)
 
 
-#: the estimated seconds of one setting's images (a first frame: compiling) and the share of
-#: a block over its nominal length (frames longer than a block, switching)
-IMAGE_S, BLOCK_OVERHEAD = 0.25, 1.3
-
-
-def _budget(settings, refs: References, cfg: Config, samples_gl) -> dict:
-    """One project's estimated seconds: ``reference`` (the truth still to render),
-    ``timing``, ``total`` and the progress :class:`~.measure.Steps`."""
-    unique = len({s.key(samples_gl) for s in settings})
-    blocks = cfg.plan.rounds * timing.blocks_per_round(unique + 1, cfg.plan)
-    block_s = cfg.plan.block_ms * BLOCK_OVERHEAD / 1e3
-    reference = refs.estimate_truth_seconds(cfg.k)
-    return {"reference": reference, "timing": blocks * block_s,
-            "total": reference + unique * IMAGE_S + blocks * block_s,
-            "steps": Steps(image=IMAGE_S, block=block_s)}
-
-
 def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
               rounds: int | None = None, clock: str = "auto", stream=None, ctx=None) -> int:
     """Run the sweep over ``projects`` (default: every bundled project), write the outputs
     into ``out_dir`` (created if missing); returns the exit code (0). ``quick``: the first
     project only, a few settings at a small size (for tests); ``rounds``: timing rounds
-    (default 9); ``clock``: "wall", "cpu" or "auto" (:func:`resolve_clock`), the time the
+    (default 8); ``clock``: "wall", "cpu" or "auto" (:func:`resolve_clock`), the time the
     front, the tables and the plot use (both are always measured).
     ``stream``: where progress goes (stderr); ``ctx``: a moderngl context to use (default: a
     headless one made and released here). Project errors propagate as
@@ -136,7 +119,9 @@ def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
         sweeps = [sweep.settings_for(f, quick=quick, max_samples=max_samples) for f in frames]
         samples_gl = probe_samples(ctx, sorted({s.samples for p in sweeps for s in p} - {0}))
         refs = [References(f, cfg.error_size) for f in frames]
-        budgets = [_budget(settings, ref, cfg, samples_gl) for settings, ref in zip(sweeps, refs)]
+        budgets = [estimate.budget(settings, ref, cfg, samples_gl,
+                                   estimate.probe(ctx, frame, path, clock))
+                   for settings, ref, frame, path in zip(sweeps, refs, frames, paths)]
         ref_s = sum(r.point_seconds + b["reference"] for r, b in zip(refs, budgets))
         time_s = sum(b["timing"] for b in budgets)
         progress = Progress(sum(b["total"] for b in budgets), stream=stream)

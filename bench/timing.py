@@ -49,8 +49,8 @@ class Plan:
     frames, at least ``min_frames``; a baseline block before every ``baseline_every`` cases;
     ``warmup`` frames per case before the first round."""
 
-    rounds: int = 9
-    block_ms: float = 50.0
+    rounds: int = 8
+    block_ms: float = 40.0
     min_frames: int = 2
     baseline_every: int = 4
     warmup: int = 2
