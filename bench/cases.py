@@ -35,15 +35,16 @@ def probe_samples(ctx, counts) -> dict[int, int]:
 
 
 class Renderers:
-    """Chain renderers on one context, one per (role, samples, depth, size), each with fresh
-    plugin instances from ``make_plugins()``: a case keeps its own target, so nothing is
-    reallocated between the blocks of the rotation."""
+    """Chain renderers on one context, one per (samples, depth), each with fresh plugin
+    instances from ``make_plugins()``; programs are compiled once per configuration. Cases of
+    other sizes share one and reallocate its target when they take their turn: the first
+    frame of a block pays for that, and :mod:`.timing` counts a block's fastest frame."""
 
     def __init__(self, ctx, make_plugins):
         self.ctx, self.make_plugins, self._r = ctx, make_plugins, {}
 
-    def get(self, samples: int, depth: str, size_px) -> Renderer:
-        key = (samples, depth, tuple(size_px))
+    def get(self, samples: int, depth: str) -> Renderer:
+        key = (samples, depth)
         if key not in self._r:
             self._r[key] = Renderer(ctx=self.ctx, extra_passes=self.make_plugins(),
                                     samples=samples, depth=depth)
@@ -64,15 +65,14 @@ class ChainCase:
                  depth: str = "depth24", disabled=()):
         self.frame, self.scale, self.disabled = frame, scale, tuple(disabled)
         self.timed = frame.with_size(scaled(frame.camera.size_px, scale))
-        self._r = renderers.get(samples, depth, self.timed.camera.size_px)
+        self._r = renderers.get(samples, depth)
         self.stats = None
 
     def run(self):
         _, self.stats = self._r.render(self.timed, disabled=self.disabled)
 
     def image(self, size_px):
-        """Rendered by the timing's renderer (before the warm-up, which reallocates its
-        target back to the timed size)."""
+        """The image at ``size_px`` times the scale (by the timing's renderer)."""
         img, _ = self._r.render(self.frame.with_size(scaled(size_px, self.scale)),
                                 disabled=self.disabled)
         return img
