@@ -117,7 +117,7 @@ def measure_project(path: Path, frame, settings, ctx, cfg: Config, *, refs: Refe
         estimate = timing.estimate_seconds(warm, BASELINE, cfg.plan)
         progress.phase(f"{name}: timing (~{estimate:.0f} s)")
         t0 = time.perf_counter()
-        result = timing.measure(runs, BASELINE, cfg.plan, warm=warm,
+        result = timing.measure(runs, BASELINE, cfg.plan, warm=warm, decide_by=cfg.clock,
                                 on_block=lambda: progress.step(steps.block))
         seconds = time.perf_counter() - t0
     finally:

@@ -28,6 +28,8 @@ class Progress:
 
     def step(self, n: float = 1.0) -> None:
         if self.bar is not None:
+            if self.bar.n + n > self.bar.total:  # more than planned (extra rounds)
+                self.bar.total = self.bar.n + n
             self.bar.update(n)
 
     def reach(self, n: float) -> None:

@@ -39,7 +39,8 @@ from .progress import Progress
 
 #: the timing of a full run and of ``--quick``
 FULL_PLAN = timing.Plan()
-QUICK_PLAN = timing.Plan(rounds=3, block_ms=5.0, min_frames=1, baseline_every=4, warmup=1)
+QUICK_PLAN = timing.Plan(rounds=3, max_rounds=3, block_ms=5.0, min_frames=1, baseline_every=4,
+                         warmup=1)
 QUICK_SIZE = (160, 90)
 
 
@@ -72,7 +73,8 @@ def config(quick: bool, rounds: int | None = None, clock: str = "wall") -> Confi
     """The run's parameters (``rounds`` overrides the plan's)."""
     plan = QUICK_PLAN if quick else FULL_PLAN
     if rounds is not None:
-        plan = replace(plan, rounds=rounds)
+        plan = replace(plan, rounds=rounds, max_rounds=max(rounds, plan.max_rounds * rounds
+                                                           // plan.rounds))
     if quick:
         return Config(error_size=(80, 45), k=2, plan=plan, clock=clock)
     return Config(error_size=ERROR_SIZE, k=SUPERSAMPLE, plan=plan, clock=clock)
@@ -127,7 +129,8 @@ def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
         progress = Progress(sum(b["total"] for b in budgets), stream=stream)
         progress.line(f"bench: {len(paths)} project(s), {sum(map(len, sweeps))} settings; about "
                       f"{ref_s + time_s:.0f} s on a quiet machine (references ~{ref_s:.0f} s, "
-                      f"timing ~{time_s:.0f} s: {cfg.plan.rounds} rounds)")
+                      f"timing ~{time_s:.0f} s: {cfg.plan.rounds} rounds; on a busy machine "
+                      f"longer, up to {cfg.plan.max_rounds} rounds)")
         all_rows, summaries, done = [], [], 0.0
         for path, frame, settings, ref, budget in zip(paths, frames, sweeps, refs, budgets):
             progress.phase(f"{path.stem}: reference")

@@ -16,6 +16,9 @@ alternating frames are not used: they distort a short frame by ~1.5x.
 - The result is the median of the per-round ratios with a 95 % bootstrap interval over the
   rounds (:func:`bootstrap_interval`).
 
+A run on a busy machine goes on: while some case's interval on the deciding clock is wider
+than ``width`` times its median, another round follows, up to ``max_rounds``.
+
 Blocks are sized by time, not by count: after the warm-up each case gets as many frames as
 fill ``block_ms`` (at least ``min_frames``), fixed for the whole run, so cheap and expensive
 cases carry the same weight and the run's length is known before it starts
@@ -45,11 +48,14 @@ CLOCKS: dict[str, Callable[[], float]] = {"wall": time.perf_counter, "cpu": time
 
 @dataclass(frozen=True)
 class Plan:
-    """How a measurement runs: ``rounds`` rotations; blocks of about ``block_ms`` (wall) of
-    frames, at least ``min_frames``; a baseline block before every ``baseline_every`` cases;
-    ``warmup`` frames per case before the first round."""
+    """How a measurement runs: ``rounds`` rotations, and more up to ``max_rounds`` while an
+    interval is wider than ``width`` (relative to its median); blocks of about ``block_ms``
+    of frames, at least ``min_frames``; a baseline block before every ``baseline_every``
+    cases; ``warmup`` frames per case before the first round."""
 
     rounds: int = 8
+    max_rounds: int = 16
+    width: float = 0.08
     block_ms: float = 40.0
     min_frames: int = 2
     baseline_every: int = 4
@@ -153,24 +159,49 @@ def round_order(names: list[str], baseline: str, r: int, every: int) -> list[str
     return out + [baseline]
 
 
+def _ratio(best_k: dict, name: str, baseline: str) -> Ratio:
+    """One clock's :class:`Ratio` of ``name`` from the fastest frames of every block."""
+    base = [statistics.median(b) for b in best_k[baseline]]
+    mine = [statistics.median(b) for b in best_k[name]]
+    per_round = tuple(t / b for t, b in zip(mine, base))
+    lo, hi = bootstrap_interval(per_round)
+    return Ratio(statistics.median(mine), statistics.median(base), per_round,
+                 statistics.median(per_round), lo, hi)
+
+
+def _settled(best_k: dict, names, plan: Plan) -> bool:
+    """Is every case's interval at most ``plan.width`` of its median wide?"""
+    for n in names:
+        r = _ratio(best_k, n, names[0])
+        if r.hi - r.lo > plan.width * r.median:
+            return False
+    return True
+
+
 def measure(cases: Mapping[str, Callable[[], object]], baseline: str, plan: Plan = Plan(), *,
             clocks: Mapping[str, Callable[[], float]] = CLOCKS,
-            warm: Mapping[str, float] | None = None,
+            warm: Mapping[str, float] | None = None, decide_by: str | None = None,
             on_block: Callable[[], None] | None = None) -> dict[str, Timing]:
     """Time ``cases`` ({name: frame callable}, ``baseline`` among them) in rotated blocks;
     {name: :class:`Timing`}, the baseline's ratios 1. ``warm``: what :func:`warm_up` returned
-    when it was already run (else it runs here). ``on_block()`` is called after each block
+    when it was already run (else it runs here). ``decide_by``: the clock whose intervals
+    decide on extra rounds (default the first). ``on_block()`` is called after each block
     (progress)."""
     if baseline not in cases:
         raise ValueError(f"measure: baseline {baseline!r} is not among the cases")
     if plan.rounds < 1:
         raise ValueError(f"measure: rounds must be >= 1, not {plan.rounds!r}")
-    names = list(cases)
+    names = [baseline, *(n for n in cases if n != baseline)]
     warm = dict(warm) if warm is not None else warm_up(cases, plan, clocks=clocks)
     frames = {n: plan.frames_for(warm[n]) for n in names}
+    decide = decide_by or next(iter(clocks))
     # per clock, per case, per round: the fastest frame of each of its blocks
-    best = {k: {n: [[] for _ in range(plan.rounds)] for n in names} for k in clocks}
-    for r in range(plan.rounds):
+    best = {k: {n: [] for n in names} for k in clocks}
+    r = 0
+    while r < plan.rounds or (r < plan.max_rounds and not _settled(best[decide], names, plan)):
+        for k in clocks:
+            for n in names:
+                best[k][n].append([])
         for name in round_order(names, baseline, r, max(1, plan.baseline_every)):
             fn = cases[name]
             block = [_timed(fn, clocks) for _ in range(frames[name])]
@@ -178,18 +209,9 @@ def measure(cases: Mapping[str, Callable[[], object]], baseline: str, plan: Plan
                 best[k][name][r].append(min(f[k] for f in block))
             if on_block is not None:
                 on_block()
-    out = {}
-    for n in names:
-        ratios = {}
-        for k in clocks:
-            base = [statistics.median(b) for b in best[k][baseline]]
-            mine = [statistics.median(b) for b in best[k][n]]
-            per_round = tuple(t / b for t, b in zip(mine, base))
-            lo, hi = bootstrap_interval(per_round)
-            ratios[k] = Ratio(statistics.median(mine), statistics.median(base), per_round,
-                              statistics.median(per_round), lo, hi)
-        out[n] = Timing(n, ratios, frames[n])
-    return out
+        r += 1
+    return {n: Timing(n, {k: _ratio(best[k], n, baseline) for k in clocks}, frames[n])
+            for n in cases}
 
 
 def blocks_per_round(cases: int, plan: Plan) -> int:

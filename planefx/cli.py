@@ -142,7 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default="bench-out", metavar="DIR")
     b.add_argument("--quick", action="store_true", help="a short run (fewer settings, small size)")
     b.add_argument("--rounds", type=int, metavar="N",
-                   help="timing rounds (default 8; more rounds, narrower intervals)")
+                   help="timing rounds (default 8, up to twice as many while intervals are "
+                        "wide; more rounds, narrower intervals)")
     b.add_argument("--clock", choices=("auto", "wall", "cpu"), default="auto",
                    help="the time the front and the plot use (both are always measured; "
                         "auto: cpu with llvmpipe, else wall)")

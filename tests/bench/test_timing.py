@@ -45,6 +45,39 @@ def test_ratios_of_steady_cases_are_exact():
     assert res["a"].frames == 2 and res["base"].frames == 5  # blocks of >= 10 ms
 
 
+def test_steady_cases_run_the_planned_rounds_noisy_ones_more():
+    clock = FakeClock()
+    plan = timing.Plan(rounds=4, max_rounds=9, width=0.05, block_ms=1.0, min_frames=1,
+                       baseline_every=4, warmup=1)
+    steady = timing.measure(_cases(clock, {"base": 2.0, "a": 4.0}), "base", plan,
+                            clocks={"wall": clock})
+    assert len(steady["a"]["wall"].per_round) == 4
+    calls = {"a": 0}
+
+    def noisy(name, i):  # every other block of "a" twice as slow: the interval stays wide
+        if name != "a":
+            return 0.0
+        calls["a"] += 1
+        return 4.0 * (calls["a"] % 2)
+
+    res = timing.measure(_cases(clock, {"base": 2.0, "a": 4.0}, noisy), "base", plan,
+                         clocks={"wall": clock})
+    assert len(res["a"]["wall"].per_round) == 9
+    # narrow enough once a single outlier round is outvoted
+    calls["a"] = 0
+
+    def once(name, i):
+        if name != "a":
+            return 0.0
+        calls["a"] += 1
+        return 8.0 if calls["a"] == 2 else 0.0  # the first measured round is slow
+
+    res = timing.measure(_cases(clock, {"base": 2.0, "a": 4.0}, once), "base", plan,
+                         clocks={"wall": clock})
+    assert 4 < len(res["a"]["wall"].per_round) < 9
+    assert res["a"]["wall"].median == pytest.approx(2.0)
+
+
 def test_blocks_rotate_and_the_baseline_runs_between_them():
     names = ["base", "a", "b", "c"]
     assert timing.round_order(names, "base", 0, 2) == ["base", "a", "b", "base", "c", "base"]
