@@ -55,7 +55,7 @@ class Plan:
 
     rounds: int = 8
     max_rounds: int = 16
-    width: float = 0.08
+    width: float = 0.10
     block_ms: float = 40.0
     min_frames: int = 2
     baseline_every: int = 4
