@@ -3,7 +3,14 @@
 A pass declares the :class:`GLState` each of its draws needs; :class:`StateTracker.apply`
 issues only what differs from what is current (cf. three.js ``WebGLState``), and the chain
 returns to ``GLState()``, the baseline, after every pass. :func:`read_back` asks the driver
-(glGet) what is really set, for tests.
+(glGet) what is really set, for tests and for the chain's check of plugins.
+
+:class:`RasterState` (a separate block, below the tracker) is the rest of what a draw's
+pixels depend on that no pass declares: polygon mode, rasterizer discard, depth range and
+clamp, blend equation and colour, clip control, the stencil's back-face state, multisample
+and sample-coverage switches... Its baseline is a fresh moderngl context's;
+``GLState.raster`` carries it, :meth:`StateTracker.force` restores it, :func:`read_back`
+reports it.
 
 Baseline: depth test on (LESS) with depth writes, colour writes on, no blending, no culling,
 counter-clockwise front faces, stencil test off with write mask 0xFF, no polygon offset, no
@@ -81,6 +88,62 @@ class Stencil:
                        write_mask=self.write_mask & ~mask & 0xFF)
 
 
+# --- The rest of the rasterizer's state ------------------------------------------------------
+# No pass declares these; a plugin that sets one (glPolygonMode(GL_LINE), rasterizer discard,
+# glDepthRange...) changes pixels without touching the fields above, so the chain's check
+# compares them too, and force() puts them back.
+
+#: switches (glEnable caps) of RasterState.enabled, by name
+RASTER_CAPS = {
+    "rasterizer_discard": gl.RASTERIZER_DISCARD, "depth_clamp": gl.DEPTH_CLAMP,
+    "color_logic_op": gl.COLOR_LOGIC_OP, "multisample": gl.MULTISAMPLE,
+    "sample_alpha_to_coverage": gl.SAMPLE_ALPHA_TO_COVERAGE,
+    "sample_alpha_to_one": gl.SAMPLE_ALPHA_TO_ONE, "sample_coverage": gl.SAMPLE_COVERAGE,
+    "sample_shading": gl.SAMPLE_SHADING, "sample_mask": gl.SAMPLE_MASK,
+    "polygon_smooth": gl.POLYGON_SMOOTH, "dither": gl.DITHER,
+    "framebuffer_srgb": gl.FRAMEBUFFER_SRGB, "primitive_restart": gl.PRIMITIVE_RESTART,
+    "primitive_restart_fixed_index": gl.PRIMITIVE_RESTART_FIXED_INDEX,
+    "program_point_size": gl.PROGRAM_POINT_SIZE,
+}
+_POLYGON_MODES = {"fill": gl.FILL, "line": gl.LINE, "point": gl.POINT}
+_EQUATIONS = {"add": gl.FUNC_ADD, "subtract": 0x800A, "reverse_subtract": 0x800B,
+              "min": 0x8007, "max": 0x8008}
+_PROVOKING = {"first": gl.FIRST_VERTEX_CONVENTION, "last": gl.LAST_VERTEX_CONVENTION}
+_CLIP = {"lower_left": gl.LOWER_LEFT, "upper_left": gl.UPPER_LEFT,
+         "negative_one_to_one": gl.NEGATIVE_ONE_TO_ONE, "zero_to_one": gl.ZERO_TO_ONE}
+
+
+@dataclass(frozen=True)
+class RasterState:
+    """The rest of the rasterizer's state, as data; ``RasterState()`` is a fresh moderngl
+    context's (which switches primitive restart on). ``enabled`` names the
+    :data:`RASTER_CAPS` that are on; ``stencil_back_same``: the back-face stencil state is
+    the front's (the tracker sets both faces at once)."""
+
+    polygon_mode: str = "fill"
+    depth_range: tuple[float, float] = (0.0, 1.0)
+    blend_equation: tuple[str, str] = ("add", "add")  # rgb, alpha
+    blend_color: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    point_size: float = 1.0
+    line_width: float = 1.0
+    provoking_vertex: str = "last"
+    clip_control: tuple[str, str] = ("lower_left", "negative_one_to_one")
+    enabled: frozenset = frozenset({"multisample", "dither", "primitive_restart"})
+    stencil_back_same: bool = True
+
+    def diff(self, other: "RasterState") -> list[str]:
+        """``other``'s fields that differ from these, as ``name=value`` (caps as
+        ``+name`` / ``-name``)."""
+        out = [f"{k}={getattr(other, k)!r}" for k in RasterState.__dataclass_fields__
+               if k != "enabled" and getattr(other, k) != getattr(self, k)]
+        out += [f"+{c}" for c in sorted(other.enabled - self.enabled)]
+        out += [f"-{c}" for c in sorted(self.enabled - other.enabled)]
+        return out
+
+
+RASTER_BASELINE = RasterState()
+
+
 @dataclass(frozen=True)
 class GLState:
     """Everything a draw may change, as data. ``GLState()`` is the baseline."""
@@ -96,6 +159,7 @@ class GLState:
     polygon_offset: tuple[float, float] | None = None  # (factor, units), FILL
     clip_distances: int = 0
     scissor: tuple[int, int, int, int] | None = None  # x, y, w, h in pixels from bottom-left
+    raster: RasterState = RASTER_BASELINE  # what no pass declares (above)
 
     def __post_init__(self):
         if self.depth_func not in DEPTH_FUNCS:
@@ -131,7 +195,7 @@ class StateTracker:
 
     def apply(self, s: GLState) -> None:
         c = self.current
-        if c == s:
+        if c is s or c == s:
             return
         full = c is None
         if full or c.depth_test != s.depth_test:
@@ -143,35 +207,54 @@ class StateTracker:
         if full or c.color_write != s.color_write:
             gl.glColorMask(*(int(b) for b in s.color_write))
         if full or c.blend != s.blend:
-            _set_cap(gl.BLEND, s.blend is not None)
-            if s.blend is not None:
+            if full or (c.blend is None) != (s.blend is None):
+                _set_cap(gl.BLEND, s.blend is not None)
+            if full:
+                gl.glBlendEquation(gl.FUNC_ADD)  # the only equation GLState uses
+            if s.blend is not None and (full or c.blend is None or c.blend != s.blend):
                 b = s.blend
                 gl.glBlendFuncSeparate(BLEND_FACTORS[b.src_rgb], BLEND_FACTORS[b.dst_rgb],
                                        BLEND_FACTORS[b.src_alpha], BLEND_FACTORS[b.dst_alpha])
-                gl.glBlendEquation(gl.FUNC_ADD)
         if full or c.cull != s.cull:
-            _set_cap(gl.CULL_FACE, s.cull is not None)
+            if full or (c.cull is None) != (s.cull is None):
+                _set_cap(gl.CULL_FACE, s.cull is not None)
             if s.cull is not None:
                 gl.glCullFace(gl.BACK if s.cull == "back" else gl.FRONT)
         if full or c.front_face != s.front_face:
             gl.glFrontFace(gl.CCW if s.front_face == "ccw" else gl.CW)
         if full or c.stencil != s.stencil:
-            _set_cap(gl.STENCIL_TEST, s.stencil is not None)
-            st = s.stencil or Stencil()
-            gl.glStencilFunc(DEPTH_FUNCS[st.func], st.ref, st.mask)
-            gl.glStencilOp(STENCIL_OPS[st.fail], STENCIL_OPS[st.depth_fail], STENCIL_OPS[st.pass_])
-            gl.glStencilMask(st.write_mask)
+            if full or (c.stencil is None) != (s.stencil is None):
+                _set_cap(gl.STENCIL_TEST, s.stencil is not None)
+            st = s.stencil or _NO_STENCIL
+            old = _NO_STENCIL if full else (c.stencil or _NO_STENCIL)
+            if full or (old.func, old.ref, old.mask) != (st.func, st.ref, st.mask):
+                gl.glStencilFunc(DEPTH_FUNCS[st.func], st.ref, st.mask)
+            if full or (old.fail, old.depth_fail, old.pass_) != (st.fail, st.depth_fail, st.pass_):
+                gl.glStencilOp(STENCIL_OPS[st.fail], STENCIL_OPS[st.depth_fail],
+                               STENCIL_OPS[st.pass_])
+            if full or old.write_mask != st.write_mask:
+                gl.glStencilMask(st.write_mask)
         if full or c.polygon_offset != s.polygon_offset:
-            _set_cap(gl.POLYGON_OFFSET_FILL, s.polygon_offset is not None)
-            gl.glPolygonOffset(*(s.polygon_offset or (0.0, 0.0)))
+            if full or (c.polygon_offset is None) != (s.polygon_offset is None):
+                _set_cap(gl.POLYGON_OFFSET_FILL, s.polygon_offset is not None)
+            if s.polygon_offset is not None:
+                gl.glPolygonOffset(*s.polygon_offset)
         if full or c.clip_distances != s.clip_distances:
-            for i in range(MAX_CLIP_DISTANCES):
+            lo, hi = (0, MAX_CLIP_DISTANCES) if full else sorted((c.clip_distances,
+                                                                   s.clip_distances))
+            for i in range(lo, hi):  # only the distances whose state changes
                 _set_cap(gl.CLIP_DISTANCE0 + i, i < s.clip_distances)
         if full or c.scissor != s.scissor:
-            _set_cap(gl.SCISSOR_TEST, s.scissor is not None)
+            if full or (c.scissor is None) != (s.scissor is None):
+                _set_cap(gl.SCISSOR_TEST, s.scissor is not None)
             if s.scissor is not None:
                 gl.glScissor(*s.scissor)
+        if full or (c.raster is not s.raster and c.raster != s.raster):
+            _issue_raster(s.raster)
         self.current = s
+
+
+_NO_STENCIL = Stencil()
 
 
 def read_back() -> GLState:
@@ -210,6 +293,7 @@ def read_back() -> GLState:
             clips = i + 1
     scissor = tuple(gl.get_int(gl.SCISSOR_BOX, 4)) if gl.is_enabled(gl.SCISSOR_TEST) else None
     return GLState(
+        raster=read_raster(),
         depth_test=gl.is_enabled(gl.DEPTH_TEST),
         depth_func=inv_depth[gl.get_int(gl.DEPTH_FUNC)],
         depth_write=gl.get_bools(gl.DEPTH_WRITEMASK, 1)[0],
@@ -217,3 +301,56 @@ def read_back() -> GLState:
         blend=blend, cull=cull,
         front_face="ccw" if gl.get_int(gl.FRONT_FACE_Q) == gl.CCW else "cw",
         stencil=stencil, polygon_offset=offset, clip_distances=clips, scissor=scissor)
+
+
+# --- The rest of the rasterizer's state: issuing and reading it back ----------------------
+
+
+
+def _name(table: dict, value: int) -> str:
+    return next((k for k, v in table.items() if v == value), hex(value))
+
+
+def _issue_raster(r: RasterState) -> None:
+    gl.glPolygonMode(gl.FRONT_AND_BACK, _POLYGON_MODES[r.polygon_mode])
+    gl.glDepthRange(*r.depth_range)
+    gl.glBlendEquationSeparate(*(_EQUATIONS[e] for e in r.blend_equation))
+    gl.glBlendColor(*r.blend_color)
+    gl.glPointSize(r.point_size)
+    gl.glLineWidth(r.line_width)
+    gl.glProvokingVertex(_PROVOKING[r.provoking_vertex])
+    gl.glClipControl(*(_CLIP[c] for c in r.clip_control))
+    for name, cap in RASTER_CAPS.items():
+        _set_cap(cap, name in r.enabled)
+    # the stencil's back face: the stencil block of apply() sets both faces
+
+
+def read_raster() -> RasterState:
+    """The :class:`RasterState` the driver reports."""
+    front = [gl.get_int(q) for q in (gl.STENCIL_FUNC, gl.STENCIL_REF, gl.STENCIL_VALUE_MASK,
+                                     gl.STENCIL_FAIL, gl.STENCIL_PASS_DEPTH_FAIL,
+                                     gl.STENCIL_PASS_DEPTH_PASS, gl.STENCIL_WRITEMASK)]
+    back = [gl.get_int(q) for q in (gl.STENCIL_BACK_FUNC, gl.STENCIL_BACK_REF,
+                                    gl.STENCIL_BACK_VALUE_MASK, gl.STENCIL_BACK_FAIL,
+                                    gl.STENCIL_BACK_PASS_DEPTH_FAIL,
+                                    gl.STENCIL_BACK_PASS_DEPTH_PASS, gl.STENCIL_BACK_WRITEMASK)]
+    return RasterState(
+        polygon_mode=_name(_POLYGON_MODES, gl.get_int(gl.POLYGON_MODE, 2)[0]),
+        depth_range=gl.get_floats(gl.DEPTH_RANGE, 2),
+        blend_equation=(_name(_EQUATIONS, gl.get_int(gl.BLEND_EQUATION_RGB)),
+                        _name(_EQUATIONS, gl.get_int(gl.BLEND_EQUATION_ALPHA))),
+        blend_color=gl.get_floats(gl.BLEND_COLOR, 4),
+        point_size=gl.get_float(gl.POINT_SIZE), line_width=gl.get_float(gl.LINE_WIDTH),
+        provoking_vertex=_name(_PROVOKING, gl.get_int(gl.PROVOKING_VERTEX)),
+        clip_control=(_name(_CLIP, gl.get_int(gl.CLIP_ORIGIN)),
+                      _name(_CLIP, gl.get_int(gl.CLIP_DEPTH_MODE))),
+        enabled=frozenset(n for n, cap in RASTER_CAPS.items() if gl.is_enabled(cap)),
+        stencil_back_same=[v & 0xFF if i in (2, 6) else v for i, v in enumerate(front)]
+        == [v & 0xFF if i in (2, 6) else v for i, v in enumerate(back)])
+
+
+def read_target_binding() -> tuple[tuple[int, int, int, int], int, int]:
+    """``(viewport, draw framebuffer, its first draw buffer)`` as the driver reports them: a
+    pass must leave them as the chain bound them."""
+    return (gl.get_int(gl.VIEWPORT, 4), gl.get_int(gl.DRAW_FRAMEBUFFER_BINDING),
+            gl.get_int(gl.DRAW_BUFFER0))

@@ -1,9 +1,17 @@
 """The scene painter: the shared program (``lit.glsl``) and the GPU mesh cache.
 
-Every pass that draws scene geometry goes through :meth:`ScenePainter.draw`, so all of them
-compute the very same vertex positions (stencil marks and redraws line up exactly). Matrices
-are composed in float64 relative to the camera and uploaded as float32 (:func:`math3d.gl_bytes`).
-Meshes are uploaded once per content key and kept until :meth:`release`.
+Every pass that draws scene geometry goes through :meth:`ScenePainter.draw_batch` (or
+:meth:`~ScenePainter.draw` for one item), so all of them run the very same vertex code (stencil
+marks and redraws line up exactly). Matrices are composed in float64 relative to the camera and
+uploaded as float32. Meshes are uploaded once per content key and kept until :meth:`evict`
+(which the editor calls after each frame) or :meth:`release`.
+
+Every draw is instanced: the items of a call are grouped by mesh, their per-item data (the
+matrices, colour, clip planes) written into one instance buffer, and each mesh group is one
+``glDrawArraysInstancedBaseInstance``. So a frame's Python and GL work per pass does not grow
+with the number of items that share meshes, and on llvmpipe per-instance attributes cost less
+per vertex than any other way of feeding per-item data (uniforms per draw, or a table fetched
+with ``texelFetch`` in the vertex stage: 9.6 against 11.4 and 15.7 ms for 64 icospheres).
 
 Flat draws (stencil marks, shadows, fills) use a second program compiled from the same source
 with ``FLAT_ONLY`` defined in the fragment stage only: the vertex stage is the very same code,
@@ -18,7 +26,8 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from . import gl, math3d
+from . import gl, math3d, triangles
+from .drawbuffers import INSTANCE_FLOATS, DrawBuffers
 from .base import View
 from .frame import MAX_LIGHTS, DrawItem, Frame, Mesh
 
@@ -27,6 +36,11 @@ if TYPE_CHECKING:
 
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
 LIT_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
+
+_SCREEN_QUAD = Mesh("planefx:screen-quad",
+                    np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, 1], [1, 1, 1],
+                              [-1, 1, 1]], dtype=np.float64),
+                    np.tile([0.0, 0.0, 1.0], (6, 1)))
 
 
 def load_program(ctx: moderngl.Context, source: str, *, defines: tuple[str, ...] = (),
@@ -42,9 +56,6 @@ def load_program(ctx: moderngl.Context, source: str, *, defines: tuple[str, ...]
                        fragment_shader=f"{version}\n#define FRAGMENT_SHADER\n{both}{extra}{body}")
 
 
-_NO_CLIP_BYTES = np.tile(NO_CLIP, (3, 1)).astype(np.float32).tobytes()
-
-
 class ScenePainter:
     """Draws DrawItems with SPEC shading (§1) or a flat colour, through a :class:`View`.
 
@@ -55,77 +66,57 @@ class ScenePainter:
     ``on_compile(program)`` sets up each lit program it compiles (e.g. sampler units).
     """
 
-    _LIT_UNIFORMS = ("u_view_from_local", "u_clip_from_view", "u_normal_view", "u_clip_local",
-                     "u_color", "u_alpha", "u_ambient", "u_light_pos", "u_light_rgb", "u_items")
-    #: texture unit of the batched programs' per-item table
-    ITEMS_UNIT = 5
-    #: batches (vertex buffers of several meshes) kept; the oldest is freed past this
-    MAX_BATCHES = 8
-    #: larger meshes are not batched
-    BATCH_MAX_TRIANGLES = 4096
-
     def __init__(self, ctx: moderngl.Context, source: str | None = None, *,
                  on_compile: Callable[[moderngl.Program], None] | None = None) -> None:
         self.ctx = ctx
         self._source = LIT_SOURCE if source is None else source
         self._on_compile = on_compile
-        # (light count, batched) -> (program, its uniforms)
-        self._lit: dict[tuple[int, bool], tuple[moderngl.Program, dict]] = {}
-        self.program, self._u = self._lit_program(0)
-        self._light_count = 0
-        # mesh keys of the items -> (vertex buffer, {program glo: vertex array})
-        self._batches: dict[tuple[str, ...], tuple[moderngl.Buffer, dict]] = {}
-        self._items_table: moderngl.Texture | None = None
+        self._lit: dict[int, moderngl.Program] = {}  # light count -> program
+        self.program = self._lit_program(0)
         self._flat: moderngl.Program | None = None  # compiled on the first flat draw
-        self._uf: dict = {}
-        # mesh key -> (vbo, {program glo: vertex array})
-        self._meshes: dict[str, tuple[moderngl.Buffer, dict]] = {}
-        quad = np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, 1], [1, 1, 1], [-1, 1, 1]],
-                        dtype=np.float64)
-        self._screen = Mesh("planefx:screen-quad", quad, np.tile([0.0, 0.0, 1.0], (6, 1)))
+        self._buffers = DrawBuffers(ctx)
+        # mesh key -> (vbo, {program glo: vertex array}) for plugins' own programs (vao())
+        self._plugin_meshes: dict[str, tuple[moderngl.Buffer, dict]] = {}
+        #: triangles that cover no pixel centre may be left out (no MSAA; set per frame)
+        self.exact_coverage = False
+        #: False: GL sees every triangle of every draw (to measure or check the culling)
+        self.cpu_culling = True
+        self._clip_from_view: dict[int, bytes] = {}  # program glo -> last upload
+        self._lights_key = None  # the light uniforms last uploaded
+        self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
 
-    def _lit_program(self, count: int, batched: bool = False) -> tuple[moderngl.Program, dict]:
-        hit = self._lit.get((count, batched))
-        if hit is None:
-            prog = load_program(self.ctx, self._source, defines=("BATCHED",) if batched else (),
+    # ------------------------------------------------------------------ programs
+    def _lit_program(self, count: int) -> moderngl.Program:
+        prog = self._lit.get(count)
+        if prog is None:
+            prog = load_program(self.ctx, self._source,
                                 fragment_defines=(f"LIGHT_COUNT {count}",))
             if self._on_compile is not None:
                 self._on_compile(prog)
-            u = {n: prog[n] for n in self._LIT_UNIFORMS if n in prog}
-            if batched:
-                u["u_items"].value = self.ITEMS_UNIT
-            hit = self._lit[(count, batched)] = (prog, u)
-        return hit
+            self._lit[count] = prog
+        return prog
 
-    def vao(self, mesh: Mesh, *, flat: bool = False,
-            program: moderngl.Program | None = None) -> moderngl.VertexArray:
-        """The vertex array of ``mesh`` for ``program`` (default: the current lit program, or
-        the flat one), its vertices uploaded once per mesh key as float32: ``in_position``
-        and, when the program declares it, ``in_normal``. Plugins draw scene meshes with
-        their own programs through this."""
-        hit = self._meshes.get(mesh.key)
+    def vao(self, mesh: Mesh, *, program: moderngl.Program) -> moderngl.VertexArray:
+        """The vertex array of ``mesh`` for a plugin's own ``program``, its vertices uploaded
+        once per mesh key as float32: ``in_position`` and, when the program declares it,
+        ``in_normal``; ``render()`` draws the mesh. (The painter's own programs draw through
+        :meth:`draw` and :meth:`draw_batch`, from the arena.)"""
+        hit = self._plugin_meshes.get(mesh.key)
         if hit is None:
             data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
-            hit = self._meshes[mesh.key] = (self.ctx.buffer(data.tobytes()), {})
+            hit = self._plugin_meshes[mesh.key] = (self.ctx.buffer(data.tobytes()), {})
         vbo, vaos = hit
-        prog = program or (self._flat_program() if flat else self.program)
-        vao = vaos.get(prog.glo)
+        vao = vaos.get(program.glo)
         if vao is None:
-            layout = (("3f 3f", "in_position", "in_normal") if "in_normal" in prog
+            layout = (("3f 3f", "in_position", "in_normal") if "in_normal" in program
                       else ("3f 12x", "in_position"))  # a stage may drop the normal
-            vao = vaos[prog.glo] = self.ctx.vertex_array(prog, [(vbo, *layout)])
+            vao = vaos[program.glo] = self.ctx.vertex_array(program, [(vbo, *layout)])
         return vao
 
     def _flat_program(self) -> moderngl.Program:
         if self._flat is None:
             self._flat = load_program(self.ctx, self._source, fragment_defines=("FLAT_ONLY",))
-            self._uf = {n: self._flat[n] for n in ("u_view_from_local", "u_clip_from_view",
-                                                   "u_clip_local", "u_flat")}
         return self._flat
-
-    @property
-    def mesh_count(self) -> int:
-        return len(self._meshes)
 
     def set_lights(self, frame: Frame, view: View) -> None:
         """Select the lit program for the frame's light count and upload ambient and the
@@ -133,23 +124,31 @@ class ScenePainter:
         if len(frame.lights) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
         count = len(frame.lights)
-        self._light_count = count
-        self.program, self._u = self._lit_program(count)
-        pos = rgb = None
+        self.program = prog = self._lit_program(count)
+        same = (prog, view, frame, *frame.lights, frame.ambient)
+        if self._lights_for is not None and len(same) == len(self._lights_for) and all(
+                a is b for a, b in zip(same, self._lights_for)):
+            return  # uploaded for this very view and frame
+        self._lights_for = same
+        pos = np.zeros((MAX_LIGHTS, 4))
+        rgb = np.zeros((MAX_LIGHTS, 3))
         if count:
-            pos = np.zeros((MAX_LIGHTS, 4))
-            rgb = np.zeros((MAX_LIGHTS, 3))
-            for i, light in enumerate(frame.lights):
-                pos[i] = view.view_from_world @ light.position
-                rgb[i] = np.asarray(light.color) * light.intensity
-        for batched in (False, True):
-            u = self._lit_program(count, batched)[1]
-            if count:  # the compiler may size the arrays down to the light count (none: no arrays)
-                n = u["u_light_pos"].array_length
-                u["u_light_pos"].write(pos[:n].astype(np.float32).tobytes())
-                u["u_light_rgb"].write(rgb[:n].astype(np.float32).tobytes())
-            u["u_ambient"].value = float(frame.ambient)
+            pos[:count] = np.array([light.position for light in frame.lights]) @ \
+                view.view_from_world.T
+            rgb[:count] = [np.asarray(light.color) * light.intensity for light in frame.lights]
+        pos_b, rgb_b = pos.astype(np.float32).tobytes(), rgb.astype(np.float32).tobytes()
+        key = (prog.glo, pos_b, rgb_b, float(frame.ambient))
+        if key == self._lights_key:
+            return
+        self._lights_key = key
+        if count:  # the compiler may size the arrays down to the light count (none: no arrays)
+            n = prog["u_light_pos"].array_length
+            prog["u_light_pos"].write(pos_b[:16 * n])
+            prog["u_light_rgb"].write(rgb_b[:12 * n])
+        if "u_ambient" in prog:
+            prog["u_ambient"].value = float(frame.ambient)
 
+    # ------------------------------------------------------------------ drawing
     def draw(self, item: DrawItem, view: View, *, alpha: float | None = None,
              flat: tuple[float, float, float, float] | None = None,
              world_from_local: np.ndarray | None = None,
@@ -161,126 +160,201 @@ class ScenePainter:
         with a shadow matrix). ``clip_planes_local`` are extra clip planes (4,) in the item's
         local coordinates, after the view's clip plane; at most 3 in all.
         """
-        m = item.world_from_local if world_from_local is None else world_from_local
-        view_from_local = view.view_from_world @ m
-        if flat is None:
-            u = self._u
-        else:
-            self._flat_program()
-            u = self._uf
-        u["u_view_from_local"].write(math3d.gl_bytes(view_from_local))
-        u["u_clip_from_view"].write(math3d.gl_bytes(view.clip_from_view))
-        if flat is None:
-            if "u_normal_view" in u:  # optimised away when there are no lights
-                nm = np.linalg.inv(view_from_local[:3, :3]).T
-                u["u_normal_view"].write(math3d.gl_bytes(nm))
-            u["u_color"].value = tuple(float(c) for c in item.color)
-            u["u_alpha"].value = float(item.alpha if alpha is None else alpha)
-        else:
-            u["u_flat"].value = tuple(float(c) for c in flat)
-        planes = [view.clip_plane.vec4 @ m] if view.clip_plane is not None else []
-        planes += list(clip_planes_local)
-        if len(planes) > 3:
-            raise ValueError("at most 3 clip planes per draw")
-        if planes:
-            clip = np.tile(NO_CLIP, (3, 1))
-            clip[:len(planes)] = planes
-            u["u_clip_local"].write(clip.astype(np.float32).tobytes())
-        else:
-            u["u_clip_local"].write(_NO_CLIP_BYTES)
-        self.vao(item.mesh, flat=flat is not None).render(gl.TRIANGLES)
+        self.draw_batch(
+            [item], view, alpha=alpha, flat=flat,
+            world_from_local=None if world_from_local is None else world_from_local[None],
+            clip_planes_local=(np.asarray(clip_planes_local, dtype=np.float64)[None]
+                               if len(clip_planes_local) else None))
 
-    def draw_batch(self, items: list[DrawItem], view: View) -> None:
-        """Draw ``items`` with SPEC shading in one draw call, exactly as :meth:`draw` would one
-        by one (call :meth:`set_lights` first). Their vertices are concatenated once per list
-        of meshes; per draw only a table of their matrices, colours and clip planes (9 RGBA32F
-        texels an item) is uploaded, so a scene of many objects costs one draw, not one each.
-        Items of more than :data:`BATCH_MAX_TRIANGLES` are drawn on their own (a batch copies
-        its vertices, and one draw per large mesh costs nothing extra)."""
-        small = [it for it in items if it.mesh.triangle_count <= self.BATCH_MAX_TRIANGLES]
-        for it in items:
-            if len(small) < 2 or it.mesh.triangle_count > self.BATCH_MAX_TRIANGLES:
-                self.draw(it, view)
-        if len(small) < 2:
+    def draw_batch(self, items: list[DrawItem], view: View, *, alpha: float | None = None,
+                   flat: tuple[float, float, float, float] | None = None,
+                   world_from_local: np.ndarray | None = None,
+                   clip_planes_local: np.ndarray | None = None, faces: str = "all",
+                   toward: np.ndarray | None = None) -> None:
+        """Draw ``items`` as :meth:`draw` would one by one, in one instanced draw per mesh.
+
+        Items are drawn grouped by mesh (in the order the meshes first appear), so use it where
+        the order of the items does not matter (depth-tested opaque draws, stencil marks,
+        shadows blended once per pixel, transparent items that do not overlap on screen).
+        ``world_from_local`` (M, 4, 4) and ``clip_planes_local`` (M, k, 4) are per item.
+
+        ``faces`` "front" or "back" says that the current state culls the other side (GL
+        culling, the faces turned away from / towards ``toward``, a homogeneous world point
+        (4,), by default the view's eye): the painter may then leave those triangles out
+        before GL sees them (:mod:`triangles`), and those that cover no pixel centre, when
+        that saves time (small triangles, no MSAA: :attr:`exact_coverage`). ``faces``
+        "back_then_front" (only where :meth:`splits_faces`, with no culling in the state) draws
+        each item's faces turned away from ``toward`` first, then the others: the two draws of
+        the transparent pass in one.
+        """
+        if not items:
             return
-        items = small
-        prog, u = self._lit_program(self._light_count, batched=True)
-        m = np.stack([it.world_from_local for it in items])
+        if faces not in _FACES:
+            raise ValueError(f"faces must be one of {_FACES}, not {faces!r}")
+        prog = self._flat_program() if flat is not None else self.program
+        n = len(items)
+        own = items[0].world_from_local[None] if n == 1 else np.stack(
+            [it.world_from_local for it in items])
+        m = own if world_from_local is None else np.asarray(world_from_local, dtype=np.float64)
+        table = np.empty((n, INSTANCE_FLOATS), dtype=np.float32)
         view_from_local = view.view_from_world @ m
-        table = np.zeros((len(items), 9, 4))
-        table[:, 0:4] = view_from_local.transpose(0, 2, 1)  # texel j = column j
-        table[:, 4:7, :3] = np.linalg.inv(view_from_local[:, :3, :3])  # columns of inv.T
-        table[:, 7, :3] = [it.color for it in items]
-        table[:, 7, 3] = [it.alpha for it in items]
-        table[:, 8] = (np.einsum("j,nji->ni", view.clip_plane.vec4, m)
-                       if view.clip_plane is not None else NO_CLIP)
-        tex = self._items_table
-        if tex is None or tex.height < len(items):
-            if tex is not None:
-                tex.release()
-            tex = self._items_table = self.ctx.texture(
-                (9, max(64, 1 << (len(items) - 1).bit_length())), 4, dtype="f4")
-        tex.write(table.astype(np.float32).tobytes(), viewport=(0, 0, 9, len(items)))
-        tex.use(location=self.ITEMS_UNIT)
-        u["u_clip_from_view"].write(math3d.gl_bytes(view.clip_from_view))
-        self._batch_vao(items, prog).render(gl.TRIANGLES)
-
-    def _batch_vao(self, items: list[DrawItem], prog: moderngl.Program) -> moderngl.VertexArray:
-        key = tuple(it.mesh.key for it in items)
-        hit = self._batches.pop(key, None)  # re-inserted last: the dict is in LRU order
-        if hit is None:
-            data = np.concatenate([
-                np.hstack([it.mesh.positions, it.mesh.normals,
-                           np.full((len(it.mesh.positions), 1), k)])
-                for k, it in enumerate(items)]).astype(np.float32)
-            hit = (self.ctx.buffer(data.tobytes()), {})
-            while len(self._batches) >= self.MAX_BATCHES:
-                self._release_batch(self._batches.pop(next(iter(self._batches))))
-        self._batches[key] = hit
-        vbo, vaos = hit
-        vao = vaos.get(prog.glo)
-        if vao is None:
-            layout = (("3f 3f 1f", "in_position", "in_normal", "in_item") if "in_normal" in prog
-                      else ("3f 12x 1f", "in_position", "in_item"))  # no lights: no normals
-            vao = vaos[prog.glo] = self.ctx.vertex_array(prog, [(vbo, *layout)])
-        return vao
+        table[:, 0:16] = view_from_local.transpose(0, 2, 1).reshape(n, 16)
+        local_from_view3 = None
+        if flat is None:
+            local_from_view3 = np.linalg.inv(view_from_local[:, :3, :3])
+            table[:, 16:25] = local_from_view3.reshape(n, 9)
+            if n == 1:
+                table[0, 25:28] = items[0].color
+                table[0, 28] = items[0].alpha if alpha is None else alpha
+            else:
+                table[:, 25:28] = [it.color for it in items]
+                table[:, 28] = [it.alpha for it in items] if alpha is None else alpha
+        else:
+            table[:, 16:25] = 0.0  # unused by the flat program
+            table[:, 25:29] = flat
+        planes = 0
+        if view.clip_plane is not None:
+            table[:, 29:33] = view.clip_plane.vec4 @ m
+            planes = 1
+        if clip_planes_local is not None:
+            extra = np.asarray(clip_planes_local, dtype=np.float64)
+            if planes + extra.shape[1] > 3:
+                raise ValueError("at most 3 clip planes per draw")
+            table[:, 29 + 4 * planes:29 + 4 * (planes + extra.shape[1])] = extra.reshape(n, -1)
+            planes += extra.shape[1]
+        table[:, 29 + 4 * planes:41] = _NO_CLIPS[:4 * (3 - planes)]
+        cull = None
+        if faces == "back_then_front" or (
+                self.exact_coverage and self.cpu_culling
+                and any(it.mesh.triangle_count >= triangles.Culling.MIN_TRIANGLES for it in items)):
+            eye_local = None
+            if toward is None and local_from_view3 is not None and world_from_local is None:
+                # the eye is the origin of view space: in local coordinates -A⁻¹ t
+                eye_local = np.ones((n, 4))
+                eye_local[:, :3] = -(local_from_view3 @ view_from_local[:, :3, 3:])[..., 0]
+            cull = triangles.Culling(view, view.clip_from_view @ view_from_local, own, faces,
+                         (*view.eye, 1.0) if toward is None else toward,
+                         coverage=self.exact_coverage and self.cpu_culling, toward_local=eye_local)
+        self._draw_instances(prog, view, [it.mesh for it in items], table, cull)
 
     @staticmethod
-    def _release_batch(batch) -> None:
-        vbo, vaos = batch
-        for vao in vaos.values():
-            vao.release()
-        vbo.release()
+    def splits_faces(items: list[DrawItem]) -> bool:
+        """Can :meth:`draw_batch` draw ``items`` with ``faces="back_then_front"``? (It sorts
+        their triangles on the CPU: not for more than :attr:`triangles.Culling.MAX_TRIANGLES`.)"""
+        return (sum(it.mesh.triangle_count for it in items) <= triangles.Culling.MAX_TRIANGLES
+                and all(it.mesh.triangle_count <= triangles.Culling.MAX_MESH for it in items))
 
     def fill(self, rgba, *, depth: float = 1.0) -> None:
         """Cover the whole viewport (within the current state's stencil and scissor) with a flat
         colour at window depth ``depth`` (0 near .. 1 far)."""
-        ndc_z = 2.0 * depth - 1.0
         quad = np.eye(4)
         quad[2, 2] = 0.0
-        quad[2, 3] = ndc_z
-        self._flat_program()
-        self._uf["u_view_from_local"].write(math3d.gl_bytes(quad))
-        self._uf["u_clip_from_view"].write(math3d.gl_bytes(np.eye(4)))
-        self._uf["u_flat"].value = tuple(float(c) for c in rgba)
-        self._uf["u_clip_local"].write(_NO_CLIP_BYTES)
-        self.vao(self._screen, flat=True).render(gl.TRIANGLES)
+        quad[2, 3] = 2.0 * depth - 1.0
+        table = np.zeros((1, INSTANCE_FLOATS), dtype=np.float32)
+        table[0, 0:16] = quad.T.ravel()
+        table[0, 25:29] = rgba
+        table[0, 29:41] = np.tile(NO_CLIP, 3)
+        self._draw_instances(self._flat_program(), None, [_SCREEN_QUAD], table, None)
 
-    def release(self) -> None:
-        for vbo, vaos in self._meshes.values():
+    def _draw_instances(self, prog, view: View | None, meshes: list[Mesh], table: np.ndarray,
+                        cull: triangles.Culling | None) -> None:
+        """Upload ``table`` (one row per mesh of ``meshes``) and draw each mesh group: whole
+        (one instanced draw), or, where ``cull`` finds it worth it, only its triangles that
+        may change a pixel (one indirect multi-draw for all such groups)."""
+        order = None
+        if len(meshes) == 1:
+            groups = [(meshes[0], 0, 1)]
+        else:
+            index: dict[str, int] = {}
+            uniq: list[Mesh] = []
+            for mesh in meshes:
+                if mesh.key not in index:
+                    index[mesh.key] = len(uniq)
+                    uniq.append(mesh)
+            ids = np.array([index[mesh.key] for mesh in meshes])
+            if len(uniq) < len(meshes) and (np.diff(ids) < 0).any():
+                order = np.argsort(ids, kind="stable")  # each mesh's items contiguous
+                table, ids = table[order], ids[order]
+            counts = np.bincount(ids)
+            starts = np.cumsum(counts) - counts
+            groups = [(mesh, int(starts[i]), int(counts[i])) for i, mesh in enumerate(uniq)]
+        self._buffers.instances(table)
+        bases = [self._buffers.base(mesh) for mesh, _, _ in groups]
+        vao = self._buffers.vao(prog)
+        cfv = _IDENTITY_BYTES if view is None else view.clip_from_view_bytes
+        if self._clip_from_view.get(prog.glo) != cfv:
+            prog["u_clip_from_view"].write(cfv)
+            self._clip_from_view[prog.glo] = cfv
+        gl.glUseProgram(prog.glo)
+        gl.glBindVertexArray(vao.glo)
+        commands, indices = [], []
+        for (mesh, start, count), base in zip(groups, bases):
+            rows = slice(start, start + count)
+            keep = None if cull is None else cull.visible(mesh, order, rows)
+            if keep is None:
+                gl.glDrawArraysInstancedBaseInstance(gl.TRIANGLES, base, 3 * mesh.triangle_count,
+                                                     count, start)
+                continue
+            sides = keep.shape[1] if keep.ndim == 3 else 1  # back then front, per item
+            k, t = np.nonzero(keep.reshape(count * sides, -1))  # k = item * sides + side
+            per_draw = np.bincount(k, minlength=count * sides)  # triangles
+            first = sum(len(i) for i in indices) + 3 * (np.cumsum(per_draw) - per_draw)
+            live = np.flatnonzero(per_draw)
+            cmd = np.zeros((len(live), 5), dtype=np.uint32)
+            cmd[:, 0] = 3 * per_draw[live]
+            cmd[:, 1] = 1
+            cmd[:, 2] = first[live]
+            cmd[:, 3] = base
+            cmd[:, 4] = start + live // sides
+            commands.append(cmd)
+            indices.append((3 * t[:, None] + _CORNERS).astype(np.uint32).ravel())
+        if commands:
+            cmd = np.concatenate(commands)
+            if len(cmd):
+                self._buffers.multi_draw(cmd, np.concatenate(indices))
+        gl.glBindVertexArray(0)
+
+    @property
+    def mesh_count(self) -> int:
+        return len(self._buffers.bases)
+
+    @property
+    def gl_object_count(self) -> int:
+        """Buffers and vertex arrays the painter holds for scene meshes."""
+        return self._buffers.object_count + sum(1 + len(vaos) for _, vaos in
+                                                self._plugin_meshes.values())
+
+    def evict(self, keep_keys) -> int:
+        """Forget every mesh whose key is not in ``keep_keys`` (e.g. those of the frame just
+        drawn), freeing its GPU memory: an editor whose edits make new meshes keeps a bounded
+        amount. Returns how many meshes were forgotten."""
+        keep = set(keep_keys)
+        gone = [k for k in self._plugin_meshes if k not in keep]
+        for k in gone:
+            vbo, vaos = self._plugin_meshes.pop(k)
             for vao in vaos.values():
                 vao.release()
             vbo.release()
-        self._meshes.clear()
-        for batch in self._batches.values():
-            self._release_batch(batch)
-        self._batches.clear()
-        if self._items_table is not None:
-            self._items_table.release()
-            self._items_table = None
-        for prog, _ in self._lit.values():
+        return self._buffers.evict(keep) + len(gone)
+
+    def release(self) -> None:
+        self._buffers.release()
+        for vbo, vaos in self._plugin_meshes.values():
+            for vao in vaos.values():
+                vao.release()
+            vbo.release()
+        self._plugin_meshes.clear()
+        for prog in self._lit.values():
             prog.release()
         self._lit.clear()
         if self._flat is not None:
             self._flat.release()
             self._flat = None
+        self._clip_from_view.clear()
+        self._lights_key = self._lights_for = None
+
+
+_FACES = ("all", "front", "back", "back_then_front")
+_NO_CLIPS = np.tile(NO_CLIP, 3)
+_IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))
+_CORNERS = np.arange(3)
