@@ -57,7 +57,7 @@ class Plan:
     max_rounds: int = 16
     width: float = 0.10
     block_ms: float = 40.0
-    min_frames: int = 2
+    min_frames: int = 3
     baseline_every: int = 4
     warmup: int = 2
 
