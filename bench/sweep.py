@@ -161,7 +161,13 @@ DIMENSIONS: list[Dimension] = [
     Dimension("stencil", _stencil),
     Dimension("bounces", _bounces, _bounces_truth),
     Dimension("light samples", _light_samples, _light_samples_truth),
+    Dimension("floor", lambda frame, env: [_floor_setting()]),
 ]
+
+
+def _floor_setting() -> Setting:
+    from .floor import FLOOR  # GL code: imported when a sweep is made
+    return FLOOR
 
 
 def settings_for(frame, *, quick: bool = False, max_samples: int = 8,

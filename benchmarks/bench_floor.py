@@ -6,15 +6,16 @@ an opaque box and cylinder and a transparent sphere (alpha 0.4), one point light
 no MSAA. With N copies, the three objects are laid out on a ceil(sqrt N) grid over the ground,
 each copy scaled by 1 / ceil(sqrt N) to fit its cell.
 
-*Floor*: what a new user would write with moderngl for the same objects: clear, one Lambert
-draw per object (per-pixel diffuse from the one light plus ambient, a depth test), then
-``fbo.read()`` (RGB bytes). *Chain*: ``Renderer.render`` (every pass, readback and the copy of
+*Floor* (:class:`planefx.bench.floor.Floor`): what a new user would write with moderngl for
+the same objects: clear, one Lambert draw per object (per-pixel diffuse from the one light
+plus ambient, a depth test), then ``fbo.read()`` (RGB bytes). *Chain*: ``Renderer.render`` (every pass, readback and the copy of
 the image). Each case runs for a block of ``frames`` frames, the cases one after the other,
 and the order of the cases rotates from one round to the next; a case's time in a round is the
 median of its block, its ratio the median over the rounds of chain / floor of the same round
 (single alternating frames would distort the short 16x9 frame). The 16x9 row is the chain's
 16x9 frame of the N = 1 scene over the 1280x720 floor of N = 1: nearly all of it is fixed CPU
-cost. ``planefx bench`` calls :func:`measure`; as a script it prints the table:
+cost. ``planefx bench`` has a floor row of its own for every project (``bench/floor.py``); as
+a script this prints the table:
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_floor.py [--rounds 9] [--frames 5]
         [--against GIT_REV]
@@ -37,7 +38,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
@@ -45,43 +45,13 @@ if str(ROOT) not in sys.path:
 
 from planefx.editor.build import build_frame  # noqa: E402
 from planefx.editor.project import parse_project  # noqa: E402
-from planefx.passes import math3d  # noqa: E402
+from planefx.bench.floor import Floor  # noqa: E402
 
 COUNTS = (1, 16, 64)
 SIZE = (1280, 720)
 TINY = (16, 9)
 #: the goals of issue 11: chain / floor at N = 1, 16, 64, and the 16x9 frame over the floor
 GOALS = {1: 3.0, 16: 3.5, 64: 4.0, "16x9": 0.35}
-
-_LAMBERT = """#version 330 core
-#if defined VERTEX_SHADER
-uniform mat4 u_clip_from_local;
-uniform mat4 u_world_from_local;
-uniform mat3 u_normal_world;
-in vec3 in_position;
-in vec3 in_normal;
-out vec3 v_pos;
-out vec3 v_normal;
-void main() {
-    v_pos = (u_world_from_local * vec4(in_position, 1.0)).xyz;
-    v_normal = u_normal_world * in_normal;
-    gl_Position = u_clip_from_local * vec4(in_position, 1.0);
-}
-#else
-uniform vec3 u_color;
-uniform vec3 u_light;
-uniform float u_ambient;
-in vec3 v_pos;
-in vec3 v_normal;
-out vec4 f_color;
-void main() {
-    vec3 n = normalize(v_normal);
-    float diffuse = max(0.0, dot(n, normalize(u_light - v_pos)));
-    f_color = vec4(clamp(u_color * (u_ambient + diffuse), 0.0, 1.0), 1.0);
-}
-#endif
-"""
-
 
 def standard_scene(n: int = 1, size=SIZE) -> dict:
     """The project dict of the standard scene with ``n`` copies of the three objects."""
@@ -121,55 +91,6 @@ def standard_scene(n: int = 1, size=SIZE) -> dict:
 
 def standard_frame(n: int = 1, size=SIZE):
     return build_frame(parse_project(standard_scene(n, size), "standard.json", ROOT), size=size)
-
-
-class Floor:
-    """The bare moderngl frame of ``frame``'s objects: clear, one Lambert draw each, read."""
-
-    def __init__(self, ctx, frame):
-        import moderngl
-        self.ctx = ctx
-        src = _LAMBERT.split("\n", 1)[1]
-        self.prog = ctx.program(vertex_shader="#version 330 core\n#define VERTEX_SHADER\n" + src,
-                                fragment_shader="#version 330 core\n" + src)
-        cam = frame.camera
-        clip_from_world = cam.clip_from_view @ cam.view_from_world
-        self.draws = []
-        for it in frame.items:
-            data = np.hstack([it.mesh.positions, it.mesh.normals]).astype(np.float32)
-            vbo = ctx.buffer(data.tobytes())
-            vao = ctx.vertex_array(self.prog, [(vbo, "3f 3f", "in_position", "in_normal")])
-            m = it.world_from_local
-            self.draws.append((vbo, vao, math3d.gl_bytes(clip_from_world @ m), math3d.gl_bytes(m),
-                               math3d.gl_bytes(math3d.normal_matrix(m)),
-                               tuple(float(c) for c in it.color)))
-        self.prog["u_light"].value = tuple(float(c) for c in frame.lights[0].position[:3])
-        self.prog["u_ambient"].value = float(frame.ambient)
-        self.color = ctx.renderbuffer(cam.size_px, 4)
-        self.depth = ctx.depth_renderbuffer(cam.size_px)
-        self.fbo = ctx.framebuffer([self.color], self.depth)
-        self.background = tuple(float(c) for c in frame.background)
-        self.mode = moderngl.TRIANGLES
-
-    def render(self) -> bytes:
-        ctx, prog = self.ctx, self.prog
-        self.fbo.use()
-        ctx.enable_only(ctx.DEPTH_TEST)  # as the chain's baseline has it: it is left so
-        self.fbo.clear(*self.background, 1.0, depth=1.0)
-        for _, vao, mvp, model, normal, color in self.draws:
-            prog["u_clip_from_local"].write(mvp)
-            prog["u_world_from_local"].write(model)
-            prog["u_normal_world"].write(normal)
-            prog["u_color"].value = color
-            vao.render(self.mode)
-        return self.fbo.read()
-
-    def release(self) -> None:
-        for vbo, vao, *_ in self.draws:
-            vao.release()
-            vbo.release()
-        for o in (self.fbo, self.color, self.depth, self.prog):
-            o.release()
 
 
 def renderer_of_revision(rev: str, directory: Path):

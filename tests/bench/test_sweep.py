@@ -2,6 +2,8 @@
 truth frame; and the rows of area-light samples measured on a synthetic frame."""
 from __future__ import annotations
 
+import numpy as np
+
 from pathlib import Path
 
 import pytest
@@ -42,7 +44,7 @@ def groups(frame):
 
 def test_settings_skip_what_a_scene_lacks():
     frame = build_frame(load_project(ROOT / "projects" / "opaque.json"))
-    assert set(groups(frame)) == {"default", "resolution", "msaa", "depth"}
+    assert set(groups(frame)) == {"default", "resolution", "msaa", "depth", "floor"}
     assert all(s.samples <= 4 for s in sweep.settings_for(frame, max_samples=4))
     assert [s.label for s in sweep.settings_for(frame, quick=True)] == [
         "project settings", "msaa 2x", "depth32f"]
@@ -124,3 +126,19 @@ class _Null:
 
     def flush(self):
         pass
+
+
+def test_every_project_gets_a_floor_row_with_its_own_image(gl_ctx):
+    """The floor (a bare moderngl draw of the same objects) is a row of every project: its
+    image is that draw's (no effects), its time what the effects are measured against."""
+    from planefx.bench.floor import FloorCase
+    frame = build_frame(load_project(ROOT / "projects" / "shadow.json"), size=(64, 36))
+    [floor] = [s for s in sweep.settings_for(frame) if s.group == "floor"]
+    case = floor.case(gl_ctx, frame, floor)
+    try:
+        case.run()
+        img = case.image((32, 18))
+        assert img.shape == (18, 32, 3) and img.dtype == np.uint8
+        assert len(np.unique(img.reshape(-1, 3), axis=0)) > 3  # shaded objects, not a blank
+    finally:
+        case.release()
