@@ -2,8 +2,9 @@
 
 They go through ctypes to ``libOpenGL.so.0`` (glvnd), which dispatches to whatever context is
 current in the calling thread: the moderngl context the renderer made. Only ``glstate`` and
-``target`` call these, the scene painter for its instanced draws, and the transparent pass for
-its own textures, framebuffers, blits and queries; no pass sets GL state with them.
+``target`` call these, the scene painter for its instanced draws, the transparent pass for
+its own textures, framebuffers, blits and queries, and the shadow pass's soft shadows for
+their own colour target (binding and clearing it); no pass sets GL state with them.
 
 The library is opened on the first call, not at import: the enums below are plain ints, so
 modules that only declare GL state (the passes' declarations, the project loader's view of
@@ -27,6 +28,7 @@ ZERO, ONE = 0, 1
 SRC_ALPHA, ONE_MINUS_SRC_ALPHA = 0x0302, 0x0303
 DST_ALPHA, ONE_MINUS_DST_ALPHA = 0x0304, 0x0305
 FUNC_ADD = 0x8006
+COPY, OR, LOGIC_OP_MODE = 0x1503, 0x1507, 0x0BF0
 KEEP, REPLACE, INCR, DECR, INVERT = 0x1E00, 0x1E01, 0x1E02, 0x1E03, 0x150A
 FRONT, BACK, FRONT_AND_BACK = 0x0404, 0x0405, 0x0408
 CW, CCW = 0x0900, 0x0901
@@ -35,6 +37,7 @@ SCISSOR_TEST, POLYGON_OFFSET_FILL, CLIP_DISTANCE0 = 0x0C11, 0x8037, 0x3000
 MULTISAMPLE = 0x809D
 TRIANGLES = 0x0004
 DEPTH_BUFFER_BIT, STENCIL_BUFFER_BIT, COLOR_BUFFER_BIT = 0x0100, 0x0400, 0x4000
+COLOR = 0x1800
 FRAMEBUFFER, RENDERBUFFER = 0x8D40, 0x8D41
 READ_FRAMEBUFFER, DRAW_FRAMEBUFFER, NEAREST = 0x8CA8, 0x8CA9, 0x2600
 DEPTH_STENCIL_ATTACHMENT = 0x821A
@@ -89,6 +92,7 @@ _fn("glDepthMask", GLboolean)
 _fn("glColorMask", GLboolean, GLboolean, GLboolean, GLboolean)
 _fn("glBlendFuncSeparate", GLenum, GLenum, GLenum, GLenum)
 _fn("glBlendEquation", GLenum)
+_fn("glLogicOp", GLenum)
 _fn("glCullFace", GLenum)
 _fn("glFrontFace", GLenum)
 _fn("glStencilFunc", GLenum, GLint, GLuint)
@@ -101,6 +105,7 @@ _fn("glClear", GLbitfield)
 _fn("glClearColor", GLfloat, GLfloat, GLfloat, GLfloat)
 _fn("glClearDepth", GLdouble)
 _fn("glClearStencil", GLint)
+_fn("glClearBufferfv", GLenum, GLint, ctypes.POINTER(GLfloat))
 _fn("glGenRenderbuffers", GLsizei, ctypes.POINTER(GLuint))
 _fn("glDeleteRenderbuffers", GLsizei, ctypes.POINTER(GLuint))
 _fn("glBindRenderbuffer", GLenum, GLuint)

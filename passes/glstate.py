@@ -12,9 +12,9 @@ and sample-coverage switches... Its baseline is a fresh moderngl context's;
 ``GLState.raster`` carries it, :meth:`StateTracker.force` restores it, :func:`read_back`
 reports it.
 
-Baseline: depth test on (LESS) with depth writes, colour writes on, no blending, no culling,
-counter-clockwise front faces, stencil test off with write mask 0xFF, no polygon offset, no
-clip distances, no scissor.
+Baseline: depth test on (LESS) with depth writes, colour writes on, no blending, no logic op,
+no culling, counter-clockwise front faces, stencil test off with write mask 0xFF, no polygon
+offset, no clip distances, no scissor.
 """
 from __future__ import annotations
 
@@ -29,6 +29,8 @@ STENCIL_OPS = {"keep": gl.KEEP, "zero": gl.ZERO, "replace": gl.REPLACE, "incr": 
 BLEND_FACTORS = {"zero": gl.ZERO, "one": gl.ONE, "src_alpha": gl.SRC_ALPHA,
                  "one_minus_src_alpha": gl.ONE_MINUS_SRC_ALPHA, "dst_alpha": gl.DST_ALPHA,
                  "one_minus_dst_alpha": gl.ONE_MINUS_DST_ALPHA}
+#: glLogicOp modes a draw may declare (``GLState.logic_op``; "copy" is GL's default mode)
+LOGIC_OPS = {"copy": gl.COPY, "or": gl.OR}
 MAX_CLIP_DISTANCES = 8
 
 
@@ -96,7 +98,7 @@ class Stencil:
 #: switches (glEnable caps) of RasterState.enabled, by name
 RASTER_CAPS = {
     "rasterizer_discard": gl.RASTERIZER_DISCARD, "depth_clamp": gl.DEPTH_CLAMP,
-    "color_logic_op": gl.COLOR_LOGIC_OP, "multisample": gl.MULTISAMPLE,
+    "multisample": gl.MULTISAMPLE,
     "sample_alpha_to_coverage": gl.SAMPLE_ALPHA_TO_COVERAGE,
     "sample_alpha_to_one": gl.SAMPLE_ALPHA_TO_ONE, "sample_coverage": gl.SAMPLE_COVERAGE,
     "sample_shading": gl.SAMPLE_SHADING, "sample_mask": gl.SAMPLE_MASK,
@@ -153,6 +155,9 @@ class GLState:
     depth_write: bool = True
     color_write: tuple[bool, bool, bool, bool] = (True, True, True, True)
     blend: Blend | None = None
+    #: a :data:`LOGIC_OPS` name: the colour written is (fragment OP framebuffer), bit by bit
+    #: (unsigned normalized and integer targets; it replaces blending there), or None: off
+    logic_op: str | None = None
     cull: str | None = None  # None | "back" | "front"
     front_face: str = "ccw"  # "ccw" | "cw"
     stencil: Stencil | None = None
@@ -164,6 +169,8 @@ class GLState:
     def __post_init__(self):
         if self.depth_func not in DEPTH_FUNCS:
             raise ValueError(f"unknown depth func {self.depth_func!r}; allowed: {sorted(DEPTH_FUNCS)}")
+        if self.logic_op is not None and self.logic_op not in LOGIC_OPS:
+            raise ValueError(f"unknown logic op {self.logic_op!r}; allowed: {sorted(LOGIC_OPS)}")
         if self.cull not in (None, "back", "front"):
             raise ValueError(f"cull must be None, 'back' or 'front', not {self.cull!r}")
         if self.front_face not in ("ccw", "cw"):
@@ -215,6 +222,11 @@ class StateTracker:
                 b = s.blend
                 gl.glBlendFuncSeparate(BLEND_FACTORS[b.src_rgb], BLEND_FACTORS[b.dst_rgb],
                                        BLEND_FACTORS[b.src_alpha], BLEND_FACTORS[b.dst_alpha])
+        if full or c.logic_op != s.logic_op:
+            if full or (c.logic_op is None) != (s.logic_op is None):
+                _set_cap(gl.COLOR_LOGIC_OP, s.logic_op is not None)
+            if s.logic_op is not None:
+                gl.glLogicOp(LOGIC_OPS[s.logic_op])
         if full or c.cull != s.cull:
             if full or (c.cull is None) != (s.cull is None):
                 _set_cap(gl.CULL_FACE, s.cull is not None)
@@ -271,6 +283,9 @@ def read_back() -> GLState:
     if gl.is_enabled(gl.BLEND):
         blend = Blend(*(inv_blend[gl.get_int(q)] for q in (
             gl.BLEND_SRC_RGB, gl.BLEND_DST_RGB, gl.BLEND_SRC_ALPHA, gl.BLEND_DST_ALPHA)))
+    logic_op = None
+    if gl.is_enabled(gl.COLOR_LOGIC_OP):
+        logic_op = _name(LOGIC_OPS, gl.get_int(gl.LOGIC_OP_MODE))
     cull = None
     if gl.is_enabled(gl.CULL_FACE):
         cull = "back" if gl.get_int(gl.CULL_FACE_MODE) == gl.BACK else "front"
@@ -298,7 +313,7 @@ def read_back() -> GLState:
         depth_func=inv_depth[gl.get_int(gl.DEPTH_FUNC)],
         depth_write=gl.get_bools(gl.DEPTH_WRITEMASK, 1)[0],
         color_write=gl.get_bools(gl.COLOR_WRITEMASK, 4),
-        blend=blend, cull=cull,
+        blend=blend, logic_op=logic_op, cull=cull,
         front_face="ccw" if gl.get_int(gl.FRONT_FACE_Q) == gl.CCW else "cw",
         stencil=stencil, polygon_offset=offset, clip_distances=clips, scissor=scissor)
 

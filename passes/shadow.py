@@ -18,6 +18,10 @@ shadows of its casters (scissor):
    what lies behind the receiver or beyond the light casts nothing (no anti-shadows: the
    projected w' = n·(L − x) of a point light is negative beyond it).
 
+An area light (SPEC "Soft shadows": a radius or an angle) goes to :mod:`passes.soft_shadow`
+instead: the same mark, then all its samples' shadows counted per pixel in one draw, and one
+blend with a_s·f; a light without a radius or an angle takes exactly the steps above.
+
 After its lights, the receiver's mark is cleared: the pass leaves the stencil bits it owns
 (:data:`~passes.base.STENCIL_SHADOW_BITS`) at 0. Only the stencil funcs "always" and "==" are
 used, so the reflection pass can confine the whole pass to a mirror (``in_reflections``).
@@ -34,11 +38,14 @@ from dataclasses import replace
 import numpy as np
 
 from . import math3d, topology
+from .area_light import sample_lights
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View, bounding_rect
-from .frame import DrawItem, Frame, Light, box_corners
+from .frame import DrawItem, Frame, Light
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
 from .settings import RGB, Field, PassSettings, Settings
+from .shadow_geometry import shadow_about, shadow_extents, slab_planes
+from .soft_shadow import SoftShadows
 
 
 class StitchingOffset(Settings):
@@ -99,70 +106,21 @@ def _light_label(light: Light, index: int) -> str:
     return light.name or f"light {index}"
 
 
-def slab_planes(light: Light, n: np.ndarray, d: float) -> list[np.ndarray]:
-    """World planes (4,) whose front sides (≥ 0) bound what may cast onto the plane (n, d):
-    the receiver's front side, and for a point light the side of the plane through the light
-    parallel to the receiver that faces the receiver."""
-    planes = [np.array([*n, d])]
-    pos = np.asarray(light.position, dtype=np.float64)
-    if pos[3] != 0.0:
-        lxyz = pos[:3] / pos[3]
-        planes.append(np.array([*(-n), float(n @ lxyz)]))
-    return planes
-
-
-def shadow_about(light: Light, n: np.ndarray, d: float, origin: np.ndarray) -> np.ndarray:
-    """The shadow matrix for coordinates relative to ``origin`` (world x − origin).
-
-    In world coordinates far from the origin the entries of S grow with the square of the
-    distance (P·L ~ 1e18 at 1e9) and cancel badly once composed with the model and view
-    matrices; about a nearby origin (the eye) they stay the size of the scene. The world
-    shadow matrix is T(origin) · S_o · T(−origin).
-    """
-    pos = np.asarray(light.position, dtype=np.float64)
-    shifted = np.append(pos[:3] - pos[3] * origin, pos[3])
-    return math3d.shadow_matrix(shifted, n, d + float(n @ origin))
-
-
-def shadow_extents(items: list[DrawItem], planes: list[np.ndarray], S_o: np.ndarray,
-                   origin: np.ndarray, view: View) -> list[tuple[tuple | None, str | None]]:
-    """Per item, ``(rect, None)``: a pixel rectangle (x, y, w, h from the bottom left) holding
-    all of its shadow through ``view``; or ``(None, why)`` when it casts nothing visible.
-
-    Decided from the world bounding boxes, all items at once: wholly behind the receiver,
-    wholly beyond the light, or a shadow whose rectangle misses the view (``S_o``:
-    :func:`shadow_about` ``origin``). The rectangle is that of the box's projected corners when
-    all of them project with w' > 0 (their hull then holds the projection of the clipped box),
-    else the whole view."""
-    c = box_corners(items)
-    behind = (c @ planes[0] <= 0.0).all(axis=1)
-    beyond = (c @ planes[1] <= 0.0).all(axis=1) if len(planes) > 1 else np.zeros(len(c), bool)
-    proj = (c - np.append(origin, 0.0)) @ S_o.T
-    w = proj[..., 3]
-    finite = (w > 1e-12 * np.abs(proj[..., :3]).max(axis=(1, 2))[:, None]).all(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rects = view.screen_rects(np.where(finite[:, None, None],
-                                           proj[..., :3] / w[..., None] + origin, 0.0))
-    out = []
-    for i in range(len(items)):
-        if behind[i]:
-            out.append((None, "is behind the receiver"))
-        elif beyond[i]:
-            out.append((None, "is beyond the light"))
-        elif not finite[i]:
-            out.append(((0, 0, *view.size_px), None))
-        elif rects[i] is None:
-            out.append((None, "casts its shadow outside the view"))
-        else:
-            out.append((rects[i], None))
-    return out
-
-
 class ShadowPass(Pass):
     name = "shadow"
     Settings = ShadowSettings
     after = ("opaque",)  # after the surfaces it darkens (the reflection pass runs before opaque)
     in_reflections = True
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._soft = SoftShadows(MARK)
+
+    def setup(self, rc: RenderContext) -> None:
+        self._soft.setup(rc.ctx)
+
+    def release(self) -> None:
+        self._soft.release()
 
     def skip_reason(self, frame: Frame) -> str | None:
         receivers = [it for it in frame.items if it.receiver]
@@ -176,7 +134,8 @@ class ShadowPass(Pass):
         for r in receivers:
             for i, light in enumerate(frame.lights):
                 ok, reason = light_casts_on(plane_of(r), light, frame.scene_size)
-                if ok:
+                if ok or light.area and any(light_casts_on(plane_of(r), s, frame.scene_size)[0]
+                                            for s in sample_lights(light)):
                     return None
                 why.append(f"{r.name}/{_light_label(light, i)}: {reason}")
         return "no light in front of a receiver (" + "; ".join(why) + ")"
@@ -185,7 +144,8 @@ class ShadowPass(Pass):
         settings = frame.passes.shadow
         clip = settings.stencil_clip
         so = settings.stitching_offset
-        cast = caster_state((float(so.factor), float(so.units)) if so.enabled else None)
+        offset = (float(so.factor), float(so.units)) if so.enabled else None
+        cast = caster_state(offset)
         flat = (*(float(c) for c in np.asarray(settings.color)[:3]), float(settings.alpha))
         size = frame.scene_size
         for r in frame.items:
@@ -205,8 +165,16 @@ class ShadowPass(Pass):
                 rc.note(f"{r.name}: no shadow casters")
                 continue
             marked = []
+            mark = MARK_RECEIVER if clip else MARK_ALL
             for i, light in enumerate(frame.lights):
                 label = f"{r.name}/{_light_label(light, i)}"
+                if light.area:  # marks, casts its samples and blends once, clearing the mark
+                    self._soft.draw_light(
+                        rc, view, r, (n, d), light, label, casters, clip=clip, offset=offset,
+                        shadow=flat, scene_size=size,
+                        mark=lambda box, r=r: self._cover(rc, r, view,
+                                                          replace(mark, scissor=box)))
+                    continue
                 ok, reason = light_casts_on((n, d), light, size)
                 if not ok:
                     rc.note(f"{label}: {reason}")
@@ -227,8 +195,7 @@ class ShadowPass(Pass):
                     continue
                 # mark, cast and clear only where the shadows can be (fill rate is the cost)
                 box = bounding_rect(rects)
-                self._cover(rc, r, view, replace(MARK_RECEIVER if clip else MARK_ALL,
-                                                 scissor=box))
+                self._cover(rc, r, view, replace(mark, scissor=box))
                 marked.append(box)
                 self._cast(rc, view, todo, light, planes, (to_world, S_o, from_world),
                            replace(cast, scissor=box), flat)

@@ -107,6 +107,12 @@ class FrameTarget:
     def glo(self) -> int:
         return self._fbo.glo
 
+    def attach_depth_stencil(self, fbo_glo: int) -> None:
+        """Attach this target's depth-stencil buffer to framebuffer ``fbo_glo`` (a pass's own
+        colour target of the same size and samples, drawn with this depth and stencil); leaves
+        that framebuffer bound."""
+        self._ds.attach(fbo_glo)
+
     def bind(self) -> None:
         """Make this the draw framebuffer, with a full viewport (raw GL: fbo.use() would reset masks)."""
         gl.glBindFramebuffer(gl.FRAMEBUFFER, self._fbo.glo)

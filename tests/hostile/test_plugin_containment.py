@@ -126,7 +126,7 @@ LEAKS = [
     ("depth_clamp", lambda: gl.glEnable(gl.DEPTH_CLAMP), "+depth_clamp"),
     ("equation", lambda: gl.glBlendEquationSeparate(0x8008, 0x8008),
      "blend_equation=('max', 'max')"),
-    ("logic_op", lambda: gl.glEnable(gl.COLOR_LOGIC_OP), "+color_logic_op"),
+    ("logic_op", lambda: gl.glEnable(gl.COLOR_LOGIC_OP), "logic_op='copy'"),
     ("alpha_to_coverage", lambda: gl.glEnable(gl.SAMPLE_ALPHA_TO_COVERAGE),
      "+sample_alpha_to_coverage"),
     ("no_multisample", lambda: gl.glDisable(gl.MULTISAMPLE), "-multisample"),
