@@ -33,7 +33,6 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
-import moderngl
 import numpy as np
 
 from . import gl, math3d, topology
@@ -46,6 +45,8 @@ from .rules import light_casts_on
 from .shadow_geometry import sample_extents, shadow_about, slab_planes
 
 if TYPE_CHECKING:
+    import moderngl
+
     from .target import FrameTarget
 
 SOURCE = (Path(__file__).with_name("soft_shadow.glsl")).read_text()
@@ -83,7 +84,7 @@ class SampleBits:
     """The bit target of one :class:`FrameTarget`: RGBA16 unorm colour with the frame's
     samples, and the frame target's own depth-stencil buffer."""
 
-    def __init__(self, ctx: moderngl.Context, target: "FrameTarget") -> None:
+    def __init__(self, ctx: moderngl.Context, target: FrameTarget) -> None:
         self.target = weakref.ref(target)
         self.key = (target.glo, target.size_px, target.samples)
         self.texture = ctx.texture(target.size_px, 4, dtype="nu2", samples=target.samples)
@@ -91,7 +92,7 @@ class SampleBits:
         target.attach_depth_stencil(self.fbo.glo)
         target.bind()
 
-    def serves(self, target: "FrameTarget") -> bool:
+    def serves(self, target: FrameTarget) -> bool:
         return self.target() is target and self.key == (target.glo, target.size_px,
                                                          target.samples)
 
@@ -214,7 +215,7 @@ class SoftShadows:
         prog["u_shadow"].value = (r, g, b, a_s / k)
         rc.apply(replace(resolve_state(self.mark), scissor=box), view)
         bits.texture.use(location=UNIT)
-        quad.render(moderngl.TRIANGLES, vertices=3)
+        quad.render(vertices=3)  # triangles
         gl.glActiveTexture(gl.TEXTURE0 + UNIT)
         gl.glBindTexture(gl.TEXTURE_2D_MULTISAMPLE if rc.target.samples else gl.TEXTURE_2D, 0)
         gl.glActiveTexture(gl.TEXTURE0)
