@@ -189,13 +189,14 @@ def shadow_matrix(light, n, d, /) -> np.ndarray:
     plane X is on (the shadow pass clips casters to the slab between plane and light); for a
     directional light w' = n·xyz for every X (a parallel projection). The light itself maps to 0.
     Raises :class:`DegenerateError` when P·L = 0 (light on the plane / direction parallel to it).
+    ``light`` (K, 4) gives the K lights' matrices at once, (K, 4, 4).
     """
     light = np.asarray(light, dtype=np.float64)
     plane = np.array([*np.asarray(n, dtype=np.float64), float(d)])
-    dot = float(plane @ light)
-    if dot == 0.0:
+    dot = light @ plane
+    if np.any(dot == 0.0):
         raise DegenerateError("light lies on the receiver plane (or is parallel to it)")
-    return dot * np.eye(4) - np.outer(light, plane)
+    return dot[..., None, None] * np.eye(4) - light[..., :, None] * plane
 
 
 def gl_bytes(m, /) -> bytes:

@@ -19,12 +19,20 @@ def _position(light) -> np.ndarray:
     return np.asarray(getattr(light, "position", light), dtype=np.float64)
 
 
-def slab_planes(light, n: np.ndarray, d: float) -> list[np.ndarray]:
+def slab_planes(light, n: np.ndarray, d: float) -> list[np.ndarray] | np.ndarray:
     """World planes (4,) whose front sides (≥ 0) bound what may cast onto the plane (n, d):
     the receiver's front side, and for a point light the side of the plane through the light
-    parallel to the receiver that faces the receiver."""
-    planes = [np.array([*n, d])]
+    parallel to the receiver that faces the receiver. K lights of one kind, (K, 4): their
+    planes at once, (K, P, 4)."""
     pos = _position(light)
+    if pos.ndim == 2:
+        planes = np.broadcast_to(np.array([*n, d]), (len(pos), 1, 4))
+        if pos[0, 3] == 0.0:
+            return planes
+        side = np.concatenate([np.broadcast_to(-n, (len(pos), 3)),
+                               (pos[:, :3] / pos[:, 3:]) @ n[:, None]], axis=1)
+        return np.concatenate([planes, side[:, None]], axis=1)
+    planes = [np.array([*n, d])]
     if pos[3] != 0.0:
         lxyz = pos[:3] / pos[3]
         planes.append(np.array([*(-n), float(n @ lxyz)]))
@@ -37,10 +45,10 @@ def shadow_about(light, n: np.ndarray, d: float, origin: np.ndarray) -> np.ndarr
     In world coordinates far from the origin the entries of S grow with the square of the
     distance (P·L ~ 1e18 at 1e9) and cancel badly once composed with the model and view
     matrices; about a nearby origin (the eye) they stay the size of the scene. The world
-    shadow matrix is T(origin) · S_o · T(−origin).
+    shadow matrix is T(origin) · S_o · T(−origin). K lights (K, 4): K matrices (K, 4, 4).
     """
     pos = _position(light)
-    shifted = np.append(pos[:3] - pos[3] * origin, pos[3])
+    shifted = np.concatenate([pos[..., :3] - pos[..., 3:] * origin, pos[..., 3:]], axis=-1)
     return math3d.shadow_matrix(shifted, n, d + float(n @ origin))
 
 

@@ -113,10 +113,17 @@ class SoftShadows:
 
     def setup(self, ctx: moderngl.Context) -> None:
         for ms in (False, True):
-            if ms not in self._programs:
-                prog = load_program(ctx, SOURCE, defines=("MULTISAMPLE",) if ms else ())
-                prog["u_bits"].value = UNIT
-                self._programs[ms] = (prog, ctx.vertex_array(prog, []))
+            self._program(ctx, ms)
+
+    def _program(self, ctx: moderngl.Context, ms: bool):
+        """The resolve program and its vertex array, single-sample or MSAA (compiled here
+        when :meth:`setup` was not called: a shadow pass drawn by another pass)."""
+        hit = self._programs.get(ms)
+        if hit is None:
+            prog = load_program(ctx, SOURCE, defines=("MULTISAMPLE",) if ms else ())
+            prog["u_bits"].value = UNIT
+            hit = self._programs[ms] = (prog, ctx.vertex_array(prog, []))
+        return hit
 
     def _bits_for(self, rc: RenderContext) -> SampleBits:
         if self._bits is None or not self._bits.serves(rc.target):
@@ -145,8 +152,8 @@ class SoftShadows:
                     "receiver plane (cast nothing)")
         lights = samples[casting]
         origin = np.asarray(view.eye, dtype=np.float64)
-        S_o = np.stack([shadow_about(s, n, d, origin) for s in lights])
-        planes = np.stack([slab_planes(s, n, d) for s in lights])
+        S_o = shadow_about(lights, n, d, origin)  # (K, 4, 4); P·L != 0: the samples cast
+        planes = slab_planes(lights, n, d)  # (K, P, 4)
         limit = view.screen_rect(receiver.world_positions) if clip else None
         if clip and limit is None:
             return  # the receiver is off this view: nothing to darken
@@ -168,6 +175,8 @@ class SoftShadows:
             if len(why) == len(extents):  # no sample's shadow of it can be seen
                 rc.note(f"{label}: {caster.name} "
                         f"{why[0] if len(set(why)) == 1 else 'casts no visible shadow'}")
+        if not pairs:
+            return
         box = bounding_rect(rects)
         mark(box)
         bits = self._bits_for(rc)
@@ -175,18 +184,18 @@ class SoftShadows:
         rc.apply(replace(CLEAR_STATE, scissor=box), view)
         gl.glClearBufferfv(gl.COLOR, 0, _ZEROS)
         self._cast(rc, view, casters, light, np.array(pairs), S_o, planes,
-                   [casting[j] for j, _ in pairs], replace(cast_state(self.mark, offset),
-                                                           scissor=box))
+                   SAMPLE_BITS[[casting[j] for j, _ in pairs]],
+                   replace(cast_state(self.mark, offset), scissor=box))
         rc.target.bind()
         self._resolve(rc, view, bits, shadow, k, box)
 
     @staticmethod
     def _cast(rc: RenderContext, view: View, casters: list[DrawItem], light: Light,
-              pairs: np.ndarray, S_o: np.ndarray, planes: np.ndarray, sample_index: list[int],
+              pairs: np.ndarray, S_o: np.ndarray, planes: np.ndarray, flat: np.ndarray,
               state: GLState) -> None:
-        """Every (sample j, caster c) of ``pairs`` through the sample's shadow matrix
-        T(o)·S_o[j]·T(−o), clipped to its slab ``planes[j]``, drawing sample bit
-        ``sample_index`` of the pair, in one draw per mesh and culling group. Closed casters
+        """Every (sample j, caster c) of ``pairs`` (N, 2) through the sample's shadow matrix
+        T(o)·S_o[j]·T(−o), clipped to its slab ``planes[j]``, drawing the pair's ``flat``
+        colour (N, 4), in one draw per mesh and culling group. Closed casters
         cull the faces turned from the sample (GL culling: the projected faces turned from
         the light are clockwise), as a hard shadow does; not when a sample may be inside."""
         j, c = pairs[:, 0], pairs[:, 1]
@@ -199,7 +208,6 @@ class SoftShadows:
         closed = np.array([topology.closed(x.mesh) and
                            (centre is None or not topology.encloses(x, centre, light.radius))
                            for x in casters])[c]
-        flat = SAMPLE_BITS[sample_index]
         for culled in (True, False):
             pick = np.flatnonzero(closed == culled)
             if len(pick):
@@ -210,7 +218,7 @@ class SoftShadows:
 
     def _resolve(self, rc: RenderContext, view: View, bits: SampleBits, shadow, k: int,
                  box) -> None:
-        prog, quad = self._programs[rc.target.samples > 0]
+        prog, quad = self._program(rc.ctx, rc.target.samples > 0)
         r, g, b, a_s = shadow
         prog["u_shadow"].value = (r, g, b, a_s / k)
         rc.apply(replace(resolve_state(self.mark), scissor=box), view)
