@@ -116,10 +116,12 @@ def test_overlapping_samples_and_casters_blend_once(render):
 
 
 def test_caster_straddling_the_lights_height(render):
-    """A post reaching above the lamp (and above some of its samples): each sample casts
-    only the part below its own height, no anti-shadow from the part above."""
+    """A post passing close beside the lamp, from the floor to above it: each sample casts
+    the post's part below its own height (the part between the lamp's centre and a higher
+    sample lands on the floor here), nothing of the part above it; a ball above every sample
+    casts nothing."""
     low = {"name": "low", "position": [0.5, 2.0, 0.5, 1.0], "radius": 0.5, "samples": 16}
-    post = obj("post", {"primitive": "box", "extents": [0.3, 3.0, 0.3]}, (-0.2, 1.5, 1.0))
+    post = obj("post", {"primitive": "box", "extents": [0.2, 3.0, 0.2]}, (0.1, 1.5, 0.5))
     above = obj("above", {"primitive": "sphere", "radius": 0.25, "subdivisions": 2},
                 (0.4, 3.2, 0.4))
     f = scene([FLOOR, post, above, BOX], [low], eye=(3.5, 4.5, 4.5))
