@@ -226,7 +226,8 @@ def _mutate_doc(rng: random.Random, doc, what: list, markers: dict):
 def generate(index: int, seed: int = 13) -> Case:
     """Case ``index`` of the mutation stream ``seed`` (the same every run)."""
     rng = random.Random(seed * 1_000_003 + index)
-    source = sorted((ROOT / "projects").glob("*.json"))[index % 6]
+    sources = sorted((ROOT / "projects").glob("*.json"))
+    source = sources[index % len(sources)]
     doc = json.loads(source.read_text())
     what = [source.name]
     markers: dict[str, str] = {}

@@ -288,3 +288,14 @@ def test_sample_extents_are_each_samples_shadow_extents(light):
         assert [why for _, why in row] == [why for _, why in hard]
         for (a, _), (b, _) in zip(row, hard):
             assert a is None or np.abs(np.subtract(a, b)).max() <= 1
+
+
+def test_soft_project_matches_the_reference(render, projects_dir):
+    """``projects/soft.json``: a lamp with a radius and a sun with an angle, a floor and a
+    wall receiving both."""
+    from planefx.editor.build import build_frame
+    from planefx.editor.project import load_project
+    f = build_frame(load_project(projects_dir / "soft.json"), size=(256, 144))
+    assert all(light.area for light in f.lights)
+    img, stats = render(f)
+    check(img, f, receivers=("floor", "wall"))
