@@ -147,6 +147,21 @@ def check_intensity(a: At) -> float:
     return a.number(ge=0, max_abs=MAX_MAGNITUDE)
 
 
+def check_radius(a: At) -> float:
+    """A point light's radius (SPEC "Soft shadows"): a number >= 0, scene units."""
+    return a.number(ge=0, max_abs=MAX_MAGNITUDE)
+
+
+def check_angle_deg(a: At) -> float:
+    """A directional light's angular radius in degrees: a number in [0, 10]."""
+    return a.number(ge=0, le=10)
+
+
+def check_samples(a: At) -> int:
+    """An area light's sample count k: an integer in [1, 64]."""
+    return a.integer(1, 64)
+
+
 def _coord(a: At) -> float:
     """A coordinate: a number of magnitude at most MAX_MAGNITUDE."""
     return a.number(max_abs=MAX_MAGNITUDE)
@@ -202,9 +217,9 @@ def parse_light(a: At, index: int) -> LightSpec:
         position=pos,
         color=f.get("color", At.color, (1.0, 1.0, 1.0)),
         intensity=f.get("intensity", check_intensity, 1.0),
-        radius=f.get("radius", lambda x: x.number(ge=0, max_abs=MAX_MAGNITUDE), 0.0),
-        angle_deg=f.get("angle_deg", lambda x: x.number(ge=0, le=10), 0.0),
-        samples=f.get("samples", lambda x: x.integer(1, 64), LightSpec.samples),
+        radius=f.get("radius", check_radius, 0.0),
+        angle_deg=f.get("angle_deg", check_angle_deg, 0.0),
+        samples=f.get("samples", check_samples, LightSpec.samples),
     )
 
 

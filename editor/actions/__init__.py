@@ -12,7 +12,7 @@ from .files import (answer_prompt, dismiss_message, export_png, guarded, new_pro
                     open_project, request_dialog, save, save_as, show_light_handles,
                     starter_project)
 from .lights import (add_light, set_light_color, set_light_directional, set_light_intensity,
-                     set_light_position)
+                     set_light_position, set_light_size)
 from .objects import (add_primitive, delete, delete_selected, duplicate, duplicate_selected,
                       import_mesh, rename, set_alpha, set_color, set_flag, set_mesh_param,
                       set_rotation, set_scale, set_translation)
@@ -27,7 +27,7 @@ __all__ = [
     "answer_prompt", "dismiss_message", "export_png", "guarded", "new_project", "open_project",
     "request_dialog", "save", "save_as", "show_light_handles", "starter_project",
     "add_light", "set_light_color", "set_light_directional", "set_light_intensity",
-    "set_light_position",
+    "set_light_position", "set_light_size",
     "add_primitive", "delete", "delete_selected", "duplicate", "duplicate_selected",
     "import_mesh", "rename", "set_alpha", "set_color", "set_flag", "set_mesh_param",
     "set_rotation", "set_scale", "set_translation",

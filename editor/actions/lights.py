@@ -1,8 +1,8 @@
 """Light edits: add, move (a point light's position, a directional light's direction),
-point or directional, colour, intensity."""
+point or directional, colour, intensity, size (soft shadows)."""
 from __future__ import annotations
 
-from ..project import check_intensity
+from ..project import check_angle_deg, check_intensity, check_radius, check_samples
 from ..scene import LightSpec
 from ..state import AppState, Selection
 from .edits import checked, light_named, record, set_attr, unique_name, vec
@@ -40,8 +40,11 @@ def set_light_directional(state: AppState, name: str, directional) -> bool:
     xyz = li.position[:3]
     if directional and not any(xyz):
         xyz = (0.0, 1.0, 0.0)
-    return set_attr(state, li, "position", (*xyz, 0.0 if directional else 1.0),
-                f"{'directional' if directional else 'point'} {name}")
+    changed = set_attr(state, li, "position", (*xyz, 0.0 if directional else 1.0),
+                       f"{'directional' if directional else 'point'} {name}")
+    if changed:  # in the same undo step: the size of the other kind of light goes
+        li.radius, li.angle_deg = (0.0, li.angle_deg) if directional else (li.radius, 0.0)
+    return changed
 
 
 def set_light_color(state: AppState, name: str, color) -> bool:
@@ -54,3 +57,24 @@ def set_light_intensity(state: AppState, name: str, intensity) -> bool:
     li = light_named(state, name)
     return set_attr(state, li, "intensity", checked(intensity, "intensity", check_intensity),
                 f"intensity of {name}", ("intensity", name))
+
+
+def set_light_size(state: AppState, name: str, *, radius=None, angle_deg=None,
+                   samples=None) -> bool:
+    """An area light's size (SPEC "Soft shadows"): a point light's ``radius`` (scene units),
+    a directional light's ``angle_deg`` (its angular radius), the ``samples`` k its shadows
+    are cast from; 0 makes it a hard light again. Checked as the project file checks them;
+    a radius on a directional light or an angle on a point light is a ValueError."""
+    li = light_named(state, name)
+    if radius is not None and li.directional:
+        raise ValueError("a directional light has an angle_deg, not a radius")
+    if angle_deg is not None and not li.directional:
+        raise ValueError("a point light has a radius, not an angle_deg")
+    changed = False
+    for attr, value, check in (("radius", radius, check_radius),
+                               ("angle_deg", angle_deg, check_angle_deg),
+                               ("samples", samples, check_samples)):
+        if value is not None:
+            changed |= set_attr(state, li, attr, checked(value, attr, check),
+                                f"{attr} of {name}", (attr, name))
+    return changed

@@ -142,6 +142,17 @@ def _light(state: AppState, li) -> None:
     dpg.add_drag_float(label="intensity", tag=tags.INSP_LIGHT_INTENSITY, speed=0.01,
                        min_value=0.0, max_value=100.0, width=_W - 70, user_data=n,
                        callback=lambda s, a, u: actions.set_light_intensity(state, u, a))
+    # soft shadows: a radius (point) or an angle (directional; sync shows the one that applies)
+    dpg.add_drag_float(label="radius", tag=tags.INSP_LIGHT_RADIUS, speed=0.01, min_value=0.0,
+                       max_value=1e4, clamped=True, width=_W - 70, format="%.3f", user_data=n,
+                       callback=lambda s, a, u: actions.set_light_size(state, u, radius=a))
+    dpg.add_drag_float(label="angle°", tag=tags.INSP_LIGHT_ANGLE, speed=0.02, min_value=0.0,
+                       max_value=10.0, clamped=True, width=_W - 70, format="%.2f", user_data=n,
+                       callback=lambda s, a, u: actions.set_light_size(state, u, angle_deg=a))
+    dpg.add_input_int(label="samples", tag=tags.INSP_LIGHT_SAMPLES, min_value=1, max_value=64,
+                      min_clamped=True, max_clamped=True, on_enter=True, width=_W - 70,
+                      user_data=n,
+                      callback=lambda s, a, u: actions.set_light_size(state, u, samples=a))
 
 
 def _camera(state: AppState) -> None:
@@ -215,3 +226,10 @@ def sync(state: AppState) -> None:
         _put(tags.INSP_LIGHT_POSITION, list(li.position[:3]))
         _put(tags.INSP_LIGHT_COLOR, to_dpg_color(li.color))
         _put(tags.INSP_LIGHT_INTENSITY, li.intensity)
+        _put(tags.INSP_LIGHT_RADIUS, li.radius)
+        _put(tags.INSP_LIGHT_ANGLE, li.angle_deg)
+        _put(tags.INSP_LIGHT_SAMPLES, li.samples)
+        for tag, shown in ((tags.INSP_LIGHT_RADIUS, not li.directional),
+                           (tags.INSP_LIGHT_ANGLE, li.directional)):
+            if dpg.does_item_exist(tag):
+                dpg.configure_item(tag, show=shown)

@@ -286,6 +286,43 @@ def test_light_edits(state):
     assert state.project == load_project(SHOWCASE)
 
 
+def test_light_size_edits_make_area_lights(state, tmp_path):
+    """Radius, angle and samples (SPEC "Soft shadows"), checked as the loader checks them; a
+    drag is one undo step; they reach the frame and the saved file; switching a light's kind
+    drops the size of the other kind."""
+    for r in (0.2, 0.35, 0.5):  # a drag of the radius field
+        A.set_light_size(state, "key", radius=r)
+    A.set_light_size(state, "key", samples=8)
+    li = state.project.lights[0]
+    assert (li.radius, li.samples, li.area) == (0.5, 8, True)
+    light = build_frame(state.project).lights[0]
+    assert (light.radius, light.samples, light.area) == (0.5, 8, True)
+    assert not A.set_light_size(state, "key", radius=0.5)  # no change, nothing recorded
+    for kw, match in (({"radius": -1}, "radius must be >= 0, got -1"),
+                      ({"samples": 65}, "samples must be <= 64, got 65"),
+                      ({"samples": 2.5}, "samples must be an integer, got 2.5"),
+                      ({"angle_deg": 2}, "a point light has a radius, not an angle_deg")):
+        with pytest.raises(ValueError, match=match):
+            A.set_light_size(state, "key", **kw)
+    A.save_as(state, tmp_path / "soft.json")
+    saved = json.loads((tmp_path / "soft.json").read_text())["lights"][0]
+    assert (saved["radius"], saved["samples"]) == (0.5, 8) and "angle_deg" not in saved
+    A.set_light_directional(state, "key", True)
+    assert (li.radius, li.directional) == (0.0, True)
+    A.set_light_size(state, "key", angle_deg=3)
+    assert build_frame(state.project).lights[0].angle_rad == pytest.approx(math.radians(3))
+    with pytest.raises(ValueError, match=r"angle_deg must be in \[0, 10\], got 12"):
+        A.set_light_size(state, "key", angle_deg=12)
+    with pytest.raises(ValueError, match="a directional light has an angle_deg, not a radius"):
+        A.set_light_size(state, "key", radius=1)
+    labels = []
+    while A.undo(state):
+        labels.append(state.history.redo_label)
+    assert labels[:3] == ["angle_deg of key", "directional key", "samples of key"]
+    assert labels[3] == "radius of key" and len(labels) == 4
+    assert state.project == load_project(SHOWCASE)
+
+
 def test_orbit_keeps_target_and_distance_and_one_drag_is_one_undo_step(state):
     cam0 = copy.deepcopy(state.project.camera)
     dist0 = np.linalg.norm(np.subtract(cam0.eye, cam0.target))

@@ -216,6 +216,42 @@ def test_light_handle_is_drawn_and_light_edits_render(editor):
     editor.settle()
 
 
+def test_light_radius_and_samples_soften_the_shadow_live(editor):
+    """The light inspector's radius and samples fields (SPEC "Soft shadows"): the key light
+    gets a radius, the shadow's edge turns into a penumbra on screen as the reference
+    draws it, fewer samples band it; the angle field is for directional lights only."""
+    app = editor.app
+    _select(editor, "light", "key")
+    assert dpg.is_item_shown(tags.INSP_LIGHT_RADIUS) and not dpg.is_item_shown(tags.INSP_LIGHT_ANGLE)
+    _, hard = editor.shot("13_hard_shadow")
+    _, ref_hard = _reference(app)
+    editor.click(tags.INSP_LIGHT_RADIUS, 1.5)
+    assert app.state.project.lights[0].radius == 1.5
+    editor.settle()
+    _, soft = editor.shot("14_radius_1.5")
+    _, ref_soft = _reference(app)
+    cmp = compare(soft, ref_soft)
+    assert cmp.mismatch_fraction < MAX_MISMATCH, str(cmp)
+    moved = _changed(ref_hard.to_uint8(), ref_soft.to_uint8()) & ref_hard.interior_mask()
+    assert moved.sum() > 300  # the penumbra: what the radius changes, by the reference
+    assert _changed(hard, soft)[moved].mean() > 0.9
+    editor.click(tags.INSP_LIGHT_SAMPLES, 4)
+    assert app.state.project.lights[0].samples == 4
+    editor.settle()
+    _, banded = editor.shot("15_samples_4")
+    _, ref_banded = _reference(app)
+    cmp = compare(banded, ref_banded)
+    assert cmp.mismatch_fraction < MAX_MISMATCH, str(cmp)
+    assert _changed(soft, banded).sum() > 100
+    editor.click(tags.INSP_LIGHT_DIRECTIONAL, "directional")
+    editor.settle()
+    assert dpg.is_item_shown(tags.INSP_LIGHT_ANGLE) and not dpg.is_item_shown(tags.INSP_LIGHT_RADIUS)
+    for _ in range(3):
+        actions.undo(app.state)
+    assert app.state.project.lights[0] == load_project(ROOT / "projects" / "showcase.json").lights[0]
+    editor.settle()
+
+
 def test_outliner_add_duplicate_delete_and_undo(editor):
     app = editor.app
     n = len(app.state.project.objects)
