@@ -28,6 +28,7 @@ rectangle meets the receiver's are drawn. A hard light never comes here.
 """
 from __future__ import annotations
 
+import functools
 import weakref
 from dataclasses import replace
 from pathlib import Path
@@ -62,6 +63,7 @@ SAMPLE_BITS[np.arange(MAX_SAMPLES), np.arange(MAX_SAMPLES) // 16] = \
 _ZEROS = (gl.GLfloat * 4)(0.0, 0.0, 0.0, 0.0)
 
 
+@functools.lru_cache(maxsize=16)
 def cast_state(mark: int, offset: tuple[float, float] | None) -> GLState:
     """Step 3: sample bits OR-ed into the bit target where ``mark`` is set; depth "<" without
     writes (the stitching ``offset`` against the receiver), the stencil only read."""
@@ -70,6 +72,7 @@ def cast_state(mark: int, offset: tuple[float, float] | None) -> GLState:
                    polygon_offset=offset, clip_distances=3)
 
 
+@functools.lru_cache(maxsize=4)
 def resolve_state(mark: int) -> GLState:
     """Step 4: the shadow blended once where ``mark`` is set, clearing it."""
     return GLState(depth_test=False, depth_write=False, blend=BLEND_ALPHA,
