@@ -1,11 +1,12 @@
 """Soft shadows (issue 15): time against error per sample count k, and the ways to count samples.
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_soft.py [--rounds 9] [--frames 5]
-        [--radius 0.5] [--methods] [--error-size 320x180]
+        [--radius 0.5] [--methods] [--error-size 320x180] [--samples N]
 
 ``projects/shadow.json`` with its lamp made an area light of ``--radius`` (scene units).
 
-Default: frames at the project's size (1280x720, no MSAA) for the hard lamp (radius 0) and
+Default: frames at the project's size (1280x720, ``--samples`` MSAA, default none) for the
+hard lamp (radius 0) and
 k = 1, 4, 16, 64, measured in one process in rotated blocks of ``--frames`` frames (each
 round starts one variant later; a block's time is its median frame, wall time of
 ``Renderer.render``: draw and read back); the time of a variant is the median over the rounds
@@ -22,6 +23,10 @@ OR-ed into a 64-bit target in one instanced draw) against the same with one draw
 and against a count per sample deduplicated in the stencil (the plan of issue 11: a stencil
 bit per sample, an additive count, the bit cleared after each sample), at k = 4, 16, 64; time
 as a ratio to the shipped method, and whether the images are byte-identical to it.
+
+``--parts``: where the shipped method's time goes, at k = 16 and 64 and at 1280x720 and
+320x180: the cast with plain writes instead of the logic op, the cast scissored to one pixel
+(its vertex work stays, its rasterization goes), no cast, and the hard lamp.
 """
 from __future__ import annotations
 
@@ -115,7 +120,8 @@ def spec_check(img: np.ndarray, frame) -> tuple[int, int]:
 
 
 def per_k(args) -> None:
-    r = Renderer()
+    r = Renderer(samples=args.samples)
+    exact = Renderer(ctx=r.ctx)  # the error images: no MSAA
     try:
         fns, frames = {}, {}
         for k in ("hard", *KS):
@@ -131,7 +137,8 @@ def per_k(args) -> None:
         bare = reference.render(frame_of(0.0, 1, args.error_size, shadows=False)).to_uint8()
         region = (truth != bare).any(axis=2)
         print(f"{PROJECT.name}, lamp radius {args.radius}: time at "
-              f"{frames[1].camera.size_px[0]}x{frames[1].camera.size_px[1]} ({args.rounds} "
+              f"{frames[1].camera.size_px[0]}x{frames[1].camera.size_px[1]}, MSAA {args.samples} "
+              f"({args.rounds} "
               f"rounds of {args.frames} frames), error at {args.error_size[0]}x"
               f"{args.error_size[1]} against the reference with k = {TRUTH_K} "
               f"({truth_s:.1f} s; shadowed region {int(region.sum())} px)")
@@ -139,13 +146,14 @@ def per_k(args) -> None:
               "| spec: non-edge off | time / hard |")
         print("|---|---:|---:|---:|---:|---:|---:|---:|")
         for k in fns:
-            img, _ = r.render(small[k])
+            img, _ = exact.render(small[k])
             mae, mae_s, off = errors(img, truth, region)
             bad, n = spec_check(img, small[k])
             print(f"| {k} | {statistics.median(times[k]):.2f} | {ratio(times, k, 1):.2f} | "
                   f"{mae:.3f} | {mae_s:.2f} | {off:.2%} | {bad} of {n} | "
                   f"{ratio(times, k, 'hard'):.2f} |")
     finally:
+        exact.release()
         r.release()
 
 
@@ -189,6 +197,49 @@ class StencilCount(SoftShadows):
             gl.glClear(gl.STENCIL_BUFFER_BIT)
 
 
+class PlainWrites(SoftShadows):
+    """The cast without the logic op (wrong where a sample covers a pixel twice)."""
+
+    def _cast(self, rc, view, casters, light, pairs, S_o, planes, flat, state):
+        super()._cast(rc, view, casters, light, pairs, S_o, planes, flat,
+                      replace(state, logic_op=None))
+
+
+class CastScissoredAway(SoftShadows):
+    """The cast's vertex work without its rasterization (a one-pixel scissor)."""
+
+    def _cast(self, rc, view, casters, light, pairs, S_o, planes, flat, state):
+        super()._cast(rc, view, casters, light, pairs, S_o, planes, flat,
+                      replace(state, scissor=(0, 0, 1, 1)))
+
+
+class NoCast(SoftShadows):
+    """Mark, clear and resolve only."""
+
+    def _cast(self, *args):
+        pass
+
+
+def parts(args) -> None:
+    variants = {"shipped": SoftShadows, "plain writes": PlainWrites,
+                "cast scissored to 1 px": CastScissoredAway, "no cast": NoCast}
+    renderers = {label: renderer_with(cls) for label, cls in variants.items()}
+    renderers["hard lamp"] = Renderer()
+    try:
+        for size in ((1280, 720), (320, 180)):
+            for k in (16, 64):
+                fr, hard = frame_of(args.radius, k, size), frame_of(0.0, 1, size)
+                fns = {label: (lambda r=r, f=(hard if label == "hard lamp" else fr): r.render(f))
+                       for label, r in renderers.items()}
+                times = rotated_blocks(fns, rounds=args.rounds, frames=args.frames)
+                print(f"| {size[0]}x{size[1]} | {k} | " + " | ".join(
+                    f"{statistics.median(times[label]):.1f} ({ratio(times, label, 'shipped'):.2f})"
+                    for label in renderers) + " |")
+    finally:
+        for r in renderers.values():
+            r.release()
+
+
 def renderer_with(soft_class) -> Renderer:
     passes = builtin_passes()
     for p in passes:
@@ -225,9 +276,16 @@ def main(argv=None) -> int:
     ap.add_argument("--error-size", default="320x180",
                     type=lambda s: tuple(int(v) for v in s.lower().split("x")))
     ap.add_argument("--methods", action="store_true", help="compare the ways of counting")
+    ap.add_argument("--samples", type=int, default=0, help="MSAA samples of the timed frames")
+    ap.add_argument("--parts", action="store_true", help="where the shipped method's time goes")
     args = ap.parse_args(argv)
     print(f"load average before: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
-    if args.methods:
+    if args.parts:
+        print("| size | k | shipped ms | plain writes | cast scissored to 1 px | no cast | "
+              "hard lamp |  (ms, and ratio to shipped)")
+        print("|---|---:|---:|---:|---:|---:|---:|")
+        parts(args)
+    elif args.methods:
         print("| k | method | frame ms | time / shipped | same image |")
         print("|---|---|---:|---:|---|")
         methods(args)
