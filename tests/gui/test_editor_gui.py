@@ -225,23 +225,23 @@ def test_light_radius_and_samples_soften_the_shadow_live(editor):
     assert dpg.is_item_shown(tags.INSP_LIGHT_RADIUS) and not dpg.is_item_shown(tags.INSP_LIGHT_ANGLE)
     _, hard = editor.shot("13_hard_shadow")
     _, ref_hard = _reference(app)
-    editor.click(tags.INSP_LIGHT_RADIUS, 1.5)
-    assert app.state.project.lights[0].radius == 1.5
-    editor.settle()
-    _, soft = editor.shot("14_radius_1.5")
-    _, ref_soft = _reference(app)
-    cmp = compare(soft, ref_soft)
-    assert cmp.mismatch_fraction < MAX_MISMATCH, str(cmp)
+
+    def edit(tag, value, attr, name):
+        """Type ``value`` into the field ``tag``; the screen then matches the reference."""
+        editor.click(tag, value)
+        assert getattr(app.state.project.lights[0], attr) == value
+        editor.settle()
+        _, view = editor.shot(name)
+        _, ref = _reference(app)
+        cmp = compare(view, ref)
+        assert cmp.mismatch_fraction < MAX_MISMATCH, str(cmp)
+        return view, ref
+
+    soft, ref_soft = edit(tags.INSP_LIGHT_RADIUS, 1.5, "radius", "14_radius_1.5")
     moved = _changed(ref_hard.to_uint8(), ref_soft.to_uint8()) & ref_hard.interior_mask()
     assert moved.sum() > 300  # the penumbra: what the radius changes, by the reference
     assert _changed(hard, soft)[moved].mean() > 0.9
-    editor.click(tags.INSP_LIGHT_SAMPLES, 4)
-    assert app.state.project.lights[0].samples == 4
-    editor.settle()
-    _, banded = editor.shot("15_samples_4")
-    _, ref_banded = _reference(app)
-    cmp = compare(banded, ref_banded)
-    assert cmp.mismatch_fraction < MAX_MISMATCH, str(cmp)
+    banded, _ = edit(tags.INSP_LIGHT_SAMPLES, 4, "samples", "15_samples_4")
     assert _changed(soft, banded).sum() > 100
     editor.click(tags.INSP_LIGHT_DIRECTIONAL, "directional")
     editor.settle()
