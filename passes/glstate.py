@@ -225,8 +225,8 @@ class StateTracker:
         if full or c.logic_op != s.logic_op:
             if full or (c.logic_op is None) != (s.logic_op is None):
                 _set_cap(gl.COLOR_LOGIC_OP, s.logic_op is not None)
-            if s.logic_op is not None:
-                gl.glLogicOp(LOGIC_OPS[s.logic_op])
+            # off, the mode goes back to GL's default (a plugin enabling the cap gets COPY)
+            gl.glLogicOp(LOGIC_OPS[s.logic_op or "copy"])
         if full or c.cull != s.cull:
             if full or (c.cull is None) != (s.cull is None):
                 _set_cap(gl.CULL_FACE, s.cull is not None)
