@@ -147,19 +147,11 @@ def check_intensity(a: At) -> float:
     return a.number(ge=0, max_abs=MAX_MAGNITUDE)
 
 
-def check_radius(a: At) -> float:
-    """A point light's radius (SPEC "Soft shadows"): a number >= 0, scene units."""
-    return a.number(ge=0, max_abs=MAX_MAGNITUDE)
-
-
-def check_angle_deg(a: At) -> float:
-    """A directional light's angular radius in degrees: a number in [0, 10]."""
-    return a.number(ge=0, le=10)
-
-
-def check_samples(a: At) -> int:
-    """An area light's sample count k: an integer in [1, 64]."""
-    return a.integer(1, 64)
+#: the loader's checks of an area light's size (SPEC "Soft shadows"): a point light's radius
+#: >= 0 (scene units), a directional light's angle_deg in [0, 10], the samples k in [1, 64]
+LIGHT_SIZE_CHECKS = {"radius": lambda a: a.number(ge=0, max_abs=MAX_MAGNITUDE),
+                     "angle_deg": lambda a: a.number(ge=0, le=10),
+                     "samples": lambda a: a.integer(1, 64)}
 
 
 def _coord(a: At) -> float:
@@ -217,9 +209,9 @@ def parse_light(a: At, index: int) -> LightSpec:
         position=pos,
         color=f.get("color", At.color, (1.0, 1.0, 1.0)),
         intensity=f.get("intensity", check_intensity, 1.0),
-        radius=f.get("radius", check_radius, 0.0),
-        angle_deg=f.get("angle_deg", check_angle_deg, 0.0),
-        samples=f.get("samples", check_samples, LightSpec.samples),
+        radius=f.get("radius", LIGHT_SIZE_CHECKS["radius"], 0.0),
+        angle_deg=f.get("angle_deg", LIGHT_SIZE_CHECKS["angle_deg"], 0.0),
+        samples=f.get("samples", LIGHT_SIZE_CHECKS["samples"], LightSpec.samples),
     )
 
 

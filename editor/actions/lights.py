@@ -2,7 +2,7 @@
 point or directional, colour, intensity, size (soft shadows)."""
 from __future__ import annotations
 
-from ..project import check_angle_deg, check_intensity, check_radius, check_samples
+from ..project import LIGHT_SIZE_CHECKS, check_intensity
 from ..scene import LightSpec
 from ..state import AppState, Selection
 from .edits import checked, light_named, record, set_attr, unique_name, vec
@@ -71,10 +71,8 @@ def set_light_size(state: AppState, name: str, *, radius=None, angle_deg=None,
     if angle_deg is not None and not li.directional:
         raise ValueError("a point light has a radius, not an angle_deg")
     changed = False
-    for attr, value, check in (("radius", radius, check_radius),
-                               ("angle_deg", angle_deg, check_angle_deg),
-                               ("samples", samples, check_samples)):
+    for attr, value in (("radius", radius), ("angle_deg", angle_deg), ("samples", samples)):
         if value is not None:
-            changed |= set_attr(state, li, attr, checked(value, attr, check),
+            changed |= set_attr(state, li, attr, checked(value, attr, LIGHT_SIZE_CHECKS[attr]),
                                 f"{attr} of {name}", (attr, name))
     return changed
