@@ -18,7 +18,7 @@ from .files import (EXTENSIONS, OVERLAYS, TITLES, allow_outside_meshes, answer_p
                     open_project, request_dialog, save, save_as, set_gizmo_mode, set_overlay,
                     show_light_handles, start_folder, starter_project)
 from .lights import (add_light, set_light_color, set_light_directional, set_light_intensity,
-                     set_light_position)
+                     set_light_position, set_light_size)
 from .imports import fit_to_scene, import_mesh, localise_meshes
 from .objects import (add_primitive, delete, delete_selected, duplicate, duplicate_selected,
                       rename, set_alpha, set_color, set_flag, set_mesh_param, set_rotation,
@@ -42,7 +42,7 @@ __all__ = [
     "open_project", "request_dialog", "save", "save_as", "set_gizmo_mode", "set_overlay",
     "show_light_handles", "start_folder", "starter_project",
     "add_light", "set_light_color", "set_light_directional", "set_light_intensity",
-    "set_light_position",
+    "set_light_position", "set_light_size",
     "fit_to_scene", "import_mesh", "localise_meshes",
     "add_primitive", "delete", "delete_selected", "duplicate", "duplicate_selected", "rename",
     "set_alpha", "set_color", "set_flag", "set_mesh_param", "set_rotation", "set_scale",

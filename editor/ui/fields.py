@@ -105,6 +105,14 @@ INSPECTOR: dict[str, dict[str, Any]] = {
                     "help": "the light's colour"},
     "light.intensity": {"kind": "float", "min": 0.0, "speed": 0.01, "unit": "factor",
                         "help": "multiplies the light's colour"},
+    "light.radius": _len("a point light's radius: its shadows get a penumbra (0: a hard "
+                         "point light)", min=0.0, format="%.3f"),
+    "light.angle_deg": {"kind": "float", "min": 0.0, "max": 10.0, "unit": "degrees",
+                        "speed": 0.02, "format": "%.2f",
+                        "help": "a directional light's angular radius, like the sun's 0.27 "
+                                "(0: hard shadows)"},
+    "light.samples": _count("the sample lights an area light's shadows are cast from "
+                            "(SPEC's Fibonacci set)", 1, 64),
     "camera.eye": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.05,
                    "help": "where the camera is"},
     "camera.target": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.05,

@@ -102,6 +102,13 @@ def _light(state: AppState, li) -> None:
            commit=lambda v: actions.set_light_color(state, n, v))
     _field(state, "light.intensity", "intensity", width=_W - 70,
            commit=lambda v: actions.set_light_intensity(state, n, v))
+    # soft shadows: a radius (point) or an angle (directional); sync shows the one that applies
+    _field(state, "light.radius", "radius", width=_W - 70,
+           commit=lambda v: actions.set_light_size(state, n, radius=v))
+    _field(state, "light.angle_deg", "angle°", width=_W - 70,
+           commit=lambda v: actions.set_light_size(state, n, angle_deg=v))
+    _field(state, "light.samples", "samples", width=_W - 70,
+           commit=lambda v: actions.set_light_size(state, n, samples=v))
 
 
 def _camera(state: AppState) -> None:
@@ -177,4 +184,11 @@ def sync(state: AppState) -> None:
         _put(tags.INSP_LIGHT_POSITION, list(li.position[:3]))
         _put(tags.INSP_LIGHT_COLOR, to_dpg_color(li.color))
         _put(tags.INSP_LIGHT_INTENSITY, li.intensity)
+        _put(tags.INSP_LIGHT_RADIUS, li.radius)
+        _put(tags.INSP_LIGHT_ANGLE, li.angle_deg)
+        _put(tags.INSP_LIGHT_SAMPLES, li.samples)
+        for tag, shown in ((tags.INSP_LIGHT_RADIUS, not li.directional),
+                           (tags.INSP_LIGHT_ANGLE, li.directional)):
+            if dpg.does_item_exist(tag):
+                dpg.configure_item(tag, show=shown)
     fields.sync_errors(state)
