@@ -340,8 +340,10 @@ def test_light_size_edits_make_area_lights(state, tmp_path):
     """Radius, angle and samples (SPEC "Soft shadows"), checked as the loader checks them; a
     drag is one undo step; they reach the frame and the saved file; switching a light's kind
     drops the size of the other kind."""
-    for r in (0.2, 0.35, 0.5):  # a drag of the radius field
+    A.begin_gesture(state)  # a drag of the radius field
+    for r in (0.2, 0.35, 0.5):
         A.set_light_size(state, "key", radius=r)
+    A.seal(state)
     A.set_light_size(state, "key", samples=8)
     li = state.project.lights[0]
     assert (li.radius, li.samples, li.area) == (0.5, 8, True)
