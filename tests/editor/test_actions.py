@@ -245,6 +245,7 @@ def test_the_mirror_plane_is_p_and_v_of_the_transform(state):
 @example(point=(0.0, 1.0, 0.0), normal=(0.0, 0.0, -1.0))  # a half turn
 @example(point=(0.0, 0.0, 0.0), normal=(1.0, 0.0, 0.0))   # gimbal-lock rotation
 @example(point=(0.0, 0.0, 0.0), normal=(20.0, 1e-06, 0.0))  # next to it
+@example(point=(0.0, 14.0, 0.0), normal=(16.0, 1.192092896e-07, 0.0))  # and far from the origin
 def test_setting_the_mirror_plane_moves_the_object_onto_it(point, normal):
     state = AppState(project=load_project(SHOWCASE))
     A.set_scale(state, "mirror", (1.5, 1.0, 0.5))  # non-uniform scale must not matter
@@ -254,7 +255,9 @@ def test_setting_the_mirror_plane_moves_the_object_onto_it(point, normal):
     # 1e-7: near gimbal lock Euler angles in degrees carry ~1e-9 of the normal, no more
     assert np.allclose(p, point, atol=1e-7) and np.allclose(v, want, atol=1e-7)
     n, d = _frame_plane(state, "mirror")
-    assert np.allclose(n, want, atol=1e-7) and math.isclose(d, -want @ p, abs_tol=1e-7)
+    # d = -n·p: the normal's error times |p|
+    tol = 1e-7 * max(1.0, float(np.linalg.norm(p)))
+    assert np.allclose(n, want, atol=1e-7) and math.isclose(d, -want @ p, abs_tol=tol)
     A.undo(state)
     assert np.allclose(A.mirror_plane(state, "mirror")[0], (0, 1.5, -3))
 
