@@ -22,6 +22,7 @@ if TYPE_CHECKING:
     import moderngl
 
     from .lit import ScenePainter
+    from .postread import FrameTexture
     from .target import FrameTarget
 
 STENCIL_SHADOW_BITS = 0x0F
@@ -40,6 +41,8 @@ class View:
     space, for sorting. ``clip_plane`` keeps only its front side. ``stencil_require`` = (ref,
     mask) confines every draw to the pixels whose stencil & mask == ref. ``scissor`` is
     (x, y, w, h) in pixels from the bottom left. ``exclude`` names items not to draw.
+    ``size_px`` is (width, height) of the target in pixels, the viewport every pass draws
+    into (a full-screen pass's ``gl_FragCoord.xy`` runs over it).
     """
 
     view_from_world: np.ndarray
@@ -167,7 +170,11 @@ def intersect_rects(a, b):
 @dataclass
 class RenderContext:
     """What the chain hands a pass: the GL context, the target, the shared scene painter, and
-    the chain's services. Passes change GL state only through :meth:`apply`."""
+    the chain's services. Passes change GL state only through :meth:`apply`.
+
+    ``color_texture`` / ``depth_texture``: the frame drawn so far, copied for a pass that
+    declares it ``reads`` it, bound on their texture units while it draws (None for the
+    others; see :mod:`passes.postread`)."""
 
     ctx: "moderngl.Context"
     target: "FrameTarget"
@@ -175,6 +182,8 @@ class RenderContext:
     _apply: Callable[[GLState], None]
     draw_scene: Callable[[Frame, View], None] = field(default=lambda frame, view: None)
     notes: list[str] = field(default_factory=list)
+    color_texture: "FrameTexture | None" = None
+    depth_texture: "FrameTexture | None" = None
     #: id(view) -> (view, names of the items already final in it); one frame's worth
     _resolved: dict = field(default_factory=dict)
 
@@ -210,12 +219,19 @@ class Pass:
     ``in_reflections`` says whether the reflection pass redraws it inside a mirror. Each draw's
     GL state is declared as :class:`~passes.glstate.GLState` data and issued with
     ``rc.apply(state, view)``; the chain restores the baseline after the pass.
+
+    ``reads`` names what the pass samples as textures from the frame drawn before it
+    ("color", "depth": the chain copies them, ``rc.color_texture``; :mod:`passes.postread`);
+    depth tests and blending are not reads. ``writes`` names what it may change ("color",
+    "depth", "stencil"), so a later reader knows whether its copy is still current.
     """
 
     name: ClassVar[str] = ""
     after: ClassVar[tuple[str, ...]] = ()
     before: ClassVar[tuple[str, ...]] = ()
     in_reflections: ClassVar[bool] = False
+    reads: ClassVar[tuple[str, ...]] = ()
+    writes: ClassVar[tuple[str, ...]] = ("color", "depth", "stencil")
     #: The pass's declared settings (:mod:`passes.settings`); a plugin may give
     #: ``settings_schema`` ({key: (type, default)}) instead. A frame carries every pass's
     #: current settings (``frame.passes``).

@@ -25,6 +25,7 @@ from .containment import Containment, PluginFailure
 from .frame import Frame
 from .glstate import BASELINE, GLState, StateTracker, read_back, read_target_binding
 from .lit import ScenePainter
+from .postread import FrameReads, check_declaration
 from .readonly import read_only
 from .target import FrameTarget
 
@@ -141,6 +142,9 @@ class Chain:
                  pass_timing_every: int = 16):
         self.ctx = ctx
         self.passes = order_passes(passes)
+        for p in self.passes:
+            check_declaration(p)
+        self.reads = FrameReads()  # the frame's copies for passes that read it
         self.trusted = set(p.name for p in self.passes) if trusted is None else set(trusted)
         self.clock = clock
         self.on_disable = on_disable
@@ -260,6 +264,7 @@ class Chain:
         self.painter.exact_coverage = target.samples == 0
         target.bind()
         target.clear(frame.background)
+        self.reads.start()
         main_view = View.of_frame(frame)
         reports = []
         for p, why in active:
@@ -268,11 +273,13 @@ class Chain:
                 continue
             rc.notes = []
             t0 = self.clock()
+            self.reads.before(p, rc)
             try:
                 self._draw(p, rc, frame, main_view)
             except _Restart:
                 return None
             self.tracker.apply(BASELINE)
+            self.reads.after(p)
             if timed:
                 gl.glFinish()
                 self._pass_ms[p.name] = (self.clock() - t0) * 1e3
@@ -292,6 +299,7 @@ class Chain:
                 if self.on_disable is not None:
                     self.on_disable(p.name, f"release failed: {e.reason}")
         self.painter.release()
+        self.reads.release()
 
     # -- containment of untrusted passes
 

@@ -26,9 +26,13 @@ DEPTH_FUNCS = {"never": gl.NEVER, "<": gl.LESS, "==": gl.EQUAL, "<=": gl.LEQUAL,
                ">": gl.GREATER, "!=": gl.NOTEQUAL, ">=": gl.GEQUAL, "always": gl.ALWAYS}
 STENCIL_OPS = {"keep": gl.KEEP, "zero": gl.ZERO, "replace": gl.REPLACE, "incr": gl.INCR,
                "decr": gl.DECR, "invert": gl.INVERT}
+#: glBlendFunc factors by name. No constant-colour factors: a fragment stage that outputs the
+#: constant gets the same blend from ``src_color`` (and the blend colour stays raster state).
 BLEND_FACTORS = {"zero": gl.ZERO, "one": gl.ONE, "src_alpha": gl.SRC_ALPHA,
                  "one_minus_src_alpha": gl.ONE_MINUS_SRC_ALPHA, "dst_alpha": gl.DST_ALPHA,
-                 "one_minus_dst_alpha": gl.ONE_MINUS_DST_ALPHA}
+                 "one_minus_dst_alpha": gl.ONE_MINUS_DST_ALPHA, "src_color": gl.SRC_COLOR,
+                 "one_minus_src_color": gl.ONE_MINUS_SRC_COLOR, "dst_color": gl.DST_COLOR,
+                 "one_minus_dst_color": gl.ONE_MINUS_DST_COLOR}
 MAX_CLIP_DISTANCES = 8
 
 
@@ -49,6 +53,8 @@ class Blend:
 
 #: C = a·Cfrag + (1 − a)·Cframebuffer on colour (eq. 1 of the seed); alpha accumulates coverage.
 BLEND_ALPHA = Blend()
+#: C = Cfrag·Cframebuffer on colour (a vignette, a colour filter), alpha kept.
+BLEND_MULTIPLY = Blend("zero", "src_color", "zero", "one")
 
 
 @dataclass(frozen=True)
@@ -266,11 +272,13 @@ def read_back() -> GLState:
     """
     inv_depth = {v: k for k, v in DEPTH_FUNCS.items()}
     inv_ops = {v: k for k, v in STENCIL_OPS.items()}
-    inv_blend = {v: k for k, v in BLEND_FACTORS.items()}
     blend = None
     if gl.is_enabled(gl.BLEND):
-        blend = Blend(*(inv_blend[gl.get_int(q)] for q in (
-            gl.BLEND_SRC_RGB, gl.BLEND_DST_RGB, gl.BLEND_SRC_ALPHA, gl.BLEND_DST_ALPHA)))
+        names = [_name(BLEND_FACTORS, gl.get_int(q)) for q in (
+            gl.BLEND_SRC_RGB, gl.BLEND_DST_RGB, gl.BLEND_SRC_ALPHA, gl.BLEND_DST_ALPHA)]
+        # a factor no GLState can declare (constant colour...) is reported, not raised on
+        blend = (Blend(*names) if all(n in BLEND_FACTORS for n in names)
+                 else f"Blend({', '.join(names)})")
     cull = None
     if gl.is_enabled(gl.CULL_FACE):
         cull = "back" if gl.get_int(gl.CULL_FACE_MODE) == gl.BACK else "front"

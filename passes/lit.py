@@ -30,30 +30,18 @@ from . import gl, math3d, triangles
 from .drawbuffers import INSTANCE_FLOATS, DrawBuffers
 from .base import View
 from .frame import MAX_LIGHTS, DrawItem, Frame, Mesh
+from .glsl import glsl_file, load_program
 
 if TYPE_CHECKING:
     import moderngl
 
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
-LIT_SOURCE = (Path(__file__).with_name("lit.glsl")).read_text()
+LIT_SOURCE = glsl_file(Path(__file__).with_name("lit.glsl"))
 
 _SCREEN_QUAD = Mesh("planefx:screen-quad",
                     np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, 1], [1, 1, 1],
                               [-1, 1, 1]], dtype=np.float64),
                     np.tile([0.0, 0.0, 1.0], (6, 1)))
-
-
-def load_program(ctx: moderngl.Context, source: str, *, defines: tuple[str, ...] = (),
-                 fragment_defines: tuple[str, ...] = ()) -> moderngl.Program:
-    """A program from one ``.glsl`` file holding both stages behind VERTEX_SHADER /
-    FRAGMENT_SHADER defines (cf. moderngl-window's single-file programs); ``defines`` are
-    defined in both stages, ``fragment_defines`` in the fragment stage only."""
-    head, _, body = source.partition("\n") if source.startswith("#version") else ("", "", source)
-    version = head or "#version 330 core"
-    both = "".join(f"#define {d}\n" for d in defines)
-    extra = "".join(f"#define {d}\n" for d in fragment_defines)
-    return ctx.program(vertex_shader=f"{version}\n#define VERTEX_SHADER\n{both}{body}",
-                       fragment_shader=f"{version}\n#define FRAGMENT_SHADER\n{both}{extra}{body}")
 
 
 class ScenePainter:

@@ -12,7 +12,9 @@ A plugin is a :class:`~passes.base.Pass` subclass with a ``name``, usually a
         Settings = TintSettings
 
 In a project file they live under ``"passes": {"tint": {"enabled": true, "strength": 0.3}}``.
-See docs/plugins.md.
+Full-screen effects draw a :class:`~passes.fullscreen.FullScreen` (:meth:`PluginPass.
+load_fullscreen`) and read the frame drawn so far by declaring ``reads = ("color",)``
+(:mod:`passes.postread`). See docs/plugins.md.
 """
 from __future__ import annotations
 
@@ -22,10 +24,15 @@ from pathlib import Path
 
 from .base import Pass
 from .frame import Frame
+from .fullscreen import FULLSCREEN_STATE, FullScreen
+from .glsl import GlslError, load_program
+from .glsl import glsl_file as read_glsl
+from .postread import COLOR_UNIT, DEPTH_UNIT
 from .settings import RGB, Field, PassSettings, Range, SettingsError, settings_class
 from .validate import At, InputError, child
 
-__all__ = ["PluginPass", "PassSettings", "Field", "RGB", "Range", "validate_settings"]
+__all__ = ["PluginPass", "PassSettings", "Field", "RGB", "Range", "validate_settings",
+           "FullScreen", "FULLSCREEN_STATE", "COLOR_UNIT", "DEPTH_UNIT", "GlslError"]
 
 
 def validate_settings(cls: type[Pass], raw, *, name: str | None = None) -> PassSettings:
@@ -69,9 +76,18 @@ class PluginPass(Pass):
         return self._checked[1]
 
     @classmethod
+    def _beside(cls, name: str | Path) -> Path:
+        return Path(inspect.getfile(cls)).with_name(str(name))
+
+    @classmethod
     def load_program(cls, ctx, glsl_file: str | Path):
         """A program from a ``.glsl`` file next to the plugin's module (both stages in one file,
-        behind VERTEX_SHADER / FRAGMENT_SHADER, as ``passes/lit.glsl``)."""
-        from .lit import load_program
-        path = Path(inspect.getfile(cls)).with_name(str(glsl_file))
-        return load_program(ctx, path.read_text())
+        behind VERTEX_SHADER / FRAGMENT_SHADER, as ``passes/lit.glsl``). A compile error is a
+        :class:`~passes.glsl.GlslError` naming that file and its own line numbers."""
+        return load_program(ctx, read_glsl(cls._beside(glsl_file)))
+
+    @classmethod
+    def load_fullscreen(cls, ctx, glsl_file: str | Path) -> FullScreen:
+        """A :class:`~passes.fullscreen.FullScreen` from a ``.glsl`` file next to the plugin's
+        module holding its fragment stage only (``in vec2 v_uv``: 0..1 across the view)."""
+        return FullScreen(ctx, read_glsl(cls._beside(glsl_file)))

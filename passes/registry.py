@@ -27,6 +27,7 @@ from .base import Pass
 from .builtin import BUILTIN_PASS_NAMES, builtin_passes
 from .chain import ChainError, PassReport, order_passes
 from .plugin import validate_settings
+from .postread import check_declaration
 from .settings import settings_class
 
 __all__ = ["PluginInfo", "PluginProblem", "PluginRegistry", "reports", "FAILED_REASONS"]
@@ -126,6 +127,7 @@ class PluginRegistry:
                     raise TypeError(f"{attr} must be a tuple of pass names, not {order!r}")
             if not isinstance(obj.in_reflections, bool):
                 raise TypeError(f"in_reflections must be a bool, not {obj.in_reflections!r}")
+            check_declaration(obj)
             settings_class(obj)
         except (TypeError, ValueError) as e:
             return self._refuse(f"{what} ({name!r}): {e} (ignored)", name)

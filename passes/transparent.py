@@ -45,7 +45,9 @@ from . import gl
 from .base import Pass, RenderContext, View, bounding_rect, intersect_rects
 from .frame import DrawItem, Frame, box_corners
 from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState
-from .lit import LIT_SOURCE, ScenePainter, load_program
+from .glsl import glsl_file, load_program
+from .lit import LIT_SOURCE, ScenePainter
+from .textures import DEPTH_TEXTURE_FORMATS, delete, framebuffer, texture, use_texture
 from .settings import Field, PassSettings
 
 if TYPE_CHECKING:
@@ -65,36 +67,9 @@ class TransparentSettings(PassSettings):
                              help="transparent surfaces per pixel depth_peel composites "
                                   "exactly (the nearest ones)")
 _HERE = Path(__file__).parent
-_PEEL_SOURCE = "#define main lit_main\n" + LIT_SOURCE + (_HERE / "depth_peel.glsl").read_text()
-_COMPOSITE_SOURCE = (_HERE / "transparent_composite.glsl").read_text()
-_TARGET_DEPTH = {"depth24": (gl.DEPTH24_STENCIL8, gl.UNSIGNED_INT_24_8),
-                 "depth32f": (gl.DEPTH32F_STENCIL8, gl.FLOAT_32_UNSIGNED_INT_24_8_REV)}
+_PEEL_SOURCE = "#define main lit_main\n" + LIT_SOURCE + glsl_file(_HERE / "depth_peel.glsl")
+_COMPOSITE_SOURCE = glsl_file(_HERE / "transparent_composite.glsl")
 _UNITS = {"opaque": 1, "peeled": 2, "source": 3}  # texture units of the pass's samplers
-
-
-def _texture(size_px, internal: int, fmt: int, kind: int) -> gl.GLuint:
-    """A raw GL 2D texture, nearest filtering, no mipmaps."""
-    glo = gl.GLuint(0)
-    gl.glGenTextures(1, ctypes.byref(glo))
-    gl.glBindTexture(gl.TEXTURE_2D, glo)
-    gl.glTexImage2D(gl.TEXTURE_2D, 0, internal, *size_px, 0, fmt, kind, None)
-    for p, v in ((gl.TEXTURE_MIN_FILTER, gl.NEAREST), (gl.TEXTURE_MAG_FILTER, gl.NEAREST),
-                 (gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE), (gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE)):
-        gl.glTexParameteri(gl.TEXTURE_2D, p, v)
-    gl.glBindTexture(gl.TEXTURE_2D, 0)
-    return glo
-
-
-def _framebuffer(attachments: list[tuple[int, gl.GLuint]]) -> gl.GLuint:
-    glo = gl.GLuint(0)
-    gl.glGenFramebuffers(1, ctypes.byref(glo))
-    gl.glBindFramebuffer(gl.FRAMEBUFFER, glo)
-    for point, tex in attachments:
-        gl.glFramebufferTexture2D(gl.FRAMEBUFFER, point, gl.TEXTURE_2D, tex, 0)
-    status = gl.glCheckFramebufferStatus(gl.FRAMEBUFFER)
-    if status != gl.FRAMEBUFFER_COMPLETE:
-        raise RuntimeError(f"transparent pass framebuffer incomplete (status 0x{status:04x})")
-    return glo
 
 
 class _Targets:
@@ -107,38 +82,30 @@ class _Targets:
 
     def __init__(self, size_px, depth: str):
         self.key = (tuple(size_px), depth)
-        internal, kind = _TARGET_DEPTH[depth]
+        internal, kind = DEPTH_TEXTURE_FORMATS[depth]
         f32 = (gl.RGBA32F, gl.RGBA, gl.FLOAT)
-        self.opaque_depth = _texture(size_px, internal, gl.DEPTH_STENCIL, kind)
-        self.peel_depth = [_texture(size_px, gl.DEPTH_COMPONENT32F, gl.DEPTH_COMPONENT, gl.FLOAT)
+        self.opaque_depth = texture(size_px, internal, gl.DEPTH_STENCIL, kind)
+        self.peel_depth = [texture(size_px, gl.DEPTH_COMPONENT32F, gl.DEPTH_COMPONENT, gl.FLOAT)
                            for _ in range(2)]
-        self.canvas, self.layer, self.accum = (_texture(size_px, *f32) for _ in range(3))
+        self.canvas, self.layer, self.accum = (texture(size_px, *f32) for _ in range(3))
         self.textures = [self.opaque_depth, *self.peel_depth, self.canvas, self.layer,
                          self.accum]
-        self.canvas_fbo = _framebuffer([(gl.COLOR_ATTACHMENT0, self.canvas),
+        self.canvas_fbo = framebuffer([(gl.COLOR_ATTACHMENT0, self.canvas),
                                         (gl.DEPTH_STENCIL_ATTACHMENT, self.opaque_depth)])
-        self.peel_fbo = [_framebuffer([(gl.COLOR_ATTACHMENT0, self.layer),
+        self.peel_fbo = [framebuffer([(gl.COLOR_ATTACHMENT0, self.layer),
                                        (gl.DEPTH_ATTACHMENT, d)]) for d in self.peel_depth]
-        self.accum_fbo = _framebuffer([(gl.COLOR_ATTACHMENT0, self.accum)])
+        self.accum_fbo = framebuffer([(gl.COLOR_ATTACHMENT0, self.accum)])
         self.fbos = [self.canvas_fbo, *self.peel_fbo, self.accum_fbo]
         gl.glBindFramebuffer(gl.FRAMEBUFFER, 0)
 
     def release(self) -> None:
-        for fbo in self.fbos:
-            gl.glDeleteFramebuffers(1, ctypes.byref(fbo))
-        for tex in self.textures:
-            gl.glDeleteTextures(1, ctypes.byref(tex))
+        delete(self.fbos, self.textures)
         self.fbos, self.textures = [], []
 
 
 def _bind(fbo: gl.GLuint, size_px) -> None:
     gl.glBindFramebuffer(gl.FRAMEBUFFER, fbo)
     gl.glViewport(0, 0, *size_px)
-
-
-def _use_texture(unit: int, tex) -> None:
-    gl.glActiveTexture(gl.TEXTURE0 + unit)
-    gl.glBindTexture(gl.TEXTURE_2D, tex)
 
 
 def _clear(bits: int) -> None:
@@ -316,12 +283,12 @@ class TransparentPass(Pass):
     def _composite_into_target(self, rc: RenderContext, view: View, source, state: GLState,
                                rect) -> None:
         rc.target.bind()
-        _use_texture(_UNITS["source"], source)
+        use_texture(_UNITS["source"], source)
         self._composite["u_premultiply"].value = False
         rc.apply(replace(state, scissor=rect), view)
         self._quad.render(gl.TRIANGLES, vertices=3)
         for unit in _UNITS.values():
-            _use_texture(unit, 0)
+            use_texture(unit, 0)
         gl.glActiveTexture(gl.TEXTURE0)
 
     # ------------------------------------------------------------------ sorted, unsorted
@@ -371,7 +338,7 @@ class TransparentPass(Pass):
         self._blit_from_target(rc, t, rect, gl.DEPTH_BUFFER_BIT)
         _bind(t.accum_fbo, size)
         _clear(gl.COLOR_BUFFER_BIT)
-        _use_texture(_UNITS["opaque"], t.opaque_depth)
+        use_texture(_UNITS["opaque"], t.opaque_depth)
         painter = self._peel_painter
         painter.exact_coverage = rc.painter.exact_coverage
         painter.set_lights(frame, view)
@@ -382,7 +349,7 @@ class TransparentPass(Pass):
             _bind(t.peel_fbo[cur], size)
             rc.apply(local)
             _clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT)
-            _use_texture(_UNITS["peeled"], t.peel_depth[1 - cur])
+            use_texture(_UNITS["peeled"], t.peel_depth[1 - cur])
             prog["u_first_layer"].value = layers == 0
             rc.apply(replace(self.peel, scissor=rect), view)
             gl.glBeginQuery(gl.ANY_SAMPLES_PASSED, self._query)
@@ -395,7 +362,7 @@ class TransparentPass(Pass):
                         "the farther ones were dropped")
                 break
             _bind(t.accum_fbo, size)
-            _use_texture(_UNITS["source"], t.layer)
+            use_texture(_UNITS["source"], t.layer)
             self._composite["u_premultiply"].value = True
             rc.apply(replace(self.under, scissor=rect))
             self._quad.render(gl.TRIANGLES, vertices=3)

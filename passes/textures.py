@@ -1,0 +1,56 @@
+"""Raw GL textures and framebuffers that passes own (moderngl makes no depth-stencil
+textures): the transparent pass's canvases and peel layers, the frame's copies for post
+effects (:mod:`passes.postread`)."""
+from __future__ import annotations
+
+import ctypes
+
+from . import gl
+
+__all__ = ["DEPTH_TEXTURE_FORMATS", "texture", "framebuffer", "use_texture", "delete"]
+
+#: (internal format, pixel type) of a depth-stencil texture in the frame target's depth
+#: format, by :data:`passes.target.DEPTH_FORMATS` name (a blit of depth needs the same format)
+DEPTH_TEXTURE_FORMATS = {"depth24": (gl.DEPTH24_STENCIL8, gl.UNSIGNED_INT_24_8),
+                         "depth32f": (gl.DEPTH32F_STENCIL8, gl.FLOAT_32_UNSIGNED_INT_24_8_REV)}
+
+
+def texture(size_px, internal: int, fmt: int, kind: int) -> gl.GLuint:
+    """A raw GL 2D texture, nearest filtering, clamped at the edges, no mipmaps."""
+    glo = gl.GLuint(0)
+    gl.glGenTextures(1, ctypes.byref(glo))
+    gl.glBindTexture(gl.TEXTURE_2D, glo)
+    gl.glTexImage2D(gl.TEXTURE_2D, 0, internal, *size_px, 0, fmt, kind, None)
+    for p, v in ((gl.TEXTURE_MIN_FILTER, gl.NEAREST), (gl.TEXTURE_MAG_FILTER, gl.NEAREST),
+                 (gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE), (gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE)):
+        gl.glTexParameteri(gl.TEXTURE_2D, p, v)
+    gl.glBindTexture(gl.TEXTURE_2D, 0)
+    return glo
+
+
+def framebuffer(attachments: list[tuple[int, gl.GLuint]]) -> gl.GLuint:
+    """A framebuffer of 2D textures ``[(attachment point, texture), ...]``, left bound;
+    RuntimeError when it is incomplete."""
+    glo = gl.GLuint(0)
+    gl.glGenFramebuffers(1, ctypes.byref(glo))
+    gl.glBindFramebuffer(gl.FRAMEBUFFER, glo)
+    for point, tex in attachments:
+        gl.glFramebufferTexture2D(gl.FRAMEBUFFER, point, gl.TEXTURE_2D, tex, 0)
+    status = gl.glCheckFramebufferStatus(gl.FRAMEBUFFER)
+    if status != gl.FRAMEBUFFER_COMPLETE:
+        raise RuntimeError(f"framebuffer incomplete (status 0x{status:04x})")
+    return glo
+
+
+def use_texture(unit: int, tex) -> None:
+    """Bind 2D texture ``tex`` (0: none) on texture ``unit``; that unit stays active."""
+    gl.glActiveTexture(gl.TEXTURE0 + unit)
+    gl.glBindTexture(gl.TEXTURE_2D, tex)
+
+
+def delete(framebuffers=(), textures=()) -> None:
+    """Delete raw GL framebuffers and textures."""
+    for fbo in framebuffers:
+        gl.glDeleteFramebuffers(1, ctypes.byref(fbo))
+    for tex in textures:
+        gl.glDeleteTextures(1, ctypes.byref(tex))
