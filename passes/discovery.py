@@ -36,7 +36,7 @@ from .containment import Containment, PluginFailure
 from .registry import PluginRegistry
 
 __all__ = ["ENTRY_POINT_GROUP", "PLUGIN_PATH_ENV", "BUNDLED_PACKAGE", "discover",
-           "plugin_folders", "load_file", "declared_names"]
+           "plugin_folders", "load_file", "reimport", "declared_names"]
 
 ENTRY_POINT_GROUP = "planefx.passes"
 PLUGIN_PATH_ENV = "PLANEFX_PLUGIN_PATH"
@@ -67,19 +67,59 @@ def plugin_folders(folders=None, problems: list | None = None) -> list[Path]:
     return out
 
 
+def _execute(module: types.ModuleType, path: Path) -> None:
+    """Run the source of ``path`` as ``module`` (which is in ``sys.modules`` meanwhile),
+    compiled now: never a cached ``.pyc``, which a file saved twice in one second with the
+    same size would still match, and none is written into the plugin's folder."""
+    exec(compile(path.read_bytes(), str(path), "exec", dont_inherit=True), module.__dict__)
+
+
 def load_file(path: Path) -> types.ModuleType:
-    """Import the plugin module at ``path`` under a private unique module name."""
+    """Import the plugin module at ``path`` under a private unique module name (afresh at
+    every call: its source as it is now)."""
     digest = hashlib.sha1(str(path.parent).encode()).hexdigest()[:10]
     mod_name = f"_planefx_plugin_{digest}_{path.stem}"
     spec = importlib.util.spec_from_file_location(mod_name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[mod_name] = module
     try:
-        spec.loader.exec_module(module)
+        _execute(module, path)
     except BaseException:
         sys.modules.pop(mod_name, None)
         raise
     return module
+
+
+def reimport(name: str) -> types.ModuleType:
+    """Module ``name`` imported again from its source file: a fresh module object (nothing of
+    the old version lingers in it) that replaces the old one in ``sys.modules`` and in its
+    package; if the new source fails, the old one stays there and the error is raised. A
+    module not imported yet, or not from a ``.py`` file, is simply imported."""
+    old = sys.modules.get(name)
+    file = getattr(old, "__file__", None)
+    if old is None or getattr(old, "__spec__", None) is None or not str(file).endswith(".py"):
+        return importlib.import_module(name)
+    fresh = importlib.util.module_from_spec(old.__spec__)
+    sys.modules[name] = fresh
+    try:
+        _execute(fresh, Path(file))
+    except BaseException:
+        sys.modules[name] = old
+        raise
+    parent, _, child = name.rpartition(".")
+    if parent in sys.modules:
+        setattr(sys.modules[parent], child, fresh)
+    return fresh
+
+
+def _load_entry_point(ep, reload: bool):
+    """What entry point ``ep`` names; with ``reload``, from its module imported again."""
+    if not reload:
+        return ep.load()
+    obj = reimport(ep.module)
+    for part in filter(None, (ep.attr or "").split(".")):
+        obj = getattr(obj, part)
+    return obj
 
 
 def declared_names(path: Path) -> set[str]:
@@ -109,10 +149,11 @@ def declared_names(path: Path) -> set[str]:
 class _Scan:
     """One discovery: what to import, the containment of imports, the registry filled."""
 
-    def __init__(self, reg: PluginRegistry, names, seconds: float):
+    def __init__(self, reg: PluginRegistry, names, seconds: float, reload: bool = False):
         self.reg = reg
         self.wanted = None if names is None else set(names) - set(BUILTIN_PASS_NAMES)
         self.guard = Containment(seconds=seconds)
+        self.reload = reload
 
     def wants(self, candidates: set[str]) -> bool:
         self.reg.available.update(candidates)
@@ -165,7 +206,8 @@ class _Scan:
             names = declared_names(file) if file.is_file() else {info.name}
             if not self.wants(names):
                 continue
-            module = self.load(source, names, importlib.import_module, source, place=str(file))
+            importer = reimport if self.reload else importlib.import_module
+            module = self.load(source, names, importer, source, place=str(file))
             if module is not None:
                 self.register_module(module, getattr(module, "__file__", None) or source,
                                      names)
@@ -183,7 +225,7 @@ class _Scan:
                 continue
             dist = getattr(ep, "dist", None)
             source = f"entry point {ep.name} = {ep.value}" + (f" ({dist.name})" if dist else "")
-            obj = self.load(source, {ep.name}, ep.load)
+            obj = self.load(source, {ep.name}, _load_entry_point, ep, self.reload)
             if obj is None:
                 continue
             if isinstance(obj, types.ModuleType):
@@ -196,14 +238,18 @@ class _Scan:
 
 
 def discover(folders=None, *, entry_points: bool = True, bundled: bool = True,
-             names=None, plugin_seconds: float = 10.0) -> PluginRegistry:
+             names=None, plugin_seconds: float = 10.0, reload: bool = False) -> PluginRegistry:
     """Find plugin passes: entry points of group ``planefx.passes`` (unless ``entry_points`` is
     False), the bundled examples (unless ``bundled`` is False; with explicit ``folders`` they
     are left out), then the plugin folders (:func:`plugin_folders`). With ``names``, only what
     may provide those passes is imported (see the module docstring). Each import may take
-    ``plugin_seconds``. Never raises for a plugin's fault."""
+    ``plugin_seconds``. Never raises for a plugin's fault.
+
+    Plugin folders' files are imported afresh at every discovery; the modules of the bundled
+    package and of entry points once per process, unless ``reload`` (the editor's Reload
+    Plugins) imports them again from their source (:func:`reimport`)."""
     reg = PluginRegistry()
-    scan = _Scan(reg, names, plugin_seconds)
+    scan = _Scan(reg, names, plugin_seconds, reload)
     if scan.wanted is not None and not scan.wanted:
         return reg  # the project names no plugin: nothing is imported
     if entry_points:
