@@ -52,4 +52,4 @@ def test_a_wheel_installs_only_planefx_and_renders_from_another_folder(tmp_path)
                          cwd=tmp_path / "elsewhere", env=env, capture_output=True, text=True,
                          timeout=300)
     assert run.returncode == 0, run.stderr
-    assert run.stdout.strip() == "['fog', 'outline']"
+    assert run.stdout.strip() == "['fog', 'outline', 'tonemap']"

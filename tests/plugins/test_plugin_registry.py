@@ -35,7 +35,7 @@ def write(folder, stem, text):
 
 def test_bundled_plugins_are_found_in_the_checkout_folder():
     reg = discover(entry_points=False)
-    assert reg.names() == ["fog", "outline"]
+    assert reg.names() == ["fog", "outline", "tonemap"]
     assert reg.problems == []
     assert reg["outline"].source.endswith("plugins/outline.py")
 
@@ -60,6 +60,7 @@ def test_folder_scan_and_its_problems(tmp_path):
     text = "\n".join(reg.problems)
     assert f"{tmp_path / 'broken.py'}: import failed: ModuleNotFoundError" in text
     assert f"{tmp_path / 'syntax.py'}: import failed: SyntaxError" in text
+    assert f"(at {tmp_path / 'syntax.py'}:1)" in text  # the file's line, not importlib's
     assert "duplicate plugin pass name 'glow', already registered from" in text
     assert "is named 'shadow', a built-in pass (ignored)" in text
     assert "is not a Pass subclass (ignored)" in text
@@ -74,7 +75,7 @@ def test_env_path_adds_folders(tmp_path, monkeypatch):
     write(tmp_path / "b", "haze", GOOD.format(cls="Haze", name="haze"))
     monkeypatch.setenv(PLUGIN_PATH_ENV, f"{tmp_path / 'a'}:{tmp_path / 'nowhere'}:{tmp_path / 'b'}")
     reg = discover(entry_points=False)
-    assert reg.names() == ["fog", "outline", "glow", "haze"]
+    assert reg.names() == ["fog", "outline", "tonemap", "glow", "haze"]
 
 
 def test_entry_points(tmp_path, monkeypatch):
