@@ -97,6 +97,7 @@ class EditorApp:
         self.state.pass_names = list(self.thread.pass_names)
         self.state.pass_problems = [str(p) for p in
                                     (*actions.plugin_registry().problems, *self.thread.problems)]
+        actions.passes.on_reload(self.thread.reload_passes)  # File > Reload Plugins
         return self
 
     def _plugins(self):

@@ -16,6 +16,10 @@ Contained: plugin code runs under a time budget (:mod:`passes.containment`); a p
 that cannot be interrupted (stuck outside Python, e.g. in a blocking sleep) makes the thread
 *abandoned*: a new thread with a new GL context takes over the queued work, the plugin
 disabled, and the stuck one is left to finish or not (its results are dropped).
+
+Reloadable: :meth:`RenderThread.reload_passes` (Reload Plugins) makes the thread build its
+plugin passes again (``make_passes``) on the same context, every plugin given another chance,
+and render the last viewport frame again with them.
 """
 from __future__ import annotations
 
@@ -71,6 +75,9 @@ class _Job:
     samples: int | None = None
 
 
+_RELOAD = _Job(frame=None)  # the job "build the plugin passes again"
+
+
 @dataclass
 class _Shared:
     pending: _Job | None = None
@@ -83,6 +90,8 @@ class _Shared:
     current: _Job | None = None  # the job being rendered
     generation: int = 0  # of the thread doing the work; an abandoned one has an older one
     banned: dict = field(default_factory=dict)  # plugin pass name -> why (stuck)
+    reload: bool = False  # build the plugin passes again before the next job
+    last_view: _Job | None = None  # the last viewport job taken (rendered again on reload)
 
 
 class RenderThread:
@@ -140,6 +149,13 @@ class RenderThread:
         with self._cond:
             self._s.exports.append(_Job(frame, path=Path(path), samples=int(samples)))
             self._cond.notify()
+
+    def reload_passes(self) -> None:
+        """Build the plugin passes again (``make_passes``, in the render thread, before its
+        next job) and render the last viewport frame again with them. Any thread may call it."""
+        with self._cond:
+            self._s.reload = True
+            self._cond.notify_all()
 
     def take(self) -> ViewResult | None:
         """The newest finished viewport frame not taken yet, or None (never blocks)."""
@@ -252,16 +268,20 @@ class RenderThread:
 
     def _next(self, generation: int) -> _Job | None:
         with self._cond:
-            while not (self._s.stop or self._s.pending or self._s.exports
+            while not (self._s.stop or self._s.pending or self._s.exports or self._s.reload
                        or generation != self._s.generation):
                 self._cond.wait()
             if self._s.stop or generation != self._s.generation:
                 return None
             self._s.busy = True
+            if self._s.reload:
+                self._s.reload = False
+                return _RELOAD
             if self._s.exports:
                 job = self._s.exports.popleft()
             else:
                 job, self._s.pending = self._s.pending, None
+                self._s.last_view = job
             self._s.current = job
             return job
 
@@ -270,7 +290,9 @@ class RenderThread:
             job = self._next(generation)
             if job is None:
                 return
-            if job.path is not None:
+            if job is _RELOAD:
+                self._rebuild(renderer)
+            elif job.path is not None:
                 done = self._export(renderer, job)
                 renderer.chain.painter.evict(it.mesh.key for it in job.frame.items)
                 with self._cond:
@@ -297,6 +319,22 @@ class RenderThread:
                 self._s.current = None
                 self._cond.notify_all()
             self._wake()
+
+    def _rebuild(self, renderer) -> None:
+        """The plugin passes made again (after their modules were reloaded), the last
+        viewport job queued again (unless a newer one waits)."""
+        try:
+            extra, problems = self._make_passes() if self._make_passes else ([], [])
+            renderer.replace_plugins(extra)
+        except Exception as e:  # the old chain keeps rendering
+            self._note("render thread", f"could not rebuild its passes: {describe(e)}")
+            return
+        self.problems = list(problems)
+        self.pass_names = [p.name for p in renderer.chain.passes]
+        with self._cond:
+            self._s.banned.clear()
+            if self._s.pending is None and self._s.last_view is not None:
+                self._s.pending = self._s.last_view
 
     def _export(self, renderer, job: _Job) -> ExportResult:
         from .files import save_png

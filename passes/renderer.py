@@ -32,13 +32,25 @@ class Renderer:
                  on_stuck: Callable[[str, str], None] | None = None):
         self.ctx = ctx or create_context()
         self._own_ctx = ctx is None
-        base = list(passes) if passes is not None else builtin_passes()
-        extra = list(extra_passes)
-        self.chain = Chain(self.ctx, base + extra, trusted=[p.name for p in base], clock=clock,
-                           on_disable=on_disable, plugin_seconds=plugin_seconds,
-                           on_stuck=on_stuck)
+        self._passes = None if passes is None else list(passes)
+        self._chain_options = dict(clock=clock, on_disable=on_disable,
+                                   plugin_seconds=plugin_seconds, on_stuck=on_stuck)
+        self.chain = self._chain(extra_passes)
         self.samples, self.depth = samples, depth
         self.target: FrameTarget | None = None
+
+    def _chain(self, extra_passes: Iterable[Pass]) -> Chain:
+        base = builtin_passes() if self._passes is None else self._passes
+        return Chain(self.ctx, base + list(extra_passes), trusted=[p.name for p in base],
+                     **self._chain_options)
+
+    def replace_plugins(self, extra_passes: Iterable[Pass]) -> None:
+        """Release the chain and make a new one, on the same context and target, of fresh
+        built-in passes (or the ``passes`` given, set up again) and ``extra_passes``: the
+        plugins after their modules were imported again (the editor's Reload Plugins)."""
+        chain = self._chain(extra_passes)
+        self.chain.release()
+        self.chain = chain
 
     def _target_for(self, size_px) -> FrameTarget:
         size_px = tuple(int(v) for v in size_px)

@@ -1,11 +1,14 @@
 """Pass switches and settings: one action for every setting of every pass, built-in or
-plugin, checked against the pass's own declaration (:mod:`passes.settings`)."""
+plugin, checked against the pass's own declaration (:mod:`passes.settings`); the installed
+plugins (found once, again on Reload Plugins)."""
 from __future__ import annotations
 
 import copy
-import functools
+import threading
+import weakref
 
-from planefx.passes.builtin import BUILTIN_PASS_NAMES, ChainSettings
+from planefx.passes.builtin import BUILTIN_PASS_NAMES, ChainSettings, builtin_passes
+from planefx.passes.chain import order_passes
 from planefx.passes.plugin import validate_settings
 from planefx.passes.settings import PassSettings, Settings, settings_class
 from planefx.passes.validate import InputError
@@ -17,14 +20,63 @@ from .edits import flag as boolean
 from .edits import record
 
 __all__ = ["plugin_registry", "settings_class_of", "pass_settings", "set_setting",
-           "set_pass_enabled", "pass_enabled", "frame_plugins", "render_frame"]
+           "set_pass_enabled", "pass_enabled", "frame_plugins", "render_frame",
+           "reload_plugins", "on_reload", "all_plugins_off"]
+
+_found: list = []  # [the registry of the plugins found], once found
+_found_lock = threading.Lock()
+_on_reload: list[weakref.WeakMethod] = []
 
 
-@functools.lru_cache(maxsize=1)
 def plugin_registry():
-    """The plugin passes found on this machine (:func:`passes.discovery.discover`, once)."""
+    """The plugin passes found on this machine (:func:`passes.discovery.discover`, once per
+    process, then again at each :func:`reload_plugins`)."""
+    with _found_lock:
+        if not _found:
+            from planefx.passes.discovery import discover
+            _found.append(discover())
+        return _found[0]
+
+
+def all_plugins_off(reg) -> tuple[list, list[str]]:
+    """One instance of every plugin of ``reg``, switched off (each frame then carries the
+    project's settings, :func:`frame_plugins`), and the problems instantiating them."""
+    try:
+        return reg.instantiate({name: {"enabled": False} for name in reg.names()})
+    except ValueError as e:
+        return [], [str(e)]
+
+
+def on_reload(method) -> None:
+    """Call bound ``method()`` after each :func:`reload_plugins` (e.g. the render thread's
+    :meth:`~editor.render_thread.RenderThread.reload_passes`); held weakly."""
+    _on_reload.append(weakref.WeakMethod(method))
+
+
+def reload_plugins(state: AppState) -> None:
+    """Reload Plugins: find the plugins again, importing their modules again from their
+    files (:func:`passes.discovery.discover` with ``reload``), so an edited plugin runs as
+    it is now without restarting the editor; then the pass panel lists the new chain, and
+    whoever renders (:func:`on_reload`) rebuilds its passes. A plugin that no longer imports
+    is reported like at start-up."""
     from planefx.passes.discovery import discover
-    return discover()
+    reg = discover(reload=True)
+    with _found_lock:
+        _found[:] = [reg]
+    placed, problems = all_plugins_off(reg)
+    state.pass_names = [p.name for p in order_passes([*builtin_passes(), *placed])]
+    state.pass_problems = [str(p) for p in (*reg.problems, *problems)]
+    for ref in list(_on_reload):
+        method = ref()
+        if method is None:
+            _on_reload.remove(ref)
+        else:
+            method()
+    n = len(reg.names())
+    state.status = (f"plugins reloaded: {n} found" + (f", {len(state.pass_problems)} "
+                    f"problem{'s' if len(state.pass_problems) != 1 else ''}"
+                    if state.pass_problems else ""))
+    state.changed()
 
 
 def settings_class_of(name: str) -> type[PassSettings]:

@@ -28,6 +28,8 @@ def build(state: AppState) -> None:
                               callback=lambda: actions.request_dialog(state, "import"))
             dpg.add_menu_item(label="Export PNG...",
                               callback=lambda: actions.request_dialog(state, "export"))
+            dpg.add_menu_item(label="Reload Plugins",
+                              callback=lambda: actions.passes.reload_plugins(state))
             dpg.add_separator()
             dpg.add_menu_item(label="Quit", callback=lambda: actions.guarded(state, "quit"))
         with dpg.menu(label="Edit"):
