@@ -59,3 +59,42 @@ def test_usage_block_runs(tmp_path):
                           env={**os.environ, PLUGIN_PATH_ENV: str(tmp_path / "plugins")})
     assert proc.returncode == 0, proc.stderr
     assert "plugin pass 'smoke' is not installed" in proc.stdout
+
+
+def _install(tmp_path, py_block: int, glsl_block: int, stem: str):
+    """The page's plugin file and its .glsl file, side by side in a plugin folder."""
+    (tmp_path / f"{stem}.py").write_text(blocks("python")[py_block])
+    (tmp_path / f"{stem}.glsl").write_text(blocks("glsl")[glsl_block])
+    reg = discover([tmp_path], entry_points=False)
+    assert reg.names() == [stem] and reg.problems == []
+    return reg
+
+
+def test_vignette_example_from_the_docs(tmp_path, make_renderer):
+    reg = _install(tmp_path, 2, 0, "vignette")
+    fr = frame([FLOOR, BOX, SPHERE], plugins={"vignette": {"strength": 0.8}})
+    passes, problems = reg.instantiate(fr.passes.plugins)
+    img, stats = make_renderer(extra_passes=passes).render(fr)
+    assert {p.name: p.ran for p in stats.passes}["vignette"]
+    plain, _ = make_renderer().render(without_plugins(fr))
+    w, h = SIZE
+    u = 2 * (np.arange(w) + 0.5) / w - 1
+    v = 2 * (np.arange(h) + 0.5) / h - 1
+    k = 1 - 0.8 * (u[None, :] ** 2 + v[:, None] ** 2) / 2
+    want = np.floor(plain * k[..., None] + 0.5)
+    assert np.abs(img - want).max() <= 1
+    assert img[0, 0].max() < 0.3 * plain[0, 0].max()  # the corners darkened
+
+
+def test_desaturate_example_from_the_docs(tmp_path, make_renderer):
+    reg = _install(tmp_path, 3, 1, "desaturate")
+    fr = frame([FLOOR, BOX, SPHERE], plugins={"desaturate": {"amount": 0.75}})
+    passes, _ = reg.instantiate(fr.passes.plugins)
+    r = make_renderer(extra_passes=passes)
+    img, _ = r.render(fr)
+    assert r.chain.reads.copies == [("desaturate", "color")]
+    plain, _ = make_renderer().render(without_plugins(fr))
+    c = plain / 255.0
+    grey = c @ np.array([0.2126, 0.7152, 0.0722])
+    want = np.floor(255 * (0.25 * c + 0.75 * grey[..., None]) + 0.5)
+    assert np.abs(img - want).max() <= 1
