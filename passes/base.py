@@ -41,13 +41,13 @@ class View:
     space, for sorting. ``clip_plane`` keeps only its front side. ``stencil_require`` = (ref,
     mask) confines every draw to the pixels whose stencil & mask == ref. ``scissor`` is
     (x, y, w, h) in pixels from the bottom left. ``exclude`` names items not to draw.
-    ``size_px`` is (width, height) of the target in pixels, the viewport every pass draws
-    into (a full-screen pass's ``gl_FragCoord.xy`` runs over it).
     """
 
     view_from_world: np.ndarray
     clip_from_view: np.ndarray
     eye: np.ndarray
+    #: (width, height) of the target in pixels: the viewport every pass draws into (a
+    #: full-screen pass's ``gl_FragCoord.xy`` runs over it)
     size_px: tuple[int, int]
     mirrored: bool = False
     clip_plane: Plane | None = None

@@ -26,14 +26,15 @@ DEPTH_FUNCS = {"never": gl.NEVER, "<": gl.LESS, "==": gl.EQUAL, "<=": gl.LEQUAL,
                ">": gl.GREATER, "!=": gl.NOTEQUAL, ">=": gl.GEQUAL, "always": gl.ALWAYS}
 STENCIL_OPS = {"keep": gl.KEEP, "zero": gl.ZERO, "replace": gl.REPLACE, "incr": gl.INCR,
                "decr": gl.DECR, "invert": gl.INVERT}
-#: glBlendFunc factors by name. No constant-colour factors: a fragment stage that outputs the
-#: constant gets the same blend from ``src_color`` (and the blend colour stays raster state).
 BLEND_FACTORS = {"zero": gl.ZERO, "one": gl.ONE, "src_alpha": gl.SRC_ALPHA,
                  "one_minus_src_alpha": gl.ONE_MINUS_SRC_ALPHA, "dst_alpha": gl.DST_ALPHA,
-                 "one_minus_dst_alpha": gl.ONE_MINUS_DST_ALPHA, "src_color": gl.SRC_COLOR,
-                 "one_minus_src_color": gl.ONE_MINUS_SRC_COLOR, "dst_color": gl.DST_COLOR,
-                 "one_minus_dst_color": gl.ONE_MINUS_DST_COLOR}
+                 "one_minus_dst_alpha": gl.ONE_MINUS_DST_ALPHA}
 MAX_CLIP_DISTANCES = 8
+#: glBlendFunc factors by name: the alpha ones above and the colour ones. No constant-colour
+#: factors: a fragment stage that outputs the constant gets that blend from ``src_color``
+#: (and the blend colour stays raster state, below).
+BLEND_FACTORS.update(src_color=gl.SRC_COLOR, one_minus_src_color=gl.ONE_MINUS_SRC_COLOR,
+                     dst_color=gl.DST_COLOR, one_minus_dst_color=gl.ONE_MINUS_DST_COLOR)
 
 
 @dataclass(frozen=True)
@@ -274,11 +275,8 @@ def read_back() -> GLState:
     inv_ops = {v: k for k, v in STENCIL_OPS.items()}
     blend = None
     if gl.is_enabled(gl.BLEND):
-        names = [_name(BLEND_FACTORS, gl.get_int(q)) for q in (
-            gl.BLEND_SRC_RGB, gl.BLEND_DST_RGB, gl.BLEND_SRC_ALPHA, gl.BLEND_DST_ALPHA)]
-        # a factor no GLState can declare (constant colour...) is reported, not raised on
-        blend = (Blend(*names) if all(n in BLEND_FACTORS for n in names)
-                 else f"Blend({', '.join(names)})")
+        blend = _blend_named(*(_name(BLEND_FACTORS, gl.get_int(q)) for q in (
+            gl.BLEND_SRC_RGB, gl.BLEND_DST_RGB, gl.BLEND_SRC_ALPHA, gl.BLEND_DST_ALPHA)))
     cull = None
     if gl.is_enabled(gl.CULL_FACE):
         cull = "back" if gl.get_int(gl.CULL_FACE_MODE) == gl.BACK else "front"
@@ -317,6 +315,14 @@ def read_back() -> GLState:
 
 def _name(table: dict, value: int) -> str:
     return next((k for k, v in table.items() if v == value), hex(value))
+
+
+def _blend_named(*factors: str):
+    """The :class:`Blend` of these factor names; a factor no GLState can declare (a constant
+    colour, set behind the tracker's back) makes a text saying so, reported, never raised."""
+    if all(f in BLEND_FACTORS for f in factors):
+        return Blend(*factors)
+    return f"Blend({', '.join(factors)})"
 
 
 def _issue_raster(r: RasterState) -> None:
