@@ -152,7 +152,7 @@ TEXTURE_WRAP_S, TEXTURE_WRAP_T = 0x2802, 0x2803
 CLAMP_TO_EDGE = 0x812F
 FLOAT, RGBA, RGBA32F = 0x1406, 0x1908, 0x8814
 UNSIGNED_BYTE, RGBA8 = 0x1401, 0x8058
-DEPTH_COMPONENT, DEPTH_COMPONENT32F = 0x1902, 0x8CAC
+DEPTH_COMPONENT, DEPTH_COMPONENT24, DEPTH_COMPONENT32F = 0x1902, 0x81A6, 0x8CAC
 DEPTH_STENCIL, UNSIGNED_INT_24_8, FLOAT_32_UNSIGNED_INT_24_8_REV = 0x84F9, 0x84FA, 0x8DAD
 COLOR_ATTACHMENT0, DEPTH_ATTACHMENT = 0x8CE0, 0x8D00
 
@@ -163,6 +163,7 @@ _fn("glActiveTexture", GLenum)
 _fn("glTexImage2D", GLenum, GLint, GLint, GLsizei, GLsizei, GLint, GLenum,
                    GLenum, ctypes.c_void_p)
 _fn("glTexParameteri", GLenum, GLenum, GLint)
+_fn("glCopyTexSubImage2D", GLenum, GLint, GLint, GLint, GLint, GLint, GLsizei, GLsizei)
 _fn("glGenFramebuffers", GLsizei, ctypes.POINTER(GLuint))
 _fn("glDeleteFramebuffers", GLsizei, ctypes.POINTER(GLuint))
 _fn("glFramebufferTexture2D", GLenum, GLenum, GLenum, GLuint, GLint)

@@ -10,11 +10,12 @@ everything): a frame with no reading pass copies nothing.
 
 - colour: RGBA8, what the target holds (linear RGB, no gamma; its alpha is scratch space of
   the passes). With MSAA it is resolved: the average of each pixel's samples, as the image read
-  back (the target's own resolve draw, :meth:`passes.target.FrameTarget.resolve_samples`).
-- depth: the target's depth-stencil format, window depth z in [0, 1] as the depth test
-  compares it (1: nothing drawn there). View depth (scene units in front of the eye, the
-  camera's perspective ``P = view.clip_from_view``): ``d = P[2][3] / (2 z − 1 + P[2][2])``
-  (GLSL, column-major: ``P[3][2] / (2.0 * z - 1.0 + P[2][2])``). With MSAA, one sample per
+  back.
+- depth: the target's depth precision (24-bit, or 32-bit float), window depth z in [0, 1]
+  as the depth test compares it (1: nothing drawn there). View depth (scene units in front of
+  the eye, the camera's perspective ``P = view.clip_from_view``):
+  ``d = P[2][3] / (2 z − 1 + P[2][2])`` (GLSL, column-major:
+  ``P[3][2] / (2.0 * z - 1.0 + P[2][2])``). With MSAA, one sample per
   pixel (a blit's resolve of depth: the driver picks which), so at that sample's position,
   not at the pixel centre.
 
@@ -29,7 +30,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from . import gl
-from .textures import DEPTH_TEXTURE_FORMATS, delete, framebuffer, texture, use_texture
+from .textures import (DEPTH_ONLY_FORMATS, DEPTH_TEXTURE_FORMATS, delete, framebuffer, texture,
+                       use_texture)
 
 if TYPE_CHECKING:
     from .base import Pass, RenderContext
@@ -77,9 +79,9 @@ class FrameReads:
     pass that runs. ``copies`` lists ``(pass, buffer)`` copied in the current frame."""
 
     def __init__(self) -> None:
-        self._key = None  # (size, depth format) of the textures
+        self._key = None  # (size, depth format, samples) of the target the textures are for
         self._textures: dict[str, gl.GLuint] = {}  # buffer name -> texture
-        self._fbos: dict[str, gl.GLuint] = {}  # buffer name -> framebuffer of that texture
+        self._fbos: dict[str, gl.GLuint] = {}  # buffer name -> its texture's framebuffer (blits)
         self._stale = set(READABLE)
         self._bound = False
         self.copies: list[tuple[str, str]] = []
@@ -96,7 +98,7 @@ class FrameReads:
         if not p.reads:
             return
         target = rc.target
-        key = (tuple(target.size_px), target.depth)
+        key = (tuple(target.size_px), target.depth, target.samples)
         if key != self._key:
             self.release()
             self._key = key
@@ -125,27 +127,35 @@ class FrameReads:
         self._stale.update(b for b in p.writes if b in READABLE)
 
     def _copy(self, rc: "RenderContext", buffer: str) -> None:
-        """Copy ``buffer`` of the target into its texture: a blit, or for multisampled colour
-        the target's resolve draw (at 1280x720, 4x MSAA, 0.2x the time of a blit resolve on
-        llvmpipe)."""
-        size = self._key[0]
+        """Copy ``buffer`` of the target into its texture, the fastest way measured on
+        llvmpipe at 1280x720: colour by a blit (with MSAA, right after a frame's draws, 0.73x
+        the time of the target's resolve draw: 11.7 against 16.1 ms); depth by
+        glCopyTexSubImage2D into a depth-only texture (0.05x a blit into a depth-stencil
+        texture), or with MSAA, where only a blit resolves, into the target's own format."""
+        size, depth, samples = self._key
+        target = rc.target
         if buffer not in self._textures:
             if buffer == "color":
                 tex = texture(size, gl.RGBA8, gl.RGBA, gl.UNSIGNED_BYTE)
-                point = gl.COLOR_ATTACHMENT0
-            else:
-                internal, kind = DEPTH_TEXTURE_FORMATS[self._key[1]]
+                self._fbos[buffer] = framebuffer([(gl.COLOR_ATTACHMENT0, tex)])
+            elif samples:
+                internal, kind = DEPTH_TEXTURE_FORMATS[depth]
                 tex = texture(size, internal, gl.DEPTH_STENCIL, kind)
-                point = gl.DEPTH_STENCIL_ATTACHMENT
+                self._fbos[buffer] = framebuffer([(gl.DEPTH_STENCIL_ATTACHMENT, tex)])
+            else:
+                internal, kind = DEPTH_ONLY_FORMATS[depth]
+                tex = texture(size, internal, gl.DEPTH_COMPONENT, kind)
             self._textures[buffer] = tex
-            self._fbos[buffer] = framebuffer([(point, tex)])
-        if buffer == "color" and rc.target.samples:
-            rc.target.resolve_samples(into=self._fbos[buffer])
-            return
-        bit = gl.COLOR_BUFFER_BIT if buffer == "color" else gl.DEPTH_BUFFER_BIT
-        gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, rc.target.glo)
-        gl.glBindFramebuffer(gl.DRAW_FRAMEBUFFER, self._fbos[buffer])
-        gl.glBlitFramebuffer(0, 0, *size, 0, 0, *size, bit, gl.NEAREST)
+        if buffer == "depth" and not samples:
+            gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, target.glo)
+            gl.glBindTexture(gl.TEXTURE_2D, self._textures[buffer])
+            gl.glCopyTexSubImage2D(gl.TEXTURE_2D, 0, 0, 0, 0, 0, *size)
+            gl.glBindTexture(gl.TEXTURE_2D, 0)
+        else:
+            bit = gl.COLOR_BUFFER_BIT if buffer == "color" else gl.DEPTH_BUFFER_BIT
+            gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, target.glo)
+            gl.glBindFramebuffer(gl.DRAW_FRAMEBUFFER, self._fbos[buffer])
+            gl.glBlitFramebuffer(0, 0, *size, 0, 0, *size, bit, gl.NEAREST)
 
     @property
     def allocated(self) -> list[str]:

@@ -135,20 +135,18 @@ class FrameTarget:
         not written again while this image (or any view of it) is alive."""
         src = self._fbo
         if self.samples:
-            self.resolve_samples()
+            self._resolve_samples()
             src = self._resolve
         buf = self._free_buffer()
         src.read_into(buf, components=4, alignment=1)
         return buf[::-1, :, :3]
 
-    def resolve_samples(self, into: int | None = None) -> None:
-        """Average each pixel's samples (MSAA only) into the single-sample framebuffer
-        ``into`` (a GL framebuffer name; default: the one :meth:`read` reads), left bound:
-        one full-screen triangle reading the multisample texture (on llvmpipe 0.67x the time
-        of the ``glBlitFramebuffer`` resolve, 0.2x for a colour copy at 1280x720, 4x: see
-        :mod:`passes.postread`). Called at the chain's baseline state (no blending, stencil
-        or scissor in the way); it leaves it so."""
-        gl.glBindFramebuffer(gl.FRAMEBUFFER, self._resolve.glo if into is None else into)
+    def _resolve_samples(self) -> None:
+        """Average each pixel's samples into the single-sample framebuffer: one full-screen
+        triangle reading the multisample texture (on llvmpipe 0.67x the time of the
+        ``glBlitFramebuffer`` resolve). Called at the chain's baseline state (no depth
+        attachment, blending, stencil or scissor in the way); it leaves it so."""
+        gl.glBindFramebuffer(gl.FRAMEBUFFER, self._resolve.glo)
         gl.glViewport(0, 0, *self.size_px)
         self._color.use(location=_RESOLVE_UNIT)
         self._resolve_quad.render(moderngl.TRIANGLES, vertices=3)

@@ -7,12 +7,16 @@ import ctypes
 
 from . import gl
 
-__all__ = ["DEPTH_TEXTURE_FORMATS", "texture", "framebuffer", "use_texture", "delete"]
+__all__ = ["DEPTH_TEXTURE_FORMATS", "DEPTH_ONLY_FORMATS", "texture", "framebuffer", "use_texture",
+           "delete"]
 
 #: (internal format, pixel type) of a depth-stencil texture in the frame target's depth
 #: format, by :data:`passes.target.DEPTH_FORMATS` name (a blit of depth needs the same format)
 DEPTH_TEXTURE_FORMATS = {"depth24": (gl.DEPTH24_STENCIL8, gl.UNSIGNED_INT_24_8),
                          "depth32f": (gl.DEPTH32F_STENCIL8, gl.FLOAT_32_UNSIGNED_INT_24_8_REV)}
+#: the same precision without stencil (glCopyTexSubImage2D reads depth into these)
+DEPTH_ONLY_FORMATS = {"depth24": (gl.DEPTH_COMPONENT24, gl.UNSIGNED_INT),
+                      "depth32f": (gl.DEPTH_COMPONENT32F, gl.FLOAT)}
 
 
 def texture(size_px, internal: int, fmt: int, kind: int) -> gl.GLuint:
