@@ -148,9 +148,8 @@ class FrameReads:
             self._textures[buffer] = tex
         if buffer == "depth" and not samples:
             gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, target.glo)
-            gl.glBindTexture(gl.TEXTURE_2D, self._textures[buffer])
+            use_texture(DEPTH_UNIT, self._textures[buffer])  # where it is bound next anyway
             gl.glCopyTexSubImage2D(gl.TEXTURE_2D, 0, 0, 0, 0, 0, *size)
-            gl.glBindTexture(gl.TEXTURE_2D, 0)
         else:
             bit = gl.COLOR_BUFFER_BIT if buffer == "color" else gl.DEPTH_BUFFER_BIT
             gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, target.glo)

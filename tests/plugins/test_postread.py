@@ -13,7 +13,7 @@ from planefx.passes.discovery import discover
 from planefx.passes.plugin import (COLOR_UNIT, DEPTH_UNIT, FULLSCREEN_STATE, FullScreen,
                                    PluginPass)
 from planefx.passes.postread import check_declaration
-from plugscenes import BOX, FLOOR, SPHERE, frame, without_plugins
+from plugscenes import BOX, FLOOR, SPHERE, dilate, frame, without_plugins
 from test_fog import view_depth
 
 TEXTURE_BINDING_2D = 0x8069
@@ -212,3 +212,38 @@ def test_the_full_screen_triangle_covers_the_view_inside_the_scissor(make_render
     want = np.floor(255 * np.stack(np.broadcast_arrays(u[None, :], v[:, None]), -1) + 0.5)
     assert np.abs(img[inside][:, :2] - want[inside]).max() <= 1
     assert (img[inside][:, 2] == 0).all()
+
+
+def test_a_full_screen_draw_in_a_mirrored_view_stays_inside_the_mirror(make_renderer):
+    """Through ``rc.apply(state, view)`` the view's stencil region confines the triangle."""
+
+    class MirrorTint(PluginPass):
+        name = "mirror_tint"
+        in_reflections = True
+
+        def setup(self, rc):
+            self.fs = FullScreen(rc.ctx, "out vec4 c; void main() { c = vec4(1, 0, 0, 1); }")
+
+        def draw(self, rc, frame, view):
+            if view.mirrored:  # only inside mirrors
+                rc.apply(FULLSCREEN_STATE, view)
+                self.fs.draw()
+
+        def release(self):
+            self.fs.release()
+
+    mirror = {"name": "mirror", "mesh": {"primitive": "plane", "size": [4, 3]},
+              "transform": {"translation": [0, 1.5, -3], "rotation_deg": [90, 0, 0]},
+              "material": {"color": [0.7, 0.8, 0.9], "alpha": 0.3}, "mirror": True}
+    fr = frame([FLOOR, BOX, mirror], plugins={"mirror_tint": {"enabled": True}})
+    img, stats = make_renderer(extra_passes=[MirrorTint()]).render(fr)
+    plain, _ = make_renderer().render(without_plugins(fr))
+    ref = reference.render(without_plugins(fr))
+    on_mirror = ref.item == [it.name for it in fr.items].index("mirror")
+    changed = (img != plain).any(axis=2)
+    assert on_mirror.sum() > 500
+    assert not (changed & ~dilate(on_mirror, 1)).any()
+    inner = on_mirror & ref.interior_mask()
+    assert changed[inner].mean() > 0.99
+    # C = a_m · C_mirror + (1 − a_m) · red there: red at least 0.7
+    assert img[inner][:, 0].min() >= np.floor(255 * 0.7)

@@ -149,3 +149,22 @@ def test_reload_gives_a_plugin_disabled_for_misbehaving_another_chance(editor):
     res = thread.wait()
     assert (res.image == [0, 255, 0]).all()
     assert {r.name: r.ran for r in res.stats.passes}["paint"]
+
+
+def test_the_file_menu_s_reload_plugins_item_calls_the_action(editor):
+    """The menu item, built under ``dpg.create_context()`` with no viewport: its callback is
+    the action (which rebuilds the thread's passes and redraws, tested above)."""
+    import dearpygui.dearpygui as dpg
+
+    from planefx.editor.ui import menus, tags
+    state, thread, _ = editor
+    dpg.create_context()
+    try:
+        with dpg.window(tag=tags.MAIN_WINDOW):
+            menus.build(state)
+        item = next(i for i in dpg.get_all_items()
+                    if dpg.get_item_label(i) == "Reload Plugins")
+        dpg.get_item_callback(item)()
+    finally:
+        dpg.destroy_context()
+    assert state.status.startswith("plugins reloaded") and "paint" in state.pass_names
