@@ -128,10 +128,10 @@ class FrameReads:
 
     def _copy(self, rc: "RenderContext", buffer: str) -> None:
         """Copy ``buffer`` of the target into its texture, the fastest way measured on
-        llvmpipe at 1280x720: colour by a blit (with MSAA, right after a frame's draws, 0.73x
-        the time of the target's resolve draw: 11.7 against 16.1 ms); depth by
-        glCopyTexSubImage2D into a depth-only texture (0.05x a blit into a depth-stencil
-        texture), or with MSAA, where only a blit resolves, into the target's own format."""
+        llvmpipe at 1280x720: colour by a blit (with 4x MSAA, in the chain, 0.77x the time
+        of the target's resolve draw: 22.4 against 29.2 ms); depth by glCopyTexSubImage2D
+        into a depth-only texture (0.05x a blit into a depth-stencil texture), or with MSAA,
+        where only a blit resolves, into the target's own format."""
         size, depth, samples = self._key
         target = rc.target
         if buffer not in self._textures:
