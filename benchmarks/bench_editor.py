@@ -5,13 +5,24 @@ nothing changes.
 
 The orbit is driven through the same :class:`editor.ui.navigation.Navigator` the mouse
 handlers call, by a simulated mouse that moves 240 px/s and reports at 60 Hz (the GUI loop
-is woken at 60 Hz, as mouse events would). Measured twice: with the editor's default
-reduced resolution while dragging (``nav_scale``), and with full-resolution frames only.
+is woken at 60 Hz, as mouse events would). Measured with the editor's default reduced
+resolution while dragging (``nav_scale``) and with full-resolution frames only, each in two
+set-ups, in rotated blocks in one run: ``bare`` (no overlays, nothing selected: the editor
+before the viewport overlays) and ``editor`` (as shipped: grid, orientation axes, an object
+selected with its outline and gizmo). The ratio editor/bare is the overlays' cost; the chain's
+own times of the grid and selection passes are given too, and the render thread's side alone
+(the same orbit's frames through one renderer, without and with the overlays, in rotated
+blocks of 8 frames: far less disturbed by other load than frame rates).
+
+Aims (:data:`AIMS`): the overlays cost the render thread at most a third more per frame at
+the resolution frames are dragged at (480x270: the render-thread-only ratio, which other load
+disturbs far less than frame rates do), and an idle editor renders nothing and uses under 2 %
+of one core. The frame rates are printed beside them.
 
 Idle CPU: the real loop (``wait_for_input``) runs for a few seconds with no input; CPU time
 of the whole process (all threads: GUI, render, llvmpipe) from ``resource.getrusage``.
 
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_editor.py [--seconds 5] [--json out.json]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_editor.py [--seconds 1.5] [--rounds 6] [--json out.json]
 
 Starts its own Xvfb (1920x1080) unless $DISPLAY answers.
 """
@@ -67,10 +78,32 @@ def _fit_view(app):
     raise RuntimeError(f"could not make the viewport {VIEW}, got {app.image.display_px}")
 
 
-def orbit_fps(app, seconds: float, nav_scale: float) -> dict:
-    """Frames shown per second while a simulated mouse drags across the viewport."""
+def _setup(app, variant: str) -> None:
+    """``bare``: no overlays, nothing selected; ``editor``: every overlay, the crate selected."""
+    from planefx.editor import actions
+    st = app.state
+    for which in ("grid", "axes", "outline", "gizmo"):
+        setattr(st.view, f"show_{which}", variant == "editor")
+    actions.select(st, *(("object", "crate") if variant == "editor" else (None,)))
+
+
+def _press_point(app):
+    """Where the simulated drag starts: the viewport's middle, or nearby off the gizmo."""
+    from planefx.editor.ui import gizmo, navigation
+    st = app.state
+    w, h = st.view.size_px
+    hs = navigation.gizmo_handles(st, st.view.size_px)
+    for dy in (0.5, 0.8, 0.2, 0.9):
+        if gizmo.hit(hs, (w / 4, h * dy)) is None:
+            return w / 4, h * dy
+    return w / 4, h / 2
+
+
+def orbit_block(app, seconds: float, nav_scale: float, variant: str) -> tuple[int, float, list]:
+    """(frames shown, seconds, render ms of each) while a simulated mouse drags."""
     st = app.state
     st.view.nav_scale = nav_scale
+    _setup(app, variant)
     _settle(app)
     stop = threading.Event()
 
@@ -79,15 +112,16 @@ def orbit_fps(app, seconds: float, nav_scale: float) -> dict:
             app.wake()
 
     ticker = threading.Thread(target=mouse, daemon=True)
-    w, h = st.view.size_px
-    app.nav.press("left", (w / 2, h / 2))
-    shown0, rendered0 = app.frames_shown, app.thread.frames_rendered
+    x0, y0 = _press_point(app)
+    app.nav.press("left", (x0, y0))
+    shown0 = app.frames_shown
     ms = []
+    n0 = app.thread.frames_rendered
     t0 = time.perf_counter()
     ticker.start()
     try:
         while (now := time.perf_counter()) - t0 < seconds:
-            app.nav.move((w / 2 + 240.0 * (now - t0), h / 2))
+            app.nav.move((x0 + 240.0 * (now - t0), y0))
             before = app.frames_shown
             app.step()
             if app.frames_shown > before:
@@ -96,17 +130,89 @@ def orbit_fps(app, seconds: float, nav_scale: float) -> dict:
         stop.set()
         ticker.join()
     elapsed = time.perf_counter() - t0
+    passes = [times for n, times in app.thread.history() if n > n0]
     app.nav.release()
     _settle(app)
-    shown = app.frames_shown - shown0
-    sizes = app.render_size()
-    return {"nav_scale": nav_scale, "seconds": round(elapsed, 2), "frames_shown": shown,
-            "fps": round(shown / elapsed, 2),
-            "frames_rendered": app.thread.frames_rendered - rendered0,
-            "render_ms_median": round(sorted(ms)[len(ms) // 2], 1) if ms else None,
-            "render_size_while_dragging": [max(16, round(VIEW[0] * nav_scale)),
-                                           max(16, round(VIEW[1] * nav_scale))],
-            "full_size": list(sizes)}
+    return app.frames_shown - shown0, elapsed, ms, passes
+
+
+def orbit_fps(app, seconds: float, rounds: int, nav_scale: float) -> dict:
+    """Frame rates of both set-ups in rotated blocks of ``seconds``, ``rounds`` each."""
+    names = ["bare", "editor"]
+    acc = {n: [0, 0.0, [], []] for n in names}
+    for r in range(rounds):
+        for name in names[r % 2:] + names[:r % 2]:
+            shown, elapsed, ms, passes = orbit_block(app, seconds, nav_scale, name)
+            acc[name][0] += shown
+            acc[name][1] += elapsed
+            acc[name][2] += ms
+            acc[name][3] += passes
+    out = {"nav_scale": nav_scale,
+           "render_size_while_dragging": [max(16, round(VIEW[0] * nav_scale)),
+                                          max(16, round(VIEW[1] * nav_scale))]}
+    for name, (shown, elapsed, ms, passes) in acc.items():
+        out[name] = {"fps": round(shown / elapsed, 2), "frames_shown": shown,
+                     "seconds": round(elapsed, 2),
+                     "render_ms_median": round(sorted(ms)[len(ms) // 2], 1) if ms else None}
+        # the chain's own times of the overlay passes, and of the whole chain
+        for key in ("grid", "selection"):
+            vals = sorted(p.get(key, 0.0) for p in passes)
+            out[name][f"{key}_ms_median"] = round(vals[len(vals) // 2], 2) if vals else None
+        chain = sorted(sum(p.values()) for p in passes)
+        out[name]["passes_ms_median"] = round(chain[len(chain) // 2], 1) if chain else None
+    out["ratio_editor_to_bare"] = round(out["editor"]["fps"] / max(out["bare"]["fps"], 1e-9), 3)
+    return out
+
+
+def render_cost(project: Path, rounds: int, block: int = 8) -> dict:
+    """The overlays' cost on the render thread's side alone (no GUI): the frames of an orbit
+    around the showcase at 960x540 and 480x270 with 4x MSAA, rendered by one renderer (the
+    editor's passes: plugins and overlays) without and with the overlay settings of an
+    editor with the crate selected, in rotated blocks of ``block`` frames. Runs in a thread of
+    its own (an EGL context must not be current in the GUI's thread)."""
+    out = {}
+
+    def work():
+        import statistics
+        from planefx.editor import actions
+        from planefx.editor.project import load_project
+        from planefx.editor.state import AppState
+        from planefx.editor.viewport import overlay_passes, overlay_settings
+        from planefx.passes.renderer import Renderer
+        st = AppState(project=load_project(project))
+        actions.select(st, "object", "crate")
+        reg = actions.plugin_registry()
+        plugins, _ = reg.instantiate({n: {"enabled": False} for n in reg.names()})
+        renderer = Renderer(extra_passes=[*plugins, *overlay_passes()], samples=4)
+        try:
+            for size in (VIEW, (VIEW[0] // 2, VIEW[1] // 2)):
+                st.view.size_px = size
+                frames = {"bare": [], "editor": []}
+                for k in range(block):
+                    actions.orbit(st, 12.0, 0.0)
+                    for name in frames:
+                        f = actions.render_frame(st.project, size)
+                        if name == "editor":
+                            f.passes.plugins.update(overlay_settings(st))
+                        frames[name].append(f)
+                ms = {"bare": [], "editor": []}
+                for f in frames["bare"][:2] + frames["editor"][:2]:  # warm-up
+                    renderer.render(f)
+                for r in range(rounds):
+                    for name in (["bare", "editor"] if r % 2 == 0 else ["editor", "bare"]):
+                        for f in frames[name]:
+                            ms[name].append(renderer.render(f)[1].frame_ms)
+                med = {k: statistics.median(v) for k, v in ms.items()}
+                out[f"{size[0]}x{size[1]}"] = {
+                    "bare_ms": round(med["bare"], 2), "editor_ms": round(med["editor"], 2),
+                    "ratio_editor_to_bare": round(med["editor"] / med["bare"], 3)}
+        finally:
+            renderer.release()
+
+    t = threading.Thread(target=work, name="bench-render-cost")
+    t.start()
+    t.join()
+    return out
 
 
 def idle_cpu(app, seconds: float) -> dict:
@@ -127,9 +233,13 @@ def idle_cpu(app, seconds: float) -> dict:
             "frames_rendered": app.thread.frames_rendered - rendered}
 
 
+AIMS = {"overlay_render_ratio_max": 1.33, "idle_cpu_percent_max": 2.0, "idle_frames_max": 0}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--seconds", type=float, default=1.5, help="length of one block")
+    ap.add_argument("--rounds", type=int, default=6, help="blocks of each set-up")
     ap.add_argument("--project", default=str(ROOT / "projects" / "showcase.json"))
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
@@ -140,27 +250,39 @@ def main(argv=None) -> int:
         os.environ["DISPLAY"] = server.display
     from planefx.editor.app import EditorApp, make_state
     from planefx.editor.state import RecentFiles
+    load0 = os.getloadavg()
+    cost = render_cost(Path(args.project), args.rounds)
     try:
         state = make_state(Path(args.project), RecentFiles(path=None))
         app = EditorApp(state, size=(1602, 605), samples=4).setup()
         try:
             _fit_view(app)
             out = {"project": args.project, "viewport": list(VIEW), "msaa": 4,
-                   "cpus": os.cpu_count(),
-                   "renderer": "llvmpipe (Mesa)",
-                   "orbit_default": orbit_fps(app, args.seconds, state.view.nav_scale),
-                   "orbit_full_resolution": orbit_fps(app, args.seconds, 1.0),
-                   "idle": idle_cpu(app, max(3.0, args.seconds))}
+                   "cpus": os.cpu_count(), "renderer": "llvmpipe (Mesa)",
+                   "load_average_before": [round(x, 2) for x in load0],
+                   "orbit_default": orbit_fps(app, args.seconds, args.rounds,
+                                              state.view.nav_scale),
+                   "orbit_full_resolution": orbit_fps(app, args.seconds, args.rounds, 1.0),
+                   "render_thread_only": cost}
+            _setup(app, "editor")
+            out["idle"] = idle_cpu(app, max(3.0, 2 * args.seconds))
         finally:
             app.close()
     finally:
         if server is not None:
             server.stop()
+    out["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
+    out["aims"] = AIMS
+    drag = f"{VIEW[0] // 2}x{VIEW[1] // 2}"
+    out["aims_met"] = (out["render_thread_only"][drag]["ratio_editor_to_bare"]
+                       <= AIMS["overlay_render_ratio_max"]
+                       and out["idle"]["cpu_percent_of_one_core"] <= AIMS["idle_cpu_percent_max"]
+                       and out["idle"]["frames_rendered"] <= AIMS["idle_frames_max"])
     text = json.dumps(out, indent=2)
     print(text)
     if args.json:
         Path(args.json).write_text(text + "\n")
-    return 0
+    return 0 if out["aims_met"] else 1
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """The editor in a real Dear PyGui window (Xvfb when there is no display): the showcase on
 screen, edits through the real widgets' callbacks, and the viewport pixels read back from
-xwd screenshots compared with the CPU reference renderer. Screenshots: artifacts/gui/;
-``PLANEFX_DOCS_SCREENSHOT=1`` also writes docs/img/editor.png."""
+xwd screenshots compared with the CPU reference renderer (the overlays the reference does not
+draw are off here: see test_interaction_gui.py for them). Screenshots: artifacts/gui/."""
 from __future__ import annotations
 
 import json
@@ -62,9 +62,6 @@ def test_alpha_edited_in_the_inspector_changes_the_pixels_as_equation_1_says(edi
     _select(editor, "object", "glass")
     assert dpg.does_item_exist(tags.INSP_ALPHA) and dpg.get_value(tags.INSP_ALPHA) == pytest.approx(0.4)
     screen, before = editor.shot("02_glass_selected")
-    if os.environ.get("PLANEFX_DOCS_SCREENSHOT"):  # refresh the README's picture
-        from PIL import Image
-        Image.fromarray(screen).save(ROOT / "docs" / "img" / "editor.png", optimize=True)
     _, ref_before = _reference(app)
     editor.click(tags.INSP_ALPHA, 0.85)
     assert app.state.project.object("glass").material.alpha == 0.85
@@ -216,6 +213,42 @@ def test_light_handle_is_drawn_and_light_edits_render(editor):
     editor.settle()
 
 
+def test_light_radius_and_samples_soften_the_shadow_live(editor):
+    """The light inspector's radius and samples fields (SPEC "Soft shadows"): the key light
+    gets a radius, the shadow's edge turns into a penumbra on screen as the reference
+    draws it, fewer samples band it; the angle field is for directional lights only."""
+    app = editor.app
+    _select(editor, "light", "key")
+    assert dpg.is_item_shown(tags.INSP_LIGHT_RADIUS) and not dpg.is_item_shown(tags.INSP_LIGHT_ANGLE)
+    _, hard = editor.shot("13_hard_shadow")
+    _, ref_hard = _reference(app)
+
+    def edit(tag, value, attr, name):
+        """Type ``value`` into the field ``tag``; the screen then matches the reference."""
+        editor.click(tag, value)
+        assert getattr(app.state.project.lights[0], attr) == value
+        editor.settle()
+        _, view = editor.shot(name)
+        _, ref = _reference(app)
+        cmp = compare(view, ref)
+        assert cmp.mismatch_fraction < MAX_MISMATCH, str(cmp)
+        return view, ref
+
+    soft, ref_soft = edit(tags.INSP_LIGHT_RADIUS, 1.5, "radius", "14_radius_1.5")
+    moved = _changed(ref_hard.to_uint8(), ref_soft.to_uint8()) & ref_hard.interior_mask()
+    assert moved.sum() > 300  # the penumbra: what the radius changes, by the reference
+    assert _changed(hard, soft)[moved].mean() > 0.9
+    banded, _ = edit(tags.INSP_LIGHT_SAMPLES, 4, "samples", "15_samples_4")
+    assert _changed(soft, banded).sum() > 100
+    editor.click(tags.INSP_LIGHT_DIRECTIONAL, "directional")
+    editor.settle()
+    assert dpg.is_item_shown(tags.INSP_LIGHT_ANGLE) and not dpg.is_item_shown(tags.INSP_LIGHT_RADIUS)
+    for _ in range(3):
+        actions.undo(app.state)
+    assert app.state.project.lights[0] == load_project(ROOT / "projects" / "showcase.json").lights[0]
+    editor.settle()
+
+
 def test_outliner_add_duplicate_delete_and_undo(editor):
     app = editor.app
     n = len(app.state.project.objects)
@@ -242,9 +275,15 @@ def test_an_invalid_project_opens_to_a_message_not_a_crash(editor):
     bad = editor.work / "bad.json"
     bad.write_text('{"format": "planefx-project", "version": 1, "camera": {"eye": [0, 0, 1],'
                    ' "target": [0, 0, 1]}, "objects": []}')
-    app.run_jobs([[dpg.get_item_callback(tags.OPEN_DIALOG), tags.OPEN_DIALOG,
-                   {"file_path_name": str(bad)}, None]])
+    editor.xdo("key", "ctrl+o")  # real keys: the open dialog, then the typed path
     editor.settle()
+    assert dpg.is_item_shown(tags.FILE_DIALOG)
+    assert app.state.file_dialog.folder == editor.work.resolve()  # the project's folder
+    editor.type_into(tags.FILE_PATH, str(bad))
+    editor.xdo("key", "Return")
+    editor.until(lambda: app.state.messages, what="the message")
+    editor.settle()
+    assert not dpg.is_item_shown(tags.FILE_DIALOG)
     assert dpg.is_item_shown(tags.MESSAGE_WINDOW)
     assert dpg.get_value(tags.MESSAGE_TEXT) == (
         f"{bad}: $.camera.target: must differ from camera.eye (zero-length view direction)")
