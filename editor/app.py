@@ -111,6 +111,7 @@ class EditorApp:
         self.state.pass_names = [n for n in self.thread.pass_names if n not in OVERLAY_PASSES]
         self.state.pass_problems = [str(p) for p in
                                     (*actions.plugin_registry().problems, *self.thread.problems)]
+        actions.passes.on_reload(self.thread.reload_passes)  # File > Reload Plugins
         return self
 
     def _plugins(self):

@@ -27,6 +27,8 @@ NEVER, LESS, EQUAL, LEQUAL, GREATER, NOTEQUAL, GEQUAL, ALWAYS = range(0x0200, 0x
 ZERO, ONE = 0, 1
 SRC_ALPHA, ONE_MINUS_SRC_ALPHA = 0x0302, 0x0303
 DST_ALPHA, ONE_MINUS_DST_ALPHA = 0x0304, 0x0305
+SRC_COLOR, ONE_MINUS_SRC_COLOR = 0x0300, 0x0301
+DST_COLOR, ONE_MINUS_DST_COLOR = 0x0306, 0x0307
 FUNC_ADD = 0x8006
 COPY, OR, LOGIC_OP_MODE = 0x1503, 0x1507, 0x0BF0
 KEEP, REPLACE, INCR, DECR, INVERT = 0x1E00, 0x1E01, 0x1E02, 0x1E03, 0x150A
@@ -148,13 +150,14 @@ def get_bools(name: int, n: int):
 def is_enabled(cap: int) -> bool:
     return bool(__getattr__("glIsEnabled")(cap))
 
-# Textures, framebuffers and blits (the transparent pass's depth peeling).
+# Textures, framebuffers and blits (depth peeling, the frame's copies for post effects).
 TEXTURE_2D, TEXTURE0, TEXTURE_2D_MULTISAMPLE = 0x0DE1, 0x84C0, 0x9100
 TEXTURE_MAG_FILTER, TEXTURE_MIN_FILTER = 0x2800, 0x2801
 TEXTURE_WRAP_S, TEXTURE_WRAP_T = 0x2802, 0x2803
 CLAMP_TO_EDGE = 0x812F
 FLOAT, RGBA, RGBA32F = 0x1406, 0x1908, 0x8814
-DEPTH_COMPONENT, DEPTH_COMPONENT32F = 0x1902, 0x8CAC
+UNSIGNED_BYTE, RGBA8 = 0x1401, 0x8058
+DEPTH_COMPONENT, DEPTH_COMPONENT24, DEPTH_COMPONENT32F = 0x1902, 0x81A6, 0x8CAC
 DEPTH_STENCIL, UNSIGNED_INT_24_8, FLOAT_32_UNSIGNED_INT_24_8_REV = 0x84F9, 0x84FA, 0x8DAD
 COLOR_ATTACHMENT0, DEPTH_ATTACHMENT = 0x8CE0, 0x8D00
 
@@ -165,6 +168,7 @@ _fn("glActiveTexture", GLenum)
 _fn("glTexImage2D", GLenum, GLint, GLint, GLsizei, GLsizei, GLint, GLenum,
                    GLenum, ctypes.c_void_p)
 _fn("glTexParameteri", GLenum, GLenum, GLint)
+_fn("glCopyTexSubImage2D", GLenum, GLint, GLint, GLint, GLint, GLint, GLsizei, GLsizei)
 _fn("glGenFramebuffers", GLsizei, ctypes.POINTER(GLuint))
 _fn("glDeleteFramebuffers", GLsizei, ctypes.POINTER(GLuint))
 _fn("glFramebufferTexture2D", GLenum, GLenum, GLenum, GLuint, GLint)

@@ -32,6 +32,11 @@ BLEND_FACTORS = {"zero": gl.ZERO, "one": gl.ONE, "src_alpha": gl.SRC_ALPHA,
 #: glLogicOp modes a draw may declare (``GLState.logic_op``; "copy" is GL's default mode)
 LOGIC_OPS = {"copy": gl.COPY, "or": gl.OR}
 MAX_CLIP_DISTANCES = 8
+#: glBlendFunc factors by name: the alpha ones above and the colour ones. No constant-colour
+#: factors: a fragment stage that outputs the constant gets that blend from ``src_color``
+#: (and the blend colour stays raster state, below).
+BLEND_FACTORS.update(src_color=gl.SRC_COLOR, one_minus_src_color=gl.ONE_MINUS_SRC_COLOR,
+                     dst_color=gl.DST_COLOR, one_minus_dst_color=gl.ONE_MINUS_DST_COLOR)
 
 
 @dataclass(frozen=True)
@@ -51,6 +56,8 @@ class Blend:
 
 #: C = a·Cfrag + (1 − a)·Cframebuffer on colour (eq. 1 of the seed); alpha accumulates coverage.
 BLEND_ALPHA = Blend()
+#: C = Cfrag·Cframebuffer on colour (a vignette, a colour filter), alpha kept.
+BLEND_MULTIPLY = Blend("zero", "src_color", "zero", "one")
 
 
 @dataclass(frozen=True)
@@ -278,10 +285,9 @@ def read_back() -> GLState:
     """
     inv_depth = {v: k for k, v in DEPTH_FUNCS.items()}
     inv_ops = {v: k for k, v in STENCIL_OPS.items()}
-    inv_blend = {v: k for k, v in BLEND_FACTORS.items()}
     blend = None
     if gl.is_enabled(gl.BLEND):
-        blend = Blend(*(inv_blend[gl.get_int(q)] for q in (
+        blend = _blend_named(*(_name(BLEND_FACTORS, gl.get_int(q)) for q in (
             gl.BLEND_SRC_RGB, gl.BLEND_DST_RGB, gl.BLEND_SRC_ALPHA, gl.BLEND_DST_ALPHA)))
     logic_op = None
     if gl.is_enabled(gl.COLOR_LOGIC_OP):
@@ -324,6 +330,14 @@ def read_back() -> GLState:
 
 def _name(table: dict, value: int) -> str:
     return next((k for k, v in table.items() if v == value), hex(value))
+
+
+def _blend_named(*factors: str):
+    """The :class:`Blend` of these factor names; a factor no GLState can declare (a constant
+    colour, set behind the tracker's back) makes a text saying so, reported, never raised."""
+    if all(f in BLEND_FACTORS for f in factors):
+        return Blend(*factors)
+    return f"Blend({', '.join(factors)})"
 
 
 def _issue_raster(r: RasterState) -> None:
