@@ -1,7 +1,9 @@
 """The pass interface, the view a pass draws through, and the context the chain hands it.
 
-Stencil bits are shared by convention: :data:`STENCIL_SHADOW_BITS` belong to the shadow pass,
-:data:`STENCIL_PLUGIN_BITS` to plugins, :data:`STENCIL_MIRROR_BIT` to the reflection pass.
+Stencil bits are shared by convention (docs/architecture.md, "Stencil bits"):
+:data:`STENCIL_SHADOW_BITS` belong to the shadow pass, :data:`STENCIL_PLUGIN_BITS` to plugins,
+:data:`STENCIL_LEVEL_BITS` to the reflection pass: the mirror level of each pixel, level k
+stored as ``STENCIL_LEVELS[k]`` (a Gray code: one bit changes from a level to the next).
 A pass leaves its own bits at 0 when it ends.
 """
 from __future__ import annotations
@@ -24,9 +26,15 @@ if TYPE_CHECKING:
     from .lit import ScenePainter
     from .target import FrameTarget
 
-STENCIL_SHADOW_BITS = 0x0F
-STENCIL_PLUGIN_BITS = 0x70
-STENCIL_MIRROR_BIT = 0x80
+STENCIL_SHADOW_BITS = 0x07
+STENCIL_PLUGIN_BITS = 0x30
+STENCIL_LEVEL_BITS = 0xC8
+#: the level field's value at mirror level 0 (the real view) … 4 (seen through four mirrors)
+STENCIL_LEVELS = (0x00, 0x80, 0xC0, 0x40, 0x48)
+STENCIL_MIRROR_BIT = STENCIL_LEVELS[1]  # level 1: today's one-bounce mark
+
+#: point sets larger than this that the near plane cuts get the whole screen as their rectangle
+MAX_CUT_POINTS = 16
 
 _MAIN_VIEWS: "weakref.WeakKeyDictionary[Frame, tuple]" = weakref.WeakKeyDictionary()
 
@@ -40,6 +48,8 @@ class View:
     space, for sorting. ``clip_plane`` keeps only its front side. ``stencil_require`` = (ref,
     mask) confines every draw to the pixels whose stencil & mask == ref. ``scissor`` is
     (x, y, w, h) in pixels from the bottom left. ``exclude`` names items not to draw.
+    ``mirrors`` names the mirrors the view is seen through, the real view's first (its
+    ``level``: how many reflections it holds; the main view's is 0).
     """
 
     view_from_world: np.ndarray
@@ -51,6 +61,11 @@ class View:
     stencil_require: tuple[int, int] = (0, 0)
     scissor: tuple[int, int, int, int] | None = None
     exclude: frozenset[str] = frozenset()
+    mirrors: tuple[str, ...] = ()
+
+    @property
+    def level(self) -> int:
+        return len(self.mirrors)
 
     @classmethod
     def of_frame(cls, frame: Frame) -> "View":
@@ -111,8 +126,8 @@ class View:
     def screen_rect(self, points) -> tuple[int, int, int, int] | None:
         """Pixel rectangle (x, y, w, h, from bottom left) covering world ``points`` (N, 3), or
         None when none of the convex hull's part in front of the near plane is on screen.
-        Points behind the eye make the whole screen the answer (conservative), unless all of
-        them are behind the near plane (then None)."""
+        The hull is cut at the near plane as GL clips it (more than :data:`MAX_CUT_POINTS`
+        points partly behind it give the whole screen, conservatively)."""
         return self.screen_rects(np.asarray(points, dtype=np.float64)[None])[0]
 
     def screen_rects(self, points) -> list[tuple[int, int, int, int] | None]:
@@ -120,22 +135,40 @@ class View:
         m = self.clip_from_world
         clip = np.asarray(points, dtype=np.float64) @ m[:, :3].T + m[:, 3]
         w, h = self.size_px
-        cw = clip[..., 3]
-        behind_near = (clip[..., 2] < -cw).all(axis=1)
-        behind_eye = (cw <= 1e-9).any(axis=1)
+        s = clip[..., 2] + clip[..., 3]  # >= 0: on or in front of the near plane (w >= near)
+        front = s >= 0.0
+        behind_near = ~front.any(axis=1)
+        cut = ~behind_near & ~front.all(axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            ndc = clip[..., :2] / cw[..., None]
-        lo, hi = ndc.min(axis=1), ndc.max(axis=1)
+            ndc = clip[..., :2] / clip[..., 3:4]
+        lo = np.where(front[..., None], ndc, np.inf).min(axis=1)
+        hi = np.where(front[..., None], ndc, -np.inf).max(axis=1)
+        whole = np.zeros(len(clip), dtype=bool)
+        if cut.any():
+            if clip.shape[1] > MAX_CUT_POINTS:
+                whole = cut
+            else:  # the hull's edges from a point in front to one behind, cut at the plane
+                c, sc = clip[cut], s[cut]
+                si, sj = sc[:, :, None], sc[:, None, :]
+                edge = (si >= 0.0) & (sj < 0.0)
+                t = np.where(edge, si / np.where(edge, si - sj, 1.0), 0.0)[..., None]
+                q = c[:, :, None] + t * (c[:, None, :] - c[:, :, None])  # w = near > 0
+                qn = (q[..., :2] / np.where(edge, q[..., 3], 1.0)[..., None]).reshape(
+                    len(c), -1, 2)
+                e = edge.reshape(len(c), -1, 1)
+                lo[cut] = np.minimum(lo[cut], np.where(e, qn, np.inf).min(axis=1))
+                hi[cut] = np.maximum(hi[cut], np.where(e, qn, -np.inf).max(axis=1))
         off = (hi < -1).any(axis=1) | (lo > 1).any(axis=1)
-        x0 = np.maximum(0, np.floor((lo[:, 0] + 1) / 2 * w) - 1)
-        y0 = np.maximum(0, np.floor((lo[:, 1] + 1) / 2 * h) - 1)
-        x1 = np.minimum(w, np.ceil((hi[:, 0] + 1) / 2 * w) + 1)
-        y1 = np.minimum(h, np.ceil((hi[:, 1] + 1) / 2 * h) + 1)
+        with np.errstate(invalid="ignore"):
+            x0 = np.maximum(0, np.floor((lo[:, 0] + 1) / 2 * w) - 1)
+            y0 = np.maximum(0, np.floor((lo[:, 1] + 1) / 2 * h) - 1)
+            x1 = np.minimum(w, np.ceil((hi[:, 0] + 1) / 2 * w) + 1)
+            y1 = np.minimum(h, np.ceil((hi[:, 1] + 1) / 2 * h) + 1)
         out = []
         for i in range(len(clip)):
             if behind_near[i]:
                 out.append(None)
-            elif behind_eye[i]:
+            elif whole[i]:
                 out.append((0, 0, w, h))
             elif off[i] or x1[i] <= x0[i] or y1[i] <= y0[i]:
                 out.append(None)
@@ -247,4 +280,5 @@ class Pass:
 
 
 __all__ = ["Pass", "View", "RenderContext", "BASELINE", "STENCIL_SHADOW_BITS",
-           "STENCIL_PLUGIN_BITS", "STENCIL_MIRROR_BIT", "intersect_rects", "bounding_rect"]
+           "STENCIL_PLUGIN_BITS", "STENCIL_LEVEL_BITS", "STENCIL_LEVELS", "STENCIL_MIRROR_BIT",
+           "intersect_rects", "bounding_rect"]

@@ -1,13 +1,15 @@
-"""The reflection pass: planar mirrors by the reflection matrix, clipped by the stencil buffer
-(SPEC §3; eq. 2 of the seed; docs/reflection.md).
+"""The reflection pass: planar mirrors by the reflection matrix, clipped by the stencil buffer,
+mirrors in mirrors up to ``passes.reflection.bounces`` deep (SPEC §3 and "Extensions"; eq. 2 of
+the seed; docs/reflection.md).
 
 It runs first (``before = ("opaque",)``), as in the seed: the reflected scene is drawn into an
 empty frame, then the mirror is blended over it, then the real scene is drawn around and in
 front of it. For each mirror seen from its front side, with alpha < 1 and on screen, inside the
 mirror's screen rectangle (scissor):
 
-1. mark ``STENCIL_MIRROR_BIT`` where the mirror is in front of what is already there (nothing,
-   or an earlier mirror): the mirror drawn flat with colour and depth writes off, depth "<";
+1. mark the mirror where it is in front of what is already there (nothing, or an earlier
+   mirror): drawn flat with colour and depth writes off, depth "<", raising the stencil's
+   mirror level (:data:`~passes.base.STENCIL_LEVEL_BITS`) from 0 to 1;
 2. only where an earlier mirror's rectangle overlaps this one: inside the mark, colour back to
    the background and depth to far (the first mirror needs no reset: the frame was just
    cleared);
@@ -19,33 +21,42 @@ mirror's screen rectangle (scissor):
    because det R = −1 (:meth:`View.confine`);
 4. draw the mirror over it with its own shading and alpha, C = a·C_mirror + (1 − a)·C_reflected,
    depth func "always" inside the mark (so the mirror's depth is what the real scene is then
-   tested against), clearing the mark as it goes.
+   tested against), lowering the level back to 0 as it goes.
 
 The mirror is then final in this view (``rc.resolve``): the opaque pass does not draw it again
 (the floor is lit once), the passes after it (shadows, fog) still see it. Mirrors the pass does
-not reflect are drawn by the opaque pass with their own colour. Real objects in front of a
-mirror are drawn later over the reflection; where they hide it, its fill was wasted, which
-costs less than drawing the real scene twice.
+not reflect are drawn by the opaque pass with their own colour.
 
-One bounce: this pass is not ``in_reflections``, so a mirror seen in a mirror shows its own
-shaded colour. With ``passes.reflection.stencil_clip`` off, step 3 is neither confined to the
-mark nor scissored, so the reflected scene spills outside the mirror (SPEC §5).
+Mirrors in mirrors: a view of level k < bounces (seen through k mirrors) is itself a view this
+pass reflects in, before step 3 draws its scene: the same four steps, through that view,
+confined to its level (the stencil's level field == k), marking level k + 1. So every level
+draws the reflections it holds first, then its own scene, exactly as the real view does; at
+the last level mirrors show their own shaded colour. A mirror not visible inside the
+reflection it would be seen in is skipped without a draw (its rectangle misses the view's
+scissor, it lies wholly behind the view's clip plane, or it faces away), and from bounce
+:attr:`ReflectionPass.occlusion_query_from` on a mark that turns out empty (an occlusion
+query) skips the rest. ``--stats`` says per bounce how many views were drawn and why others
+were skipped.
+
+With ``passes.reflection.stencil_clip`` off, step 3 is neither confined to the mark nor
+scissored, so the reflected scene spills outside the mirror (SPEC §5).
 """
 from __future__ import annotations
 
-from dataclasses import replace
+import ctypes
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import math3d
-from .base import (STENCIL_MIRROR_BIT, Pass, RenderContext, View, bounding_rect,
-                   intersect_rects)
+from . import gl, math3d, regions
+from .base import (STENCIL_LEVEL_BITS, STENCIL_LEVELS, Pass, RenderContext, View,
+                   bounding_rect, intersect_rects)
 from .frame import DrawItem, Frame, Plane, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .rules import mirror_faces_eye, plane_of
 from .settings import Field, PassSettings
 
-BIT = STENCIL_MIRROR_BIT
+MAX_BOUNCES = len(STENCIL_LEVELS) - 1
 
 
 class ReflectionSettings(PassSettings):
@@ -53,11 +64,71 @@ class ReflectionSettings(PassSettings):
 
     stencil_clip: bool = Field(True, help="confine the reflection to the mirror's visible "
                                           "pixels (off: it spills outside, SPEC §5)")
-    bounces: int = Field(1, ge=1, le=4, help="reflections a ray may take: mirrors seen in "
-                                             "mirrors reflect again up to this depth")
+    bounces: int = Field(1, ge=1, le=MAX_BOUNCES,
+                         help="reflections a ray may take: mirrors seen in mirrors reflect "
+                              "again up to this depth")
 REASON_NO_MIRRORS = "no mirrors"
 REASON_OPAQUE = "mirror alpha is 1 (its own colour hides the reflection)"
 REASON_OFF_SCREEN = "mirror is off screen"
+REASON_OUTSIDE = "not visible inside the reflection"
+REASON_HIDDEN = "hidden inside the reflection (occlusion query)"
+REASON_NOTHING_INSIDE = "no mirror visible inside a reflection"
+
+_NO_COLOR = (False,) * 4
+_NOWHERE = np.zeros((0, 2))  # the region of a mirror that covers no pixel
+
+
+def _flip(level: int) -> int:
+    """The level field's bit that differs between ``level`` − 1 and ``level``."""
+    return STENCIL_LEVELS[level - 1] ^ STENCIL_LEVELS[level]
+
+
+def _field(level: int, **kw) -> Stencil:
+    """Pass where the level field holds ``level`` (INVERT of the changing bit on pass)."""
+    return Stencil("==", STENCIL_LEVELS[level], STENCIL_LEVEL_BITS, **kw)
+
+
+#: per level k (1 … MAX_BOUNCES) of the mirror's reflection, index k:
+#: 1. mark it where the field is k − 1 and the mirror is in front; only the field changes
+MARK = (None, *(GLState(depth_write=False, color_write=_NO_COLOR,
+                        stencil=_field(k - 1, pass_="invert", write_mask=_flip(k)))
+                for k in range(1, MAX_BOUNCES + 1)))
+#: 2. (over an earlier mirror only) inside the mark: colour to the background, depth to far
+RESET = (None, *(GLState(depth_func="always", stencil=_field(k, write_mask=0))
+                 for k in range(1, MAX_BOUNCES + 1)))
+#: 4. the mirror over its reflection, its depth written, the field back to k − 1
+RESOLVE = (None, *(GLState(depth_func="always", blend=BLEND_ALPHA,
+                           stencil=_field(k, pass_="invert", write_mask=_flip(k)))
+                   for k in range(1, MAX_BOUNCES + 1)))
+
+
+def label(view: View, name: str) -> str:
+    """``'B'`` for a mirror of the real view, ``'B' in 'A'`` for B seen in A's reflection."""
+    return " in ".join(repr(n) for n in (name, *reversed(view.mirrors)))
+
+
+@dataclass
+class Bounce:
+    """What one bounce (the reflections of level k) drew in the last frame: ``views`` drawn,
+    and ``skipped``: (label, reason) of the mirrors it did not reflect."""
+
+    views: int = 0
+    skipped: list[tuple[str, str]] = field(default_factory=list)
+
+    def text(self, k: int) -> str:
+        """``bounce k: 2 views, 1 skipped (reason: 'A' in 'B')`` (at most 3 names a reason)."""
+        by: dict[str, list[str]] = {}
+        for name, why in self.skipped:
+            if name not in by.setdefault(why, []):
+                by[why].append(name)
+        detail = "; ".join(f"{why}: {', '.join(names[:3])}" + (", …" if len(names) > 3 else "")
+                           for why, names in by.items())
+        if not self.views and k > 1:
+            return f"bounce {k}: skipped, {REASON_NOTHING_INSIDE}" + (
+                f" ({detail})" if detail else "")
+        head = f"bounce {k}: {self.views} view{'s' if self.views != 1 else ''}"
+        n = sum(len(v) for v in by.values())
+        return head + (f", {n} skipped ({detail})" if n else "")
 
 
 class ReflectionPass(Pass):
@@ -65,36 +136,67 @@ class ReflectionPass(Pass):
     Settings = ReflectionSettings
     before = ("opaque",)
 
-    #: 1. mark the mirror where it is in front; nothing but the stencil bit is written
-    mark_state = GLState(depth_write=False, color_write=(False,) * 4,
-                         stencil=Stencil("always", BIT, BIT, pass_="replace", write_mask=BIT))
-    #: 2. (over an earlier mirror only) inside the mark: colour to the background, depth to far
-    reset_state = GLState(depth_func="always",
-                          stencil=Stencil("==", BIT, BIT, write_mask=0))
-    #: 4. the mirror over its reflection, its depth written, the mark cleared
-    resolve_state = GLState(depth_func="always", blend=BLEND_ALPHA,
-                            stencil=Stencil("==", BIT, BIT, pass_="zero", write_mask=BIT))
+    #: the draw states of steps 1, 2 and 4 per level (class data: a test's variant overrides them)
+    mark_states, reset_states, resolve_states = MARK, RESET, RESOLVE
+    #: the first bounce whose marks are counted by an occlusion query, so that a mirror whose
+    #: mark is empty (hidden, or outside the reflection's pixels) costs no more draws; the query
+    #: waits for the rasterizer (measured in docs/reflection.md, "Cost")
+    occlusion_query_from = 2
+    #: False: mirrors not visible inside a reflection are drawn anyway (to measure the skips)
+    skip_unseen = True
 
-    def plan(self, frame: Frame, view: View):
-        """``(work, notes)``: work is ``[(mirror, plane, scissor rect)]`` for the mirrors to
-        reflect through ``view``, notes the reasons the other mirrors are skipped."""
+    def __init__(self) -> None:
+        super().__init__()
+        self._query = gl.GLuint(0)
+        #: per bounce (index 0: bounce 1) what the last frame drew and skipped
+        self.bounce_reports: list[Bounce] = []
+
+    def setup(self, rc: RenderContext) -> None:
+        if not self._query.value:
+            gl.glGenQueries(1, ctypes.byref(self._query))
+
+    def release(self) -> None:
+        if self._query.value:
+            gl.glDeleteQueries(1, ctypes.byref(self._query))
+            self._query = gl.GLuint(0)
+
+    def plan(self, frame: Frame, view: View, region: np.ndarray | None = None):
+        """``(work, notes)``: work is ``[(mirror, plane, scissor rect, region)]`` for the
+        mirrors to reflect through ``view`` (the real view or a reflection), notes ``(label,
+        reason)`` of the other mirrors (not the one ``view`` is seen in). In a reflection,
+        ``region`` is the polygon its pixels lie in (:mod:`passes.regions`), and each mirror's
+        region is its part of it; in the real view the regions are made when needed (None)."""
         work, notes = [], []
+        inside = view.mirrors[-1] if view.mirrors else None
         for item in frame.items:
-            if not item.mirror:
+            if not item.mirror or item.name == inside:
                 continue
             if item.alpha >= 1.0:
-                notes.append(f"{item.name!r}: {REASON_OPAQUE}")
+                notes.append((label(view, item.name), REASON_OPAQUE))
+                continue
+            if not view.draws(item) and self.skip_unseen:
+                notes.append((label(view, item.name), REASON_OUTSIDE))
                 continue
             plane = item.plane if item.plane is not None else Plane(*plane_of(item))
             ok, why = mirror_faces_eye(plane, view.eye, frame.scene_size)
             if not ok:
-                notes.append(f"{item.name!r}: {why}")
+                notes.append((label(view, item.name), why))
                 continue
-            rect = view.screen_rect(item.world_positions)
-            if rect is None:
-                notes.append(f"{item.name!r}: {REASON_OFF_SCREEN}")
-                continue
-            work.append((item, plane, rect))
+            if inside is None:
+                rect, poly = view.screen_rect(item.world_positions), None
+                if rect is None:
+                    notes.append((label(view, item.name), REASON_OFF_SCREEN))
+                    continue
+            elif self.skip_unseen:
+                poly = regions.seen(view, item, region)
+                rect = None if poly is None else intersect_rects(
+                    view.scissor, regions.rect(poly, view.size_px))
+                if rect is None or not (rect[2] and rect[3]):
+                    notes.append((label(view, item.name), REASON_OUTSIDE))
+                    continue
+            else:
+                rect, poly = view.scissor or (0, 0, *view.size_px), region
+            work.append((item, plane, rect, poly))
         return work, notes
 
     def skip_reason(self, frame: Frame) -> str | None:
@@ -103,7 +205,7 @@ class ReflectionPass(Pass):
         view = View.of_frame(frame)
         work, notes = self.plan(frame, view)
         self._planned = (frame, view, (work, notes))  # draw() comes next, for the same frame
-        return None if work else "; ".join(notes)
+        return None if work else "; ".join(f"{n}: {why}" for n, why in notes)
 
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
         planned, self._planned = getattr(self, "_planned", None), None
@@ -111,28 +213,70 @@ class ReflectionPass(Pass):
             work, notes = planned[2]
         else:
             work, notes = self.plan(frame, view)
-        for n in notes:
-            rc.note(n)
+        self._levels = (view.level, min(frame.passes.reflection.bounces, MAX_BOUNCES))
+        self.bounce_reports = [Bounce() for _ in range(max(0, self._levels[1] - view.level))]
+        if not self.bounce_reports:
+            return
+        self._reflect(rc, frame, view, work, notes)
+        if len(self.bounce_reports) == 1:  # one bounce: the notes as they always were
+            for n, why in notes:
+                rc.note(f"{n}: {why}")
+        else:
+            for k, b in enumerate(self.bounce_reports, start=view.level + 1):
+                rc.note(b.text(k))
+
+    def _reflect(self, rc: RenderContext, frame: Frame, view: View, work, notes) -> None:
+        """Steps 1–4 for each mirror of ``work`` seen through ``view``, and inside each
+        reflection, while it is not the last bounce, the mirrors seen there."""
+        level = view.level + 1  # of the reflections drawn here
+        first, last = self._levels
+        tally = self.bounce_reports[level - 1 - first]
+        tally.skipped += notes
         clip = frame.passes.reflection.stencil_clip
+        query = clip and self.skip_unseen and level >= self.occlusion_query_from
         bg = (*(float(c) for c in frame.background[:3]), 1.0)
         done: list[tuple[int, int, int, int]] = []  # rectangles of the mirrors resolved so far
-        for mirror, plane, rect in work:
-            here = replace(view, scissor=intersect_rects(view.scissor, rect))
-            rc.apply(self.mark_state, here)
+        # the pass tests and sets the level field itself: not confined by the view's stencil
+        free = replace(view, stencil_require=(0, 0))
+        for mirror, plane, rect, poly in work:
+            here = replace(free, scissor=intersect_rects(view.scissor, rect))
+            rc.apply(self.mark_states[level], here)
+            if query:
+                gl.glBeginQuery(gl.ANY_SAMPLES_PASSED, self._query)
             rc.painter.draw(mirror, here, flat=(0.0, 0.0, 0.0, 0.0))
+            if query:
+                gl.glEndQuery(gl.ANY_SAMPLES_PASSED)
+                if not self._any_samples():
+                    tally.skipped.append((label(view, mirror.name), REASON_HIDDEN))
+                    rc.resolve(view, mirror.name)  # no pixel of it can show in this view
+                    continue
             overlap = bounding_rect([r for r in (intersect_rects(rect, d) for d in done)
-                                 if r[2] and r[3]])
+                                     if r[2] and r[3]])
             if overlap is not None:
-                rc.apply(self.reset_state, replace(view, scissor=overlap))
+                rc.apply(self.reset_states[level], replace(free, scissor=overlap))
                 rc.painter.fill(bg, depth=1.0)
             sub = self.mirrored_view(view, mirror, plane, rect if clip else None)
             sub = replace(sub, exclude=sub.exclude | self.unseen(frame, sub))
+            tally.views += 1
+            if level < last:
+                if poly is None:  # a mirror of the real view: its region
+                    poly = regions.screen(view.size_px)
+                    if self.skip_unseen:
+                        poly = regions.seen(view, mirror, poly)
+                        poly = _NOWHERE if poly is None else poly
+                self._reflect(rc, frame, sub, *self.plan(frame, sub, poly))
             rc.draw_scene(frame, sub)
-            rc.apply(self.resolve_state, here)
+            rc.apply(self.resolve_states[level], here)
             rc.painter.set_lights(frame, view)
             rc.painter.draw(mirror, here)
             rc.resolve(view, mirror.name)
             done.append(rect)
+
+    def _any_samples(self) -> bool:
+        """The result of the last occlusion query (waits for it)."""
+        result = gl.GLuint(0)
+        gl.glGetQueryObjectuiv(self._query, gl.QUERY_RESULT, ctypes.byref(result))
+        return bool(result.value)
 
     @staticmethod
     def unseen(frame: Frame, sub: View) -> set[str]:
@@ -156,13 +300,16 @@ class ReflectionPass(Pass):
     @staticmethod
     def mirrored_view(view: View, mirror: DrawItem, plane: Plane, rect=None) -> View:
         """``view`` seen in ``mirror``: ``view_from_world · R``, the eye reflected, keeping only
-        the mirror plane's front side, without the mirror. With ``rect`` (x, y, w, h pixels,
-        the mirror's screen rectangle) confined to it and to the mirror's stencil mark;
-        without, not confined at all (stencil clipping off)."""
+        the mirror plane's front side (only the last mirror's plane clips: SPEC), without the
+        mirror, one level deeper. With ``rect`` (x, y, w, h pixels, the mirror's screen
+        rectangle) confined to it and to the mirror's stencil level; without, not confined at
+        all (stencil clipping off)."""
         r = math3d.reflection_matrix(plane.point, plane.normal)
         eye = r[:3, :3] @ np.asarray(view.eye, dtype=np.float64) + r[:3, 3]
+        level = view.level + 1
         return replace(view, view_from_world=view.view_from_world @ r, eye=eye,
                        mirrored=not view.mirrored, clip_plane=plane,
-                       stencil_require=(BIT, BIT) if rect is not None else (0, 0),
-                       scissor=rect, exclude=view.exclude | {mirror.name})
-
+                       stencil_require=((STENCIL_LEVELS[level], STENCIL_LEVEL_BITS)
+                                        if rect is not None else (0, 0)),
+                       scissor=rect, exclude=frozenset({mirror.name}),
+                       mirrors=(*view.mirrors, mirror.name))

@@ -15,7 +15,7 @@ import pytest
 from planefx import reference
 from planefx.editor.build import build_frame
 from planefx.editor.project import load_project, parse_project
-from planefx.passes.base import STENCIL_MIRROR_BIT, Pass, View
+from planefx.passes.base import STENCIL_LEVEL_BITS, STENCIL_MIRROR_BIT, Pass, View
 from planefx.passes.glstate import BASELINE, GLState, Stencil, read_back
 from planefx.passes.opaque import OpaquePass
 from planefx.passes.reflection import (REASON_NO_MIRRORS, REASON_OFF_SCREEN, REASON_OPAQUE,
@@ -304,9 +304,8 @@ def test_gl_state_and_stencil_are_back_to_baseline(make_renderer):
     class Leaky(ReflectionPass):
         """Keeps the mark after resolving: the probe must see it."""
 
-        resolve_state = replace(ReflectionPass.resolve_state,
-                                stencil=Stencil("==", STENCIL_MIRROR_BIT, STENCIL_MIRROR_BIT,
-                                                write_mask=0))
+        resolve_states = tuple(s and replace(s, stencil=replace(s.stencil, write_mask=0))
+                               for s in ReflectionPass.resolve_states)
 
     leaky, _ = make_renderer(passes=[OpaquePass(), Leaky()],
                              extra_passes=[StencilProbe()]).render(frame)
@@ -340,7 +339,8 @@ def test_the_mirrored_view(make_renderer):
     plane = frame.items[0].plane
     assert sub.clip_plane == plane
     assert sub.exclude == {"mirror", "hidden"}  # itself, and what is wholly behind it
-    assert sub.stencil_require == (STENCIL_MIRROR_BIT, STENCIL_MIRROR_BIT)
+    assert sub.stencil_require == (STENCIL_MIRROR_BIT, STENCIL_LEVEL_BITS)  # level 1
+    assert sub.mirrors == ("mirror",) and sub.level == 1 and main.level == 0
     assert sub.scissor == main.screen_rect(frame.items[0].world_positions)
     assert sub.scissor[2] * sub.scissor[3] < 0.5 * SIZE[0] * SIZE[1]
     assert np.allclose(sub.eye, [1.0, 2.0, -7.0])
