@@ -139,8 +139,8 @@ class View:
         front = s >= 0.0
         behind_near = ~front.any(axis=1)
         cut = ~behind_near & ~front.all(axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ndc = clip[..., :2] / clip[..., 3:4]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            ndc = clip[..., :2] / clip[..., 3:4]  # used only where w >= near
         lo = np.where(front[..., None], ndc, np.inf).min(axis=1)
         hi = np.where(front[..., None], ndc, -np.inf).max(axis=1)
         whole = np.zeros(len(clip), dtype=bool)

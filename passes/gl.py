@@ -2,8 +2,9 @@
 
 They go through ctypes to ``libOpenGL.so.0`` (glvnd), which dispatches to whatever context is
 current in the calling thread: the moderngl context the renderer made. Only ``glstate`` and
-``target`` call these, the scene painter for its instanced draws, and the transparent pass for
-its own textures, framebuffers, blits and queries; no pass sets GL state with them.
+``target`` call these, the scene painter for its instanced draws, the transparent pass for
+its own textures, framebuffers, blits and queries, and the reflection pass for its occlusion
+query; no pass sets GL state with them.
 
 The library is opened on the first call, not at import: the enums below are plain ints, so
 modules that only declare GL state (the passes' declarations, the project loader's view of
@@ -110,6 +111,7 @@ _fn("glBindFramebuffer", GLenum, GLuint)
 _fn("glFramebufferRenderbuffer", GLenum, GLenum, GLenum, GLuint)
 _fn("glCheckFramebufferStatus", GLenum, restype=GLenum)
 _fn("glFinish")
+_fn("glFlush")
 _fn("glBlitFramebuffer", GLint, GLint, GLint, GLint, GLint, GLint, GLint,
                         GLint, GLbitfield, GLenum)
 # The scene painter's instanced draws (moderngl's render() has no base instance).

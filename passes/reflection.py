@@ -201,11 +201,15 @@ class ReflectionPass(Pass):
 
     def skip_reason(self, frame: Frame) -> str | None:
         if not any(it.mirror for it in frame.items):
+            self.bounce_reports = []
             return REASON_NO_MIRRORS
         view = View.of_frame(frame)
         work, notes = self.plan(frame, view)
         self._planned = (frame, view, (work, notes))  # draw() comes next, for the same frame
-        return None if work else "; ".join(f"{n}: {why}" for n, why in notes)
+        if work:
+            return None
+        self.bounce_reports = []
+        return "; ".join(f"{n}: {why}" for n, why in notes)
 
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
         planned, self._planned = getattr(self, "_planned", None), None
@@ -217,13 +221,15 @@ class ReflectionPass(Pass):
         self.bounce_reports = [Bounce() for _ in range(max(0, self._levels[1] - view.level))]
         if not self.bounce_reports:
             return
-        self._reflect(rc, frame, view, work, notes)
         if len(self.bounce_reports) == 1:  # one bounce: the notes as they always were
             for n, why in notes:
                 rc.note(f"{n}: {why}")
-        else:
-            for k, b in enumerate(self.bounce_reports, start=view.level + 1):
-                rc.note(b.text(k))
+            self._reflect(rc, frame, view, work, notes)
+            return
+        start = len(rc.notes)  # the bounces first, then the notes of the passes inside
+        self._reflect(rc, frame, view, work, notes)
+        rc.notes[start:start] = [b.text(k) for k, b in enumerate(self.bounce_reports,
+                                                                 start=view.level + 1)]
 
     def _reflect(self, rc: RenderContext, frame: Frame, view: View, work, notes) -> None:
         """Steps 1–4 for each mirror of ``work`` seen through ``view``, and inside each
@@ -246,31 +252,40 @@ class ReflectionPass(Pass):
             rc.painter.draw(mirror, here, flat=(0.0, 0.0, 0.0, 0.0))
             if query:
                 gl.glEndQuery(gl.ANY_SAMPLES_PASSED)
-                if not self._any_samples():
-                    tally.skipped.append((label(view, mirror.name), REASON_HIDDEN))
-                    rc.resolve(view, mirror.name)  # no pixel of it can show in this view
-                    continue
+                gl.glFlush()  # the rasterizer counts while the reflection is planned
+            sub = self.mirrored_view(view, mirror, plane, rect if clip else None)
+            sub = replace(sub, exclude=sub.exclude | self.unseen(frame, sub))
+            inner = self.plan(frame, sub, self._region(view, mirror, poly)) \
+                if level < last else None
+            if query and not self._any_samples():
+                tally.skipped.append((label(view, mirror.name), REASON_HIDDEN))
+                rc.resolve(view, mirror.name)  # no pixel of it can show in this view
+                continue
             overlap = bounding_rect([r for r in (intersect_rects(rect, d) for d in done)
                                      if r[2] and r[3]])
             if overlap is not None:
                 rc.apply(self.reset_states[level], replace(free, scissor=overlap))
                 rc.painter.fill(bg, depth=1.0)
-            sub = self.mirrored_view(view, mirror, plane, rect if clip else None)
-            sub = replace(sub, exclude=sub.exclude | self.unseen(frame, sub))
             tally.views += 1
-            if level < last:
-                if poly is None:  # a mirror of the real view: its region
-                    poly = regions.screen(view.size_px)
-                    if self.skip_unseen:
-                        poly = regions.seen(view, mirror, poly)
-                        poly = _NOWHERE if poly is None else poly
-                self._reflect(rc, frame, sub, *self.plan(frame, sub, poly))
+            if inner is not None:
+                self._reflect(rc, frame, sub, *inner)
             rc.draw_scene(frame, sub)
             rc.apply(self.resolve_states[level], here)
             rc.painter.set_lights(frame, view)
             rc.painter.draw(mirror, here)
             rc.resolve(view, mirror.name)
             done.append(rect)
+
+    def _region(self, view: View, mirror: DrawItem, poly) -> np.ndarray:
+        """The region of ``mirror``'s reflection: ``poly`` from the plan, or for a mirror of
+        the real view (None) its outline on screen."""
+        if poly is not None:
+            return poly
+        screen = regions.screen(view.size_px)
+        if not self.skip_unseen:
+            return screen
+        poly = regions.seen(view, mirror, screen)
+        return _NOWHERE if poly is None else poly
 
     def _any_samples(self) -> bool:
         """The result of the last occlusion query (waits for it)."""
