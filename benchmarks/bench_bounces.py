@@ -7,7 +7,7 @@ On ``projects/barbershop.json`` (or PROJECT), one renderer, one process:
 2. the structural skips (a mirror not visible inside the reflection it would be seen in: its
    rectangle misses the reflection's scissor, it is wholly behind the reflection's clip plane,
    or its mark is empty by the occlusion query) against none, at B = 3 and 4;
-3. the occlusion query from bounce 1, from bounce 2 (the default), and never;
+3. the occlusion query where it pays (the default), on every mark, and never;
 4. the error of stopping at B = 1, 2, 3 against B = 4: each GL image against the reference
    image at B = 4 (mean absolute error, fraction of non-edge pixels off by more than 2/255),
    and against the reference at its own B (the GL side's own error), at the error size.
@@ -76,11 +76,9 @@ def main(argv=None) -> int:
     # pass times are not needed (frame_ms is): no glFinish per pass
     r.chain.pass_timing_every = 10 ** 9
 
-    def variant(b: int, *, skips: bool = True, query_from: int | None = None):
+    def variant(b: int, *, skips: bool = True, query: str = "pays"):
         def run() -> float:
-            refl.skip_unseen = skips
-            refl.occlusion_query_from = (type(refl).occlusion_query_from
-                                         if query_from is None else query_from)
+            refl.skip_unseen, refl.occlusion_query = skips, query
             return r.render(frames[b])[1].frame_ms
         return run
 
@@ -103,24 +101,23 @@ def main(argv=None) -> int:
             print(f"   {b}  {str(views[b]):12s} {t[b]:9.2f}  {t[b] / t[1]:6.3f}   "
                   f"{added:+.3f}")
 
-        print("\n2. structural skips (with / without), 3. occlusion query (from bounce q)")
+        print("\n2. structural skips (with / without), 3. the occlusion query")
         for b in (3, 4):
-            vs = {"skips, query from 2": variant(b, query_from=2),
-                  "skips, query from 1": variant(b, query_from=1),
-                  "skips, no query": variant(b, query_from=MAX_BOUNCES + 1),
-                  "no skips (no query)": variant(b, skips=False)}
+            vs = {"skips, query where it pays": variant(b),
+                  "skips, query every mark": variant(b, query="always"),
+                  "skips, no query": variant(b, query="never"),
+                  "no skips (no query)": variant(b, skips=False, query="never")}
+            drawn = {}
+            for n, run in vs.items():
+                run()
+                drawn[n] = [x.views for x in refl.bounce_reports]
             t = rotated_blocks(vs, args.rounds, args.block)
-            base = t["skips, query from 2"]
-            refl.skip_unseen = False
-            r.render(frames[b])
-            drawn = [x.views for x in refl.bounce_reports]
-            refl.skip_unseen = True
-            print(f"   B = {b} (views per bounce without skips: {drawn})")
+            base = t["skips, query where it pays"]
+            print(f"   B = {b}")
             for n, ms in t.items():
-                print(f"     {n:22s} {ms:8.2f} ms  {ms / base:6.3f}")
+                print(f"     {n:27s} {ms:8.2f} ms  {ms / base:6.3f}   views {drawn[n]}")
     finally:
-        refl.skip_unseen = True
-        refl.occlusion_query_from = type(refl).occlusion_query_from
+        refl.skip_unseen, refl.occlusion_query = True, type(refl).occlusion_query
 
     print(f"\n4. error against the reference at {args.error_size[0]}x{args.error_size[1]}")
     refs = {b: reference.render(frames[b].with_size(args.error_size)) for b in frames}

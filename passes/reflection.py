@@ -32,11 +32,11 @@ pass reflects in, before step 3 draws its scene: the same four steps, through th
 confined to its level (the stencil's level field == k), marking level k + 1. So every level
 draws the reflections it holds first, then its own scene, exactly as the real view does; at
 the last level mirrors show their own shaded colour. A mirror not visible inside the
-reflection it would be seen in is skipped without a draw (its rectangle misses the view's
-scissor, it lies wholly behind the view's clip plane, or it faces away), and from bounce
-:attr:`ReflectionPass.occlusion_query_from` on a mark that turns out empty (an occlusion
-query) skips the rest. ``--stats`` says per bounce how many views were drawn and why others
-were skipped.
+reflection it would be seen in is skipped without a draw (its region, :mod:`passes.regions`,
+misses the view's, it lies wholly behind the view's clip plane, or it faces away); where the
+regions cannot tell and at least two more bounces would be drawn inside it, an occlusion query
+on its mark skips the rest when the mark is empty (:attr:`ReflectionPass.occlusion_query`).
+``--stats`` says per bounce how many views were drawn and why others were skipped.
 
 With ``passes.reflection.stencil_clip`` off, step 3 is neither confined to the mark nor
 scissored, so the reflected scene spills outside the mirror (SPEC §5).
@@ -138,10 +138,16 @@ class ReflectionPass(Pass):
 
     #: the draw states of steps 1, 2 and 4 per level (class data: a test's variant overrides them)
     mark_states, reset_states, resolve_states = MARK, RESET, RESOLVE
-    #: the first bounce whose marks are counted by an occlusion query, so that a mirror whose
-    #: mark is empty (hidden, or outside the reflection's pixels) costs no more draws; the query
-    #: waits for the rasterizer (measured in docs/reflection.md, "Cost")
-    occlusion_query_from = 2
+    #: when a mirror's mark is counted by an occlusion query, to skip the rest if it is empty:
+    #: "pays" where the regions cannot tell (the mirror's region lies inside that of a mirror
+    #: resolved before it at its level, or is thinner than :attr:`thin_px` per level: only
+    #: margins, maybe) and at least :attr:`query_depth` more bounces would be drawn inside
+    #: it; "always", or "never". Reading the result waits for the rasterizer, which on
+    #: llvmpipe costs about what an empty reflection of one level does (docs/reflection.md,
+    #: "Cost")
+    occlusion_query = "pays"
+    query_depth = 2
+    thin_px = 4.0
     #: False: mirrors not visible inside a reflection are drawn anyway (to measure the skips)
     skip_unseen = True
 
@@ -239,30 +245,34 @@ class ReflectionPass(Pass):
         tally = self.bounce_reports[level - 1 - first]
         tally.skipped += notes
         clip = frame.passes.reflection.stencil_clip
-        query = clip and self.skip_unseen and level >= self.occlusion_query_from
+        query = clip and self.skip_unseen and self.occlusion_query != "never" and (
+            self.occlusion_query == "always" or last - level >= self.query_depth)
         bg = (*(float(c) for c in frame.background[:3]), 1.0)
         done: list[tuple[int, int, int, int]] = []  # rectangles of the mirrors resolved so far
+        shown: list[np.ndarray] = []  # and their regions
         # the pass tests and sets the level field itself: not confined by the view's stencil
         free = replace(view, stencil_require=(0, 0))
         for mirror, plane, rect, poly in work:
             here = replace(free, scissor=intersect_rects(view.scissor, rect))
+            overlaps = [r for r in (intersect_rects(rect, d) for d in done) if r[2] and r[3]]
+            region = self._region(view, mirror, poly) if query or level < last else None
+            ask = query and (self.occlusion_query == "always" or self._may_be_empty(
+                region, level, shown))
             rc.apply(self.mark_states[level], here)
-            if query:
+            if ask:
                 gl.glBeginQuery(gl.ANY_SAMPLES_PASSED, self._query)
             rc.painter.draw(mirror, here, flat=(0.0, 0.0, 0.0, 0.0))
-            if query:
+            if ask:
                 gl.glEndQuery(gl.ANY_SAMPLES_PASSED)
                 gl.glFlush()  # the rasterizer counts while the reflection is planned
             sub = self.mirrored_view(view, mirror, plane, rect if clip else None)
             sub = replace(sub, exclude=sub.exclude | self.unseen(frame, sub))
-            inner = self.plan(frame, sub, self._region(view, mirror, poly)) \
-                if level < last else None
-            if query and not self._any_samples():
+            inner = self.plan(frame, sub, region) if level < last else None
+            if ask and not self._any_samples():
                 tally.skipped.append((label(view, mirror.name), REASON_HIDDEN))
                 rc.resolve(view, mirror.name)  # no pixel of it can show in this view
                 continue
-            overlap = bounding_rect([r for r in (intersect_rects(rect, d) for d in done)
-                                     if r[2] and r[3]])
+            overlap = bounding_rect(overlaps)
             if overlap is not None:
                 rc.apply(self.reset_states[level], replace(free, scissor=overlap))
                 rc.painter.fill(bg, depth=1.0)
@@ -275,6 +285,16 @@ class ReflectionPass(Pass):
             rc.painter.draw(mirror, here)
             rc.resolve(view, mirror.name)
             done.append(rect)
+            if region is not None:
+                shown.append(region)
+
+    def _may_be_empty(self, region: np.ndarray, level: int, shown: list[np.ndarray]) -> bool:
+        """Can a mirror's mark be empty although its region is not: the region lies inside one
+        of a mirror resolved before it (which may hide it), or it is so thin that it may be
+        only its margins? (Otherwise the region holds pixels the mark covers.)"""
+        if len(region) < 3 or regions.thickness(region) <= self.thin_px * level:
+            return True
+        return any(regions.holds(r, region) for r in shown)
 
     def _region(self, view: View, mirror: DrawItem, poly) -> np.ndarray:
         """The region of ``mirror``'s reflection: ``poly`` from the plan, or for a mirror of

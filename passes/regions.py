@@ -102,6 +102,23 @@ def area2(poly: np.ndarray) -> float:
     return float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
+def holds(outer: np.ndarray, inner: np.ndarray) -> bool:
+    """Does the convex polygon ``outer`` (counter-clockwise) hold every vertex of ``inner``?"""
+    if len(outer) < 3:
+        return False
+    e = np.roll(outer, -1, axis=0) - outer  # (K, 2) edges
+    d = inner[None, :, :] - outer[:, None, :]  # (K, J, 2)
+    return bool((e[:, None, 0] * d[..., 1] - e[:, None, 1] * d[..., 0] >= 0.0).all())
+
+
+def thickness(poly: np.ndarray) -> float:
+    """2 · area / perimeter of a convex polygon (pixels): its width, for a thin one."""
+    if len(poly) < 3:
+        return 0.0
+    perimeter = float(np.linalg.norm(np.roll(poly, -1, axis=0) - poly, axis=1).sum())
+    return abs(area2(poly)) / perimeter if perimeter > 0.0 else 0.0
+
+
 def grown(poly: np.ndarray, margin: float = MARGIN) -> np.ndarray:
     """``poly`` ⊕ the square [−margin, margin]² (a convex polygon, counter-clockwise)."""
     corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.float64) * margin

@@ -130,7 +130,7 @@ def _stack():
              item("D", quad_mesh(1, 1), T([0, 0, 7]) @ rx, color=(0.2, 0.8, 0.3), alpha=0.4,
                   mirror=True),
              item("ball", *_ball(), color=(0.9, 0.2, 0.2))]
-    f = facing_mirrors((96, 72), ball=None, bounces=2, eye=(0.3, 0.2, 5.0))
+    f = facing_mirrors((96, 72), ball=None, bounces=4, eye=(0.3, 0.2, 5.0))
     f.items[:] = items
     return f
 
@@ -143,7 +143,8 @@ def _ball():
 def test_skips_per_bounce_in_stats(make_renderer):
     """--stats says per bounce how many views were drawn and why others were not: off screen
     (behind the camera), hidden behind another mirror inside the reflection (the occlusion
-    query), and none of the skipped views is drawn."""
+    query: its region lies inside C's, and three bounces would be drawn inside it), and none
+    of the skipped views is drawn."""
     f = _stack()
     probe = ViewProbe()
     r = make_renderer(passes=[*builtin_passes(), probe])
@@ -153,8 +154,18 @@ def test_skips_per_bounce_in_stats(make_renderer):
     reason = next(p for p in stats.passes if p.name == "reflection").reason
     assert reason.startswith(f"bounce 1: 1 view, 2 skipped ({REASON_OFF_SCREEN}: 'C', 'D'); "
                              f"bounce 2: 1 view, 1 skipped ({REASON_HIDDEN}: 'D' in 'A')"), reason
-    assert [b.views for b in _reports(r)] == [1, 1]
-    assert sorted(v.mirrors for v in probe.views) == [(), ("A",), ("A", "C")]
+    # (at bounce 4, the last, D is not asked about: one empty view costs less than the query)
+    assert [b.views for b in _reports(r)] == [1, 1, 1, 2]
+    assert sorted(v.mirrors for v in probe.views) == [
+        (), ("A",), ("A", "C"), ("A", "C", "A"), ("A", "C", "A", "C"), ("A", "C", "A", "D")]
+    # without the query D's reflection is drawn, empty, and the image is the same
+    refl = r.chain.pass_named("reflection")
+    refl.occlusion_query = "never"
+    probe.views.clear()
+    same, _ = r.render(f)
+    assert np.array_equal(img, same)
+    assert ("A", "D") in {v.mirrors for v in probe.views}
+    assert [b.views for b in _reports(r)] == [1, 2, 2, 4]
 
 
 def test_a_mirror_outside_the_reflection_costs_nothing(make_renderer):
