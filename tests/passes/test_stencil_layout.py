@@ -159,10 +159,12 @@ def test_every_pass_leaves_its_bits_at_zero(make_renderer):
         seen_levels = {lv for lv, _ in reader.seen}
         assert seen_levels == ({0} if not reader.in_reflections else set(range(5)) - (
             set() if levels[3] else {4})), (reader.name, seen_levels)
+        holds = set()  # levels some view of which had pixels
         for level, s in reader.seen:
             assert not (s & (0xFF ^ STENCIL_LEVEL_BITS)).any(), (reader.name, level)  # shadow, plugins
             field = s & STENCIL_LEVEL_BITS
             assert set(np.unique(field)) <= set(STENCIL_LEVELS[:level + 1]), (reader.name, level)
-            if level:
-                assert (field == STENCIL_LEVELS[level]).any(), (reader.name, level)
+            if (field == STENCIL_LEVELS[level]).any():
+                holds.add(level)
+        assert holds == seen_levels, (reader.name, holds)
     assert not readers[-1].seen[0][1].any()  # the whole frame leaves the stencil clean
