@@ -218,3 +218,13 @@ class ViewProbe(Pass):
 
     def draw(self, rc, frame, view):
         self.views.append(view)
+
+
+@pytest.mark.parametrize("target", [{"samples": 4}, {"depth": "depth32f"}], ids=["msaa", "depth32f"])
+def test_bounces_with_msaa_and_a_float_depth_buffer(make_renderer, target):
+    """The levels are per sample with MSAA (interior pixels still match), and the depth format
+    does not matter to them."""
+    frame = pair("angled", 3)
+    img, _ = make_renderer(**target).render(frame)
+    c = compare(img, reference.render(frame))
+    assert c.mismatch_fraction < (0.01 if "samples" in target else 1e-9), c
