@@ -14,7 +14,8 @@ On ``projects/barbershop.json`` (or PROJECT), one renderer, one process:
 
 Timings are ``frame_ms`` (render and read back, glFinish-bounded by the readback), measured in
 rotated blocks: each round renders ``--block`` frames of every variant, the variants' order
-rotating round by round; a variant's time is the median of its frames. Usage:
+rotating round by round; a ratio is the median over rounds of the variant's block median over
+the baseline's in the same round (with its interquartile range). Usage:
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_bounces.py [PROJECT] [--size 1280x720]
         [--rounds 6] [--block 5] [--error-size 320x180]
@@ -44,18 +45,31 @@ def _size(text: str) -> tuple[int, int]:
     return int(w), int(h)
 
 
-def rotated_blocks(variants: dict, rounds: int, block: int) -> dict[str, float]:
-    """Median frame ms per variant: ``variants`` {name: () -> frame ms}, ``rounds`` rounds of
-    ``block`` frames each, the order rotated every round (one warm-up block first)."""
+def rotated_blocks(variants: dict, rounds: int, block: int) -> dict[str, tuple]:
+    """Per variant ``(median frame ms, median ratio to the first variant, IQR of the ratio)``:
+    ``variants`` {name: () -> frame ms}; ``rounds`` rounds of one block of ``block`` frames per
+    variant, their order rotated every round (one warm-up block each first). A ratio is taken
+    per round (block median over the first variant's block median of the same round), so load
+    that drifts between rounds cancels."""
     names = list(variants)
     for n in names:
         for _ in range(block):
             variants[n]()
     times: dict[str, list[float]] = {n: [] for n in names}
+    ratios: dict[str, list[float]] = {n: [] for n in names}
     for r in range(rounds):
+        med = {}
         for n in names[r % len(names):] + names[:r % len(names)]:
-            times[n] += [variants[n]() for _ in range(block)]
-    return {n: statistics.median(t) for n, t in times.items()}
+            t = [variants[n]() for _ in range(block)]
+            times[n] += t
+            med[n] = statistics.median(t)
+        for n in names:
+            ratios[n].append(med[n] / med[names[0]])
+    out = {}
+    for n in names:
+        q = statistics.quantiles(ratios[n], n=4) if rounds > 1 else [ratios[n][0]] * 3
+        out[n] = (statistics.median(times[n]), statistics.median(ratios[n]), q[2] - q[0])
+    return out
 
 
 def main(argv=None) -> int:
@@ -95,10 +109,11 @@ def main(argv=None) -> int:
 
         print("\n1. cost per bounce (frame at B / frame at B = 1)")
         t = rotated_blocks({b: variant(b) for b in frames}, args.rounds, args.block)
-        print("   B  views/bounce   frame ms   ratio   added by this bounce")
+        print("   B  views/bounce   frame ms   ratio (IQR)      added by this bounce")
         for b in frames:
-            added = (t[b] - t[b - 1]) / t[1] if b > 1 else 0.0
-            print(f"   {b}  {str(views[b]):12s} {t[b]:9.2f}  {t[b] / t[1]:6.3f}   "
+            ms, ratio, iqr = t[b]
+            added = ratio - t[b - 1][1] if b > 1 else 0.0
+            print(f"   {b}  {str(views[b]):12s} {ms:9.2f}  {ratio:6.3f} ({iqr:.3f})   "
                   f"{added:+.3f}")
 
         print("\n2. structural skips (with / without), 3. the occlusion query")
@@ -112,10 +127,10 @@ def main(argv=None) -> int:
                 run()
                 drawn[n] = [x.views for x in refl.bounce_reports]
             t = rotated_blocks(vs, args.rounds, args.block)
-            base = t["skips, query where it pays"]
             print(f"   B = {b}")
-            for n, ms in t.items():
-                print(f"     {n:27s} {ms:8.2f} ms  {ms / base:6.3f}   views {drawn[n]}")
+            for n, (ms, ratio, iqr) in t.items():
+                print(f"     {n:27s} {ms:8.2f} ms  {ratio:6.3f} ({iqr:.3f})   "
+                      f"views {drawn[n]}")
     finally:
         refl.skip_unseen, refl.occlusion_query = True, type(refl).occlusion_query
 

@@ -3,6 +3,7 @@ every pixel claim against the CPU reference (non-edge pixels within 2/255)."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,12 +12,12 @@ from planefx import reference
 from planefx.editor.build import build_frame
 from planefx.editor.project import load_project
 from planefx.passes import math3d
-from planefx.passes.base import Pass, View
 from planefx.passes.builtin import builtin_passes
 from planefx.passes.reflection import (REASON_HIDDEN, REASON_NOTHING_INSIDE, REASON_OFF_SCREEN,
                                        REASON_OUTSIDE)
-from mirrorpairs import KINDS, T, facing_mirrors, item, pair, quad_mesh
+from mirrorpairs import KINDS, T, facing_mirrors, item, pair, quad_mesh, sphere_mesh
 from pixels import compare
+from test_reflection import ViewProbe
 
 
 def _diff(a, b) -> np.ndarray:
@@ -129,15 +130,10 @@ def _stack():
                   mirror=True),
              item("D", quad_mesh(1, 1), T([0, 0, 7]) @ rx, color=(0.2, 0.8, 0.3), alpha=0.4,
                   mirror=True),
-             item("ball", *_ball(), color=(0.9, 0.2, 0.2))]
+             item("ball", sphere_mesh(0.4, 2), T([0.5, 0.0, 2.0]), color=(0.9, 0.2, 0.2))]
     f = facing_mirrors((96, 72), ball=None, bounces=4, eye=(0.3, 0.2, 5.0))
     f.items[:] = items
     return f
-
-
-def _ball():
-    from mirrorpairs import sphere_mesh
-    return sphere_mesh(0.4, 2), T([0.5, 0.0, 2.0])
 
 
 def test_skips_per_bounce_in_stats(make_renderer):
@@ -190,7 +186,6 @@ def test_a_mirror_outside_the_reflection_costs_nothing(make_renderer):
 
 
 def _barbershop():
-    from pathlib import Path
     return Path(__file__).resolve().parents[2] / "projects" / "barbershop.json"
 
 
@@ -204,20 +199,6 @@ def test_barbershop_project(make_renderer):
     assert all(b.views for b in _reports(r)) and len(_reports(r)) == 3
     c = compare(img, reference.render(f))
     assert c.mismatch_fraction < 0.001, c  # SPEC: sorted transparency may interleave
-
-
-class ViewProbe(Pass):
-    """Records the views the scene is drawn through (an in_reflections pass)."""
-
-    name = "view_probe"
-    in_reflections = True
-
-    def __init__(self):
-        super().__init__()
-        self.views: list[View] = []
-
-    def draw(self, rc, frame, view):
-        self.views.append(view)
 
 
 @pytest.mark.parametrize("target", [{"samples": 4}, {"depth": "depth32f"}], ids=["msaa", "depth32f"])
