@@ -147,6 +147,13 @@ def check_intensity(a: At) -> float:
     return a.number(ge=0, max_abs=MAX_MAGNITUDE)
 
 
+#: the loader's checks of an area light's size (SPEC "Soft shadows"): a point light's radius
+#: >= 0 (scene units), a directional light's angle_deg in [0, 10], the samples k in [1, 64]
+LIGHT_SIZE_CHECKS = {"radius": lambda a: a.number(ge=0, max_abs=MAX_MAGNITUDE),
+                     "angle_deg": lambda a: a.number(ge=0, le=10),
+                     "samples": lambda a: a.integer(1, 64)}
+
+
 def _coord(a: At) -> float:
     """A coordinate: a number of magnitude at most MAX_MAGNITUDE."""
     return a.number(max_abs=MAX_MAGNITUDE)
@@ -202,9 +209,9 @@ def parse_light(a: At, index: int) -> LightSpec:
         position=pos,
         color=f.get("color", At.color, (1.0, 1.0, 1.0)),
         intensity=f.get("intensity", check_intensity, 1.0),
-        radius=f.get("radius", lambda x: x.number(ge=0, max_abs=MAX_MAGNITUDE), 0.0),
-        angle_deg=f.get("angle_deg", lambda x: x.number(ge=0, le=10), 0.0),
-        samples=f.get("samples", lambda x: x.integer(1, 64), LightSpec.samples),
+        radius=f.get("radius", LIGHT_SIZE_CHECKS["radius"], 0.0),
+        angle_deg=f.get("angle_deg", LIGHT_SIZE_CHECKS["angle_deg"], 0.0),
+        samples=f.get("samples", LIGHT_SIZE_CHECKS["samples"], LightSpec.samples),
     )
 
 

@@ -174,8 +174,12 @@ def cmd_edit(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from planefx.bench.run import run_bench
-    return run_bench([Path(p) for p in args.projects], Path(args.out), quick=args.quick)
+    from planefx.bench.run import BenchError, run_bench
+    try:
+        return run_bench([Path(p) for p in args.projects], Path(args.out), quick=args.quick,
+                         rounds=args.rounds, clock=args.clock)
+    except BenchError as e:
+        raise UsageError(str(e)) from None
 
 
 def _trust_options(p: argparse.ArgumentParser) -> None:
@@ -196,7 +200,8 @@ def cmd_batch(args) -> int:
             inputs=args.inputs, out=Path(args.out), size=parse_size(args.size) if args.size
             else None, samples=args.samples, disable=tuple(args.disable), workers=args.workers,
             engine=args.engine, address=args.address, strict=args.strict,
-            check=Path(args.check) if args.check else None, tolerance=args.tolerance))
+            check=Path(args.check) if args.check else None, tolerance=args.tolerance,
+            limits=parse_limits(args), allow_outside_meshes=args.allow_outside_meshes))
     except BadBatchInput as e:
         raise UsageError(str(e)) from None
 
@@ -235,6 +240,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("projects", nargs="*", help="default: every bundled project")
     b.add_argument("--out", default="bench-out", metavar="DIR")
     b.add_argument("--quick", action="store_true", help="a short run (fewer settings, small size)")
+    b.add_argument("--rounds", type=int, metavar="N",
+                   help="timing rounds (default 8, up to twice as many while intervals are "
+                        "wide; more rounds, narrower intervals)")
+    b.add_argument("--clock", choices=("auto", "wall", "cpu"), default="auto",
+                   help="the time the front and the plot use (both are always measured; "
+                        "auto: cpu with llvmpipe, else wall)")
     b.set_defaults(func=cmd_bench)
     a = sub.add_parser("batch", help="render many projects (a process pool or a Dask cluster)")
     a.add_argument("inputs", nargs="+", metavar="PROJECT_OR_FOLDER",
@@ -251,6 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="non-edge pixels allowed to differ (default 0)")
     a.add_argument("--strict", action="store_true",
                    help="a named plugin pass missing or disabled fails the project")
+    _trust_options(a)
     a.set_defaults(func=cmd_batch)
     a.error = lambda message: a.exit(EXIT_BAD_INPUT, f"planefx batch: {message}\n")  # one line
     return p
