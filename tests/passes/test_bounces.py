@@ -3,6 +3,7 @@ every pixel claim against the CPU reference (non-edge pixels within 2/255)."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -79,6 +80,26 @@ def test_shadows_and_transparency_two_bounces_deep(make_renderer, effect):
     ref = reference.render(pair("facing", 2))
     c = compare(two, ref, region=region)
     assert c.compared > 200 and c.mismatch_fraction == 0.0, c
+
+
+
+def _soft_pair(bounces: int):
+    """The facing pair lit by an area light: the point light given a radius (SPEC "Soft
+    shadows"), its penumbrae on the floor seen in the mirrors."""
+    f = pair("facing", bounces)
+    f.lights[0] = replace(f.lights[0], radius=0.35, samples=8)
+    return f
+
+
+def test_soft_shadows_two_bounces_deep(make_renderer):
+    """Issues 14 and 15 together: an area light's penumbrae are seen in the reflections of
+    reflections, and match the reference there (f counted per sample in every view)."""
+    region, two = _level_two_region(make_renderer, _soft_pair)
+    hard, _ = make_renderer().render(pair("facing", 2))
+    assert ((_diff(two, hard) > 4) & region).sum() > 10  # the penumbra is in the level-2 view
+    ref = reference.render(_soft_pair(2))
+    c = compare(two, ref)
+    assert c.compared > 0.6 * two.shape[0] * two.shape[1] and c.mismatch_fraction == 0.0, c
 
 
 def test_only_the_last_mirrors_plane_clips(make_renderer):
