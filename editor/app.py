@@ -28,6 +28,7 @@ from pathlib import Path
 import dearpygui.dearpygui as dpg
 
 from planefx.bundled import showcase
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
 
 from . import actions
 from .render_thread import RenderThread
@@ -345,11 +346,15 @@ def _inspector_key(state: AppState) -> tuple:
     return (obj.name, obj.mirror, obj.shadow_receiver, obj.mesh.primitive, obj.mesh.file)
 
 
-def make_state(project_path: Path | None, recent: RecentFiles | None = None) -> AppState:
+def make_state(project_path: Path | None, recent: RecentFiles | None = None, *,
+               limits: Limits = DEFAULT_LIMITS, allow_outside_meshes: bool = False) -> AppState:
     """The state the editor starts with: ``project_path`` opened (the showcase by default); a
-    file that does not load gives a new project and the loader's message."""
+    file that does not load gives a new project and the loader's message. ``limits`` and
+    ``allow_outside_meshes`` (``planefx edit --limit``, ``--allow-outside-meshes``) hold for
+    every project opened in the session."""
     state = AppState(project=actions.starter_project(),
-                     recent=recent if recent is not None else RecentFiles.load())
+                     recent=recent if recent is not None else RecentFiles.load(), limits=limits)
+    state.view.allow_outside_meshes = allow_outside_meshes
     state.saved = copy.deepcopy(state.project)
     path = Path(project_path) if project_path is not None else showcase()
     actions.open_project(state, path)
@@ -357,12 +362,13 @@ def make_state(project_path: Path | None, recent: RecentFiles | None = None) -> 
     return state
 
 
-def run(project_path: Path | None = None) -> int:
+def run(project_path: Path | None = None, *, limits: Limits = DEFAULT_LIMITS,
+        allow_outside_meshes: bool = False) -> int:
     """Open the editor on ``project_path`` (None: the bundled showcase); returns the exit
     code when the window closes. A project that does not load opens a new project with the
     loader's one line in a message, and the line is printed on stderr too (the terminal that
     started the editor)."""
-    state = make_state(project_path)
+    state = make_state(project_path, limits=limits, allow_outside_meshes=allow_outside_meshes)
     for message in state.messages:
         print(message, file=sys.stderr)
     app = EditorApp(state)

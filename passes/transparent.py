@@ -66,6 +66,8 @@ class TransparentSettings(PassSettings):
     peel_layers: int = Field(8, ge=1, le=MAX_PEEL_LAYERS,
                              help="transparent surfaces per pixel depth_peel composites "
                                   "exactly (the nearest ones)")
+
+
 _HERE = Path(__file__).parent
 _PEEL_SOURCE = "#define main lit_main\n" + LIT_SOURCE + glsl_file(_HERE / "depth_peel.glsl")
 _COMPOSITE_SOURCE = glsl_file(_HERE / "transparent_composite.glsl")

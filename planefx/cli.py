@@ -156,21 +156,22 @@ def has_display() -> bool:
 
 def cmd_edit(args) -> int:
     project = Path(args.project) if args.project else showcase()
+    limits = parse_limits(args)
     if not has_display():
         from planefx.editor.project import load_project  # validate before saying anything
-        load_project(project)
+        load_project(project, limits=limits, allow_outside_meshes=args.allow_outside_meshes)
         out = Path("out").resolve()
         out.mkdir(exist_ok=True)
         png = out / f"{project.stem}.png"
         print(f"no display: rendering {project} headless instead of opening the editor")
         ns = argparse.Namespace(project=str(project), output=str(png), size=None, samples=4,
-                                stats=None, disable=[], repeat=1, limit=[], strict=False,
-                                allow_outside_meshes=False)
+                                stats=None, disable=[], repeat=1, limit=args.limit,
+                                strict=False, allow_outside_meshes=args.allow_outside_meshes)
         cmd_render(ns)
         print(f"the image went to {png}")
         return 0
     from planefx.editor.app import run
-    return run(project)
+    return run(project, limits=limits, allow_outside_meshes=args.allow_outside_meshes)
 
 
 def cmd_bench(args) -> int:
@@ -212,6 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("edit", help="open the desktop editor")
     e.add_argument("project", nargs="?", help="project file (default: the bundled showcase)")
+    _trust_options(e)
     e.set_defaults(func=cmd_edit)
 
     r = sub.add_parser("render", help="render a project headless (EGL)")

@@ -118,3 +118,29 @@ def test_edit_without_display_renders_headless_and_says_where(tmp_path):
     png = tmp_path / "out" / "showcase.png"
     assert str(png) in r.stdout
     assert Image.open(png).size == (1280, 720)
+
+
+def test_planefx_edit_takes_the_trust_options(tmp_path):
+    """``planefx edit --limit`` / ``--allow-outside-meshes`` hold for the editor's session
+    (every project it opens) and for its headless render when there is no display."""
+    from dataclasses import replace
+
+    from planefx.editor.app import make_state
+    from planefx.editor.state import RecentFiles
+    from planefx.passes.limits import DEFAULT_LIMITS
+    (tmp_path / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n")
+    (tmp_path / "proj").mkdir()
+    p = tmp_path / "proj" / "p.json"
+    p.write_text('{"format": "planefx-project", "version": 1, "camera": {"eye": [1, 1, 1], '
+                 '"target": [0, 0, 0]}, "objects": [{"name": "m", "mesh": {"file": "../m.obj"}}]}')
+    small = replace(DEFAULT_LIMITS, scene_triangles=1)
+    state = make_state(p, recent=RecentFiles(), limits=small, allow_outside_meshes=True)
+    assert "scene_triangles budget of 1" in state.messages[-1]  # the budget, not the folder
+    state = make_state(p, recent=RecentFiles(), allow_outside_meshes=True)
+    assert [o.name for o in state.project.objects] == ["m"] and not state.messages
+    env = {"DISPLAY": "", "WAYLAND_DISPLAY": ""}
+    r = planefx("edit", p, "--limit", "scene_triangles=1", "--allow-outside-meshes",
+                cwd=tmp_path, env=env)
+    assert r.returncode == 2 and "scene_triangles budget of 1" in r.stderr, r.stderr
+    r = planefx("edit", p, "--allow-outside-meshes", cwd=tmp_path, env=env)
+    assert r.returncode == 0 and (tmp_path / "out" / "p.png").exists(), r.stderr
