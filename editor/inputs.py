@@ -5,6 +5,8 @@
   for reading; the file is opened without blocking and checked again once open (the name
   may point elsewhere by then); at most ``max_bytes`` are read, and a larger file is refused
   from its size before reading.
+- :func:`read_json_file` reads a JSON file that way (UTF-8, a BOM allowed) and decodes it
+  (:func:`passes.validate.read_json`: :func:`passes.validate.scan` the result before use).
 - :func:`mesh_path` resolves a project's mesh path and keeps it inside the project's folder:
   the path as written and the path with every symlink followed must both lie inside, or it is
   refused (unless allowed), in the same words whether or not the file exists, so an error
@@ -19,9 +21,10 @@ import stat
 from pathlib import Path
 
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
+from planefx.passes.validate import InputError, read_json
 
-__all__ = ["InputFileError", "read_bounded", "path_text_problem", "mesh_path",
-           "OUTSIDE_HINT"]
+__all__ = ["InputFileError", "read_bounded", "read_json_file", "path_text_problem",
+           "mesh_path", "OUTSIDE_HINT"]
 
 #: How a user lets meshes outside the project's folder in (said in the refusal).
 OUTSIDE_HINT = "allow it with --allow-outside-meshes or the editor's setting"
@@ -93,6 +96,22 @@ def read_bounded(path, budget: str, limits: Limits = DEFAULT_LIMITS) -> bytes:
     if len(data) > max_bytes:  # it grew after the size was checked
         raise InputFileError(limits.over(budget, f"more than {max_bytes} bytes"))
     return data
+
+
+def read_json_file(path, budget: str, limits: Limits = DEFAULT_LIMITS):
+    """The decoded JSON of the file at ``path`` (:func:`read_bounded` within ``budget``);
+    an unreadable file, text that is not UTF-8 or invalid JSON is an :class:`InputError` of
+    ``str(path)`` with no JSON path."""
+    file = str(path)
+    try:
+        raw = read_bounded(path, budget, limits)
+    except InputFileError as e:
+        raise InputError(file, None, e.reason) from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise InputError(file, None, f"cannot read (not UTF-8 text: byte {e.start})") from None
+    return read_json(text, file)
 
 
 def _inside(path: str, folder: str) -> bool:

@@ -9,7 +9,7 @@ load gives back an equal :class:`~editor.scene.Project`. :func:`save_project` is
 (:func:`editor.files.atomic_write`).
 
 A project may come from someone else (SPEC "Limits and trust"): the file is read with
-:func:`editor.inputs.read_bounded` (a regular file within the ``project_bytes`` budget), the
+:func:`editor.inputs.read_json_file` (a regular file within the ``project_bytes`` budget), the
 document is scanned for depth and non-finite numbers before anything else walks it, numbers
 stay within :data:`~editor.scene.MAX_MAGNITUDE`, and :mod:`editor.checks`
 keeps mesh paths in the project's folder, the triangles within budget and every mesh sound.
@@ -26,11 +26,10 @@ import numpy as np
 from planefx.passes.builtin import ChainSettings
 from planefx.passes.frame import MAX_LIGHTS
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
-from planefx.passes.validate import (At, InputError, kind, num_str, plain, quote, read_json,
-                                     scan, show)
+from planefx.passes.validate import At, InputError, kind, num_str, plain, quote, scan, show
 
 from .files import write_text
-from .inputs import InputFileError, path_text_problem, read_bounded
+from .inputs import path_text_problem, read_json_file
 from .checks import check_meshes, check_projection
 from .scene import (FORMAT, MAX_MAGNITUDE, PRIMITIVES, VERSION, CameraSpec, LightSpec,
                     MaterialSpec, MeshSpec, ObjectSpec, Project, TransformSpec,
@@ -61,15 +60,7 @@ def load_project(path, *, limits: Limits = DEFAULT_LIMITS,
     ``allow_outside_meshes``."""
     file = str(path)
     try:
-        raw = read_bounded(path, "project_bytes", limits)
-    except InputFileError as e:
-        raise ProjectError(file, None, e.reason) from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as e:
-        raise ProjectError(file, None, f"cannot read (not UTF-8 text: byte {e.start})") from None
-    try:
-        data = read_json(text, file)
+        data = read_json_file(path, "project_bytes", limits)
     except InputError as e:
         raise ProjectError.of(e, file) from None
     project = parse_project(data, file, Path(path).parent, limits=limits,
