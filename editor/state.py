@@ -24,7 +24,7 @@ from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from .scene import Project
 
 __all__ = ["Selection", "Snapshot", "History", "ViewState", "Prompt", "ExportRequest",
-           "RecentFiles", "AppState", "FileDialog", "config_dir", "KINDS", "GIZMO_MODES"]
+           "RecentFiles", "AppState", "FileDialog", "BenchView", "config_dir", "KINDS", "GIZMO_MODES"]
 
 #: What can be selected: an object, a light (by name) or the camera (name None).
 KINDS = ("object", "light", "camera")
@@ -181,6 +181,26 @@ class FileDialog:
     error: str = ""
 
 
+@dataclass
+class BenchView:
+    """The Benchmark Results window (:mod:`editor.actions.bench`): ``open`` or not; ``path``
+    the text of its file field; ``results`` the loaded :class:`editor.benchfile.BenchResults`
+    or None, ``error`` why the last file did not load (shown in the window); the ``project``
+    shown, the error ``column`` up the plot, the ``clock`` of the time ratio across;
+    ``selected`` the highlighted row (an index into ``results.rows``) or None; ``sort`` the
+    table's (column key, descending)."""
+
+    open: bool = False
+    path: str = ""
+    results: Any = None
+    error: str = ""
+    project: str = ""
+    column: str = "mae_ss"
+    clock: str = "cpu"
+    selected: int | None = None
+    sort: tuple[str, bool] = ("time", False)
+
+
 @dataclass(frozen=True)
 class ExportRequest:
     """Render the project headless at ``size_px`` with ``samples`` MSAA and write a PNG."""
@@ -257,6 +277,7 @@ class AppState:
     ``frame_history`` is each pass's time (ms) in the last viewport frames, oldest first, as
     ``(frame number, {pass: ms})`` (for the pass panel's plot).
     ``limits`` are the budgets opened projects are checked against (:mod:`passes.limits`).
+    ``bench`` is the Benchmark Results window (:class:`BenchView`).
     """
 
     project: Project = field(default_factory=Project)
@@ -281,6 +302,7 @@ class AppState:
     field_errors: dict[str, str] = field(default_factory=dict)
     frame_history: list[tuple[int, dict[str, float]]] = field(default_factory=list)
     limits: Limits = DEFAULT_LIMITS
+    bench: BenchView = field(default_factory=BenchView)
 
     def __post_init__(self):
         if self.saved is None:

@@ -1,7 +1,8 @@
 """Every edit the editor can make, as a function over :class:`~editor.state.AppState`, by
 domain: :mod:`.edits` (checking, undo, selection), :mod:`.objects`, :mod:`.imports`,
 :mod:`.transforms` (gizmo drags), :mod:`.pick` (viewport clicks), :mod:`.planes`,
-:mod:`.lights`, :mod:`.camera`, :mod:`.passes` and :mod:`.files`.
+:mod:`.lights`, :mod:`.camera`, :mod:`.passes`, :mod:`.files` and :mod:`.bench` (the
+Benchmark Results window).
 
 Each edit checks its input as the project file would, records an undo snapshot, changes the
 project and bumps ``state.version``; an edit that changes nothing records nothing. GUI
@@ -11,6 +12,8 @@ from .camera import (frame_scene, frame_selected, orbit, pan, set_ambient, set_b
                      set_camera, zoom)
 from .edits import (begin_gesture, cancel_gesture, edit_field, redo, seal, select, tidy,
                     tidy_vec, to_precision, undo, unique_name)
+from .bench import (bench_clock, bench_column, bench_project, bench_rows, bench_select,
+                    bench_sort, browse_bench, close_bench, load_bench_file, open_bench)
 from .browse import browse, choose_file, list_folder, pick_file, show_all_files, typed_path
 from .files import (EXTENSIONS, OVERLAYS, TITLES, allow_outside_meshes, answer_prompt,
                     close_file_dialog,
@@ -35,6 +38,8 @@ __all__ = [
     "set_camera", "zoom",
     "begin_gesture", "cancel_gesture", "edit_field", "redo", "seal", "select", "tidy",
     "tidy_vec", "to_precision", "undo", "unique_name",
+    "bench_clock", "bench_column", "bench_project", "bench_rows", "bench_select", "bench_sort",
+    "browse_bench", "close_bench", "load_bench_file", "open_bench",
     "browse", "choose_file", "list_folder", "pick_file", "show_all_files", "typed_path",
     "EXTENSIONS", "OVERLAYS", "TITLES", "allow_outside_meshes", "answer_prompt",
     "close_file_dialog",

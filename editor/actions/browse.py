@@ -76,8 +76,8 @@ def show_all_files(state: AppState, on: bool) -> None:
 
 
 def choose_file(state: AppState, text: str) -> bool:
-    """OK (or Enter) with ``text`` in the dialog's field: open, save or import that file, and
-    close the dialog. A folder is opened instead; a refused choice (no such file, a mesh
+    """OK (or Enter) with ``text`` in the dialog's field: open, save or import that file (or
+    show that bench.json in the Benchmark Results window), and close the dialog. A folder is opened instead; a refused choice (no such file, a mesh
     trimesh cannot read) keeps the dialog open with the reason. True when the file was used."""
     fd = _dialog(state)
     fd.name = text
@@ -90,7 +90,7 @@ def choose_file(state: AppState, text: str) -> bool:
         browse(state, path)
         fd.name = ""
         return False
-    if fd.kind == "open" and not path.is_file():
+    if fd.kind in ("open", "bench") and not path.is_file():
         fd.error = f"{path}: no such file"
         state.changed()
         return False
@@ -104,6 +104,9 @@ def choose_file(state: AppState, text: str) -> bool:
         close_file_dialog(state)
         return True
     close_file_dialog(state)
+    if fd.kind == "bench":
+        from .bench import load_bench_file  # here: bench uses this module's typed_path
+        return load_bench_file(state, str(path))
     if fd.kind == "open":
         guarded(state, "open", path)
         return True

@@ -21,8 +21,10 @@ from .passes import plugin_registry
 MAX_SIZE_PX = 16384
 MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
 #: the files each kind of file dialog lists (unless it lists all files), and its title
-EXTENSIONS = {"open": (".json",), "save_as": (".json",), "import": MESH_EXTENSIONS}
-TITLES = {"open": "Open project", "save_as": "Save project as", "import": "Import a mesh"}
+EXTENSIONS = {"open": (".json",), "save_as": (".json",), "import": MESH_EXTENSIONS,
+              "bench": (".json",)}
+TITLES = {"open": "Open project", "save_as": "Save project as", "import": "Import a mesh",
+          "bench": "Open bench results (bench.json)"}
 
 
 def starter_project() -> Project:
@@ -230,7 +232,8 @@ def start_folder(state: AppState) -> Path:
 
 
 def open_file_dialog(state: AppState, kind: str) -> FileDialog:
-    """Open the file dialog of ``kind`` ("open", "save_as", "import") in :func:`start_folder`;
+    """Open the file dialog of ``kind`` ("open", "save_as", "import", "bench": a
+    ``bench.json`` for the Benchmark Results window) in :func:`start_folder`;
     Save As proposes the project's file name."""
     if kind not in EXTENSIONS:
         raise ValueError(f"unknown file dialog {kind!r}; expected one of {', '.join(EXTENSIONS)}")
