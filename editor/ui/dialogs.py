@@ -1,5 +1,6 @@
 """Dialogs: the file dialog (:mod:`.filedialog`), the PNG export form, the unsaved-changes
-prompt, messages, and the help window. :func:`present` shows whatever the state asks for;
+prompt, messages, the help window and the Benchmark Results window (:mod:`.benchview`).
+:func:`present` shows whatever the state asks for;
 before a modal window opens, an open menu is closed (Dear PyGui cannot open a modal over one).
 """
 from __future__ import annotations
@@ -10,7 +11,7 @@ import dearpygui.dearpygui as dpg
 
 from .. import actions
 from ..state import AppState
-from . import filedialog, tags
+from . import benchview, filedialog, tags
 
 HELP = """Viewport
   click            select the object under the cursor (also through a mirror)
@@ -36,6 +37,7 @@ field applies the value, Escape gives the old one back."""
 
 
 def build(state: AppState) -> None:
+    benchview.build(state)
     filedialog.build(state)
 
     with dpg.window(tag=tags.EXPORT_WINDOW, label="Export PNG", show=False, modal=True,
@@ -88,7 +90,8 @@ def _show_modal(tag: str) -> None:
 
 def present(state: AppState) -> None:
     """Show the file dialog or the export form the state asks for, the prompt, or the oldest
-    message."""
+    message; the Benchmark Results window."""
+    benchview.present(state)
     filedialog.present(state)
     if state.dialog == "export":
         state.dialog = None

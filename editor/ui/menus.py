@@ -1,6 +1,7 @@
 """The menu bar: File, Edit, Add, View, Help. Items show their shortcuts; each callback is one
 action (guarded by the unsaved-changes prompt where work could be lost). View holds the
-overlays' switches (grid, axes, selection outline, gizmo, light handles) and the gizmo's mode."""
+overlays' switches (grid, axes, selection outline, gizmo, light handles), the gizmo's mode and
+the Benchmark Results window (``planefx bench`` output: :mod:`.benchview`)."""
 from __future__ import annotations
 
 import dearpygui.dearpygui as dpg
@@ -72,6 +73,9 @@ def build(state: AppState) -> None:
                 dpg.add_menu_item(label=label, check=True, tag=tags.menu_overlay(which),
                                   user_data=which,
                                   callback=lambda s, a, u: actions.set_overlay(state, u, a))
+            dpg.add_separator()
+            dpg.add_menu_item(label="Benchmark Results...", tag=tags.MENU_BENCH,
+                              callback=lambda: actions.open_bench(state))
         with dpg.menu(label="Help", tag=tags.MENU_HELP):
             dpg.add_menu_item(label="Mouse and Keys...",
                               callback=lambda: dpg.show_item(tags.HELP_WINDOW))
