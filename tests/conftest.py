@@ -52,3 +52,16 @@ def make_renderer(gl_ctx):
 @pytest.fixture
 def projects_dir() -> Path:
     return ROOT / "projects"
+
+
+@pytest.fixture(scope="session")
+def quick_bench(tmp_path_factory) -> Path:
+    """The ``bench.json`` of a real ``planefx bench --quick projects/mirror.json`` (run in a
+    subprocess: no GL context in this process, so the GUI tests may use it too)."""
+    import subprocess
+    out = tmp_path_factory.mktemp("quick-bench") / "bench-out"
+    done = subprocess.run([sys.executable, "-m", "planefx", "bench", "--quick", "--out",
+                           str(out), str(ROOT / "projects" / "mirror.json")],
+                          capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return out / "bench.json"

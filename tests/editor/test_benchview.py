@@ -6,8 +6,6 @@ from __future__ import annotations
 import csv
 import json
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -20,18 +18,10 @@ from planefx.editor.state import AppState, RecentFiles
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def run_quick_bench(out: Path) -> Path:
-    """``planefx bench --quick`` on the mirror project into ``out``; its bench.json."""
-    done = subprocess.run([sys.executable, "-m", "planefx", "bench", "--quick", "--out",
-                           str(out), str(ROOT / "projects" / "mirror.json")],
-                          capture_output=True, text=True, cwd=ROOT, timeout=300)
-    assert done.returncode == 0, done.stderr
-    return out / "bench.json"
-
-
-@pytest.fixture(scope="module")
-def bench_json(tmp_path_factory) -> Path:
-    return run_quick_bench(tmp_path_factory.mktemp("bench") / "bench-out")
+@pytest.fixture
+def bench_json(quick_bench) -> Path:
+    """Real ``planefx bench --quick`` output (tests/conftest.py)."""
+    return quick_bench
 
 
 @pytest.fixture
