@@ -7,6 +7,7 @@ artifacts/gui/50_*."""
 from __future__ import annotations
 
 import json
+import math
 import shutil
 
 import dearpygui.dearpygui as dpg
@@ -44,6 +45,21 @@ def _plot(drv, name: str) -> np.ndarray:
 
 def _near(img: np.ndarray, rgb) -> int:
     return int((np.abs(img - np.array(rgb)).max(axis=2) < 40).sum())
+
+
+def _screen_of(drv, x: float, y: float) -> tuple[int, int]:
+    """The screen pixel of plot point (time ``x``, error ``y``): the mouse at two places in
+    the plot, read back in plot units (implot), fixes the linear time and log error maps."""
+    (px, py), (w, h) = dpg.get_item_rect_min(tags.BENCH_PLOT), dpg.get_item_rect_size(
+        tags.BENCH_PLOT)
+    marks = []
+    for f in (0.35, 0.65):
+        at = (int(px + f * w), int(py + f * h))
+        drv.xdo("mousemove", *map(str, at))
+        marks.append((at, dpg.get_plot_mouse_pos()))
+    ((ax, ay), (ux, uy)), ((bx, by), (vx, vy)) = marks
+    return (round(ax + (x - ux) * (bx - ax) / (vx - ux)),
+            round(ay + math.log(y / uy) * (by - ay) / math.log(vy / uy)))
 
 
 def _table_rows() -> list[list[str]]:
@@ -100,6 +116,16 @@ def test_bench_results_window_plot_table_and_highlight(bench, quick_bench):
     picked = _plot(drv, "52_bench_row_clicked")
     assert _near(picked, benchview.PICKED) > _near(shown, benchview.PICKED) + 60
     assert dpg.get_value(tags.bench_row(last)) is True
+
+    # the mouse on that point names it in a tooltip; a click there takes the highlight off
+    x, _, _ = B.time_of(res.rows[last], res.clock)
+    drv.xdo("mousemove", *map(str, _screen_of(drv, x, B.error_of(res.rows[last], "mae_ss"))))
+    drv.until(lambda: dpg.is_item_shown(tags.BENCH_TIP), what="the tooltip")
+    assert dpg.get_value(tags.BENCH_TIP_TEXT).startswith(res.rows[last]["setting"] + "\n")
+    drv.shot("52_bench_tooltip")
+    drv.xdo("click", "1")
+    drv.until(lambda: st.bench.selected is None, what="the highlight to go")
+    actions.bench_select(st, last)
 
     # a header click sorts (DPG hands the table's callback the sort specs)
     col = next(c for c in dpg.get_item_children(tags.BENCH_TABLE, 0)
