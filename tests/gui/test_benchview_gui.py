@@ -97,7 +97,6 @@ def test_bench_results_window_plot_table_and_highlight(bench, quick_bench):
     assert np.abs(shown - empty).max(axis=2).astype(bool).sum() > 2000
     assert _near(shown, benchview.FRONT) > _near(empty, benchview.FRONT) + 200  # the front
 
-
     # the table: the rows of the file, fastest first, with what the CSV says
     res = st.bench.results
     rows = _table_rows()
