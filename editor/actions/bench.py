@@ -74,18 +74,21 @@ def bench_project(state: AppState, name: str) -> None:
         state.changed()
 
 
-def bench_column(state: AppState, column: str) -> None:
-    if column not in ERRORS:
-        raise ValueError(f"error column must be one of {', '.join(ERRORS)}, got {column!r}")
-    state.bench.column = column
+def _one_of(state: AppState, what: str, value: str, options) -> None:
+    if value not in options:
+        raise ValueError(f"{what} must be one of {', '.join(options)}, got {value!r}")
+    setattr(state.bench, what.split()[-1], value)
     state.changed()
+
+
+def bench_column(state: AppState, column: str) -> None:
+    """The error column up the plot (:data:`editor.benchfile.ERRORS`)."""
+    _one_of(state, "error column", column, ERRORS)
 
 
 def bench_clock(state: AppState, clock: str) -> None:
-    if clock not in CLOCKS:
-        raise ValueError(f"clock must be one of {', '.join(CLOCKS)}, got {clock!r}")
-    state.bench.clock = clock
-    state.changed()
+    """The clock of the time ratios across the plot and in the table: "cpu" or "wall"."""
+    _one_of(state, "clock", clock, CLOCKS)
 
 
 def bench_select(state: AppState, index: int | None) -> None:
