@@ -27,7 +27,7 @@ FRONT, OFF, PICKED = (214, 39, 40), (150, 150, 150), (255, 210, 0)
 _W, _H = 1100, 680
 #: the table's column widths, relative
 _WEIGHTS = {"setting": 2.4, "time": 2.0, "front": 1.4}
-_shown: dict[str, object] = {"key": None, "notes": []}
+_shown: dict[str, object] = {"key": None, "fit": None, "notes": []}
 
 
 def _marker_theme(fill, outline, size: float):
@@ -198,8 +198,11 @@ def _series(state: AppState) -> None:
     dpg.configure_item(tags.BENCH_PLOT_X, label=f"frame time / opaque-only frame ({b.clock} "
                                                 f"clock): median, 95 % interval")
     dpg.configure_item(tags.BENCH_PLOT_Y, label=f"{b.column} ({B.ERRORS[b.column][1]}, log)")
-    dpg.fit_axis_data(tags.BENCH_PLOT_X)
-    dpg.fit_axis_data(tags.BENCH_PLOT_Y)
+    fit = (id(b.results), b.project, b.column, b.clock)  # not on a highlight or a sort: the
+    if fit != _shown["fit"]:                           # user's zoom stays
+        _shown["fit"] = fit
+        dpg.fit_axis_data(tags.BENCH_PLOT_X)
+        dpg.fit_axis_data(tags.BENCH_PLOT_Y)
 
 
 def _labelled(rows: list[dict], front: list[int], picked: list[int]) -> list[list[int]]:
