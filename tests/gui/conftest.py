@@ -174,7 +174,9 @@ def _close_window() -> None:
 def pytest_runtest_teardown(item, nextitem):
     """Close the shared window after the last GUI test, before the window-less builder tests
     make Dear PyGui contexts of their own (a fixture of this folder would live to the end of
-    the session: the folder is no package)."""
+    the session: the folder is no package). This hook runs before the last test's own
+    fixtures are torn down, so a fixture must not step the GUI loop in its teardown (the
+    window is gone then: Dear PyGui segfaults); reset state there instead."""
     if nextitem is None or HERE not in Path(str(nextitem.path)).resolve().parents:
         _close_window()
 
