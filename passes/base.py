@@ -109,6 +109,16 @@ class View:
         return s
 
     @cached_property
+    def draw_key(self) -> tuple:
+        """What a draw of the scene painter depends on in this view, by value (matrices, eye,
+        size, scissor, clip plane; not the stencil or ``exclude``): equal for equal views of
+        other frames."""
+        plane = self.clip_plane
+        return (self.view_from_world.tobytes(), self.clip_from_view.tobytes(),
+                np.asarray(self.eye, dtype=np.float64).tobytes(), tuple(self.size_px),
+                self.scissor, None if plane is None else plane.vec4.tobytes())
+
+    @cached_property
     def clip_from_view_bytes(self) -> bytes:
         """``clip_from_view`` as the float32 column-major bytes a shader reads."""
         return math3d.gl_bytes(self.clip_from_view)

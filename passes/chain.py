@@ -262,6 +262,7 @@ class Chain:
         self._untimed = 0 if timed else self._untimed + 1
         self._timed_count += timed
         self.painter.exact_coverage = target.samples == 0
+        self.painter.next_frame()
         target.bind()
         target.clear(frame.background)
         self.reads.start()

@@ -1,9 +1,10 @@
 """The scene painter's GPU buffers: every mesh's corners in one arena, the per-instance rows of
 a draw, the corner indices and commands of its culled multi-draw, and one vertex array per
-program over them (:class:`DrawBuffers`)."""
+program over them (:class:`DrawBuffers`); and the :class:`Plan` of a draw (what it issues,
+made once and kept by the painter while the frames repeat it)."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -19,6 +20,25 @@ INSTANCE = (("i_view_from_local", 16), ("i_normal_view", 9), ("i_rgba", 4), ("i_
             ("i_clip1", 4), ("i_clip2", 4))
 INSTANCE_FLOATS = sum(n for _, n in INSTANCE)
 _VERTEX_BYTES = 24  # position and normal, float32
+_CORNERS = np.arange(3)
+
+
+class Plan(NamedTuple):
+    """What one draw call of the painter issues: its instance rows (float32 bytes, ``rows`` of
+    them), its whole-mesh instanced draws ``(base vertex, vertices, instances, base
+    instance)``, its culled multi-draw ``(commands, command bytes, index bytes)`` or None, and
+    the arena :attr:`DrawBuffers.generation` its base vertices belong to."""
+
+    rows: int
+    table: bytes
+    whole: tuple
+    multi: tuple | None
+    generation: int
+
+    @property
+    def nbytes(self) -> int:
+        return len(self.table) + (0 if self.multi is None else len(self.multi[1]) +
+                                  len(self.multi[2]))
 
 
 class DrawBuffers:
@@ -33,22 +53,25 @@ class DrawBuffers:
         self.bases: dict[str, int] = {}  # mesh key -> first vertex in the arena
         self._sizes: dict[str, int] = {}  # mesh key -> its vertices in the arena
         self._dead = 0  # vertices in the arena of forgotten meshes
+        #: changes whenever a mesh's base vertex may have changed or a mesh was forgotten
+        self.generation = 0
         self._vaos: dict[int, moderngl.VertexArray] = {}  # program glo -> arena + instances
         self._instances: moderngl.Buffer | None = None
         self._capacity = 0  # instances the buffer holds
         self._elements: moderngl.Buffer | None = None
         self._indirect: moderngl.Buffer | None = None
 
-    def instances(self, table: np.ndarray) -> None:
-        """Write the per-instance rows (n, INSTANCE_FLOATS) float32 of the next draw."""
-        if len(table) > self._capacity:
+    def instances(self, table: bytes, rows: int) -> None:
+        """Write the per-instance rows (``rows`` of INSTANCE_FLOATS float32) of the next
+        draw."""
+        if rows > self._capacity:
             self._release_vaos()
             if self._instances is not None:
                 self._instances.release()
-            self._capacity = max(64, 1 << (len(table) - 1).bit_length())
+            self._capacity = max(64, 1 << (rows - 1).bit_length())
             self._instances = self.ctx.buffer(reserve=self._capacity * INSTANCE_FLOATS * 4,
                                               dynamic=True)
-        self._instances.write(table.tobytes())
+        self._instances.write(table)
 
     def base(self, mesh: Mesh) -> int:
         """The first vertex of ``mesh`` in the arena, uploaded on first use."""
@@ -70,11 +93,63 @@ class DrawBuffers:
             self._used += len(data)
         return base
 
+    def plan(self, meshes: list[Mesh], table: np.ndarray, cull) -> Plan:
+        """The :class:`Plan` of ``table`` (one row per mesh of ``meshes``; meshes uploaded
+        here): each mesh group drawn whole (one instanced draw), or, where ``cull`` (a
+        :class:`~passes.triangles.Culling`, or None) finds it worth it, only its triangles
+        that may change a pixel (one indirect multi-draw for all such groups)."""
+        order = None
+        if len(meshes) == 1:
+            groups = [(meshes[0], 0, 1)]
+        else:
+            index: dict[str, int] = {}
+            uniq: list[Mesh] = []
+            for mesh in meshes:
+                if mesh.key not in index:
+                    index[mesh.key] = len(uniq)
+                    uniq.append(mesh)
+            ids = np.array([index[mesh.key] for mesh in meshes])
+            if len(uniq) < len(meshes) and (np.diff(ids) < 0).any():
+                order = np.argsort(ids, kind="stable")  # each mesh's items contiguous
+                table, ids = table[order], ids[order]
+            counts = np.bincount(ids)
+            starts = np.cumsum(counts) - counts
+            groups = [(mesh, int(starts[i]), int(counts[i])) for i, mesh in enumerate(uniq)]
+        bases = [self.base(mesh) for mesh, _, _ in groups]
+        whole, commands, indices = [], [], []
+        for (mesh, start, count), base in zip(groups, bases):
+            rows = slice(start, start + count)
+            keep = None if cull is None else cull.visible(mesh, order, rows)
+            if keep is None:
+                whole.append((base, 3 * mesh.triangle_count, count, start))
+                continue
+            sides = keep.shape[1] if keep.ndim == 3 else 1  # back then front, per item
+            k, t = np.nonzero(keep.reshape(count * sides, -1))  # k = item * sides + side
+            per_draw = np.bincount(k, minlength=count * sides)  # triangles
+            first = sum(len(i) for i in indices) + 3 * (np.cumsum(per_draw) - per_draw)
+            live = np.flatnonzero(per_draw)
+            cmd = np.zeros((len(live), 5), dtype=np.uint32)
+            cmd[:, 0] = 3 * per_draw[live]
+            cmd[:, 1] = 1
+            cmd[:, 2] = first[live]
+            cmd[:, 3] = base
+            cmd[:, 4] = start + live // sides
+            commands.append(cmd)
+            indices.append((3 * t[:, None] + _CORNERS).astype(np.uint32).ravel())
+        multi = None
+        if commands:
+            cmd = np.concatenate(commands)
+            if len(cmd):
+                multi = (len(cmd), cmd.tobytes(), np.concatenate(indices).tobytes())
+        return Plan(len(table), table.tobytes(), tuple(whole), multi,
+                     self.generation)
+
     def evict(self, keep: set[str]) -> int:
         """Forget the meshes whose key is not in ``keep``; once forgotten meshes hold half the
         arena, copy the others into a new arena of their size (so memory stays bounded by
         what recent frames use). Returns how many were forgotten."""
         gone = [k for k in self.bases if k not in keep]
+        self.generation += bool(gone)
         for k in gone:
             del self.bases[k]
             self._dead += self._sizes.pop(k)
@@ -121,17 +196,17 @@ class DrawBuffers:
                 prog, [(self._arena, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])
         return vao
 
-    def multi_draw(self, commands: np.ndarray, indices: np.ndarray) -> None:
-        """glMultiDrawElementsIndirect of ``commands`` (n, 5) uint32 (count, instances, first
-        index, base vertex, base instance) over ``indices`` (uint32), in the bound vertex
-        array."""
-        self._elements = _fit(self.ctx, self._elements, indices.nbytes)
-        self._indirect = _fit(self.ctx, self._indirect, commands.nbytes)
-        self._elements.write(indices.tobytes())
-        self._indirect.write(commands.tobytes())
+    def multi_draw(self, n: int, commands: bytes, indices: bytes) -> None:
+        """glMultiDrawElementsIndirect of ``n`` ``commands`` (n, 5) uint32 (count, instances,
+        first index, base vertex, base instance) over ``indices`` (uint32), as bytes, in the
+        bound vertex array."""
+        self._elements = _fit(self.ctx, self._elements, len(indices))
+        self._indirect = _fit(self.ctx, self._indirect, len(commands))
+        self._elements.write(indices)
+        self._indirect.write(commands)
         gl.glBindBuffer(gl.ELEMENT_ARRAY_BUFFER, self._elements.glo)
         gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, self._indirect.glo)
-        gl.glMultiDrawElementsIndirect(gl.TRIANGLES, gl.UNSIGNED_INT, None, len(commands), 0)
+        gl.glMultiDrawElementsIndirect(gl.TRIANGLES, gl.UNSIGNED_INT, None, n, 0)
         gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, 0)
 
     def _release_vaos(self) -> None:
@@ -147,6 +222,7 @@ class DrawBuffers:
         self._arena = self._instances = self._elements = self._indirect = None
         self.bases.clear()
         self._sizes.clear()
+        self.generation += 1
         self._used = self._capacity = self._dead = 0
 
 

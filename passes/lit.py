@@ -27,7 +27,8 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from . import gl, math3d, triangles
-from .drawbuffers import INSTANCE_FLOATS, DrawBuffers
+from .drawbuffers import INSTANCE_FLOATS, DrawBuffers, Plan
+from .memo import Memo, array_key
 from .base import View
 from .frame import MAX_LIGHTS, DrawItem, Frame, Mesh
 from .glsl import glsl_file, load_program
@@ -72,6 +73,7 @@ class ScenePainter:
         self._clip_from_view: dict[int, bytes] = {}  # program glo -> last upload
         self._lights_key = None  # the light uniforms last uploaded
         self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
+        self._plans = Memo()  # the Plan of each draw of this frame and the last one
 
     # ------------------------------------------------------------------ programs
     def _lit_program(self, count: int) -> moderngl.Program:
@@ -180,6 +182,21 @@ class ScenePainter:
         if faces not in _FACES:
             raise ValueError(f"faces must be one of {_FACES}, not {faces!r}")
         prog = self._flat_program() if flat is not None else self.program
+        key = (prog.glo, view.draw_key, self.exact_coverage, self.cpu_culling, faces,
+               None if alpha is None else float(alpha), array_key(flat),
+               array_key(world_from_local), array_key(clip_planes_local), array_key(toward),
+               *[(it.mesh.key, it.world_from_local.tobytes(), array_key(it.color), it.alpha)
+                 for it in items])
+        plan = self._plan_of(key)
+        if plan is None:
+            plan = self._remember(key, self._plan_batch(
+                prog, items, view, alpha, flat, world_from_local, clip_planes_local, faces,
+                toward))
+        self._issue(prog, view, plan)
+
+    def _plan_batch(self, prog, items, view, alpha, flat, world_from_local, clip_planes_local,
+                    faces, toward) -> Plan:
+        """The instance rows and draws of :meth:`draw_batch` (before any cache)."""
         n = len(items)
         own = items[0].world_from_local[None] if n == 1 else np.stack(
             [it.world_from_local for it in items])
@@ -223,7 +240,7 @@ class ScenePainter:
             cull = triangles.Culling(view, view.clip_from_view @ view_from_local, own, faces,
                          (*view.eye, 1.0) if toward is None else toward,
                          coverage=self.exact_coverage and self.cpu_culling, toward_local=eye_local)
-        self._draw_instances(prog, view, [it.mesh for it in items], table, cull)
+        return self._buffers.plan([it.mesh for it in items], table, cull)
 
     @staticmethod
     def splits_faces(items: list[DrawItem]) -> bool:
@@ -235,39 +252,38 @@ class ScenePainter:
     def fill(self, rgba, *, depth: float = 1.0) -> None:
         """Cover the whole viewport (within the current state's stencil and scissor) with a flat
         colour at window depth ``depth`` (0 near .. 1 far)."""
-        quad = np.eye(4)
-        quad[2, 2] = 0.0
-        quad[2, 3] = 2.0 * depth - 1.0
-        table = np.zeros((1, INSTANCE_FLOATS), dtype=np.float32)
-        table[0, 0:16] = quad.T.ravel()
-        table[0, 25:29] = rgba
-        table[0, 29:41] = np.tile(NO_CLIP, 3)
-        self._draw_instances(self._flat_program(), None, [_SCREEN_QUAD], table, None)
+        prog = self._flat_program()
+        key = ("fill", prog.glo, array_key(rgba), float(depth))
+        plan = self._plan_of(key)
+        if plan is None:
+            quad = np.eye(4)
+            quad[2, 2] = 0.0
+            quad[2, 3] = 2.0 * depth - 1.0
+            table = np.zeros((1, INSTANCE_FLOATS), dtype=np.float32)
+            table[0, 0:16] = quad.T.ravel()
+            table[0, 25:29] = rgba
+            table[0, 29:41] = np.tile(NO_CLIP, 3)
+            plan = self._remember(key, self._buffers.plan([_SCREEN_QUAD], table, None))
+        self._issue(prog, None, plan)
 
-    def _draw_instances(self, prog, view: View | None, meshes: list[Mesh], table: np.ndarray,
-                        cull: triangles.Culling | None) -> None:
-        """Upload ``table`` (one row per mesh of ``meshes``) and draw each mesh group: whole
-        (one instanced draw), or, where ``cull`` finds it worth it, only its triangles that
-        may change a pixel (one indirect multi-draw for all such groups)."""
-        order = None
-        if len(meshes) == 1:
-            groups = [(meshes[0], 0, 1)]
-        else:
-            index: dict[str, int] = {}
-            uniq: list[Mesh] = []
-            for mesh in meshes:
-                if mesh.key not in index:
-                    index[mesh.key] = len(uniq)
-                    uniq.append(mesh)
-            ids = np.array([index[mesh.key] for mesh in meshes])
-            if len(uniq) < len(meshes) and (np.diff(ids) < 0).any():
-                order = np.argsort(ids, kind="stable")  # each mesh's items contiguous
-                table, ids = table[order], ids[order]
-            counts = np.bincount(ids)
-            starts = np.cumsum(counts) - counts
-            groups = [(mesh, int(starts[i]), int(counts[i])) for i, mesh in enumerate(uniq)]
-        self._buffers.instances(table)
-        bases = [self._buffers.base(mesh) for mesh, _, _ in groups]
+    # ------------------------------------------------------------------ plans of draws
+    def next_frame(self) -> None:
+        """Start a frame: the plans of draws the last two frames made are kept, older ones
+        dropped."""
+        self._plans.next_frame()
+
+    def _plan_of(self, key) -> Plan | None:
+        """The plan made for ``key`` this frame or the last one, if the arena still holds its
+        meshes where it did."""
+        plan = self._plans.get(key)
+        return plan if plan is not None and plan.generation == self._buffers.generation else None
+
+    def _remember(self, key, plan: Plan) -> Plan:
+        return self._plans.put(key, plan, plan.nbytes)
+
+    def _issue(self, prog, view: View | None, plan: Plan) -> None:
+        """Upload ``plan``'s instance rows and issue its draws."""
+        self._buffers.instances(plan.table, plan.rows)
         vao = self._buffers.vao(prog)
         cfv = _IDENTITY_BYTES if view is None else view.clip_from_view_bytes
         if self._clip_from_view.get(prog.glo) != cfv:
@@ -275,31 +291,10 @@ class ScenePainter:
             self._clip_from_view[prog.glo] = cfv
         gl.glUseProgram(prog.glo)
         gl.glBindVertexArray(vao.glo)
-        commands, indices = [], []
-        for (mesh, start, count), base in zip(groups, bases):
-            rows = slice(start, start + count)
-            keep = None if cull is None else cull.visible(mesh, order, rows)
-            if keep is None:
-                gl.glDrawArraysInstancedBaseInstance(gl.TRIANGLES, base, 3 * mesh.triangle_count,
-                                                     count, start)
-                continue
-            sides = keep.shape[1] if keep.ndim == 3 else 1  # back then front, per item
-            k, t = np.nonzero(keep.reshape(count * sides, -1))  # k = item * sides + side
-            per_draw = np.bincount(k, minlength=count * sides)  # triangles
-            first = sum(len(i) for i in indices) + 3 * (np.cumsum(per_draw) - per_draw)
-            live = np.flatnonzero(per_draw)
-            cmd = np.zeros((len(live), 5), dtype=np.uint32)
-            cmd[:, 0] = 3 * per_draw[live]
-            cmd[:, 1] = 1
-            cmd[:, 2] = first[live]
-            cmd[:, 3] = base
-            cmd[:, 4] = start + live // sides
-            commands.append(cmd)
-            indices.append((3 * t[:, None] + _CORNERS).astype(np.uint32).ravel())
-        if commands:
-            cmd = np.concatenate(commands)
-            if len(cmd):
-                self._buffers.multi_draw(cmd, np.concatenate(indices))
+        for base, vertices, count, start in plan.whole:
+            gl.glDrawArraysInstancedBaseInstance(gl.TRIANGLES, base, vertices, count, start)
+        if plan.multi is not None:
+            self._buffers.multi_draw(*plan.multi)
         gl.glBindVertexArray(0)
 
     @property
@@ -340,9 +335,10 @@ class ScenePainter:
             self._flat = None
         self._clip_from_view.clear()
         self._lights_key = self._lights_for = None
+        self._plans.clear()
+
 
 
 _FACES = ("all", "front", "back", "back_then_front")
 _NO_CLIPS = np.tile(NO_CLIP, 3)
 _IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))
-_CORNERS = np.arange(3)

@@ -1,0 +1,66 @@
+"""Work one frame repeats from the frame before, kept by value.
+
+A frame of an unchanged scene (or of one where only some items moved) asks the same questions
+again: the same draw's instance rows and culled triangles, the same screen rectangles, the
+same shadow extents. :class:`Memo` keeps the answers of the current generation and of the
+one before it, keyed by the *values* they depend on (matrix bytes, mesh keys, settings: never
+object identities, so an editor that rebuilds its frame still hits), and drops older ones, so
+what it holds stays bounded by about two frames' worth. Keys are built by the caller; a key
+must hold everything the answer depends on.
+
+Things it keys on are assumed not to change after they are made (a :class:`~passes.frame.
+DrawItem`'s arrays, like its cached ``world_positions``).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+_MISS = object()
+
+
+class Memo:
+    """Answers by key, for this generation and the last. ``next_frame()`` starts a new
+    generation (the chain calls it per frame); one also starts by itself once this one holds
+    ``limit`` answers or ``max_bytes`` (the sizes given to :meth:`put`)."""
+
+    def __init__(self, limit: int = 512, max_bytes: int = 16 << 20) -> None:
+        self.limit, self.max_bytes = limit, max_bytes
+        self._new: dict = {}
+        self._old: dict = {}
+        self._bytes = 0
+        self._sizes: dict = {}
+
+    def get(self, key, default=None):
+        hit = self._new.get(key, _MISS)
+        if hit is _MISS:
+            hit = self._old.get(key, _MISS)
+            if hit is _MISS:
+                return default
+            self.put(key, hit, self._sizes.get(key, 0))
+        return hit
+
+    def put(self, key, value, nbytes: int = 0):
+        """Keep ``value`` for ``key`` (``nbytes``: what it holds, towards ``max_bytes``);
+        returns ``value``."""
+        if len(self._new) >= self.limit or self._bytes + nbytes > self.max_bytes:
+            self.next_frame()
+        self._new[key] = value
+        if nbytes:
+            self._sizes[key] = nbytes
+            self._bytes += nbytes
+        return value
+
+    def next_frame(self) -> None:
+        self._old, self._new, self._bytes = self._new, {}, 0
+        if self._sizes:
+            self._sizes = {k: n for k, n in self._sizes.items() if k in self._old}
+
+    def clear(self) -> None:
+        self._new, self._old, self._sizes, self._bytes = {}, {}, {}, 0
+
+
+def array_key(a):
+    """A hashable key of None, a number, a sequence or an array: its float64 bytes."""
+    if a is None:
+        return None
+    return np.asarray(a, dtype=np.float64).tobytes()
