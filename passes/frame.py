@@ -85,6 +85,17 @@ class DrawItem:
         return not self.mirror and self.alpha < 1.0
 
     @cached_property
+    def key(self) -> tuple:
+        """Everything the item is, by value (name, mesh key, matrix, colour, flags, plane):
+        equal for equal items of other frames (for :class:`passes.memo.Memo` keys). Like the
+        other cached properties it assumes the item is not changed after it is made."""
+        plane = self.plane
+        return (self.name, self.mesh.key, self.world_from_local.tobytes(),
+                np.asarray(self.color, dtype=np.float64).tobytes(), float(self.alpha),
+                self.mirror, self.receiver, self.casts_shadow,
+                None if plane is None else plane.vec4.tobytes())
+
+    @cached_property
     def world_positions(self) -> np.ndarray:
         """``(3T, 3)`` corner positions in world space."""
         p = self.mesh.positions
@@ -131,6 +142,13 @@ class Light:
     radius: float = 0.0
     angle_rad: float = 0.0
     samples: int = 16
+
+    @cached_property
+    def key(self) -> tuple:
+        """The light by value (for :class:`passes.memo.Memo` keys)."""
+        return (np.asarray(self.position, dtype=np.float64).tobytes(),
+                np.asarray(self.color, dtype=np.float64).tobytes(), float(self.intensity),
+                self.name, float(self.radius), float(self.angle_rad), int(self.samples))
 
     @property
     def area(self) -> bool:

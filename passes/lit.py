@@ -185,8 +185,7 @@ class ScenePainter:
         key = (prog.glo, view.draw_key, self.exact_coverage, self.cpu_culling, faces,
                None if alpha is None else float(alpha), array_key(flat),
                array_key(world_from_local), array_key(clip_planes_local), array_key(toward),
-               *[(it.mesh.key, it.world_from_local.tobytes(), array_key(it.color), it.alpha)
-                 for it in items])
+               *[it.key for it in items])
         plan = self._plan_of(key)
         if plan is None:
             plan = self._remember(key, self._plan_batch(

@@ -42,6 +42,7 @@ from .area_light import sample_lights
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View, bounding_rect
 from .frame import DrawItem, Frame, Light
 from .glstate import BLEND_ALPHA, GLState, Stencil
+from .memo import Memo
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
 from .settings import RGB, Field, PassSettings, Settings
 from .shadow_geometry import shadow_about, shadow_extents, slab_planes
@@ -115,6 +116,7 @@ class ShadowPass(Pass):
     def __init__(self) -> None:
         super().__init__()
         self._soft = SoftShadows(MARK)
+        self._plans = Memo(limit=64)  # ShadowPass._plan by view, receiver, light and casters
 
     def setup(self, rc: RenderContext) -> None:
         self._soft.setup(rc.ctx)
@@ -175,40 +177,54 @@ class ShadowPass(Pass):
                         mark=lambda box, r=r: self._cover(rc, r, view,
                                                           replace(mark, scissor=box)))
                     continue
-                ok, reason = light_casts_on((n, d), light, size)
-                if not ok:
-                    rc.note(f"{label}: {reason}")
-                    continue
-                origin = np.asarray(view.eye, dtype=np.float64)
-                S_o = shadow_about(light, n, d, origin)  # P·L != 0: checked above
-                to_world, from_world = math3d.translation(origin), math3d.translation(-origin)
-                planes = slab_planes(light, n, d)
-                todo, rects = [], []
-                for c, (rect, why) in zip(casters, shadow_extents(casters, planes, S_o, origin,
-                                                                  view)):
-                    if why is None:
-                        todo.append(c)
-                        rects.append(rect)
-                    else:
-                        rc.note(f"{label}: {c.name} {why}")
-                if not todo:
+                key = (view.draw_key, r.key, i, light.key, size, *[c.key for c in casters])
+                notes, box, casts = self._plans.get(key) or self._plans.put(key, self._plan(
+                    view, (n, d), light, label, casters, size))
+                for note in notes:
+                    rc.note(note)
+                if box is None:
                     continue
                 # mark, cast and clear only where the shadows can be (fill rate is the cost)
-                box = bounding_rect(rects)
                 self._cover(rc, r, view, replace(mark, scissor=box))
                 marked.append(box)
-                self._cast(rc, view, todo, light, planes, (to_world, S_o, from_world),
-                           replace(cast, scissor=box), flat)
+                self._cast(rc, view, casts, light, replace(cast, scissor=box), flat)
             if marked:
                 self._cover(rc, r, view, replace(CLEAR_RECEIVER if clip else CLEAR_ALL,
                                                  scissor=bounding_rect(marked)))
 
     @staticmethod
-    def _cast(rc: RenderContext, view: View, casters: list[DrawItem], light: Light,
-              planes: list[np.ndarray], shadow, state: GLState, flat) -> None:
-        """Every caster through the shadow matrix ``shadow`` = (T(o), S_o, T(−o)) (applied in
-        that order of factors, right first: see :func:`shadow_about`), clipped to the slab
-        ``planes``, in one draw per mesh. Closed casters (:func:`topology.closed`) are drawn
+    def _plan(view: View, plane, light: Light, label: str, casters: list[DrawItem],
+              size: float):
+        """``(notes, box, casts)`` of one point or directional light on the receiver ``plane``
+        (n, d): the notes for the report, the pixel rectangle holding its shadows (None:
+        nothing to draw) and the draws (:meth:`_casts`). Kept per view, receiver, light and
+        casters by value (the frames of an unchanged scene repeat it)."""
+        n, d = plane
+        ok, reason = light_casts_on((n, d), light, size)
+        if not ok:
+            return [f"{label}: {reason}"], None, []
+        origin = np.asarray(view.eye, dtype=np.float64)
+        S_o = shadow_about(light, n, d, origin)  # P·L != 0: checked above
+        to_world, from_world = math3d.translation(origin), math3d.translation(-origin)
+        planes = slab_planes(light, n, d)
+        notes, todo, rects = [], [], []
+        for c, (rect, why) in zip(casters, shadow_extents(casters, planes, S_o, origin, view)):
+            if why is None:
+                todo.append(c)
+                rects.append(rect)
+            else:
+                notes.append(f"{label}: {c.name} {why}")
+        if not todo:
+            return notes, None, []
+        return notes, bounding_rect(rects), ShadowPass._casts(todo, light, planes,
+                                                               (to_world, S_o, from_world))
+
+    @staticmethod
+    def _casts(casters: list[DrawItem], light: Light, planes: list[np.ndarray], shadow):
+        """The draws of :meth:`_cast`: every caster through the shadow matrix ``shadow`` =
+        (T(o), S_o, T(−o)) (applied in that order of factors, right first: see
+        :func:`shadow_about`), clipped to the slab ``planes``, in one draw per mesh:
+        ``[(culled, casters, world_from_local (M, 4, 4), clip planes (M, P, 4))]``. Closed casters (:func:`topology.closed`) are drawn
         with the faces turned away from the light culled: seen from the front side of the
         receiver, where eye and light are, those project to clockwise triangles, and a closed
         surface's light-facing faces alone cover its whole shadow (a ray from the light enters
@@ -221,15 +237,22 @@ class ShadowPass(Pass):
         point = None if light.directional else light.position[:3] / light.position[3]
         cull = np.array([topology.closed(c.mesh) and
                          (point is None or not topology.encloses(c, point)) for c in casters])
+        out = []
         for culled in (True, False):
             pick = np.flatnonzero(cull == culled)
             if len(pick):
-                rc.apply(replace(state, cull="back" if culled else None), view)
-                rc.painter.draw_batch([casters[i] for i in pick], view, flat=flat,
-                                      world_from_local=world[pick],
-                                      clip_planes_local=local_planes[pick],
-                                      faces="front" if culled else "all",
-                                      toward=light.position)
+                out.append((culled, [casters[i] for i in pick], world[pick], local_planes[pick]))
+        return out
+
+    @staticmethod
+    def _cast(rc: RenderContext, view: View, casts, light: Light, state: GLState,
+              flat) -> None:
+        """The draws of :meth:`_casts` in ``state`` (culling back faces where ``culled``)."""
+        for culled, group, world, planes in casts:
+            rc.apply(replace(state, cull="back" if culled else None), view)
+            rc.painter.draw_batch(group, view, flat=flat, world_from_local=world,
+                                  clip_planes_local=planes, faces="front" if culled else "all",
+                                  toward=light.position)
 
     @staticmethod
     def _cover(rc: RenderContext, receiver: DrawItem, view: View, state: GLState) -> None:

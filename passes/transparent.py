@@ -47,6 +47,7 @@ from .frame import DrawItem, Frame, box_corners
 from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState
 from .glsl import glsl_file, load_program
 from .lit import LIT_SOURCE, ScenePainter
+from .memo import Memo
 from .textures import DEPTH_TEXTURE_FORMATS, delete, framebuffer, texture, use_texture
 from .settings import Field, PassSettings
 
@@ -191,6 +192,7 @@ class TransparentPass(Pass):
         self._quad: moderngl.VertexArray | None = None
         self._query = gl.GLuint(0)  # ANY_SAMPLES_PASSED: did a peel find a layer?
         self._targets: _Targets | None = None
+        self._shown = Memo(limit=64)  # (items drawn, their rectangles) per view and items
 
     # ------------------------------------------------------------------ chain interface
     def setup(self, rc: RenderContext) -> None:
@@ -227,20 +229,28 @@ class TransparentPass(Pass):
         items = [it for it in items if it.alpha > 0.0]
         if not items:
             return
-        rects = screen_rects(view, items)
-        shown = [i for i, r in enumerate(rects) if r is not None]
+        settings = frame.passes.transparent
+        key = (view.draw_key, settings.sort, *[it.key for it in items])
+        shown, rects = self._shown.get(key) or self._shown.put(key, self._order(
+            view, items, settings.sort))
         if not shown:
             return  # nothing transparent on screen (or inside the view's scissor)
-        settings = frame.passes.transparent
         if settings.sort == "depth_peel":
             self._draw_peeled(rc, frame, view, [items[i] for i in shown],
-                              bounding_rect(rects[i] for i in shown), settings.peel_layers)
+                              bounding_rect(rects), settings.peel_layers)
             return
-        if settings.sort == "sorted" and len(shown) > 1:  # back to front; ties keep file order
+        self._draw_in_order(rc, frame, view, [items[i] for i in shown], rects,
+                            two_pass=settings.sort == "sorted")
+
+    @staticmethod
+    def _order(view: View, items: list[DrawItem], sort: str) -> tuple[list[int], list]:
+        """The items on screen in the order they are drawn (indices), and their rectangles."""
+        rects = screen_rects(view, items)
+        shown = [i for i, r in enumerate(rects) if r is not None]
+        if sort == "sorted" and len(shown) > 1:  # back to front; ties keep file order
             depth = view_depths(items, view)
             shown = sorted(shown, key=lambda i: -depth[i])
-        self._draw_in_order(rc, frame, view, [items[i] for i in shown],
-                            [rects[i] for i in shown], two_pass=settings.sort == "sorted")
+        return shown, [rects[i] for i in shown]
 
     def release(self) -> None:
         if self._targets is not None:
