@@ -119,6 +119,11 @@ class View:
                 self.scissor, None if plane is None else plane.vec4.tobytes())
 
     @cached_property
+    def key(self) -> tuple:
+        """The whole view by value: :attr:`draw_key` and the stencil, exclusions, mirrors."""
+        return (*self.draw_key, self.mirrored, self.stencil_require, self.exclude, self.mirrors)
+
+    @cached_property
     def clip_from_view_bytes(self) -> bytes:
         """``clip_from_view`` as the float32 column-major bytes a shader reads."""
         return math3d.gl_bytes(self.clip_from_view)

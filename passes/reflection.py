@@ -53,6 +53,7 @@ from .base import (STENCIL_LEVEL_BITS, STENCIL_LEVELS, Pass, RenderContext, View
                    bounding_rect, intersect_rects)
 from .frame import DrawItem, Frame, Plane, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
+from .memo import Memo
 from .rules import mirror_faces_eye, plane_of
 from .settings import Field, PassSettings
 
@@ -156,6 +157,9 @@ class ReflectionPass(Pass):
         self._query = gl.GLuint(0)
         #: per bounce (index 0: bounce 1) what the last frame drew and skipped
         self.bounce_reports: list[Bounce] = []
+        #: the real view's plan, and the views of each reflection, by value (an unchanged
+        #: scene's frames repeat them; the Views keep their own caches)
+        self._memo = Memo(limit=128)
 
     def setup(self, rc: RenderContext) -> None:
         if not self._query.value:
@@ -210,7 +214,9 @@ class ReflectionPass(Pass):
             self.bounce_reports = []
             return REASON_NO_MIRRORS
         view = View.of_frame(frame)
-        work, notes = self.plan(frame, view)
+        key = ("plan", view.key, self.skip_unseen, frame.scene_size,
+               *[it.key for it in frame.items if it.mirror])
+        work, notes = self._memo.get(key) or self._memo.put(key, self.plan(frame, view))
         self._planned = (frame, view, (work, notes))  # draw() comes next, for the same frame
         if work:
             return None
@@ -251,9 +257,19 @@ class ReflectionPass(Pass):
         done: list[tuple[int, int, int, int]] = []  # rectangles of the mirrors resolved so far
         shown: list[np.ndarray] = []  # and their regions
         # the pass tests and sets the level field itself: not confined by the view's stencil
-        free = replace(view, stencil_require=(0, 0))
+        free = self._memo.get(("free", view.key)) or self._memo.put(
+            ("free", view.key), replace(view, stencil_require=(0, 0)))
+        items = None  # every item by value, for the keys of the views below
         for mirror, plane, rect, poly in work:
-            here = replace(free, scissor=intersect_rects(view.scissor, rect))
+            items = items or tuple(it.key for it in frame.items)
+            key = ("views", view.key, mirror.key, rect, clip, items)
+            views = self._memo.get(key)
+            if views is None:
+                sub = self.mirrored_view(view, mirror, plane, rect if clip else None)
+                views = self._memo.put(key, (
+                    replace(free, scissor=intersect_rects(view.scissor, rect)),
+                    replace(sub, exclude=sub.exclude | self.unseen(frame, sub))))
+            here, sub = views
             overlaps = [r for r in (intersect_rects(rect, d) for d in done) if r[2] and r[3]]
             region = self._region(view, mirror, poly) if query or level < last else None
             ask = query and (self.occlusion_query == "always" or self._may_be_empty(
@@ -265,8 +281,6 @@ class ReflectionPass(Pass):
             if ask:
                 gl.glEndQuery(gl.ANY_SAMPLES_PASSED)
                 gl.glFlush()  # the rasterizer counts while the reflection is planned
-            sub = self.mirrored_view(view, mirror, plane, rect if clip else None)
-            sub = replace(sub, exclude=sub.exclude | self.unseen(frame, sub))
             inner = self.plan(frame, sub, region) if level < last else None
             if ask and not self._any_samples():
                 tally.skipped.append((label(view, mirror.name), REASON_HIDDEN))
