@@ -2,8 +2,11 @@
 everything drawn over them.
 
 A frame from the render thread (uint8 (h, w, 3), top row first, like DPG textures) goes into a
-preallocated float32 RGB buffer in [0, 1] that backs a ``dpg.add_raw_texture``; DPG uploads
-that buffer when it draws. When a frame of another size arrives (the window was resized, or a
+preallocated float32 RGBA buffer in [0, 1] (alpha 1) that backs a ``dpg.add_raw_texture``; DPG
+uploads that buffer when it draws. The frame is usually the RGB view of the chain's RGBA
+readback (``FrameTarget.read``): then the whole RGBA rows are scaled (contiguous, about 0.2x
+the time of the strided RGB view at 960x540) and alpha is set back to 1 only where the frame's
+is not 255. When a frame of another size arrives (the window was resized, or a
 reduced-resolution frame while navigating) a texture of the new size replaces the old one.
 The image is drawn into the viewport's drawlist, stretched over its whole area.
 
@@ -45,6 +48,7 @@ SELECTION_COLOR = (1.0, 0.55, 0.1)
 GRID_LINES = 6
 
 _SCALE = np.float32(1.0 / 255.0)
+_OPAQUE = np.uint32(0xFF000000)  # an RGBA pixel as little-endian uint32 with alpha 255 is >= this
 NEW_TEXTURE_FRAMES = 4
 
 
@@ -64,8 +68,9 @@ class ViewportImage:
 
     def _allocate(self, size_px: tuple[int, int]) -> None:
         w, h = size_px
-        buffer = np.zeros((h, w, 3), dtype=np.float32)
-        texture = dpg.add_raw_texture(w, h, buffer, format=dpg.mvFormat_Float_rgb,
+        buffer = np.zeros((h, w, 4), dtype=np.float32)
+        buffer[..., 3] = 1.0
+        texture = dpg.add_raw_texture(w, h, buffer, format=dpg.mvFormat_Float_rgba,
                                       parent=tags.TEXTURE_REGISTRY)
         old = self.texture
         self.texture, self.buffer, self.size_px = texture, buffer, (w, h)
@@ -83,7 +88,13 @@ class ViewportImage:
         if (w, h) != self.size_px:
             self._allocate((w, h))
             frames = NEW_TEXTURE_FRAMES
-        np.multiply(image, _SCALE, out=self.buffer)
+        rgba = _rgba_of(image)
+        if rgba is None:
+            np.multiply(image, _SCALE, out=self.buffer[..., :3])  # alpha stays 1
+        else:
+            np.multiply(rgba, _SCALE, out=self.buffer)
+            if rgba.view(np.uint32).min() < _OPAQUE:  # some alpha below 255
+                self.buffer[..., 3] = 1.0
         self.uploads += 1
         return frames
 
@@ -96,7 +107,20 @@ class ViewportImage:
 
     def pixels(self) -> np.ndarray:
         """The texture's current content as uint8 (h, w, 3) (for tests)."""
-        return np.floor(self.buffer * 255.0 + 0.5).astype(np.uint8)
+        return np.floor(self.buffer[..., :3] * 255.0 + 0.5).astype(np.uint8)
+
+
+def _rgba_of(image: np.ndarray) -> np.ndarray | None:
+    """The RGBA rows (h, w, 4) uint8, top row first, whose RGB view ``image`` is (as
+    ``FrameTarget.read`` returns it: rows of a contiguous bottom-first RGBA buffer, reversed),
+    or None when it is not such a view."""
+    base = image.base
+    h, w = image.shape[:2]
+    if not (isinstance(base, np.ndarray) and base.dtype == np.uint8 and base.shape == (h, w, 4)
+            and base.flags.c_contiguous and image.strides == (-4 * w, 4, 1)
+            and image.__array_interface__["data"][0] == base[h - 1].ctypes.data):
+        return None
+    return base[::-1]
 
 
 def available_size(window_px: tuple[int, int], *, min_px: int = 16) -> tuple[int, int]:
