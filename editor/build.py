@@ -2,7 +2,11 @@
 GL chain and the CPU reference render.
 
 Degrees become radians here, once (``fov_y_deg``, ``rotation_deg``). Meshes come from the
-content cache of :mod:`editor.meshes`, so rebuilding a frame after an edit is cheap. The
+content cache of :mod:`editor.meshes`, so rebuilding a frame after an edit is cheap. An
+object that has not changed since the last frame or the one before keeps its very
+:class:`~passes.frame.DrawItem` (by value: mesh, transform, material, flags), and with it
+what the chain caches per item (world positions, bounds, its key), so a frame of an orbit
+costs nothing per unchanged object. The
 scene's triangles are counted from the primitives' parameters before any mesh is built, so an
 edit that would go over the ``scene_triangles`` budget is refused before it costs memory.
 """
@@ -10,12 +14,14 @@ from __future__ import annotations
 
 import copy
 import math
+import threading
 
 import numpy as np
 
 from planefx.passes import frame as fr
 from planefx.passes import math3d
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
+from planefx.passes.memo import Memo
 
 from . import meshes
 from .scene import CameraSpec, ObjectSpec, Project, primitive_triangles
@@ -39,6 +45,27 @@ def build_item(obj: ObjectSpec, base_dir=".", *, limits: Limits = DEFAULT_LIMITS
     for a mesh that cannot be built within ``limits``.
     """
     mesh = meshes.build_mesh(obj.mesh, base_dir, limits=limits)
+    t, mat = obj.transform, obj.material
+    key = (obj.name, mesh, _floats(t.translation), _floats(t.rotation_deg), _floats(t.scale),
+           _floats(mat.color), float(mat.alpha), bool(obj.mirror), bool(obj.shadow_receiver),
+           bool(obj.casts_shadow_effective))
+    with _LOCK:
+        item = _ITEMS.get(key)
+        if item is None:
+            item = _ITEMS.put(key, _new_item(obj, mesh))
+    return item
+
+
+#: DrawItems of the frames built lately, by value (a generation per build_frame)
+_ITEMS = Memo(limit=1 << 16, max_bytes=1 << 62)
+_LOCK = threading.Lock()
+
+
+def _floats(v) -> tuple[float, ...]:
+    return tuple(float(x) for x in v)
+
+
+def _new_item(obj: ObjectSpec, mesh: fr.Mesh) -> fr.DrawItem:
     m = world_from_local(obj)
     plane = None
     if obj.mirror or obj.shadow_receiver:
@@ -84,6 +111,8 @@ def build_frame(project: Project, size: tuple[int, int] | None = None, *,
                        angle_rad=math.radians(li.angle_deg), samples=int(li.samples))
               for li in project.lights]
     base = project.base_dir
+    with _LOCK:
+        _ITEMS.next_frame()
     items = [build_item(o, base, limits=limits) for o in project.objects]
     return fr.Frame(camera=camera, items=items, lights=lights,
                     background=np.array(project.background, dtype=np.float64),
