@@ -1,0 +1,75 @@
+"""What the chain keeps from one frame for the next (passes/memo.py: the painter's plans of
+draws, the transparent and shadow passes' plans, the reflection's views) changes no pixel:
+frames rendered after other frames, by one renderer, are bit-identical to the same frames
+rendered first by a fresh one."""
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planefx.editor.build import build_frame
+from planefx.editor.project import load_project
+from planefx.passes.memo import Memo
+
+ROOT = Path(__file__).resolve().parents[2]
+PROJECTS = sorted(p for p in (ROOT / "projects").glob("*.json") if p.stem != "plugins")
+
+
+def _variants(frame):
+    """The frame, with the camera moved, with its first item that is neither mirror nor
+    receiver moved and with its last item's alpha changed."""
+    cam = frame.camera
+    moved_cam = replace(frame, camera=replace(cam, eye=cam.eye + np.array([0.4, 0.2, -0.3])))
+    i = next(k for k, it in enumerate(frame.items) if not (it.mirror or it.receiver))
+    m = frame.items[i].world_from_local.copy()
+    m[:3, 3] += [0.25, 0.0, 0.1]
+    items = list(frame.items)
+    items[i] = replace(items[i], world_from_local=m)
+    moved = replace(frame, items=items)
+    last = frame.items[-1]
+    faded = replace(frame, items=[*frame.items[:-1], replace(last, alpha=0.5 * last.alpha)])
+    return [frame, moved_cam, moved, faded]
+
+
+@pytest.mark.parametrize("path", PROJECTS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("size", [(160, 90), (16, 9)], ids=["160x90", "16x9"])
+def test_frames_after_other_frames_are_bit_identical(make_renderer, path, size):
+    frames = _variants(build_frame(load_project(path), size=size))
+    first = []
+    for f in frames:
+        image, _ = make_renderer().render(f)
+        first.append(image.copy())
+    r = make_renderer()
+    for k in (0, 1, 0, 2, 0, 3, 3, 1, 0, 2):  # each after others and after itself
+        image, _ = r.render(frames[k])
+        assert np.array_equal(image, first[k]), f"frame {k}"
+
+
+def test_a_rebuilt_frame_hits_and_draws_the_same(make_renderer):
+    project = load_project(ROOT / "projects" / "showcase.json")
+    a, b = build_frame(project, size=(96, 54)), build_frame(project, size=(96, 54))
+    assert [x is y for x, y in zip(a.items, b.items)] == [True] * len(a.items)
+    r = make_renderer()
+    image_a = r.render(a)[0].copy()
+    assert np.array_equal(r.render(b)[0], image_a)
+
+
+def test_memo_keeps_two_generations_and_stays_bounded():
+    m = Memo(limit=3)
+    m.put("a", 1)
+    m.next_frame()
+    assert m.get("a") == 1  # from the last generation, now in this one again
+    m.next_frame()
+    m.next_frame()
+    assert m.get("a") is None  # two generations old
+    for i in range(10):
+        m.put(i, i)
+    assert m.get(0) is None and m.get(9) == 9  # a full generation starts the next one
+    m = Memo(max_bytes=100)
+    m.put("big", 1, nbytes=80)
+    m.put("more", 2, nbytes=80)  # over the bytes: a new generation, "big" still in the last
+    m.put("again", 3, nbytes=80)
+    assert m.get("big") is None and m.get("more") == 2
