@@ -27,13 +27,14 @@ class Plan(NamedTuple):
     """What one draw call of the painter issues: its instance rows (float32 bytes, ``rows`` of
     them), its whole-mesh instanced draws ``(base vertex, vertices, instances, base
     instance)``, its culled multi-draw ``(commands, command bytes, index bytes)`` or None, and
-    the arena :attr:`DrawBuffers.generation` its base vertices belong to."""
+    ``(mesh key, base vertex)`` of its meshes (valid while the arena holds them there:
+    :meth:`DrawBuffers.holds`)."""
 
     rows: int
     table: bytes
     whole: tuple
     multi: tuple | None
-    generation: int
+    meshes: tuple
 
     @property
     def nbytes(self) -> int:
@@ -53,8 +54,6 @@ class DrawBuffers:
         self.bases: dict[str, int] = {}  # mesh key -> first vertex in the arena
         self._sizes: dict[str, int] = {}  # mesh key -> its vertices in the arena
         self._dead = 0  # vertices in the arena of forgotten meshes
-        #: changes whenever a mesh's base vertex may have changed or a mesh was forgotten
-        self.generation = 0
         self._vaos: dict[int, moderngl.VertexArray] = {}  # program glo -> arena + instances
         self._instances: moderngl.Buffer | None = None
         self._capacity = 0  # instances the buffer holds
@@ -142,14 +141,18 @@ class DrawBuffers:
             if len(cmd):
                 multi = (len(cmd), cmd.tobytes(), np.concatenate(indices).tobytes())
         return Plan(len(table), table.tobytes(), tuple(whole), multi,
-                     self.generation)
+                     tuple((mesh.key, base) for (mesh, _, _), base in zip(groups, bases)))
+
+    def holds(self, plan: Plan) -> bool:
+        """Are ``plan``'s meshes still in the arena where it found them?"""
+        bases = self.bases
+        return all(bases.get(key) == base for key, base in plan.meshes)
 
     def evict(self, keep: set[str]) -> int:
         """Forget the meshes whose key is not in ``keep``; once forgotten meshes hold half the
         arena, copy the others into a new arena of their size (so memory stays bounded by
         what recent frames use). Returns how many were forgotten."""
         gone = [k for k in self.bases if k not in keep]
-        self.generation += bool(gone)
         for k in gone:
             del self.bases[k]
             self._dead += self._sizes.pop(k)
@@ -222,7 +225,6 @@ class DrawBuffers:
         self._arena = self._instances = self._elements = self._indirect = None
         self.bases.clear()
         self._sizes.clear()
-        self.generation += 1
         self._used = self._capacity = self._dead = 0
 
 

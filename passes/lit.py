@@ -13,6 +13,13 @@ with the number of items that share meshes, and on llvmpipe per-instance attribu
 per vertex than any other way of feeding per-item data (uniforms per draw, or a table fetched
 with ``texelFetch`` in the vertex stage: 9.6 against 11.4 and 15.7 ms for 64 icospheres).
 
+What a draw issues (its instance rows as bytes, its whole-mesh draws, its culled multi-draw:
+a :class:`~passes.drawbuffers.Plan`) is kept for the next frame, keyed by the values it depends
+on (the program, :attr:`View.draw_key`, each item's :attr:`~passes.frame.DrawItem.key`, the
+call's arguments, the culling switches; :mod:`passes.memo`): a frame that repeats a draw of the
+last one only uploads the rows and issues the calls. The chain starts a generation per frame
+(:meth:`ScenePainter.next_frame`).
+
 Flat draws (stencil marks, shadows, fills) use a second program compiled from the same source
 with ``FLAT_ONLY`` defined in the fragment stage only: the vertex stage is the very same code,
 and ``invariant gl_Position`` makes both programs produce the same positions and depths. On
@@ -275,7 +282,7 @@ class ScenePainter:
         """The plan made for ``key`` this frame or the last one, if the arena still holds its
         meshes where it did."""
         plan = self._plans.get(key)
-        return plan if plan is not None and plan.generation == self._buffers.generation else None
+        return plan if plan is not None and self._buffers.holds(plan) else None
 
     def _remember(self, key, plan: Plan) -> Plan:
         return self._plans.put(key, plan, plan.nbytes)
@@ -310,7 +317,7 @@ class ScenePainter:
         """Forget every mesh whose key is not in ``keep_keys`` (e.g. those of the frame just
         drawn), freeing its GPU memory: an editor whose edits make new meshes keeps a bounded
         amount. Returns how many meshes were forgotten."""
-        keep = set(keep_keys)
+        keep = {*keep_keys, _SCREEN_QUAD.key}  # the painter's own (fill)
         gone = [k for k in self._plugin_meshes if k not in keep]
         for k in gone:
             vbo, vaos = self._plugin_meshes.pop(k)

@@ -38,6 +38,10 @@ regions cannot tell and at least two more bounces would be drawn inside it, an o
 on its mark skips the rest when the mark is empty (:attr:`ReflectionPass.occlusion_query`).
 ``--stats`` says per bounce how many views were drawn and why others were skipped.
 
+The real view's plan and each reflection's views (with the items it cannot show) are kept by
+value for the next frame (:mod:`passes.memo`): the Views of an unchanged scene are the same
+objects from frame to frame, and so are their own caches (confined states, keys).
+
 With ``passes.reflection.stencil_clip`` off, step 3 is neither confined to the mark nor
 scissored, so the reflected scene spills outside the mirror (SPEC §5).
 """
