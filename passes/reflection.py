@@ -219,8 +219,14 @@ class ReflectionPass(Pass):
             return REASON_NO_MIRRORS
         view = View.of_frame(frame)
         key = ("plan", view.key, self.skip_unseen, frame.scene_size,
-               *[it.key for it in frame.items if it.mirror])
-        work, notes = self._memo.get(key) or self._memo.put(key, self.plan(frame, view))
+               *[(i, it.key) for i, it in enumerate(frame.items) if it.mirror])
+        kept = self._memo.get(key)
+        if kept is None:  # kept by index: no item of an old frame is held
+            work, notes = self.plan(frame, view)
+            index = {id(it): i for i, it in enumerate(frame.items)}
+            kept = self._memo.put(key, ([(index[id(m)], *rest) for m, *rest in work], notes))
+        work = [(frame.items[i], *rest) for i, *rest in kept[0]]
+        notes = kept[1]
         self._planned = (frame, view, (work, notes))  # draw() comes next, for the same frame
         if work:
             return None

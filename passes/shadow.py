@@ -187,7 +187,7 @@ class ShadowPass(Pass):
                 # mark, cast and clear only where the shadows can be (fill rate is the cost)
                 self._cover(rc, r, view, replace(mark, scissor=box))
                 marked.append(box)
-                self._cast(rc, view, casts, light, replace(cast, scissor=box), flat)
+                self._cast(rc, view, casters, casts, light, replace(cast, scissor=box), flat)
             if marked:
                 self._cover(rc, r, view, replace(CLEAR_RECEIVER if clip else CLEAR_ALL,
                                                  scissor=bounding_rect(marked)))
@@ -197,8 +197,9 @@ class ShadowPass(Pass):
               size: float):
         """``(notes, box, casts)`` of one point or directional light on the receiver ``plane``
         (n, d): the notes for the report, the pixel rectangle holding its shadows (None:
-        nothing to draw) and the draws (:meth:`_casts`). Kept per view, receiver, light and
-        casters by value (the frames of an unchanged scene repeat it)."""
+        nothing to draw) and the draws (:meth:`_casts`, by index into ``casters``). Kept per
+        view, receiver, light and casters by value (the frames of an unchanged scene repeat
+        it); it holds no item, so an old frame's items are not kept alive by it."""
         n, d = plane
         ok, reason = light_casts_on((n, d), light, size)
         if not ok:
@@ -208,24 +209,28 @@ class ShadowPass(Pass):
         to_world, from_world = math3d.translation(origin), math3d.translation(-origin)
         planes = slab_planes(light, n, d)
         notes, todo, rects = [], [], []
-        for c, (rect, why) in zip(casters, shadow_extents(casters, planes, S_o, origin, view)):
+        for i, (c, (rect, why)) in enumerate(zip(casters, shadow_extents(casters, planes, S_o,
+                                                                         origin, view))):
             if why is None:
-                todo.append(c)
+                todo.append(i)
                 rects.append(rect)
             else:
                 notes.append(f"{label}: {c.name} {why}")
         if not todo:
             return notes, None, []
-        return notes, bounding_rect(rects), ShadowPass._casts(todo, light, planes,
-                                                               (to_world, S_o, from_world))
+        casts = ShadowPass._casts([casters[i] for i in todo], light, planes,
+                                  (to_world, S_o, from_world))
+        return notes, bounding_rect(rects), [(culled, [todo[i] for i in pick], world, p)
+                                             for culled, pick, world, p in casts]
 
     @staticmethod
     def _casts(casters: list[DrawItem], light: Light, planes: list[np.ndarray], shadow):
         """The draws of :meth:`_cast`: every caster through the shadow matrix ``shadow`` =
         (T(o), S_o, T(−o)) (applied in that order of factors, right first: see
         :func:`shadow_about`), clipped to the slab ``planes``, in one draw per mesh:
-        ``[(culled, casters, world_from_local (M, 4, 4), clip planes (M, P, 4))]``. Closed casters (:func:`topology.closed`) are drawn
-        with the faces turned away from the light culled: seen from the front side of the
+        ``[(culled, indices into casters, world_from_local (M, 4, 4), clip planes (M, P,
+        4))]``. Closed casters (:func:`topology.closed`) are drawn with the faces turned away
+        from the light culled: seen from the front side of the
         receiver, where eye and light are, those project to clockwise triangles, and a closed
         surface's light-facing faces alone cover its whole shadow (a ray from the light enters
         the solid through one of them before it can leave it). Not when the light may be
@@ -241,16 +246,17 @@ class ShadowPass(Pass):
         for culled in (True, False):
             pick = np.flatnonzero(cull == culled)
             if len(pick):
-                out.append((culled, [casters[i] for i in pick], world[pick], local_planes[pick]))
+                out.append((culled, pick, world[pick], local_planes[pick]))
         return out
 
     @staticmethod
-    def _cast(rc: RenderContext, view: View, casts, light: Light, state: GLState,
-              flat) -> None:
-        """The draws of :meth:`_casts` in ``state`` (culling back faces where ``culled``)."""
-        for culled, group, world, planes in casts:
+    def _cast(rc: RenderContext, view: View, casters: list[DrawItem], casts, light: Light,
+              state: GLState, flat) -> None:
+        """The draws ``casts`` of :meth:`_plan` in ``state`` (culling back faces where
+        ``culled``)."""
+        for culled, pick, world, planes in casts:
             rc.apply(replace(state, cull="back" if culled else None), view)
-            rc.painter.draw_batch(group, view, flat=flat, world_from_local=world,
+            rc.painter.draw_batch([casters[i] for i in pick], view, flat=flat, world_from_local=world,
                                   clip_planes_local=planes, faces="front" if culled else "all",
                                   toward=light.position)
 
