@@ -29,6 +29,7 @@ class Memo:
         self._old: dict = {}
         self._bytes = 0
         self._sizes: dict = {}
+        self._marker = None
 
     def get(self, key, default=None):
         hit = self._new.get(key, _MISS)
@@ -50,6 +51,13 @@ class Memo:
             self._bytes += nbytes
         return value
 
+    def start(self, marker) -> None:
+        """:meth:`next_frame` when ``marker`` is not the one of the last call: a pass passes
+        the frame's :class:`~passes.base.RenderContext` (one per frame) from its ``draw``."""
+        if marker is not self._marker:
+            self._marker = marker
+            self.next_frame()
+
     def next_frame(self) -> None:
         self._old, self._new, self._bytes = self._new, {}, 0
         if self._sizes:
@@ -57,6 +65,7 @@ class Memo:
 
     def clear(self) -> None:
         self._new, self._old, self._sizes, self._bytes = {}, {}, {}, 0
+        self._marker = None
 
 
 def array_key(a):

@@ -163,7 +163,7 @@ class ReflectionPass(Pass):
         self.bounce_reports: list[Bounce] = []
         #: the real view's plan, and the views of each reflection, by value (an unchanged
         #: scene's frames repeat them; the Views keep their own caches)
-        self._memo = Memo(limit=128)
+        self._memo = Memo()
 
     def setup(self, rc: RenderContext) -> None:
         if not self._query.value:
@@ -234,6 +234,7 @@ class ReflectionPass(Pass):
         return "; ".join(f"{n}: {why}" for n, why in notes)
 
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
+        self._memo.start(rc)  # this frame's and the last one's plans and views
         planned, self._planned = getattr(self, "_planned", None), None
         if planned is not None and planned[0] is frame and planned[1] is view:
             work, notes = planned[2]

@@ -116,7 +116,7 @@ class ShadowPass(Pass):
     def __init__(self) -> None:
         super().__init__()
         self._soft = SoftShadows(MARK)
-        self._plans = Memo(limit=64)  # ShadowPass._plan by view, receiver, light and casters
+        self._plans = Memo()  # ShadowPass._plan by view, receiver, light, casters; 2 frames
 
     def setup(self, rc: RenderContext) -> None:
         self._soft.setup(rc.ctx)
@@ -150,6 +150,7 @@ class ShadowPass(Pass):
         cast = caster_state(offset)
         flat = (*(float(c) for c in np.asarray(settings.color)[:3]), float(settings.alpha))
         size = frame.scene_size
+        self._plans.start(rc)
         for r in frame.items:
             if not r.receiver or not view.draws(r):
                 continue

@@ -192,7 +192,7 @@ class TransparentPass(Pass):
         self._quad: moderngl.VertexArray | None = None
         self._query = gl.GLuint(0)  # ANY_SAMPLES_PASSED: did a peel find a layer?
         self._targets: _Targets | None = None
-        self._shown = Memo(limit=64)  # (items drawn, their rectangles) per view and items
+        self._shown = Memo()  # (items drawn, their rectangles) per view and items, 2 frames
 
     # ------------------------------------------------------------------ chain interface
     def setup(self, rc: RenderContext) -> None:
@@ -230,6 +230,7 @@ class TransparentPass(Pass):
         if not items:
             return
         settings = frame.passes.transparent
+        self._shown.start(rc)
         key = (view.draw_key, settings.sort, *[it.key for it in items])
         shown, rects = self._shown.get(key) or self._shown.put(key, self._order(
             view, items, settings.sort))

@@ -73,3 +73,14 @@ def test_memo_keeps_two_generations_and_stays_bounded():
     m.put("more", 2, nbytes=80)  # over the bytes: a new generation, "big" still in the last
     m.put("again", 3, nbytes=80)
     assert m.get("big") is None and m.get("more") == 2
+
+
+def test_memo_start_begins_a_generation_per_marker():
+    m = Memo()
+    first, second = object(), object()
+    m.start(first)
+    m.put("a", 1)
+    m.start(first)  # the same frame: nothing dropped
+    m.start(second)
+    m.start(object())
+    assert m.get("a") is None
