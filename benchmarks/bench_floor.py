@@ -18,11 +18,15 @@ cost. ``planefx bench`` has a floor row of its own for every project (``bench/fl
 a script this prints the table:
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_floor.py [--rounds 9] [--frames 5]
-        [--against GIT_REV]
+        [--against GIT_REV] [--moving]
 
 ``--against REV`` also measures the chain of that revision of ``passes/`` (exported with
 ``git archive`` and imported as a package of its own, fed the same frames) in the same
 rounds: the before/after table of one run.
+
+``--moving``: the chain's camera eye moves a little every frame and never comes back (an
+editor orbit: nothing a frame keeps for the next one is asked again), with an extra 480x270
+row of N = 1 (over the 1280x720 floor of N = 1, like the 16x9 row). The floor's camera stays.
 """
 from __future__ import annotations
 
@@ -36,7 +40,10 @@ import sys
 import tarfile
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
+
+import numpy as np
 
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -50,6 +57,9 @@ from planefx.bench.floor import Floor  # noqa: E402
 COUNTS = (1, 16, 64)
 SIZE = (1280, 720)
 TINY = (16, 9)
+MID = (480, 270)
+#: --moving: how far the eye moves per frame (scene units; the scene is 10 across)
+STEP = (1e-3, 5e-4, -7e-4)
 #: the goals of issue 11: chain / floor at N = 1, 16, 64, and the 16x9 frame over the floor
 GOALS = {1: 3.0, 16: 3.5, 64: 4.0, "16x9": 0.35}
 
@@ -93,6 +103,19 @@ def standard_frame(n: int = 1, size=SIZE):
     return build_frame(parse_project(standard_scene(n, size), "standard.json", ROOT), size=size)
 
 
+def moving(frame):
+    """A function returning ``frame`` with the camera eye moved one :data:`STEP` further
+    each call (never the same camera twice)."""
+    k = 0
+
+    def next_frame():
+        nonlocal k
+        k += 1
+        eye = frame.camera.eye + k * np.asarray(STEP)
+        return replace(frame, camera=replace(frame.camera, eye=eye))
+    return next_frame
+
+
 def renderer_of_revision(rev: str, directory: Path):
     """The ``Renderer`` class of ``passes/`` at git revision ``rev`` of this repository,
     exported into ``directory`` and imported as package ``planefx_rev_<rev>`` (its modules
@@ -118,13 +141,15 @@ def _block_ms(fn, frames: int) -> float:
 
 
 def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup: int = 12,
-            renderer_factory=None, chains=None) -> list[dict]:
+            renderer_factory=None, chains=None, move: bool = False) -> list[dict]:
     """Rows ``{"case", "chain", "objects", "triangles", "frame_ms", "floor_ms", "ratio",
     "ratio_iqr", "goal"}``: one per N of ``counts`` and one "16x9" row (the chain's 16x9 frame
     of N = 1 over the 1280x720 floor of N = 1), per chain. ``ctx`` is a moderngl context
     (None: a headless one, released after); ``renderer_factory(ctx)`` makes the chain's
     Renderer (default: every built-in pass, no MSAA); ``chains`` = ``[(label, factory)]``
-    measures several chains in the same rounds (default: ``[("chain", renderer_factory)]``)."""
+    measures several chains in the same rounds (default: ``[("chain", renderer_factory)]``).
+    ``move``: each chain renders a frame whose camera moved (:func:`moving`), and a 480x270
+    row of N = 1 is added."""
     from planefx.passes.renderer import Renderer
     from planefx.passes.target import create_context
     own = ctx is None
@@ -133,7 +158,9 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
     labels = [label for label, _ in chains]
     cases, owned = [], []
     try:
-        sizes = [(n, n, SIZE) for n in counts] + ([("16x9", 1, TINY)] if 1 in counts else [])
+        small = [("480x270", 1, MID)] if move else []
+        sizes = [(n, n, SIZE) for n in counts] + (
+            [*small, ("16x9", 1, TINY)] if 1 in counts else [])
         floors = {}
         for key, n, size in sizes:
             frame = standard_frame(n, size)
@@ -144,7 +171,10 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
             for label, make in chains:
                 r = make(ctx)
                 owned.append(r)
-                fns[label] = lambda r=r, f=frame: r.render(f)
+                if move:
+                    fns[label] = lambda r=r, nxt=moving(frame): r.render(nxt())
+                else:
+                    fns[label] = lambda r=r, f=frame: r.render(f)
             cases.append((key, frame, fns))
         runners = [(key, what, fn) for key, _, fns in cases for what, fn in fns.items()]
         for _, _, fn in runners:
@@ -161,7 +191,7 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
                 ratios = sorted(c / f for c, f in zip(times[(key, label)],
                                                       times[(key, "floor")]))
                 q = statistics.quantiles(ratios, n=4) if len(ratios) > 1 else [ratios[0]] * 3
-                rows.append({"case": f"N={key}" if key != "16x9" else "16x9", "chain": label,
+                rows.append({"case": f"N={key}" if isinstance(key, int) else key, "chain": label,
                              "objects": len(frame.items),
                              "triangles": sum(it.mesh.triangle_count for it in frame.items),
                              "frame_ms": statistics.median(times[(key, label)]),
@@ -196,6 +226,8 @@ def main(argv=None) -> int:
     ap.add_argument("--counts", type=int, nargs="+", default=list(COUNTS))
     ap.add_argument("--against", metavar="GIT_REV",
                     help="also measure the chain of this revision (e.g. main), same rounds")
+    ap.add_argument("--moving", action="store_true",
+                    help="move the chain's camera every frame (and add a 480x270 row)")
     args = ap.parse_args(argv)
     from planefx.passes.renderer import Renderer
     chains = [("this", lambda c: Renderer(ctx=c))]
@@ -205,13 +237,13 @@ def main(argv=None) -> int:
         chains.insert(0, (args.against, lambda c: old(ctx=c)))
     try:
         rows = measure(counts=tuple(args.counts), rounds=args.rounds, frames=args.frames,
-                       chains=chains)
+                       chains=chains, move=args.moving)
     finally:
         tmp.cleanup()
     with open("/proc/loadavg") as f:
         load = f.read().split()[:3]
     print(f"standard scene at {SIZE[0]}x{SIZE[1]}, no MSAA; {args.rounds} rounds of blocks of "
-          f"{args.frames} frames, rotated; load average {' '.join(load)}")
+          f"{args.frames} frames, rotated{'; camera moving' if args.moving else ''}; load average {' '.join(load)}")
     print(table(rows))
     return 0
 
