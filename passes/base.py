@@ -8,6 +8,7 @@ A pass leaves its own bits at 0 when it ends.
 """
 from __future__ import annotations
 
+import math
 import weakref
 from dataclasses import dataclass, field, replace
 from functools import cached_property
@@ -38,6 +39,11 @@ STENCIL_MIRROR_BIT = STENCIL_LEVELS[1]  # level 1: today's one-bounce mark
 MAX_CUT_POINTS = 16
 
 _MAIN_VIEWS: "weakref.WeakKeyDictionary[Frame, tuple]" = weakref.WeakKeyDictionary()
+#: (state, what of a view confines it) -> confined state, for the views of every frame (a
+#: moving camera makes new views each frame; their confined states are the same); cleared
+#: when it reaches _CONFINED_LIMIT
+_CONFINED: dict = {}
+_CONFINED_LIMIT = 4096
 
 
 @dataclass(frozen=True)
@@ -88,7 +94,14 @@ class View:
         """``state`` as this view requires it: front face, stencil region, clip plane, scissor."""
         hit = self._confined.get(state)
         if hit is None:
-            hit = self._confined[state] = self._confine(state)
+            key = (state, self.mirrored, self.stencil_require, self.clip_plane is not None,
+                   self.scissor)
+            hit = _CONFINED.get(key)
+            if hit is None:
+                if len(_CONFINED) >= _CONFINED_LIMIT:
+                    _CONFINED.clear()
+                hit = _CONFINED[key] = self._confine(state)
+            self._confined[state] = hit
         return hit
 
     @cached_property
@@ -96,6 +109,8 @@ class View:
         return {}
 
     def _confine(self, state: GLState) -> GLState:
+        """:meth:`confine` worked out: depends on ``state``, ``mirrored``,
+        ``stencil_require``, whether there is a ``clip_plane`` and ``scissor`` only."""
         s = state
         if self.mirrored:
             s = replace(s, front_face="cw" if s.front_face == "ccw" else "ccw")
@@ -155,6 +170,8 @@ class View:
         w, h = self.size_px
         s = clip[..., 2] + clip[..., 3]  # >= 0: on or in front of the near plane (w >= near)
         front = s >= 0.0
+        if front.all() and (clip[..., 3] > 0.0).all():
+            return _rects_in_front(clip, w, h)
         behind_near = ~front.any(axis=1)
         cut = ~behind_near & ~front.all(axis=1)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -193,6 +210,23 @@ class View:
             else:
                 out.append((int(x0[i]), int(y0[i]), int(x1[i] - x0[i]), int(y1[i] - y0[i])))
         return out
+
+
+def _rects_in_front(clip: np.ndarray, w: int, h: int) -> list:
+    """:meth:`View.screen_rects` where every point is in front of the near plane (w > 0):
+    the same numbers, the last steps in Python floats (fewer numpy calls for few sets)."""
+    ndc = clip[..., :2] / clip[..., 3:4]
+    out = []
+    for (lx, ly), (hx, hy) in zip(ndc.min(axis=1).tolist(), ndc.max(axis=1).tolist()):
+        if hx < -1 or hy < -1 or lx > 1 or ly > 1:
+            out.append(None)
+            continue
+        x0 = max(0, math.floor((lx + 1) / 2 * w) - 1)
+        y0 = max(0, math.floor((ly + 1) / 2 * h) - 1)
+        x1 = min(w, math.ceil((hx + 1) / 2 * w) + 1)
+        y1 = min(h, math.ceil((hy + 1) / 2 * h) + 1)
+        out.append(None if x1 <= x0 or y1 <= y0 else (x0, y0, x1 - x0, y1 - y0))
+    return out
 
 
 def bounding_rect(rects):
