@@ -185,6 +185,15 @@ class GLState:
         if not 0 <= self.clip_distances <= MAX_CLIP_DISTANCES:
             raise ValueError(f"clip_distances must be 0..{MAX_CLIP_DISTANCES}")
 
+    def __hash__(self) -> int:
+        """By value, as a frozen dataclass's, but worked out once per state (states are
+        looked up and compared per draw)."""
+        h = self.__dict__.get("_hash")
+        if h is None:
+            h = hash(tuple(getattr(self, f) for f in self.__dataclass_fields__))
+            object.__setattr__(self, "_hash", h)
+        return h
+
 
 BASELINE = GLState()
 
@@ -209,7 +218,7 @@ class StateTracker:
 
     def apply(self, s: GLState) -> None:
         c = self.current
-        if c is s or c == s:
+        if c is s or (c is not None and hash(c) == hash(s) and c == s):
             return
         full = c is None
         if full or c.depth_test != s.depth_test:

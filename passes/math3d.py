@@ -48,13 +48,21 @@ def normalize(v, /, *, what: str = "vector") -> np.ndarray:
     return v / n
 
 
+def cross3(a, b, /) -> np.ndarray:
+    """``np.cross`` of two 3-vectors, to the bit (the same products and differences), in
+    Python floats: a tenth of the time for one pair."""
+    a0, a1, a2 = np.asarray(a, dtype=np.float64).tolist()
+    b0, b1, b2 = np.asarray(b, dtype=np.float64).tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def look_at(eye, target, up, /) -> np.ndarray:
     """``view_from_world`` of a camera at ``eye`` looking at ``target`` (gluLookAt)."""
     eye = np.asarray(eye, dtype=np.float64)
     f = normalize(np.asarray(target, dtype=np.float64) - eye, what="view direction")
-    s = np.cross(f, np.asarray(up, dtype=np.float64))
+    s = cross3(f, up)
     s = normalize(s, what="camera right vector (up is parallel to the view direction)")
-    u = np.cross(s, f)
+    u = cross3(s, f)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
     m[:3, 3] = -m[:3, :3] @ eye

@@ -91,3 +91,12 @@ def test_agrees_with_pyrr(eye, target, fov_deg, aspect, near, far):
     p = pyrr.matrix44.create_perspective_projection(fov_deg, aspect, near, far).T
     assert np.allclose(math3d.perspective(math.radians(fov_deg), aspect, near, far), p,
                        rtol=1e-12, atol=1e-12)
+
+
+@given(st.tuples(*[st.floats(allow_nan=False)] * 6))
+def test_cross3_is_np_cross_to_the_bit(v):
+    a, b = np.array(v[:3]), np.array(v[3:])
+    with np.errstate(all="ignore"):
+        want = np.cross(a, b)
+    assert np.array_equal(math3d.cross3(a, b), want, equal_nan=True)
+    assert np.signbit(math3d.cross3(a, b)).tolist() == np.signbit(want).tolist()
