@@ -103,17 +103,23 @@ class DrawBuffers:
         else:
             index: dict[str, int] = {}
             uniq: list[Mesh] = []
+            ids = []  # per row, its mesh's place in uniq (few rows: Python lists)
             for mesh in meshes:
-                if mesh.key not in index:
-                    index[mesh.key] = len(uniq)
+                i = index.get(mesh.key)
+                if i is None:
+                    i = index[mesh.key] = len(uniq)
                     uniq.append(mesh)
-            ids = np.array([index[mesh.key] for mesh in meshes])
-            if len(uniq) < len(meshes) and (np.diff(ids) < 0).any():
+                ids.append(i)
+            if len(uniq) < len(meshes) and any(b < a for a, b in zip(ids, ids[1:])):
                 order = np.argsort(ids, kind="stable")  # each mesh's items contiguous
-                table, ids = table[order], ids[order]
-            counts = np.bincount(ids)
-            starts = np.cumsum(counts) - counts
-            groups = [(mesh, int(starts[i]), int(counts[i])) for i, mesh in enumerate(uniq)]
+                table = table[order]
+            counts = [0] * len(uniq)
+            for i in ids:
+                counts[i] += 1
+            groups, start = [], 0
+            for mesh, count in zip(uniq, counts):
+                groups.append((mesh, start, count))
+                start += count
         bases = [self.base(mesh) for mesh, _, _ in groups]
         whole, commands, indices = [], [], []
         for (mesh, start, count), base in zip(groups, bases):
