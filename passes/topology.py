@@ -78,6 +78,18 @@ def encloses(item: DrawItem, point, radius: float = 0.0) -> bool:
     world bounding box, grown by ``radius`` and 1e-6 of its size: conservative.) With the eye
     and the near plane's corner distance as radius: could the near plane cut into the item?"""
     lo, hi = item.bounds
-    pad = radius + 1e-6 * float(np.linalg.norm(hi - lo)) + 1e-12
-    p = np.asarray(point, dtype=np.float64)[:3]
-    return bool(((p >= lo - pad) & (p <= hi + pad)).all())
+    pad = radius + 1e-6 * _diagonal(item) + 1e-12
+    p = np.asarray(point, dtype=np.float64)[:3].tolist()  # three numbers: Python floats
+    return all(a - pad <= x <= b + pad for x, a, b in zip(p, lo.tolist(), hi.tolist()))
+
+
+#: item -> |hi - lo| of its world bounding box (items do not change once made)
+_DIAGONALS: "weakref.WeakKeyDictionary[DrawItem, float]" = weakref.WeakKeyDictionary()
+
+
+def _diagonal(item: DrawItem) -> float:
+    d = _DIAGONALS.get(item)
+    if d is None:
+        lo, hi = item.bounds
+        d = _DIAGONALS[item] = float(np.linalg.norm(hi - lo))
+    return d
