@@ -197,6 +197,23 @@ class GLState:
 
 BASELINE = GLState()
 
+#: (state, changes) -> the changed state, for :func:`changed`; cleared at _CHANGED_LIMIT
+_CHANGED: dict = {}
+_CHANGED_LIMIT = 4096
+
+
+def changed(state: GLState, **fields) -> GLState:
+    """``dataclasses.replace(state, **fields)``, kept by value: the same arguments give the
+    same object (draws ask for the same few states every frame; the tracker then compares
+    them by identity). ``fields`` must be hashable (a cull name, a scissor tuple)."""
+    key = (state, *sorted(fields.items()))
+    hit = _CHANGED.get(key)
+    if hit is None:
+        if len(_CHANGED) >= _CHANGED_LIMIT:
+            _CHANGED.clear()
+        hit = _CHANGED[key] = replace(state, **fields)
+    return hit
+
 
 def _set_cap(cap: int, on: bool) -> None:
     (gl.glEnable if on else gl.glDisable)(cap)

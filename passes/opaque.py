@@ -10,12 +10,10 @@ item in a reflected view, but only where the item itself, in the real scene, cov
 """
 from __future__ import annotations
 
-from dataclasses import replace
-
 from . import topology
 from .base import Pass, RenderContext, View
 from .frame import Frame
-from .glstate import GLState
+from .glstate import GLState, changed
 
 
 class OpaquePass(Pass):
@@ -41,5 +39,5 @@ class OpaquePass(Pass):
         for culled in (True, False):
             group = [it for it, c in zip(items, closed) if c == culled]
             if group:
-                rc.apply(replace(self.state, cull="back") if culled else self.state, view)
+                rc.apply(changed(self.state, cull="back") if culled else self.state, view)
                 rc.painter.draw_batch(group, view, faces="front" if culled else "all")

@@ -33,15 +33,13 @@ wholly behind the receiver or beyond the light, a caster whose shadow falls outs
 """
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
 from . import math3d, topology
 from .area_light import sample_lights
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View, bounding_rect
 from .frame import DrawItem, Frame, Light
-from .glstate import BLEND_ALPHA, GLState, Stencil
+from .glstate import BLEND_ALPHA, GLState, Stencil, changed
 from .memo import Memo
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
 from .settings import RGB, Field, PassSettings, Settings
@@ -176,7 +174,7 @@ class ShadowPass(Pass):
                         rc, view, r, (n, d), light, label, casters, clip=clip, offset=offset,
                         shadow=flat, scene_size=size,
                         mark=lambda box, r=r: self._cover(rc, r, view,
-                                                          replace(mark, scissor=box)))
+                                                          changed(mark, scissor=box)))
                     continue
                 key = (view.draw_key, r.key, i, light.key, size, *[c.key for c in casters])
                 notes, box, casts = self._plans.get(key) or self._plans.put(key, self._plan(
@@ -186,11 +184,11 @@ class ShadowPass(Pass):
                 if box is None:
                     continue
                 # mark, cast and clear only where the shadows can be (fill rate is the cost)
-                self._cover(rc, r, view, replace(mark, scissor=box))
+                self._cover(rc, r, view, changed(mark, scissor=box))
                 marked.append(box)
-                self._cast(rc, view, casters, casts, light, replace(cast, scissor=box), flat)
+                self._cast(rc, view, casters, casts, light, changed(cast, scissor=box), flat)
             if marked:
-                self._cover(rc, r, view, replace(CLEAR_RECEIVER if clip else CLEAR_ALL,
+                self._cover(rc, r, view, changed(CLEAR_RECEIVER if clip else CLEAR_ALL,
                                                  scissor=bounding_rect(marked)))
 
     @staticmethod
@@ -256,7 +254,7 @@ class ShadowPass(Pass):
         """The draws ``casts`` of :meth:`_plan` in ``state`` (culling back faces where
         ``culled``)."""
         for culled, pick, world, planes in casts:
-            rc.apply(replace(state, cull="back" if culled else None), view)
+            rc.apply(changed(state, cull="back" if culled else None), view)
             rc.painter.draw_batch([casters[i] for i in pick], view, flat=flat, world_from_local=world,
                                   clip_planes_local=planes, faces="front" if culled else "all",
                                   toward=light.position)

@@ -35,7 +35,6 @@ bounding boxes. Items with alpha 0 are not drawn at all (the report names them).
 from __future__ import annotations
 
 import ctypes
-from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
@@ -44,7 +43,7 @@ import numpy as np
 from . import gl
 from .base import Pass, RenderContext, View, bounding_rect, intersect_rects
 from .frame import DrawItem, Frame, box_corners
-from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState
+from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState, changed
 from .glsl import glsl_file, load_program
 from .lit import LIT_SOURCE, ScenePainter
 from .memo import Memo
@@ -288,7 +287,7 @@ class TransparentPass(Pass):
     def _blit_from_target(self, rc: RenderContext, t: _Targets, rect, bits: int) -> None:
         """Copy ``bits`` of the target inside ``rect`` into the canvas framebuffer."""
         x, y, w, h = rect
-        rc.apply(replace(BASELINE, scissor=rect))  # full write masks, this rectangle only
+        rc.apply(changed(BASELINE, scissor=rect))  # full write masks, this rectangle only
         gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, rc.target.glo)
         gl.glBindFramebuffer(gl.DRAW_FRAMEBUFFER, t.canvas_fbo)
         gl.glBlitFramebuffer(x, y, x + w, y + h, x, y, x + w, y + h, bits, gl.NEAREST)
@@ -298,7 +297,7 @@ class TransparentPass(Pass):
         rc.target.bind()
         use_texture(_UNITS["source"], source)
         self._composite["u_premultiply"].value = False
-        rc.apply(replace(state, scissor=rect), view)
+        rc.apply(changed(state, scissor=rect), view)
         self._quad.render(gl.TRIANGLES, vertices=3)
         for unit in _UNITS.values():
             use_texture(unit, 0)
@@ -337,7 +336,7 @@ class TransparentPass(Pass):
             else:
                 states = ((self.back_faces, "back"), (self.front_faces, "front"))
             for state, faces in states:
-                rc.apply(replace(state, scissor=rect), view)
+                rc.apply(changed(state, scissor=rect), view)
                 rc.painter.draw_batch(group, view, faces=faces)
         if canvas:
             self._composite_into_target(rc, view, t.canvas, self.copy, rect)
@@ -347,7 +346,7 @@ class TransparentPass(Pass):
                      items: list[DrawItem], rect, max_layers: int) -> None:
         t = self._own_targets(rc)
         size = rc.target.size_px
-        local = replace(BASELINE, scissor=rect)
+        local = changed(BASELINE, scissor=rect)
         self._blit_from_target(rc, t, rect, gl.DEPTH_BUFFER_BIT)
         _bind(t.accum_fbo, size)
         _clear(gl.COLOR_BUFFER_BIT)
@@ -364,7 +363,7 @@ class TransparentPass(Pass):
             _clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT)
             use_texture(_UNITS["peeled"], t.peel_depth[1 - cur])
             prog["u_first_layer"].value = layers == 0
-            rc.apply(replace(self.peel, scissor=rect), view)
+            rc.apply(changed(self.peel, scissor=rect), view)
             gl.glBeginQuery(gl.ANY_SAMPLES_PASSED, self._query)
             painter.draw_batch(items, view)
             gl.glEndQuery(gl.ANY_SAMPLES_PASSED)
@@ -377,7 +376,7 @@ class TransparentPass(Pass):
             _bind(t.accum_fbo, size)
             use_texture(_UNITS["source"], t.layer)
             self._composite["u_premultiply"].value = True
-            rc.apply(replace(self.under, scissor=rect))
+            rc.apply(changed(self.under, scissor=rect))
             self._quad.render(gl.TRIANGLES, vertices=3)
             layers += 1
         self._composite_into_target(rc, view, t.accum, self.over, rect)

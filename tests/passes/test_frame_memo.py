@@ -84,3 +84,13 @@ def test_memo_start_begins_a_generation_per_marker():
     m.start(second)
     m.start(object())
     assert m.get("a") is None
+
+
+def test_changed_states_are_kept_by_value():
+    from planefx.passes.glstate import BASELINE, GLState, changed
+    a = changed(BASELINE, scissor=(1, 2, 3, 4), cull="back")
+    assert a == replace(BASELINE, scissor=(1, 2, 3, 4), cull="back")
+    assert changed(GLState(), cull="back", scissor=(1, 2, 3, 4)) is a  # an equal state
+    assert changed(BASELINE, scissor=(1, 2, 3, 5)) != a
+    # the hash is by value and worked out once
+    assert hash(replace(a, cull=None)) == hash(changed(BASELINE, scissor=(1, 2, 3, 4)))
