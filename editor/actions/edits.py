@@ -197,26 +197,26 @@ def _current(state: AppState, label: str) -> Snapshot:
     return Snapshot(label, state.project, state.selection, frozenset(state.disabled_passes))
 
 
+def _step(state: AppState, source: list, target: list, verb: str) -> bool:
+    """Restore the newest snapshot of ``source``, keeping the current state on ``target``
+    (undo: undo → redo; redo: the other way); False when ``source`` is empty."""
+    if not source:
+        return False
+    snap = source.pop()
+    target.append(_current(state, snap.label))
+    _restore(state, snap)
+    state.status = f"{verb} {snap.label}"
+    return True
+
+
 def undo(state: AppState) -> bool:
     """Go back one edit (or gesture); False when there is nothing to undo."""
-    if not state.history.undo:
-        return False
-    snap = state.history.undo.pop()
-    state.history.redo.append(_current(state, snap.label))
-    _restore(state, snap)
-    state.status = f"undid {snap.label}"
-    return True
+    return _step(state, state.history.undo, state.history.redo, "undid")
 
 
 def redo(state: AppState) -> bool:
     """Redo the last undone edit; False when there is nothing to redo."""
-    if not state.history.redo:
-        return False
-    snap = state.history.redo.pop()
-    state.history.undo.append(_current(state, snap.label))
-    _restore(state, snap)
-    state.status = f"redid {snap.label}"
-    return True
+    return _step(state, state.history.redo, state.history.undo, "redid")
 
 
 def select(state: AppState, kind: str | None, name: str | None = None, *,
