@@ -31,15 +31,12 @@ from planefx.passes.validate import At, InputError, kind, num_str, plain, quote,
 from .files import write_text
 from .inputs import path_text_problem, read_json_file
 from .checks import check_meshes, check_projection
-from .scene import (FORMAT, MAX_MAGNITUDE, PRIMITIVES, VERSION, CameraSpec, LightSpec,
-                    MaterialSpec, MeshSpec, ObjectSpec, Project, TransformSpec,
-                    default_light_name, mesh_params_problem)
+from .scene import (FORMAT, PRIMITIVES, VERSION, CameraSpec, LightSpec, MeshSpec, ObjectSpec,
+                    Project, default_light_name, mesh_params_problem)
 
 __all__ = ["ProjectError", "load_project", "parse_project", "project_to_json", "save_project",
            "check_project", "format_project_json", "parse_camera", "camera_json", "parse_light",
-           "light_json", "check_scale", "check_intensity"]
-
-_MAX_SIZE_PX = 16384
+           "light_json"]
 
 
 class ProjectError(InputError):
@@ -90,8 +87,8 @@ def parse_project(data: dict, file: str, base_dir, *, limits: Limits = DEFAULT_L
 def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool) -> Project:
     root = At(file, "$", data)
     scan(root, limits)
-    top = root.fields(("$schema", "format", "version", "camera", "background", "ambient",
-                       "lights", "objects", "passes"))
+    top = root.fields(("$schema", "format", "version", *Project.declared(), "lights", "objects",
+                       "passes"))
     fmt = top.req("format")
     if fmt.value != FORMAT:
         fmt.fail(f"must be {FORMAT!r}, got {show(fmt.value)}")
@@ -104,10 +101,10 @@ def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool)
     lights = top.get("lights", At.array, [])
     if len(lights) > MAX_LIGHTS:
         root.at("lights", lights).fail(f"at most {MAX_LIGHTS} lights are supported, got {len(lights)}")
+    declared = Project.parse_fields(top)
+    _camera_rules(declared["camera"], root.at("camera", data["camera"]))
     project = Project(
-        camera=parse_camera(top.req("camera")),
-        background=top.get("background", At.color, (0.0, 0.0, 0.0)),
-        ambient=top.get("ambient", At.unit, 0.2),
+        **declared,
         lights=[parse_light(a, i) for i, a in enumerate(lights)],
         objects=[],
         passes=top.get("passes", _passes, ChainSettings()),
@@ -126,99 +123,47 @@ def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool)
     return project
 
 
-# The checks of single fields that the editor's edits share with the loader.
-
-def check_scale(a: At) -> tuple:
-    """A transform's scale: three numbers, each > 0 (and at most MAX_MAGNITUDE)."""
-    return a.vector(3, lambda e: e.number(gt=0, max_abs=MAX_MAGNITUDE))
-
-
-def check_intensity(a: At) -> float:
-    """A light's intensity: a number >= 0 (and at most MAX_MAGNITUDE)."""
-    return a.number(ge=0, max_abs=MAX_MAGNITUDE)
-
-
-#: the loader's checks of an area light's size (SPEC "Soft shadows"): a point light's radius
-#: >= 0 (scene units), a directional light's angle_deg in [0, 10], the samples k in [1, 64]
-LIGHT_SIZE_CHECKS = {"radius": lambda a: a.number(ge=0, max_abs=MAX_MAGNITUDE),
-                     "angle_deg": lambda a: a.number(ge=0, le=10),
-                     "samples": lambda a: a.integer(1, 64)}
-
-
-def _coord(a: At) -> float:
-    """A coordinate: a number of magnitude at most MAX_MAGNITUDE."""
-    return a.number(max_abs=MAX_MAGNITUDE)
-
-
-def _point(a: At) -> tuple:
-    return a.vector(3, _coord)
-
-
 def parse_camera(a: At) -> CameraSpec:
-    f = a.fields(("eye", "target", "up", "fov_y", "near", "far", "size"), "camera")
-    eye = _point(f.req("eye"))
-    target_at = f.req("target")
-    target = _point(target_at)
-    up = f.get("up", _point, (0.0, 1.0, 0.0))
-    view = np.subtract(target, eye)
+    """The camera at ``a``: its declared fields, then the rules across them."""
+    cam = CameraSpec.parse(a)
+    _camera_rules(cam, a)
+    return cam
+
+
+def _camera_rules(cam: CameraSpec, a: At) -> None:
+    """Target distinct from eye, up not zero nor parallel to the view, far > near, and a
+    projection float32 can hold (:func:`editor.checks.check_projection`)."""
+    view = np.subtract(cam.target, cam.eye)
     if not np.linalg.norm(view) > 0:
-        target_at.fail("must differ from camera.eye (zero-length view direction)")
-    up_at = a.at("up", up)
-    if not np.linalg.norm(up) > 0:
+        a.at("target", cam.target).fail("must differ from camera.eye (zero-length view "
+                                        "direction)")
+    up_at = a.at("up", cam.up)
+    if not np.linalg.norm(cam.up) > 0:
         up_at.fail("must not be zero (zero-length direction)")
-    cross = np.cross(view / np.linalg.norm(view), np.divide(up, np.linalg.norm(up)))
+    cross = np.cross(view / np.linalg.norm(view), np.divide(cam.up, np.linalg.norm(cam.up)))
     if not np.linalg.norm(cross) > 1e-9:
         up_at.fail("must not be parallel to the view direction (camera.target - camera.eye)")
-    fov = f.get("fov_y", lambda x: x.number(gt=0, lt=180), 45.0)
-    near = f.get("near", lambda x: x.number(gt=0, max_abs=MAX_MAGNITUDE), 0.1)
-    far = f.get("far", _coord, 100.0)
-    if not far > near:
-        a.at("far", far).fail(f"must be > camera.near ({num_str(near)}), got {show(far)}")
-    check_projection(a, fov, near, far)
-    size = f.get("size", lambda x: x.vector(2, lambda e: e.integer(1, _MAX_SIZE_PX)),
-                 (1280, 720))
-    return CameraSpec(eye=eye, target=target, up=up, fov_y_deg=fov, near=near, far=far,
-                      size=size)
+    if not cam.far > cam.near:
+        a.at("far", cam.far).fail(f"must be > camera.near ({num_str(cam.near)}), "
+                                  f"got {show(cam.far)}")
+    check_projection(a, cam.fov_y_deg, cam.near, cam.far)
 
 
 def parse_light(a: At, index: int) -> LightSpec:
-    f = a.fields(("name", "position", "color", "intensity", "radius", "angle_deg", "samples"),
-                 "a light")
-    pos_at = f.req("position")
-    pos = pos_at.vector(4, _coord)
-    if pos[3] not in (0.0, 1.0):
-        pos_at.at(3, pos[3]).fail(f"w must be 0 (directional) or 1 (point), got {show(pos[3])}")
-    if pos[3] == 0.0 and not any(pos[:3]):
-        pos_at.fail("a directional light (w = 0) needs a non-zero direction xyz")
-    wrong = "radius" if pos[3] == 0.0 else "angle_deg"
-    if f.has(wrong):
-        a.at(wrong, None).fail(
-            "a directional light (w = 0) has an angle_deg, not a radius" if wrong == "radius"
-            else "a point light (w = 1) has a radius, not an angle_deg")
-    return LightSpec(
-        name=f.get("name", At.string, default_light_name(index)),
-        position=pos,
-        color=f.get("color", At.color, (1.0, 1.0, 1.0)),
-        intensity=f.get("intensity", check_intensity, 1.0),
-        radius=f.get("radius", LIGHT_SIZE_CHECKS["radius"], 0.0),
-        angle_deg=f.get("angle_deg", LIGHT_SIZE_CHECKS["angle_deg"], 0.0),
-        samples=f.get("samples", LIGHT_SIZE_CHECKS["samples"], LightSpec.samples),
-    )
+    """The light at ``a`` (index ``index``: its default name)."""
+    light = LightSpec.parse(a)
+    if "name" not in a.value:
+        light.name = default_light_name(index)
+    return light
 
 
 def _object(a: At) -> ObjectSpec:
-    f = a.fields(("name", "mesh", "transform", "material", "mirror", "shadow_receiver",
-                  "casts_shadow"), "an object")
-    name = f.req("name").string()
-    return ObjectSpec(
-        name=name,
-        mesh=_mesh(f.req("mesh")),
-        transform=f.get("transform", _transform, TransformSpec()),
-        material=f.get("material", _material, MaterialSpec()),
-        mirror=f.get("mirror", At.boolean, False),
-        shadow_receiver=f.get("shadow_receiver", At.boolean, False),
-        casts_shadow=f.get("casts_shadow", At.boolean, None),
-    )
+    """An object: its declared fields, and its mesh (a primitive's or a file's)."""
+    obj = ObjectSpec.parse(a, extra=("mesh",))
+    if "mesh" not in a.value:
+        a.at("mesh", None).fail("required field is missing")
+    obj.mesh = _mesh(a.at("mesh", a.value["mesh"]))
+    return obj
 
 
 def _mesh(a: At) -> MeshSpec:
@@ -248,21 +193,6 @@ def _mesh(a: At) -> MeshSpec:
     return MeshSpec(primitive=prim, params=params)
 
 
-def _transform(a: At) -> TransformSpec:
-    f = a.fields(("translation", "rotation_deg", "scale"), "transform")
-    return TransformSpec(
-        translation=f.get("translation", _point, (0.0, 0.0, 0.0)),
-        rotation_deg=f.get("rotation_deg", lambda x: x.vector(3), (0.0, 0.0, 0.0)),
-        scale=f.get("scale", check_scale, (1.0, 1.0, 1.0)),
-    )
-
-
-def _material(a: At) -> MaterialSpec:
-    f = a.fields(("color", "alpha"), "material")
-    return MaterialSpec(color=f.get("color", At.color, (0.8, 0.8, 0.8)),
-                        alpha=f.get("alpha", At.unit, 1.0))
-
-
 def _passes(a: At) -> ChainSettings:
     """Built-in passes by their declared settings; any other name is a plugin pass, kept as
     the file gives it (checked against the plugin's declaration when it is instantiated)."""
@@ -288,23 +218,12 @@ def _passes(a: At) -> ChainSettings:
 
 # --- writing --------------------------------------------------------------------------------
 
-def _l(v) -> list:
-    return [x for x in v]
-
-
 def camera_json(c: CameraSpec) -> dict:
-    return {"eye": _l(c.eye), "target": _l(c.target), "up": _l(c.up), "fov_y": c.fov_y_deg,
-            "near": c.near, "far": c.far, "size": _l(c.size)}
+    return c.to_json()
 
 
 def light_json(li: LightSpec) -> dict:
-    d = {"name": li.name, "position": _l(li.position), "color": _l(li.color),
-         "intensity": li.intensity}
-    if li.area:  # the area-light keys only where they matter (SPEC "Soft shadows")
-        d["angle_deg" if li.directional else "radius"] = (li.angle_deg if li.directional
-                                                          else li.radius)
-        d["samples"] = li.samples
-    return d
+    return li.to_json()
 
 
 def project_to_json(project: Project) -> dict:
@@ -313,19 +232,8 @@ def project_to_json(project: Project) -> dict:
     p = project.passes
     objects = []
     for o in project.objects:
-        d = {
-            "name": o.name,
-            "mesh": o.mesh.to_dict(),
-            "transform": {"translation": _l(o.transform.translation),
-                          "rotation_deg": _l(o.transform.rotation_deg),
-                          "scale": _l(o.transform.scale)},
-            "material": {"color": _l(o.material.color), "alpha": o.material.alpha},
-            "mirror": o.mirror,
-            "shadow_receiver": o.shadow_receiver,
-        }
-        if o.casts_shadow is not None:
-            d["casts_shadow"] = o.casts_shadow
-        objects.append(d)
+        d = o.to_json()
+        objects.append({"name": d.pop("name"), "mesh": o.mesh.to_dict(), **d})
     passes = {name: getattr(p, name).to_json() for name in ChainSettings.declared()}
     for name, settings in p.plugins.items():
         passes[name] = {"enabled": settings.get("enabled", True),
@@ -334,10 +242,8 @@ def project_to_json(project: Project) -> dict:
         **({"$schema": project.schema} if project.schema is not None else {}),
         "format": FORMAT,
         "version": VERSION,
-        "camera": camera_json(project.camera),
-        "background": _l(project.background),
-        "ambient": project.ambient,
-        "lights": [light_json(li) for li in project.lights],
+        **project.to_json(),
+        "lights": [li.to_json() for li in project.lights],
         "objects": objects,
         "passes": passes,
     }

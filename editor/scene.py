@@ -21,6 +21,8 @@ from typing import Any
 from planefx.passes.builtin import ChainSettings
 from planefx.passes.validate import At, num_str, quote, show
 
+from .declared import Decl, Model, boolean, group, integer, number, rgb, text, vector
+
 __all__ = [
     "FORMAT", "VERSION", "ParamSpec", "PRIMITIVES", "CameraSpec", "LightSpec", "MeshSpec",
     "TransformSpec", "MaterialSpec", "ObjectSpec", "Project", "default_light_name",
@@ -37,42 +39,62 @@ Vec4 = tuple[float, float, float, float]
 #: shading overflows: squared lengths must stay below 3.4e38).
 MAX_MAGNITUDE = 1e15
 
+_LENGTH = "scene units"
+
+
 @dataclass(frozen=True)
 class ParamSpec:
-    """One parameter of a mesh primitive.
-
-    ``kind`` is ``"length"`` (a float > 0), ``"lengths2"`` / ``"lengths3"`` (2 or 3 floats > 0)
-    or ``"count"`` (an int in [``lo``, ``hi``]).
-    """
+    """One parameter of a mesh primitive, declared: ``kind`` is ``"length"`` (a float > 0),
+    ``"lengths2"`` / ``"lengths3"`` (2 or 3 floats > 0) or ``"count"`` (an int in [``lo``,
+    ``hi``]); ``help`` says what it is (the inspector's tooltip, the docs)."""
 
     kind: str
     default: Any
     lo: int | None = None
     hi: int | None = None
+    help: str = ""
+    range: str = ""
+
+    @property
+    def decl(self) -> Decl:
+        """The parameter as a :class:`~editor.declared.Decl` (its check, schema and row)."""
+        ui = {"speed": 0.01, **({"range": self.range} if self.range else {})}
+        if self.kind == "count":
+            return Decl("int", item="int", ge=self.lo, le=self.hi, help=self.help, ui={})
+        if self.kind == "length":
+            return Decl("float", gt=0, max_abs=MAX_MAGNITUDE, unit=_LENGTH, help=self.help, ui=ui)
+        return Decl("vector", length=2 if self.kind == "lengths2" else 3, gt=0,
+                    max_abs=MAX_MAGNITUDE, unit=_LENGTH, help=self.help, ui=ui)
 
     def check(self, at: At) -> Any:
         """The value at ``at`` as this parameter wants it (the loader and the editor both
         check through here), or :class:`~passes.validate.InputError` there."""
-        if self.kind == "length":
-            return at.number(gt=0, max_abs=MAX_MAGNITUDE)
-        if self.kind in ("lengths2", "lengths3"):
-            return at.vector(2 if self.kind == "lengths2" else 3,
-                             lambda e: e.number(gt=0, max_abs=MAX_MAGNITUDE))
-        return at.integer(self.lo, self.hi)
+        return self.decl.check(at)
 
 
 #: Parameters of each primitive, in file order, with defaults. The SPEC gives defaults only for
 #: the section counts; the sizes default to a primitive that fits the unit cube [-0.5, 0.5]^3.
+_RADIUS = "the sphere's radius, or the radius of the cylinder's section"
 PRIMITIVES: dict[str, dict[str, ParamSpec]] = {
-    "plane": {"size": ParamSpec("lengths2", (1.0, 1.0))},
-    "box": {"extents": ParamSpec("lengths3", (1.0, 1.0, 1.0))},
-    "sphere": {"radius": ParamSpec("length", 0.5),
-               "subdivisions": ParamSpec("count", 3, 0, 7)},
-    "cylinder": {"radius": ParamSpec("length", 0.5), "height": ParamSpec("length", 1.0),
-                 "sections": ParamSpec("count", 32, 3, 4096)},
-    "torus": {"major_radius": ParamSpec("length", 0.4), "minor_radius": ParamSpec("length", 0.1),
-              "major_sections": ParamSpec("count", 32, 3, 1024),
-              "minor_sections": ParamSpec("count", 16, 3, 1024)},
+    "plane": {"size": ParamSpec("lengths2", (1.0, 1.0),
+                                help="the plane's size along its local X and Z")},
+    "box": {"extents": ParamSpec("lengths3", (1.0, 1.0, 1.0),
+                                 help="the box's size along its local X, Y and Z")},
+    "sphere": {"radius": ParamSpec("length", 0.5, help=_RADIUS),
+               "subdivisions": ParamSpec("count", 3, 0, 7,
+                                         help="icosphere subdivisions (20·4^n triangles)")},
+    "cylinder": {"radius": ParamSpec("length", 0.5, help=_RADIUS),
+                 "height": ParamSpec("length", 1.0,
+                                     help="the cylinder's height along its local Y axis"),
+                 "sections": ParamSpec("count", 32, 3, 4096, help="facets around the cylinder")},
+    "torus": {"major_radius": ParamSpec("length", 0.4, help="distance from the torus's centre "
+                                        "to the middle of its tube"),
+              "minor_radius": ParamSpec("length", 0.1, help="the radius of the torus's tube",
+                                        range="> 0 and < major_radius"),
+              "major_sections": ParamSpec("count", 32, 3, 1024,
+                                          help="segments around the torus's ring"),
+              "minor_sections": ParamSpec("count", 16, 3, 1024,
+                                          help="segments around the torus's tube")},
 }
 
 
@@ -106,34 +128,69 @@ def default_light_name(index: int) -> str:
     return f"light{index}"
 
 
+#: the camera's largest image side (pixels)
+MAX_SIZE_PX = 16384
+
+
+def _coord(default, n: int = 3, **kw):
+    """A point or direction: ``n`` numbers of magnitude at most MAX_MAGNITUDE."""
+    return vector(default, n, max_abs=MAX_MAGNITUDE, **kw)
+
+
 @dataclass
-class CameraSpec:
+class CameraSpec(Model):
     """``eye``, ``target``, ``up`` world points/direction; ``fov_y_deg`` vertical, in degrees;
     ``size`` the default image size (width, height) in pixels."""
 
-    eye: Vec3 = (6.0, 4.0, 8.0)
-    target: Vec3 = (0.0, 0.5, 0.0)
-    up: Vec3 = (0.0, 1.0, 0.0)
-    fov_y_deg: float = 45.0
-    near: float = 0.1
-    far: float = 100.0
-    size: tuple[int, int] = (1280, 720)
+    WHAT = "camera"
+
+    eye: Vec3 = _coord((6.0, 4.0, 8.0), required=True, unit=_LENGTH,
+                       help="where the camera is", ui={"speed": 0.05})
+    target: Vec3 = _coord((0.0, 0.5, 0.0), required=True, unit=_LENGTH,
+                          help="the point the camera looks at and orbits around; "
+                               "distinct from eye", ui={"speed": 0.05})
+    up: Vec3 = _coord((0.0, 1.0, 0.0), help="the camera's up direction; not zero, not "
+                                             "parallel to the view direction")
+    fov_y_deg: float = number(45.0, gt=0, lt=180, key="fov_y", unit="degrees",
+                              help="vertical field of view",
+                              ui={"label": "fov y°", "min": 1.0, "max": 179.0,
+                                  "format": "%.1f", "range": "> 0 and < 180"})
+    near: float = number(0.1, gt=0, max_abs=MAX_MAGNITUDE, unit=_LENGTH,
+                         help="near clipping distance", ui={"widget": "input"})
+    far: float = number(100.0, max_abs=MAX_MAGNITUDE, unit=_LENGTH,
+                        help="far clipping distance; > near",
+                        ui={"widget": "input", "range": "> near"})
+    size: tuple[int, int] = vector((1280, 720), 2, item="int", ge=1, le=MAX_SIZE_PX,
+                                   unit="pixels", help="the default image size (width, height)")
 
 
 @dataclass
-class LightSpec:
+class LightSpec(Model):
     """``position`` homogeneous (x, y, z, w): w = 1 a point light at xyz, w = 0 a directional
     light whose xyz points from the scene towards the light. An area light (SPEC "Soft
     shadows") has a ``radius`` (point, scene units) or an ``angle_deg`` (directional, its
     angular radius in degrees) > 0, and casts from ``samples`` sample lights."""
 
-    name: str = "light0"
-    position: Vec4 = (4.0, 8.0, 3.0, 1.0)
-    color: Vec3 = (1.0, 1.0, 1.0)
-    intensity: float = 1.0
-    radius: float = 0.0
-    angle_deg: float = 0.0
-    samples: int = 16
+    WHAT = "a light"
+
+    name: str = text("light0", help="the name (default light<i>); unique among the objects "
+                                    "and the lights")
+    position: Vec4 = _coord((4.0, 8.0, 3.0, 1.0), 4, required=True,
+                            help="w = 1: a point light at xyz; w = 0: a directional light, "
+                                 "xyz towards the light (not zero)")
+    color: Vec3 = rgb((1.0, 1.0, 1.0), help="the light's colour", ui={})
+    intensity: float = number(1.0, ge=0, max_abs=MAX_MAGNITUDE, unit="factor",
+                              help="multiplies the light's colour", ui={"speed": 0.01})
+    radius: float = number(0.0, ge=0, max_abs=MAX_MAGNITUDE, unit=_LENGTH,
+                           help="a point light's radius: its shadows get a penumbra (0: a "
+                                "hard point light; point lights only)", ui={"format": "%.3f",
+                                                                           "speed": 0.01})
+    angle_deg: float = number(0.0, ge=0, le=10, unit="degrees",
+                              help="a directional light's angular radius, like the sun's 0.27 "
+                                   "(0: hard shadows; directional lights only)",
+                              ui={"label": "angle°", "speed": 0.02, "format": "%.2f"})
+    samples: int = integer(16, ge=1, le=64, help="the sample lights an area light's shadows "
+                                                  "are cast from (SPEC's Fibonacci set)", ui={})
 
     @property
     def directional(self) -> bool:
@@ -142,6 +199,31 @@ class LightSpec:
     @property
     def area(self) -> bool:
         return self.radius > 0.0 or self.angle_deg > 0.0
+
+    def rules(self, at: At) -> None:
+        pos = self.position
+        if pos[3] not in (0.0, 1.0):
+            at.at("position", pos).at(3, pos[3]).fail(
+                f"w must be 0 (directional) or 1 (point), got {show(pos[3])}")
+        if pos[3] == 0.0 and not any(pos[:3]):
+            at.at("position", pos).fail("a directional light (w = 0) needs a non-zero "
+                                        "direction xyz")
+        wrong = "radius" if pos[3] == 0.0 else "angle_deg"
+        if wrong in at.value:
+            at.at(wrong, None).fail(
+                "a directional light (w = 0) has an angle_deg, not a radius" if wrong == "radius"
+                else "a point light (w = 1) has a radius, not an angle_deg")
+
+    def to_json(self) -> dict:
+        """The area-light keys only where they matter (SPEC "Soft shadows")."""
+        d = super().to_json()
+        for key in ("radius", "angle_deg", "samples"):
+            del d[key]
+        if self.area:
+            d["angle_deg" if self.directional else "radius"] = (self.angle_deg if self.directional
+                                                                else self.radius)
+            d["samples"] = self.samples
+        return d
 
 
 @dataclass
@@ -202,32 +284,55 @@ class MeshSpec:
 
 
 @dataclass
-class TransformSpec:
+class TransformSpec(Model):
     """model = T · Rz · Ry · Rx · S; ``rotation_deg`` in degrees about world X, then Y, then Z."""
 
-    translation: Vec3 = (0.0, 0.0, 0.0)
-    rotation_deg: Vec3 = (0.0, 0.0, 0.0)
-    scale: Vec3 = (1.0, 1.0, 1.0)
+    WHAT = "transform"
+
+    translation: Vec3 = _coord((0.0, 0.0, 0.0), unit=_LENGTH,
+                               help="where the object's origin is (world X, Y, Z)",
+                               ui={"label": "translate", "speed": 0.02})
+    rotation_deg: Vec3 = vector((0.0, 0.0, 0.0), 3, unit="degrees",
+                                help="rotation about world X, then Y, then Z "
+                                     "(model = T·Rz·Ry·Rx·S)",
+                                ui={"label": "rotate°", "speed": 0.5, "format": "%.2f"})
+    scale: Vec3 = vector((1.0, 1.0, 1.0), 3, gt=0, max_abs=MAX_MAGNITUDE, unit="factor",
+                         help="scale along the object's own X, Y and Z axes",
+                         ui={"speed": 0.01})
 
 
 @dataclass
-class MaterialSpec:
-    color: Vec3 = (0.8, 0.8, 0.8)
-    alpha: float = 1.0
+class MaterialSpec(Model):
+    """A surface's material (SPEC §1)."""
+
+    WHAT = "material"
+
+    color: Vec3 = rgb((0.8, 0.8, 0.8), help="the surface's base colour", ui={})
+    alpha: float = number(1.0, ge=0, le=1, help="opacity: below 1 an ordinary object is "
+                          "transparent; on a mirror, the weight of its own colour over the "
+                          "reflection", ui={})
 
 
 @dataclass
-class ObjectSpec:
+class ObjectSpec(Model):
     """One object. ``casts_shadow`` None means the default: True, except False for mirrors and
     shadow receivers (see :attr:`casts_shadow_effective`)."""
 
-    name: str
+    WHAT = "an object"
+
+    name: str = text("object", required=True, help="the name; unique among the objects and "
+                                                   "the lights", ui={})
     mesh: MeshSpec = field(default_factory=MeshSpec)
-    transform: TransformSpec = field(default_factory=TransformSpec)
-    material: MaterialSpec = field(default_factory=MaterialSpec)
-    mirror: bool = False
-    shadow_receiver: bool = False
-    casts_shadow: bool | None = None
+    transform: TransformSpec = group(TransformSpec)
+    material: MaterialSpec = group(MaterialSpec)
+    mirror: bool = boolean(False, help="reflects the scene on the side its normal points to "
+                                       "(the mesh must be planar)", ui={})
+    shadow_receiver: bool = boolean(False, help="receives projected shadows on the side its "
+                                                "normal points to (the mesh must be planar)",
+                                    ui={})
+    casts_shadow: bool | None = boolean(None, help="casts shadows onto receivers (default: "
+                                                   "yes, except for mirrors and receivers)",
+                                        ui={"shown": "casts_shadow_effective"})
 
     @property
     def casts_shadow_effective(self) -> bool:
@@ -242,13 +347,14 @@ class ObjectSpec:
 
 
 @dataclass
-class Project:
+class Project(Model):
     """A whole project. ``path`` is where it was loaded from / saved to (None for a new one);
     mesh files resolve against its directory. ``path`` is not part of equality."""
 
-    camera: CameraSpec = field(default_factory=CameraSpec)
-    background: Vec3 = (0.0, 0.0, 0.0)
-    ambient: float = 0.2
+    camera: CameraSpec = group(CameraSpec, required=True)
+    background: Vec3 = rgb((0.0, 0.0, 0.0), help="the colour where nothing is drawn", ui={})
+    ambient: float = number(0.2, ge=0, le=1, help="ambient light added to every surface's "
+                                                  "lighting (SPEC §1)", ui={})
     lights: list[LightSpec] = field(default_factory=list)
     objects: list[ObjectSpec] = field(default_factory=list)
     passes: ChainSettings = field(default_factory=ChainSettings)

@@ -1,9 +1,10 @@
-"""The project file's JSON Schema and the pass-settings table of docs/project-format.md,
-derived from the declarations the loader checks against: :data:`scene.PRIMITIVES` for
-meshes and each pass's settings class (built-in passes and the bundled plugins).
+"""The project file's JSON Schema and the field and pass-settings tables of
+docs/project-format.md, derived from the declarations the loader checks against: the scene
+model's declared fields (:mod:`editor.declared`, :data:`scene.PRIMITIVES` for meshes) and
+each pass's settings class (built-in passes and the bundled plugins).
 
-``python -m planefx.editor.schema`` rewrites ``docs/project.schema.json`` and the table
-between the ``settings`` markers of ``docs/project-format.md``; ``--check`` only says whether
+``python -m planefx.editor.schema`` rewrites ``docs/project.schema.json`` and the tables
+between the ``fields`` and ``settings`` markers of ``docs/project-format.md``; ``--check`` only says whether
 they are up to date (exit 1 when not). The schema is a guide for editors (VS Code validates
 a file whose ``"$schema"`` names it, or through ``json.schemas``); the loader remains the
 judge: rules that span fields (a torus's radii, planar mirrors) are its alone.
@@ -20,44 +21,27 @@ from planefx.passes.frame import MAX_LIGHTS
 from planefx.passes.settings import PassSettings, docs_table
 
 from .files import write_text
-from .scene import FORMAT, PRIMITIVES, VERSION, LightSpec
+from .declared import docs_rows
+from .scene import FORMAT, PRIMITIVES, VERSION, LightSpec, ObjectSpec, Project
 
-__all__ = ["project_schema", "settings_tables", "main"]
+__all__ = ["project_schema", "field_table", "settings_tables", "main"]
 
 SCHEMA_ID = "https://planefx.invalid/project.schema.json"
 _BEGIN, _END = "<!-- settings:begin (python -m planefx.editor.schema) -->", "<!-- settings:end -->"
-
-
-def _num(**kw) -> dict:
-    return {"type": "number", **kw}
-
-
-def _vec(n: int, item: dict | None = None) -> dict:
-    return {"type": "array", "minItems": n, "maxItems": n, "items": item or _num()}
-
-
-_RGB = _vec(3, _num(minimum=0, maximum=1))
-
-
-def _obj(props: dict, required=()) -> dict:
-    return {"type": "object", "additionalProperties": False, "properties": props,
-            **({"required": list(required)} if required else {})}
+_FIELDS_BEGIN, _FIELDS_END = ("<!-- fields:begin (python -m planefx.editor.schema) -->",
+                              "<!-- fields:end -->")
 
 
 def _mesh() -> dict:
-    kinds = {"length": _num(exclusiveMinimum=0),
-             "lengths2": _vec(2, _num(exclusiveMinimum=0)),
-             "lengths3": _vec(3, _num(exclusiveMinimum=0))}
-    variants = [_obj({"file": {"type": "string", "minLength": 1,
-                               "description": "a mesh file trimesh loads, relative to the "
-                                              "project file"}}, ["file"])]
+    variants = [{"type": "object", "additionalProperties": False, "required": ["file"],
+                 "properties": {"file": {"type": "string", "minLength": 1,
+                                         "description": "a mesh file trimesh loads, relative "
+                                                        "to the project file"}}}]
     for name, table in PRIMITIVES.items():
         props = {"primitive": {"const": name}}
-        for key, p in table.items():
-            s = kinds.get(p.kind) or {"type": "integer", "minimum": p.lo, "maximum": p.hi}
-            props[key] = {**s, "default": list(p.default) if isinstance(p.default, tuple)
-                          else p.default}
-        variants.append(_obj(props, ["primitive"]))
+        props.update({key: p.decl.schema(p.default) for key, p in table.items()})
+        variants.append({"type": "object", "additionalProperties": False,
+                         "required": ["primitive"], "properties": props})
     return {"oneOf": variants}
 
 
@@ -72,45 +56,19 @@ def project_schema() -> dict:
     """The JSON Schema (draft 2020-12) of a project file."""
     passes = {name: cls.json_schema() for name, cls in ChainSettings.declared().items()}
     passes.update({name: cls.json_schema() for name, cls in _bundled_plugins().items()})
-    light = _obj({
-        "name": {"type": "string", "minLength": 1},
-        "position": {**_vec(4), "description": "w = 1: a point light at xyz; w = 0: a "
-                                               "directional light, xyz towards the light"},
-        "color": _RGB, "intensity": _num(minimum=0),
-        "radius": _num(minimum=0, description="point light: radius of the area light "
-                                              "(scene units)"),
-        "angle_deg": _num(minimum=0, maximum=10, description="directional light: angular "
-                                                             "radius (degrees)"),
-        "samples": {"type": "integer", "minimum": 1, "maximum": 64,
-                    "default": LightSpec.samples,
-                    "description": "sample lights of an area light"},
-    }, ["position"])
-    obj = _obj({
-        "name": {"type": "string", "minLength": 1},
-        "mesh": _mesh(),
-        "transform": _obj({"translation": _vec(3), "rotation_deg": _vec(3),
-                           "scale": _vec(3, _num(exclusiveMinimum=0))}),
-        "material": _obj({"color": _RGB, "alpha": _num(minimum=0, maximum=1)}),
-        "mirror": {"type": "boolean"}, "shadow_receiver": {"type": "boolean"},
-        "casts_shadow": {"type": "boolean"},
-    }, ["name", "mesh"])
-    camera = _obj({
-        "eye": _vec(3), "target": _vec(3), "up": _vec(3),
-        "fov_y": _num(exclusiveMinimum=0, exclusiveMaximum=180),
-        "near": _num(exclusiveMinimum=0), "far": _num(),
-        "size": _vec(2, {"type": "integer", "minimum": 1, "maximum": 16384}),
-    }, ["eye", "target"])
+    obj = ObjectSpec.json_schema({"mesh": _mesh()}, required=["mesh"])
+    top = Project.json_schema()
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": SCHEMA_ID,
         "title": "planefx project",
         "type": "object", "additionalProperties": False,
-        "required": ["format", "version", "camera", "objects"],
+        "required": ["format", "version", *top["required"], "objects"],
         "properties": {
             "$schema": {"type": "string"},
             "format": {"const": FORMAT}, "version": {"const": VERSION},
-            "camera": camera, "background": _RGB, "ambient": _num(minimum=0, maximum=1),
-            "lights": {"type": "array", "maxItems": MAX_LIGHTS, "items": light},
+            **top["properties"],
+            "lights": {"type": "array", "maxItems": MAX_LIGHTS, "items": LightSpec.json_schema()},
             "objects": {"type": "array", "items": obj},
             "passes": {"type": "object", "properties": passes,
                        "additionalProperties": {
@@ -118,6 +76,24 @@ def project_schema() -> dict:
                            "properties": {"enabled": {"type": "boolean"}}}},
         },
     }
+
+
+def field_table() -> str:
+    """The Markdown table of the scene's declared fields (rules across fields are below it
+    in the docs, and the loader's)."""
+    out = ["| path | type | default | meaning |", "|---|---|---|---|",
+           "| `format`, `version` | string, number | required | `\"planefx-project\"`, `1` |"]
+    out += docs_rows(Project, "")
+    out += [f"| `lights[]` | objects | `[]` | at most {MAX_LIGHTS} |"]
+    out += docs_rows(LightSpec, "lights[].")
+    out += docs_rows(ObjectSpec, "objects[].")
+    out.insert(out.index(next(r for r in out if r.startswith("| `objects[].transform"))),
+               "| `objects[].mesh` | object | required | a primitive or `{\"file\": ...}` "
+               "(below) |")
+    out += ["| `passes.<pass>` | object | — | the pass's settings, below |",
+            "| `passes.<plugin>` | object | — | a plugin pass's settings "
+            "([plugins.md](plugins.md)) |"]
+    return "\n".join(out) + "\n"
 
 
 def settings_tables() -> str:
@@ -133,14 +109,19 @@ def settings_tables() -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
+def _between(text: str, begin: str, end: str, table: str) -> str:
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return f"{head}{begin}\n{table}{end}{tail}"
+
+
 def _outputs(root: Path) -> dict[Path, str]:
     doc = root / "docs" / "project-format.md"
-    text = doc.read_text(encoding="utf-8")
-    head, rest = text.split(_BEGIN, 1)
-    _, tail = rest.split(_END, 1)
+    text = _between(doc.read_text(encoding="utf-8"), _FIELDS_BEGIN, _FIELDS_END,
+                    field_table())
     return {root / "docs" / "project.schema.json":
             json.dumps(project_schema(), indent=2) + "\n",
-            doc: f"{head}{_BEGIN}\n{settings_tables()}{_END}{tail}"}
+            doc: _between(text, _BEGIN, _END, settings_tables())}
 
 
 def main(argv=None) -> int:

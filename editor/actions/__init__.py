@@ -9,7 +9,7 @@ project and bumps ``state.version``; an edit that changes nothing records nothin
 callbacks are one line calling one of these; tests call them directly, with no window.
 """
 from .camera import (frame_scene, frame_selected, orbit, pan, set_ambient, set_background,
-                     set_camera, zoom)
+                     set_camera, set_scene, zoom)
 from .edits import (begin_gesture, cancel_gesture, edit_field, redo, seal, select, tidy,
                     tidy_vec, to_precision, undo, unique_name)
 from .bench import (bench_clock, bench_column, bench_project, bench_rows, bench_select,
@@ -20,12 +20,12 @@ from .files import (EXTENSIONS, OVERLAYS, TITLES, allow_outside_meshes, answer_p
                     dismiss_message, export_png, guarded, new_project, open_file_dialog,
                     open_project, request_dialog, save, save_as, set_gizmo_mode, set_overlay,
                     show_light_handles, start_folder, starter_project)
-from .lights import (add_light, set_light_color, set_light_directional, set_light_intensity,
-                     set_light_position, set_light_size)
+from .lights import (add_light, set_light, set_light_color, set_light_directional,
+                     set_light_intensity, set_light_position, set_light_size)
 from .imports import fit_to_scene, import_mesh, localise_meshes
 from .objects import (add_primitive, delete, delete_selected, duplicate, duplicate_selected,
-                      rename, set_alpha, set_color, set_flag, set_mesh_param, set_rotation,
-                      set_scale, set_translation)
+                      rename, set_alpha, set_color, set_flag, set_material, set_mesh_param,
+                      set_rotation, set_scale, set_transform, set_translation)
 from .passes import (frame_plugins, pass_enabled, pass_settings, plugin_registry,
                      render_frame, set_pass_enabled, set_setting, settings_class_of)
 from .pick import click_select, pick, pixel_ray
@@ -35,7 +35,7 @@ from .transforms import apply_transform, selection_centre, starting_transforms
 
 __all__ = [
     "frame_scene", "frame_selected", "orbit", "pan", "set_ambient", "set_background",
-    "set_camera", "zoom",
+    "set_camera", "set_scene", "zoom",
     "begin_gesture", "cancel_gesture", "edit_field", "redo", "seal", "select", "tidy",
     "tidy_vec", "to_precision", "undo", "unique_name",
     "bench_clock", "bench_column", "bench_project", "bench_rows", "bench_select", "bench_sort",
@@ -46,12 +46,12 @@ __all__ = [
     "dismiss_message", "export_png", "guarded", "new_project", "open_file_dialog",
     "open_project", "request_dialog", "save", "save_as", "set_gizmo_mode", "set_overlay",
     "show_light_handles", "start_folder", "starter_project",
-    "add_light", "set_light_color", "set_light_directional", "set_light_intensity",
+    "add_light", "set_light", "set_light_color", "set_light_directional", "set_light_intensity",
     "set_light_position", "set_light_size",
     "fit_to_scene", "import_mesh", "localise_meshes",
     "add_primitive", "delete", "delete_selected", "duplicate", "duplicate_selected", "rename",
-    "set_alpha", "set_color", "set_flag", "set_mesh_param", "set_rotation", "set_scale",
-    "set_translation",
+    "set_alpha", "set_color", "set_flag", "set_material", "set_mesh_param", "set_rotation",
+    "set_scale", "set_transform", "set_translation",
     "frame_plugins", "pass_enabled", "pass_settings", "plugin_registry", "render_frame",
     "set_pass_enabled", "set_setting", "settings_class_of",
     "click_select", "pick", "pixel_ray",

@@ -10,25 +10,29 @@ import math
 import numpy as np
 
 from planefx.passes import math3d
-from planefx.passes.validate import At
-
 from ..build import build_frame
-from ..project import camera_json, parse_camera
+from ..project import parse_camera
+from ..scene import Project
 from ..state import AppState
-from .edits import checked, set_attr, tidy_vec
-from .edits import color as rgb
+from .edits import checked, declared, set_attr, tidy_vec
 
 _CAMERA_FIELDS = ("eye", "target", "up", "fov_y_deg", "near", "far")
 
 
+def set_scene(state: AppState, key: str, value) -> bool:
+    """The scene's field ``key`` (``background``, ``ambient``: any declared in
+    :class:`~editor.scene.Project` but the camera, which :func:`set_camera` sets)."""
+    if key == "camera":
+        raise ValueError("set the camera with set_camera")
+    return set_attr(state, state.project, key, declared(Project, key, value), key, (key,))
+
+
 def set_background(state: AppState, color) -> bool:
-    return set_attr(state, state.project, "background", rgb(color, "background"),
-                    "background", ("background",))
+    return set_scene(state, "background", color)
 
 
 def set_ambient(state: AppState, ambient) -> bool:
-    return set_attr(state, state.project, "ambient", checked(ambient, "ambient", At.unit),
-                    "ambient", ("ambient",))
+    return set_scene(state, "ambient", ambient)
 
 
 def set_camera(state: AppState, **fields) -> bool:
@@ -39,7 +43,7 @@ def set_camera(state: AppState, **fields) -> bool:
         if key not in _CAMERA_FIELDS:
             raise ValueError(f"unknown camera field {key!r}")
         setattr(cam, key, value)
-    new = checked(camera_json(cam), "camera", parse_camera)
+    new = checked(cam.to_json(), "camera", parse_camera)
     return set_attr(state, state.project, "camera", new, "camera",
                     ("camera", tuple(sorted(fields))))
 

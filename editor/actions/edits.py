@@ -24,7 +24,7 @@ from planefx.passes.validate import At, InputError, WrongKind
 from ..scene import LightSpec, ObjectSpec, Project
 from ..state import AppState, Selection, Snapshot
 
-__all__ = ["checked", "vec", "num", "color", "flag", "name_of", "tidy", "tidy_vec", "to_precision",
+__all__ = ["checked", "declared", "vec", "num", "color", "flag", "name_of", "tidy", "tidy_vec", "to_precision",
            "record",
            "set_attr", "object_named", "light_named", "unique_name", "begin_gesture", "seal",
            "cancel_gesture", "edit_field", "undo", "redo", "select"]
@@ -42,6 +42,14 @@ def checked(value, what: str, check: Callable[[At], Any]) -> Any:
         raise TypeError(f"{e.json_path} {e.reason}") from None
     except InputError as e:
         raise ValueError(f"{e.json_path} {e.reason}") from None
+
+
+def declared(model, key: str, value, what: str | None = None) -> Any:
+    """``value`` for the declared field ``key`` of ``model`` (an :class:`editor.declared.Model`
+    class; named ``what``, default ``key``), checked as the loader checks it."""
+    if key not in model.declared():
+        raise ValueError(f"unknown field {key!r} (known: {', '.join(model.declared())})")
+    return checked(value, what or key, model.declared()[key].check)
 
 
 def vec(value, n: int, what: str, check: Callable[[At], Any] | None = None) -> tuple:

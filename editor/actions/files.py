@@ -11,14 +11,13 @@ from planefx.passes.plugin import validate_settings
 from planefx.passes.validate import InputError
 
 from ..project import ProjectError, load_project, save_project
-from ..scene import LightSpec, Project
+from ..scene import MAX_SIZE_PX, LightSpec, Project
 from ..state import GIZMO_MODES, AppState, ExportRequest, FileDialog, Prompt, Selection
 from .edits import flag as boolean
 from .edits import num, vec
 from .imports import localise_meshes
 from .passes import plugin_registry
 
-MAX_SIZE_PX = 16384
 MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
 #: the files each kind of file dialog lists (unless it lists all files), and its title
 EXTENSIONS = {"open": (".json",), "save_as": (".json",), "import": MESH_EXTENSIONS,

@@ -2,11 +2,10 @@
 point or directional, colour, intensity, size (soft shadows)."""
 from __future__ import annotations
 
-from ..project import LIGHT_SIZE_CHECKS, check_intensity
 from ..scene import LightSpec
 from ..state import AppState, Selection
-from .edits import checked, light_named, record, set_attr, unique_name, vec
-from .edits import color as rgb, flag as boolean
+from .edits import declared, light_named, record, set_attr, unique_name, vec
+from .edits import flag as boolean
 
 
 def add_light(state: AppState, directional: bool = False) -> str:
@@ -47,32 +46,42 @@ def set_light_directional(state: AppState, name: str, directional) -> bool:
     return changed
 
 
-def set_light_color(state: AppState, name: str, color) -> bool:
+#: how a light field is named in its refusal and its undo step's merge key
+_LABELS = {"color": "light color"}
+
+
+def set_light(state: AppState, name: str, key: str, value) -> bool:
+    """Light field ``key`` (``color``, ``intensity``, ``radius``, ``angle_deg``, ``samples``,
+    any declared in :class:`~editor.scene.LightSpec` but the name and position, which have
+    edits of their own), checked as the project file checks it; a radius on a directional
+    light or an angle on a point light is a ValueError (SPEC "Soft shadows")."""
     li = light_named(state, name)
-    return set_attr(state, li, "color", rgb(color, "light color"), f"color of {name}",
-                ("light color", name))
+    if key in ("name", "position"):
+        raise ValueError(f"set a light's {key} with its own edit")
+    if key == "radius" and li.directional:
+        raise ValueError("a directional light has an angle_deg, not a radius")
+    if key == "angle_deg" and not li.directional:
+        raise ValueError("a point light has a radius, not an angle_deg")
+    what = _LABELS.get(key, key)
+    return set_attr(state, li, key, declared(LightSpec, key, value, what),
+                    f"{key} of {name}", (what, name))
+
+
+def set_light_color(state: AppState, name: str, color) -> bool:
+    return set_light(state, name, "color", color)
 
 
 def set_light_intensity(state: AppState, name: str, intensity) -> bool:
-    li = light_named(state, name)
-    return set_attr(state, li, "intensity", checked(intensity, "intensity", check_intensity),
-                f"intensity of {name}", ("intensity", name))
+    return set_light(state, name, "intensity", intensity)
 
 
 def set_light_size(state: AppState, name: str, *, radius=None, angle_deg=None,
                    samples=None) -> bool:
     """An area light's size (SPEC "Soft shadows"): a point light's ``radius`` (scene units),
     a directional light's ``angle_deg`` (its angular radius), the ``samples`` k its shadows
-    are cast from; 0 makes it a hard light again. Checked as the project file checks them;
-    a radius on a directional light or an angle on a point light is a ValueError."""
-    li = light_named(state, name)
-    if radius is not None and li.directional:
-        raise ValueError("a directional light has an angle_deg, not a radius")
-    if angle_deg is not None and not li.directional:
-        raise ValueError("a point light has a radius, not an angle_deg")
+    are cast from; 0 makes it a hard light again (:func:`set_light` for each one given)."""
     changed = False
     for attr, value in (("radius", radius), ("angle_deg", angle_deg), ("samples", samples)):
         if value is not None:
-            changed |= set_attr(state, li, attr, checked(value, attr, LIGHT_SIZE_CHECKS[attr]),
-                                f"{attr} of {name}", (attr, name))
+            changed |= set_light(state, name, attr, value)
     return changed

@@ -6,15 +6,13 @@ from __future__ import annotations
 import copy
 from dataclasses import replace
 
-from planefx.passes.validate import At
-
 from .. import meshes
-from ..project import check_scale
-from ..scene import PRIMITIVES, MeshSpec, ObjectSpec, TransformSpec, mesh_params_problem
+from ..scene import (PRIMITIVES, MaterialSpec, MeshSpec, ObjectSpec, TransformSpec,
+                     mesh_params_problem)
 from ..state import AppState, Selection
-from .edits import (checked, light_named, name_of, object_named, record, set_attr,
-                    unique_name, vec)
-from .edits import color as rgb, flag as boolean
+from .edits import (checked, declared, light_named, name_of, object_named, record, set_attr,
+                    unique_name)
+from .edits import flag as boolean
 
 FLAGS = ("mirror", "shadow_receiver", "casts_shadow")
 
@@ -37,37 +35,47 @@ def rename(state: AppState, old: str, new: str) -> bool:
     return True
 
 
-def set_color(state: AppState, name: str, color) -> bool:
+def set_material(state: AppState, name: str, key: str, value) -> bool:
+    """Material field ``key`` (any declared in :class:`~editor.scene.MaterialSpec`: ``color``,
+    ``alpha`` in [0, 1], on a mirror the weight of its own colour), checked as the loader
+    checks it."""
     obj = object_named(state, name)
-    c = rgb(color)
-    return set_attr(state, obj.material, "color", c, f"color of {name}", ("color", name))
+    return set_attr(state, obj.material, key, declared(MaterialSpec, key, value),
+                    f"{key} of {name}", (key, name))
+
+
+def set_color(state: AppState, name: str, color) -> bool:
+    return set_material(state, name, "color", color)
 
 
 def set_alpha(state: AppState, name: str, alpha) -> bool:
-    """Material alpha in [0, 1] (on a mirror: the weight of its own colour)."""
+    return set_material(state, name, "alpha", alpha)
+
+
+#: the undo label of each transform field's edit
+_TRANSFORM_LABELS = {"translation": ("move", "translation"), "rotation_deg": ("rotate", "rotation"),
+                     "scale": ("scale", "scale")}
+
+
+def set_transform(state: AppState, name: str, key: str, value) -> bool:
+    """Transform field ``key``: ``translation``, ``rotation_deg`` (degrees about world X, then
+    Y, then Z) or ``scale`` (each > 0), checked as the loader checks it."""
     obj = object_named(state, name)
-    a = checked(alpha, "alpha", At.unit)
-    return set_attr(state, obj.material, "alpha", a, f"alpha of {name}", ("alpha", name))
+    verb, merge = _TRANSFORM_LABELS.get(key, (key, key))
+    return set_attr(state, obj.transform, key, declared(TransformSpec, key, value),
+                    f"{verb} {name}", (merge, name))
 
 
 def set_translation(state: AppState, name: str, xyz) -> bool:
-    obj = object_named(state, name)
-    return set_attr(state, obj.transform, "translation", vec(xyz, 3, "translation"),
-                f"move {name}", ("translation", name))
+    return set_transform(state, name, "translation", xyz)
 
 
 def set_rotation(state: AppState, name: str, deg_xyz) -> bool:
-    """Rotation in degrees about world X, then Y, then Z."""
-    obj = object_named(state, name)
-    return set_attr(state, obj.transform, "rotation_deg", vec(deg_xyz, 3, "rotation_deg"),
-                f"rotate {name}", ("rotation", name))
+    return set_transform(state, name, "rotation_deg", deg_xyz)
 
 
 def set_scale(state: AppState, name: str, xyz) -> bool:
-    """Scale factors, each > 0."""
-    obj = object_named(state, name)
-    s = checked(xyz, "scale", check_scale)
-    return set_attr(state, obj.transform, "scale", s, f"scale {name}", ("scale", name))
+    return set_transform(state, name, "scale", xyz)
 
 
 def set_flag(state: AppState, name: str, flag: str, value) -> bool:

@@ -5,7 +5,8 @@ A row is a dict in the shape of :meth:`passes.settings.Settings.describe`: ``kin
 ``choice``, ``int``, ``float``, ``vector``, ``rgb``, ``str``, ``list``), ``help``, ``unit``,
 ``min`` / ``max`` (inclusive bounds; ``range`` overrides how the bounds are said), ``length``
 (vectors), ``choices``, and for the inspector ``speed`` (drag speed per pixel), ``format`` and
-``widget`` ("input": typed only, no dragging). The inspector's rows are :data:`INSPECTOR`.
+``widget`` ("input": typed only, no dragging). The inspector's rows are :data:`INSPECTOR`,
+derived from the model's declarations (:mod:`editor.declared`).
 
 When a value is applied:
 
@@ -28,6 +29,8 @@ import dearpygui.dearpygui as dpg
 import numpy as np
 
 from .. import actions
+from ..scene import (PRIMITIVES, CameraSpec, LightSpec, MaterialSpec, ObjectSpec, Project,
+                     TransformSpec)
 from ..state import AppState
 from . import tags
 
@@ -38,51 +41,21 @@ ERROR_COLOR = (255, 110, 100)
 _LENGTH = "scene units"
 
 
-def _len(help_: str, **kw) -> dict:
-    return {"kind": "float", "unit": _LENGTH, "help": help_, "speed": 0.01, **kw}
+def _declared() -> dict[str, dict[str, Any]]:
+    """The rows of the model's declared fields (:meth:`editor.declared.Model.rows`), keyed as
+    the inspector's tags: an object's own, transform and material fields bare, a primitive's
+    parameters ``mesh.KEY``, a light's ``light.KEY``, the camera's ``camera.KEY``, the scene's
+    bare."""
+    rows = [*ObjectSpec.rows(), *TransformSpec.rows(), *MaterialSpec.rows(),
+            *LightSpec.rows("light."), *CameraSpec.rows("camera."), *Project.rows()]
+    rows += [p.decl.row(f"mesh.{k}", k) for table in PRIMITIVES.values() for k, p in table.items()]
+    return {row["key"]: row for row in rows}
 
 
-def _count(help_: str, lo: int, hi: int) -> dict:
-    return {"kind": "int", "min": lo, "max": hi, "help": help_}
-
-
-#: Every inspector field, by key (the model's name for it where there is one).
+#: Every inspector field, by key: the declared ones, and views the model computes (a mirror's
+#: or a receiver's plane, a light's kind and the xyz of its position).
 INSPECTOR: dict[str, dict[str, Any]] = {
-    "name": {"kind": "str", "help": "the name; unique among the objects and the lights"},
-    "translation": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.02,
-                    "help": "where the object's origin is (world X, Y, Z)"},
-    "rotation_deg": {"kind": "vector", "length": 3, "unit": "degrees", "speed": 0.5,
-                     "format": "%.2f",
-                     "help": "rotation about world X, then Y, then Z (model = T·Rz·Ry·Rx·S)"},
-    "scale": {"kind": "vector", "length": 3, "unit": "factor", "speed": 0.01, "min": 0.001,
-              "range": "each > 0", "help": "scale along the object's own X, Y and Z axes"},
-    "mesh.size": {"kind": "vector", "length": 2, "unit": _LENGTH, "speed": 0.01, "min": 0.001,
-                  "range": "each > 0", "help": "the plane's size along its local X and Z"},
-    "mesh.extents": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.01,
-                     "min": 0.001, "range": "each > 0",
-                     "help": "the box's size along its local X, Y and Z"},
-    "mesh.radius": _len("radius (of the sphere, or of the cylinder's section)", min=0.001,
-                        range="> 0"),
-    "mesh.height": _len("the cylinder's height along its local Y axis", min=0.001, range="> 0"),
-    "mesh.major_radius": _len("distance from the torus's centre to the middle of its tube",
-                              min=0.001, range="> 0"),
-    "mesh.minor_radius": _len("the radius of the torus's tube", min=0.001,
-                              range="> 0 and < major_radius"),
-    "mesh.subdivisions": _count("icosphere subdivisions (20·4^n triangles)", 0, 7),
-    "mesh.sections": _count("facets around the cylinder", 3, 4096),
-    "mesh.major_sections": _count("segments around the torus's ring", 3, 1024),
-    "mesh.minor_sections": _count("segments around the torus's tube", 3, 1024),
-    "color": {"kind": "rgb", "min": 0, "max": 1, "unit": "linear RGB",
-              "help": "the surface's base colour"},
-    "alpha": {"kind": "float", "min": 0.0, "max": 1.0,
-              "help": "opacity: below 1 an ordinary object is transparent; on a mirror, the "
-                      "weight of its own colour over the reflection"},
-    "mirror": {"kind": "bool", "help": "reflects the scene on the side its normal points to "
-                                       "(the mesh must be planar)"},
-    "shadow_receiver": {"kind": "bool", "help": "receives projected shadows on the side its "
-                                                "normal points to (the mesh must be planar)"},
-    "casts_shadow": {"kind": "bool", "help": "casts shadows onto receivers (default: yes, "
-                                             "except for mirrors and receivers)"},
+    **_declared(),
     "mirror.point": {"kind": "vector", "length": 3, "unit": _LENGTH, "widget": "input",
                      "format": "%.4f", "help": "P, a point of the mirror's plane: the centre of "
                      "the mesh's bounding box on it; typing one moves the mirror"},
@@ -101,32 +74,6 @@ INSPECTOR: dict[str, dict[str, Any]] = {
     "light.position": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.05,
                        "help": "a point light's position; a directional light's direction "
                                "towards the light (not zero)"},
-    "light.color": {"kind": "rgb", "min": 0, "max": 1, "unit": "linear RGB",
-                    "help": "the light's colour"},
-    "light.intensity": {"kind": "float", "min": 0.0, "speed": 0.01, "unit": "factor",
-                        "help": "multiplies the light's colour"},
-    "light.radius": _len("a point light's radius: its shadows get a penumbra (0: a hard "
-                         "point light)", min=0.0, format="%.3f"),
-    "light.angle_deg": {"kind": "float", "min": 0.0, "max": 10.0, "unit": "degrees",
-                        "speed": 0.02, "format": "%.2f",
-                        "help": "a directional light's angular radius, like the sun's 0.27 "
-                                "(0: hard shadows)"},
-    "light.samples": _count("the sample lights an area light's shadows are cast from "
-                            "(SPEC's Fibonacci set)", 1, 64),
-    "camera.eye": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.05,
-                   "help": "where the camera is"},
-    "camera.target": {"kind": "vector", "length": 3, "unit": _LENGTH, "speed": 0.05,
-                      "help": "the point the camera looks at and orbits around"},
-    "camera.fov_y_deg": {"kind": "float", "min": 1.0, "max": 179.0, "unit": "degrees",
-                         "format": "%.1f", "help": "vertical field of view"},
-    "camera.near": {"kind": "float", "unit": _LENGTH, "widget": "input", "range": "> 0",
-                    "help": "near clipping distance"},
-    "camera.far": {"kind": "float", "unit": _LENGTH, "widget": "input",
-                   "range": "> near", "help": "far clipping distance"},
-    "background": {"kind": "rgb", "min": 0, "max": 1, "unit": "linear RGB",
-                   "help": "the colour where nothing is drawn"},
-    "ambient": {"kind": "float", "min": 0.0, "max": 1.0,
-                "help": "ambient light added to every surface's lighting (SPEC §1)"},
 }
 
 

@@ -4,14 +4,17 @@
 (call it again when the selection changes); :func:`sync` writes the state's values into them.
 Every field comes from :data:`editor.ui.fields.INSPECTOR` (its widget, tooltip, range and
 when its value is applied: live while dragging, on Enter or on leaving the field while
-typing); each commit is one line calling an action.
+typing); the model's declared fields (:mod:`editor.declared`) are built and synced by one
+loop per section, each committing through the section's one edit (``set_material(name, key,
+value)``...).
 """
 from __future__ import annotations
 
 import dearpygui.dearpygui as dpg
 
 from .. import actions
-from ..scene import PRIMITIVES
+from ..scene import (PRIMITIVES, CameraSpec, LightSpec, MaterialSpec, ObjectSpec, Project,
+                     TransformSpec)
 from ..state import AppState
 from . import fields, tags
 from .fields import to_dpg_color
@@ -48,6 +51,14 @@ def _field(state: AppState, key: str, label: str, commit, width: int = _W - 60) 
     fields.add(state, fields.INSPECTOR[key], tags.field(key), commit, label=label, width=width)
 
 
+def _rows(state: AppState, model, prefix: str, commit, width: int = _W - 60) -> None:
+    """A row for each declared field of ``model`` shown in the inspector; ``commit(attr,
+    value)`` applies one."""
+    for row in model.rows(prefix):
+        _field(state, row["key"], row["label"], width=width,
+               commit=lambda v, a=row["attr"]: commit(a, v))
+
+
 def _name_field(state: AppState, kind: str, name: str) -> None:
     """The inspector's heading and its rename field (Enter renames)."""
     _header(f"{kind}: {name}")
@@ -58,24 +69,23 @@ def _object(state: AppState, obj) -> None:
     n = obj.name
     _name_field(state, "Object", n)
     _header("Transform")
-    _field(state, "translation", "translate", lambda v: actions.set_translation(state, n, v))
-    _field(state, "rotation_deg", "rotate°", lambda v: actions.set_rotation(state, n, v))
-    _field(state, "scale", "scale", lambda v: actions.set_scale(state, n, v))
+    _rows(state, TransformSpec, "", lambda k, v: actions.set_transform(state, n, k, v))
     _header("Mesh")
     if obj.mesh.file is not None:
         dpg.add_text(f"file: {obj.mesh.file}", wrap=250)
     else:
         dpg.add_text(f"primitive: {obj.mesh.primitive}")
         for key in PRIMITIVES[obj.mesh.primitive]:
-            _field(state, f"mesh.{key}", key, width=_W - 110,
+            row = fields.INSPECTOR[f"mesh.{key}"]
+            _field(state, row["key"], row["label"], width=_W - 110,
                    commit=lambda v, k=key: actions.set_mesh_param(state, n, k, v))
     _header("Material")
-    _field(state, "color", "color", lambda v: actions.set_color(state, n, v))
-    _field(state, "alpha", "alpha", lambda v: actions.set_alpha(state, n, v))
+    _rows(state, MaterialSpec, "", lambda k, v: actions.set_material(state, n, k, v))
     _header("Effects")
-    for flag, label in (("mirror", "mirror"), ("shadow_receiver", "shadow receiver"),
-                        ("casts_shadow", "casts shadow")):
-        _field(state, flag, label, lambda v, f=flag: actions.set_flag(state, n, f, v))
+    for row in ObjectSpec.rows():
+        if row["kind"] == "bool":
+            _field(state, row["key"], row["label"],
+                   lambda v, f=row["attr"]: actions.set_flag(state, n, f, v))
     if obj.mirror:
         _header("Mirror plane (point P, normal V)")
         _field(state, "mirror.point", "P", width=_W - 30,
@@ -98,25 +108,15 @@ def _light(state: AppState, li) -> None:
     _field(state, "light.position", "position", width=_W - 70,
            commit=lambda v: actions.set_light_position(state, n, v))
     dpg.add_text("(directional: the direction towards the light)", color=(150, 150, 150))
-    _field(state, "light.color", "color", width=_W - 70,
-           commit=lambda v: actions.set_light_color(state, n, v))
-    _field(state, "light.intensity", "intensity", width=_W - 70,
-           commit=lambda v: actions.set_light_intensity(state, n, v))
     # soft shadows: a radius (point) or an angle (directional); sync shows the one that applies
-    _field(state, "light.radius", "radius", width=_W - 70,
-           commit=lambda v: actions.set_light_size(state, n, radius=v))
-    _field(state, "light.angle_deg", "angle°", width=_W - 70,
-           commit=lambda v: actions.set_light_size(state, n, angle_deg=v))
-    _field(state, "light.samples", "samples", width=_W - 70,
-           commit=lambda v: actions.set_light_size(state, n, samples=v))
+    _rows(state, LightSpec, "light.", lambda k, v: actions.set_light(state, n, k, v),
+          width=_W - 70)
 
 
 def _camera(state: AppState) -> None:
     _header("Camera")
-    for key, label in (("eye", "eye"), ("target", "target"), ("fov_y_deg", "fov y°"),
-                       ("near", "near"), ("far", "far")):
-        _field(state, f"camera.{key}", label, width=_W - 50,
-               commit=lambda v, k=key: actions.set_camera(state, **{k: v}))
+    _rows(state, CameraSpec, "camera.", lambda k, v: actions.set_camera(state, **{k: v}),
+          width=_W - 50)
     dpg.add_text("Orbit: left drag. Pan: right/middle drag.\nZoom: wheel. Frame: F.",
                  color=(150, 150, 150))
     _scene(state)
@@ -124,10 +124,7 @@ def _camera(state: AppState) -> None:
 
 def _scene(state: AppState) -> None:
     _header("Scene")
-    _field(state, "background", "background", width=_W - 80,
-           commit=lambda v: actions.set_background(state, v))
-    _field(state, "ambient", "ambient", width=_W - 80,
-           commit=lambda v: actions.set_ambient(state, v))
+    _rows(state, Project, "", lambda k, v: actions.set_scene(state, k, v), width=_W - 80)
 
 
 def _put(tag: str, value) -> None:
@@ -145,30 +142,32 @@ def _shown(v, scale: float = 1.0) -> list[float]:
     return [actions.tidy(x, scale, 9) for x in v]
 
 
+def _shown_value(row: dict, target):
+    """What field ``row`` of ``target`` shows (a colour as Dear PyGui's 0..255, a vector as a
+    list, the ``shown`` attribute when the row names one)."""
+    value = getattr(target, row.get("shown", row["attr"]))
+    if row["kind"] == "rgb":
+        return to_dpg_color(value)
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _sync_rows(model, prefix: str, target) -> None:
+    for row in model.rows(prefix):
+        _put(tags.field(row["key"]), _shown_value(row, target))
+
+
 def sync(state: AppState) -> None:
     """Write the state's values into whatever inspector widgets exist."""
     p = state.project
-    _put(tags.INSP_BACKGROUND, to_dpg_color(p.background))
-    _put(tags.INSP_AMBIENT, p.ambient)
-    c = p.camera
-    _put(tags.INSP_CAM_EYE, list(c.eye))
-    _put(tags.INSP_CAM_TARGET, list(c.target))
-    _put(tags.INSP_CAM_FOV, c.fov_y_deg)
-    _put(tags.INSP_CAM_NEAR, c.near)
-    _put(tags.INSP_CAM_FAR, c.far)
+    _sync_rows(Project, "", p)
+    _sync_rows(CameraSpec, "camera.", p.camera)
     obj = state.selected_object
     if obj is not None:
-        _put(tags.INSP_NAME, obj.name)
-        _put(tags.INSP_TRANSLATION, list(obj.transform.translation))
-        _put(tags.INSP_ROTATION, list(obj.transform.rotation_deg))
-        _put(tags.INSP_SCALE, list(obj.transform.scale))
+        _sync_rows(ObjectSpec, "", obj)
+        _sync_rows(TransformSpec, "", obj.transform)
+        _sync_rows(MaterialSpec, "", obj.material)
         for key, value in obj.mesh.params.items():
             _put(tags.INSP_MESH_PARAM + key, list(value) if isinstance(value, tuple) else value)
-        _put(tags.INSP_COLOR, to_dpg_color(obj.material.color))
-        _put(tags.INSP_ALPHA, obj.material.alpha)
-        _put(tags.INSP_MIRROR, obj.mirror)
-        _put(tags.INSP_RECEIVER, obj.shadow_receiver)
-        _put(tags.INSP_CASTS, obj.casts_shadow_effective)
         if obj.mirror:
             pt, v = actions.mirror_plane(state, obj.name)
             _put(tags.INSP_MIRROR_P, _shown(pt, max(1.0, *map(abs, pt))))
@@ -182,11 +181,7 @@ def sync(state: AppState) -> None:
         _put(tags.INSP_NAME, li.name)
         _put(tags.INSP_LIGHT_DIRECTIONAL, "directional" if li.directional else "point")
         _put(tags.INSP_LIGHT_POSITION, list(li.position[:3]))
-        _put(tags.INSP_LIGHT_COLOR, to_dpg_color(li.color))
-        _put(tags.INSP_LIGHT_INTENSITY, li.intensity)
-        _put(tags.INSP_LIGHT_RADIUS, li.radius)
-        _put(tags.INSP_LIGHT_ANGLE, li.angle_deg)
-        _put(tags.INSP_LIGHT_SAMPLES, li.samples)
+        _sync_rows(LightSpec, "light.", li)
         for tag, shown in ((tags.INSP_LIGHT_RADIUS, not li.directional),
                            (tags.INSP_LIGHT_ANGLE, li.directional)):
             if dpg.does_item_exist(tag):
