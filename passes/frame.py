@@ -9,17 +9,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import math3d
+from .builtin_settings import ChainSettings
 
 #: Lights a frame may have (the lit program's arrays hold this many).
 MAX_LIGHTS = 16
-
-if TYPE_CHECKING:
-    from .builtin import ChainSettings
 
 
 @dataclass(frozen=True, eq=False)
@@ -186,11 +183,6 @@ class Camera:
         return self.clip_from_view @ self.view_from_world
 
 
-def _default_settings() -> "ChainSettings":
-    from .builtin import ChainSettings  # the passes' declarations import this module
-    return ChainSettings()
-
-
 @dataclass(eq=False)
 class Frame:
     """Everything one frame needs. ``items`` in file order."""
@@ -200,7 +192,7 @@ class Frame:
     lights: list[Light] = field(default_factory=list)
     background: np.ndarray = field(default_factory=lambda: np.zeros(3))
     ambient: float = 0.2
-    passes: "ChainSettings" = field(default_factory=_default_settings)
+    passes: ChainSettings = field(default_factory=ChainSettings)
 
     @cached_property
     def scene_size(self) -> float:

@@ -55,23 +55,12 @@ import numpy as np
 from . import gl, math3d, regions
 from .base import (STENCIL_LEVEL_BITS, STENCIL_LEVELS, Pass, RenderContext, View,
                    bounding_rect, intersect_rects)
+from .builtin_settings import MAX_BOUNCES, ReflectionSettings
 from .frame import DrawItem, Frame, Plane, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .memo import Memo
 from .rules import mirror_faces_eye, plane_of
-from .settings import Field, PassSettings
 
-MAX_BOUNCES = len(STENCIL_LEVELS) - 1
-
-
-class ReflectionSettings(PassSettings):
-    """Planar reflections (SPEC §3)."""
-
-    stencil_clip: bool = Field(True, help="confine the reflection to the mirror's visible "
-                                          "pixels (off: it spills outside, SPEC §5)")
-    bounces: int = Field(1, ge=1, le=MAX_BOUNCES,
-                         help="reflections a ray may take: mirrors seen in mirrors reflect "
-                              "again up to this depth")
 REASON_NO_MIRRORS = "no mirrors"
 REASON_OPAQUE = "mirror alpha is 1 (its own colour hides the reflection)"
 REASON_OFF_SCREEN = "mirror is off screen"

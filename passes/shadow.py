@@ -38,39 +38,13 @@ import numpy as np
 from . import math3d, topology
 from .area_light import sample_lights
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View, bounding_rect
+from .builtin_settings import ShadowSettings, StitchingOffset  # noqa: F401 (re-exported)
 from .frame import DrawItem, Frame, Light
 from .glstate import BLEND_ALPHA, GLState, Stencil, changed
 from .memo import Memo
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
-from .settings import RGB, Field, PassSettings, Settings
 from .shadow_geometry import shadow_about, shadow_extents, slab_planes
 from .soft_shadow import SoftShadows
-
-
-class StitchingOffset(Settings):
-    """glPolygonOffset(factor, units) of the shadow draw; negative pulls it towards the viewer.
-
-    The defaults are measured (``benchmarks/bench_shadow.py``, docs/shadows.md): the smallest
-    offsets clean at every tested camera distance and elevation with both depth formats were
-    (-1, -2) and (-2, -2); (-2, -2) keeps a step of margin in both terms."""
-
-    enabled: bool = Field(True, help="offset the shadow against the receiver (off: they "
-                                     "z-fight, SPEC §5)")
-    factor: float = Field(-2.0, help="glPolygonOffset factor: times the polygon's depth slope")
-    units: float = Field(-2.0, help="glPolygonOffset units: times the depth buffer's "
-                                    "smallest step")
-
-
-class ShadowSettings(PassSettings):
-    """Projected planar shadows (SPEC §2)."""
-
-    stencil_clip: bool = Field(True, help="keep shadows on the receiver's visible pixels "
-                                          "(off: they hang over its edge, SPEC §5)")
-    color: RGB = Field((0.0, 0.0, 0.0), help="shadow colour (linear RGB)")
-    alpha: float = Field(0.5, ge=0.0, le=1.0, help="shadow opacity a_s: "
-                                                   "C = a_s·shadow + (1 − a_s)·C")
-    stitching_offset: StitchingOffset = Field(default_factory=StitchingOffset,
-                                              help="polygon offset against stitching")
 
 
 #: The stencil bit (one of STENCIL_SHADOW_BITS) marking "receiver pixel not yet darkened by

@@ -36,37 +36,22 @@ from __future__ import annotations
 
 import ctypes
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import gl
 from .base import Pass, RenderContext, View, bounding_rect, intersect_rects
+from .builtin_settings import MAX_PEEL_LAYERS, SORT_MODES, TransparentSettings
 from .frame import DrawItem, Frame, box_corners
 from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState, changed
 from .glsl import glsl_file, load_program
 from .lit import LIT_SOURCE, ScenePainter
 from .memo import Memo
 from .textures import DEPTH_TEXTURE_FORMATS, delete, framebuffer, texture, use_texture
-from .settings import Field, PassSettings
 
 if TYPE_CHECKING:
     import moderngl
-
-SORT_MODES = ("sorted", "unsorted", "depth_peel")
-MAX_PEEL_LAYERS = 64
-
-
-class TransparentSettings(PassSettings):
-    """Transparency (SPEC §4): how transparent objects are ordered and blended."""
-
-    sort: Literal["sorted", "unsorted", "depth_peel"] = Field(
-        "sorted", help="sorted: back to front by object (exact unless objects interleave); "
-                       "unsorted: file order (the naive method); depth_peel: order independent")
-    peel_layers: int = Field(8, ge=1, le=MAX_PEEL_LAYERS,
-                             help="transparent surfaces per pixel depth_peel composites "
-                                  "exactly (the nearest ones)")
-
 
 _HERE = Path(__file__).parent
 _PEEL_SOURCE = "#define main lit_main\n" + LIT_SOURCE + glsl_file(_HERE / "depth_peel.glsl")

@@ -115,3 +115,78 @@ def test_modules_are_small_or_say_why(path, module, is_package):
     n = len(path.read_text(encoding="utf-8").splitlines())
     doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
     assert n <= MAX_LINES or "long because" in doc, f"{module}: {n} lines"
+
+
+# --- import cycles ---------------------------------------------------------------------------
+
+MODULES = {module: (path, is_package) for path, module, is_package in ALL}
+
+
+def _targets(node, module: str, is_package: bool):
+    """The planefx modules an import statement loads (``from x import name``: the module
+    ``x.name`` when there is one, else ``x``)."""
+    base = module.split(".") if is_package else module.split(".")[:-1]
+    if isinstance(node, ast.Import):
+        return [a.name for a in node.names if a.name in MODULES]
+    target = (".".join(base[:len(base) - node.level + 1] + ([node.module] if node.module else []))
+              if node.level else node.module or "")
+    out = [f"{target}.{a.name}" for a in node.names if f"{target}.{a.name}" in MODULES]
+    if target in MODULES and len(out) < len(node.names):
+        out.append(target)
+    return out
+
+
+def _import_graph():
+    """(module -> the planefx modules it imports when it is imported, [(module, line,
+    target)] imported inside a function instead). A module's own packages are left out (its
+    package is being imported already), and so are imports under ``if TYPE_CHECKING:`` (for
+    annotations only: they never run)."""
+    graph, deferred = {}, []
+    for module, (path, is_package) in MODULES.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        top = graph[module] = set()
+        funcs = [n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef,
+                                                            ast.AsyncFunctionDef))]
+        inside = {id(x) for f in funcs for x in ast.walk(f)}
+        typing_only = {id(x) for n in ast.walk(tree) if isinstance(n, ast.If)
+                       and getattr(n.test, "id", getattr(n.test, "attr", "")) == "TYPE_CHECKING"
+                       for x in ast.walk(n)}
+        for node in ast.walk(tree):
+            if not isinstance(node, (ast.Import, ast.ImportFrom)):
+                continue
+            for target in _targets(node, module, is_package):
+                if module == target or module.startswith(target + ".") or id(node) in typing_only:
+                    continue
+                if id(node) in inside:
+                    deferred.append((module, node.lineno, target))
+                else:
+                    top.add(target)
+    return graph, deferred
+
+
+def _reaches(graph, start: str, goal: str) -> bool:
+    seen, todo = set(), [start]
+    while todo:
+        m = todo.pop()
+        if m == goal:
+            return True
+        if m not in seen:
+            seen.add(m)
+            todo.extend(graph.get(m, ()))
+    return False
+
+
+def test_no_import_cycle_at_module_level():
+    graph, _ = _import_graph()
+    cycles = [f"{m} -> {t}" for m, ts in graph.items() for t in ts if _reaches(graph, t, m)]
+    assert not cycles, "import cycles:\n" + "\n".join(sorted(cycles))
+
+
+def test_no_deferred_import_dodges_a_cycle():
+    """An import inside a function is fine for a heavy or optional library (GL, trimesh,
+    plugins found on demand), never to break a cycle: one that the imported module's own
+    imports would lead back from is counted, and there must be none."""
+    graph, deferred = _import_graph()
+    dodges = [f"{m}:{line} imports {t} (which imports {m} back)" for m, line, t in deferred
+              if _reaches(graph, t, m)]
+    assert not dodges, f"{len(dodges)} deferred imports dodge cycles:\n" + "\n".join(dodges)

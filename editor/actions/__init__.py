@@ -14,12 +14,12 @@ from .edits import (begin_gesture, cancel_gesture, edit_field, redo, seal, selec
                     tidy_vec, to_precision, undo, unique_name)
 from .bench import (bench_clock, bench_column, bench_project, bench_rows, bench_select,
                     bench_sort, browse_bench, close_bench, load_bench_file, open_bench)
-from .browse import browse, choose_file, list_folder, pick_file, show_all_files, typed_path
+from .browse import browse, choose_file, list_folder, pick_file, show_all_files
 from .files import (EXTENSIONS, OVERLAYS, TITLES, allow_outside_meshes, answer_prompt,
                     close_file_dialog,
                     dismiss_message, export_png, guarded, new_project, open_file_dialog,
                     open_project, request_dialog, save, save_as, set_gizmo_mode, set_overlay,
-                    show_light_handles, start_folder, starter_project)
+                    show_light_handles, start_folder, starter_project, typed_path)
 from .lights import (add_light, set_light, set_light_color, set_light_directional,
                      set_light_intensity, set_light_position, set_light_size)
 from .imports import fit_to_scene, import_mesh, localise_meshes

@@ -10,8 +10,7 @@ from planefx.passes.validate import InputError
 
 from ..benchfile import CLOCKS, COLUMNS, ERRORS, default_path, load_bench, sort_rows
 from ..state import AppState
-from .browse import typed_path
-from .files import open_file_dialog, start_folder
+from .files import open_file_dialog, start_folder, typed_path
 
 __all__ = ["open_bench", "close_bench", "load_bench_file", "browse_bench", "bench_project",
            "bench_column", "bench_clock", "bench_select", "bench_sort", "bench_rows"]

@@ -12,16 +12,11 @@ import os
 from pathlib import Path
 
 from ..state import AppState, FileDialog
-from .files import close_file_dialog, guarded, save_as
+from .bench import load_bench_file
+from .files import close_file_dialog, guarded, save_as, typed_path
 from .imports import import_mesh
 
-__all__ = ["typed_path", "list_folder", "browse", "pick_file", "show_all_files", "choose_file"]
-
-
-def typed_path(folder, text: str) -> Path:
-    """What ``text`` typed into a dialog showing ``folder`` names (see the module docstring)."""
-    p = Path(os.path.expanduser(text.strip()))
-    return p if p.is_absolute() else Path(folder) / p
+__all__ = ["list_folder", "browse", "pick_file", "show_all_files", "choose_file"]
 
 
 def list_folder(folder, extensions=None) -> tuple[list[str], list[str]]:
@@ -105,7 +100,6 @@ def choose_file(state: AppState, text: str) -> bool:
         return True
     close_file_dialog(state)
     if fd.kind == "bench":
-        from .bench import load_bench_file  # here: bench uses this module's typed_path
         return load_bench_file(state, str(path))
     if fd.kind == "open":
         guarded(state, "open", path)

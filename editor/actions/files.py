@@ -26,6 +26,12 @@ TITLES = {"open": "Open project", "save_as": "Save project as", "import": "Impor
           "bench": "Open bench results (bench.json)"}
 
 
+def typed_path(folder, text: str) -> Path:
+    """What ``text`` typed into a dialog showing ``folder`` names (see the module docstring)."""
+    p = Path(os.path.expanduser(text.strip()))
+    return p if p.is_absolute() else Path(folder) / p
+
+
 def starter_project() -> Project:
     """What File > New gives: the default camera, one white key light, no objects."""
     return Project(lights=[LightSpec(name="key", position=(4.0, 8.0, 3.0, 1.0))])

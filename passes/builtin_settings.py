@@ -1,0 +1,97 @@
+"""The built-in passes' declared settings and :class:`ChainSettings`, the settings of a whole
+chain (what a project's and a frame's ``passes`` holds).
+
+They live apart from the passes' code so that frame data (:mod:`passes.frame`) can hold a
+chain's settings without importing the passes (which import the frame): no import cycle.
+Each pass module re-exports its own (``passes.shadow.ShadowSettings``).
+
+The plugin passes the project names keep their settings in ``ChainSettings.plugins`` as the
+file gives them until the plugin is found (:meth:`ChainSettings.resolve`): then they are the
+plugin's validated settings objects, like the built-ins'.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Literal
+
+from .settings import RGB, Field, PassSettings, Settings
+
+__all__ = ["StitchingOffset", "ShadowSettings", "ReflectionSettings", "TransparentSettings",
+           "ChainSettings", "MAX_BOUNCES", "MAX_PEEL_LAYERS", "SORT_MODES"]
+
+#: reflections within reflections the stencil's level field can tell apart
+#: (``len(base.STENCIL_LEVELS) - 1``, tests/passes/test_stencil_layout.py)
+MAX_BOUNCES = 4
+SORT_MODES = ("sorted", "unsorted", "depth_peel")
+MAX_PEEL_LAYERS = 64
+
+
+class StitchingOffset(Settings):
+    """glPolygonOffset(factor, units) of the shadow draw; negative pulls it towards the viewer.
+
+    The defaults are measured (``benchmarks/bench_shadow.py``, docs/shadows.md): the smallest
+    offsets clean at every tested camera distance and elevation with both depth formats were
+    (-1, -2) and (-2, -2); (-2, -2) keeps a step of margin in both terms."""
+
+    enabled: bool = Field(True, help="offset the shadow against the receiver (off: they "
+                                     "z-fight, SPEC §5)")
+    factor: float = Field(-2.0, help="glPolygonOffset factor: times the polygon's depth slope")
+    units: float = Field(-2.0, help="glPolygonOffset units: times the depth buffer's "
+                                    "smallest step")
+
+
+class ShadowSettings(PassSettings):
+    """Projected planar shadows (SPEC §2)."""
+
+    stencil_clip: bool = Field(True, help="keep shadows on the receiver's visible pixels "
+                                          "(off: they hang over its edge, SPEC §5)")
+    color: RGB = Field((0.0, 0.0, 0.0), help="shadow colour (linear RGB)")
+    alpha: float = Field(0.5, ge=0.0, le=1.0, help="shadow opacity a_s: "
+                                                   "C = a_s·shadow + (1 − a_s)·C")
+    stitching_offset: StitchingOffset = Field(default_factory=StitchingOffset,
+                                              help="polygon offset against stitching")
+
+
+class ReflectionSettings(PassSettings):
+    """Planar reflections (SPEC §3)."""
+
+    stencil_clip: bool = Field(True, help="confine the reflection to the mirror's visible "
+                                          "pixels (off: it spills outside, SPEC §5)")
+    bounces: int = Field(1, ge=1, le=MAX_BOUNCES,
+                         help="reflections a ray may take: mirrors seen in mirrors reflect "
+                              "again up to this depth")
+
+
+class TransparentSettings(PassSettings):
+    """Transparency (SPEC §4): how transparent objects are ordered and blended."""
+
+    sort: Literal["sorted", "unsorted", "depth_peel"] = Field(
+        "sorted", help="sorted: back to front by object (exact unless objects interleave); "
+                       "unsorted: file order (the naive method); depth_peel: order independent")
+    peel_layers: int = Field(8, ge=1, le=MAX_PEEL_LAYERS,
+                             help="transparent surfaces per pixel depth_peel composites "
+                                  "exactly (the nearest ones)")
+
+
+@dataclass
+class ChainSettings:
+    """Every pass's settings for one project (or frame). The built-in passes' are attributes
+    named like the passes, in the file's order; ``plugins`` maps each plugin pass the project
+    names to its settings as the file gives them (``{"enabled": bool, ...}``, in file order),
+    checked against the plugin's declaration when the plugin is instantiated."""
+
+    transparent: TransparentSettings = field(default_factory=TransparentSettings)
+    reflection: ReflectionSettings = field(default_factory=ReflectionSettings)
+    shadow: ShadowSettings = field(default_factory=ShadowSettings)
+    plugins: dict[str, dict] = field(default_factory=dict)
+
+    @classmethod
+    def declared(cls) -> dict[str, type[PassSettings]]:
+        """{built-in pass name: its settings class}, in file order."""
+        return {f.name: f.default_factory for f in fields(cls) if f.name != "plugins"}
+
+    def of(self, name: str):
+        """The settings of pass ``name``: a built-in's, a plugin's dict, or None."""
+        if name in self.declared():
+            return getattr(self, name)
+        return self.plugins.get(name)
