@@ -16,7 +16,6 @@ keeps mesh paths in the project's folder, the triangles within budget and every 
 """
 from __future__ import annotations
 
-import copy
 import json
 import os
 from pathlib import Path
@@ -229,15 +228,10 @@ def light_json(li: LightSpec) -> dict:
 def project_to_json(project: Project) -> dict:
     """The project as a JSON-ready dict: every field explicit (defaults filled in), stable
     order. ``casts_shadow`` is written only when set (None = the default rule)."""
-    p = project.passes
     objects = []
     for o in project.objects:
         d = o.to_json()
         objects.append({"name": d.pop("name"), "mesh": o.mesh.to_dict(), **d})
-    passes = {name: getattr(p, name).to_json() for name in ChainSettings.declared()}
-    for name, settings in p.plugins.items():
-        passes[name] = {"enabled": settings.get("enabled", True),
-                        **{k: copy.deepcopy(v) for k, v in settings.items() if k != "enabled"}}
     return {
         **({"$schema": project.schema} if project.schema is not None else {}),
         "format": FORMAT,
@@ -245,7 +239,7 @@ def project_to_json(project: Project) -> dict:
         **project.to_json(),
         "lights": [li.to_json() for li in project.lights],
         "objects": objects,
-        "passes": passes,
+        "passes": project.passes.to_json(),
     }
 
 

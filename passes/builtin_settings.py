@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Literal
 
-from .settings import RGB, Field, PassSettings, Settings
+from .settings import RGB, Field, PassSettings, Settings, json_ready
 
 __all__ = ["StitchingOffset", "ShadowSettings", "ReflectionSettings", "TransparentSettings",
            "ChainSettings", "MAX_BOUNCES", "MAX_PEEL_LAYERS", "SORT_MODES"]
@@ -77,8 +77,10 @@ class TransparentSettings(PassSettings):
 class ChainSettings:
     """Every pass's settings for one project (or frame). The built-in passes' are attributes
     named like the passes, in the file's order; ``plugins`` maps each plugin pass the project
-    names to its settings as the file gives them (``{"enabled": bool, ...}``, in file order),
-    checked against the plugin's declaration when the plugin is instantiated."""
+    names (in file order) to its validated settings object once the plugin is found
+    (``Registry.validated``), and until then to its settings as the file gives them
+    (``{"enabled": bool, ...}``, checked against the plugin's declaration when the plugin is
+    instantiated)."""
 
     transparent: TransparentSettings = field(default_factory=TransparentSettings)
     reflection: ReflectionSettings = field(default_factory=ReflectionSettings)
@@ -91,7 +93,23 @@ class ChainSettings:
         return {f.name: f.default_factory for f in fields(cls) if f.name != "plugins"}
 
     def of(self, name: str):
-        """The settings of pass ``name``: a built-in's, a plugin's dict, or None."""
+        """The settings of pass ``name``: a built-in's, a plugin's, or None."""
         if name in self.declared():
             return getattr(self, name)
         return self.plugins.get(name)
+
+    def to_json(self) -> dict:
+        """The file's ``passes``: every built-in's settings, then each plugin's (``enabled``
+        first), JSON-ready."""
+        out = {name: getattr(self, name).to_json() for name in self.declared()}
+        for name, settings in self.plugins.items():
+            out[name] = {"enabled": settings.get("enabled", True),
+                         **{k: json_ready(v) for k, v in settings.items() if k != "enabled"}}
+        return out
+
+    def put(self, name: str, settings: PassSettings) -> None:
+        """Make ``settings`` (validated) pass ``name``'s, a built-in's or a plugin's."""
+        if name in self.declared():
+            setattr(self, name, settings)
+        else:
+            self.plugins[name] = settings

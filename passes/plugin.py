@@ -38,7 +38,11 @@ __all__ = ["PluginPass", "PassSettings", "Field", "RGB", "Range", "validate_sett
 def validate_settings(cls: type[Pass], raw, *, name: str | None = None) -> PassSettings:
     """The settings of pass class ``cls`` from a project's ``raw`` dict: defaults filled in.
     Unknown keys, wrong types and what the pass's ``check_settings`` refuses raise
-    :class:`~passes.settings.SettingsError` at ``$.passes.<name>.<key>``."""
+    :class:`~passes.settings.SettingsError` at ``$.passes.<name>.<key>``. Settings already of
+    the pass's class were checked when they were made (by this function, or by an editor's
+    edit through it): they are returned as they are."""
+    if type(raw) is settings_class(cls):
+        return raw
     base = child("$.passes", name or cls.name)
     try:
         settings = settings_class(cls).parse(At(None, base, raw))
@@ -71,6 +75,8 @@ class PluginPass(Pass):
         raw = frame.passes.plugins.get(self.name)
         if raw is None:
             return self.settings
+        if type(raw) is settings_class(type(self)):  # checked when it was made
+            return raw
         if self._checked is None or self._checked[0] != raw:
             self._checked = (copy.deepcopy(raw), validate_settings(type(self), raw))
         return self._checked[1]

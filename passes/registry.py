@@ -228,6 +228,14 @@ class PluginRegistry:
         return PluginProblem(f"plugin pass {shown} is not installed{hint} (project renders "
                              f"without it)", name, f"not installed{hint}", kind="missing")
 
+    def validated(self, plugin_settings: dict) -> dict:
+        """``plugin_settings`` (``ChainSettings.plugins``) with each registered plugin's
+        settings as its validated settings object (a plugin not registered keeps what the file
+        gave); bad settings raise :class:`~passes.settings.SettingsError`."""
+        return {name: (validate_settings(self.plugins[name].cls, raw, name=name)
+                       if name in self.plugins else raw)
+                for name, raw in plugin_settings.items()}
+
     def settings_for_editor(self, name: str) -> list[dict]:
         """The inspector rows of plugin ``name`` (:meth:`Settings.describe`, ``enabled``
         left out: the pass panel has its switch)."""

@@ -30,7 +30,7 @@ from typing import Annotated, Any, ClassVar, Literal
 from .validate import At, InputError, child, show
 
 __all__ = ["Field", "Range", "RGB", "Settings", "PassSettings", "SettingsError",
-           "settings_class", "describe_setting", "docs_table"]
+           "settings_class", "describe_setting", "docs_table", "json_ready"]
 
 
 @dataclass(frozen=True)
@@ -154,15 +154,16 @@ class _Spec:
         if f.help:
             s["description"] = f.help + (f" ({f.unit})" if f.unit else "")
         if k != "group":
-            s["default"] = _jsonable(self.default())
+            s["default"] = json_ready(self.default())
         return s
 
 
-def _jsonable(v: Any) -> Any:
+def json_ready(v: Any) -> Any:
+    """``v`` with tuples as lists and settings as plain dicts (what ``json`` writes)."""
     if isinstance(v, dict):
-        return {k: _jsonable(x) for k, x in v.items()}
+        return {k: json_ready(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
+        return [json_ready(x) for x in v]
     return v
 
 
@@ -242,6 +243,19 @@ class Settings(dict):
             raise AttributeError(f"{type(self).__name__} has no setting {key!r}")
         self[key] = value
 
+    def __eq__(self, other):
+        """By value, as the file would hold it: a settings object equals the plain dict a
+        project file gives for it (vectors as lists or tuples alike)."""
+        if not isinstance(other, dict):
+            return NotImplemented
+        return json_ready(dict(self)) == json_ready(dict(other))
+
+    def __ne__(self, other):
+        eq = self.__eq__(other)
+        return eq if eq is NotImplemented else not eq
+
+    __hash__ = None
+
     def __deepcopy__(self, memo):
         out = type(self).__new__(type(self))
         dict.update(out, {k: copy.deepcopy(v, memo) for k, v in self.items()})
@@ -278,7 +292,7 @@ class Settings(dict):
 
     def to_json(self) -> dict:
         """The file's form: every setting, in declaration order, JSON-ready."""
-        return {k: (v.to_json() if isinstance(v, Settings) else _jsonable(v))
+        return {k: (v.to_json() if isinstance(v, Settings) else json_ready(v))
                 for k, v in self.items()}
 
     @classmethod
@@ -287,7 +301,7 @@ class Settings(dict):
         adds its rows under ``"fields"``."""
         rows = []
         for key, spec in cls._specs.items():
-            row = {"key": key, "default": _jsonable(spec.default()), **spec.describe()}
+            row = {"key": key, "default": json_ready(spec.default()), **spec.describe()}
             if spec.kind == "group":
                 row["fields"] = spec.group.describe()
             rows.append(row)

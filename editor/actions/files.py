@@ -7,7 +7,6 @@ import os
 from pathlib import Path
 
 from planefx.passes.failures import describe
-from planefx.passes.plugin import validate_settings
 from planefx.passes.validate import InputError
 
 from ..project import ProjectError, load_project, save_project
@@ -74,14 +73,12 @@ def open_project(state: AppState, path) -> bool:
 
 def _check_plugins(project: Project, path: Path) -> None:
     """Plugin settings are checked against the installed plugins' declarations, as
-    ``planefx render`` does; a bad one is a :class:`ProjectError`."""
-    reg = plugin_registry()
-    for name, raw in project.passes.plugins.items():
-        if name in reg:
-            try:
-                validate_settings(reg[name].cls, raw, name=name)
-            except InputError as e:
-                raise ProjectError.of(e, path) from None
+    ``planefx render`` does, and kept as the validated settings objects; a bad one is a
+    :class:`ProjectError`."""
+    try:
+        project.passes.plugins = plugin_registry().validated(project.passes.plugins)
+    except InputError as e:
+        raise ProjectError.of(e, path) from None
 
 
 def dismiss_message(state: AppState) -> None:

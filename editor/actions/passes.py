@@ -7,10 +7,11 @@ import copy
 import threading
 import weakref
 
-from planefx.passes.builtin import BUILTIN_PASS_NAMES, ChainSettings, builtin_passes
+from planefx.passes.builtin import (BUILTIN_PASS_NAMES, BUILTIN_PASSES, ChainSettings,
+                                    builtin_passes)
 from planefx.passes.chain import order_passes
 from planefx.passes.plugin import validate_settings
-from planefx.passes.settings import PassSettings, Settings, settings_class
+from planefx.passes.settings import PassSettings, Settings, json_ready, settings_class
 from planefx.passes.validate import InputError
 
 from ..build import build_frame
@@ -64,6 +65,11 @@ def reload_plugins(state: AppState) -> None:
     with _found_lock:
         _found[:] = [reg]
     placed, problems = all_plugins_off(reg)
+    for project in (p for p in (state.project, state.saved) if p is not None):
+        try:
+            project.passes.plugins = reg.validated(project.passes.plugins)
+        except InputError as e:  # the plugin's declaration changed under the project
+            problems.append(str(e))
     state.pass_names = [p.name for p in order_passes([*builtin_passes(), *placed])]
     state.pass_problems = [str(p) for p in (*reg.problems, *problems)]
     for ref in list(_on_reload):
@@ -79,24 +85,27 @@ def reload_plugins(state: AppState) -> None:
     state.changed()
 
 
-def settings_class_of(name: str) -> type[PassSettings]:
-    """The declared settings of pass ``name`` (a built-in with settings, or an installed
-    plugin); ValueError for any other."""
-    declared = ChainSettings.declared()
-    if name in declared:
-        return declared[name]
-    reg = plugin_registry()
-    if name not in reg:
+def _pass_class(name: str):
+    """The class of pass ``name``: a built-in's or an installed plugin's; ValueError for any
+    other."""
+    classes = {**{p.name: p for p in BUILTIN_PASSES},
+               **{n: plugin_registry()[n].cls for n in plugin_registry().names()}}
+    if name not in classes:
         raise ValueError(f"no pass named {name!r} has settings")
-    return settings_class(reg[name].cls)
+    return classes[name]
+
+
+def settings_class_of(name: str) -> type[PassSettings]:
+    """The declared settings of pass ``name`` (a built-in or an installed plugin);
+    ValueError for any other."""
+    return settings_class(_pass_class(name))
 
 
 def pass_settings(state: AppState, name: str) -> PassSettings:
-    """Pass ``name``'s settings as it will render with them (defaults filled in)."""
-    p = state.project.passes
-    if name in ChainSettings.declared():
-        return getattr(p, name)
-    return validate_settings(plugin_registry()[name].cls, p.plugins.get(name, {}), name=name)
+    """Pass ``name``'s settings as it will render with them (defaults filled in): the
+    project's validated settings object, or the declared defaults when the project does not
+    name the pass."""
+    return validate_settings(_pass_class(name), state.project.passes.of(name) or {}, name=name)
 
 
 def _leaf(cls: type[Settings], key: str) -> tuple[type[Settings], list[str]]:
@@ -113,7 +122,9 @@ def _leaf(cls: type[Settings], key: str) -> tuple[type[Settings], list[str]]:
 def set_setting(state: AppState, name: str, key: str, value) -> bool:
     """Set setting ``key`` (dotted into groups: ``stitching_offset.factor``) of pass
     ``name`` to ``value``, checked as a project file's value is (a choice may be given as its
-    text). One undo step per setting; a drag of one setting is one step until sealed."""
+    text), then the whole settings as the pass checks them (rules across settings, e.g.
+    fog's end > start). One undo step per setting; a drag of one setting is one step until
+    sealed."""
     cls, parts = _leaf(settings_class_of(name), key)
     spec = cls._specs.get(parts[-1])
     if spec is None:
@@ -125,51 +136,37 @@ def set_setting(state: AppState, name: str, key: str, value) -> bool:
     except InputError as e:
         raise (TypeError if isinstance(e, TypeError) else ValueError)(
             f"{key} {e.reason}") from None
-    current = pass_settings(state, name)
-    target = current
+    new = copy.deepcopy(pass_settings(state, name))
+    target = new
     for part in parts[:-1]:
         target = target[part]
-    if target[parts[-1]] == new_value:
+    named = state.project.passes.of(name) is not None  # switching on an unnamed plugin names it
+    if target[parts[-1]] == new_value and (named or key != "enabled"):
         return False
+    target[parts[-1]] = new_value
+    try:
+        new = validate_settings(_pass_class(name), new.to_json(), name=name)
+    except InputError as e:
+        raise ValueError(f"{e.json_path.rpartition('.')[2]} {e.reason}") from None
     label = (f"{'enable' if new_value else 'disable'} {name}" if key == "enabled"
              else f"{name} {key}")
-    if name in ChainSettings.declared():
-        record(state, label, ("setting", name, key))
-        target[parts[-1]] = new_value
-    else:
-        raw = copy.deepcopy(state.project.passes.plugins.get(name, {"enabled": True}))
-        raw[key] = _jsonable(new_value)
-        try:
-            validate_settings(plugin_registry()[name].cls, raw, name=name)
-        except InputError as e:  # a rule across settings (e.g. fog's end > start)
-            raise ValueError(f"{e.json_path.rpartition('.')[2]} {e.reason}") from None
-        record(state, label, ("setting", name, key))
-        state.project.passes.plugins[name] = raw
+    record(state, label, ("setting", name, key))
+    state.project.passes.put(name, new)
     if key != "enabled":
-        state.status = f"{label} = {_jsonable(new_value)}"
+        state.status = f"{label} = {json_ready(new_value)}"
     state.changed()
     return True
 
 
-def _jsonable(v):
-    return [_jsonable(x) for x in v] if isinstance(v, (list, tuple)) else v
-
-
 def set_pass_enabled(state: AppState, name: str, enabled) -> bool:
     """Switch a pass on or off. The project stores it for passes with settings (effects and
-    plugins); a pass the file has no entry for (``opaque``) is switched for this session."""
+    plugins); a pass that has none (``opaque``) is switched for this session."""
     enabled = boolean(enabled, "enabled")
     if name in BUILTIN_PASS_NAMES and name not in ChainSettings.declared():
         if (name not in state.disabled_passes) == enabled:
             return False
         record(state, f"{'enable' if enabled else 'disable'} {name}")
         (state.disabled_passes.discard if enabled else state.disabled_passes.add)(name)
-        state.changed()
-        return True
-    plugins = state.project.passes.plugins
-    if name not in ChainSettings.declared() and name not in plugins:
-        record(state, f"{'enable' if enabled else 'disable'} {name}")
-        plugins[name] = {"enabled": enabled}
         state.changed()
         return True
     return set_setting(state, name, "enabled", enabled)

@@ -459,8 +459,8 @@ def test_plugin_passes_are_listed_but_off_unless_the_project_names_them(state):
     frame = A.render_frame(state.project, (32, 24))
     assert frame.passes.plugins["fog"] == {"enabled": False}
     assert not A.pass_enabled(state, "fog")
-    A.set_pass_enabled(state, "fog", True)
-    assert state.project.passes.plugins["fog"] == {"enabled": True}
+    A.set_pass_enabled(state, "fog", True)  # the project names it now: its validated settings
+    assert state.project.passes.plugins["fog"] == A.settings_class_of("fog")(enabled=True)
     A.set_setting(state, "fog", "density", 0.5)
     A.set_setting(state, "fog", "mode", "linear")
     assert A.pass_settings(state, "fog")["density"] == 0.5
@@ -468,8 +468,8 @@ def test_plugin_passes_are_listed_but_off_unless_the_project_names_them(state):
         A.set_setting(state, "fog", "density", -1.0)
     with pytest.raises(ValueError, match="has no setting 'colour'"):
         A.set_setting(state, "fog", "colour", [1, 1, 1])
-    data = project_to_json(state.project)["passes"]["fog"]
-    assert data == {"enabled": True, "density": 0.5, "mode": "linear"}
+    data = project_to_json(state.project)["passes"]["fog"]  # every setting, as built-ins'
+    assert data == {**A.settings_class_of("fog")().to_json(), "density": 0.5, "mode": "linear"}
     A.undo(state)
     A.undo(state)
     A.undo(state)
