@@ -9,7 +9,6 @@ to a name that has none). A path that is a folder opens that folder instead.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 from ..state import AppState, FileDialog
 from .bench import load_bench_file
