@@ -62,7 +62,7 @@ class Decl:
     group: Any = None
 
     def _scalar(self, at: At) -> Any:
-        if self.item == "int" or self.kind == "int":
+        if self.item == "int":
             return at.integer(self.ge, self.le)
         return at.number(gt=self.gt, ge=self.ge, lt=self.lt, le=self.le, max_abs=self.max_abs)
 
@@ -119,15 +119,13 @@ class Decl:
              **({"minimum": self.ge} if self.ge is not None else {}),
              **({"exclusiveMaximum": self.lt} if self.lt is not None else {}),
              **({"maximum": self.le} if self.le is not None else {})}
-        num = {"type": "integer" if self.item == "int" or self.kind == "int" else "number", **b}
-        s: dict[str, Any] = {
-            "bool": {"type": "boolean"},
-            "str": {"type": "string", **({"minLength": 1} if self.nonempty else {})},
-            "vector": {"type": "array", "minItems": self.length, "maxItems": self.length,
-                       "items": num},
-        }.get(self.kind, num)
-        if self.kind == "rgb":
-            s = {"type": "array", "minItems": 3, "maxItems": 3, "items": num}
+        num = {"type": "integer" if self.item == "int" else "number", **b}
+        if self.kind in ("vector", "rgb"):
+            s = {"type": "array", "minItems": self.length, "maxItems": self.length, "items": num}
+        else:
+            s = {"bool": {"type": "boolean"},
+                 "str": {"type": "string", **({"minLength": 1} if self.nonempty else {})},
+                 }.get(self.kind, num)
         if self.help:
             s["description"] = self.help + (f" ({self.unit})" if self.unit else "")
         if default is not None and not self.required:

@@ -24,7 +24,7 @@ from planefx.passes.validate import At, InputError, WrongKind
 from ..scene import LightSpec, ObjectSpec, Project
 from ..state import AppState, Selection, Snapshot
 
-__all__ = ["checked", "declared", "vec", "num", "color", "flag", "name_of", "tidy", "tidy_vec", "to_precision",
+__all__ = ["checked", "declared", "vec", "num", "flag", "name_of", "tidy", "tidy_vec", "to_precision",
            "record",
            "set_attr", "object_named", "light_named", "unique_name", "begin_gesture", "seal",
            "cancel_gesture", "edit_field", "undo", "redo", "select"]
@@ -60,10 +60,6 @@ def vec(value, n: int, what: str, check: Callable[[At], Any] | None = None) -> t
 def num(value, what: str, **bounds) -> float:
     """A finite number within ``bounds`` (``ge``, ``gt``, ``le``, ``lt``)."""
     return checked(value, what, lambda a: a.number(**bounds))
-
-
-def color(value, what: str = "color") -> tuple[float, float, float]:
-    return checked(value, what, At.color)
 
 
 def flag(value, what: str) -> bool:
