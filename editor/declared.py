@@ -111,6 +111,19 @@ class Decl:
         row.update(self.ui or {})
         return row
 
+    def docs_row(self, path: str, default: Any) -> str:
+        """The docs table's row ``| path | type | default | meaning |``."""
+        kind = {"vector": f"{self.length} {'integers' if self.item == 'int' else 'numbers'}",
+                "rgb": "colour", "bool": "bool", "str": "string", "int": "integer",
+                "float": "number"}[self.kind]
+        bounds = self.bounds_text()
+        if bounds:
+            kind += f", {bounds}"
+        shown = ("required" if self.required else "see meaning" if default is None
+                 else f"`{json.dumps(_jsonable(default))}`")
+        unit = f" ({self.unit})" if self.unit else ""
+        return f"| {path} | {kind} | {shown} | {self.help}{unit} |"
+
     def schema(self, default: Any) -> dict:
         """The JSON Schema of this field's value."""
         if self.kind == "group":
@@ -273,16 +286,6 @@ def docs_rows(cls: type[Model], prefix: str) -> list[str]:
         path = prefix + (d.key or attr)
         if d.kind == "group":
             out += docs_rows(d.group, path + ".")
-            continue
-        kind = {"vector": f"{d.length} {'integers' if d.item == 'int' else 'numbers'}",
-                "rgb": "colour", "bool": "bool", "str": "string", "int": "integer",
-                "float": "number"}[d.kind]
-        bounds = d.bounds_text()
-        if bounds:
-            kind += f", {bounds}"
-        default = ("required" if d.required else "see meaning" if defaults[attr] is None
-                   else f"`{json.dumps(_jsonable(defaults[attr]))}`")
-        unit = f" ({d.unit})" if d.unit else ""
-        out.append(f"| `{path}` | {kind} | {default} | {d.help}{unit} |")
+        else:
+            out.append(d.docs_row(f"`{path}`", defaults[attr]))
     return out
-

@@ -89,7 +89,8 @@ PRIMITIVES: dict[str, dict[str, ParamSpec]] = {
                  "sections": ParamSpec("count", 32, 3, 4096, help="facets around the cylinder")},
     "torus": {"major_radius": ParamSpec("length", 0.4, help="distance from the torus's centre "
                                         "to the middle of its tube"),
-              "minor_radius": ParamSpec("length", 0.1, help="the radius of the torus's tube",
+              "minor_radius": ParamSpec("length", 0.1, help="the radius of the torus's tube; "
+                                        "< major_radius",
                                         range="> 0 and < major_radius"),
               "major_sections": ParamSpec("count", 32, 3, 1024,
                                           help="segments around the torus's ring"),

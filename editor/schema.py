@@ -87,9 +87,12 @@ def field_table() -> str:
     out += [f"| `lights[]` | objects | `[]` | at most {MAX_LIGHTS} |"]
     out += docs_rows(LightSpec, "lights[].")
     out += docs_rows(ObjectSpec, "objects[].")
-    out.insert(out.index(next(r for r in out if r.startswith("| `objects[].transform"))),
-               "| `objects[].mesh` | object | required | a primitive or `{\"file\": ...}` "
-               "(below) |")
+    mesh = ["| `objects[].mesh` | object | required | a primitive or `{\"file\": ...}` "
+            "(below) |"]
+    mesh += [p.decl.docs_row(f"`objects[].mesh.{key}` ({name})", p.default)
+             for name, table in PRIMITIVES.items() for key, p in table.items()]
+    at = out.index(next(r for r in out if r.startswith("| `objects[].transform")))
+    out[at:at] = mesh
     out += ["| `passes.<pass>` | object | — | the pass's settings, below |",
             "| `passes.<plugin>` | object | — | a plugin pass's settings "
             "([plugins.md](plugins.md)) |"]
