@@ -14,9 +14,10 @@ machines (docs/limits.md has the measurements).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, replace
 
-__all__ = ["Limits", "DEFAULT_LIMITS", "LIMIT_HELP", "MAX_JSON_DEPTH"]
+__all__ = ["Limits", "DEFAULT_LIMITS", "LIMIT_HELP", "MAX_JSON_DEPTH", "RAISE_IN_PYTHON",
+           "RAISE_ON_COMMAND_LINE"]
 
 #: the json_depth budget may be raised this far (the checks and the writer recurse per level)
 MAX_JSON_DEPTH = 400
@@ -34,9 +35,17 @@ LIMIT_HELP = {
 }
 
 
+#: how a message says to raise budget ``{name}``: in the Python API's words (the default) and
+#: in the command line's (the limits the CLI makes)
+RAISE_IN_PYTHON = "limits=planefx.Limits({name}=N)"
+RAISE_ON_COMMAND_LINE = "--limit {name}=N"
+
+
 @dataclass(frozen=True)
 class Limits:
-    """One value per budget (see :data:`LIMIT_HELP`); all positive integers."""
+    """One value per budget (see :data:`LIMIT_HELP`); all positive integers. ``raise_with``
+    is not a budget: how :meth:`over` tells the user to raise one (:data:`RAISE_IN_PYTHON`
+    or :data:`RAISE_ON_COMMAND_LINE`)."""
 
     mesh_triangles: int = 500_000
     scene_triangles: int = 1_000_000
@@ -46,17 +55,18 @@ class Limits:
     mesh_bytes: int = 128 << 20
     repeat: int = 1000
     plugin_seconds: int = 10
+    raise_with: str = field(default=RAISE_IN_PYTHON, compare=False, repr=False)
 
     def over(self, name: str, amount) -> str:
         """The reason for ``amount`` going over budget ``name``: what the budget is and how
         to raise it, e.g. ``2097152 triangles, over the mesh_triangles budget of 1000000
-        (raise it with --limit mesh_triangles=N)``."""
+        (raise it with --limit mesh_triangles=N)`` (from the CLI's limits)."""
         return (f"{amount}, over the {name} budget of {getattr(self, name)} "
-                f"(raise it with --limit {name}=N)")
+                f"(raise it with {self.raise_with.format(name=name)})")
 
     def with_overrides(self, items) -> "Limits":
         """These limits with ``NAME=N`` texts applied (ValueError saying what is wrong)."""
-        known = {f.name for f in fields(self)}
+        known = set(LIMIT_HELP)
         changes = {}
         for text in items:
             name, sep, value = str(text).partition("=")

@@ -1,12 +1,16 @@
-"""The public Python API: load a project, render it to a numpy array, keep a renderer for
-many frames. ``import planefx`` exposes :func:`load_project`, :func:`render` and
-:class:`Renderer`; the CLI, the bench and the batch renderer are built on the same calls.
+"""The public Python API (docs/python.md): load a project, render it to a numpy array, keep a
+renderer for many frames. ``import planefx`` exposes :func:`render`, :class:`Renderer`,
+:class:`BudgetError` and the model (``planefx.Project``...); the CLI, the bench and the batch
+renderer are built on the same calls.
 
 Images are (H, W, 3) uint8 numpy arrays, top row first; stats are
 :class:`planefx.passes.chain.FrameStats` (``as_json()`` gives ``--stats``'s document).
+Every argument is checked, a bad one named in the message (TypeError for a wrong type,
+ValueError for a wrong value); an in-memory :class:`Project` is validated as a file would
+be, a :class:`ProjectError` naming ``<memory>``, the JSON path and the reason.
 
-Input from someone else is checked against :class:`planefx.passes.limits.Limits` (SPEC
-"Limits and trust"): :func:`load_frame` and :func:`check_image` refuse what goes over a
+Input from someone else is checked against :class:`planefx.passes.limits.Limits`
+(docs/limits.md): :func:`load_frame` and :func:`check_image` refuse what goes over a
 budget before anything is allocated; :func:`check_outputs` (from :mod:`editor.files`) refuses
 outputs that cannot or must not be written before a render starts; :func:`strict_problems`
 says what ``--strict`` fails on. ``planefx render`` and ``planefx batch`` share them.
@@ -15,32 +19,127 @@ from __future__ import annotations
 
 from os import PathLike
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import TYPE_CHECKING, Callable, Iterable
+
+import numpy as np
 
 from planefx.editor.build import build_frame
 from planefx.editor.files import OutputPathError, check_outputs
-from planefx.editor.project import Project, ProjectError, load_project
+from planefx.editor.project import Project, ProjectError, check_project, load_project
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.validate import InputError
 
+if TYPE_CHECKING:
+    from planefx.passes.chain import FrameStats
+    from planefx.passes.frame import Frame
+
 __all__ = ["load_project", "load_frame", "plugin_passes", "Renderer", "render",
            "ProjectError", "BudgetError", "Limits", "DEFAULT_LIMITS", "check_image",
-           "check_outputs", "OutputPathError", "input_files", "strict_problems"]
+           "check_size", "check_samples", "check_disable", "check_outputs", "OutputPathError",
+           "input_files", "strict_problems"]
+
+
+Image = np.ndarray  # (H, W, 3) uint8, top row first
+
+#: the largest width or height of an image
+MAX_SIZE_PX = 16384
 
 
 class BudgetError(ValueError):
     """A render request over a budget of :class:`Limits`; ``str(e)`` says which and how to
-    raise it."""
+    raise it (``limits=planefx.Limits(NAME=N)``; the CLI's limits say ``--limit NAME=N``)."""
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+
+def _want(name: str, ok: bool, value, what: str) -> None:
+    """TypeError ``name: must be WHAT, got ...`` unless ``ok``."""
+    if not ok:
+        raise TypeError(f"{name}: must be {what}, got {type(value).__name__} "
+                        f"({_shown(value)})")
+
+
+def _shown(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:40] + "..."
+
+
+def check_size(size, name: str = "size") -> tuple[int, int] | None:
+    """``size`` as ``(width, height)`` in pixels, each 1..16384 (None: the camera's)."""
+    if size is None:
+        return None
+    _want(name, isinstance(size, (tuple, list)) and len(size) == 2 and all(map(_is_int, size)),
+          size, "(width, height), two integers")
+    w, h = (int(v) for v in size)
+    if not (1 <= w <= MAX_SIZE_PX and 1 <= h <= MAX_SIZE_PX):
+        raise ValueError(f"{name}: width and height must be 1..{MAX_SIZE_PX}, got ({w}, {h})")
+    return w, h
+
+
+def check_samples(samples, name: str = "samples") -> int:
+    """``samples``: 0 (no MSAA) or a power of two."""
+    _want(name, _is_int(samples), samples, "an integer")
+    if samples < 0 or (samples & (samples - 1)):
+        raise ValueError(f"{name}: must be 0 or a power of two (1, 2, 4, ...), got {samples}")
+    return int(samples)
+
+
+def check_disable(disable, known: Callable[[tuple[str, ...]], list[str]] | None = None,
+                  name: str = "disable") -> tuple[str, ...]:
+    """``disable``: pass names (one name may be given as a str); with ``known`` (names ->
+    the pass names known when they are asked for), each must be one of them."""
+    names = (disable,) if isinstance(disable, str) else disable
+    _want(name, isinstance(names, (list, tuple, set, frozenset)), disable,
+          "a pass name or a list of them")
+    for n in names:
+        _want(name, isinstance(n, str), n, "pass names (str)")
+    names = tuple(names)
+    known_names = known(names) if known is not None and names else None
+    for n in names if known_names is not None else ():
+        if n not in known_names:
+            raise ValueError(f"{name}: unknown pass {n[:80]!r} (known: {', '.join(known_names)})")
+    return names
+
+
+def _known_passes(frame: "Frame", plugins: list, names: tuple[str, ...]) -> list[str]:
+    """The passes ``names`` may disable: the built-ins, the frame's plugins and, for a name
+    not among them, every plugin pass discovery finds that may be it (a batch disables
+    plugins some of its projects do not name)."""
+    from planefx.passes.builtin import BUILTIN_PASS_NAMES
+    known = list(dict.fromkeys([*BUILTIN_PASS_NAMES, *(p.name for p in plugins),
+                                *frame.passes.plugins]))
+    missing = [n for n in names if n not in known]
+    if missing:
+        from planefx.passes.discovery import discover
+        known += sorted(discover(names=missing).available - set(known))
+    return known
+
+
+def _check_options(limits, allow_outside_meshes) -> None:
+    _want("limits", isinstance(limits, Limits), limits, "a planefx.Limits")
+    _want("allow_outside_meshes", isinstance(allow_outside_meshes, bool), allow_outside_meshes,
+          "True or False")
 
 
 def load_frame(project: Project | str | PathLike, size: tuple[int, int] | None = None, *,
-               limits: Limits = DEFAULT_LIMITS, allow_outside_meshes: bool = False):
-    """``(project, frame)``: the project (a path is loaded within ``limits``; mesh files
-    outside its folder refused unless ``allow_outside_meshes``) and its frame at ``size``
-    (width, height; default the camera's). ProjectError for bad input."""
+               limits: Limits = DEFAULT_LIMITS, allow_outside_meshes: bool = False
+               ) -> tuple[Project, "Frame"]:
+    """``(project, frame)``: the project and its frame at ``size`` (width, height; default
+    the camera's). A path is loaded within ``limits`` (mesh files outside its folder refused
+    unless ``allow_outside_meshes``); a :class:`Project` is checked as a file would be
+    (:func:`check_project`: errors name ``<memory>``, or ``PATH (in memory)`` for a project
+    loaded from PATH; its meshes may lie anywhere). ProjectError for bad input."""
     from planefx.editor import meshes
+    _want("project", isinstance(project, (Project, str, PathLike)), project,
+          "a planefx.Project or a path")
+    size = check_size(size)
     with meshes.held():  # each mesh built once, by the loader's checks
-        if not isinstance(project, Project):
+        if isinstance(project, Project):
+            where = "<memory>" if project.path is None else f"{project.path} (in memory)"
+            project = check_project(project, limits=limits, file=where)
+        else:
             project = load_project(Path(project), limits=limits,
                                    allow_outside_meshes=allow_outside_meshes)
         return project, build_frame(project, size=size, limits=limits)
@@ -51,8 +150,7 @@ def check_image(size_px, samples: int, limits: Limits = DEFAULT_LIMITS) -> None:
     samples goes over the ``pixels`` budget, ValueError for a sample count that is not 0 or
     a power of two."""
     w, h = (int(v) for v in size_px)
-    if samples < 0 or (samples & (samples - 1)):
-        raise ValueError(f"must be 0 or a power of two (1, 2, 4, ...), got {samples}")
+    check_samples(samples)
     n = w * h * max(1, samples)
     if n > limits.pixels:
         raise BudgetError(limits.over("pixels", f"{w}x{h} x {max(1, samples)} sample(s) = "
@@ -93,10 +191,10 @@ def plugin_passes(frame, project_path=None, *, limits: Limits = DEFAULT_LIMITS
 
 class Renderer:
     """A headless renderer (its own GL context and compiled programs) for many frames; a
-    context manager that releases it::
+    context manager that releases it (a released renderer refuses to render)::
 
         with planefx.Renderer(samples=4) as r:
-            image, stats = r.render("projects/showcase.json", size=(640, 360))
+            image, stats = r.render(planefx.bundled_project("showcase"), size=(640, 360))
 
     ``on_disable(name, why)`` hears of a plugin pass disabled for misbehaving, ``on_stuck(name,
     what)`` of a plugin call that could not be interrupted (:mod:`passes.containment`).
@@ -108,16 +206,24 @@ class Renderer:
                  on_disable: Callable[[str, str], None] | None = None,
                  limits: Limits = DEFAULT_LIMITS,
                  on_stuck: Callable[[str, str], None] | None = None):
-        from planefx.passes.target import create_context
-        self.samples, self.depth, self.on_disable = samples, depth, on_disable
+        from planefx.passes.target import DEPTH_FORMATS, create_context
+        self._ctx = None
+        check_samples(samples)
+        _want("depth", isinstance(depth, str), depth, "a str")
+        if depth not in DEPTH_FORMATS:
+            raise ValueError(f"depth: must be one of {', '.join(DEPTH_FORMATS)}, got {depth!r}")
+        _check_options(limits, False)
+        for name, fn in (("on_disable", on_disable), ("on_stuck", on_stuck)):
+            _want(name, fn is None or callable(fn), fn, "None or a function (name, why)")
+        self.samples, self.depth, self.on_disable = int(samples), depth, on_disable
         self.limits, self.on_stuck = limits, on_stuck
         check_image((1, 1), samples, limits)
         self._ctx = create_context()
         most = self._ctx.info.get("GL_MAX_SAMPLES", 0)
         if samples > most:
             self.release()
-            raise ValueError(f"must be 0 or a power of two up to {most} (GL_MAX_SAMPLES of "
-                             f"this GL driver), got {samples}")
+            raise ValueError(f"samples: must be 0 or a power of two up to {most} "
+                             f"(GL_MAX_SAMPLES of this GL driver), got {samples}")
         self._chains: dict[tuple[str, ...], object] = {}  # plugin names -> passes.Renderer
 
     def _renderer_for(self, plugins: list):
@@ -131,28 +237,43 @@ class Renderer:
                 on_stuck=self.on_stuck)
         return r
 
-    def render_frame(self, frame, plugins: list = (), *, disable: Iterable[str] = (),
-                     repeat: int = 1):
+    def _live(self) -> None:
+        if self._ctx is None:
+            raise RuntimeError("this planefx.Renderer was released (its with block ended or "
+                               "release() was called): make a new one to render")
+
+    def render_frame(self, frame: "Frame", plugins: list = (), *,
+                     disable: str | Iterable[str] = (), repeat: int = 1
+                     ) -> tuple[Image, "FrameStats"]:
         """Render a :class:`planefx.passes.frame.Frame` with ``plugins`` (from
         :func:`plugin_passes`): ``(image, stats)``, stats the median over ``repeat``.
         :class:`BudgetError` for an image or a ``repeat`` over the limits. GPU buffers of
         meshes the frame does not use are freed afterwards (one renderer, many projects)."""
+        self._live()
+        plugins = list(plugins)
+        disable = check_disable(disable, lambda names: _known_passes(frame, plugins, names))
+        _want("repeat", _is_int(repeat), repeat, "an integer")
         check_image(frame.camera.size_px, self.samples, self.limits)
         if not 1 <= repeat <= self.limits.repeat:
             raise BudgetError(f"repeat must be >= 1, got {repeat}" if repeat < 1 else
                               self.limits.over("repeat", f"{repeat} frames"))
-        renderer = self._renderer_for(list(plugins))
-        out = renderer.render(frame, disabled=disable, repeat=repeat)
+        renderer = self._renderer_for(plugins)
+        out = renderer.render(frame, disabled=disable, repeat=int(repeat))
         renderer.chain.painter.evict(it.mesh.key for it in frame.items)
         return out
 
-    def render(self, project, *, size=None, disable: Iterable[str] = (), repeat: int = 1,
-               allow_outside_meshes: bool = False):
-        """Load (a path) and render ``project``: ``(image, stats)``; the plugins it names are
-        found as ``planefx render`` finds them, their problems listed in
-        ``stats.problems``."""
+    def render(self, project: Project | str | PathLike, *, size: tuple[int, int] | None = None,
+               disable: str | Iterable[str] = (), repeat: int = 1,
+               allow_outside_meshes: bool = False) -> tuple[Image, "FrameStats"]:
+        """Load (a path) or check (a :class:`Project`) and render ``project``: ``(image,
+        stats)``, image (H, W, 3) uint8 top row first, at ``size`` (width, height; default
+        the camera's). ``disable`` names passes to skip; stats are the median over
+        ``repeat`` frames. The plugins it names are found as ``planefx render`` finds them,
+        their problems listed in ``stats.problems``."""
         from planefx.passes.registry import reports
-        path = None if isinstance(project, Project) else project
+        self._live()
+        _check_options(self.limits, allow_outside_meshes)
+        path = "<memory>" if isinstance(project, Project) else project
         project, frame = load_frame(project, size, limits=self.limits,
                                     allow_outside_meshes=allow_outside_meshes)
         plugins, problems = plugin_passes(frame, path, limits=self.limits)
@@ -162,6 +283,7 @@ class Renderer:
         return image, stats
 
     def release(self) -> None:
+        """Free the GL context and everything made in it; rendering afterwards is refused."""
         for r in getattr(self, "_chains", {}).values():
             r.release()
         self._chains = {}
@@ -176,11 +298,15 @@ class Renderer:
         self.release()
 
 
-def render(project, *, size: tuple[int, int] | None = None, samples: int = 0,
-           disable: Iterable[str] = (), limits: Limits = DEFAULT_LIMITS,
-           allow_outside_meshes: bool = False):
+def render(project: Project | str | PathLike, *, size: tuple[int, int] | None = None,
+           samples: int = 0, disable: str | Iterable[str] = (),
+           limits: Limits = DEFAULT_LIMITS, allow_outside_meshes: bool = False
+           ) -> tuple[Image, "FrameStats"]:
     """Render ``project`` (a path or a :class:`Project`) once, headless:
-    ``(image, stats)``, image (H, W, 3) uint8 top row first."""
+    ``(image, stats)``, image (H, W, 3) uint8 top row first (see :meth:`Renderer.render`)."""
+    _want("project", isinstance(project, (Project, str, PathLike)), project,
+          "a planefx.Project or a path")
+    check_size(size)
     with Renderer(samples=samples, limits=limits) as r:
         return r.render(project, size=size, disable=disable,
                         allow_outside_meshes=allow_outside_meshes)

@@ -18,9 +18,23 @@ def bundled_dir(name: str) -> Path:
 
 
 def projects_dir() -> Path:
+    """The folder of the bundled sample projects (``planefx.projects_dir()``), wherever
+    planefx is installed."""
     return bundled_dir("projects")
+
+
+def bundled_project(name: str) -> Path:
+    """The bundled project ``name`` (``"showcase"``, ``"mirror"``, ...; ``.json`` optional)
+    as a path (``planefx.bundled_project``); KeyError naming the bundled ones otherwise."""
+    if not isinstance(name, str):
+        raise TypeError(f"name: must be a str, got {type(name).__name__}")
+    path = projects_dir() / (name if name.endswith(".json") else f"{name}.json")
+    if "/" in name or "\\" in name or not path.is_file():
+        known = ", ".join(sorted(p.stem for p in projects_dir().glob("*.json")))
+        raise KeyError(f"no bundled project {name[:80]!r} (bundled: {known})")
+    return path
 
 
 def showcase() -> Path:
     """The bundled showcase project, which ``planefx edit`` opens by default."""
-    return projects_dir() / "showcase.json"
+    return bundled_project("showcase")

@@ -32,7 +32,8 @@ class _Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (SPEC: bad input is one line, exit 2)."""
 
     def error(self, message: str):
-        raise UsageError(f"{self.prog.removeprefix('planefx ')}: {message[:300]} "
+        where = self.prog.removeprefix("planefx").strip()  # "render", or "" for planefx itself
+        raise UsageError(f"{where + ': ' if where else ''}{message[:300]} "
                          f"(see {self.prog} --help)")
 
 
@@ -48,10 +49,14 @@ def parse_size(text: str) -> tuple[int, int]:
 
 
 def parse_limits(args):
-    """The :class:`Limits` of ``--limit NAME=N ...`` (UsageError for a bad one)."""
-    from planefx.passes.limits import DEFAULT_LIMITS
+    """The :class:`Limits` of ``--limit NAME=N ...`` (UsageError for a bad one); their
+    messages say ``--limit`` to raise a budget."""
+    from dataclasses import replace
+
+    from planefx.passes.limits import DEFAULT_LIMITS, RAISE_ON_COMMAND_LINE
     try:
-        return DEFAULT_LIMITS.with_overrides(getattr(args, "limit", None) or ())
+        return replace(DEFAULT_LIMITS, raise_with=RAISE_ON_COMMAND_LINE).with_overrides(
+            getattr(args, "limit", None) or ())
     except ValueError as e:
         raise UsageError(str(e)) from None
 
@@ -120,7 +125,7 @@ def cmd_render(args) -> int:
         renderer = Renderer(samples=args.samples, limits=limits, on_stuck=_stuck,
                             on_disable=lambda n, why: _say(f"plugin pass {n!r} disabled: {why}"))
     except ValueError as e:  # the sample count this GL driver cannot do
-        raise UsageError(f"--samples: {e}") from None
+        raise UsageError(f"--samples: {str(e).removeprefix('samples: ')}") from None
     with renderer:
         image, stats = renderer.render_frame(frame, plugins, disable=args.disable,
                                              repeat=args.repeat)
@@ -208,7 +213,10 @@ def cmd_batch(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="planefx", description=__doc__.splitlines()[0])
+    p = _Parser(prog="planefx", description="planefx: edit and render scenes of pluggable "
+                "effect passes (transparency, planar reflections, projected planar shadows)",
+                epilog="planefx COMMAND --help says more; the commands in detail: docs/cli.md")
+    p.add_argument("--version", action="version", version=f"planefx {_version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     e = sub.add_parser("edit", help="open the desktop editor")
@@ -270,7 +278,16 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _version() -> str:
+    import planefx
+    return planefx.__version__
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv:  # no command: what the commands are, on stderr
+        build_parser().print_help(sys.stderr)
+        return EXIT_BAD_INPUT
     warnings.simplefilter("ignore")  # numpy's and trimesh's: the one line says what is wrong
     root = logging.getLogger()
     if not any(isinstance(h, logging.NullHandler) for h in root.handlers):

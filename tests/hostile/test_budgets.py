@@ -23,7 +23,7 @@ def peak_kib() -> int:
 
 def test_every_budget_is_documented():
     from dataclasses import fields
-    assert [f.name for f in fields(Limits)] == list(LIMIT_HELP)
+    assert [f.name for f in fields(Limits) if f.name != "raise_with"] == list(LIMIT_HELP)
     text = (ROOT / "docs" / "limits.md").read_text()
     for name in LIMIT_HELP:
         assert f"`{name}`" in text and f"{getattr(DEFAULT_LIMITS, name)}" in text.replace(
