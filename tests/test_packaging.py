@@ -1,5 +1,12 @@
-"""planefx installs one top-level name, and the public API works as the README shows it, from
-any folder and from a wheel."""
+"""planefx installs one top-level name, and the README's "Install" and "From Python" work as
+written, from a wheel in a fresh virtualenv and from another folder.
+
+The wheel is built once (:func:`wheel`) and installed once into a fresh virtualenv
+(:func:`venv`) with the README's command, ``pip install dist/planefx-*.whl``; the
+dependencies it needs are this environment's (a ``.pth`` file in the new virtualenv
+names a folder of links to them, planefx itself left out), so pip resolves them without
+downloading anything and the install takes seconds.
+"""
 from __future__ import annotations
 
 import os
@@ -10,46 +17,102 @@ import sysconfig
 import zipfile
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
+README = (ROOT / "README.md").read_text(encoding="utf-8")
 
 
 def _readme_python() -> str:
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    return re.search(r"## From Python\n\n```python\n(.*?)```", text, flags=re.S).group(1)
+    return re.search(r"## From Python\n\n```python\n(.*?)```", README, flags=re.S).group(1)
+
+
+def _run(*cmd, timeout: int = 120, **kw) -> subprocess.CompletedProcess:
+    proc = subprocess.run([str(c) for c in cmd], capture_output=True, text=True,
+                          timeout=timeout, **kw)
+    assert proc.returncode == 0, f"{cmd}: {proc.stderr[-2000:]}"
+    return proc
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> Path:
+    """The README's wheel build: ``pip wheel --no-deps -w dist .``."""
+    assert "pip wheel --no-deps -w dist ." in README
+    dist = tmp_path_factory.mktemp("dist")
+    _run(sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", dist, ROOT, timeout=300)
+    [whl] = dist.glob("planefx-*.whl")
+    return whl
+
+
+def _dependencies_without_planefx(folder: Path) -> Path:
+    """A folder of links to this environment's installed packages, planefx's own files
+    (its editable install) left out."""
+    folder.mkdir()
+    for entry in Path(sysconfig.get_paths()["purelib"]).iterdir():
+        if "planefx" in entry.name.lower() or entry.suffix == ".pth":
+            continue
+        (folder / entry.name).symlink_to(entry)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def venv(tmp_path_factory, wheel) -> Path:
+    """A fresh virtualenv with the wheel installed as the README says, with its Dask extra."""
+    assert "pip install dist/planefx-*.whl" in README
+    assert 'pip install "$(ls dist/planefx-*.whl)[dask]"' in README
+    home = tmp_path_factory.mktemp("venv")
+    env_dir = home / "venv"
+    _run(sys.executable, "-m", "venv", "--without-pip", env_dir)
+    site = Path(_run(env_dir / "bin" / "python", "-c",
+                     "import sysconfig; print(sysconfig.get_paths()['purelib'])").stdout.strip())
+    (site / "_dependencies.pth").write_text(f"{_dependencies_without_planefx(home / 'deps')}\n")
+    pip = [sys.executable, "-m", "pip", "--python", env_dir / "bin" / "python", "install",
+           "-q", "--no-index"]  # everything it needs is there: nothing is downloaded
+    _run(*pip, wheel, timeout=300)
+    _run(*pip, f"{wheel}[dask]", timeout=300)
+    return env_dir
+
+
+@pytest.fixture(scope="module")
+def elsewhere(tmp_path_factory) -> Path:
+    """A folder outside the checkout with a stray ``editor.py`` (a notebook's) in it."""
+    folder = tmp_path_factory.mktemp("elsewhere")
+    (folder / "editor.py").write_text("raise SystemExit('wrong editor')\n")
+    return folder
 
 
 def test_the_readme_example_runs_from_the_checkout():
-    proc = subprocess.run([sys.executable, "-c", _readme_python()], cwd=ROOT,
-                          capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
+    _run(sys.executable, "-c", _readme_python(), cwd=ROOT, timeout=300)
 
 
-def test_a_wheel_installs_only_planefx_and_renders_from_another_folder(tmp_path):
-    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
-                            "-q", "-w", str(tmp_path / "dist"), str(ROOT)],
-                           capture_output=True, text=True, timeout=300)
-    assert build.returncode == 0, build.stderr
-    [wheel] = (tmp_path / "dist").glob("planefx-*.whl")
-    tops = {name.split("/")[0] for name in zipfile.ZipFile(wheel).namelist()}
+def test_the_wheel_holds_only_planefx_with_its_data_and_type_marker(wheel):
+    names = zipfile.ZipFile(wheel).namelist()
+    tops = {name.split("/")[0] for name in names}
     assert tops == {"planefx", f"{wheel.name.split('-')[0]}-{wheel.name.split('-')[1]}.dist-info"}
-    target = tmp_path / "site"
-    inst = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
-                           "--target", str(target), str(wheel)],
-                          capture_output=True, text=True, timeout=300)
-    assert inst.returncode == 0, inst.stderr
-    # the wheel's planefx first, this environment's dependencies after it; a folder with a
-    # stray editor.py (a notebook's) must not matter
-    (tmp_path / "elsewhere").mkdir()
-    (tmp_path / "elsewhere" / "editor.py").write_text("raise SystemExit('wrong editor')\n")
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(target),
-                                                         sysconfig.get_paths()["purelib"]])}
-    code = ("import planefx, sys; "
-            f"img, st = planefx.render({str(ROOT / 'projects' / 'showcase.json')!r}, size=(64, 36)); "
-            "assert img.shape == (36, 64, 3), img.shape; "
-            "assert planefx.__file__.startswith(sys.argv[1]), planefx.__file__; "
-            "from planefx.passes.discovery import discover; print(discover().names())")
-    run = subprocess.run([sys.executable, "-S", "-c", code, str(target)],
-                         cwd=tmp_path / "elsewhere", env=env, capture_output=True, text=True,
-                         timeout=300)
-    assert run.returncode == 0, run.stderr
-    assert run.stdout.strip() == "['fog', 'outline', 'tonemap']"
+    for shipped in ("planefx/py.typed", "planefx/passes/lit.glsl", "planefx/plugins/fog.glsl",
+                    "planefx/projects/showcase.json"):
+        assert shipped in names
+
+
+def test_the_readme_runs_from_a_wheel_in_a_fresh_virtualenv(venv, elsewhere, tmp_path):
+    python, planefx = venv / "bin" / "python", venv / "bin" / "planefx"
+    where = _run(python, "-c", "import planefx; print(planefx.__file__, planefx.__version__)",
+                 cwd=elsewhere).stdout.split()
+    assert where[0].startswith(str(venv)) and where[1] == "0.1.0"
+    assert _run(planefx, "--version", cwd=elsewhere).stdout.strip() == "planefx 0.1.0"
+    assert Path(where[0]).with_name("py.typed").is_file()
+    _run(python, "-c", _readme_python(), cwd=elsewhere, timeout=300)
+    showcase = _run(python, "-c", "import planefx; print(planefx.bundled_project('showcase'))",
+                    cwd=elsewhere).stdout.strip()
+    assert showcase.startswith(str(venv))
+    out = _run(planefx, "render", showcase, "-o", tmp_path / "s.png", "--size", "96x54",
+               cwd=elsewhere)
+    assert "-> " in out.stdout and (tmp_path / "s.png").stat().st_size > 0
+    _run(python, "-c", "import distributed, planefx.batch.engine_dask", cwd=elsewhere)
+
+
+def test_discovery_from_the_wheel_finds_the_bundled_plugins(venv, elsewhere):
+    code = "from planefx.passes.discovery import discover; print(discover().names())"
+    out = _run(venv / "bin" / "python", "-c", code, cwd=elsewhere,
+               env={**os.environ, "PLANEFX_PLUGIN_PATH": ""})
+    assert out.stdout.strip() == "['fog', 'outline', 'tonemap']"
