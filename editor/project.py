@@ -30,6 +30,7 @@ from planefx.passes.validate import At, InputError, kind, num_str, plain, quote,
 from .files import write_text
 from .inputs import path_text_problem, read_json_file
 from .checks import check_meshes, check_projection
+from .inmemory import check_parts, document
 from .scene import (FORMAT, PRIMITIVES, VERSION, CameraSpec, LightSpec, MeshSpec, ObjectSpec,
                     Project, default_light_name, mesh_params_problem)
 
@@ -272,49 +273,17 @@ def format_project_json(data: dict) -> str:
     return fmt(data, 0) + "\n"
 
 
-#: the parts of an object and their model types
-_OBJECT_PARTS = {"mesh": MeshSpec, "transform": TransformSpec, "material": MaterialSpec}
-
-
-def _check_parts(project: Project, file: str) -> None:
-    """ProjectError at the part of ``project`` that is not of its model type (a dict where an
-    :class:`ObjectSpec` belongs...): the JSON check that follows could not tell."""
-    def need(path: str, value, want: type) -> None:
-        if not isinstance(value, want):
-            name = want.__name__
-            raise ProjectError(file, path, f"must be {'an' if name[0] in 'AEIOU' else 'a'} "
-                                           f"{name}, got {type(value).__name__} ({show(value)})")
-    need("$", project, Project)
-    need("$.camera", project.camera, CameraSpec)
-    need("$.passes", project.passes, ChainSettings)
-    for key, want in (("lights", LightSpec), ("objects", ObjectSpec)):
-        need(f"$.{key}", getattr(project, key), list)
-        for i, item in enumerate(getattr(project, key)):
-            need(f"$.{key}[{i}]", item, want)
-            for part, part_type in (_OBJECT_PARTS.items() if want is ObjectSpec else ()):
-                need(f"$.{key}[{i}].{part}", getattr(item, part), part_type)
-
-
-def _json_value(v):
-    """numpy values as JSON values (the model may hold them); TypeError otherwise."""
-    if isinstance(v, (np.generic, np.ndarray)):
-        return v.tolist()
-    raise TypeError(f"not a JSON value: {type(v).__name__}")
-
-
 def check_project(project: Project, *, limits: Limits = DEFAULT_LIMITS,
                   allow_outside_meshes: bool = True, file: str | None = None) -> Project:
-    """Validate an in-memory project exactly as a file would be; raises :class:`ProjectError`
-    naming ``file`` (default: the project's path, ``<memory>`` for an unsaved one), the JSON
-    path and the reason. Returns the project as the loader would give it back (defaults
-    filled in, plain types). The project is the user's own, so its meshes may lie outside
-    its folder by default."""
+    """Validate an in-memory project exactly as a file would be: :class:`ProjectError` naming
+    ``file`` (default: its path, or ``<memory>``), the JSON path and the reason; returns it as
+    the loader would (plain types). Its meshes may lie outside its folder by default."""
     name = file or (str(project.path) if getattr(project, "path", None) else "<memory>")
-    _check_parts(project, name)
-    try:  # NaN and infinity pass into the document, so the checks refuse them with a path
-        data = json.loads(json.dumps(project_to_json(project), default=_json_value))
-    except (TypeError, ValueError) as e:
-        raise ProjectError(name, None, f"cannot be written as JSON: {e}") from None
+    try:
+        check_parts(project)
+        data = document(project_to_json(project))
+    except InputError as e:
+        raise ProjectError.of(e, name) from None
     checked = parse_project(data, name, project.base_dir, limits=limits,
                             allow_outside_meshes=allow_outside_meshes)
     checked.path = project.path
