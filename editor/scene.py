@@ -191,7 +191,7 @@ class LightSpec(Model):
                                    "(0: hard shadows; directional lights only)",
                               ui={"label": "angle°", "speed": 0.02, "format": "%.2f"})
     samples: int = integer(16, ge=1, le=64, help="the sample lights an area light's shadows "
-                                                  "are cast from (SPEC's Fibonacci set)", ui={})
+                                                  "are cast from (a Fibonacci set, docs/image.md §2)", ui={})
 
     @property
     def directional(self) -> bool:
@@ -304,7 +304,7 @@ class TransformSpec(Model):
 
 @dataclass
 class MaterialSpec(Model):
-    """A surface's material (SPEC §1)."""
+    """A surface's material (docs/image.md §1)."""
 
     WHAT = "material"
 
@@ -355,7 +355,7 @@ class Project(Model):
     camera: CameraSpec = group(CameraSpec, required=True)
     background: Vec3 = rgb((0.0, 0.0, 0.0), help="the colour where nothing is drawn", ui={})
     ambient: float = number(0.2, ge=0, le=1, help="ambient light added to every surface's "
-                                                  "lighting (SPEC §1)", ui={})
+                                                  "lighting (docs/image.md §1)", ui={})
     lights: list[LightSpec] = field(default_factory=list)
     objects: list[ObjectSpec] = field(default_factory=list)
     passes: ChainSettings = field(default_factory=ChainSettings)

@@ -34,17 +34,17 @@ class StitchingOffset(Settings):
     (-1, -2) and (-2, -2); (-2, -2) keeps a step of margin in both terms."""
 
     enabled: bool = Field(True, help="offset the shadow against the receiver (off: they "
-                                     "z-fight, SPEC §5)")
+                                     "z-fight, docs/image.md §5)")
     factor: float = Field(-2.0, help="glPolygonOffset factor: times the polygon's depth slope")
     units: float = Field(-2.0, help="glPolygonOffset units: times the depth buffer's "
                                     "smallest step")
 
 
 class ShadowSettings(PassSettings):
-    """Projected planar shadows (SPEC §2)."""
+    """Projected planar shadows (docs/image.md §2)."""
 
     stencil_clip: bool = Field(True, help="keep shadows on the receiver's visible pixels "
-                                          "(off: they hang over its edge, SPEC §5)")
+                                          "(off: they hang over its edge, docs/image.md §5)")
     color: RGB = Field((0.0, 0.0, 0.0), help="shadow colour (linear RGB)")
     alpha: float = Field(0.5, ge=0.0, le=1.0, help="shadow opacity a_s: "
                                                    "C = a_s·shadow + (1 − a_s)·C")
@@ -53,17 +53,17 @@ class ShadowSettings(PassSettings):
 
 
 class ReflectionSettings(PassSettings):
-    """Planar reflections (SPEC §3)."""
+    """Planar reflections (docs/image.md §3)."""
 
     stencil_clip: bool = Field(True, help="confine the reflection to the mirror's visible "
-                                          "pixels (off: it spills outside, SPEC §5)")
+                                          "pixels (off: it spills outside, docs/image.md §5)")
     bounces: int = Field(1, ge=1, le=MAX_BOUNCES,
                          help="reflections a ray may take: mirrors seen in mirrors reflect "
                               "again up to this depth")
 
 
 class TransparentSettings(PassSettings):
-    """Transparency (SPEC §4): how transparent objects are ordered and blended."""
+    """Transparency (docs/image.md §4): how transparent objects are ordered and blended."""
 
     sort: Literal["sorted", "unsorted", "depth_peel"] = Field(
         "sorted", help="sorted: back to front by object (exact unless objects interleave); "
