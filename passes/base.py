@@ -9,6 +9,7 @@ A pass leaves its own bits at 0 when it ends.
 from __future__ import annotations
 
 import math
+import sys
 import weakref
 from dataclasses import dataclass, field, replace
 from functools import cached_property
@@ -338,7 +339,10 @@ class Pass:
 
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
         """Draw this pass's contribution seen through ``view``."""
-        raise NotImplementedError
+        cls = type(self)
+        where = getattr(sys.modules.get(cls.__module__), "__file__", None) or cls.__module__
+        raise NotImplementedError(f"{cls.__qualname__} ({where}) defines no "
+                                  f"draw(self, rc, frame, view) method")
 
     def release(self) -> None:
         """Free GL objects the pass owns."""

@@ -98,7 +98,8 @@ class FrameStats:
     height: int
     frame_ms: float
     passes: list[PassReport] = field(default_factory=list)
-    #: what went wrong finding the plugin passes the project names (one line each)
+    #: what went wrong with the plugin passes the project names, one line each: those
+    #: disabled for misbehaving (set-up, draw...), and (from the API) what finding them found
     problems: list[str] = field(default_factory=list)
 
     def as_json(self) -> dict:
@@ -114,7 +115,8 @@ class FrameStats:
             ms = statistics.median(r.passes[i].ms for r in runs)
             reports.append(PassReport(rep.name, rep.ran, ms, runs[-1].passes[i].reason))
         return FrameStats(first.width, first.height,
-                          statistics.median(r.frame_ms for r in runs), reports)
+                          statistics.median(r.frame_ms for r in runs), reports,
+                          list(runs[-1].problems))
 
 
 class Chain:
@@ -288,7 +290,9 @@ class Chain:
                                       "; ".join(rc.notes) or None))
         image = target.read()
         self._clean = True
-        return image, FrameStats(*target.size_px, (self.clock() - t_start) * 1e3, reports)
+        disabled_now = [f"plugin pass {n!r} disabled: {why}" for n, why in self.broken.items()]
+        return image, FrameStats(*target.size_px, (self.clock() - t_start) * 1e3, reports,
+                                 disabled_now)
 
     def release(self) -> None:
         """Free every pass's GL objects; a plugin failing to is reported (``on_disable``),

@@ -83,7 +83,13 @@ class PluginPass(Pass):
 
     @classmethod
     def _beside(cls, name: str | Path) -> Path:
-        return Path(inspect.getfile(cls)).with_name(str(name))
+        """The file ``name`` next to the plugin's module; GlslError when it is not there (a
+        wheel built without its ``.glsl`` files: docs/plugins.md, "Packaging a plugin")."""
+        path = Path(inspect.getfile(cls)).with_name(str(name))
+        if not path.is_file():
+            raise GlslError(f"{path}: no such GLSL file next to {cls.__qualname__}'s module "
+                            f"(ship it with the plugin: package data)")
+        return path
 
     @classmethod
     def load_program(cls, ctx, glsl_file: str | Path):

@@ -236,6 +236,13 @@ class PluginRegistry:
                        if name in self.plugins else raw)
                 for name, raw in plugin_settings.items()}
 
+    def problems_with(self, named: list[str]) -> list[str]:
+        """This registry's problems, then ``named`` (:meth:`instantiate`'s), each said once:
+        a registration or import problem that a named pass's "was refused" or "could not be
+        loaded" line restates is left out."""
+        restating = [p for p in named if getattr(p, "kind", None) in ("refused", "unloadable")]
+        return [*(q for q in self.problems if not any(q in p for p in restating)), *named]
+
     def settings_for_editor(self, name: str) -> list[dict]:
         """The inspector rows of plugin ``name`` (:meth:`Settings.describe`, ``enabled``
         left out: the pass panel has its switch)."""

@@ -186,7 +186,7 @@ def plugin_passes(frame, project_path=None, *, limits: Limits = DEFAULT_LIMITS
         passes, problems = registry.instantiate(frame.passes.plugins)
     except InputError as e:
         raise ProjectError.of(e, project_path or "<project>") from None
-    return passes, [*registry.problems, *problems]
+    return passes, registry.problems_with(problems)
 
 
 class Renderer:
@@ -279,7 +279,7 @@ class Renderer:
         plugins, problems = plugin_passes(frame, path, limits=self.limits)
         image, stats = self.render_frame(frame, plugins, disable=disable, repeat=repeat)
         stats.passes.extend(reports(problems))
-        stats.problems.extend(str(p) for p in problems)
+        stats.problems[:0] = [str(p) for p in problems]  # found first, then disabled
         return image, stats
 
     def release(self) -> None:

@@ -130,7 +130,7 @@ def cmd_render(args) -> int:
         image, stats = renderer.render_frame(frame, plugins, disable=args.disable,
                                              repeat=args.repeat)
     stats.passes.extend(reports(problems))
-    stats.problems.extend(str(p) for p in problems)
+    stats.problems[:0] = [str(p) for p in problems]  # found first, then disabled
     save_png(image, Path(args.output))
     if args.stats:
         write_json(Path(args.stats), stats.as_json())
