@@ -14,7 +14,8 @@ A plugin is a :class:`~passes.base.Pass` subclass with a ``name``, usually a
 In a project file they live under ``"passes": {"tint": {"enabled": true, "strength": 0.3}}``.
 Full-screen effects draw a :class:`~passes.fullscreen.FullScreen` (:meth:`PluginPass.
 load_fullscreen`) and read the frame drawn so far by declaring ``reads = ("color",)``
-(:mod:`passes.postread`). See docs/plugins.md.
+(:mod:`passes.postread`); multi-pass effects draw into textures of their own
+(:class:`~passes.offscreen.OffscreenTarget`). See docs/plugins.md.
 """
 from __future__ import annotations
 
@@ -27,12 +28,14 @@ from .frame import Frame
 from .fullscreen import FULLSCREEN_STATE, FullScreen
 from .glsl import GlslError, load_program
 from .glsl import glsl_file as read_glsl
+from .offscreen import PLUGIN_UNITS, OffscreenTarget
 from .postread import COLOR_UNIT, DEPTH_UNIT
 from .settings import RGB, Field, PassSettings, Range, SettingsError, settings_class
 from .validate import At, InputError, child
 
 __all__ = ["PluginPass", "PassSettings", "Field", "RGB", "Range", "validate_settings",
-           "FullScreen", "FULLSCREEN_STATE", "COLOR_UNIT", "DEPTH_UNIT", "GlslError"]
+           "FullScreen", "FULLSCREEN_STATE", "COLOR_UNIT", "DEPTH_UNIT", "GlslError",
+           "OffscreenTarget", "PLUGIN_UNITS"]
 
 
 def validate_settings(cls: type[Pass], raw, *, name: str | None = None) -> PassSettings:
