@@ -116,3 +116,91 @@ def test_discovery_from_the_wheel_finds_the_bundled_plugins(venv, elsewhere):
     out = _run(venv / "bin" / "python", "-c", code, cwd=elsewhere,
                env={**os.environ, "PLANEFX_PLUGIN_PATH": ""})
     assert out.stdout.strip() == "['fog', 'outline', 'tonemap']"
+
+
+PLUGINS_DOC = (ROOT / "docs" / "plugins.md").read_text(encoding="utf-8")
+
+
+def _doc_blocks(lang: str) -> list[str]:
+    return re.findall(rf"```{lang}\n(.*?)```", PLUGINS_DOC, flags=re.S)
+
+
+def _vignette_package(folder: Path, *, with_glsl_data: bool = True) -> Path:
+    """docs/plugins.md's "Packaging a plugin": its layout, pyproject.toml and section 4's
+    plugin file and shader (without the package-data lines: the wheel the recipe warns of)."""
+    [toml] = [b for b in _doc_blocks("toml") if "[build-system]" in b]
+    if not with_glsl_data:
+        toml = toml.split("[tool.setuptools.package-data]")[0]
+    pkg = folder / "planefx-vignette"
+    (pkg / "planefx_vignette").mkdir(parents=True)
+    (pkg / "pyproject.toml").write_text(toml)
+    (pkg / "planefx_vignette" / "__init__.py").write_text(_doc_blocks("python")[2])
+    (pkg / "planefx_vignette" / "vignette.glsl").write_text(_doc_blocks("glsl")[0])
+    return pkg
+
+
+def _vignette_project(folder: Path) -> Path:
+    import json
+    data = json.loads((ROOT / "projects" / "opaque.json").read_text())
+    data["camera"]["size"] = [64, 48]
+    data["passes"] = {**data.get("passes", {}), "vignette": {"strength": 0.9}}
+    (folder / "vignetted.json").write_text(json.dumps(data))
+    return folder / "vignetted.json"
+
+
+def test_a_plugin_wheel_built_by_the_docs_recipe_renders_its_glsl(venv, tmp_path):
+    import json
+
+    import numpy as np
+    from PIL import Image
+    assert "pip wheel --no-deps -w dist planefx-vignette/" in PLUGINS_DOC
+    pkg = _vignette_package(tmp_path)
+    _run(sys.executable, "-m", "pip", "wheel", "--no-deps", "-q",
+         "-w", tmp_path / "dist", pkg, cwd=tmp_path, timeout=300)
+    [whl] = (tmp_path / "dist").glob("planefx_vignette-1.0-*.whl")
+    assert "planefx_vignette/vignette.glsl" in zipfile.ZipFile(whl).namelist()
+    _run(sys.executable, "-m", "pip", "--python", venv / "bin" / "python", "install", "-q",
+         "--no-index", whl, timeout=300)
+    project = _vignette_project(tmp_path)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    planefx = venv / "bin" / "planefx"
+    env = {**os.environ, "PLANEFX_PLUGIN_PATH": ""}
+    _run(planefx, "render", project, "-o", "on.png", "--stats", "on.json", "--strict",
+         cwd=elsewhere, env=env)
+    _run(planefx, "render", project, "-o", "off.png", "--disable", "vignette", cwd=elsewhere,
+         env=env)
+    stats = json.loads((elsewhere / "on.json").read_text())
+    assert stats["problems"] == []
+    assert {p["name"]: p["ran"] for p in stats["passes"]}["vignette"]
+    on, off = (np.asarray(Image.open(elsewhere / f), dtype=int) for f in ("on.png", "off.png"))
+    h, w = on.shape[:2]
+    for row, col in ((0, 0), (h - 1, w - 1), (h // 2, 3), (h // 2, w // 2)):
+        d = 2 * np.array([(col + 0.5) / w, 1 - (row + 0.5) / h]) - 1  # vignette.glsl's d
+        want = off[row, col] * (1 - 0.9 * d.dot(d) / 2)
+        assert np.abs(on[row, col] - want).max() <= 1.5, (row, col)
+    assert (on[0, 0] < off[0, 0] / 2).all()
+
+
+def test_a_plugin_wheel_without_its_glsl_is_a_reported_problem(tmp_path):
+    """The wheel the recipe warns of (no package data): the pass fails its setup, and says so
+    in ``problems``; ``--strict`` fails (installed with ``--target``, not into the venv)."""
+    import json
+    pkg = _vignette_package(tmp_path, with_glsl_data=False)
+    _run(sys.executable, "-m", "pip", "wheel", "--no-deps", "-q",
+         "-w", tmp_path / "dist", pkg, cwd=tmp_path, timeout=300)
+    [whl] = (tmp_path / "dist").glob("planefx_vignette-1.0-*.whl")
+    assert not any(n.endswith(".glsl") for n in zipfile.ZipFile(whl).namelist())
+    _run(sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
+         tmp_path / "site", whl)
+    env = {**os.environ, "PLANEFX_PLUGIN_PATH": "",
+           "PYTHONPATH": os.pathsep.join([str(tmp_path / "site"), str(ROOT)])}
+    project = _vignette_project(tmp_path)
+    proc = subprocess.run([sys.executable, "-m", "planefx", "render", project, "-o",
+                           tmp_path / "o.png", "--stats", tmp_path / "s.json", "--strict"],
+                          capture_output=True, text=True, timeout=120, env=env, cwd=tmp_path)
+    assert proc.returncode == 1, proc.stderr
+    [problem] = json.loads((tmp_path / "s.json").read_text())["problems"]
+    assert problem.startswith("plugin pass 'vignette' disabled: setup failed: raised GlslError: ")
+    assert "vignette.glsl: no such GLSL file" in problem
+    assert proc.stderr.count("no such GLSL file") == 2  # disabled, then --strict's line
