@@ -22,10 +22,10 @@ from pathlib import Path as _Path
 
 #: public name -> the module that defines it
 _EXPORTS = {
-    **dict.fromkeys(["render", "Renderer", "BudgetError", "Limits", "DEFAULT_LIMITS"],
-                    "planefx.api"),
-    **dict.fromkeys(["load_project", "save_project", "parse_project", "check_project",
-                     "project_to_json", "ProjectError"], "planefx.editor.project"),
+    **dict.fromkeys(["render", "Renderer", "BudgetError", "Limits", "DEFAULT_LIMITS",
+                     "load_project", "save_project"], "planefx.api"),
+    **dict.fromkeys(["parse_project", "check_project", "project_to_json", "ProjectError"],
+                    "planefx.editor.project"),
     **dict.fromkeys(["Project", "ObjectSpec", "MeshSpec", "CameraSpec", "LightSpec",
                      "TransformSpec", "MaterialSpec", "PRIMITIVES"], "planefx.editor.scene"),
     "projects_dir": "planefx.bundled",

@@ -25,7 +25,8 @@ import numpy as np
 
 from planefx.editor.build import build_frame
 from planefx.editor.files import OutputPathError, check_outputs
-from planefx.editor.project import Project, ProjectError, check_project, load_project
+from planefx.editor import project as _model
+from planefx.editor.project import Project, ProjectError, check_project
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.validate import InputError
 
@@ -33,7 +34,7 @@ if TYPE_CHECKING:
     from planefx.passes.chain import FrameStats
     from planefx.passes.frame import Frame
 
-__all__ = ["load_project", "load_frame", "plugin_passes", "Renderer", "render",
+__all__ = ["load_project", "save_project", "load_frame", "plugin_passes", "Renderer", "render",
            "ProjectError", "BudgetError", "Limits", "DEFAULT_LIMITS", "check_image",
            "check_size", "check_samples", "check_disable", "check_outputs", "OutputPathError",
            "input_files", "strict_problems"]
@@ -123,6 +124,32 @@ def _check_options(limits, allow_outside_meshes) -> None:
           "True or False")
 
 
+def load_project(path: str | PathLike, *, limits: Limits = DEFAULT_LIMITS,
+                 allow_outside_meshes: bool = False) -> Project:
+    """Read and check the project file at ``path`` within ``limits`` (mesh files outside its
+    folder refused unless ``allow_outside_meshes``): a :class:`Project`, every default filled
+    in; :class:`ProjectError` (file, JSON path, reason) for bad input."""
+    _want("path", isinstance(path, (str, PathLike)), path, "a path")
+    _check_options(limits, allow_outside_meshes)
+    return _model.load_project(path, limits=limits, allow_outside_meshes=allow_outside_meshes)
+
+
+def save_project(project: Project, path: str | PathLike) -> None:
+    """Check ``project`` as :func:`load_frame` does (a :class:`ProjectError` naming
+    ``<memory>``, nothing written), then write it to ``path`` atomically (the old file kept
+    on any failure); relative mesh paths are rewritten for the new folder; ``project.path``
+    becomes ``path``."""
+    _want("project", isinstance(project, Project), project, "a planefx.Project")
+    _want("path", isinstance(path, (str, PathLike)), path, "a path")
+    check_project(project, file=_in_memory(project))
+    _model.save_project(project, path)
+
+
+def _in_memory(project: Project) -> str:
+    """How errors name an in-memory project: ``<memory>``, or ``PATH (in memory)``."""
+    return "<memory>" if project.path is None else f"{project.path} (in memory)"
+
+
 def load_frame(project: Project | str | PathLike, size: tuple[int, int] | None = None, *,
                limits: Limits = DEFAULT_LIMITS, allow_outside_meshes: bool = False
                ) -> tuple[Project, "Frame"]:
@@ -137,8 +164,7 @@ def load_frame(project: Project | str | PathLike, size: tuple[int, int] | None =
     size = check_size(size)
     with meshes.held():  # each mesh built once, by the loader's checks
         if isinstance(project, Project):
-            where = "<memory>" if project.path is None else f"{project.path} (in memory)"
-            project = check_project(project, limits=limits, file=where)
+            project = check_project(project, limits=limits, file=_in_memory(project))
         else:
             project = load_project(Path(project), limits=limits,
                                    allow_outside_meshes=allow_outside_meshes)

@@ -49,6 +49,17 @@ def test_the_doc_example_of_an_error_is_what_render_raises():
     assert (e.value.file, e.value.json_path) == ("<memory>", "$.objects[1].material.alpha")
 
 
+def test_saving_checks_first_and_writes_nothing_then(tmp_path):
+    scene = planefx.Project(objects=[planefx.ObjectSpec("a")])
+    scene.objects[0].material.alpha = math.nan
+    with pytest.raises(planefx.ProjectError, match=r"<memory>: \$\.objects\[0\]\.material"
+                                                   r"\.alpha: must be a finite number"):
+        planefx.save_project(scene, tmp_path / "a.json")
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(TypeError, match="path: must be a path, got int"):
+        planefx.load_project(3)
+
+
 def _showcase():
     return planefx.load_project(planefx.bundled_project("showcase"))
 
