@@ -144,3 +144,15 @@ def test_planefx_edit_takes_the_trust_options(tmp_path):
     assert r.returncode == 2 and "scene_triangles budget of 1" in r.stderr, r.stderr
     r = planefx("edit", p, "--allow-outside-meshes", cwd=tmp_path, env=env)
     assert r.returncode == 0 and (tmp_path / "out" / "p.png").exists(), r.stderr
+
+
+def test_no_command_prints_the_usage_and_the_version_is_the_package_s():
+    r = planefx()
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.startswith("usage: planefx") and "render" in r.stderr
+    r = planefx("--bogus")
+    assert r.returncode == 2 and "planefx: planefx:" not in r.stderr
+    assert r.stderr.startswith("planefx: ") and r.stderr.count("\n") == 1
+    import planefx as package
+    r = planefx("--version")
+    assert r.returncode == 0 and r.stdout.strip() == f"planefx {package.__version__}"
