@@ -102,12 +102,10 @@ def test_the_readme_runs_from_a_wheel_in_a_fresh_virtualenv(venv, elsewhere, tmp
     assert _run(planefx, "--version", cwd=elsewhere).stdout.strip() == "planefx 0.1.0"
     assert Path(where[0]).with_name("py.typed").is_file()
     _run(python, "-c", _readme_python(), cwd=elsewhere, timeout=300)
-    showcase = _run(python, "-c", "import planefx; print(planefx.bundled_project('showcase'))",
-                    cwd=elsewhere).stdout.strip()
-    assert showcase.startswith(str(venv))
-    out = _run(planefx, "render", showcase, "-o", tmp_path / "s.png", "--size", "96x54",
-               cwd=elsewhere)
-    assert "-> " in out.stdout and (tmp_path / "s.png").stat().st_size > 0
+    [render] = [line for line in README.splitlines() if line.startswith("planefx render ")]
+    out = _run("bash", "-c", f"{render} --size 96x54", cwd=elsewhere,
+               env={**os.environ, "PATH": f"{venv / 'bin'}{os.pathsep}{os.environ['PATH']}"})
+    assert f"{venv}" in out.stdout and (elsewhere / "showcase.png").stat().st_size > 0
     _run(python, "-c", "import distributed, planefx.batch.engine_dask", cwd=elsewhere)
 
 
