@@ -155,3 +155,16 @@ def test_the_public_names():
     with pytest.raises(KeyError, match="bundled: barbershop, mirror"):
         planefx.bundled_project("nope")
     assert set(BUILTIN_PASS_NAMES) <= set(DOC.split("`"))
+
+
+def test_the_model_table_lists_every_field():
+    import dataclasses
+    rows = {line.split("|")[1].strip(" `").removeprefix("planefx."): line
+            for line in DOC.splitlines() if line.startswith("| `") and "Spec" in line
+            or line.startswith("| `planefx.Project`")}
+    for cls in (planefx.Project, planefx.CameraSpec, planefx.LightSpec, planefx.ObjectSpec,
+                planefx.TransformSpec, planefx.MaterialSpec):
+        row = rows[cls.__name__]
+        for f in dataclasses.fields(cls):
+            if f.name != "schema":  # the file's "$schema", kept as it is
+                assert f"`{f.name}`" in row, (cls.__name__, f.name)
