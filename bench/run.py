@@ -26,7 +26,7 @@ from pathlib import Path
 
 from planefx.api import load_frame
 from planefx.bundled import projects_dir
-from planefx.editor.files import write_json, write_text
+from planefx.editor.files import OutputPathError, check_outputs, write_json, write_text
 
 from . import estimate, sweep, timing
 from .cases import probe_samples
@@ -80,6 +80,20 @@ def config(quick: bool, rounds: int | None = None, clock: str = "wall") -> Confi
     return Config(error_size=ERROR_SIZE, k=SUPERSAMPLE, plan=plan, clock=clock)
 
 
+OUTPUTS = ("bench.csv", "bench.json", "bench.md", "bench.png", "bench.svg")
+
+
+def _checked_outputs(out_dir: Path, inputs: list[Path]) -> Path:
+    """``out_dir`` made absolute, once its :data:`OUTPUTS` are known to be writable
+    (regular files or new, not an input: :func:`editor.files.check_outputs`)."""
+    for name in OUTPUTS:
+        try:
+            check_outputs({"--out": out_dir / name}, inputs=inputs)
+        except OutputPathError as e:
+            raise BenchError(str(e)) from None
+    return Path(os.path.abspath(out_dir))
+
+
 def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
               rounds: int | None = None, clock: str = "auto", stream=None, ctx=None) -> int:
     """Run the sweep over ``projects`` (default: every bundled project), write the outputs
@@ -104,10 +118,13 @@ def run_bench(projects: list[Path], out_dir: Path, quick: bool = False, *,
     frames = [load_frame(p, None)[1] for p in paths]  # validate every project first
     if quick:
         frames = [f.with_size(QUICK_SIZE) for f in frames]
+    if out_dir.exists() and not out_dir.is_dir():
+        raise BenchError(f"--out {out_dir}: not a folder")
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise BenchError(f"--out: cannot create {str(out_dir)!r} ({e.strerror})") from None
+    out_dir = _checked_outputs(out_dir, paths)
     t_start, load_before = time.perf_counter(), _load()
     own_ctx = ctx is None
     ctx = ctx or create_context()

@@ -9,7 +9,7 @@ budgets) and every mesh path is confined to the project's folder
 (:func:`editor.meshes.build_mesh`: files read within the ``mesh_bytes`` budget, refused
 without a triangle of non-zero area) and files are counted as they load; each object must
 stay within :data:`~editor.scene.MAX_MAGNITUDE` of the origin, and a mirror or receiver must
-be planar.
+be planar, with a plane its transform keeps (a scale of 1e-160 on one axis collapses it).
 """
 from __future__ import annotations
 
@@ -92,6 +92,13 @@ def _check_object(obj: ObjectSpec, a: At, mesh_at: At, built) -> None:
             a.at(flag, True).fail(
                 f"the mesh is not planar (a vertex lies {dev:.3g} from its plane; at most "
                 f"{tol:.3g}, 1e-6 of the bounding-box diagonal)")
+        try:  # the world plane, as editor.build makes it
+            with np.errstate(all="ignore"):
+                math3d.transform_plane(m, *meshes.mesh_plane(built))
+        except (DegenerateError, np.linalg.LinAlgError):
+            a.at("transform", None).at("scale", None).fail(
+                f"the {flag.replace('_', ' ')}'s plane collapses under this transform (a "
+                f"scale too close to 0 for float64: {show(list(obj.transform.scale))})")
 
 
 def check_projection(a: At, fov_deg: float, near: float, far: float) -> None:

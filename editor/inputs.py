@@ -23,7 +23,7 @@ from pathlib import Path
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.validate import InputError, read_json
 
-__all__ = ["InputFileError", "read_bounded", "read_json_file", "path_text_problem",
+__all__ = ["InputFileError", "kind_of", "read_bounded", "read_json_file", "path_text_problem",
            "mesh_path", "OUTSIDE_HINT"]
 
 #: How a user lets meshes outside the project's folder in (said in the refusal).
@@ -54,11 +54,16 @@ _KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a named pipe (FIFO)"),
           (stat.S_ISCHR, "a device"), (stat.S_ISBLK, "a device"), (stat.S_ISSOCK, "a socket"))
 
 
-def _not_regular(mode: int) -> str | None:
+def kind_of(mode: int) -> str | None:
+    """None for a regular file's ``st_mode``, else what the file is ("a named pipe (FIFO)")."""
     if stat.S_ISREG(mode):
         return None
-    what = next((name for test, name in _KINDS if test(mode)), "not a regular file")
-    return f"cannot read (it is {what}, not a regular file)"
+    return next((name for test, name in _KINDS if test(mode)), "not a regular file")
+
+
+def _not_regular(mode: int) -> str | None:
+    what = kind_of(mode)
+    return None if what is None else f"cannot read (it is {what}, not a regular file)"
 
 
 def read_bounded(path, budget: str, limits: Limits = DEFAULT_LIMITS) -> bytes:

@@ -8,9 +8,14 @@ problems list:
 - an exception of any kind, ``SystemExit`` (``sys.exit``, ``exit()``) and other
   ``BaseException`` included (only ``KeyboardInterrupt``, the user's own Ctrl-C, and the
   caller's ``passthrough`` exceptions go through);
-- ``os._exit()`` and ``os.abort()``: while plugin code runs in a thread, those two raise
-  :class:`PluginExit` there instead of ending the process (:func:`guard_exits` installs the
-  guard, which calls the real functions from any other code);
+- ``os._exit()``, ``os.abort()`` and ``os.exec*()`` (``posix``'s too): while plugin code
+  runs in a thread, those raise :class:`PluginExit` there instead of ending the process
+  (:func:`guard_exits` installs the guard, which calls the real functions from any other
+  code, after the hook of :func:`guard_process`: the command line's one line and exit 1 for
+  an exit from a thread a plugin started);
+- the working directory and the standard streams: a call that changed the directory
+  (``os.chdir``) or closed descriptor 0, 1 or 2 is followed by the directory put back and
+  the descriptor reopened on /dev/null;
 - a call that overruns its budget: a watchdog thread interrupts it, with a
   :class:`PluginTimeout` raised in the plugin's thread (``PyThreadState_SetAsyncExc``: stops
   Python code, loops included), and in the main thread also with a signal (SIGALRM, when no
@@ -23,7 +28,8 @@ What cannot be contained in-process, and is documented as such (docs/plugins.md)
 stuck in C that holds the GIL (no Python thread runs then, the watchdog included); a blocking
 call in a thread other than the main one that ignores asynchronous exceptions (only
 ``on_stuck`` helps: the thread is left behind); ``os.kill``, signals, crashes in native code;
-threads a plugin starts; a plugin that bound ``os._exit`` before the guard was installed.
+native exits (``ctypes`` calling libc's ``_exit``), ``os.fork``; threads a plugin starts
+(beyond the exit hook); a plugin that bound ``os._exit`` before the guard was installed.
 Containment is against mistakes, not a sandbox: a plugin is code the user chose to run.
 """
 from __future__ import annotations
@@ -32,6 +38,7 @@ import ctypes
 import heapq
 import itertools
 import os
+import posix
 import signal
 import threading
 import time
@@ -41,7 +48,7 @@ from typing import Callable
 from .failures import describe
 
 __all__ = ["Containment", "PluginFailure", "PluginTimeout", "PluginExit", "guard_exits",
-           "overrunning"]
+           "guard_process", "hard_exit", "overrunning", "reopen_std_fds"]
 
 
 class PluginTimeout(BaseException):
@@ -49,8 +56,8 @@ class PluginTimeout(BaseException):
 
 
 class PluginExit(BaseException):
-    """Raised instead of ending the process when plugin code calls ``os._exit`` or
-    ``os.abort``; ``str(e)`` is the call (``os._exit(0)``)."""
+    """Raised instead of ending the process when plugin code calls ``os._exit``,
+    ``os.abort`` or ``os.exec*``; ``str(e)`` is the call (``os._exit(0)``)."""
 
 
 class PluginFailure(Exception):
@@ -63,33 +70,96 @@ class PluginFailure(Exception):
         self.reason = reason
 
 
-# --- os._exit / os.abort ------------------------------------------------------------------------
+# --- os._exit / os.abort / os.exec* -------------------------------------------------------------
 
 _inside: dict[int, list] = {}  # thread id -> its contained calls running (the watchdog's)
-_real_exit, _real_abort = os._exit, os.abort
+_ENDINGS = ("_exit", "abort", "execv", "execve")  # every os.exec* ends in execv or execve
+_REAL = {name: getattr(posix, name) for name in _ENDINGS if hasattr(posix, name)}
+#: ends the process at once, whatever the guard (the command line's deliberate exits)
+hard_exit = _REAL["_exit"]
 _guard_lock = threading.Lock()
+_outside: Callable[[str], None] | None = None  # see guard_process
 
 
-def _guarded_exit(code):
-    if _inside.get(threading.get_ident()):
-        raise PluginExit(f"os._exit({code!r})")
-    _real_exit(code)
+def _ending(name: str, real: Callable) -> Callable:
+    def guarded(*args):
+        call = f"os.{name}({args[0]!r})" if name == "_exit" else f"os.{name}()"
+        if _inside.get(threading.get_ident()):
+            raise PluginExit(call)
+        if _outside is not None:
+            _outside(call)
+        return real(*args)
+    guarded.__name__ = guarded.__qualname__ = name
+    guarded.__doc__ = f"os.{name}, guarded (passes/containment.py: guard_exits)."
+    return guarded
 
 
-def _guarded_abort():
-    if _inside.get(threading.get_ident()):
-        raise PluginExit("os.abort()")
-    _real_abort()
+_GUARDED = {name: _ending(name, real) for name, real in _REAL.items()}
 
 
 def guard_exits() -> None:
-    """Make ``os._exit`` and ``os.abort`` raise :class:`PluginExit` while plugin code runs
-    in the calling thread (from any other code they do what they always do). Idempotent;
-    call it before plugin modules are imported, so that ``from os import _exit`` binds the
-    guarded function too."""
+    """Make ``os._exit``, ``os.abort`` and ``os.execv``/``os.execve`` (every ``os.exec*``),
+    in ``os`` and in ``posix``, raise :class:`PluginExit` while plugin code runs in the
+    calling thread (from any other code they do what they always do, see
+    :func:`guard_process`). Idempotent; call it before plugin modules are imported, so that
+    ``from os import _exit`` binds the guarded function too."""
     with _guard_lock:
-        if os._exit is not _guarded_exit:
-            os._exit, os.abort = _guarded_exit, _guarded_abort
+        for name, fn in _GUARDED.items():
+            for module in (os, posix):
+                if getattr(module, name) is not fn:
+                    setattr(module, name, fn)
+
+
+def guard_process(on_outside: Callable[[str], None] | None) -> None:
+    """``on_outside(call)`` runs before a guarded ``os._exit``/``abort``/``exec*`` made
+    outside any contained call (a thread a plugin started, a finalizer) ends the process;
+    it may end the process itself (the command line: one line, exit 1). None: no hook.
+    A forked child drops the hook."""
+    global _outside
+    guard_exits()
+    _outside = on_outside
+
+
+def _drop_hook_in_child() -> None:
+    global _outside
+    _outside = None
+
+
+os.register_at_fork(after_in_child=_drop_hook_in_child)
+
+
+# --- what a call must leave as it found it: the working directory, the standard streams --------
+
+def _keep_process_state(cwd: str | None) -> None:
+    """Put back the working directory ``cwd`` (a plugin's ``os.chdir``) and reopen a
+    standard stream's descriptor a plugin closed onto /dev/null (so a later write fails on
+    nothing, and no file opened later takes its number)."""
+    if cwd is not None:
+        try:
+            if os.getcwd() != cwd:
+                os.chdir(cwd)
+        except OSError:
+            pass
+    reopen_std_fds()
+
+
+def reopen_std_fds() -> None:
+    """Descriptors 0, 1 and 2, when closed, reopened on /dev/null."""
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            null = os.open(os.devnull, os.O_RDWR)
+            if null != fd:
+                os.dup2(null, fd)
+                os.close(null)
+
+
+def _cwd() -> str | None:
+    try:
+        return os.getcwd()
+    except OSError:  # the directory is gone: nothing to return to
+        return None
 
 
 # --- the watchdog -------------------------------------------------------------------------------
@@ -234,12 +304,14 @@ class Containment:
         the reason)."""
         watched = _Call(threading.get_ident(), self.seconds, self.grace, owner, what,
                         self.on_stuck)
+        cwd = _cwd()
         try:
             try:
                 _WATCHDOG.watch(watched)
                 return fn(*args)
             finally:
                 _WATCHDOG.done(watched)
+                _keep_process_state(cwd)
         except PluginTimeout:
             _WATCHDOG.done(watched)  # again: the interruption may have cut the first short
             raise PluginFailure(f"did not return from {what} within {self.seconds:g} s "

@@ -5,8 +5,10 @@ Bad input exits with code 2 and one line on stderr naming the file, the JSON pat
 reason; nothing is written then. Input is checked against budgets a user can raise
 (``--limit NAME=N``, :mod:`passes.limits`) before anything is allocated, and outputs before
 anything is rendered (:func:`editor.files.check_outputs`). Outputs are written atomically
-(:mod:`editor.files`). No traceback reaches the terminal: library warnings are silenced, and
-an unexpected failure is one line and exit code 1 (``PLANEFX_TRACEBACK=1`` shows it whole).
+(:mod:`editor.files`), to paths made absolute when the command starts. No traceback reaches
+the terminal: library warnings are silenced, and an unexpected failure is one line and exit
+code 1 (``PLANEFX_TRACEBACK=1`` shows it whole); Ctrl-C is one line and exit code 130, and
+every other way out of a command is one line too (:mod:`planefx.process`).
 Nothing imports this module: it sits on top of :mod:`planefx.api`.
 """
 from __future__ import annotations
@@ -76,11 +78,13 @@ def _load(args, size, limits):
     return project, frame
 
 
-def _check_outputs(args, project) -> None:
+def _check_outputs(args, project) -> dict[str, Path]:
+    """``-o`` and ``--stats`` checked, as absolute paths (write those: a plugin's
+    ``os.chdir`` moves nothing)."""
     from planefx.api import OutputPathError, check_outputs, input_files
     try:
-        check_outputs({"-o": args.output, "--stats": getattr(args, "stats", None)},
-                      inputs=[Path(args.project), *input_files(project)])
+        return check_outputs({"-o": args.output, "--stats": getattr(args, "stats", None)},
+                             inputs=[Path(args.project), *input_files(project)])
     except OutputPathError as e:
         raise UsageError(str(e)) from None
 
@@ -95,7 +99,8 @@ def _stuck(name: str, what: str) -> None:
     _say(f"plugin pass {name!r} is stuck in {what} (it did not stop when interrupted); "
          f"giving up, nothing written")
     sys.stderr.flush()
-    os._exit(EXIT_FAILED)
+    from planefx.passes.containment import hard_exit
+    hard_exit(EXIT_FAILED)
 
 
 def cmd_render(args) -> int:
@@ -113,7 +118,7 @@ def cmd_render(args) -> int:
     if args.repeat > limits.repeat:
         raise UsageError(f"--repeat: {limits.over('repeat', f'{args.repeat} frames')}")
     project, frame = _load(args, size, limits)
-    _check_outputs(args, project)
+    outputs = _check_outputs(args, project)
     plugins, problems = plugin_passes(frame, Path(args.project), limits=limits)
     known = [*BUILTIN_PASS_NAMES, *(p.name for p in plugins)]
     for name in args.disable:
@@ -131,9 +136,9 @@ def cmd_render(args) -> int:
                                              repeat=args.repeat)
     stats.passes.extend(reports(problems))
     stats.problems[:0] = [str(p) for p in problems]  # found first, then disabled
-    save_png(image, Path(args.output))
-    if args.stats:
-        write_json(Path(args.stats), stats.as_json())
+    save_png(image, outputs["-o"])
+    if "--stats" in outputs:
+        write_json(outputs["--stats"], stats.as_json())
     print(f"rendered {args.project} -> {args.output} ({stats.width}x{stats.height}, "
           f"{stats.frame_ms:.1f} ms/frame)")
     failed = strict_problems(stats) if args.strict else []
@@ -148,9 +153,9 @@ def cmd_reference(args) -> int:
     limits = parse_limits(args)
     size = parse_size(args.size) if args.size else None
     project, frame = _load(args, size, limits)
-    _check_outputs(args, project)
+    outputs = _check_outputs(args, project)
     image = reference.render(frame).to_uint8()
-    save_png(image, Path(args.output))
+    save_png(image, outputs["-o"])
     print(f"reference {args.project} -> {args.output} ({image.shape[1]}x{image.shape[0]})")
     return 0
 
@@ -297,6 +302,15 @@ def main(argv: list[str] | None = None) -> int:
     except UsageError as e:
         _say(str(e))
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        _say("interrupted (Ctrl-C)")
+        return 130
+    from planefx.process import run_command
+    return run_command(lambda: _run(args), _say)
+
+
+def _run(args) -> int:
+    """The command ``args`` names; its exit code, every failure one line."""
     from planefx.editor.project import ProjectError
     from planefx.passes.target import ContextError
     try:
@@ -304,8 +318,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ProjectError, UsageError) as e:
         print(str(e) if isinstance(e, ProjectError) else f"planefx: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except OSError as e:  # an output that cannot be written after all (a full disk...)
-        _say(f"{e.filename or ''}: cannot write ({e.strerror or e})")
+    except OSError as e:
+        if not e.filename:  # not an output's: a failure like any other
+            return _failed(e)
+        _say(f"{e.filename}: cannot write ({e.strerror or e})")  # after all (a full disk...)
         return EXIT_BAD_INPUT
     except ContextError as e:
         _say(str(e))
@@ -316,9 +332,13 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as e:  # a bug, or a GL driver failing: one line, never a traceback
         if os.environ.get("PLANEFX_TRACEBACK"):
             raise
-        from planefx.passes.failures import describe
-        _say(f"failed: {describe(e)[:300]} (PLANEFX_TRACEBACK=1 shows the traceback)")
-        return EXIT_FAILED
+        return _failed(e)
+
+
+def _failed(e: BaseException) -> int:
+    from planefx.passes.failures import describe
+    _say(f"failed: {describe(e)[:300]} (PLANEFX_TRACEBACK=1 shows the traceback)")
+    return EXIT_FAILED
 
 
 if __name__ == "__main__":

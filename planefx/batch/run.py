@@ -131,6 +131,7 @@ def run_batch(opts: BatchOptions, *, stdout=None, stderr=None) -> int:
     for bad command-line input."""
     opts.validate()
     jobs = collect(opts.inputs)
+    _refuse_outputs(opts, jobs)
     if opts.engine == "dask":
         from .engine_dask import require_dask
         require_dask()
@@ -166,6 +167,17 @@ def run_batch(opts: BatchOptions, *, stdout=None, stderr=None) -> int:
           + f" -> {batch.manifest.path} ({dt:.1f} s, {c['rendered'] / dt:.2f} projects/s)",
           file=stdout if stdout is not None else sys.stdout)
     return 1 if c["failed"] or batch.check_failed else 0
+
+
+def _refuse_outputs(opts: BatchOptions, jobs: list[Job]) -> None:
+    """BadBatchInput, before anything is read or rendered, for an output (the manifest, a
+    ``NAME.png``) that exists and is not a regular file (a FIFO, a device, a folder)."""
+    from planefx.editor.files import not_regular
+    for path in (opts.out / MANIFEST, *(opts.out / job.output_name for job in jobs)):
+        kind = not_regular(path)
+        if kind is not None:
+            raise BadBatchInput(f"--out: {path}: is {kind}, not a regular file (only "
+                                f"regular files are written)")
 
 
 def _engine(opts: BatchOptions, n_tasks: int):
