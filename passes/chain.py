@@ -19,7 +19,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
-from . import gl
+from . import bindings, gl
 from .base import Pass, RenderContext, View
 from .containment import Containment, PluginFailure
 from .frame import Frame
@@ -37,6 +37,12 @@ class ChainError(ValueError):
 class _Restart(BaseException):
     """An untrusted pass failed (and is now disabled): draw the frame again without it.
     A BaseException so that a trusted pass calling ``rc.draw_scene`` does not swallow it."""
+
+
+class TargetLost(_Restart):
+    """An untrusted pass damaged the frame target (deleted or detached its GL objects) and
+    is now disabled: the frame is drawn again without it into a new target (the
+    :class:`passes.renderer.Renderer` makes it)."""
 
 
 @dataclass
@@ -217,11 +223,16 @@ class Chain:
         if p.name in self.trusted:
             p.draw(rc, frame, view)
             return
+        bindings.force(rc.target.glo)  # what the check below compares with
         try:
             self._run(p, "draw", p.draw, rc, self._frame_for(p, frame), view)
         except PluginFailure as e:
             self._disable(p, e.reason)
             raise _Restart from None
+        damage = rc.target.damage()
+        if damage:
+            self._disable(p, damage)
+            raise TargetLost
         leaked = _leaked_state(self.tracker.current, rc.target)
         if leaked:
             self._disable(p, f"left GL state changed: {leaked}")
@@ -254,6 +265,7 @@ class Chain:
         rc.draw_scene = draw_scene
         if not self._clean:
             self.tracker.force(BASELINE)
+            bindings.force(target.glo)
         self._clean = False
         running = ({p.name for p, why in active if why is None}, target.size_px, target.samples)
         if running != self._timed_set:
@@ -279,6 +291,8 @@ class Chain:
             self.reads.before(p, rc)
             try:
                 self._draw(p, rc, frame, main_view)
+            except TargetLost:
+                raise
             except _Restart:
                 return None
             self.tracker.apply(BASELINE)
@@ -333,8 +347,9 @@ def _source(cls: type) -> str | None:
 
 
 def _leaked_state(believed: GLState | None, target: FrameTarget | None = None) -> str:
-    """What the driver's state differs in from what the tracker believes, and from the
-    target's binding (framebuffer, draw buffer, viewport); empty: nothing."""
+    """What the driver's state differs in from what the tracker believes, from the
+    target's binding (framebuffer, draw buffer, viewport) and from
+    :data:`passes.bindings.BINDINGS_BASELINE` reading from the target; empty: nothing."""
     actual = read_back()
     believed = believed or BASELINE
     diffs = [f"{k}={getattr(actual, k)!r}" for k in GLState.__dataclass_fields__
@@ -348,4 +363,6 @@ def _leaked_state(believed: GLState | None, target: FrameTarget | None = None) -
             diffs.append(f"draw framebuffer={fbo} (not the frame target's)")
         elif draw_buffer != gl.COLOR_ATTACHMENT0:
             diffs.append(f"draw buffer=0x{draw_buffer:04x}")
+        expected = bindings.Bindings(read_framebuffer=target.glo)
+        diffs += expected.diff(bindings.read_bindings())
     return ", ".join(diffs)

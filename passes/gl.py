@@ -216,3 +216,37 @@ def get_floats(name: int, n: int) -> tuple:
     buf = (GLfloat * n)()
     __getattr__("glGetFloatv")(name, buf)
     return tuple(buf)
+
+# The state the readback, the frame's copies and the uploads depend on (passes/bindings.py)
+# and the frame target's own objects (FrameTarget.damage).
+PACK_SWAP_BYTES, PACK_LSB_FIRST, PACK_ROW_LENGTH = 0x0D00, 0x0D01, 0x0D02
+PACK_SKIP_ROWS, PACK_SKIP_PIXELS, PACK_ALIGNMENT = 0x0D03, 0x0D04, 0x0D05
+PACK_SKIP_IMAGES, PACK_IMAGE_HEIGHT = 0x806B, 0x806C
+UNPACK_SWAP_BYTES, UNPACK_LSB_FIRST, UNPACK_ROW_LENGTH = 0x0CF0, 0x0CF1, 0x0CF2
+UNPACK_SKIP_ROWS, UNPACK_SKIP_PIXELS, UNPACK_ALIGNMENT = 0x0CF3, 0x0CF4, 0x0CF5
+UNPACK_SKIP_IMAGES, UNPACK_IMAGE_HEIGHT = 0x806D, 0x806E
+PIXEL_PACK_BUFFER, PIXEL_UNPACK_BUFFER = 0x88EB, 0x88EC
+PIXEL_PACK_BUFFER_BINDING, PIXEL_UNPACK_BUFFER_BINDING = 0x88ED, 0x88EF
+READ_FRAMEBUFFER_BINDING, READ_BUFFER = 0x8CAA, 0x0C02
+ACTIVE_TEXTURE, SAMPLER_BINDING = 0x84E0, 0x8919
+SAMPLES_PASSED, ANY_SAMPLES_PASSED_CONSERVATIVE = 0x8914, 0x8D6A
+PRIMITIVES_GENERATED, TIME_ELAPSED, CURRENT_QUERY = 0x8C87, 0x88BF, 0x8865
+TRANSFORM_FEEDBACK_PRIMITIVES_WRITTEN = 0x8C88
+TRANSFORM_FEEDBACK_BUFFER_PAUSED, TRANSFORM_FEEDBACK_BUFFER_ACTIVE = 0x8E23, 0x8E24
+STENCIL_ATTACHMENT = 0x8D20
+FRAMEBUFFER_ATTACHMENT_OBJECT_NAME = 0x8CD1
+
+_fn("glPixelStorei", GLenum, GLint)
+_fn("glReadPixels", GLint, GLint, GLsizei, GLsizei, GLenum, GLenum, ctypes.c_void_p)
+_fn("glReadBuffer", GLenum)
+_fn("glDrawBuffer", GLenum)
+_fn("glBindSampler", GLuint, GLuint)
+_fn("glGetQueryiv", GLenum, GLenum, ctypes.POINTER(GLint))
+_fn("glEndTransformFeedback")
+_fn("glResumeTransformFeedback")
+_fn("glIsFramebuffer", GLuint, restype=GLboolean)
+_fn("glIsRenderbuffer", GLuint, restype=GLboolean)
+_fn("glIsTexture", GLuint, restype=GLboolean)
+_fn("glIsProgram", GLuint, restype=GLboolean)
+_fn("glGetNamedFramebufferAttachmentParameteriv", GLuint, GLenum, GLenum,
+    ctypes.POINTER(GLint))

@@ -11,7 +11,7 @@ from typing import Callable, Iterable
 
 from .base import Pass
 from .builtin import builtin_passes
-from .chain import Chain, FrameStats
+from .chain import Chain, FrameStats, TargetLost
 from .frame import Frame
 from .target import FrameTarget, create_context
 
@@ -70,7 +70,13 @@ class Renderer:
         runs: list[FrameStats] = []
         image = None
         for _ in range(repeat):
-            image, stats = self.chain.render(target, frame, disabled=disabled)
+            while True:
+                try:
+                    image, stats = self.chain.render(target, frame, disabled=disabled)
+                    break
+                except TargetLost:  # a plugin damaged it (and is disabled): a new target
+                    self.target = None  # abandoned, not released (FrameTarget.damage)
+                    target = self._target_for(frame.camera.size_px)
             runs.append(stats)
         return image, FrameStats.median(runs)
 

@@ -8,6 +8,7 @@ import moderngl
 import numpy as np
 
 from . import gl
+from .bindings import set_pack
 
 DEPTH_FORMATS = {"depth24": gl.DEPTH24_STENCIL8, "depth32f": gl.DEPTH32F_STENCIL8}
 
@@ -75,7 +76,11 @@ class FrameTarget:
 
     Readback is RGBA (about a third of the cost of RGB on llvmpipe: 0.27 against 0.89 ms at
     1280x720); the image is the RGB view of that buffer. A buffer is reused for a later frame
-    only once nothing refers to the image read into it any more (:data:`POOL` buffers).
+    only once nothing refers to the image read into it any more (:data:`POOL` buffers). The
+    read sets every state it depends on itself (read framebuffer and buffer, the pack store,
+    no pack buffer: :func:`passes.bindings.set_pack`), so state a plugin left cannot make it
+    write past the buffer. :meth:`damage` says whether the target's GL objects are still
+    there and attached (the chain asks after each plugin).
     """
 
     #: read buffers kept for reuse
@@ -102,6 +107,45 @@ class FrameTarget:
             self._resolve_prog["u_samples"].value = _RESOLVE_UNIT
             self._resolve_quad = ctx.vertex_array(self._resolve_prog, [])
         self._pool: list[np.ndarray] = []
+        self._names = self._object_names()
+
+    def _object_names(self) -> dict[str, tuple]:
+        """What :meth:`damage` checks: label -> (is-function name, GL name)."""
+        color = "glIsTexture" if self.samples else "glIsRenderbuffer"
+        names = {"framebuffer": ("glIsFramebuffer", self._fbo.glo),
+                 "colour buffer": (color, self._color.glo),
+                 "depth-stencil buffer": ("glIsRenderbuffer", self._ds.glo.value)}
+        if self.samples:
+            names.update({"resolve framebuffer": ("glIsFramebuffer", self._resolve.glo),
+                          "resolve colour buffer": ("glIsRenderbuffer",
+                                                    self._resolve_color.glo),
+                          "resolve program": ("glIsProgram", self._resolve_prog.glo)})
+        return names
+
+    def damage(self) -> str:
+        """What became of this target's GL objects since they were made ("": nothing):
+        deleted, or detached from its framebuffers (code that deletes GL objects it does
+        not own). A damaged target is abandoned, never released: its names may belong to
+        other objects by now."""
+        gone = [label for label, (test, name) in self._names.items()
+                if not getattr(gl, test)(name)]
+        if gone:
+            return f"deleted the frame target's {', '.join(gone)}"
+        n = {label: name for label, (_, name) in self._names.items()}
+        fbo, ds = n["framebuffer"], n["depth-stencil buffer"]
+        attached = [(fbo, gl.COLOR_ATTACHMENT0, n["colour buffer"]),
+                    (fbo, gl.DEPTH_ATTACHMENT, ds), (fbo, gl.STENCIL_ATTACHMENT, ds)]
+        if self.samples:
+            attached.append((n["resolve framebuffer"], gl.COLOR_ATTACHMENT0,
+                             n["resolve colour buffer"]))
+        name = gl.GLint(0)
+        for fbo, point, want in attached:
+            gl.glGetNamedFramebufferAttachmentParameteriv(
+                fbo, point, gl.FRAMEBUFFER_ATTACHMENT_OBJECT_NAME, name)
+            if name.value != want:
+                return (f"changed the frame target's attachment 0x{point:04x} of framebuffer "
+                        f"{fbo} (holds {name.value}, not {want})")
+        return ""
 
     @property
     def glo(self) -> int:
@@ -114,8 +158,10 @@ class FrameTarget:
         self._ds.attach(fbo_glo)
 
     def bind(self) -> None:
-        """Make this the draw framebuffer, with a full viewport (raw GL: fbo.use() would reset masks)."""
+        """Make this the draw (and read) framebuffer, drawing into its colour buffer, with a
+        full viewport (raw GL: fbo.use() would reset masks)."""
         gl.glBindFramebuffer(gl.FRAMEBUFFER, self._fbo.glo)
+        gl.glDrawBuffer(gl.COLOR_ATTACHMENT0)
         gl.glViewport(0, 0, *self.size_px)
 
     def clear(self, rgb) -> None:
@@ -144,7 +190,10 @@ class FrameTarget:
             self._resolve_samples()
             src = self._resolve
         buf = self._free_buffer()
-        src.read_into(buf, components=4, alignment=1)
+        gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, src.glo)
+        gl.glReadBuffer(gl.COLOR_ATTACHMENT0)
+        set_pack(alignment=1)
+        gl.glReadPixels(0, 0, *self.size_px, gl.RGBA, gl.UNSIGNED_BYTE, buf.ctypes.data)
         return buf[::-1, :, :3]
 
     def _resolve_samples(self) -> None:
