@@ -1,5 +1,7 @@
-"""Output paths (issue 13): refused before rendering when they cannot or must not be
-written; PNG and stats get the umask's mode and are fsync'ed before the rename."""
+"""Output paths (issues 13 and 27): refused before rendering when they cannot or must not be
+written (a directory, a FIFO, a device, a socket, in every command that writes); PNG and
+stats get the umask's mode and are fsync'ed before the rename, at the paths named when the
+command started; a standard stream closed on the way fails nothing."""
 from __future__ import annotations
 
 import json
@@ -99,3 +101,146 @@ def test_check_outputs_is_a_function_batch_can_call(tmp_path):
     with pytest.raises(files.OutputPathError, match="b .*y.png: is also the file of a"):
         files.check_outputs({"a": tmp_path / "y.png", "b": tmp_path / "y.png"})
     assert listing(tmp_path) == ["in.json"]  # the write probe leaves nothing behind
+
+
+# --- issue 27: outputs that are not regular files, paths fixed at the start ---------------------
+
+def _special(tmp_path, kind):
+    """A path of ``kind`` in ``tmp_path`` (kept alive by the returned object, if any)."""
+    import socket
+    p = tmp_path / f"{kind}.png"
+    keep = None
+    if kind == "fifo":
+        os.mkfifo(p)
+    elif kind == "socket":
+        keep = socket.socket(socket.AF_UNIX)
+        keep.bind(str(p))
+    elif kind == "devlink":
+        os.symlink("/dev/null", p)
+    elif kind == "device":
+        p = "/dev/null"
+    elif kind == "dir":
+        p.mkdir()
+    return p, keep
+
+
+KINDS = {"fifo": "is a named pipe (FIFO), not a regular file", "socket": "is a socket, not",
+         "devlink": "is a device, not a regular file", "device": "is a device, not a regular",
+         "dir": "is a directory"}
+
+
+def _kind(p) -> int:
+    return stat.S_IFMT(os.stat(p).st_mode)
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+@pytest.mark.parametrize("option", ["-o", "--stats"])
+def test_an_output_that_is_not_a_regular_file_is_refused_before_rendering(tmp_path, project,
+                                                                          kind, option):
+    (tmp_path / "out").mkdir()
+    special, keep = _special(tmp_path / "out", kind)
+    before = _kind(special)
+    args = ["-o", special] if option == "-o" else ["-o", tmp_path / "out" / "o.png",
+                                                    "--stats", special]
+    o = run_cli("render", project, *args)
+    refused(o, f"{option} {special}: {KINDS[kind]}")
+    assert "rendered" not in o.stdout
+    assert _kind(special) == before  # still a FIFO, a device...
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == \
+        ([] if kind == "device" else [os.path.basename(special)])
+    if keep is not None:
+        keep.close()
+
+
+@pytest.mark.parametrize("kind", ["fifo", "devlink"])
+def test_reference_refuses_them_too(tmp_path, project, kind):
+    special, _ = _special(tmp_path, kind)
+    refused(run_cli("reference", project, "-o", special), f"-o {special}: {KINDS[kind]}")
+
+
+def test_bench_refuses_an_output_in_its_folder_that_is_a_fifo(tmp_path, project):
+    out = tmp_path / "bench"
+    out.mkdir()
+    os.mkfifo(out / "bench.md")
+    o = run_cli("bench", project, "--quick", "--out", out)
+    refused(o, f"--out {out / 'bench.md'}: is a named pipe (FIFO)")
+    assert listing(out) == ["bench.md"]
+    refused(run_cli("bench", project, "--quick", "--out", "/dev/null"), "not a folder")
+
+
+def test_batch_refuses_an_image_or_manifest_that_is_not_a_regular_file(tmp_path, project):
+    out = tmp_path / "batch"
+    out.mkdir()
+    os.mkfifo(out / "p.png")
+    refused(run_cli("batch", project, "--out", out), f"--out: {out / 'p.png'}: is a named pipe")
+    os.unlink(out / "p.png")
+    os.symlink("/dev/zero", out / "manifest.jsonl")
+    refused(run_cli("batch", project, "--out", out), "manifest.jsonl: is a device")
+    assert listing(out) == ["manifest.jsonl"]
+
+
+def test_atomic_write_checks_the_file_type_again(tmp_path):
+    os.mkfifo(tmp_path / "f")
+    with pytest.raises(OSError, match="it is a named pipe"):
+        files.write_text(tmp_path / "f", "x")
+    with pytest.raises(IsADirectoryError):
+        files.write_text(tmp_path, "x")
+    assert listing(tmp_path) == ["f"] and stat.S_ISFIFO(os.stat(tmp_path / "f").st_mode)
+
+
+def test_check_outputs_returns_absolute_paths(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    got = files.check_outputs({"-o": "o.png", "--stats": None})
+    assert got == {"-o": tmp_path / "o.png"}
+
+
+PLUGIN = '''
+import os
+from planefx.passes.plugin import PluginPass
+class P(PluginPass):
+    name = "{name}"
+    def draw(self, rc, frame, view):
+        {body}
+'''
+
+
+def _plugin_run(tmp_path, name, body, *args, cwd=None):
+    from hostile_cases import minimal, run_sub, write_project
+    folder = tmp_path / "plugins"
+    folder.mkdir(exist_ok=True)
+    (folder / f"{name}.py").write_text(PLUGIN.format(name=name, body=body))
+    p = write_project(tmp_path, minimal(passes={name: {}}))
+    return run_sub("render", p, *args, env={"PLANEFX_PLUGIN_PATH": str(folder)}, cwd=cwd)
+
+
+def test_a_plugin_changing_the_directory_does_not_move_the_png(tmp_path):
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    work = tmp_path / "work"
+    work.mkdir()
+    o = _plugin_run(tmp_path, "mover", f"os.chdir({str(elsewhere)!r})", "-o", "o.png",
+                    "--stats", "s.json", cwd=work)
+    assert o.code == 0, o.stderr
+    assert listing(work) == ["o.png", "s.json"] and listing(elsewhere) == []
+
+
+@pytest.mark.parametrize("fd", [1, 2])
+def test_a_closed_standard_stream_does_not_fail_the_render(tmp_path, fd):
+    o = _plugin_run(tmp_path, "closer", f"os.close({fd})", "-o", tmp_path / "o.png",
+                    "--stats", tmp_path / "s.json")
+    assert o.code == 0, (o.stdout, o.stderr)
+    assert "cannot write" not in o.stderr and "Traceback" not in o.stderr
+    assert (tmp_path / "o.png").is_file() and json.loads((tmp_path / "s.json").read_text())
+
+
+def test_stdout_closed_by_the_caller(tmp_path, project):
+    import subprocess
+    import sys
+    from hostile_cases import ROOT
+    r = subprocess.run([sys.executable, "-m", "planefx", "render", str(project), "-o",
+                        str(tmp_path / "o.png")], cwd=ROOT, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.PIPE, text=True, timeout=120,
+                       env={**os.environ, "PYTHONPATH": str(ROOT)},
+                       preexec_fn=lambda: os.close(1))
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    assert (tmp_path / "o.png").is_file()
