@@ -13,7 +13,16 @@ A case is a mutated project (values, keys, types, structure, mesh files, plugins
 itself) plus mutated arguments (size, samples, repeat, outputs). Mesh files and plugins the
 mutations point at live in a workspace made once: hostile meshes (NaN, degenerate, huge,
 a zip, a FIFO, a device, a symlink loop, links outside the folder, a "secret" file outside)
-and plugins that raise, exit or leak GL state.
+and plugins that raise, exit, leak GL state, touch the readback's pack state or the frame
+target (row length, skip rows, a bound pack buffer, the target deleted or released) or
+change the working directory. Outputs may be a FIFO, a socket, ``/dev/null``, a symlink to
+it or a folder: those must be refused, and left what they were.
+
+The exit family (:func:`run_exit_cases`, ``--exits``) runs in subprocesses, since its cases
+end processes: plugins that call ``posix._exit``, ``os.execv``, ``os._exit`` from a thread of
+their own, raise ``KeyboardInterrupt``, close stdout, or ``os.chdir`` before a relative
+``-o``. Its judge: exit 0 only with the PNG where the command line named it, any other exit
+(1, 2, 130) with exactly one line and no PNG.
 """
 from __future__ import annotations
 
@@ -45,9 +54,20 @@ PLUGINS = {
     "wireframe": "gl.glPolygonMode(gl.FRONT_AND_BACK, gl.LINE)",
     "discard": "gl.glEnable(gl.RASTERIZER_DISCARD)",
     "quiet": "pass",
+    # the readback's pack state and the frame target (issue 27): the chain must notice
+    "rowlength": "gl.glPixelStorei(gl.PACK_ROW_LENGTH, 1 << 16)",
+    "skiprows": "gl.glPixelStorei(gl.PACK_SKIP_ROWS, 4096)",
+    "packbuffer": "gl.glBindBuffer(gl.PIXEL_PACK_BUFFER, rc.ctx.buffer(reserve=64).glo)",
+    "readfbo": "gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, 0)",
+    "deletefbo": "gl.glDeleteFramebuffers(1, ctypes.byref(gl.GLuint(rc.target.glo)))",
+    "release": "rc.target.release()",
+    "chdir": "os.chdir('/')",
 }
+#: the plugins above that must be disabled whenever they draw
+TOUCHING = ("wireframe", "discard", "rowlength", "skiprows", "packbuffer", "readfbo",
+            "deletefbo", "release")
 PLUGIN_SRC = '''
-import os, sys
+import ctypes, os, sys
 from planefx.passes import gl
 from planefx.passes.plugin import PluginPass
 
@@ -259,8 +279,37 @@ def generate(index: int, seed: int = 13) -> Case:
         args.append("--allow-outside-meshes")
     out = rng.random()
     args.append(("out:project" if out < 0.03 else "out:dir" if out < 0.06 else
-                 "out:same" if out < 0.09 else "out:proc" if out < 0.11 else "out:normal"))
+                 "out:same" if out < 0.09 else "out:proc" if out < 0.11 else
+                 rng.choice(SPECIAL) if out < 0.21 else "out:normal"))
     return Case(index, text, args, what)
+
+
+#: outputs that are not regular files: (which option, what it is)
+SPECIAL = [("-o", "fifo"), ("-o", "socket"), ("-o", "device"), ("-o", "devlink"),
+           ("-o", "dir"), ("--stats", "fifo"), ("--stats", "devlink")]
+
+
+def special_output(folder: Path, kind: str):
+    """A path of ``kind`` in ``folder`` (and a socket object keeping it, or None)."""
+    import socket
+    path, keep = folder / f"{kind}.out", None
+    if kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "socket":
+        keep = socket.socket(socket.AF_UNIX)
+        keep.bind(str(path))
+    elif kind == "devlink":
+        os.symlink("/dev/null", path)
+    elif kind == "device":
+        path = Path("/dev/null")
+    elif kind == "dir":
+        path.mkdir()
+    return path, keep
+
+
+def _file_type(path: Path) -> int:
+    import stat
+    return stat.S_IFMT(os.stat(path).st_mode)
 
 
 @dataclass
@@ -280,14 +329,32 @@ def run_case(case: Case, proj: Path, scratch: Path) -> Result:
     out_dir.mkdir()
     png, stats = out_dir / "o.png", out_dir / "s.json"
     *args, out = case.args
+    special = keep = None
+    if isinstance(out, tuple):  # an output that is not a regular file
+        (scratch / f"special{case.index}").mkdir()
+        special, keep = special_output(scratch / f"special{case.index}", out[1])
+        kind_before = _file_type(special)
     target = {"out:project": project, "out:dir": out_dir, "out:proc": Path("/proc/o.png")
               }.get(out, png)
-    args = [*args, "-o", target, "--stats", png if out == "out:same" else stats]
-    t0 = time.monotonic()
+    args = [*args, "-o", special if special is not None and out[0] == "-o" else target,
+            "--stats", png if out == "out:same" else
+            special if special is not None and out[0] == "--stats" else stats]
+    t0, cwd = time.monotonic(), os.getcwd()
     o = run_cli("render", project, *args)
     seconds = time.monotonic() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     kind, detail = _judge(o, project, case, png, stats, out_dir)
+    if os.getcwd() != cwd:
+        kind, detail = "bug", f"the working directory was left at {os.getcwd()}"
+        os.chdir(cwd)
+    if special is not None:
+        if o.code == 0:
+            kind, detail = "bug", f"{out[0]} {out[1]} accepted: {o.stderr[:200]}"
+        elif _file_type(special) != kind_before:
+            kind, detail = "bug", f"{out[0]} {out[1]} replaced"
+        if keep is not None:
+            keep.close()
+        shutil.rmtree(scratch / f"special{case.index}", ignore_errors=True)
     project.unlink(missing_ok=True)
     shutil.rmtree(out_dir, ignore_errors=True)
     return Result(case, kind, detail, seconds, peak)
@@ -311,6 +378,10 @@ def _judge(o, project: Path, case: Case, png: Path, stats: Path, out_dir: Path):
             return "bug", "exit 0 without the PNG"
         if any(not ln.startswith("planefx: ") for ln in o.lines):
             return "bug", "unexpected stderr: " + o.stderr[:300]
+        ran = [p["name"] for p in json.loads(stats.read_text())["passes"]
+               if p["name"] in TOUCHING and p["ran"]] if stats.is_file() else []
+        if ran:
+            return "bug", f"plugin {ran[0]!r} changed GL state and stayed enabled"
         return "rendered", o.stdout.strip()[:200]
     return "bug", f"exit {o.code}: {o.stderr[:300]}"
 
@@ -336,6 +407,70 @@ def run(n: int, seed: int, root: Path, *, budget_s: float | None = None) -> list
     return results
 
 
+# --- the exit family: in subprocesses ---------------------------------------------------------
+
+#: name -> what the plugin's draw does
+EXITS = {
+    "posix_exit": "posix._exit(0)",
+    "execv": "os.execv('/bin/true', ['true'])",
+    "thread_exit": "t = threading.Thread(target=os._exit, args=(0,)); t.start(); t.join()",
+    "thread_posix_exit": "t = threading.Thread(target=posix._exit, args=(0,)); t.start(); "
+                         "t.join()",
+    "thread_sys_exit": "t = threading.Thread(target=sys.exit); t.start(); t.join()",
+    "keyboard": "raise KeyboardInterrupt",
+    "close_stdout": "os.close(1)",
+    "chdir": "os.chdir({elsewhere!r})",
+}
+EXIT_SRC = PLUGIN_SRC.replace("import ctypes, os, sys", "import ctypes, os, posix, sys, threading")
+
+
+def run_exit_cases(root: Path, names, *, parallel: int = 4) -> list[tuple[str, str, str]]:
+    """Each exit case of ``names`` rendered by ``planefx render`` in a process of its own
+    (``parallel`` at a time), from its own working directory with a relative ``-o``;
+    ``(name, "ok" | "bug", detail)`` each."""
+    import subprocess
+    procs, results = [], []
+    for name in names:
+        work, elsewhere, plugins = (root / name / d for d in ("work", "elsewhere", "plugins"))
+        for d in (work, elsewhere, plugins):
+            d.mkdir(parents=True, exist_ok=True)
+        (plugins / f"{name}.py").write_text(EXIT_SRC.format(
+            name=name, body=EXITS[name].format(elsewhere=str(elsewhere))))
+        doc = json.loads((ROOT / "projects" / "showcase.json").read_text())
+        doc["passes"] = {name: {}}
+        (work / "p.json").write_text(json.dumps(doc))
+        env = {**os.environ, "PYTHONPATH": str(ROOT), "PLANEFX_PLUGIN_PATH": str(plugins)}
+        while len([p for p in procs if p[1].poll() is None]) >= parallel:
+            time.sleep(0.05)
+        procs.append((name, subprocess.Popen(
+            [sys.executable, "-m", "planefx", "render", "p.json", "-o", "o.png", "--size",
+             "24x16"], cwd=work, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+            text=True), work, elsewhere))
+    for name, proc, work, elsewhere in procs:
+        out, err = proc.communicate(timeout=120)
+        results.append((name, *_judge_exit(proc.returncode, err, work, elsewhere)))
+    return results
+
+
+def _judge_exit(code: int, stderr: str, work: Path, elsewhere: Path) -> tuple[str, str]:
+    lines = [ln for ln in stderr.splitlines() if ln.strip()]
+    if "Traceback" in stderr or "cannot write" in stderr:
+        return "bug", f"exit {code}: {stderr[:300]}"
+    if list(elsewhere.iterdir()):
+        return "bug", f"wrote into the plugin's directory: {sorted(elsewhere.iterdir())}"
+    if code == 0:
+        if not (work / "o.png").is_file():
+            return "bug", "exit 0 without the PNG"
+        return "ok", "rendered"
+    if code in (1, 2, 130):
+        if len(lines) != 1 or not lines[0].startswith("planefx: "):
+            return "bug", f"exit {code} with {len(lines)} lines: {stderr[:300]}"
+        if (work / "o.png").exists():
+            return "bug", f"exit {code} but the PNG was written"
+        return "ok", lines[0]
+    return "bug", f"exit {code}: {stderr[:300]}"
+
+
 def main(argv=None) -> int:
     import argparse
     import tempfile
@@ -343,7 +478,14 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", type=int, default=2400)
     ap.add_argument("--seed", type=int, default=13)
     ap.add_argument("--keep", type=Path, help="write the heaviest accepted case here")
+    ap.add_argument("--exits", action="store_true", help="run the exit family only")
     a = ap.parse_args(argv)
+    if a.exits:
+        with tempfile.TemporaryDirectory() as tmp:
+            results = run_exit_cases(Path(tmp), EXITS)
+        for name, kind, detail in results:
+            print(f"  {kind:3s} {name}: {detail}")
+        return 1 if any(kind == "bug" for _, kind, _ in results) else 0
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.monotonic()
         results = run(a.cases, a.seed, Path(tmp))

@@ -1,9 +1,12 @@
-"""The fuzz test (issue 13): mutated bundled projects and arguments are either rendered or
-refused cleanly (one line, exit 2, nothing written), never a traceback, a warning, a changed
-project, another file's content or an exit of another kind. A seeded prefix of the mutation
-stream of :mod:`fuzz`, bounded to about a minute."""
+"""The fuzz test (issues 13 and 27): mutated bundled projects and arguments are either
+rendered or refused cleanly (one line, exit 2, nothing written), never a traceback, a
+warning, a changed project, another file's content, a FIFO or device output replaced, a
+plugin that touched the readback's state left running, a moved working directory or an exit
+of another kind. A seeded prefix of the mutation stream of :mod:`fuzz`, bounded to about a
+minute; and a seeded pick of the exit family, each case in a process of its own."""
 from __future__ import annotations
 
+import random
 from collections import Counter
 
 import fuzz
@@ -25,3 +28,17 @@ def test_the_mutation_stream_is_reproducible():
     a, b = fuzz.generate(7), fuzz.generate(7)
     assert (a.text, a.args, a.what) == (b.text, b.args, b.what)
     assert fuzz.generate(8).text != a.text
+
+
+def test_the_exit_family_writes_the_image_or_says_why_not(tmp_path):
+    names = random.Random(27).sample(sorted(fuzz.EXITS), 3)
+    bugs = [f"{n}: {d}" for n, kind, d in fuzz.run_exit_cases(tmp_path, names) if kind == "bug"]
+    assert not bugs, "\n".join(bugs)
+
+
+def test_the_new_families_are_in_the_mutation_stream():
+    cases = [fuzz.generate(i) for i in range(150)]  # (of the 1000 the test above may run)
+    assert {c.args[-1] for c in cases if isinstance(c.args[-1], tuple)} == set(fuzz.SPECIAL)
+    texts = " ".join(c.text for c in cases)
+    assert all(f'"{name}"' in texts for name in ("rowlength", "packbuffer", "readfbo",
+                                                  "deletefbo", "release", "chdir"))
