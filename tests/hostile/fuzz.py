@@ -250,6 +250,12 @@ def generate(index: int, seed: int = 13) -> Case:
     source = sources[index % len(sources)]
     doc = json.loads(source.read_text())
     what = [source.name]
+    if rng.random() < 0.08:  # a plugin that touches GL or process state, in a sound project
+        name = rng.choice([*TOUCHING, "chdir"])
+        doc.setdefault("passes", {})[name] = {}
+        return Case(index, json.dumps(doc), ["--size", "24x16", "--samples",
+                                             rng.choice(["0", "4"]), "out:normal"],
+                    [*what, f"plugin {name} alone"])
     markers: dict[str, str] = {}
     for _ in range(rng.choice([0, 1, 1, 1, 2, 3])):
         doc = _mutate_doc(rng, doc, what, markers)
