@@ -192,6 +192,7 @@ class Chain:
                 self._ready.add(p.name)
             except PluginFailure as e:
                 self._disable(p, f"setup failed: {e.reason}")
+            self._check_target(p, target, "setup failed: ")
 
     def _disable(self, p: Pass, why: str) -> None:
         self.broken[p.name] = why
@@ -199,7 +200,8 @@ class Chain:
         if self.on_disable is not None:
             self.on_disable(p.name, why)
 
-    def _active(self, frame: Frame, disabled: set[str]) -> list[tuple[Pass, str | None]]:
+    def _active(self, frame: Frame, disabled: set[str], target: FrameTarget
+                ) -> list[tuple[Pass, str | None]]:
         """(pass, skip reason or None) for every pass of the chain."""
         out = []
         for p in self.passes:
@@ -216,7 +218,17 @@ class Chain:
                 except PluginFailure as e:
                     self._disable(p, e.reason)
                     out.append((p, f"disabled: {self.broken[p.name]}"))
+                self._check_target(p, target)
         return out
+
+    def _check_target(self, p: Pass, target: FrameTarget, prefix: str = "") -> None:
+        """After untrusted ``p`` ran: a damaged target disables it (:class:`TargetLost`)."""
+        if p.name in self.trusted:
+            return
+        damage = target.damage()
+        if damage:
+            self._disable(p, prefix + damage)
+            raise TargetLost
 
     def _draw(self, p: Pass, rc: RenderContext, frame: Frame, view: View) -> None:
         """``p.draw``; an untrusted pass that raises or leaks GL state is disabled (_Restart)."""
@@ -229,10 +241,7 @@ class Chain:
         except PluginFailure as e:
             self._disable(p, e.reason)
             raise _Restart from None
-        damage = rc.target.damage()
-        if damage:
-            self._disable(p, damage)
-            raise TargetLost
+        self._check_target(p, rc.target)
         leaked = _leaked_state(self.tracker.current, rc.target)
         if leaked:
             self._disable(p, f"left GL state changed: {leaked}")
@@ -253,7 +262,7 @@ class Chain:
 
     def _render_once(self, target: FrameTarget, frame: Frame, disabled: set[str]):
         t_start = self.clock()
-        active = self._active(frame, disabled)
+        active = self._active(frame, disabled, target)
         in_reflections = [p for p, why in active if why is None and p.in_reflections]
         rc = self._context(target)
 

@@ -105,23 +105,10 @@ def test_check_outputs_is_a_function_batch_can_call(tmp_path):
 
 # --- issue 27: outputs that are not regular files, paths fixed at the start ---------------------
 
-def _special(tmp_path, kind):
-    """A path of ``kind`` in ``tmp_path`` (kept alive by the returned object, if any)."""
-    import socket
-    p = tmp_path / f"{kind}.png"
-    keep = None
-    if kind == "fifo":
-        os.mkfifo(p)
-    elif kind == "socket":
-        keep = socket.socket(socket.AF_UNIX)
-        keep.bind(str(p))
-    elif kind == "devlink":
-        os.symlink("/dev/null", p)
-    elif kind == "device":
-        p = "/dev/null"
-    elif kind == "dir":
-        p.mkdir()
-    return p, keep
+def _special(folder, kind):
+    """A path of ``kind`` in ``folder`` (and what keeps a socket alive): the fuzz test's."""
+    from fuzz import special_output
+    return special_output(folder, kind)
 
 
 KINDS = {"fifo": "is a named pipe (FIFO), not a regular file", "socket": "is a socket, not",

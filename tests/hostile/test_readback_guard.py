@@ -161,3 +161,28 @@ def test_the_readback_sets_the_pack_state_itself(make_renderer, scene, clean_ima
     img, _ = r.render(scene[0])
     assert np.array_equal(img, clean_images[0])
     keep.release()
+
+
+@pytest.mark.parametrize("where", ["setup", "skip_reason"])
+def test_a_target_deleted_outside_draw_is_caught_too(make_renderer, scene, clean_images,
+                                                     where):
+    class Deleter(PluginPass):
+        name = "deleter"
+
+        def setup(self, rc):
+            self.rc = rc
+            if where == "setup":
+                _delete("framebuffer")(rc)
+
+        def skip_reason(self, frame):
+            if where == "skip_reason":
+                _delete("framebuffer")(self.rc)
+
+        def draw(self, rc, frame, view):
+            pass
+
+    r = make_renderer(extra_passes=[Deleter()])
+    img, stats = r.render(scene[0])
+    rep = {p.name: p for p in stats.passes}["deleter"]
+    assert "deleted the frame target's framebuffer" in rep.reason, rep.reason
+    assert np.array_equal(img, clean_images[0])
