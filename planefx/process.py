@@ -14,7 +14,8 @@ happened, and a standard stream that cannot be written fails nothing.
   they end the process with the command's own exit code;
 - the interpreter exiting while the command runs (an ``atexit`` check) is one line and
   exit 1;
-- an exception in another thread is one line (``threading.excepthook``), not a traceback.
+- an exception in another thread, or one Python cannot raise (in a ``__del__``, a weakref
+  callback), is one line (``threading.excepthook``, ``sys.unraisablehook``), not a traceback.
 
 Writes to stdout and stderr go through :class:`LenientStream`: a stream that fails (closed
 by a plugin, a closed pipe) is pointed at /dev/null and the text dropped, so the exit code is
@@ -108,6 +109,11 @@ def _thread_failed(args) -> None:
     _say(f"thread {name!r} failed: {describe(args.exc_value)[:300]}")
 
 
+def _unraisable(args) -> None:
+    where = f" in {args.object!r}"[:120] if args.object is not None else ""
+    _say(f"ignored: {describe(args.exc_value)[:300]}{where}")
+
+
 _armed = False
 
 
@@ -116,6 +122,7 @@ def _arm(say: Callable[[str], None]) -> None:
     _say = say
     guard_process(_outside_exit)
     threading.excepthook = _thread_failed
+    sys.unraisablehook = _unraisable
     if not _armed:
         atexit.register(_at_exit)
         _armed = True

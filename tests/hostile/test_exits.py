@@ -116,3 +116,9 @@ def test_run_command_turns_every_way_out_into_an_exit_code():
 
     assert process.run_command(interrupted, said.append) == 130
     assert said[-1].startswith("interrupted (Ctrl-C)") and len(said) == 2
+
+
+def test_an_exception_in_a_finalizer_is_one_line(tmp_path):
+    o = _render_with(tmp_path, "type('D', (), {'__del__': lambda s: 1 / 0})()")
+    assert o.code == 0 and "Traceback" not in o.stderr, o.stderr
+    assert "planefx: ignored: ZeroDivisionError: division by zero" in o.stderr
