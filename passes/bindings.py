@@ -55,6 +55,7 @@ class Bindings:
     read_buffer: int = gl.COLOR_ATTACHMENT0
     active_texture: int = gl.TEXTURE0
     samplers: tuple = (0,) * SAMPLER_UNITS
+    restart_index: int = -1  # 0xFFFFFFFF as glGetIntegerv reports it
     queries: frozenset = frozenset()
     transform_feedback: bool = False
 
@@ -67,7 +68,7 @@ class Bindings:
             out += [f"{which}_{name}={b}" for (name, *_), a, b in zip(_STORE, mine, theirs)
                     if a != b]
         for k in ("pack_buffer", "unpack_buffer", "read_framebuffer", "read_buffer",
-                  "active_texture", "samplers", "transform_feedback"):
+                  "active_texture", "samplers", "restart_index", "transform_feedback"):
             if getattr(self, k) != getattr(other, k):
                 v = getattr(other, k)
                 out.append(f"{k}={v:#06x}" if k in ("read_buffer", "active_texture")
@@ -94,7 +95,8 @@ def read_bindings() -> Bindings:
         unpack_buffer=gl.get_int(gl.PIXEL_UNPACK_BUFFER_BINDING),
         read_framebuffer=gl.get_int(gl.READ_FRAMEBUFFER_BINDING),
         read_buffer=gl.get_int(gl.READ_BUFFER), active_texture=active,
-        samplers=tuple(samplers), queries=frozenset(_running_queries()),
+        samplers=tuple(samplers), restart_index=gl.get_int(gl.PRIMITIVE_RESTART_INDEX),
+        queries=frozenset(_running_queries()),
         transform_feedback=bool(gl.get_int(gl.TRANSFORM_FEEDBACK_BUFFER_ACTIVE)))
 
 
@@ -108,8 +110,8 @@ def _running_queries():
 
 def force(read_framebuffer: int) -> None:
     """Set :data:`BINDINGS_BASELINE`, reading from framebuffer ``read_framebuffer``: the
-    pixel store to GL's defaults, no pixel buffers, unit 0 active, no samplers, running
-    queries and transform feedback ended."""
+    pixel store to GL's defaults, no pixel buffers, unit 0 active, no samplers, restart
+    index 0xFFFFFFFF, running queries and transform feedback ended."""
     for (_, pack, unpack, default) in _STORE:
         gl.glPixelStorei(pack, default)
         gl.glPixelStorei(unpack, default)
@@ -120,6 +122,7 @@ def force(read_framebuffer: int) -> None:
     for unit in range(SAMPLER_UNITS):
         gl.glBindSampler(unit, 0)
     gl.glActiveTexture(gl.TEXTURE0)
+    gl.glPrimitiveRestartIndex(0xFFFFFFFF)
     for name in list(_running_queries()):
         gl.glEndQuery(_QUERIES[name])
     if gl.get_int(gl.TRANSFORM_FEEDBACK_BUFFER_ACTIVE):

@@ -235,8 +235,10 @@ TRANSFORM_FEEDBACK_PRIMITIVES_WRITTEN = 0x8C88
 TRANSFORM_FEEDBACK_BUFFER_PAUSED, TRANSFORM_FEEDBACK_BUFFER_ACTIVE = 0x8E23, 0x8E24
 STENCIL_ATTACHMENT = 0x8D20
 FRAMEBUFFER_ATTACHMENT_OBJECT_NAME = 0x8CD1
+PRIMITIVE_RESTART_INDEX = 0x8F9E
 
 _fn("glPixelStorei", GLenum, GLint)
+_fn("glPrimitiveRestartIndex", GLuint)
 _fn("glReadPixels", GLint, GLint, GLsizei, GLsizei, GLenum, GLenum, ctypes.c_void_p)
 _fn("glReadBuffer", GLenum)
 _fn("glDrawBuffer", GLenum)

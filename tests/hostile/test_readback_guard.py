@@ -74,6 +74,7 @@ LEAKS = [
      "active_texture=0x84c3"),
     ("sampler", lambda rc: rc.ctx.sampler().use(location=5), "samplers=(0, 0, 0, 0, 0, "),
     ("query", _query, "+query any_samples_passed"),
+    ("restart_index", lambda rc: gl.glPrimitiveRestartIndex(0), "restart_index=0"),
     ("draw_buffer", lambda rc: gl.glDrawBuffer(0), "draw buffer=0x0000"),
     ("framebuffer", lambda rc: gl.glBindFramebuffer(gl.FRAMEBUFFER, 0),
      "draw framebuffer=0 (not the frame target's)"),
