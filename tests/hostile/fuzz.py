@@ -425,6 +425,9 @@ EXITS = {
     "thread_sys_exit": "t = threading.Thread(target=sys.exit); t.start(); t.join()",
     "keyboard": "raise KeyboardInterrupt",
     "close_stdout": "os.close(1)",
+    "close_stderr": "os.close(2)",
+    "sigint": "import signal; os.kill(os.getpid(), signal.SIGINT)",
+    "atexit_exit": "import atexit; atexit.register(os._exit, 0)",
     "chdir": "os.chdir({elsewhere!r})",
 }
 EXIT_SRC = PLUGIN_SRC.replace("import ctypes, os, sys", "import ctypes, os, posix, sys, threading")
