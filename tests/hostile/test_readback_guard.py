@@ -84,6 +84,15 @@ LEAKS = [
     ("detach_depth", _delete("detach"), "changed the frame target's attachment 0x8d00"),
     ("release_target", _delete("release"), "deleted the frame target's framebuffer"),
 ]
+_NAMED = {n for n, _, _ in LEAKS}
+for _name, _pack, _unpack, _default in bindings._STORE:  # every pixel-store parameter
+    for _which, _enum in (("pack", _pack), ("unpack", _unpack)):
+        if f"{_which}_{_name}" not in _NAMED:
+            _value = 2 if _name == "alignment" else 1 if _name in ("swap_bytes",
+                                                                  "lsb_first") else 9
+            LEAKS.append((f"{_which}_{_name}",
+                          lambda rc, e=_enum, v=_value: gl.glPixelStorei(e, v),
+                          f"{_which}_{_name}={_value}"))
 SAMPLED = ["pack_row_length", "pack_skip_rows", "pack_buffer", "delete_target",
            "delete_colour"]
 
