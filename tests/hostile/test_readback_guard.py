@@ -129,6 +129,7 @@ def _render_with(make_renderer, scene, name, leave, samples):
     r = make_renderer(extra_passes=[leaver(name, leave)()], samples=samples)
     img, stats = r.render(scene[0])
     img2, _ = r.render(scene[0])  # the next frame too: nothing was left behind
+    assert f"plugin pass {name!r} disabled: " in " ".join(stats.problems), stats.problems
     return img.copy(), img2.copy(), {p.name: p for p in stats.passes}[name]
 
 
