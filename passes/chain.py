@@ -4,9 +4,12 @@ state around every pass, times each one, and isolates passes that misbehave.
 One frame: bind and clear the target (colour to the background, depth 1, stencil 0), then each
 pass in order; after each, the baseline :data:`~passes.glstate.BASELINE` is restored. A pass that
 is not *trusted* (plugins) is checked after it runs: if it raised, or left GL state different
-from the baseline (read back with glGet), it is disabled for good with the reason in its
-report, and the frame is drawn again without it, so its failure costs one frame's time and
-changes no pixel. Its code runs contained (:mod:`passes.containment`: a time budget per call,
+from the baseline (read back with glGet; the pixel store and bindings of
+:mod:`passes.bindings` too, set to their baseline before it draws), it is disabled for good
+with the reason in its report and ``stats.problems``, and the frame is drawn again without
+it, so its failure costs one frame's time and changes no pixel. One that damaged the frame
+target (deleted or detached its GL objects) is disabled the same way and the frame drawn
+into a new target (:class:`TargetLost`, which the Renderer handles). Its code runs contained (:mod:`passes.containment`: a time budget per call,
 exits and every exception stopped at the boundary) and sees the frame read-only
 (:mod:`passes.readonly`).
 """

@@ -154,3 +154,19 @@ def test_invalid_limit_options(tmp_path):
     refused(render(p, tmp_path, "--limit", "triangles=5"), "--limit: expected NAME=N")
     refused(render(p, tmp_path, "--limit", "pixels=-3"), "must be a positive integer")
     refused(render(p, tmp_path, "--limit", "json_depth=100000"), "at most 400")
+
+
+@pytest.mark.parametrize("flag", ["mirror", "shadow_receiver"])
+@pytest.mark.parametrize("scale", [[1, 1e-160, 1], [1, 1e-300, 1], [1, 5e-324, 1],
+                                   [1, 1, 5e-324], [5e-324, 1, 1]])
+@pytest.mark.parametrize("command", ["render", "reference"])
+def test_a_plane_collapsing_under_its_scale_is_refused_with_its_path(tmp_path, flag, scale,
+                                                                    command):
+    """(issue 27) was exit 1, "DegenerateError: plane collapses under the transform"."""
+    doc = minimal(objects=[{"name": "m", "mesh": {"primitive": "plane"}, flag: True,
+                            "transform": {"scale": scale}},
+                           {"name": "ball", "mesh": {"primitive": "sphere", "radius": 0.8}}])
+    p = write_project(tmp_path, doc)
+    refused(run_cli(command, p, "-o", tmp_path / "o.png"), f"{p}: $.objects[0].transform.scale:",
+            f"the {flag.replace('_', ' ')}'s plane collapses under this transform")
+    assert listing(tmp_path) == ["p.json"]
