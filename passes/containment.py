@@ -13,9 +13,10 @@ problems list:
   (:func:`guard_exits` installs the guard, which calls the real functions from any other
   code, after the hook of :func:`guard_process`: the command line's one line and exit 1 for
   an exit from a thread a plugin started);
-- the working directory and the standard streams: a call that changed the directory
-  (``os.chdir``) or closed descriptor 0, 1 or 2 is followed by the directory put back and
-  the descriptor reopened on /dev/null;
+- the process's state: a call that changed the working directory (``os.chdir``), the
+  umask, ``sys.stdout``/``sys.stderr`` or (in the main thread) the handlers of SIGINT,
+  SIGTERM or SIGALRM gets them put back, and a descriptor 0, 1 or 2 it closed reopened on
+  /dev/null (:class:`_ProcessState`);
 - a call that overruns its budget: a watchdog thread interrupts it, with a
   :class:`PluginTimeout` raised in the plugin's thread (``PyThreadState_SetAsyncExc``: stops
   Python code, loops included), and in the main thread also with a signal (SIGALRM, when no
@@ -40,6 +41,7 @@ import itertools
 import os
 import posix
 import signal
+import sys
 import threading
 import time
 import traceback
@@ -128,19 +130,46 @@ def _drop_hook_in_child() -> None:
 os.register_at_fork(after_in_child=_drop_hook_in_child)
 
 
-# --- what a call must leave as it found it: the working directory, the standard streams --------
+# --- what a call must leave as it found it: the process's state ------------------------------
 
-def _keep_process_state(cwd: str | None) -> None:
-    """Put back the working directory ``cwd`` (a plugin's ``os.chdir``) and reopen a
-    standard stream's descriptor a plugin closed onto /dev/null (so a later write fails on
-    nothing, and no file opened later takes its number)."""
-    if cwd is not None:
+#: signals whose handlers a plugin must not keep changed (Ctrl-C, the watchdog's, SIGTERM)
+_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGALRM)
+
+
+class _ProcessState:
+    """What a plugin call must leave as it found it, taken before the call: the working
+    directory, the umask (the outputs' mode), ``sys.stdout``/``sys.stderr``, and in the main
+    thread the handlers of :data:`_SIGNALS`. :meth:`restore` puts back what changed, and
+    reopens descriptors 0, 1 and 2 on /dev/null when the call closed them (so a later write
+    fails on nothing, and no file opened later takes their number)."""
+
+    __slots__ = ("cwd", "umask", "streams", "handlers")
+
+    def __init__(self):
         try:
-            if os.getcwd() != cwd:
-                os.chdir(cwd)
-        except OSError:
-            pass
-    reopen_std_fds()
+            self.cwd = os.getcwd()
+        except OSError:  # the directory is gone: nothing to return to
+            self.cwd = None
+        self.umask = os.umask(0o022)
+        os.umask(self.umask)
+        self.streams = (sys.stdout, sys.stderr)
+        main = threading.current_thread() is threading.main_thread()
+        self.handlers = {s: signal.getsignal(s) for s in _SIGNALS} if main else {}
+
+    def restore(self) -> None:
+        if self.cwd is not None:
+            try:
+                if os.getcwd() != self.cwd:
+                    os.chdir(self.cwd)
+            except OSError:
+                pass
+        os.umask(self.umask)
+        if (sys.stdout, sys.stderr) != self.streams:
+            sys.stdout, sys.stderr = self.streams
+        for sig, handler in self.handlers.items():
+            if signal.getsignal(sig) is not handler and handler is not None:
+                signal.signal(sig, handler)
+        reopen_std_fds()
 
 
 def reopen_std_fds() -> None:
@@ -153,13 +182,6 @@ def reopen_std_fds() -> None:
             if null != fd:
                 os.dup2(null, fd)
                 os.close(null)
-
-
-def _cwd() -> str | None:
-    try:
-        return os.getcwd()
-    except OSError:  # the directory is gone: nothing to return to
-        return None
 
 
 # --- the watchdog -------------------------------------------------------------------------------
@@ -304,14 +326,14 @@ class Containment:
         the reason)."""
         watched = _Call(threading.get_ident(), self.seconds, self.grace, owner, what,
                         self.on_stuck)
-        cwd = _cwd()
+        before = _ProcessState()
         try:
             try:
                 _WATCHDOG.watch(watched)
                 return fn(*args)
             finally:
                 _WATCHDOG.done(watched)
-                _keep_process_state(cwd)
+                before.restore()
         except PluginTimeout:
             _WATCHDOG.done(watched)  # again: the interruption may have cut the first short
             raise PluginFailure(f"did not return from {what} within {self.seconds:g} s "

@@ -122,3 +122,24 @@ def test_an_exception_in_a_finalizer_is_one_line(tmp_path):
     o = _render_with(tmp_path, "type('D', (), {'__del__': lambda s: 1 / 0})()")
     assert o.code == 0 and "Traceback" not in o.stderr, o.stderr
     assert "planefx: ignored: ZeroDivisionError: division by zero" in o.stderr
+
+
+SIGINT_IGNORED = '''
+import os, signal
+from planefx.passes.plugin import PluginPass
+class P(PluginPass):
+    name = "deaf"
+    def setup(self, rc):
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    def draw(self, rc, frame, view):
+        os.kill(os.getpid(), signal.SIGINT)
+'''
+
+
+def test_ctrl_c_still_works_after_a_plugin_ignored_it(tmp_path):
+    (tmp_path / "plugins").mkdir()
+    (tmp_path / "plugins" / "deaf.py").write_text(SIGINT_IGNORED)
+    p = write_project(tmp_path, minimal(passes={"deaf": {}}))
+    o = run_sub("render", p, "-o", tmp_path / "o.png",
+                env={"PLANEFX_PLUGIN_PATH": str(tmp_path / "plugins")})
+    assert o.code == 130 and len(o.lines) == 1, (o.code, o.stderr)

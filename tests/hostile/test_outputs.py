@@ -231,3 +231,13 @@ def test_stdout_closed_by_the_caller(tmp_path, project):
                        preexec_fn=lambda: os.close(1))
     assert r.returncode == 0 and r.stderr == "", r.stderr
     assert (tmp_path / "o.png").is_file()
+
+
+def test_a_plugin_s_umask_does_not_change_the_outputs_mode(tmp_path):
+    old = os.umask(0o022)
+    try:
+        o = _plugin_run(tmp_path, "masker", "os.umask(0o777)", "-o", tmp_path / "o.png")
+    finally:
+        os.umask(old)
+    assert o.code == 0, o.stderr
+    assert stat.S_IMODE(os.stat(tmp_path / "o.png").st_mode) == 0o644
