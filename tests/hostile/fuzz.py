@@ -62,6 +62,7 @@ PLUGINS = {
     "deletefbo": "gl.glDeleteFramebuffers(1, ctypes.byref(gl.GLuint(rc.target.glo)))",
     "release": "rc.target.release()",
     "chdir": "os.chdir('/')",
+    "umask": "os.umask(0o777)",
 }
 #: the plugins above that must be disabled whenever they draw
 TOUCHING = ("wireframe", "discard", "rowlength", "skiprows", "packbuffer", "readfbo",
@@ -251,7 +252,7 @@ def generate(index: int, seed: int = 13) -> Case:
     doc = json.loads(source.read_text())
     what = [source.name]
     if rng.random() < 0.08:  # a plugin that touches GL or process state, in a sound project
-        name = rng.choice([*TOUCHING, "chdir"])
+        name = rng.choice([*TOUCHING, "chdir", "umask"])
         doc.setdefault("passes", {})[name] = {}
         return Case(index, json.dumps(doc), ["--size", "24x16", "--samples",
                                              rng.choice(["0", "4"]), "out:normal"],
@@ -345,7 +346,8 @@ def run_case(case: Case, proj: Path, scratch: Path) -> Result:
     args = [*args, "-o", special if special is not None and out[0] == "-o" else target,
             "--stats", png if out == "out:same" else
             special if special is not None and out[0] == "--stats" else stats]
-    t0, cwd = time.monotonic(), os.getcwd()
+    t0, cwd, umask = time.monotonic(), os.getcwd(), os.umask(0o022)
+    os.umask(umask)
     o = run_cli("render", project, *args)
     seconds = time.monotonic() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
@@ -353,6 +355,8 @@ def run_case(case: Case, proj: Path, scratch: Path) -> Result:
     if os.getcwd() != cwd:
         kind, detail = "bug", f"the working directory was left at {os.getcwd()}"
         os.chdir(cwd)
+    if os.umask(umask) != umask:
+        kind, detail = "bug", "the umask was left changed"
     if special is not None:
         if o.code == 0:
             kind, detail = "bug", f"{out[0]} {out[1]} accepted: {o.stderr[:200]}"
