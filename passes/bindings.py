@@ -12,7 +12,10 @@ buffer (a crash, not a wrong pixel), so the readback does not trust this state: 
 pack store itself before every read (:func:`set_pack`). The chain also sets the whole
 :data:`BINDINGS_BASELINE` before each plugin draw (:func:`force`) and reads it back after
 (:func:`read_bindings`): a plugin that leaves any of it changed is disabled, like one that
-leaks rasterizer state.
+leaks rasterizer state, except for :data:`TOLERATED`: moderngl itself sets the pack and
+unpack alignment and the active texture unit in its own calls (``ctx.texture``,
+``texture.use``), so a plugin using moderngl leaves them changed by design; the chain puts
+them back (:func:`reset_tolerated`) and blames no one.
 """
 from __future__ import annotations
 
@@ -20,7 +23,8 @@ from dataclasses import dataclass
 
 from . import gl
 
-__all__ = ["Bindings", "BINDINGS_BASELINE", "read_bindings", "force", "set_pack"]
+__all__ = ["Bindings", "BINDINGS_BASELINE", "TOLERATED", "read_bindings", "force",
+           "reset_tolerated", "set_pack"]
 
 #: (name, pack enum, unpack enum, GL's default) of each pixel-store parameter
 _STORE = (("alignment", gl.PACK_ALIGNMENT, gl.UNPACK_ALIGNMENT, 4),
@@ -61,14 +65,16 @@ class Bindings:
 
     def diff(self, other: "Bindings") -> list[str]:
         """``other``'s fields that differ from these, as ``name=value`` (the pixel store
-        per parameter: ``pack_row_length=7``)."""
+        per parameter: ``pack_row_length=7``), but :data:`TOLERATED`."""
         out = []
         for which in ("pack", "unpack"):
             mine, theirs = getattr(self, which), getattr(other, which)
             out += [f"{which}_{name}={b}" for (name, *_), a, b in zip(_STORE, mine, theirs)
-                    if a != b]
+                    if a != b and name not in TOLERATED]
         for k in ("pack_buffer", "unpack_buffer", "read_framebuffer", "read_buffer",
                   "active_texture", "samplers", "restart_index", "transform_feedback"):
+            if k in TOLERATED:
+                continue
             if getattr(self, k) != getattr(other, k):
                 v = getattr(other, k)
                 out.append(f"{k}={v:#06x}" if k in ("read_buffer", "active_texture")
@@ -78,6 +84,8 @@ class Bindings:
 
 
 BINDINGS_BASELINE = Bindings()
+#: what moderngl's own calls change (so :meth:`Bindings.diff` leaves it out)
+TOLERATED = ("alignment", "active_texture")
 
 
 def read_bindings() -> Bindings:
@@ -129,6 +137,13 @@ def force(read_framebuffer: int) -> None:
         if gl.get_int(gl.TRANSFORM_FEEDBACK_BUFFER_PAUSED):
             gl.glResumeTransformFeedback()
         gl.glEndTransformFeedback()
+
+
+def reset_tolerated() -> None:
+    """:data:`TOLERATED` back to the baseline: alignments 4, texture unit 0 active."""
+    gl.glPixelStorei(gl.PACK_ALIGNMENT, 4)
+    gl.glPixelStorei(gl.UNPACK_ALIGNMENT, 4)
+    gl.glActiveTexture(gl.TEXTURE0)
 
 
 def set_pack(alignment: int = 1) -> None:

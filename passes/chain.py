@@ -246,6 +246,7 @@ class Chain:
             raise _Restart from None
         self._check_target(p, rc.target)
         leaked = _leaked_state(self.tracker.current, rc.target)
+        bindings.reset_tolerated()
         if leaked:
             self._disable(p, f"left GL state changed: {leaked}")
             raise _Restart

@@ -60,7 +60,6 @@ LEAKS = [
      "pack_skip_rows=5000"),
     ("pack_skip_pixels", lambda rc: gl.glPixelStorei(gl.PACK_SKIP_PIXELS, 77),
      "pack_skip_pixels=77"),
-    ("pack_alignment", lambda rc: gl.glPixelStorei(gl.PACK_ALIGNMENT, 8), "pack_alignment=8"),
     ("unpack_row_length", lambda rc: gl.glPixelStorei(gl.UNPACK_ROW_LENGTH, 999),
      "unpack_row_length=999"),
     ("unpack_skip_rows", lambda rc: gl.glPixelStorei(gl.UNPACK_SKIP_ROWS, 3),
@@ -70,8 +69,6 @@ LEAKS = [
     ("read_framebuffer", lambda rc: gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, 0),
      "read_framebuffer=0"),
     ("read_buffer", lambda rc: gl.glReadBuffer(0), "read_buffer=0x0000"),
-    ("active_texture", lambda rc: gl.glActiveTexture(gl.TEXTURE0 + 3),
-     "active_texture=0x84c3"),
     ("sampler", lambda rc: rc.ctx.sampler().use(location=5), "samplers=(0, 0, 0, 0, 0, "),
     ("query", _query, "+query any_samples_passed"),
     ("restart_index", lambda rc: gl.glPrimitiveRestartIndex(0), "restart_index=0"),
@@ -87,7 +84,7 @@ LEAKS = [
 _NAMED = {n for n, _, _ in LEAKS}
 for _name, _pack, _unpack, _default in bindings._STORE:  # every pixel-store parameter
     for _which, _enum in (("pack", _pack), ("unpack", _unpack)):
-        if f"{_which}_{_name}" not in _NAMED:
+        if f"{_which}_{_name}" not in _NAMED and _name not in bindings.TOLERATED:
             _value = 2 if _name == "alignment" else 1 if _name in ("swap_bytes",
                                                                   "lsb_first") else 9
             LEAKS.append((f"{_which}_{_name}",
@@ -197,3 +194,29 @@ def test_a_target_deleted_outside_draw_is_caught_too(make_renderer, scene, clean
     rep = {p.name: p for p in stats.passes}["deleter"]
     assert "deleted the frame target's framebuffer" in rep.reason, rep.reason
     assert np.array_equal(img, clean_images[0])
+
+
+def test_what_moderngl_changes_itself_is_put_back_not_blamed(make_renderer, scene,
+                                                            clean_images):
+    """A plugin using moderngl (a texture made and used on its own unit) leaves the
+    alignments and the active texture unit changed: it keeps running, the state is put back."""
+    class Textured(PluginPass):
+        name = "textured"
+
+        def setup(self, rc):
+            self.tex = rc.ctx.texture((2, 2), 4)
+
+        def draw(self, rc, frame, view):
+            self.tex.use(location=9)
+            gl.glPixelStorei(gl.PACK_ALIGNMENT, 8)
+            gl.glPixelStorei(gl.UNPACK_ALIGNMENT, 2)
+
+        def release(self):
+            self.tex.release()
+
+    r = make_renderer(extra_passes=[Textured()])
+    img, stats = r.render(scene[0])
+    assert {p.name: p.ran for p in stats.passes}["textured"] and stats.problems == []
+    assert np.array_equal(img, clean_images[0])
+    assert gl.get_int(gl.ACTIVE_TEXTURE) == gl.TEXTURE0
+    assert gl.get_int(gl.UNPACK_ALIGNMENT) == 4
