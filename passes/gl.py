@@ -1,8 +1,8 @@
 """The raw OpenGL calls moderngl 5.x lacks (stencil, front face, scissor, clip distances...).
 
 They go through ctypes to ``libOpenGL.so.0`` (glvnd), which dispatches to whatever context is
-current in the calling thread: the moderngl context the renderer made. Only ``glstate`` and
-``target`` call these, the scene painter for its instanced draws, the transparent pass for
+current in the calling thread: the moderngl context the renderer made. Only ``glstate``,
+``bindings`` and ``target`` call these, the scene painter for its instanced draws, the transparent pass for
 its own textures, framebuffers, blits and queries, the reflection pass for its occlusion
 query, and the shadow pass's soft shadows for their own colour target (binding and clearing
 it); no pass sets GL state with them.
