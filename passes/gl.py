@@ -2,10 +2,10 @@
 
 They go through ctypes to ``libOpenGL.so.0`` (glvnd), which dispatches to whatever context is
 current in the calling thread: the moderngl context the renderer made. Only ``glstate``,
-``bindings`` and ``target`` call these, the scene painter for its instanced draws, the transparent pass for
-its own textures, framebuffers, blits and queries, the reflection pass for its occlusion
-query, and the shadow pass's soft shadows for their own colour target (binding and clearing
-it); no pass sets GL state with them.
+``bindings`` and ``target`` call these, the scene painter for its instanced draws, the
+transparent pass for its own textures, framebuffers, blits and queries, the reflection pass
+for its occlusion query, and the shadow pass's soft shadows for their own colour target
+(binding and clearing it); no pass sets GL state with them.
 
 The library is opened on the first call, not at import: the enums below are plain ints, so
 modules that only declare GL state (the passes' declarations, the project loader's view of
