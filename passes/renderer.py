@@ -21,7 +21,9 @@ class Renderer:
     ``passes`` defaults to the built-ins; ``extra_passes`` (plugins) are added and checked for
     state hygiene and run contained (``plugin_seconds`` per call, ``on_stuck``: see
     :class:`passes.chain.Chain`). ``samples`` is the MSAA sample count (0: none), ``depth``
-    the depth-buffer format ("depth24" or "depth32f").
+    the depth-buffer format ("depth24" or "depth32f"). A plugin that damages the frame
+    target (:class:`passes.chain.TargetLost`) costs it: the target is abandoned and the frame
+    drawn again into a new one.
     """
 
     def __init__(self, *, ctx=None, passes: Iterable[Pass] | None = None,
