@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 INSTANCE = (("i_view_from_local", 16), ("i_normal_view", 9), ("i_rgba", 4), ("i_clip0", 4),
             ("i_clip1", 4), ("i_clip2", 4))
 INSTANCE_FLOATS = sum(n for _, n in INSTANCE)
-_VERTEX_BYTES = 24  # position and normal, float32
+_VERTEX_BYTES = 32  # position, normal and texture coordinates, float32
 _CORNERS = np.arange(3)
 
 
@@ -76,7 +76,7 @@ class DrawBuffers:
         """The first vertex of ``mesh`` in the arena, uploaded on first use."""
         base = self.bases.get(mesh.key)
         if base is None:
-            data = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
+            data = np.hstack([mesh.positions, mesh.normals, mesh.texcoords]).astype(np.float32)
             need = (self._used + len(data)) * _VERTEX_BYTES
             if self._arena is None or need > self._arena.size:
                 old = self._arena.size if self._arena is not None else 0
@@ -199,7 +199,7 @@ class DrawBuffers:
                         fmt.append(f"{4 * n}x")
                 return " ".join(fmt), names
 
-            vfmt, vnames = layout((("in_position", 3), ("in_normal", 3)))
+            vfmt, vnames = layout((("in_position", 3), ("in_normal", 3), ("in_uv", 2)))
             ifmt, inames = layout(INSTANCE)
             vao = self._vaos[prog.glo] = self.ctx.vertex_array(
                 prog, [(self._arena, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])

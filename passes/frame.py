@@ -12,7 +12,7 @@ from functools import cached_property
 
 import numpy as np
 
-from . import math3d
+from . import math3d, texcoords
 from .builtin_settings import ChainSettings
 
 #: Lights a frame may have (the lit program's arrays hold this many).
@@ -31,10 +31,42 @@ class Mesh:
     key: str
     positions: np.ndarray
     normals: np.ndarray
+    #: ``(3T, 2)`` texture coordinates per corner, or None: :func:`passes.texcoords.default_uvs`
+    uvs: np.ndarray | None = None
 
     @property
     def triangle_count(self) -> int:
         return len(self.positions) // 3
+
+    @cached_property
+    def texcoords(self) -> np.ndarray:
+        """``(3T, 2)`` float64 UVs: the mesh's own, else the documented default mapping."""
+        if self.uvs is not None:
+            return self.uvs
+        return texcoords.default_uvs(self.positions)
+
+
+@dataclass(frozen=True, eq=False)
+class Texture:
+    """A material's base-colour texture: ``rgba`` ``(H, W, 4)`` uint8, rows from the image's
+    top (UV (0, 0) is its top-left corner), colour sRGB-encoded, alpha linear. ``wrap``
+    ``"repeat"`` or ``"clamp"``, ``filter`` ``"linear"`` or ``"nearest"``; texel (i, j)'s
+    centre is at UV ((i + 0.5) / W, (j + 0.5) / H). ``key`` identifies the content."""
+
+    key: str
+    rgba: np.ndarray
+    wrap: str = "repeat"
+    filter: str = "linear"
+
+    @cached_property
+    def has_alpha(self) -> bool:
+        """Is any texel's alpha below 1?"""
+        return bool((self.rgba[..., 3] < 255).any())
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(width, height) in texels."""
+        return self.rgba.shape[1], self.rgba.shape[0]
 
 
 @dataclass(frozen=True)
@@ -75,22 +107,32 @@ class DrawItem:
     receiver: bool = False
     casts_shadow: bool = True
     plane: Plane | None = None
+    #: the base-colour texture (colour and alpha multiply ``color`` and ``alpha``), or None
+    texture: Texture | None = None
+
+    @property
+    def see_through(self) -> bool:
+        """alpha < 1, or a texture with a texel of alpha < 1."""
+        return self.alpha < 1.0 or (self.texture is not None and self.texture.has_alpha)
 
     @property
     def transparent(self) -> bool:
-        """Drawn by the transparent pass: not a mirror, alpha < 1."""
-        return not self.mirror and self.alpha < 1.0
+        """Drawn by the transparent pass: not a mirror, :attr:`see_through`."""
+        return not self.mirror and self.see_through
 
     @cached_property
     def key(self) -> tuple:
-        """Everything the item is, by value (name, mesh key, matrix, colour, flags, plane):
+        """Everything the item is, by value (name, mesh key, matrix, colour, flags, plane,
+        texture):
         equal for equal items of other frames (for :class:`passes.memo.Memo` keys). Like the
         other cached properties it assumes the item is not changed after it is made."""
         plane = self.plane
         return (self.name, self.mesh.key, self.world_from_local.tobytes(),
                 np.asarray(self.color, dtype=np.float64).tobytes(), float(self.alpha),
                 self.mirror, self.receiver, self.casts_shadow,
-                None if plane is None else plane.vec4.tobytes())
+                None if plane is None else plane.vec4.tobytes(),
+                None if self.texture is None else (self.texture.key, self.texture.wrap,
+                                                   self.texture.filter))
 
     @cached_property
     def world_positions(self) -> np.ndarray:

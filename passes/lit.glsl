@@ -3,10 +3,13 @@
 // Every draw is instanced: one instance per item, its data in per-instance attributes
 // (view_from_local, the normal matrix, colour + alpha, three clip planes in local
 // coordinates), so items sharing a mesh are one draw and all draws run the very same code.
+// TEXTURED (fragment stage) multiplies colour and alpha by the base-colour texture at v_uv
+// (a GL_SRGB8_ALPHA8 texture: texels decoded to linear before filtering).
 #if defined VERTEX_SHADER
 uniform mat4 u_clip_from_view;
 in vec3 in_position;
 in vec3 in_normal;
+in vec2 in_uv;
 in mat4 i_view_from_local;
 in mat3 i_normal_view;           // inverse transpose of i_view_from_local's 3x3
 in vec4 i_rgba;                  // colour and alpha (the flat colour of flat draws)
@@ -15,6 +18,7 @@ in vec4 i_clip1;
 in vec4 i_clip2;
 out vec3 v_pos_view;
 out vec3 v_normal_view;
+out vec2 v_uv;
 flat out vec4 v_rgba;
 out float gl_ClipDistance[3];
 invariant gl_Position;           // stencil marking redraws must hit the very same depths
@@ -25,6 +29,7 @@ void main() {
     // renormalised per corner (SPEC), then interpolated and renormalised per fragment
     v_normal_view = normalize(i_normal_view * in_normal);
     v_rgba = i_rgba;
+    v_uv = in_uv;
     gl_Position = u_clip_from_view * pv;
     gl_ClipDistance[0] = dot(i_clip0, p);
     gl_ClipDistance[1] = dot(i_clip1, p);
@@ -40,8 +45,12 @@ uniform vec4 u_light_pos[MAX_LIGHTS];   // view space; w = 0 directional (toward
 uniform vec3 u_light_rgb[MAX_LIGHTS];   // colour times intensity
 in vec3 v_pos_view;
 in vec3 v_normal_view;
+in vec2 v_uv;
 flat in vec4 v_rgba;
 out vec4 f_color;
+#if defined TEXTURED
+uniform sampler2D u_texture;
+#endif
 void main() {
 #if defined FLAT_ONLY
     // the flat program (ScenePainter's flat draws): stencil marks, shadows, fills
@@ -56,7 +65,12 @@ void main() {
         vec3 l = L.w == 0.0 ? normalize(L.xyz) : normalize(L.xyz - v_pos_view);
         light += u_light_rgb[i] * max(0.0, dot(n, l));
     }
-    f_color = vec4(clamp(v_rgba.rgb * light, 0.0, 1.0), v_rgba.a);
+#if defined TEXTURED
+    vec4 base = v_rgba * texture(u_texture, v_uv);
+#else
+    vec4 base = v_rgba;
+#endif
+    f_color = vec4(clamp(base.rgb * light, 0.0, 1.0), base.a);
 }
 #endif
 #endif

@@ -44,6 +44,10 @@ if TYPE_CHECKING:
     import moderngl
 
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
+#: the texture unit a textured draw binds its material's texture on (the passes use 1-7)
+MATERIAL_UNIT = 8
+#: bytes of material textures the painter keeps on the GPU (the least recently used go)
+TEXTURE_CACHE_BYTES = 512 << 20
 LIT_SOURCE = glsl_file(Path(__file__).with_name("lit.glsl"))
 
 _SCREEN_QUAD = Mesh("planefx:screen-quad",
@@ -67,7 +71,7 @@ class ScenePainter:
         self.ctx = ctx
         self._source = LIT_SOURCE if source is None else source
         self._on_compile = on_compile
-        self._lit: dict[int, moderngl.Program] = {}  # light count -> program
+        self._lit: dict[tuple[int, bool], moderngl.Program] = {}  # (lights, textured) -> program
         self.program = self._lit_program(0)
         self._flat: moderngl.Program | None = None  # compiled on the first flat draw
         self._buffers = DrawBuffers(ctx)
@@ -78,19 +82,24 @@ class ScenePainter:
         #: False: GL sees every triangle of every draw (to measure or check the culling)
         self.cpu_culling = True
         self._clip_from_view: dict[int, bytes] = {}  # program glo -> last upload
-        self._lights_key = None  # the light uniforms last uploaded
+        self._lights_key = None  # the light uniforms last computed
+        self._light_count = 0
+        self._uploaded: dict[int, tuple] = {}  # program glo -> the light uniforms it holds
+        self._textures: dict[str, tuple] = {}  # texture key -> (moderngl texture, bytes)
         self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
 
     # ------------------------------------------------------------------ programs
-    def _lit_program(self, count: int) -> moderngl.Program:
-        prog = self._lit.get(count)
+    def _lit_program(self, count: int, textured: bool = False) -> moderngl.Program:
+        prog = self._lit.get((count, textured))
         if prog is None:
-            prog = load_program(self.ctx, self._source,
-                                fragment_defines=(f"LIGHT_COUNT {count}",))
+            prog = load_program(self.ctx, self._source, fragment_defines=(
+                f"LIGHT_COUNT {count}", *(("TEXTURED",) if textured else ())))
             if self._on_compile is not None:
                 self._on_compile(prog)
-            self._lit[count] = prog
+            if textured and "u_texture" in prog:
+                prog["u_texture"].value = MATERIAL_UNIT
+            self._lit[(count, textured)] = prog
         return prog
 
     def vao(self, mesh: Mesh, *, program: moderngl.Program) -> moderngl.VertexArray:
@@ -120,7 +129,7 @@ class ScenePainter:
         lights, moved into ``view``'s space (float64 → float32)."""
         if len(frame.lights) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
-        count = len(frame.lights)
+        count = self._light_count = len(frame.lights)
         self.program = prog = self._lit_program(count)
         same = (prog, view, frame, *frame.lights, frame.ambient)
         if self._lights_for is not None and len(same) == len(self._lights_for) and all(
@@ -134,16 +143,22 @@ class ScenePainter:
                 view.view_from_world.T
             rgb[:count] = [np.asarray(light.color) * light.intensity for light in frame.lights]
         pos_b, rgb_b = pos.astype(np.float32).tobytes(), rgb.astype(np.float32).tobytes()
-        key = (prog.glo, pos_b, rgb_b, float(frame.ambient))
-        if key == self._lights_key:
+        self._lights_key = (pos_b, rgb_b, float(frame.ambient))
+        self._upload_lights(prog)
+
+    def _upload_lights(self, prog: moderngl.Program) -> None:
+        """Give ``prog`` the light uniforms :meth:`set_lights` made last (if it lacks them)."""
+        key = self._lights_key
+        if key is None or self._uploaded.get(prog.glo) == key:
             return
-        self._lights_key = key
-        if count:  # the compiler may size the arrays down to the light count (none: no arrays)
+        self._uploaded[prog.glo] = key
+        pos_b, rgb_b, ambient = key
+        if "u_light_pos" in prog:  # the compiler sizes the arrays to the light count (or none)
             n = prog["u_light_pos"].array_length
             prog["u_light_pos"].write(pos_b[:16 * n])
             prog["u_light_rgb"].write(rgb_b[:12 * n])
         if "u_ambient" in prog:
-            prog["u_ambient"].value = float(frame.ambient)
+            prog["u_ambient"].value = ambient
 
     # ------------------------------------------------------------------ drawing
     def draw(self, item: DrawItem, view: View, *, alpha: float | None = None,
@@ -188,7 +203,48 @@ class ScenePainter:
             return
         if faces not in _FACES:
             raise ValueError(f"faces must be one of {_FACES}, not {faces!r}")
-        prog = self._flat_program() if flat is not None else self.program
+        if flat is not None or all(it.texture is None for it in items):
+            self._draw(self._flat_program() if flat is not None else self.program, items, view,
+                       alpha, flat, world_from_local, clip_planes_local, faces, toward)
+            return
+        # textured items: one draw per texture (bound on MATERIAL_UNIT), the others first
+        groups: dict = {}
+        for k, it in enumerate(items):
+            groups.setdefault(None if it.texture is None else it.texture.key, []).append(k)
+        for tkey in sorted(groups, key=lambda t: t is not None):
+            rows = groups[tkey]
+            prog = self.program
+            if tkey is not None:
+                prog = self._lit_program(self._light_count, True)
+                self._upload_lights(prog)
+                self._texture(items[rows[0]].texture).use(location=MATERIAL_UNIT)
+            pick = (lambda a: None if a is None else np.asarray(a)[rows])
+            self._draw(prog, [items[k] for k in rows], view, alpha, flat,
+                       pick(world_from_local), pick(clip_planes_local), faces, toward)
+
+    def _texture(self, tex) -> "moderngl.Texture":
+        """The GL texture of a :class:`~passes.frame.Texture` (sRGB colour, its wrap and
+        filter, no mipmaps), uploaded once per key; the least recently used ones go once
+        they hold more than :data:`TEXTURE_CACHE_BYTES`."""
+        hit = self._textures.pop(tex.key, None)
+        if hit is None:
+            w, h = tex.size
+            t = self.ctx.texture((w, h), 4, np.ascontiguousarray(tex.rgba).tobytes(),
+                                 internal_format=gl.SRGB8_ALPHA8)
+            f = gl.NEAREST if tex.filter == "nearest" else gl.LINEAR
+            t.filter = (f, f)
+            t.repeat_x = t.repeat_y = tex.wrap == "repeat"
+            hit = (t, w * h * 4)
+            total = sum(b for _, b in self._textures.values())
+            while self._textures and total + hit[1] > TEXTURE_CACHE_BYTES:
+                old, nbytes = self._textures.pop(next(iter(self._textures)))
+                old.release()
+                total -= nbytes
+        self._textures[tex.key] = hit  # the most recently used last
+        return hit[0]
+
+    def _draw(self, prog, items, view, alpha, flat, world_from_local, clip_planes_local, faces,
+              toward) -> None:
         key = (prog.glo, view.draw_key, self.exact_coverage, self.cpu_culling, faces,
                None if alpha is None else float(alpha), array_key(flat),
                array_key(world_from_local), array_key(clip_planes_local), array_key(toward),
@@ -341,6 +397,10 @@ class ScenePainter:
             self._flat = None
         self._clip_from_view.clear()
         self._lights_key = self._lights_for = None
+        self._uploaded.clear()
+        for t, _ in self._textures.values():
+            t.release()
+        self._textures.clear()
         self._plans.clear()
 
 

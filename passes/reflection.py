@@ -174,7 +174,7 @@ class ReflectionPass(Pass):
         for item in frame.items:
             if not item.mirror or item.name == inside:
                 continue
-            if item.alpha >= 1.0:
+            if not item.see_through:
                 notes.append((label(view, item.name), REASON_OPAQUE))
                 continue
             if not view.draws(item) and self.skip_unseen:

@@ -118,6 +118,8 @@ class Geometry:
         self.scene_size = float(scene_size)
         pad = 1e-7 * self.scene_size
         v0s, e1s, e2s, n0s, n1s, n2s, tid, grp = [], [], [], [], [], [], [], []
+        textured = any(getattr(it, "texture", None) is not None for it in items)
+        uvs = []
         self.blocks: list[_ItemBlock] = []
         start = 0
         for k, it in enumerate(items):
@@ -129,6 +131,9 @@ class Geometry:
             n3 = n.reshape(t, 3, 3)
             order = morton_order(p3.mean(axis=1))
             p3, n3, groups = p3[order], n3[order], groups[order]
+            if textured:  # the UVs of textured items' corners (zeros for the others)
+                uvs.append(it.mesh.texcoords.reshape(t, 3, 2)[order] if it.texture is not None
+                           else np.zeros((t, 3, 2)))
             v0s.append(p3[:, 0]); e1s.append(p3[:, 1] - p3[:, 0]); e2s.append(p3[:, 2] - p3[:, 0])
             n0s.append(n3[:, 0]); n1s.append(n3[:, 1]); n2s.append(n3[:, 2])
             tid.append(np.full(t, k, dtype=np.int64)); grp.append(groups)
@@ -156,12 +161,19 @@ class Geometry:
         self.tri_item = np.concatenate(tid) if tid else np.zeros(0, np.int64)
         self.tri_group = np.concatenate(grp) if grp else np.zeros(0, np.int64)
         self.gnormal = np.cross(self.e1, self.e2)  # from the CCW corner order (front side)
+        #: (T, 3, 2) corner UVs when an item has a texture, else None
+        self.uv = np.concatenate(uvs) if uvs else None
         # component arrays for the gathers of the inner loop
         self._v0 = [np.ascontiguousarray(self.v0[:, i]) for i in range(3)]
         self._e1 = [np.ascontiguousarray(self.e1[:, i]) for i in range(3)]
         self._e2 = [np.ascontiguousarray(self.e2[:, i]) for i in range(3)]
 
     # ------------------------------------------------------------------ helpers
+    def point_uv(self, tri, u, v):
+        """Interpolated texture coordinates (N, 2) at barycentric (u, v) of triangles ``tri``."""
+        c = self.uv[tri]
+        return (1.0 - u - v)[:, None] * c[:, 0] + u[:, None] * c[:, 1] + v[:, None] * c[:, 2]
+
     def point_normal(self, tri, u, v):
         """Interpolated, renormalised corner normal at barycentric (u, v) of triangles ``tri``."""
         w = 1.0 - u - v

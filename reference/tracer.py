@@ -26,6 +26,7 @@ from planefx.passes.rules import light_casts_on, plane_of
 from .accel import Geometry
 from .image import RefImage
 from .shadow_rays import blocked_counts
+from .texture import textured
 
 # ---------------------------------------------------------------------------- signatures
 _U = np.uint64
@@ -123,7 +124,8 @@ class _Tracer:
 
     # ------------------------------------------------------------------ §1
     def _surface(self, p, d, tri, u, v):
-        """Shaded color (§1) and signature of surface points; also the item and back flag."""
+        """Shaded color (§1) and signature of surface points; also the item and the alpha
+        (the material's, times its texture's)."""
         g = self.geom
         item = self._tri_item[tri]
         back = np.einsum("ij,ij->i", g.gnormal[tri], d) > 0.0
@@ -141,10 +143,13 @@ class _Tracer:
                 ldir = ldir / np.where(ln > 0, ln, 1.0)
             ndl = np.maximum(0.0, np.einsum("ij,ij->i", n, ldir))
             light += float(L.intensity) * ndl[:, None] * np.asarray(L.color, np.float64)[:3]
-        rgb = np.clip(self.color[item] * light, 0.0, 1.0)
-        sig = hash_combine(hash_combine(hash_combine(np.zeros(len(p), np.uint64), item + 1),
+        albedo, alpha, sig = self.color[item], self.alpha[item], np.zeros(len(p), np.uint64)
+        if g.uv is not None:
+            albedo, alpha, sig = textured(self.items, g, item, tri, u, v, albedo, alpha, sig)
+        rgb = np.clip(albedo * light, 0.0, 1.0)
+        sig = hash_combine(hash_combine(hash_combine(sig, item + 1),
                                         g.tri_group[tri]), back.astype(np.int64))
-        return rgb, sig, item, back
+        return rgb, sig, item, alpha
 
     # ------------------------------------------------------------------ §2
     def _shadows(self, rgb, sig, p, d, item):
@@ -193,11 +198,11 @@ class _Tracer:
         if len(hit):
             dh = d[hit]
             ph = o[hit] + t[hit, None] * dh
-            c, s, item, _ = self._surface(ph, dh, tri[hit], u[hit], v[hit])
+            c, s, item, a_hit = self._surface(ph, dh, tri[hit], u[hit], v[hit])
             first[hit] = item
             if self.reflect_on and level < self.bounces:
                 for m in np.nonzero(self.is_mirror)[0]:
-                    if self.alpha[m] >= 1.0:  # the reflection has no weight
+                    if not self.items[m].see_through:  # the reflection has no weight
                         continue
                     n, _ = self.planes[m]
                     sel = np.nonzero((item == m) & (dh @ n < 0.0))[0]
@@ -211,7 +216,7 @@ class _Tracer:
                     hi = tmax[hit[sel]] - th
                     cr, sr, _ = self.trace(ph[sel], rd, lo, hi, level + 1, exclude=(int(m),),
                                            depth0=depth0[hit[sel]] + th, pix=pix[hit[sel]])
-                    am = self.alpha[m]
+                    am = a_hit[sel, None]
                     c[sel] = am * c[sel] + (1.0 - am) * cr
                     s[sel] = hash_combine(hash_combine(s[sel], _TAG_MIRROR), sr.view(np.int64))
             c, s = self._shadows(c, s, ph, dh, item)
@@ -264,8 +269,7 @@ class _Tracer:
             ambiguous[r[1:][close]] = True
         dl = d[r]
         pl = o[r] + t[:, None] * dl
-        cl, sl, il, _ = self._surface(pl, dl, k, u, v)  # §1 only: SPEC §4's Cs (no shadows)
-        al = self.alpha[il]
+        cl, sl, il, al = self._surface(pl, dl, k, u, v)  # §1 only: SPEC §4's Cs (no shadows)
         start = np.r_[0, np.nonzero(r[1:] != r[:-1])[0] + 1]
         counts = np.diff(np.r_[start, len(r)])
         rank = np.arange(len(r)) - np.repeat(start, counts)
