@@ -23,7 +23,7 @@ from planefx.passes import math3d
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.memo import Memo
 
-from . import meshes
+from . import meshes, textures
 from .scene import CameraSpec, ObjectSpec, Project, primitive_triangles
 
 __all__ = ["build_frame", "build_item", "world_from_local", "camera_of"]
@@ -42,17 +42,18 @@ def build_item(obj: ObjectSpec, base_dir=".", *, limits: Limits = DEFAULT_LIMITS
 
     Raises :class:`passes.math3d.DegenerateError` for a mirror/receiver without a plane normal
     (the loader reports that as a project error first), :class:`editor.meshes.MeshLoadError`
+    (:class:`editor.textures.TextureError` for a texture)
     for a mesh that cannot be built within ``limits``.
     """
     mesh = meshes.build_mesh(obj.mesh, base_dir, limits=limits)
     t, mat = obj.transform, obj.material
     key = (obj.name, mesh, _floats(t.translation), _floats(t.rotation_deg), _floats(t.scale),
            _floats(mat.color), float(mat.alpha), bool(obj.mirror), bool(obj.shadow_receiver),
-           bool(obj.casts_shadow_effective))
+           bool(obj.casts_shadow_effective), mat.texture, mat.wrap, mat.filter)
     with _LOCK:
         item = _ITEMS.get(key)
         if item is None:
-            item = _ITEMS.put(key, _new_item(obj, mesh))
+            item = _ITEMS.put(key, _new_item(obj, mesh, base_dir, limits))
     return item
 
 
@@ -65,7 +66,7 @@ def _floats(v) -> tuple[float, ...]:
     return tuple(float(x) for x in v)
 
 
-def _new_item(obj: ObjectSpec, mesh: fr.Mesh) -> fr.DrawItem:
+def _new_item(obj: ObjectSpec, mesh: fr.Mesh, base_dir, limits: Limits) -> fr.DrawItem:
     m = world_from_local(obj)
     plane = None
     if obj.mirror or obj.shadow_receiver:
@@ -77,7 +78,9 @@ def _new_item(obj: ObjectSpec, mesh: fr.Mesh) -> fr.DrawItem:
         color=np.array(obj.material.color, dtype=np.float64),
         alpha=float(obj.material.alpha), mirror=bool(obj.mirror),
         receiver=bool(obj.shadow_receiver), casts_shadow=obj.casts_shadow_effective,
-        plane=plane)
+        plane=plane, texture=None if obj.material.texture is None else textures.load_texture(
+            obj.material.texture, base_dir, wrap=obj.material.wrap,
+            filter=obj.material.filter, limits=limits))
 
 
 def camera_of(spec: CameraSpec, size_px) -> fr.Camera:

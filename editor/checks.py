@@ -22,12 +22,12 @@ from planefx.passes.limits import Limits
 from planefx.passes.math3d import DegenerateError
 from planefx.passes.validate import At, show
 
-from . import meshes
+from . import meshes, textures
 from .build import world_from_local
 from .inputs import InputFileError, mesh_path
 from .scene import MAX_MAGNITUDE, ObjectSpec, primitive_triangles
 
-__all__ = ["check_meshes", "check_projection"]
+__all__ = ["check_meshes", "check_projection", "check_textures"]
 
 
 def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Limits,
@@ -63,6 +63,30 @@ def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Lim
         if obj.mesh.file is not None:
             count(a, built.triangle_count)
         _check_object(obj, a, mesh_at, built)
+    check_textures(objects, ats, base_dir, limits, allow_outside)
+
+
+def check_textures(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Limits,
+                   allow_outside: bool) -> None:
+    """Every texture confined to the project's folder, read and decoded within budget (each
+    image once); all of them together within ``texture_pixels``."""
+    total, seen = 0, set()
+    for obj, a in zip(objects, ats):
+        m = obj.material
+        if m.texture is None:
+            continue
+        at = a.at("material", None).at("texture", m.texture)
+        try:
+            tex = textures.load_texture(m.texture, base_dir, wrap=m.wrap, filter=m.filter,
+                                        limits=limits, allow_outside=allow_outside)
+        except textures.TextureError as e:
+            at.fail(e.reason)
+        if tex.key not in seen:
+            seen.add(tex.key)
+            w, h = tex.size
+            total += w * h
+            if total > limits.texture_pixels:
+                at.fail(limits.over("texture_pixels", f"{total} texels up to this object"))
 
 
 def _check_object(obj: ObjectSpec, a: At, mesh_at: At, built) -> None:

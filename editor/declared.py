@@ -28,8 +28,8 @@ from typing import Any, ClassVar
 
 from planefx.passes.validate import At, Fields
 
-__all__ = ["Decl", "Model", "number", "integer", "vector", "rgb", "boolean", "text", "group",
-           "docs_rows"]
+__all__ = ["Decl", "Model", "number", "integer", "vector", "rgb", "boolean", "text", "choice",
+           "group", "docs_rows"]
 
 #: inspector rows of numbers bounded by ``gt`` stop dragging this far above the bound
 _DRAG_FLOOR = 0.001
@@ -37,7 +37,8 @@ _DRAG_FLOOR = 0.001
 
 @dataclass(frozen=True)
 class Decl:
-    """One declared field. ``kind``: bool, int, float, str, vector, rgb or group; ``length``
+    """One declared field. ``kind``: bool, int, float, str, choice (one of ``choices``),
+    vector, rgb or group; ``length``
     of a vector (``item`` "int" or "float"); inclusive ``ge``/``le``, exclusive ``gt``/``lt``,
     ``max_abs`` a bound on the magnitude (each applies to a vector's items); ``key`` the file's
     name when it is not the attribute's; ``required`` in a file; ``unit``/``help`` words for
@@ -60,6 +61,7 @@ class Decl:
     help: str = ""
     ui: dict | None = None
     group: Any = None
+    choices: tuple = ()
 
     def _scalar(self, at: At) -> Any:
         if self.item == "int":
@@ -74,6 +76,8 @@ class Decl:
             return at.boolean()
         if self.kind == "str":
             return at.string(nonempty=self.nonempty)
+        if self.kind == "choice":
+            return at.choice(self.choices)
         if self.kind in ("vector", "rgb"):
             return at.vector(self.length, self._scalar)
         return self._scalar(at)
@@ -98,6 +102,8 @@ class Decl:
                                "kind": self.kind, "help": self.help}
         if self.kind == "vector":
             row["length"] = self.length
+        if self.kind == "choice":
+            row["choices"] = list(self.choices)
         if self.unit:
             row["unit"] = self.unit
         lo = self.ge if self.ge is not None else (
@@ -115,7 +121,8 @@ class Decl:
         """The docs table's row ``| path | type | default | meaning |``."""
         kind = {"vector": f"{self.length} {'integers' if self.item == 'int' else 'numbers'}",
                 "rgb": "colour", "bool": "bool", "str": "string", "int": "integer",
-                "float": "number"}[self.kind]
+                "float": "number",
+                "choice": "one of " + ", ".join(f"`{c}`" for c in self.choices)}[self.kind]
         bounds = self.bounds_text()
         if bounds:
             kind += f", {bounds}"
@@ -138,6 +145,7 @@ class Decl:
         else:
             s = {"bool": {"type": "boolean"},
                  "str": {"type": "string", **({"minLength": 1} if self.nonempty else {})},
+                 "choice": {"enum": list(self.choices)},
                  }.get(self.kind, num)
         if self.help:
             s["description"] = self.help + (f" ({self.unit})" if self.unit else "")
@@ -177,6 +185,11 @@ def vector(default, n: int, **kw) -> Any:
 def rgb(default, **kw) -> Any:
     """A linear RGB colour: three numbers in [0, 1]."""
     return _field(Decl("rgb", length=3, ge=0.0, le=1.0, unit="linear RGB", **kw), default)
+
+
+def choice(default, choices, **kw) -> Any:
+    """One of the strings ``choices`` (the default first, by convention)."""
+    return _field(Decl("choice", choices=tuple(choices), **kw), default)
 
 
 def boolean(default, **kw) -> Any:

@@ -98,9 +98,15 @@ class Document:
         a = self.at("images", index)
         if "bufferView" in img:
             view = self.json["bufferViews"][img["bufferView"]]
+            if view["byteLength"] > self.limits.texture_bytes:
+                raise GltfError(self.file, a.path, self.limits.over(
+                    "texture_bytes", f"an image of {view['byteLength']} bytes"))
             start = view.get("byteOffset", 0)
             return bytes(self.buffers[view["buffer"]][start:start + view["byteLength"]])
-        return _uri_bytes(self, a.at("uri", None), img.get("uri"), "texture_bytes")
+        try:
+            return _uri_bytes(self, a.at("uri", None), img.get("uri"), "texture_bytes")
+        except InputError as e:
+            raise GltfError(self.file, e.json_path, e.reason) from None
 
 
 def open_gltf(path, *, limits: Limits = DEFAULT_LIMITS, confine=None,
@@ -353,12 +359,17 @@ def _check_nodes(doc: Document, root: At) -> None:
                 c.fail(f"node {k} has two parents (nodes {parent[k]} and {i}); glTF nodes "
                        f"form a tree")
             parent[k] = i
+    cycle = _cycle_node(parent)
+    if cycle is not None:
+        root.at("nodes", None).at(cycle, None).fail(
+            f"node {cycle} is part of a cycle of children")
     scenes = doc.json.get("scenes") or []
     if scenes:
         s = _int(root, "scene", 0, len(scenes) - 1, 0)
         sa = root.at("scenes", scenes).at(s, scenes[s])
-        roots = [r.integer(0, n - 1) for r in sa.at("nodes", _obj(sa).get("nodes", [])).array()]
-        for r, ra in zip(roots, sa.at("nodes", None).array() if roots else []):
+        listed = sa.at("nodes", _obj(sa).get("nodes", [])).array()
+        roots = [r.integer(0, n - 1) for r in listed]
+        for r, ra in zip(roots, listed):
             if parent[r] != -1:
                 ra.fail(f"node {r} is a root of the scene and a child of node {parent[r]}")
     else:
@@ -372,10 +383,6 @@ def _check_nodes(doc: Document, root: At) -> None:
         for k in doc.json["nodes"][i].get("children", []):
             seen[k] = True
             stack.append(k)
-    cycle = _cycle_node(parent)
-    if cycle is not None:
-        root.at("nodes", None).at(cycle, None).fail(
-            f"node {cycle} is part of a cycle of children")
     total = 0
     for i in range(n):
         if seen[i] and "mesh" in doc.json["nodes"][i]:

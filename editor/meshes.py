@@ -44,8 +44,9 @@ import numpy as np
 from planefx.passes.frame import Mesh
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.math3d import DegenerateError
-from planefx.passes.validate import quote
+from planefx.passes.validate import InputError, quote
 
+from .gltf_scene import mesh_file_soup
 from .inputs import InputFileError, mesh_path, read_bounded
 from .scene import MAX_MAGNITUDE, PRIMITIVES, MeshSpec, primitive_triangles
 
@@ -55,9 +56,10 @@ __all__ = ["MeshLoadError", "build_mesh", "mesh_key", "mesh_plane", "plane_devia
 
 #: Planar means every vertex within this fraction of the bounding-box diagonal from the plane.
 PLANAR_TOLERANCE = 1e-6
-#: Mesh file formats read (by the file's suffix); archives and formats that refer to other
-#: files are not.
-MESH_FORMATS = ("obj", "stl", "ply", "off", "glb")
+#: Mesh file formats read (by the file's suffix); archives are not. glTF is read by
+#: :mod:`editor.gltf` (its structure checked before anything is allocated; buffers and images it
+#: names must lie beside it in the project's folder), the others by trimesh.
+MESH_FORMATS = ("obj", "stl", "ply", "off", "glb", "gltf")
 #: Triangles of unused meshes the cache keeps (about 72 MB), the most recently used first.
 RECENT_TRIANGLES = 500_000
 
@@ -156,8 +158,10 @@ def build_mesh(spec, base_dir=".", *, limits: Limits = DEFAULT_LIMITS) -> Mesh:
     d = _spec_dict(spec)
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
+        uvs = None
         if "file" in d:
-            positions, normals = _file_mesh(_resolve(d["file"], base_dir), d["file"], limits)
+            positions, normals, uvs = _file_mesh(_resolve(d["file"], base_dir), d["file"],
+                                                 limits, base_dir)
         else:
             prim = d.get("primitive")
             if prim not in PRIMITIVES:
@@ -168,30 +172,35 @@ def build_mesh(spec, base_dir=".", *, limits: Limits = DEFAULT_LIMITS) -> Mesh:
             if count > limits.mesh_triangles:
                 raise MeshLoadError(limits.over("mesh_triangles", f"{count} triangles"))
             positions, normals = _BUILDERS[prim](**params)
-        positions, normals = _checked(positions, normals)
-    positions.flags.writeable = False
-    normals.flags.writeable = False
-    mesh = Mesh(key=key, positions=positions, normals=normals)
+        positions, normals, uvs = _checked(positions, normals, uvs)
+    for a in (positions, normals, uvs):
+        if a is not None:
+            a.flags.writeable = False
+    mesh = Mesh(key=key, positions=positions, normals=normals, uvs=uvs)
     _remember(mesh)
     return mesh
 
 
-def _checked(positions, normals):
-    """Drop triangles of zero area or without finite unit normals; refuse a mesh with none
-    left."""
+def _checked(positions, normals, uvs=None):
+    """Drop triangles of zero area or without finite unit normals (and their UVs); refuse a
+    mesh with none left."""
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     normals = np.ascontiguousarray(normals, dtype=np.float64)
     tri = positions.reshape(-1, 3, 3)
     area2 = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
     ok = (area2 > 0) & np.isfinite(area2)
     ok &= np.isfinite(normals.reshape(-1, 9)).all(axis=1)
+    if uvs is not None:
+        uvs = np.ascontiguousarray(uvs, dtype=np.float64)
+        ok &= np.isfinite(uvs.reshape(-1, 6)).all(axis=1)
     if not ok.all():
         keep = np.repeat(ok, 3)
         positions, normals = positions[keep], normals[keep]
+        uvs = None if uvs is None else uvs[keep]
     if len(positions) == 0:
         raise MeshLoadError("has no triangle of non-zero area (too small, or every face is "
                             "degenerate)")
-    return positions, normals
+    return positions, normals, uvs
 
 
 # --- primitives -------------------------------------------------------------------------------
@@ -280,12 +289,19 @@ _BUILDERS = {"plane": _plane, "box": _box, "sphere": _sphere, "cylinder": _cylin
              "torus": _torus}
 
 
-def _file_mesh(path: Path, shown: str, limits: Limits):
+def _file_mesh(path: Path, shown: str, limits: Limits, base_dir):
+    """``(positions, normals, uvs or None)`` of a mesh file."""
     import trimesh
     fmt = Path(shown).suffix.lower().lstrip(".")  # the format is the name as written
     if fmt not in MESH_FORMATS:
         raise MeshLoadError(f"cannot load {quote(shown)}: {quote(fmt) if fmt else 'no suffix'} "
                             f"is not a mesh format planefx reads ({', '.join(MESH_FORMATS)})")
+    if fmt in ("glb", "gltf"):
+        try:
+            return mesh_file_soup(path, shown, limits, confine=_confine(path, base_dir))
+        except InputError as e:
+            raise MeshLoadError(f"{quote(shown)}: " + (f"{e.json_path}: " if e.json_path
+                                                        else "") + e.reason) from None
     try:
         data = read_bounded(path, "mesh_bytes", limits)
     except InputFileError as e:
@@ -330,7 +346,14 @@ def _file_mesh(path: Path, shown: str, limits: Limits):
         length = np.linalg.norm(normals, axis=1)
     normals = normals / np.where(length == 0.0, 1.0, length)[:, None]
     keep = np.repeat(np.linalg.norm(normals.reshape(-1, 3, 3), axis=2).min(axis=1) > 0, 3)
-    return positions[keep], normals[keep]
+    return positions[keep], normals[keep], None
+
+
+def _confine(path: Path, base_dir) -> Path:
+    """The folder a glTF mesh file's own URIs must stay in: the project's, or the file's
+    own when the file lies outside it (allowed by the user)."""
+    base = Path(base_dir).resolve()
+    return base if path.is_relative_to(base) else path.parent
 
 
 # --- planes ---------------------------------------------------------------------------------

@@ -305,15 +305,20 @@ def save_project(project: Project, path) -> None:
         new_dir = target_dir.resolve()
         if old_dir != new_dir:
             for o in project.objects:
-                if o.mesh.file is not None and not Path(o.mesh.file).is_absolute():
-                    rebased[id(o)] = Path(os.path.relpath(old_dir / o.mesh.file, new_dir)
-                                          ).as_posix()
+                for what, file in (("mesh", o.mesh.file), ("texture", o.material.texture)):
+                    if file is not None and not Path(file).is_absolute():
+                        rebased[id(o), what] = Path(os.path.relpath(old_dir / file, new_dir)
+                                                    ).as_posix()
     data = project_to_json(project)
     for o, d in zip(project.objects, data["objects"]):
-        if id(o) in rebased:
-            d["mesh"] = {"file": rebased[id(o)]}
+        if (id(o), "mesh") in rebased:
+            d["mesh"] = {"file": rebased[id(o), "mesh"]}
+        if (id(o), "texture") in rebased:
+            d["material"]["texture"] = rebased[id(o), "texture"]
     write_text(path, format_project_json(data))  # serialised first: a failure touches no file
     for o in project.objects:
-        if id(o) in rebased:
-            o.mesh.file = rebased[id(o)]
+        if (id(o), "mesh") in rebased:
+            o.mesh.file = rebased[id(o), "mesh"]
+        if (id(o), "texture") in rebased:
+            o.material.texture = rebased[id(o), "texture"]
     project.path = path

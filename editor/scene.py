@@ -21,11 +21,12 @@ from typing import Any
 from planefx.passes.builtin import ChainSettings
 from planefx.passes.validate import At, num_str, quote, show
 
-from .declared import Decl, Model, boolean, group, integer, number, rgb, text, vector
+from .declared import Decl, Model, boolean, choice, group, integer, number, rgb, text, vector
+from .inputs import path_text_problem
 
 __all__ = [
     "FORMAT", "VERSION", "ParamSpec", "PRIMITIVES", "CameraSpec", "LightSpec", "MeshSpec",
-    "TransformSpec", "MaterialSpec", "ObjectSpec", "Project", "default_light_name",
+    "TransformSpec", "MaterialSpec", "WRAPS", "FILTERS", "ObjectSpec", "Project", "default_light_name",
     "mesh_params_problem", "primitive_triangles", "MAX_MAGNITUDE",
 ]
 
@@ -302,6 +303,11 @@ class TransformSpec(Model):
                          ui={"speed": 0.01})
 
 
+#: a material texture's wrap modes and filters (the default first)
+WRAPS = ("repeat", "clamp")
+FILTERS = ("linear", "nearest")
+
+
 @dataclass
 class MaterialSpec(Model):
     """A surface's material (docs/image.md §1)."""
@@ -312,6 +318,27 @@ class MaterialSpec(Model):
     alpha: float = number(1.0, ge=0, le=1, help="opacity: below 1 an ordinary object is "
                           "transparent; on a mirror, the weight of its own colour over the "
                           "reflection", ui={})
+    texture: str | None = text(None, help="a PNG or JPEG file (relative to the project file, "
+                                          "inside its folder) whose colour (sRGB, decoded to "
+                                          "linear) and alpha multiply color and alpha at the "
+                                          "mesh's UVs (default: none)", ui={})
+    wrap: str = choice(WRAPS[0], WRAPS, help="the texture's UVs outside [0, 1]: repeat, or "
+                                             "clamp to the edge texels", ui={})
+    filter: str = choice(FILTERS[0], FILTERS, help="the texture's sampling: linear "
+                                                   "(bilinear) or nearest", ui={})
+
+    def rules(self, at: At) -> None:
+        if self.texture is not None:
+            problem = path_text_problem(self.texture)
+            if problem:
+                at.at("texture", self.texture).fail(problem)
+
+    def to_json(self) -> dict:
+        """The texture's keys only with a texture."""
+        d = super().to_json()
+        if self.texture is None:
+            del d["wrap"], d["filter"]
+        return d
 
 
 @dataclass

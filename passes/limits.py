@@ -3,7 +3,7 @@
 A project may come from someone else, so everything that costs memory or time in proportion
 to what a file says is bounded: triangles per mesh and per scene, pixels (width x height x
 MSAA samples), JSON nesting depth, bytes read from a project or mesh file, ``--repeat``, and
-the seconds a plugin's code may run per call.
+the seconds a plugin's code may run per call, bytes and texels of textures.
 Each budget has a name; ``planefx render --limit NAME=N`` (and the editor's limits setting)
 raises it, and an input over a budget is refused with a message naming the budget and how
 to raise it (:meth:`Limits.over`).
@@ -30,6 +30,8 @@ LIMIT_HELP = {
     "json_depth": "nesting depth of a JSON document (objects and arrays)",
     "project_bytes": "bytes of a project file",
     "mesh_bytes": "bytes of a mesh file",
+    "texture_bytes": "bytes of one texture image file (PNG or JPEG, encoded)",
+    "texture_pixels": "texels of all of a scene's textures together (width x height each)",
     "repeat": "frames one --repeat may render",
     "plugin_seconds": "seconds one call into a plugin (its import, setup, draw, release) may take",
 }
@@ -53,6 +55,8 @@ class Limits:
     json_depth: int = 32
     project_bytes: int = 16 << 20
     mesh_bytes: int = 128 << 20
+    texture_bytes: int = 64 << 20
+    texture_pixels: int = 1 << 25
     repeat: int = 1000
     plugin_seconds: int = 10
     raise_with: str = field(default=RAISE_IN_PYTHON, compare=False, repr=False)

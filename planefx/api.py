@@ -184,9 +184,12 @@ def check_image(size_px, samples: int, limits: Limits = DEFAULT_LIMITS) -> None:
 
 
 def input_files(project: Project) -> list[Path]:
-    """The files a render of ``project`` reads: the project file and its mesh files."""
+    """The files a render of ``project`` reads: the project file, its mesh and texture
+    files."""
     files = [project.path] if project.path is not None else []
     files += [project.base_dir / o.mesh.file for o in project.objects if o.mesh.file]
+    files += [project.base_dir / o.material.texture for o in project.objects
+              if o.material.texture]
     return files
 
 
