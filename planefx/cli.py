@@ -217,6 +217,47 @@ def cmd_batch(args) -> int:
         raise UsageError(str(e)) from None
 
 
+def cmd_import(args) -> int:
+    from planefx.api import OutputPathError, check_outputs
+    from planefx.editor.gltf_import import import_gltf
+    from planefx.editor.project import ProjectError
+    from planefx.passes.validate import InputError
+    out = Path(args.output)
+    try:
+        check_outputs({"-o": out}, inputs=[Path(args.scene)])
+    except OutputPathError as e:
+        raise UsageError(str(e)) from None
+    try:
+        imported = import_gltf(Path(args.scene), out, limits=parse_limits(args),
+                               mirrors_from_planes=args.mirrors_from_planes)
+    except InputError as e:
+        raise ProjectError(e.file or args.scene, e.json_path, e.reason) from None
+    imported.write()
+    print(f"planefx: imported {args.scene} into {out}")
+    for line in imported.summary:
+        print(f"  {line}")
+    return 0
+
+
+def cmd_export(args) -> int:
+    from planefx.api import OutputPathError, check_outputs, input_files
+    from planefx.editor.files import atomic_write
+    from planefx.editor.gltf_export import export_glb
+    from planefx.editor.project import load_project
+    project = load_project(Path(args.project), limits=parse_limits(args),
+                           allow_outside_meshes=args.allow_outside_meshes)
+    try:
+        check_outputs({"-o": args.output}, inputs=[Path(args.project), *input_files(project)])
+    except OutputPathError as e:
+        raise UsageError(str(e)) from None
+    data, summary = export_glb(project, limits=parse_limits(args))
+    atomic_write(Path(args.output), lambda tmp: tmp.write_bytes(data))
+    print(f"planefx: exported {args.project} to {args.output} ({len(data)} bytes)")
+    for line in summary:
+        print(f"  {line}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="planefx", description="planefx: edit and render scenes of pluggable "
                 "effect passes (transparency, planar reflections, projected planar shadows)",
@@ -262,6 +303,22 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the time the front and the plot use (both are always measured; "
                         "auto: cpu with llvmpipe, else wall)")
     b.set_defaults(func=cmd_bench)
+    i = sub.add_parser("import", help="make a project of a glTF 2.0 scene (.glb, .gltf)")
+    i.add_argument("scene", metavar="SCENE.glb")
+    i.add_argument("-o", "--output", required=True, metavar="PROJECT.json",
+                   help="the project; its meshes and textures go into meshes/ and textures/ "
+                        "beside it")
+    i.add_argument("--mirrors-from-planes", action="store_true",
+                   help="flat, smooth (roughness <= 0.1), metallic (>= 0.9) primitives become "
+                        "mirrors, large flat ones facing up shadow receivers")
+    i.add_argument("--limit", action="append", metavar="NAME=N",
+                   help="raise a budget (see planefx render --help)")
+    i.set_defaults(func=cmd_import)
+    x = sub.add_parser("export", help="write a project as a glTF 2.0 binary (.glb)")
+    x.add_argument("project")
+    x.add_argument("-o", "--output", required=True, metavar="SCENE.glb")
+    _trust_options(x)
+    x.set_defaults(func=cmd_export)
     a = sub.add_parser("batch", help="render many projects (a process pool or a Dask cluster)")
     a.add_argument("inputs", nargs="+", metavar="PROJECT_OR_FOLDER",
                    help="project files, and folders whose *.json are rendered")
