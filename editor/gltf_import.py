@@ -243,7 +243,8 @@ def _png(rgba: np.ndarray) -> bytes:
 
 def _mark_planes(out: Imported, planes) -> None:
     """Flat, smooth, metallic primitives become mirrors; flat ones facing up (within 5°)
-    covering half the scene's extent in x and z become shadow receivers."""
+    covering half the scene's extent in x and z become shadow receivers (a mirror may be
+    both)."""
     if not planes:
         return
     lo = np.min([(s[0] @ w[:3, :3].T + w[:3, 3]).min(axis=0) for _, s, w, _ in planes], axis=0)
@@ -257,7 +258,6 @@ def _mark_planes(out: Imported, planes) -> None:
         if mat.metallic >= 0.9 and mat.roughness <= 0.1:
             obj.mirror = True
             obj.material.alpha = min(obj.material.alpha, MIRROR_ALPHA)
-            continue
         ext = p.max(axis=0) - p.min(axis=0)
         if n[1] > math.cos(math.radians(5)) and (ext[[0, 2]] >= 0.5 * (hi - lo)[[0, 2]]).all():
             obj.shadow_receiver = True

@@ -232,6 +232,13 @@ def cmd_import(args) -> int:
                                mirrors_from_planes=args.mirrors_from_planes)
     except InputError as e:
         raise ProjectError(e.file or args.scene, e.json_path, e.reason) from None
+    for rel in imported.files:  # meshes/ and textures/ beside the project
+        (out.parent / rel).parent.mkdir(exist_ok=True)
+    try:
+        check_outputs({rel: out.parent / rel for rel in imported.files},
+                      inputs=[Path(args.scene)])
+    except OutputPathError as e:
+        raise UsageError(str(e)) from None
     imported.write()
     print(f"planefx: imported {args.scene} into {out}")
     for line in imported.summary:
