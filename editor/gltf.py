@@ -20,23 +20,18 @@ the checked document's arrays (:meth:`Document.accessor`).
 """
 from __future__ import annotations
 
-import base64
-import binascii
-import json
-import os
-import struct
 from dataclasses import dataclass, field
 from pathlib import Path
-from urllib.parse import unquote
 
 import numpy as np
 
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.validate import At, InputError, kind, read_json, scan, show
 
-from .inputs import InputFileError, mesh_path, read_bounded
+from .gltf_container import GltfError, split_glb, uri_bytes, utf8
+from .inputs import InputFileError, read_bounded
 
-__all__ = ["GltfError", "Document", "open_gltf", "COMPONENTS", "TYPES", "TRIANGLES", "glb_bytes"]
+__all__ = ["GltfError", "Document", "open_gltf", "COMPONENTS", "TYPES", "TRIANGLES"]
 
 #: componentType -> numpy dtype (little-endian)
 COMPONENTS = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
@@ -44,12 +39,6 @@ COMPONENTS = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5
 TYPES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 #: primitive mode of triangle lists (the only one read)
 TRIANGLES = 4
-_GLB_MAGIC, _JSON_CHUNK, _BIN_CHUNK = 0x46546C67, 0x4E4F534A, 0x004E4942
-_DATA_PREFIX = "data:"
-
-
-class GltfError(InputError):
-    """A glTF file refused: ``FILE: JSON_PATH: REASON`` (or ``FILE: REASON``)."""
 
 
 @dataclass
@@ -104,7 +93,7 @@ class Document:
             start = view.get("byteOffset", 0)
             return bytes(self.buffers[view["buffer"]][start:start + view["byteLength"]])
         try:
-            return _uri_bytes(self, a.at("uri", None), img.get("uri"), "texture_bytes")
+            return uri_bytes(self, a.at("uri", None), img.get("uri"), "texture_bytes")
         except InputError as e:
             raise GltfError(self.file, e.json_path, e.reason) from None
 
@@ -119,7 +108,7 @@ def open_gltf(path, *, limits: Limits = DEFAULT_LIMITS, confine=None,
         raw = read_bounded(path, "mesh_bytes", limits)
     except InputFileError as e:
         raise GltfError(file, None, e.reason) from None
-    text, bin_chunk = _split(raw, file) if raw[:4] == b"glTF" else (_utf8(raw, file), None)
+    text, bin_chunk = split_glb(raw, file) if raw[:4] == b"glTF" else (utf8(raw, file), None)
     data = read_json(text, file)
     root = At(file, "$", data)
     try:
@@ -140,71 +129,6 @@ def open_gltf(path, *, limits: Limits = DEFAULT_LIMITS, confine=None,
     except InputError as e:
         raise GltfError(file, e.json_path, e.reason) from None
     return doc
-
-
-# --- the container ------------------------------------------------------------------------
-
-def _utf8(raw: bytes, file: str) -> str:
-    try:
-        return raw.decode("utf-8-sig")
-    except UnicodeDecodeError as e:
-        raise GltfError(file, None, f"not a glTF file (not UTF-8 JSON: byte {e.start}) and "
-                                    f"not a GLB") from None
-
-
-def _split(raw: bytes, file: str) -> tuple[str, bytes | None]:
-    """The JSON text and the BIN chunk of a GLB (header and chunk lengths checked)."""
-    if len(raw) < 20:
-        raise GltfError(file, None, f"a GLB needs a 12-byte header and a JSON chunk, got "
-                                    f"{len(raw)} bytes")
-    magic, version, length = struct.unpack_from("<III", raw, 0)
-    if version != 2:
-        raise GltfError(file, None, f"GLB version {version} (planefx reads glTF 2.0)")
-    if length != len(raw):
-        raise GltfError(file, None, f"the GLB header says {length} bytes, the file has "
-                                    f"{len(raw)}")
-    chunks, at = [], 12
-    while at < len(raw):
-        if at + 8 > len(raw):
-            raise GltfError(file, None, f"a GLB chunk header at byte {at} is cut off")
-        size, ctype = struct.unpack_from("<II", raw, at)
-        if at + 8 + size > len(raw):
-            raise GltfError(file, None, f"the GLB chunk at byte {at} says {size} bytes, past "
-                                        f"the end of the file")
-        chunks.append((ctype, raw[at + 8:at + 8 + size]))
-        at += 8 + size + (-size % 4)
-    if not chunks or chunks[0][0] != _JSON_CHUNK:
-        raise GltfError(file, None, "a GLB's first chunk must be JSON")
-    binary = next((c for t, c in chunks[1:] if t == _BIN_CHUNK), None)
-    return _utf8(chunks[0][1], file), binary
-
-
-def _uri_bytes(doc: Document, a: At, uri, budget: str) -> bytes:
-    """The bytes a ``data:`` URI or a relative file URI names, sized within ``budget`` before
-    they are decoded or read; files confined to ``doc.confine``."""
-    if not isinstance(uri, str) or not uri:
-        a.fail(f"must be a URI (a data: URI or a relative file name), got {show(uri)}")
-    limit = getattr(doc.limits, budget)
-    if uri.startswith(_DATA_PREFIX):
-        head, comma, payload = uri.partition(",")
-        if not comma or not head.endswith(";base64"):
-            a.fail("a data: URI must be base64 (data:...;base64,...)")
-        if len(payload) // 4 * 3 > limit:
-            a.fail(doc.limits.over(budget, f"a data: URI of about {len(payload) // 4 * 3} "
-                                           f"bytes"))
-        try:
-            return base64.b64decode(payload, validate=True)
-        except (binascii.Error, ValueError):
-            a.fail("the data: URI is not valid base64")
-    name = unquote(uri)
-    if "://" in name or name.startswith("/"):
-        a.fail(f"{show(uri)} is not a relative file name (only files beside the glTF are read)")
-    try:
-        written = os.path.relpath(os.path.join(doc.folder, name), doc.confine)
-        return read_bounded(mesh_path(written, doc.confine), budget, doc.limits)
-    except InputFileError as e:
-        a.fail(f"{show(uri)} {e.reason}" if e.reason.startswith("is outside")
-               else f"{show(uri)}: {e.reason}")
 
 
 # --- structure ------------------------------------------------------------------------------
@@ -254,7 +178,7 @@ def _buffers(doc: Document, root: At, bin_chunk: bytes | None) -> list[bytes]:
         if length > limit:
             a.at("byteLength", length).fail(doc.limits.over("mesh_bytes", f"{length} bytes"))
         if "uri" in b:
-            data = _uri_bytes(doc, a.at("uri", b["uri"]), b["uri"], "mesh_bytes")
+            data = uri_bytes(doc, a.at("uri", b["uri"]), b["uri"], "mesh_bytes")
         elif i == 0 and bin_chunk is not None:
             data = bin_chunk
         else:
@@ -440,14 +364,3 @@ def _check_refs(doc: Document, root: At) -> None:
             a.fail("needs a uri or a bufferView")
     for a in _list(root, "nodes"):
         ref(a, "camera", "cameras")
-
-
-def glb_bytes(document: dict, binary: bytes) -> bytes:
-    """A GLB of the JSON ``document`` and the BIN chunk ``binary`` (both padded to 4)."""
-    text = json.dumps(document, separators=(",", ":"), allow_nan=False).encode()
-    text += b" " * (-len(text) % 4)
-    binary = binary + b"\0" * (-len(binary) % 4)
-    chunks = struct.pack("<II", len(text), _JSON_CHUNK) + text
-    if binary:
-        chunks += struct.pack("<II", len(binary), _BIN_CHUNK) + binary
-    return struct.pack("<III", _GLB_MAGIC, 2, 12 + len(chunks)) + chunks

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .gltf import glb_bytes
+from .gltf_container import glb_bytes
 
 __all__ = ["GlbBuilder", "mesh_glb"]
 
