@@ -331,6 +331,7 @@ def _file_mesh(path: Path, shown: str, limits: Limits, base_dir):
         faces = np.asarray(m.faces)
         vertices = np.asarray(m.vertices, dtype=np.float64)
         vn = np.asarray(m.vertex_normals, dtype=np.float64)
+        uv = _vertex_uvs(m, len(vertices))
     except Exception as e:
         raise MeshLoadError(f"trimesh cannot process {quote(shown)} ({type(e).__name__})"
                             ) from None
@@ -346,7 +347,21 @@ def _file_mesh(path: Path, shown: str, limits: Limits, base_dir):
         length = np.linalg.norm(normals, axis=1)
     normals = normals / np.where(length == 0.0, 1.0, length)[:, None]
     keep = np.repeat(np.linalg.norm(normals.reshape(-1, 3, 3), axis=2).min(axis=1) > 0, 3)
-    return positions[keep], normals[keep], None
+    uvs = None if uv is None else uv[faces.reshape(-1)][keep]
+    return positions[keep], normals[keep], uvs
+
+
+def _vertex_uvs(m, count: int):
+    """Per-vertex UVs of a trimesh mesh (OBJ ``vt``; trimesh keeps vertices with different
+    UVs apart), v flipped from OBJ's (up from the image's bottom) to planefx's (down from its
+    top); None without them."""
+    uv = getattr(getattr(m, "visual", None), "uv", None)
+    if uv is None:
+        return None
+    uv = np.asarray(uv, dtype=np.float64)
+    if uv.shape != (count, 2) or not np.isfinite(uv).all():
+        return None
+    return np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1)
 
 
 def _confine(path: Path, base_dir) -> Path:

@@ -186,3 +186,12 @@ def test_cli_import_prints_the_summary_and_refuses_hostile_files(tmp_path):
     r = planefx("export", "p.json", "-o", "back.glb", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "back.glb").read_bytes()[:4] == b"glTF"
+
+
+def test_obj_vt_becomes_the_mesh_uvs(tmp_path):
+    from planefx.editor import meshes
+    (tmp_path / "q.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\n"
+                                    "vt 1 1\nvt 0 1\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n")
+    mesh = meshes.build_mesh({"file": "q.obj"}, tmp_path)
+    # v flipped: OBJ's v = 0 is the image's bottom row, planefx's v = 0 its top
+    assert np.allclose(mesh.uvs, 1.0 * (mesh.positions[:, :2] * [1, -1] + [0, 1]))
