@@ -81,11 +81,14 @@ class ScenePainter:
         self.exact_coverage = False
         #: False: GL sees every triangle of every draw (to measure or check the culling)
         self.cpu_culling = True
+        #: sample material textures through mipmaps (trilinear; nearest textures pick the
+        #: nearest level): faster for minified textures, but no longer the reference's texel
+        self.mipmaps = False
         self._clip_from_view: dict[int, bytes] = {}  # program glo -> last upload
         self._lights_key = None  # the light uniforms last computed
         self._light_count = 0
         self._uploaded: dict[int, tuple] = {}  # program glo -> the light uniforms it holds
-        self._textures: dict[str, tuple] = {}  # texture key -> (moderngl texture, bytes)
+        self._textures: dict[tuple, tuple] = {}  # (key, mipmaps) -> (moderngl texture, bytes)
         self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
 
@@ -226,13 +229,17 @@ class ScenePainter:
         """The GL texture of a :class:`~passes.frame.Texture` (sRGB colour, its wrap and
         filter, no mipmaps), uploaded once per key; the least recently used ones go once
         they hold more than :data:`TEXTURE_CACHE_BYTES`."""
-        hit = self._textures.pop(tex.key, None)
+        key = (tex.key, self.mipmaps)
+        hit = self._textures.pop(key, None)
         if hit is None:
             w, h = tex.size
             t = self.ctx.texture((w, h), 4, np.ascontiguousarray(tex.rgba).tobytes(),
                                  internal_format=gl.SRGB8_ALPHA8)
             f = gl.NEAREST if tex.filter == "nearest" else gl.LINEAR
             t.filter = (f, f)
+            if self.mipmaps:
+                t.build_mipmaps()
+                t.filter = (_MIPMAPPED[f], f)
             t.repeat_x = t.repeat_y = tex.wrap == "repeat"
             hit = (t, w * h * 4)
             total = sum(b for _, b in self._textures.values())
@@ -240,7 +247,7 @@ class ScenePainter:
                 old, nbytes = self._textures.pop(next(iter(self._textures)))
                 old.release()
                 total -= nbytes
-        self._textures[tex.key] = hit  # the most recently used last
+        self._textures[key] = hit  # the most recently used last
         return hit[0]
 
     def _draw(self, prog, items, view, alpha, flat, world_from_local, clip_planes_local, faces,
@@ -406,5 +413,6 @@ class ScenePainter:
 
 
 _FACES = ("all", "front", "back", "back_then_front")
+_MIPMAPPED = {gl.NEAREST: gl.NEAREST_MIPMAP_NEAREST, gl.LINEAR: gl.LINEAR_MIPMAP_LINEAR}
 _NO_CLIPS = np.tile(NO_CLIP, 3)
 _IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))

@@ -1,0 +1,83 @@
+"""What textures cost a frame, measured: 8 objects each with its own 2048² texture against the
+same frame untextured must cost at most 1.2x.
+
+The scene: a floor (a mirror and a shadow receiver), a transparent glass and six boxes, at
+1280x720, every built-in pass on; textured, each object has its own 2048x2048 RGBA texture
+(random texels: no cache help), linear filtering, no mipmaps. Both frames are rendered by one
+chain on one context, interleaved in blocks whose order alternates (machine-load drift hits
+both alike); the ratio is the median of the per-pair ratios of ``frame_ms``. The textures are
+uploaded during the warm-up (once per key, as in the editor). A script, not a test (timing):
+
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_textures.py [--frames N] [--size WxH]
+
+Exit code 0 when the ratio is <= 1.2, 1 otherwise.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+sys.path.insert(0, str(ROOT / "tests" / "passes"))
+
+from bench_skip import paired_ratio  # noqa: E402
+from glscenes import box_item, frame_of, quad_item  # noqa: E402
+from planefx.passes.frame import Light, Texture  # noqa: E402
+from planefx.passes.renderer import Renderer  # noqa: E402
+from planefx.passes.target import create_context  # noqa: E402
+
+LIMIT = 1.2
+TEXELS = 2048
+
+
+def scene(size):
+    items = [quad_item("floor", size=8.0, alpha=0.3, mirror=True, receiver=True),
+             box_item("glass", at=(0.0, 0.6, 1.2), scale=(0.8, 1.2, 0.8), alpha=0.5)]
+    for k in range(6):
+        a = 2 * np.pi * k / 6
+        items.append(box_item(f"box{k}", at=(2.2 * np.cos(a), 0.5, 2.2 * np.sin(a) - 0.5)))
+    return frame_of(items, size=size, eye=(5.0, 3.5, 6.5), target=(0.0, 0.4, 0.0),
+                    lights=[Light(np.array([2.0, 6.0, 3.0, 1.0]))])
+
+
+def textured(frame, seed=0):
+    rng = np.random.default_rng(seed)
+    items = []
+    for k, it in enumerate(frame.items):
+        rgba = rng.integers(0, 256, (TEXELS, TEXELS, 4), dtype=np.uint8)
+        rgba[..., 3] = 255
+        items.append(replace(it, texture=Texture(f"bench:{k}", rgba), color=np.ones(3)))
+    return replace(frame, items=items)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=31)
+    ap.add_argument("--size", default="1280x720")
+    args = ap.parse_args(argv)
+    size = tuple(int(v) for v in args.size.split("x"))
+    plain = scene(size)
+    tex = textured(plain)
+    assert sum(it.texture is not None for it in tex.items) == 8
+    renderer = Renderer(ctx=create_context())
+    try:
+        ratio, iqr, a, b = paired_ratio(lambda: renderer.render(tex)[1].frame_ms,
+                                        lambda: renderer.render(plain)[1].frame_ms,
+                                        args.frames)
+    finally:
+        renderer.release()
+    print(f"{size[0]}x{size[1]}, 8 textures of {TEXELS}², {args.frames} interleaved pairs")
+    print(f"  textured {a:.1f} ms, untextured {b:.1f} ms: ratio {ratio:.3f} "
+          f"(IQR {iqr:.3f}; limit {LIMIT})")
+    return 0 if ratio <= LIMIT else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
