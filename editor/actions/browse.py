@@ -14,6 +14,7 @@ from ..state import AppState, FileDialog
 from .bench import load_bench_file
 from .files import close_file_dialog, guarded, save_as, typed_path
 from .imports import import_mesh
+from .scene_import import import_scene
 
 __all__ = ["list_folder", "browse", "pick_file", "show_all_files", "choose_file"]
 
@@ -88,9 +89,9 @@ def choose_file(state: AppState, text: str) -> bool:
         fd.error = f"{path}: no such file"
         state.changed()
         return False
-    if fd.kind == "import":
+    if fd.kind in ("import", "import_scene"):
         try:
-            import_mesh(state, path)
+            (import_mesh if fd.kind == "import" else import_scene)(state, path)
         except ValueError as e:
             fd.error = str(e)
             state.changed()

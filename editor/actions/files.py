@@ -20,8 +20,9 @@ from .passes import plugin_registry
 MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
 #: the files each kind of file dialog lists (unless it lists all files), and its title
 EXTENSIONS = {"open": (".json",), "save_as": (".json",), "import": MESH_EXTENSIONS,
-              "bench": (".json",)}
+              "import_scene": (".glb", ".gltf"), "bench": (".json",)}
 TITLES = {"open": "Open project", "save_as": "Save project as", "import": "Import a mesh",
+          "import_scene": "Import a glTF scene (a project is made beside it)",
           "bench": "Open bench results (bench.json)"}
 
 

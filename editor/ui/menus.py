@@ -32,6 +32,8 @@ def build(state: AppState) -> None:
             dpg.add_separator()
             dpg.add_menu_item(label="Import Mesh...",
                               callback=lambda: actions.request_dialog(state, "import"))
+            dpg.add_menu_item(label="Import Scene...", tag=tags.MENU_IMPORT_SCENE,
+                              callback=lambda: actions.request_dialog(state, "import_scene"))
             dpg.add_menu_item(label="Export PNG...",
                               callback=lambda: actions.request_dialog(state, "export"))
             dpg.add_menu_item(label="Reload Plugins",
