@@ -43,11 +43,11 @@ class Renderers:
     def __init__(self, ctx, make_plugins):
         self.ctx, self.make_plugins, self._r = ctx, make_plugins, {}
 
-    def get(self, samples: int, depth: str) -> Renderer:
-        key = (samples, depth)
+    def get(self, samples: int, depth: str, mipmaps: bool = False) -> Renderer:
+        key = (samples, depth, mipmaps)
         if key not in self._r:
             self._r[key] = Renderer(ctx=self.ctx, extra_passes=self.make_plugins(),
-                                    samples=samples, depth=depth)
+                                    samples=samples, depth=depth, mipmaps=mipmaps)
         return self._r[key]
 
     def release(self) -> None:
@@ -62,10 +62,10 @@ class ChainCase:
     (the opaque-only baseline)."""
 
     def __init__(self, renderers: Renderers, frame, *, scale: float = 1.0, samples: int = 0,
-                 depth: str = "depth24", disabled=()):
+                 depth: str = "depth24", mipmaps: bool = False, disabled=()):
         self.frame, self.scale, self.disabled = frame, scale, tuple(disabled)
         self.timed = frame.with_size(scaled(frame.camera.size_px, scale))
-        self._r = renderers.get(samples, depth)
+        self._r = renderers.get(samples, depth, mipmaps)
         self.stats = None
 
     def run(self):

@@ -97,7 +97,8 @@ def measure_project(path: Path, frame, settings, ctx, cfg: Config, *, refs: Refe
                 continue
             f = s.apply(frame)
             case = (s.case(ctx, f, s) if s.case is not None else
-                    ChainCase(pool, f, scale=s.scale, samples=s.samples, depth=s.depth))
+                    ChainCase(pool, f, scale=s.scale, samples=s.samples, depth=s.depth,
+                              mipmaps=s.mipmaps))
             cases[s.label] = case
             timed_as[s.label] = s.label
             img = case.image(cfg.error_size)

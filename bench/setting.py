@@ -49,7 +49,8 @@ class Setting:
     """The project's own settings except what is named here.
 
     ``scale`` multiplies the resolution (time at scale × the project's size, error at scale ×
-    the error size); ``samples`` MSAA (0 none), ``depth`` the depth format; ``edits`` change
+    the error size); ``samples`` MSAA (0 none), ``depth`` the depth format, ``mipmaps``
+    material textures sampled through mipmaps (:attr:`ScenePainter.mipmaps`); ``edits`` change
     pass settings or lights, applied in order. ``review`` says why a person should look at
     this row (rows for features that may not be rendered yet). ``case``, when set, is
     ``case(ctx, frame, setting) -> Case`` (see :mod:`.cases`): a setting that is not drawn by
@@ -61,6 +62,7 @@ class Setting:
     scale: float = 1.0
     samples: int = 0
     depth: str = "depth24"
+    mipmaps: bool = False
     edits: tuple = ()
     review: str = ""
     case: Callable | None = None
@@ -80,8 +82,8 @@ class Setting:
     def key(self, samples_gl: dict[int, int]) -> tuple:
         """Settings with equal keys render identically (measured once); ``samples_gl`` maps a
         requested MSAA count to the one the driver gives."""
-        return (self.scale, samples_gl.get(self.samples, self.samples), self.depth, self.edits,
-                self.case)
+        return (self.scale, samples_gl.get(self.samples, self.samples), self.depth,
+                self.mipmaps, self.edits, self.case)
 
 
 def describe(frame) -> dict:

@@ -73,6 +73,14 @@ def _sort(frame, env):
             for m in SORT_MODES if m != frame.passes.transparent.sort]
 
 
+def _mipmaps(frame, env):
+    """Textures sampled through mipmaps (trilinear): faster where they are minified, no
+    longer the reference's texel (the error is against the truth)."""
+    if not any(it.texture is not None for it in frame.items):
+        return []
+    return [Setting("mipmaps", "texture mipmaps", mipmaps=True)]
+
+
 def _has_shadows(frame) -> bool:
     return any(it.receiver for it in frame.items) and bool(frame.lights)
 
@@ -156,6 +164,7 @@ DIMENSIONS: list[Dimension] = [
     Dimension("resolution", _resolution),
     Dimension("msaa", _msaa, quick=1),
     Dimension("depth", _depth, quick=1),
+    Dimension("mipmaps", _mipmaps, quick=1),
     Dimension("sort", _sort),
     Dimension("offset", _offset),
     Dimension("stencil", _stencil),

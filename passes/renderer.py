@@ -31,20 +31,23 @@ class Renderer:
                  clock: Callable[[], float] = time.perf_counter,
                  on_disable: Callable[[str, str], None] | None = None,
                  plugin_seconds: float = 10.0,
-                 on_stuck: Callable[[str, str], None] | None = None):
+                 on_stuck: Callable[[str, str], None] | None = None, mipmaps: bool = False):
         self.ctx = ctx or create_context()
         self._own_ctx = ctx is None
         self._passes = None if passes is None else list(passes)
         self._chain_options = dict(clock=clock, on_disable=on_disable,
                                    plugin_seconds=plugin_seconds, on_stuck=on_stuck)
+        self.mipmaps = mipmaps
         self.chain = self._chain(extra_passes)
         self.samples, self.depth = samples, depth
         self.target: FrameTarget | None = None
 
     def _chain(self, extra_passes: Iterable[Pass]) -> Chain:
         base = builtin_passes() if self._passes is None else self._passes
-        return Chain(self.ctx, base + list(extra_passes), trusted=[p.name for p in base],
-                     **self._chain_options)
+        chain = Chain(self.ctx, base + list(extra_passes), trusted=[p.name for p in base],
+                      **self._chain_options)
+        chain.painter.mipmaps = self.mipmaps
+        return chain
 
     def replace_plugins(self, extra_passes: Iterable[Pass]) -> None:
         """Release the chain and make a new one, on the same context and target, of fresh

@@ -338,6 +338,7 @@ class TransparentPass(Pass):
         use_texture(_UNITS["opaque"], t.opaque_depth)
         painter = self._peel_painter
         painter.exact_coverage = rc.painter.exact_coverage
+        painter.mipmaps = rc.painter.mipmaps
         painter.set_lights(frame, view)
         prog = painter.program
         layers = 0
