@@ -3,14 +3,15 @@ same frame untextured must cost at most 1.2x.
 
 The scene: a floor (a mirror and a shadow receiver), a transparent glass and six boxes, at
 1280x720, every built-in pass on; textured, each object has its own 2048x2048 RGBA texture
-(random texels: no cache help), linear filtering, no mipmaps. Both frames are rendered by one
-chain on one context, interleaved in blocks whose order alternates (machine-load drift hits
+(random texels), linear filtering, without mipmaps (the default: the reference's texel) and
+with them (``Renderer(mipmaps=True)``). Each pair of frames is rendered by one chain on one
+context, interleaved in blocks whose order alternates (machine-load drift hits
 both alike); the ratio is the median of the per-pair ratios of ``frame_ms``. The textures are
 uploaded during the warm-up (once per key, as in the editor). A script, not a test (timing):
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_textures.py [--frames N] [--size WxH]
 
-Exit code 0 when the ratio is <= 1.2, 1 otherwise.
+Exit code 0 when the ratio without mipmaps is <= 1.2, 1 otherwise.
 """
 from __future__ import annotations
 
@@ -66,18 +67,20 @@ def main(argv=None) -> int:
     plain = scene(size)
     tex = textured(plain)
     assert sum(it.texture is not None for it in tex.items) == 8
-    renderer = Renderer(ctx=create_context())
+    ctx = create_context()
+    exact, mipmapped = Renderer(ctx=ctx), Renderer(ctx=ctx, mipmaps=True)
     try:
-        ratio, iqr, a, b = paired_ratio(lambda: renderer.render(tex)[1].frame_ms,
-                                        lambda: renderer.render(plain)[1].frame_ms,
-                                        args.frames)
+        results = {name: paired_ratio(lambda r=r: r.render(tex)[1].frame_ms,
+                                      lambda r=r: r.render(plain)[1].frame_ms, args.frames)
+                   for name, r in (("no mipmaps (exact)", exact), ("mipmaps", mipmapped))}
     finally:
-        renderer.release()
+        exact.release()
+        mipmapped.release()
     print(f"{size[0]}x{size[1]}, 8 textures of {TEXELS}², {args.frames} interleaved pairs")
-    print(f"  textured {a:.1f} ms, untextured {b:.1f} ms: ratio {ratio:.3f} "
-          f"(IQR {iqr:.3f}; limit {LIMIT})")
-    return 0 if ratio <= LIMIT else 1
-
+    for name, (ratio, iqr, a, b) in results.items():
+        print(f"  {name:18s} textured {a:.1f} ms, untextured {b:.1f} ms: ratio {ratio:.3f} "
+              f"(IQR {iqr:.3f}; limit {LIMIT})")
+    return 0 if results["no mipmaps (exact)"][0] <= LIMIT else 1
 
 if __name__ == "__main__":
     sys.exit(main())
