@@ -18,6 +18,7 @@ triangles' corners swapped (glTF flips the winding there).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -178,10 +179,15 @@ def sampler_of(doc: Document, texture: int) -> tuple[str, str]:
                                                                     "linear")
 
 
-def mesh_file_soup(path, shown: str, limits: Limits = DEFAULT_LIMITS, confine=None):
+def mesh_file_soup(path, shown: str, limits: Limits = DEFAULT_LIMITS, project_dir=None):
     """``(positions, normals, uvs or None)`` of every triangle instance of a glTF mesh file
-    (see the module); UVs only when every primitive has them. :class:`editor.gltf.GltfError`
-    for a file refused."""
+    (see the module); UVs only when every primitive has them. The file's URIs must stay in
+    ``project_dir`` (or in the file's own folder when the file lies outside it, as the user
+    allowed). :class:`editor.gltf.GltfError` for a file refused."""
+    confine = None
+    if project_dir is not None and Path(path).resolve().is_relative_to(
+            Path(project_dir).resolve()):
+        confine = Path(project_dir).resolve()
     doc = open_gltf(path, limits=limits, confine=confine, shown=shown)
     parts = []
     cache = {}

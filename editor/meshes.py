@@ -298,7 +298,7 @@ def _file_mesh(path: Path, shown: str, limits: Limits, base_dir):
                             f"is not a mesh format planefx reads ({', '.join(MESH_FORMATS)})")
     if fmt in ("glb", "gltf"):
         try:
-            return mesh_file_soup(path, shown, limits, confine=_confine(path, base_dir))
+            return mesh_file_soup(path, shown, limits, project_dir=base_dir)
         except InputError as e:
             raise MeshLoadError(f"{quote(shown)}: " + (f"{e.json_path}: " if e.json_path
                                                         else "") + e.reason) from None
@@ -363,12 +363,6 @@ def _vertex_uvs(m, count: int):
         return None
     return np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1)
 
-
-def _confine(path: Path, base_dir) -> Path:
-    """The folder a glTF mesh file's own URIs must stay in: the project's, or the file's
-    own when the file lies outside it (allowed by the user)."""
-    base = Path(base_dir).resolve()
-    return base if path.is_relative_to(base) else path.parent
 
 
 # --- planes ---------------------------------------------------------------------------------

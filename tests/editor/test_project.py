@@ -498,8 +498,8 @@ def test_bundled_projects_round_trip(tmp_path):
     for src in files:
         p = load_project(src)
         out = tmp_path / src.name
-        save_project(p, out)
-        assert load_project(out) == p, src.name
+        save_project(p, out)  # mesh and texture files (the gallery's) rebased to ../
+        assert load_project(out, allow_outside_meshes=True) == p, src.name
 
 
 def test_save_rebases_mesh_files(tmp_path):
