@@ -30,7 +30,7 @@ from .gltf_parts import Dropped, camera_of, lights_of
 from .project import format_project_json, project_to_json
 from .gltf_scene import instances, material_of, primitive_soup, sampler_of, transformed
 from .gltf_write import mesh_glb
-from .scene import MaterialSpec, MeshSpec, ObjectSpec, Project, TransformSpec
+from .scene import LightSpec, MaterialSpec, MeshSpec, ObjectSpec, Project, TransformSpec
 from .textures import decode_image
 
 __all__ = ["Imported", "import_gltf", "decompose", "MIRROR_ALPHA"]
@@ -140,8 +140,11 @@ def import_gltf(src, project_path, *, limits: Limits = DEFAULT_LIMITS,
     if len(lights) > MAX_LIGHTS:
         drop.add(f"lights beyond the first {MAX_LIGHTS}")
         lights = lights[:MAX_LIGHTS]
-    out.project.lights = lights
     bounds = (lo, hi) if (lo <= hi).all() else None
+    if not lights:
+        lights = [_key_light(bounds)]
+        drop.note("no lights: added a point light above the scene")
+    out.project.lights = lights
     out.project.camera = camera_of(doc, insts, bounds, drop)
     extras = (doc.json.get("extras") or {}).get("planefx")
     if isinstance(extras, dict):
@@ -152,6 +155,14 @@ def import_gltf(src, project_path, *, limits: Limits = DEFAULT_LIMITS,
                    f"{len(out.files)} files written beside the project (meshes/ as GLB, "
                    f"textures/ as PNG or JPEG)", *drop.lines()]
     return out
+
+
+def _key_light(bounds) -> LightSpec:
+    """A point light above and in front of the scene's box (the origin's for an empty one)."""
+    lo, hi = bounds if bounds is not None else (np.zeros(3), np.zeros(3))
+    size = float(np.linalg.norm(hi - lo)) or 1.0
+    at = (lo + hi) / 2 + size * np.array([0.4, 1.0, 0.3])
+    return LightSpec(name="key", position=(*(float(v) for v in at), 1.0))
 
 
 def _transform_of(node: dict, world: np.ndarray):

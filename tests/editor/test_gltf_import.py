@@ -195,3 +195,34 @@ def test_obj_vt_becomes_the_mesh_uvs(tmp_path):
     mesh = meshes.build_mesh({"file": "q.obj"}, tmp_path)
     # v flipped: OBJ's v = 0 is the image's bottom row, planefx's v = 0 its top
     assert np.allclose(mesh.uvs, 1.0 * (mesh.positions[:, :2] * [1, -1] + [0, 1]))
+
+
+def test_a_scene_trimesh_wrote_imports_and_matches_the_reference(make_renderer, tmp_path):
+    """Another library's glTF (indexed meshes, no normals, a PBR material, a texture with
+    its own UVs, node matrices), imported and rendered with every pass."""
+    import trimesh
+    from PIL import Image
+    from trimesh.visual.material import PBRMaterial
+    tf = trimesh.transformations
+    s = trimesh.Scene()
+    s.add_geometry(trimesh.creation.box(extents=(6, 0.1, 6)), node_name="floor",
+                   transform=tf.translation_matrix((0, -0.05, 0)))
+    ball = trimesh.creation.icosphere(subdivisions=3, radius=0.6)
+    ball.visual = trimesh.visual.TextureVisuals(
+        material=PBRMaterial(baseColorFactor=[200, 80, 40, 255]))
+    s.add_geometry(ball, node_name="ball", transform=tf.translation_matrix((1, 0.6, 0)))
+    crate = trimesh.creation.box(extents=(1, 1, 1))
+    img = Image.fromarray((np.indices((8, 8)).sum(0) % 2 * 200 + 30).astype(np.uint8))
+    crate.visual = trimesh.visual.TextureVisuals(
+        uv=np.random.default_rng(0).random((len(crate.vertices), 2)), image=img.convert("RGB"))
+    s.add_geometry(crate, node_name="crate", transform=tf.rotation_matrix(0.5, (0, 1, 0))
+                   @ tf.translation_matrix((-1, 0.5, 0)))
+    out, project = imported(tmp_path, s.export(file_type="glb"))
+    assert project.object("crate").material.texture and len(project.lights) == 1
+    assert project.object("crate").transform.rotation_deg[1] == pytest.approx(
+        math.degrees(0.5))
+    assert any("no lights" in line for line in out.summary)
+    frame = build_frame(project, size=(160, 90))
+    img, _ = make_renderer().render(frame)
+    c = compare(img, reference.render(frame))
+    assert c.compared > 0.3 * 160 * 90 and c.mismatch_fraction == 0, str(c)
