@@ -227,14 +227,15 @@ class Renderer:
 
     ``on_disable(name, why)`` hears of a plugin pass disabled for misbehaving, ``on_stuck(name,
     what)`` of a plugin call that could not be interrupted (:mod:`passes.containment`).
-    Renders are checked against ``limits``. Not thread-safe: make it, use it and release it
-    in one thread.
+    Renders are checked against ``limits``. ``mipmaps`` samples material textures through
+    mipmaps (faster where they are minified, no longer the reference's texel). Not
+    thread-safe: make it, use it and release it in one thread.
     """
 
     def __init__(self, *, samples: int = 0, depth: str = "depth24",
                  on_disable: Callable[[str, str], None] | None = None,
                  limits: Limits = DEFAULT_LIMITS,
-                 on_stuck: Callable[[str, str], None] | None = None):
+                 on_stuck: Callable[[str, str], None] | None = None, mipmaps: bool = False):
         from planefx.passes.target import DEPTH_FORMATS, create_context
         self._ctx = None
         check_samples(samples)
@@ -244,7 +245,9 @@ class Renderer:
         _check_options(limits, False)
         for name, fn in (("on_disable", on_disable), ("on_stuck", on_stuck)):
             _want(name, fn is None or callable(fn), fn, "None or a function (name, why)")
+        _want("mipmaps", isinstance(mipmaps, bool), mipmaps, "a bool")
         self.samples, self.depth, self.on_disable = int(samples), depth, on_disable
+        self.mipmaps = mipmaps
         self.limits, self.on_stuck = limits, on_stuck
         check_image((1, 1), samples, limits)
         self._ctx = create_context()
@@ -263,7 +266,7 @@ class Renderer:
             r = self._chains[key] = ChainRenderer(
                 ctx=self._ctx, extra_passes=plugins, samples=self.samples, depth=self.depth,
                 on_disable=self.on_disable, plugin_seconds=self.limits.plugin_seconds,
-                on_stuck=self.on_stuck)
+                on_stuck=self.on_stuck, mipmaps=self.mipmaps)
         return r
 
     def _live(self) -> None:
