@@ -6,7 +6,7 @@ from __future__ import annotations
 import copy
 from dataclasses import replace
 
-from .. import meshes
+from .. import meshes, textures
 from ..scene import (PRIMITIVES, MaterialSpec, MeshSpec, ObjectSpec, TransformSpec,
                      mesh_params_problem)
 from ..state import AppState, Selection
@@ -40,8 +40,14 @@ def set_material(state: AppState, name: str, key: str, value) -> bool:
     ``alpha`` in [0, 1], on a mirror the weight of its own colour), checked as the loader
     checks it."""
     obj = object_named(state, name)
-    return set_attr(state, obj.material, key, declared(MaterialSpec, key, value),
-                    f"{key} of {name}", (key, name))
+    value = declared(MaterialSpec, key, value)
+    if key == "texture":  # the image must be there and usable, as the loader says
+        try:
+            textures.load_texture(value, state.project.base_dir, limits=state.limits,
+                                  allow_outside=state.view.allow_outside_meshes)
+        except textures.TextureError as e:
+            raise ValueError(e.reason) from None
+    return set_attr(state, obj.material, key, value, f"{key} of {name}", (key, name))
 
 
 def set_color(state: AppState, name: str, color) -> bool:

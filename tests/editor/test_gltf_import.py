@@ -226,3 +226,19 @@ def test_a_scene_trimesh_wrote_imports_and_matches_the_reference(make_renderer, 
     img, _ = make_renderer().render(frame)
     c = compare(img, reference.render(frame))
     assert c.compared > 0.3 * 160 * 90 and c.mismatch_fraction == 0, str(c)
+
+
+def test_the_editor_sets_a_texture_only_when_the_image_is_usable(tmp_path):
+    from PIL import Image
+    from planefx.editor import actions
+    from planefx.editor.state import AppState
+    Image.new("RGBA", (4, 4), (255, 0, 0, 255)).save(tmp_path / "red.png")
+    project = load_project(ROOT / "projects" / "opaque.json")
+    project.path = tmp_path / "p.json"
+    state = AppState(project=project)
+    name = project.objects[0].name
+    with pytest.raises(ValueError, match="nope.png"):
+        actions.set_material(state, name, "texture", "nope.png")
+    assert actions.set_material(state, name, "texture", "red.png")
+    item = build_frame(state.project, size=(8, 8)).items[0]
+    assert item.texture is not None and item.texture.size == (4, 4)
