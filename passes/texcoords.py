@@ -13,8 +13,8 @@ import numpy as np
 
 __all__ = ["default_uvs"]
 
-# per dominant axis: (u axis, v axis, v from the top)
-_AXES = ((2, 1, True), (0, 2, False), (0, 1, True))
+# per dominant axis (x, y, z): the u axis, the v axis, v measured from the top
+_U, _V, _TOP = np.array([2, 0, 0]), np.array([1, 2, 1]), np.array([True, False, True])
 
 
 def default_uvs(positions: np.ndarray) -> np.ndarray:
@@ -26,11 +26,14 @@ def default_uvs(positions: np.ndarray) -> np.ndarray:
     ext = hi - lo
     unit = (p - lo) / np.where(ext > 0, ext, 1.0)
     tri = p.reshape(-1, 3, 3)
-    face = np.abs(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]))
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    face = np.abs(np.stack([e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1],
+                            e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2],
+                            e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]], axis=1))
     axis = np.repeat(np.argmax(face, axis=1), 3)
+    rows = np.arange(len(p))
     uv = np.empty((len(p), 2))
-    for a, (ua, va, top) in enumerate(_AXES):
-        sel = axis == a
-        uv[sel, 0] = unit[sel, ua]
-        uv[sel, 1] = 1.0 - unit[sel, va] if top else unit[sel, va]
+    uv[:, 0] = unit[rows, _U[axis]]
+    v = unit[rows, _V[axis]]
+    uv[:, 1] = np.where(_TOP[axis], 1.0 - v, v)
     return uv
