@@ -101,6 +101,7 @@ def import_gltf(src, project_path, *, limits: Limits = DEFAULT_LIMITS,
     names: set[str] = set()
     shared: dict[tuple, str] = {}
     images: dict[tuple, str] = {}
+    soups: dict[tuple, tuple | None] = {}
     planes, lo, hi = [], np.full(3, np.inf), np.full(3, -np.inf)
     for node, world in insts:
         n = doc.json["nodes"][node]
@@ -108,9 +109,14 @@ def import_gltf(src, project_path, *, limits: Limits = DEFAULT_LIMITS,
             continue
         prims = doc.json["meshes"][n["mesh"]]["primitives"]
         for pi, prim in enumerate(prims):
-            soup = primitive_soup(doc, n["mesh"], pi)
+            if (n["mesh"], pi) not in soups:
+                soups[n["mesh"], pi] = primitive_soup(doc, n["mesh"], pi)
+            soup = soups[n["mesh"], pi]
             if soup is None:
                 drop.add("primitives that are not triangle lists, or use sparse accessors")
+                continue
+            if not _has_area(soup[0]):
+                drop.add("primitives without a triangle of non-zero area")
                 continue
             drop.primitive(prim)
             corners = _box_corners(soup[0]) @ world[:3, :3].T + world[:3, 3]
@@ -127,7 +133,8 @@ def import_gltf(src, project_path, *, limits: Limits = DEFAULT_LIMITS,
             else:
                 file = _mesh_file(out, stem, transformed(world, *soup))
                 transform = TransformSpec()
-            name = _unique(names, n.get("name") or f"node{node}", pi if len(prims) > 1 else None)
+            name = _unique(names, str(n.get("name") or f"node{node}"),
+                           pi if len(prims) > 1 else None)
             obj = ObjectSpec(name=name, mesh=MeshSpec.from_file(file), transform=transform,
                              material=_material(doc, out, stem, mat, images, drop))
             _own_flags(obj, n)
@@ -144,6 +151,8 @@ def import_gltf(src, project_path, *, limits: Limits = DEFAULT_LIMITS,
     if not lights:
         lights = [_key_light(bounds)]
         drop.note("no lights: added a point light above the scene")
+    for li in lights:  # names are unique among the objects and the lights
+        li.name = _unique(names, li.name, None)
     out.project.lights = lights
     out.project.camera = camera_of(doc, insts, bounds, drop)
     extras = (doc.json.get("extras") or {}).get("planefx")
@@ -272,6 +281,12 @@ def _mark_planes(out: Imported, planes) -> None:
         ext = p.max(axis=0) - p.min(axis=0)
         if n[1] > math.cos(math.radians(5)) and (ext[[0, 2]] >= 0.5 * (hi - lo)[[0, 2]]).all():
             obj.shadow_receiver = True
+
+
+def _has_area(p: np.ndarray) -> bool:
+    tri = p.reshape(-1, 3, 3)
+    return bool(len(tri)) and bool(
+        (np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1) > 0).any())
 
 
 def _box_corners(p: np.ndarray) -> np.ndarray:

@@ -242,3 +242,20 @@ def test_the_editor_sets_a_texture_only_when_the_image_is_usable(tmp_path):
     assert actions.set_material(state, name, "texture", "red.png")
     item = build_frame(state.project, size=(8, 8)).items[0]
     assert item.texture is not None and item.texture.size == (4, 4)
+
+
+def test_names_stay_unique_and_empty_primitives_are_dropped(tmp_path):
+    b = GlbBuilder()
+    b.mesh(*triangle_soup())
+    flat = np.zeros((3, 3))
+    b.mesh(flat, np.tile([0.0, 0.0, 1.0], (3, 1)))  # one triangle of no area
+    b.add("nodes", {"name": "lamp", "mesh": 0,
+                    "extensions": {"KHR_lights_punctual": {"light": 0}}})
+    b.add("nodes", {"name": "lamp", "mesh": 0})
+    b.add("nodes", {"name": "dust", "mesh": 1})
+    b.add("scenes", {"nodes": [0, 1, 2]})
+    b.doc["extensions"] = {"KHR_lights_punctual": {"lights": [{"type": "point"}]}}
+    out, project = imported(tmp_path, b.glb())
+    names = [o.name for o in project.objects] + [li.name for li in project.lights]
+    assert names == ["lamp", "lamp#2", "lamp#3"]
+    assert any("non-zero area" in line for line in out.summary)
