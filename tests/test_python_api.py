@@ -152,7 +152,7 @@ def test_the_public_names():
     assert "annotations" not in dir(planefx)
     assert re.fullmatch(r"\d+\.\d+\.\d+.*", planefx.__version__)
     assert planefx.projects_dir() == planefx.bundled_project("showcase").parent
-    with pytest.raises(KeyError, match="bundled: barbershop, mirror"):
+    with pytest.raises(KeyError, match="bundled: barbershop, gallery, mirror"):
         planefx.bundled_project("nope")
     assert set(BUILTIN_PASS_NAMES) <= set(DOC.split("`"))
 
