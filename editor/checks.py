@@ -1,5 +1,6 @@
 """The checks of a parsed project that need more than its fields, for :mod:`editor.project`
-(SPEC "Limits and trust"): the camera's projection must exist in float32
+(SPEC "Limits and trust"): how many objects and lights, before anything walks the document
+(:func:`check_counts`); the camera's projection must exist in float32
 (:func:`check_projection`), and the meshes (:func:`check_meshes`).
 
 The meshes are checked in this order, so that nothing is allocated for a project over budget: the triangles of the
@@ -18,6 +19,7 @@ import math
 import numpy as np
 
 from planefx.passes import math3d
+from planefx.passes.frame import MAX_LIGHTS
 from planefx.passes.limits import Limits
 from planefx.passes.math3d import DegenerateError
 from planefx.passes.validate import At, show
@@ -27,7 +29,22 @@ from .build import world_from_local
 from .inputs import InputFileError, mesh_path
 from .scene import MAX_MAGNITUDE, ObjectSpec, primitive_triangles
 
-__all__ = ["check_meshes", "check_projection"]
+__all__ = ["check_counts", "check_meshes", "check_projection"]
+
+
+def check_counts(root: At, limits: Limits) -> None:
+    """The decoded document ``root`` has at most the ``objects`` budget of objects and
+    :data:`~passes.frame.MAX_LIGHTS` lights (the lengths of its arrays, looked at before
+    anything walks their items)."""
+    data = root.value
+    if not isinstance(data, dict):
+        return
+    objects, lights = data.get("objects"), data.get("lights")
+    if isinstance(objects, list) and len(objects) > limits.objects:
+        root.at("objects", None).fail(limits.over("objects", f"{len(objects)} objects"))
+    if isinstance(lights, list) and len(lights) > MAX_LIGHTS:
+        root.at("lights", None).fail(f"at most {MAX_LIGHTS} lights are supported, "
+                                     f"got {len(lights)}")
 
 
 def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Limits,

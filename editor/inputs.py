@@ -6,7 +6,8 @@
   may point elsewhere by then); at most ``max_bytes`` are read, and a larger file is refused
   from its size before reading.
 - :func:`read_json_file` reads a JSON file that way (UTF-8, a BOM allowed) and decodes it
-  (:func:`passes.validate.read_json`: :func:`passes.validate.scan` the result before use).
+  (:func:`passes.validate.read_json`, within the ``json_items`` budget:
+  :func:`passes.validate.scan` the result before use).
 - :func:`mesh_path` resolves a project's mesh path and keeps it inside the project's folder:
   the path as written and the path with every symlink followed must both lie inside, or it is
   refused (unless allowed), in the same words whether or not the file exists, so an error
@@ -116,7 +117,7 @@ def read_json_file(path, budget: str, limits: Limits = DEFAULT_LIMITS):
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         raise InputError(file, None, f"cannot read (not UTF-8 text: byte {e.start})") from None
-    return read_json(text, file)
+    return read_json(text, file, limits)
 
 
 def _inside(path: str, folder: str) -> bool:

@@ -14,7 +14,8 @@ from outside, with unit per-corner normals:
 - a file: one of :data:`MESH_FORMATS`, read with :func:`editor.inputs.read_bounded` (a
   regular file, at most the ``mesh_bytes`` budget) and given to
   ``trimesh.load(..., force="mesh")`` as bytes, so it cannot pull in other files (an OBJ's
-  material library, a glTF's buffers); trimesh's ``vertex_normals``. NaN or infinite
+  material library, a glTF's buffers); trimesh's ``vertex_normals``. What the file's header
+  promises is checked against its body and the budgets first (:mod:`editor.meshcounts`). NaN or infinite
   coordinates, faces naming vertices that are not there and meshes over the
   ``mesh_triangles`` budget are refused before trimesh processes the mesh; trimesh's own
   messages are not repeated (they can quote the file).
@@ -47,6 +48,7 @@ from planefx.passes.math3d import DegenerateError
 from planefx.passes.validate import quote
 
 from .inputs import InputFileError, mesh_path, read_bounded
+from .meshcounts import mesh_file_problem
 from .scene import MAX_MAGNITUDE, PRIMITIVES, MeshSpec, primitive_triangles
 
 __all__ = ["MeshLoadError", "build_mesh", "mesh_key", "mesh_plane", "plane_deviation",
@@ -290,6 +292,9 @@ def _file_mesh(path: Path, shown: str, limits: Limits):
         data = read_bounded(path, "mesh_bytes", limits)
     except InputFileError as e:
         raise MeshLoadError(f"{quote(shown)}: {e.reason}") from None
+    problem = mesh_file_problem(data, fmt, limits)
+    if problem:
+        raise MeshLoadError(f"{quote(shown)} {problem}")
     try:
         m = trimesh.load(io.BytesIO(data), file_type=fmt, force="mesh", process=False)
         faces = np.asarray(getattr(m, "faces", np.zeros((0, 3))))

@@ -23,13 +23,12 @@ from pathlib import Path
 import numpy as np
 
 from planefx.passes.builtin import ChainSettings
-from planefx.passes.frame import MAX_LIGHTS
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.validate import At, InputError, kind, num_str, plain, quote, scan, show
 
 from .files import write_text
 from .inputs import path_text_problem, read_json_file
-from .checks import check_meshes, check_projection
+from .checks import check_counts, check_meshes, check_projection
 from .inmemory import check_parts, document
 from .scene import (FORMAT, PRIMITIVES, VERSION, CameraSpec, LightSpec, MeshSpec, ObjectSpec,
                     Project, default_light_name, mesh_params_problem)
@@ -86,6 +85,7 @@ def parse_project(data: dict, file: str, base_dir, *, limits: Limits = DEFAULT_L
 
 def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool) -> Project:
     root = At(file, "$", data)
+    check_counts(root, limits)
     scan(root, limits)
     top = root.fields(("$schema", "format", "version", *Project.declared(), "lights", "objects",
                        "passes"))
@@ -99,8 +99,6 @@ def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool)
         ver.fail(f"unsupported version {show(ver.value)} (this planefx reads version {VERSION})")
 
     lights = top.get("lights", At.array, [])
-    if len(lights) > MAX_LIGHTS:
-        root.at("lights", lights).fail(f"at most {MAX_LIGHTS} lights are supported, got {len(lights)}")
     declared = Project.parse_fields(top)
     _camera_rules(declared["camera"], root.at("camera", data["camera"]))
     project = Project(

@@ -1,9 +1,10 @@
 """The budgets input is checked against before anything is allocated (SPEC "Limits and trust").
 
 A project may come from someone else, so everything that costs memory or time in proportion
-to what a file says is bounded: triangles per mesh and per scene, pixels (width x height x
-MSAA samples), JSON nesting depth, bytes read from a project or mesh file, ``--repeat``, and
-the seconds a plugin's code may run per call.
+to what a file says is bounded: triangles per mesh and per scene, objects per scene, pixels
+(width x height x MSAA samples), JSON nesting depth and items (counted on the text, before it is
+decoded), bytes read from a project or mesh file, ``--repeat``, and the seconds a plugin's code
+may run per call.
 Each budget has a name; ``planefx render --limit NAME=N`` (and the editor's limits setting)
 raises it, and an input over a budget is refused with a message naming the budget and how
 to raise it (:meth:`Limits.over`).
@@ -27,7 +28,9 @@ LIMIT_HELP = {
     "mesh_triangles": "triangles in one mesh",
     "scene_triangles": "triangles in the whole scene (every object's mesh counted)",
     "pixels": "pixels of one image times its MSAA samples (width x height x max(1, samples))",
+    "objects": "objects in one scene",
     "json_depth": "nesting depth of a JSON document (objects and arrays)",
+    "json_items": "values and keys in a JSON document (an empty {} or [] counts one)",
     "project_bytes": "bytes of a project file",
     "mesh_bytes": "bytes of a mesh file",
     "repeat": "frames one --repeat may render",
@@ -50,7 +53,9 @@ class Limits:
     mesh_triangles: int = 500_000
     scene_triangles: int = 1_000_000
     pixels: int = 1 << 23
+    objects: int = 5000
     json_depth: int = 32
+    json_items: int = 250_000
     project_bytes: int = 16 << 20
     mesh_bytes: int = 128 << 20
     repeat: int = 1000

@@ -9,9 +9,11 @@ whole (SPEC "Limits and trust"): values are shown cut to 40 characters (:func:`s
 and other strings to about 80 (:func:`quote`), long keys in a path are cut, and the line itself
 is kept to a few hundred characters.
 
-:func:`read_json` and :func:`scan` bound what a document may make the checks do: integer
-literals too long to convert are refused with their path, and so is nesting deeper than the
-``json_depth`` budget (:mod:`passes.limits`), before anything walks the document recursively.
+:func:`read_json` and :func:`scan` bound what a document may make the checks do: a text of more
+values and keys than the ``json_items`` budget is refused from its punctuation before it is
+decoded (:func:`json_items`), integer literals too long to convert are refused with their
+path, and so is nesting deeper than the ``json_depth`` budget (:mod:`passes.limits`), before
+anything walks the document recursively.
 """
 from __future__ import annotations
 
@@ -25,7 +27,7 @@ from typing import Any, Callable, NoReturn
 from .limits import DEFAULT_LIMITS
 
 __all__ = ["InputError", "WrongKind", "At", "Fields", "child", "kind", "show", "quote",
-           "clip", "num_str", "read_json", "scan", "plain"]
+           "clip", "num_str", "json_items", "read_json", "scan", "plain"]
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 #: longest key written whole in a JSON path, longest path and reason in a message
@@ -260,13 +262,16 @@ class _Obj(dict):
 
 
 def _pairs(pairs):
-    d = _Obj()
-    d.dup_keys = []
+    d = dict(pairs)
+    if len(d) == len(pairs):
+        return d  # a plain dict: the common case, the lightest
+    o = _Obj()
+    o.dup_keys = []
     for k, v in pairs:
-        if k in d:
-            d.dup_keys.append(k)
-        d[k] = v
-    return d
+        if k in o:
+            o.dup_keys.append(k)
+        o[k] = v
+    return o
 
 
 class _HugeInt:
@@ -315,10 +320,29 @@ def plain(v: Any) -> Any:
     return v
 
 
-def read_json(text: str, file: str | None) -> Any:
-    """Decode ``text``; invalid JSON is an :class:`InputError` (``FILE: line L column C: not
-    valid JSON (...)``). Objects remember keys given twice and integer literals too long to
-    convert are kept as markers: :func:`scan` the result before using it."""
+#: a JSON string literal (what the counting of :func:`json_items` leaves out)
+_STRING = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"')
+
+
+def json_items(text: str) -> int:
+    """The values and keys of JSON ``text``, an empty ``{}`` or ``[]`` counting one, found
+    without decoding it: one for the document, plus its commas, colons and opening brackets
+    outside strings (an object of k pairs has k colons and k - 1 commas after its bracket, an
+    array of m values m - 1 commas). Exact for valid JSON; time and memory linear in the text,
+    in C (a regular expression and ``str.count``)."""
+    bare = _STRING.sub("", text)
+    return 1 + sum(bare.count(c) for c in ",:[{")
+
+
+def read_json(text: str, file: str | None, limits=DEFAULT_LIMITS) -> Any:
+    """Decode ``text`` within the ``json_items`` budget of ``limits`` (refused, from its
+    punctuation, before anything is decoded); invalid JSON is an :class:`InputError`
+    (``FILE: line L column C: not valid JSON (...)``). Objects remember keys given twice and
+    integer literals too long to convert are kept as markers: :func:`scan` the result before
+    using it."""
+    n = json_items(text)
+    if n > limits.json_items:
+        raise InputError(file, None, limits.over("json_items", f"{n} JSON values and keys"))
     try:
         return json.loads(text, object_pairs_hook=_pairs, parse_int=_int)
     except json.JSONDecodeError as e:

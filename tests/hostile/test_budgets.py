@@ -47,7 +47,8 @@ def test_ten_thousand_distinct_spheres_are_refused_before_any_is_built(tmp_path)
                for i in range(10_000)]
     p = write_project(tmp_path, minimal(objects=spheres))
     before, t0 = peak_kib(), time.monotonic()
-    refused(render(p), "$.objects[781]", "over the scene_triangles budget of 1000000")
+    refused(render(p, "--limit", "objects=10000"), "$.objects[781]",
+            "over the scene_triangles budget of 1000000")
     assert time.monotonic() - t0 < 10 and peak_kib() - before < 200_000
 
 

@@ -122,7 +122,7 @@ def test_a_symlinked_file_is_never_echoed(tmp_path):
 def test_a_mesh_with_too_many_triangles(tmp_path):
     trimesh.creation.icosphere(subdivisions=4).export(tmp_path / "m.ply")
     refused(render(with_mesh(tmp_path, "m.ply"), "--limit", "mesh_triangles=5000"),
-            "5120 triangles, over the mesh_triangles budget of 5000")
+            "has 5120 faces (at least one triangle each), over the mesh_triangles budget of 5000")
 
 
 # --- mesh paths stay inside the project's folder ----------------------------------------------
