@@ -212,7 +212,8 @@ def cmd_batch(args) -> int:
             else None, samples=args.samples, disable=tuple(args.disable), workers=args.workers,
             engine=args.engine, address=args.address, strict=args.strict,
             check=Path(args.check) if args.check else None, tolerance=args.tolerance,
-            limits=parse_limits(args), allow_outside_meshes=args.allow_outside_meshes))
+            max_mean=args.max_mean, timeout=args.timeout, limits=parse_limits(args),
+            allow_outside_meshes=args.allow_outside_meshes))
     except BadBatchInput as e:
         raise UsageError(str(e)) from None
 
@@ -275,6 +276,11 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--check", metavar="GOLDEN_DIR", help="compare with GOLDEN_DIR/NAME.png")
     a.add_argument("--tolerance", type=float, metavar="FRACTION",
                    help="non-edge pixels allowed to differ (default 0)")
+    a.add_argument("--max-mean", type=float, metavar="LEVELS",
+                   help="with --check: the largest mean difference over non-edge pixels, in "
+                        "1/255 (default: not checked)")
+    a.add_argument("--timeout", type=float, default=300.0, metavar="SECONDS",
+                   help="a project's time before its worker is killed (default 300)")
     a.add_argument("--strict", action="store_true",
                    help="a named plugin pass missing or disabled fails the project")
     _trust_options(a)

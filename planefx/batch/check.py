@@ -7,6 +7,10 @@ than 2/255 in some channel. Such a pixel may legitimately take its neighbour's c
 silhouette moves by one pixel, so it is not compared; every other pixel must be within 2/255.
 On smooth shading the neighbours of a pixel differ by less than that, so almost all of a
 surface is compared (docs/cli.md gives the fractions for the bundled projects).
+
+The 2/255 rule passes any change smaller than that: a uniform shift of 0.005 (1.3/255) of a
+whole object's colour. The mean absolute difference over the compared pixels and channels
+(``mean_diff``, in 1/255; ``--max-mean``) catches it: same code, same images, a mean of 0.
 """
 from __future__ import annotations
 
@@ -26,6 +30,7 @@ class GoldenComparison:
     mismatch_fraction: float  # of the compared pixels, those off by more than TOLERANCE
     compared: int             # non-edge pixels of the golden image
     max_diff: int             # largest channel difference over the compared pixels
+    mean_diff: float          # mean absolute channel difference over them, in 1/255
 
 
 def golden_interior(golden: np.ndarray, step: int = TOLERANCE) -> np.ndarray:
@@ -47,35 +52,48 @@ def compare_golden(image: np.ndarray, golden: np.ndarray) -> GoldenComparison:
     diff = np.abs(image.astype(np.int16) - golden.astype(np.int16)).max(axis=2)
     n = int(mask.sum())
     bad = int(((diff > TOLERANCE) & mask).sum())
-    return GoldenComparison(bad / n if n else 0.0, n, int(diff[mask].max()) if n else 0)
+    mean = float(np.abs(image[mask].astype(np.int16) - golden[mask]).mean()) if n else 0.0
+    return GoldenComparison(bad / n if n else 0.0, n, int(diff[mask].max()) if n else 0,
+                            mean)
 
 
-def read_png(path: Path) -> np.ndarray:
-    """A PNG as (H, W, 3) uint8 RGB (other modes converted)."""
+class WrongSize(ValueError):
+    """A PNG of another size than the render; the message says both."""
+
+
+def read_png(path: Path, size: tuple[int, int] | None = None) -> np.ndarray:
+    """A PNG as (H, W, 3) uint8 RGB (other modes converted). With ``size`` (w, h), a PNG of
+    another size is :class:`WrongSize` before its pixels are decoded."""
     from PIL import Image
     with Image.open(path) as img:
+        if size is not None and img.size != tuple(size):
+            raise WrongSize(f"is {img.size[0]}x{img.size[1]}, the render is "
+                             f"{size[0]}x{size[1]}")
         return np.asarray(img.convert("RGB"))
 
 
-def check_image(image: np.ndarray, golden_path: Path, tolerance: float) -> dict:
+def check_image(image: np.ndarray, golden_path: Path, tolerance: float,
+                max_mean: float | None = None) -> dict:
     """The manifest's check fields for ``image`` against the PNG at ``golden_path``:
-    ``mismatch_fraction``, ``compared_pixels``, ``ok`` (fraction <= ``tolerance``) and
-    ``check_error`` (None, or why no comparison was possible: then ``ok`` is false)."""
-    out = {"mismatch_fraction": None, "compared_pixels": 0, "ok": False, "check_error": None}
+    ``mismatch_fraction``, ``compared_pixels``, ``mean_diff``, ``ok`` (fraction <=
+    ``tolerance`` and, with ``max_mean``, mean_diff <= it) and ``check_error`` (None, or why
+    no comparison was possible: then ``ok`` is false)."""
+    out = {"mismatch_fraction": None, "compared_pixels": 0, "mean_diff": None, "ok": False,
+           "check_error": None}
     try:
-        golden = read_png(golden_path)
+        golden = read_png(golden_path, (image.shape[1], image.shape[0]))
     except FileNotFoundError:
         out["check_error"] = f"{golden_path}: no golden image"
+        return out
+    except WrongSize as e:
+        out["check_error"] = f"{golden_path}: {e}"
         return out
     except Exception as e:  # OSError, PIL.UnidentifiedImageError, a truncated file...
         out["check_error"] = f"{golden_path}: cannot read ({type(e).__name__}: {e})"
         return out
-    if golden.shape != image.shape:
-        gh, gw = golden.shape[:2]
-        out["check_error"] = (f"{golden_path}: is {gw}x{gh}, the render is "
-                              f"{image.shape[1]}x{image.shape[0]}")
-        return out
     c = compare_golden(image, golden)
     out.update(mismatch_fraction=c.mismatch_fraction, compared_pixels=c.compared,
-               ok=c.mismatch_fraction <= tolerance)
+               mean_diff=round(c.mean_diff, 6),
+               ok=c.mismatch_fraction <= tolerance and (max_mean is None
+                                                        or c.mean_diff <= max_mean))
     return out

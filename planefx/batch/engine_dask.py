@@ -6,14 +6,17 @@ planefx); a worker keeps its renderer between tasks in the worker thread that ma
 worker with one thread makes one GL context for all its projects. The client keeps no more
 tasks on the cluster than it has worker threads. Workers read the projects and write the
 images at the paths the client names: on other machines, those must be on a shared
-filesystem. Dask runs the task of a worker that died again on another worker; a task that
-killed ``distributed.scheduler.allowed-failures`` + 1 workers is reported as having crashed
-them. Dask's log messages and warnings are kept off the terminal: the batch reports
+filesystem. Dask runs the task of a worker that died again on another worker (the result's
+``attempts`` counts them, from the scheduler); a task that killed
+``distributed.scheduler.allowed-failures`` + 1 workers is reported as having crashed them. A
+task without a result within ``--timeout`` has its worker restarted by its nanny. Dask's log messages and warnings are kept off the terminal: the batch reports
 failures itself.
 """
 from __future__ import annotations
 
 import logging
+import math
+import time
 import uuid
 import warnings
 from collections import deque
@@ -43,10 +46,12 @@ class DaskEngine:
     """A Dask client for one batch: connected to ``address``, or to a local cluster of
     ``workers`` single-threaded worker processes (made here, closed on exit)."""
 
-    def __init__(self, *, workers: int | None = None, address: str | None = None):
-        self.workers, self.address = workers, address
+    def __init__(self, *, workers: int | None = None, address: str | None = None,
+                 timeout: float | None = None):
+        self.workers, self.address, self.timeout = workers, address, timeout
         self.client = None
         self._stack = ExitStack()
+        self._running: dict = {}  # future -> (task, deadline)
 
     def __enter__(self) -> "DaskEngine":
         from distributed import Client, LocalCluster
@@ -77,18 +82,25 @@ class DaskEngine:
             raise
         return self
 
+    def in_flight(self) -> list[Task]:
+        """The tasks on the cluster whose result has not been yielded."""
+        return [t for t, _ in self._running.values()]
+
     def results(self, tasks: Iterable[Task]) -> Iterator[tuple[Task, dict]]:
-        """``(task, result)`` as each task finishes, in completion order.
+        """``(task, result)`` as each task finishes, in completion order, with ``attempts``
+        (1 + the workers that died while it ran on them).
 
         No more tasks are on the cluster than it has worker threads (counted again as each
         one finishes): none waits in a worker's queue behind a long render, and a worker that
-        dies takes only the project it was rendering with it.
+        dies takes only the project it was rendering with it. A task without a result
+        ``timeout`` seconds after it was submitted has its worker restarted (by its nanny)
+        and is reported.
         """
-        from distributed import KilledWorker, as_completed
+        from distributed import wait
         run = uuid.uuid4().hex[:12]
         waiting = deque(enumerate(tasks))
-        running: dict = {}
-        finished = as_completed()
+        running = self._running
+        limit = math.inf if self.timeout is None else self.timeout
 
         def submit() -> None:
             slots = max(1, sum(self.client.nthreads().values()))
@@ -96,28 +108,62 @@ class DaskEngine:
                 i, t = waiting.popleft()
                 fut = self.client.submit(render_task, t, key=f"planefx-batch-{run}-{i}",
                                          pure=False)
-                running[fut] = t
-                finished.add(fut)
+                running[fut] = (t, time.monotonic() + limit)
 
         try:
             submit()
-            for fut in finished:
-                task = running.pop(fut)
+            while running:
+                first = min(deadline for _, deadline in running.values())
+                left = None if first == math.inf else max(0.01, first - time.monotonic())
                 try:
-                    result = fut.result()
-                except KilledWorker as e:
-                    tries = e.allowed_failures + 1
-                    who = ("the Dask worker rendering it" if tries == 1 else
-                           f"each of the {tries} Dask workers that tried it")
-                    result = failure(f"{task.project}: {who} crashed; not rendered",
-                                     getattr(e.last_worker, "address", None))
-                except Exception as e:
-                    result = failure(f"{task.project}: render failed on a Dask worker: "
-                                     f"{describe(e)}")
+                    done = wait(list(running), timeout=left, return_when="FIRST_COMPLETED").done
+                except TimeoutError:
+                    done = set()
+                now = time.monotonic()
+                for fut in [f for f in running if f in done or running[f][1] <= now]:
+                    task, _ = running.pop(fut)
+                    yield task, (self._result(fut, task) if fut in done else
+                                 self._timed_out(fut, task))
                 submit()
-                yield task, result
         finally:
             self.client.cancel(list(running))
+
+    def _result(self, fut, task: Task) -> dict:
+        from distributed import KilledWorker
+        try:
+            result = dict(fut.result())
+            result["attempts"] = 1 + self._deaths(fut.key)
+        except KilledWorker as e:
+            tries = e.allowed_failures + 1
+            who = ("the Dask worker rendering it" if tries == 1 else
+                   f"each of the {tries} Dask workers that tried it")
+            result = failure(f"{task.project}: {who} crashed; not rendered",
+                             getattr(e.last_worker, "address", None), tries)
+        except Exception as e:
+            result = failure(f"{task.project}: render failed on a Dask worker: {describe(e)}")
+        return result
+
+    def _deaths(self, key: str) -> int:
+        """How many workers died while running task ``key`` (the scheduler's count)."""
+        def suspicious(dask_scheduler=None):
+            ts = dask_scheduler.tasks.get(key)
+            return 0 if ts is None else ts.suspicious
+        try:
+            return int(self.client.run_on_scheduler(suspicious))
+        except Exception:  # an old scheduler, a lost connection: not known
+            return 0
+
+    def _timed_out(self, fut, task: Task) -> dict:
+        """Restart the worker running ``fut`` (the only way to stop a stuck task) and say so."""
+        where = [w for w, keys in self.client.processing().items() if fut.key in keys]
+        self.client.cancel([fut])
+        try:
+            self.client.restart_workers(where, timeout=CONNECT_TIMEOUT_S)
+            what = f"its Dask worker {', '.join(where)} was restarted"
+        except Exception as e:
+            what = f"its Dask worker {', '.join(where)} could not be restarted: {describe(e)}"
+        return failure(f"{task.project}: gave no answer within --timeout {self.timeout:g} s "
+                       f"({what}); not rendered", where[0] if where else None)
 
     def __exit__(self, *exc) -> None:
         self._stack.close()

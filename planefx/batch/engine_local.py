@@ -4,28 +4,39 @@
 Our own pool rather than ``concurrent.futures``: a ProcessPoolExecutor whose worker dies
 breaks as a whole and cannot say which project killed it. Here each worker has its own pipe
 and runs one task at a time, so the parent always knows what a worker was rendering: when
-its process ends without an answer, that project is reported as having crashed the worker,
-a new worker takes the dead one's place, and the batch goes on. Workers are *spawned* (a
+its process ends without an answer, or gives none within ``--timeout``, that project is
+reported as having crashed the worker (or timed out, the worker killed), a new worker takes
+its place, and the batch goes on. Workers are *spawned* (a
 fresh interpreter: no GL or thread state inherited from the parent) and ignore SIGINT, so
 Ctrl-C reaches the parent, which stops them.
 """
 from __future__ import annotations
 
+import logging
+import math
 import multiprocessing
 import signal
+import time
+import warnings
 from collections import deque
 from multiprocessing.connection import wait
+from pathlib import Path
 from typing import Iterable, Iterator
 
-from .worker import Task, drop_renderer, failure, render_task, worker_name
+from .worker import Task, drop_renderer, failure, remove_temporaries, render_task, worker_name
 
 __all__ = ["LocalPool", "serve"]
+
+#: seconds a worker told to stop (SIGTERM) has before it is killed
+TERM_GRACE_S = 2.0
 
 
 def serve(conn) -> None:
     """A worker process's loop: a Task in, its result out, until None (or the pipe closes)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _exit_on_term)  # unwinds: a half-written temp file goes
+    warnings.simplefilter("ignore")  # libraries' warnings: the batch reports what went wrong
+    logging.getLogger().addHandler(logging.NullHandler())
     try:
         while True:
             try:
@@ -77,27 +88,38 @@ class _Worker:
             pass
         self.process.join(timeout)
         if self.process.is_alive():
-            self.process.terminate()
+            self.process.terminate()  # unwinds, unless it holds the GIL: then killed
+            self.process.join(TERM_GRACE_S)
+        if self.process.is_alive():
+            self.process.kill()
             self.process.join()
         self.conn.close()
 
 
 class LocalPool:
-    """Up to ``workers`` spawned worker processes; a context manager that stops them."""
+    """Up to ``workers`` spawned worker processes; a context manager that stops them. A
+    worker that gives no answer within ``timeout`` seconds of being given a project is
+    killed (SIGKILL: a plugin that swallows the watchdog's exception, or holds the GIL,
+    cannot stop that), the project reported, and a new worker takes its place."""
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, timeout: float | None = None):
         if workers < 1:
             raise ValueError(f"workers must be >= 1, got {workers!r}")
-        self.size = workers
+        self.size, self.timeout = workers, timeout
         self._mp = multiprocessing.get_context("spawn")
         self._workers: list[_Worker] = []
+        self._busy: dict[_Worker, tuple[Task, float]] = {}  # the task, its deadline
+
+    def in_flight(self) -> list[Task]:
+        """The tasks given to a worker whose result has not been yielded."""
+        return [t for t, _ in self._busy.values()]
 
     def results(self, tasks: Iterable[Task]) -> Iterator[tuple[Task, dict]]:
         """``(task, result)`` as each task finishes (:func:`render_task`'s dict, or a
-        failure naming the crash when its worker died)."""
+        failure naming the crash or the timeout when its worker died or was killed)."""
         pending = deque(tasks)
         idle: list[_Worker] = []
-        busy: dict[_Worker, Task] = {}
+        busy = self._busy
         while pending or busy:
             while pending and (idle or len(self._workers) < self.size):
                 fresh = not idle
@@ -111,16 +133,29 @@ class LocalPool:
                         yield task, failure(f"{task.project}: no worker process could take "
                                             f"it ({e})")
                     continue
-                busy[w] = pending.popleft()
-            ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
-            for w in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
-                task, result = busy.pop(w), w.answer()
+                limit = math.inf if self.timeout is None else self.timeout
+                busy[w] = (pending.popleft(), time.monotonic() + limit)
+            first = min(deadline for _, deadline in busy.values())
+            left = None if first == math.inf else max(0.0, first - time.monotonic())
+            ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy],
+                             timeout=left))
+            now = time.monotonic()
+            for w in [w for w in busy if w.conn in ready or w.process.sentinel in ready
+                      or busy[w][1] <= now]:
+                (task, _), result = busy.pop(w), w.answer()
                 if result is None:
+                    late = w.process.is_alive()
+                    if late:
+                        w.process.kill()
                     w.process.join()
-                    result = failure(f"{task.project}: the worker rendering it crashed "
-                                     f"({how_it_ended(w.process.exitcode)}); not rendered",
+                    how = (f"gave no answer within --timeout {self.timeout:g} s (its worker "
+                           f"was killed)" if late else
+                           f"the worker rendering it crashed "
+                           f"({how_it_ended(w.process.exitcode)})")
+                    result = failure(f"{task.project}: {how}; not rendered",
                                      worker_name(w.process.pid))
                     self._discard(w)  # the next task starts a new worker in its place
+                    remove_temporaries(Path(task.output))
                 else:
                     idle.append(w)
                 yield task, result

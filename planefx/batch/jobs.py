@@ -1,15 +1,18 @@
 """What a batch renders: the projects named on the command line (a folder: every ``*.json``
 directly in it, in name order), each with its output ``DIR/NAME.png``, and the SHA-256 of its
 inputs (the project file and every mesh file it names), which decides whether a later run
-may skip it.
+may skip it: read only after the checks a render makes (regular files, the budgets, mesh
+paths inside the project's folder), so hashing reads nothing a render would not.
 """
 from __future__ import annotations
 
 import hashlib
-import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
+
+from planefx.editor.inputs import InputFileError, mesh_path, read_bounded
+from planefx.passes.limits import DEFAULT_LIMITS, Limits
+from planefx.passes.validate import InputError, read_json
 
 __all__ = ["BadBatchInput", "Job", "collect", "input_sha256"]
 
@@ -79,41 +82,37 @@ def mesh_files(doc) -> list[str]:
     return out
 
 
-#: a project file larger than this is hashed but not parsed for mesh names: its
-#: ``input_sha256`` is None, so it is never skipped (always rendered again)
-MAX_PARSED_BYTES = 64 << 20
+def _feed(h, data: bytes) -> None:
+    h.update(b"%d\0" % len(data))
+    h.update(data)
 
 
-def _hash_file(h, tag: bytes, path: Path) -> bool:
-    """Feed ``tag``, the size and the bytes of regular file ``path`` to ``h``; False (and
-    nothing fed but ``tag``) when it is not a readable regular file."""
-    h.update(tag + b"\0")
-    try:
-        if not path.is_file():
-            return False
-        with open(path, "rb") as fh:
-            h.update(b"%d\0" % os.fstat(fh.fileno()).st_size)
-            for block in iter(lambda: fh.read(1 << 20), b""):
-                h.update(block)
-    except OSError:
-        return False
-    return True
-
-
-def input_sha256(project: Path) -> str | None:
+def input_sha256(project: Path, limits: Limits = DEFAULT_LIMITS,
+                 allow_outside: bool = False) -> str | None:
     """SHA-256 over the bytes of ``project`` and of every mesh file it names (each preceded by
-    its name and size); a missing mesh file counts as its name alone. None when the project
-    cannot be read or is too large to look for mesh names in (then it is always rendered)."""
-    h = hashlib.sha256()
-    if not _hash_file(h, b"project", project):
-        return None
+    its name and size; a name given twice is hashed once). Only what a render would read is read, within the same budgets: the
+    project a regular file within ``project_bytes`` (its JSON within ``json_items``), each
+    mesh a regular file within ``mesh_bytes`` inside the project's folder (unless
+    ``allow_outside``); a mesh that is not counts as its name alone (its project fails
+    anyway). None when the project cannot be read (then it is always rendered)."""
     try:
-        if project.stat().st_size > MAX_PARSED_BYTES:
-            return None
-        doc = json.loads(project.read_bytes().decode("utf-8-sig"))
-    except (OSError, ValueError):
+        data = read_bounded(project, "project_bytes", limits)
+    except InputFileError:
+        return None
+    h = hashlib.sha256(b"project\0")
+    _feed(h, data)
+    try:
+        doc = read_json(data.decode("utf-8-sig"), str(project), limits)
+    except (UnicodeDecodeError, InputError):
         doc = None
-    for name in mesh_files(doc):
-        path = Path(name) if Path(name).is_absolute() else project.parent / name
-        _hash_file(h, b"mesh\0" + name.encode("utf-8", "replace"), path)
+    names = mesh_files(doc)
+    if len(names) > limits.objects:
+        return None  # over the objects budget: refused when it renders
+    for name in dict.fromkeys(names):  # each file once
+        h.update(b"mesh\0" + name.encode("utf-8", "replace") + b"\0")
+        try:
+            path = mesh_path(name, project.parent, allow_outside=allow_outside)
+            _feed(h, read_bounded(path, "mesh_bytes", limits))
+        except InputFileError:
+            pass
     return h.hexdigest()

@@ -83,11 +83,20 @@ def kill_mid_batch(pidfile: Path, *args, env=None) -> tuple[int, subprocess.Comp
 
 
 def manifest(out: Path) -> dict[str, dict]:
-    """``out/manifest.jsonl`` by output name (and every line is one JSON object)."""
+    """``out/manifest.jsonl``'s project lines by output name (every line is one JSON
+    object; the first describes the run)."""
     lines = [json.loads(t) for t in (out / "manifest.jsonl").read_text().splitlines()]
+    assert list(lines[0]) == ["planefx_batch"], lines[0]
+    lines = lines[1:]
     by_name = {line["output"]: line for line in lines}
     assert len(by_name) == len(lines), "one line per project"
     return by_name
+
+
+def header(out: Path) -> dict:
+    """The run's line of ``out/manifest.jsonl`` (its first)."""
+    first = (out / "manifest.jsonl").read_text().splitlines()[0]
+    return json.loads(first)["planefx_batch"]
 
 
 def pixels(path: Path) -> np.ndarray:

@@ -63,7 +63,7 @@ def test_one_pixel_silhouette_moves_pass_larger_ones_fail(showcase, tmp_path):
     save_png(image, golden)
     same = check_image(image, golden, 0.0)
     assert same == {"mismatch_fraction": 0.0, "compared_pixels": same["compared_pixels"],
-                    "ok": True, "check_error": None}
+                    "mean_diff": 0.0, "ok": True, "check_error": None}
     assert check_image(shifted(image, 1), golden, 0.0)["ok"]
     moved = check_image(shifted(image, 3), golden, 0.0)
     assert not moved["ok"] and moved["mismatch_fraction"] > 0.001

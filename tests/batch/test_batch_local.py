@@ -30,8 +30,15 @@ def one_line(code, err, *parts):
 @pytest.mark.parametrize("extra, part", [
     (["--workers", "0"], "--workers: must be >= 1"),
     (["--workers", "two"], "invalid int value"),
-    (["--samples", "-1"], "--samples: must be >= 0"),
+    (["--samples", "-1"], "--samples: must be 0 or a power of two"),
+    (["--samples", "3"], "--samples: must be 0 or a power of two (1, 2, 4, ...), got 3"),
     (["--size", "0x5"], "--size"),
+    (["--size", "4096x4096"], "--size 4096x4096: 4096x4096 x 1 sample(s) = 16777216 pixels, "
+                              "over the pixels budget"),
+    (["--size", "2048x2048", "--samples", "4"], "over the pixels budget"),
+    (["--timeout", "0"], "--timeout: seconds > 0, got 0"),
+    (["--timeout", "nan"], "--timeout: seconds > 0, got nan"),
+    (["--max-mean", "0.1"], "--max-mean: only with --check"),
     (["--tolerance", "0.1"], "--tolerance: only with --check"),
     (["--check", "nowhere", "--tolerance", "2"], "--tolerance: a fraction in [0, 1]"),
     (["--check", "nowhere"], "--check: nowhere: no such folder"),
