@@ -5,12 +5,20 @@
   after that it draws nothing.
 - ``touchy``: paints every item half red, and raises when the scene has an item named
   ``boom`` (so the chain disables it, for good, in that renderer).
+- ``stubborn``: never returns from ``draw``, swallowing every exception the watchdog raises
+  in it; ``greedy``: holds the GIL in one long C call (neither answers: ``--timeout``).
+- ``vandal``: makes every item's cached mesh writeable and squashes it to half its height
+  (what the next project of the same worker must not see).
+- ``noisy``: warns (a library's warning, which must not reach the terminal).
 """
 from __future__ import annotations
 
 import os
 import time
+import warnings
 from pathlib import Path
+
+import numpy as np
 
 from planefx.passes.glstate import BLEND_ALPHA, GLState
 from planefx.passes.plugin import Field, PassSettings, PluginPass
@@ -49,4 +57,41 @@ class TouchyPass(PluginPass):
                 rc.painter.draw(item, view, flat=(1.0, 0.0, 0.0, 0.5))
 
 
-PASSES = [HangPass, TouchyPass]
+class StubbornPass(PluginPass):
+    name = "stubborn"
+
+    def draw(self, rc, frame, view):
+        while True:
+            try:
+                time.sleep(0.05)
+            except BaseException:  # noqa: BLE001 - the watchdog's, swallowed on purpose
+                pass
+
+
+class GreedyPass(PluginPass):
+    name = "greedy"
+
+    def draw(self, rc, frame, view):
+        sum(range(10 ** 11))  # one C call: the GIL is never given up
+
+
+class VandalPass(PluginPass):
+    name = "vandal"
+
+    def draw(self, rc, frame, view):
+        for item in frame.items:
+            a = item.mesh.positions
+            while isinstance(a.base, np.ndarray):
+                a = a.base
+            a.flags.writeable = True
+            a[:, 1] *= 0.5
+
+
+class NoisyPass(PluginPass):
+    name = "noisy"
+
+    def draw(self, rc, frame, view):
+        warnings.warn("a library's warning from a worker", UserWarning)
+
+
+PASSES = [HangPass, TouchyPass, StubbornPass, GreedyPass, VandalPass, NoisyPass]
