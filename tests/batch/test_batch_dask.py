@@ -96,7 +96,40 @@ def test_a_worker_killed_mid_batch_gives_its_project_to_another(tmp_path, cluste
     assert "5 rendered, 0 current, 0 failed" in r.stdout
     lines = manifest(out)
     assert all(line["error"] is None for line in lines.values())
-    assert not lines["c.png"]["worker"].endswith(f":{pid}")
+    c = lines["c.png"]
+    assert not c["worker"].endswith(f":{pid}")
+    assert c["attempts"] == 2 and {lines[f"{n}.png"]["attempts"] for n in "abde"} == {1}
+    assert (f"planefx: {src / 'c.json'}: 1 worker(s) died rendering it; rendered on attempt 2 "
+            f"by {c['worker']}") in r.stderr.splitlines()
+
+
+def test_error_paths_read_the_same_on_every_engine(tmp_path, cluster, monkeypatch):
+    """Relative inputs: the cluster at --address is sent absolute paths, its errors come
+    back in the command line's terms, as the local engine's do."""
+    monkeypatch.chdir(tmp_path)
+    write_project(tmp_path / "in", "a")
+    (tmp_path / "in" / "bad.json").write_text('{"format": "planefx-project", "version": 1}')
+    errors = {}
+    for engine, extra in {"local": [], "dask": ["--engine", "dask", "--address",
+                                                cluster.scheduler_address]}.items():
+        code, _, err = batch("in", "--out", f"out-{engine}", *extra)
+        assert code == 1, err
+        errors[engine] = manifest(tmp_path / f"out-{engine}")["bad.png"]["error"]
+        assert err.strip().splitlines() == [errors[engine]]
+    assert errors["local"] == errors["dask"] == "in/bad.json: $.camera: required field is missing"
+
+
+def test_a_task_that_does_not_answer_has_its_worker_restarted(tmp_path, cluster):
+    src, out = tmp_path / "in", tmp_path / "out"
+    write_project(src, "a", passes={"greedy": {}})
+    write_project(src, "b")
+    code, stdout, err = batch(src, "--out", out, "--engine", "dask", "--address",
+                              cluster.scheduler_address, "--timeout", "5")
+    assert code == 1 and "1 rendered, 0 current, 1 failed" in stdout, err
+    error = manifest(out)["a.png"]["error"]
+    assert error.startswith(f"{src / 'a.json'}: gave no answer within --timeout 5 s (its Dask "
+                            f"worker tcp://") and error.endswith("was restarted); not rendered")
+    assert manifest(out)["b.png"]["error"] is None
 
 
 def test_a_project_that_kills_every_worker_it_runs_on_is_reported(tmp_path):
