@@ -195,6 +195,8 @@ def run_batch(opts: BatchOptions, *, stdout=None, stderr=None) -> int:
     """Run the batch ``opts`` describes; the exit status. BadBatchInput (nothing written)
     for bad command-line input."""
     opts.validate()
+    if opts.samples > 1 and opts.address is None:
+        _check_samples_here(opts)
     jobs = collect(opts.inputs)
     _refuse_outputs(opts, jobs)
     if opts.engine == "dask":
@@ -251,6 +253,19 @@ def _refuse_outputs(opts: BatchOptions, jobs: list[Job]) -> None:
         if kind is not None:
             raise BadBatchInput(f"--out: {path}: is {kind}, not a regular file (only "
                                 f"regular files are written)")
+
+
+def _check_samples_here(opts: BatchOptions) -> None:
+    """``--samples`` against GL_MAX_SAMPLES of this machine's driver, the one the workers
+    started here use (a context made and released; none available: the workers say so)."""
+    from planefx.api import Renderer
+    from planefx.passes.target import ContextError
+    try:
+        Renderer(samples=opts.samples, limits=opts.limits).release()
+    except ValueError as e:
+        raise BadBatchInput(f"--samples: {e}") from None
+    except ContextError:
+        pass
 
 
 def _engine(opts: BatchOptions, n_tasks: int):

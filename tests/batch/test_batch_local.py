@@ -32,6 +32,7 @@ def one_line(code, err, *parts):
     (["--workers", "two"], "invalid int value"),
     (["--samples", "-1"], "--samples: must be 0 or a power of two"),
     (["--samples", "3"], "--samples: must be 0 or a power of two (1, 2, 4, ...), got 3"),
+    (["--samples", "64"], "--samples: must be 0 or a power of two up to 4 (GL_MAX_SAMPLES"),
     (["--size", "0x5"], "--size"),
     (["--size", "4096x4096"], "--size 4096x4096: 4096x4096 x 1 sample(s) = 16777216 pixels, "
                               "over the pixels budget"),
