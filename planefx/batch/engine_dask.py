@@ -122,7 +122,7 @@ class DaskEngine:
                 now = time.monotonic()
                 for fut in [f for f in running if f in done or running[f][1] <= now]:
                     task, _ = running.pop(fut)
-                    yield task, (self._result(fut, task) if fut in done else
+                    yield task, (self._result(fut, task) if fut.done() else
                                  self._timed_out(fut, task))
                 submit()
         finally:

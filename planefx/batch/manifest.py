@@ -8,7 +8,7 @@ done. Readers that know only project lines pass over the first (it names no ``ou
 
 The manifest is input too (it may have been edited, or be something else by now): it must be
 a regular file of at most :data:`MAX_MANIFEST_BYTES` (else :class:`BadBatchInput`); a line
-that is not a JSON object naming an ``output``, holds NaN or infinity, or nests deeper than
+that is not a JSON object naming an ``output`` (a file name), holds NaN or infinity, or nests deeper than
 :data:`MAX_LINE_DEPTH` is dropped (its project is rendered again), and the run says so once.
 """
 from __future__ import annotations
@@ -70,6 +70,17 @@ def _line(text: str) -> dict | None:
     return v if isinstance(v, dict) and _sound(v) else None
 
 
+def _output_name(output) -> bool:
+    """Whether ``output`` can be a project's ``NAME.png`` in the folder."""
+    if not isinstance(output, str) or not output or "/" in output or "\0" in output:
+        return False
+    try:
+        os.fsencode(output)
+    except UnicodeError:
+        return False
+    return True
+
+
 class Manifest:
     """The lines of ``folder/manifest.jsonl`` by output name, and this run's first line
     (``header``: None writes none)."""
@@ -104,7 +115,7 @@ class Manifest:
             if not text.strip():
                 continue
             line = _line(text)
-            if line is not None and isinstance(line.get("output"), str):
+            if line is not None and _output_name(line.get("output")):
                 m.lines[line["output"]] = line
             elif line is None or HEADER_KEY not in line:
                 m.dropped += 1

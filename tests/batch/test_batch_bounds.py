@@ -71,12 +71,18 @@ def test_a_manifest_that_is_not_a_regular_file_of_sane_size(tmp_path, make, part
     assert sorted(p.name for p in out.iterdir()) == ["manifest.jsonl"]
 
 
-def test_bad_manifest_lines_are_dropped_with_one_warning(tmp_path):
+def _rendered_ab(tmp_path):
+    """(src, out): projects a and b rendered from src into out."""
     src, out = tmp_path / "in", tmp_path / "out"
     for name in "ab":
         write_project(src, name)
     code, _, err = batch(src, "--out", out)
     assert code == 0, err
+    return src, out
+
+
+def test_bad_manifest_lines_are_dropped_with_one_warning(tmp_path):
+    src, out = _rendered_ab(tmp_path)
     good = (out / "manifest.jsonl").read_text().splitlines()
     bad = ['{"output": "a.png", "frame_ms": NaN}', '{"output": "x.png", "wall_ms": 1e999}',
            '{"output": "y.png", "deep": ' + "[" * 5000 + "]" * 5000 + "}",
@@ -200,11 +206,7 @@ def test_forget_removes_an_image_its_line_does_not_name(tmp_path):
     from planefx.batch.manifest import Manifest
     from planefx.batch.run import Batch, BatchOptions, Reporter
     from planefx.batch.worker import Task
-    src, out = tmp_path / "in", tmp_path / "out"
-    for name in "ab":
-        write_project(src, name)
-    code, _, err = batch(src, "--out", out)
-    assert code == 0, err
+    src, out = _rendered_ab(tmp_path)
     (out / "a.png").write_bytes((out / "a.png").read_bytes() + b"\0")  # not what it names
     (out / "c.png").write_bytes((out / "b.png").read_bytes())  # no line at all
     (out / ".c.png.x1.tmp").write_bytes(b"half")

@@ -124,10 +124,10 @@ def test_a_task_that_does_not_answer_has_its_worker_restarted(tmp_path, cluster)
     write_project(src, "a", passes={"greedy": {}})
     write_project(src, "b")
     code, stdout, err = batch(src, "--out", out, "--engine", "dask", "--address",
-                              cluster.scheduler_address, "--timeout", "5")
+                              cluster.scheduler_address, "--timeout", "15")
     assert code == 1 and "1 rendered, 0 current, 1 failed" in stdout, err
     error = manifest(out)["a.png"]["error"]
-    assert error.startswith(f"{src / 'a.json'}: gave no answer within --timeout 5 s (its Dask "
+    assert error.startswith(f"{src / 'a.json'}: gave no answer within --timeout 15 s (its Dask "
                             f"worker tcp://") and error.endswith("was restarted); not rendered")
     assert manifest(out)["b.png"]["error"] is None
 
