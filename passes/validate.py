@@ -340,7 +340,8 @@ def read_json(text: str, file: str | None, limits=DEFAULT_LIMITS) -> Any:
     (``FILE: line L column C: not valid JSON (...)``). Objects remember keys given twice and
     integer literals too long to convert are kept as markers: :func:`scan` the result before
     using it."""
-    n = json_items(text)
+    rough = 1 + sum(text.count(c) for c in ",:[{")  # strings too: at least json_items
+    n = json_items(text) if rough > limits.json_items else rough
     if n > limits.json_items:
         raise InputError(file, None, limits.over("json_items", f"{n} JSON values and keys"))
     try:

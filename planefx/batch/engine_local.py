@@ -29,10 +29,15 @@ __all__ = ["LocalPool", "serve"]
 
 #: seconds a worker told to stop (SIGTERM) has before it is killed
 TERM_GRACE_S = 2.0
+#: seconds a new worker may take to start (its imports) before --timeout counts
+STARTUP_S = 60.0
+#: what a worker says when it takes a task (then --timeout counts)
+STARTED = "started"
 
 
 def serve(conn) -> None:
-    """A worker process's loop: a Task in, its result out, until None (or the pipe closes)."""
+    """A worker process's loop: a Task in, :data:`STARTED` and its result out, until None
+    (or the pipe closes)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _exit_on_term)  # unwinds: a half-written temp file goes
     warnings.simplefilter("ignore")  # libraries' warnings: the batch reports what went wrong
@@ -45,6 +50,7 @@ def serve(conn) -> None:
                 break
             if task is None:
                 break
+            conn.send(STARTED)
             conn.send(render_task(task))
     finally:
         drop_renderer()
@@ -72,8 +78,9 @@ class _Worker:
         self.process.start()
         child.close()
 
-    def answer(self) -> dict | None:
-        """The result it sent, or None when it died without one."""
+    def answer(self) -> dict | str | None:
+        """What it sent (:data:`STARTED`, or a result), or None when it died without a
+        word or has nothing to say."""
         try:
             if self.conn.poll():
                 return self.conn.recv()
@@ -133,18 +140,25 @@ class LocalPool:
                         yield task, failure(f"{task.project}: no worker process could take "
                                             f"it ({e})")
                     continue
-                limit = math.inf if self.timeout is None else self.timeout
-                busy[w] = (pending.popleft(), time.monotonic() + limit)
+                busy[w] = (pending.popleft(), self._deadline(STARTUP_S))
             first = min(deadline for _, deadline in busy.values())
             left = None if first == math.inf else max(0.0, first - time.monotonic())
             ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy],
                              timeout=left))
             now = time.monotonic()
-            for w in [w for w in busy if w.conn in ready or w.process.sentinel in ready
-                      or busy[w][1] <= now]:
-                (task, _), result = busy.pop(w), w.answer()
+            for w in list(busy):
+                said = w.conn in ready or w.process.sentinel in ready
+                if not said and busy[w][1] > now:
+                    continue
+                result = w.answer() if said else None
+                while result == STARTED:  # the time counts from here
+                    busy[w] = (busy[w][0], self._deadline())
+                    result = w.answer()
+                if result is None and said and w.process.is_alive():
+                    continue  # it took the task and works on it
+                task, _ = busy.pop(w)
                 if result is None:
-                    late = w.process.is_alive()
+                    late = not said
                     if late:
                         w.process.kill()
                     w.process.join()
@@ -159,6 +173,9 @@ class LocalPool:
                 else:
                     idle.append(w)
                 yield task, result
+
+    def _deadline(self, extra: float = 0.0) -> float:
+        return math.inf if self.timeout is None else time.monotonic() + self.timeout + extra
 
     def _start(self) -> _Worker:
         w = _Worker(self._mp)

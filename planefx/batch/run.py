@@ -145,8 +145,8 @@ def run_header(opts: "BatchOptions") -> dict:
 
 
 def max_image_bytes(opts: "BatchOptions") -> int:
-    """The largest PNG a render within the pixel budget writes (RGB, never compressed
-    worse than raw by more than a few bytes per row)."""
+    """More than the largest PNG a render within the pixel budget writes: its raw RGB bytes
+    and a margin for the rows' filter bytes and the chunks (a PNG is never much larger)."""
     return opts.limits.pixels * 3 + (1 << 20)
 
 

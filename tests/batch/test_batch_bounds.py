@@ -107,14 +107,14 @@ def test_a_worker_that_does_not_answer_is_killed_and_replaced(tmp_path):
     write_project(src, "c", passes={"greedy": {}})
     write_project(src, "d")
     t0 = time.monotonic()
-    r = planefx("batch", src, "--out", out, "--workers", "1", "--timeout", "4",
+    r = planefx("batch", src, "--out", out, "--workers", "1", "--timeout", "10",
                 "--limit", "plugin_seconds=1", env=ENV)
     assert time.monotonic() - t0 < 90
     assert r.returncode == 1 and "2 rendered, 0 current, 2 failed" in r.stdout, r.stderr
     lines = manifest(out)
     for name in "ac":
         error = lines[f"{name}.png"]["error"]
-        assert error == (f"{src / (name + '.json')}: gave no answer within --timeout 4 s (its "
+        assert error == (f"{src / (name + '.json')}: gave no answer within --timeout 10 s (its "
                          f"worker was killed); not rendered"), error
         assert error in r.stderr
     assert lines["a.png"]["worker"] != lines["b.png"]["worker"]  # replaced
