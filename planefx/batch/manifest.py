@@ -17,6 +17,7 @@ import json
 import math
 import os
 import stat
+from dataclasses import replace
 from pathlib import Path
 
 from planefx.editor.files import write_text
@@ -106,9 +107,8 @@ class Manifest:
             raise BadBatchInput(f"{m.path}: {st.st_size} bytes, more than a manifest holds "
                                 f"(at most {MAX_MANIFEST_BYTES}); move it away to start afresh")
         try:
-            raw = read_bounded(m.path, "project_bytes",
-                               DEFAULT_LIMITS.with_overrides([f"project_bytes="
-                                                              f"{MAX_MANIFEST_BYTES}"]))
+            raw = read_bounded(m.path, "project_bytes",  # (its size is checked above)
+                               replace(DEFAULT_LIMITS, project_bytes=MAX_MANIFEST_BYTES))
         except InputFileError as e:
             raise BadBatchInput(f"{m.path}: {e.reason}") from None
         for text in raw.decode("utf-8", errors="replace").splitlines():
