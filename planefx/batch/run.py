@@ -19,7 +19,7 @@ from dataclasses import dataclass, fields
 from datetime import datetime, timezone
 from pathlib import Path
 
-from planefx.passes.limits import DEFAULT_LIMITS, Limits
+from planefx.passes.limits import DEFAULT_LIMITS, LIMIT_HELP, Limits
 
 from .check import TOLERANCE, check_image, read_png
 from .jobs import BadBatchInput, Job, collect, input_sha256
@@ -102,8 +102,8 @@ class BatchOptions:
                if f.name not in ("limits", "out")}
         out.update(out=str(self.out), check=None if self.check is None else str(self.check),
                    size=list(self.size) if self.size else None, disable=list(self.disable),
-                   limits={f.name: getattr(self.limits, f.name) for f in fields(Limits)
-                           if getattr(self.limits, f.name) != getattr(DEFAULT_LIMITS, f.name)})
+                   limits={name: getattr(self.limits, name) for name in LIMIT_HELP
+                           if getattr(self.limits, name) != getattr(DEFAULT_LIMITS, name)})
         return out
 
     @property

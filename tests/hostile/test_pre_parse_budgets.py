@@ -49,7 +49,7 @@ def test_json_items_counts_values_and_keys_exactly(doc, indent):
 
 def _peak_loading(path, *limits) -> tuple[str, float, float]:
     """(the refusal, seconds, peak MB of the whole process) of loading ``path`` in a fresh
-    interpreter (its VmHWM: ru_maxrss would count the pytest process it was started from)."""
+    interpreter through the Python API (its VmHWM: ru_maxrss would count the pytest process it was started from)."""
     code = ("import sys, time\n"
             "from planefx.editor.project import ProjectError, load_project\n"
             "from planefx.passes.limits import DEFAULT_LIMITS\n"
@@ -75,7 +75,7 @@ def test_five_million_empty_objects_under_an_unknown_key(tmp_path):
     assert p.stat().st_size < 16 << 20  # within project_bytes
     line, dt, mb = _peak_loading(p)
     assert line == (f"{p}: 10000043 JSON values and keys, over the json_items budget of "
-                    f"250000 (raise it with --limit json_items=N)")
+                    f"250000 (raise it with limits=planefx.Limits(json_items=N))")
     assert dt < 2 and mb < 200, (dt, mb)
     refused(render(p), "over the json_items budget", "--limit json_items=N")
 
@@ -89,7 +89,7 @@ def test_330000_plane_objects(tmp_path):
     assert dt < 2 and mb < 200, (dt, mb)
     line, dt, mb = _peak_loading(p, "json_items=10000000")  # then the objects budget
     assert line == (f"{p}: $.objects: 330000 objects, over the objects budget of 5000 "
-                    f"(raise it with --limit objects=N)")
+                    f"(raise it with limits=planefx.Limits(objects=N))")
     assert dt < 4 and mb < 400, (dt, mb)
 
 
