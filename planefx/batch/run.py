@@ -57,13 +57,14 @@ class BatchOptions:
     def validate(self) -> None:
         """BadBatchInput for options that contradict or are out of range (the image's
         samples and pixels as ``planefx render`` checks them, before any worker starts)."""
-        from planefx.api import BudgetError, check_image as check_pixels
+        from planefx.api import BudgetError, check_image as check_pixels, check_samples
         try:
+            check_samples(self.samples, "--samples")
             check_pixels(self.size or (1, 1), self.samples, self.limits)
         except BudgetError as e:
             raise BadBatchInput(f"--size {self.size[0]}x{self.size[1]}: {e}") from None
         except ValueError as e:
-            raise BadBatchInput(f"--samples: {e}") from None
+            raise BadBatchInput(str(e)) from None
         if not (isinstance(self.timeout, (int, float)) and 0 < self.timeout < math.inf):
             raise BadBatchInput(f"--timeout: seconds > 0, got {self.timeout}")
         if self.workers is not None and self.workers < 1:
@@ -263,7 +264,7 @@ def _check_samples_here(opts: BatchOptions) -> None:
     try:
         Renderer(samples=opts.samples, limits=opts.limits).release()
     except ValueError as e:
-        raise BadBatchInput(f"--samples: {e}") from None
+        raise BadBatchInput(f"--samples: {str(e).removeprefix('samples: ')}") from None
     except ContextError:
         pass
 
