@@ -322,6 +322,9 @@ def plain(v: Any) -> Any:
 
 #: a JSON string literal (what the counting of :func:`json_items` leaves out)
 _STRING = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"')
+_STRING_BYTES = re.compile(rb'"[^"]*"')
+#: every byte but the quote and the punctuation :func:`json_items` counts
+_NOT_COUNTED = bytes(sorted(set(range(256)) - set(b'",:[{')))
 
 
 def json_items(text: str) -> int:
@@ -329,9 +332,17 @@ def json_items(text: str) -> int:
     without decoding it: one for the document, plus its commas, colons and opening brackets
     outside strings (an object of k pairs has k colons and k - 1 commas after its bracket, an
     array of m values m - 1 commas). Exact for valid JSON; time and memory linear in the text,
-    in C (a regular expression and ``str.count``)."""
-    bare = _STRING.sub("", text)
-    return 1 + sum(bare.count(c) for c in ",:[{")
+    in C. Without escapes (no backslash), the text is cut to its quotes and that punctuation
+    first, where a string with none of it is ``""`` (a closing quote is never followed by an
+    opening one there: a ``,`` ``:`` ``[`` or ``{`` comes between), dropped by a replace."""
+    if "\\" in text:
+        bare = _STRING.sub("", text)
+        return 1 + sum(bare.count(c) for c in ",:[{")
+    bare = text.encode("utf-8", "surrogatepass").translate(None, _NOT_COUNTED)
+    bare = bare.replace(b'""', b"")
+    if b'"' in bare:
+        bare = _STRING_BYTES.sub(b"", bare)
+    return 1 + sum(bare.count(c) for c in (b",", b":", b"[", b"{"))
 
 
 def read_json(text: str, file: str | None, limits=DEFAULT_LIMITS) -> Any:

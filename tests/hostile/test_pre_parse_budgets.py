@@ -47,6 +47,13 @@ def test_json_items_counts_values_and_keys_exactly(doc, indent):
     assert json_items(text) == _walk_count(doc)
 
 
+def test_json_items_with_and_without_escapes():
+    for doc in [{"a": "x,:[{", "": "", "b": ["", ",", {"": ""}, [], {}]}, [["", ""], ":"],
+                {"k\"": "v\\,", "e": "\u00e9,"}, "", 0, [[[[]]]]]:
+        text = json.dumps(doc)
+        assert json_items(text) == _walk_count(doc), text
+
+
 def _peak_loading(path, *limits) -> tuple[str, float, float]:
     """(the refusal, seconds, peak MB of the whole process) of loading ``path`` in a fresh
     interpreter through the Python API (its VmHWM: ru_maxrss would count the pytest process it was started from)."""
