@@ -53,13 +53,15 @@ def test_huge_and_outside_inputs_are_not_read(tmp_path):
     assert "0 rendered, 1 current, 4 failed" in stdout
 
 
-@pytest.mark.parametrize("make, part", [
-    (lambda p: os.mkfifo(p), "cannot read (it is a named pipe (FIFO), not a regular file)"),
-    (lambda p: os.symlink("/dev/zero", p), "cannot read (it is a device, not a regular file)"),
-    (lambda p: sparse(p, 300 << 20), "314572800 bytes, more than a manifest holds (at most "
-                                     "268435456); move it away to start afresh"),
+@pytest.mark.parametrize("make, line", [
+    (lambda p: os.mkfifo(p), "--out: {m}: is a named pipe (FIFO), not a regular file (only "
+                             "regular files are written)"),
+    (lambda p: os.symlink("/dev/zero", p), "--out: {m}: is a device, not a regular file (only "
+                                           "regular files are written)"),
+    (lambda p: sparse(p, 300 << 20), "{m}: 314572800 bytes, more than a manifest holds (at "
+                                     "most 268435456); move it away to start afresh"),
 ])
-def test_a_manifest_that_is_not_a_regular_file_of_sane_size(tmp_path, make, part):
+def test_a_manifest_that_is_not_a_regular_file_of_sane_size(tmp_path, make, line):
     src, out = tmp_path / "in", tmp_path / "out"
     write_project(src, "a")
     out.mkdir()
@@ -67,7 +69,7 @@ def test_a_manifest_that_is_not_a_regular_file_of_sane_size(tmp_path, make, part
     proc = start_batch(src, "--out", out)
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 2, stderr
-    assert stderr.strip().splitlines() == [f"planefx: {out / 'manifest.jsonl'}: {part}"]
+    assert stderr.strip().splitlines() == [f"planefx: {line.format(m=out / 'manifest.jsonl')}"]
     assert sorted(p.name for p in out.iterdir()) == ["manifest.jsonl"]
 
 
