@@ -23,7 +23,7 @@ from planefx.passes import math3d
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.memo import Memo
 
-from . import meshes, textures
+from . import meshes, meshplanes, textures
 from .scene import CameraSpec, ObjectSpec, Project, primitive_triangles
 
 __all__ = ["build_frame", "build_item", "world_from_local", "camera_of"]
@@ -70,7 +70,7 @@ def _new_item(obj: ObjectSpec, mesh: fr.Mesh, base_dir, limits: Limits) -> fr.Dr
     m = world_from_local(obj)
     plane = None
     if obj.mirror or obj.shadow_receiver:
-        n, d = meshes.mesh_plane(mesh)
+        n, d = meshplanes.mesh_plane(mesh)
         wn, wd = math3d.transform_plane(m, n, d)
         plane = fr.Plane(normal=wn, d=wd)
     return fr.DrawItem(

@@ -1,5 +1,6 @@
 """The checks of a parsed project that need more than its fields, for :mod:`editor.project`
-(SPEC "Limits and trust"): the camera's projection must exist in float32
+(SPEC "Limits and trust"): how many objects and lights, before anything walks the document
+(:func:`check_counts`); the camera's projection must exist in float32
 (:func:`check_projection`), and the meshes (:func:`check_meshes`).
 
 The meshes are checked in this order, so that nothing is allocated for a project over budget: the triangles of the
@@ -18,16 +19,32 @@ import math
 import numpy as np
 
 from planefx.passes import math3d
+from planefx.passes.frame import MAX_LIGHTS
 from planefx.passes.limits import Limits
 from planefx.passes.math3d import DegenerateError
 from planefx.passes.validate import At, show
 
-from . import meshes, textures
+from . import meshes, meshplanes, textures
 from .build import world_from_local
 from .inputs import InputFileError, mesh_path
 from .scene import MAX_MAGNITUDE, ObjectSpec, primitive_triangles
 
-__all__ = ["check_meshes", "check_projection", "check_textures"]
+__all__ = ["check_counts", "check_meshes", "check_projection", "check_textures"]
+
+
+def check_counts(root: At, limits: Limits) -> None:
+    """The decoded document ``root`` has at most the ``objects`` budget of objects and
+    :data:`~passes.frame.MAX_LIGHTS` lights (the lengths of its arrays, looked at before
+    anything walks their items)."""
+    data = root.value
+    if not isinstance(data, dict):
+        return
+    objects, lights = data.get("objects"), data.get("lights")
+    if isinstance(objects, list) and len(objects) > limits.objects:
+        root.at("objects", None).fail(limits.over("objects", f"{len(objects)} objects"))
+    if isinstance(lights, list) and len(lights) > MAX_LIGHTS:
+        root.at("lights", None).fail(f"at most {MAX_LIGHTS} lights are supported, "
+                                     f"got {len(lights)}")
 
 
 def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Limits,
@@ -103,9 +120,9 @@ def _check_object(obj: ObjectSpec, a: At, mesh_at: At, built) -> None:
     if obj.planar:
         flag = "mirror" if obj.mirror else "shadow_receiver"
         try:
-            dev, tol = meshes.plane_deviation(built)
+            dev, tol = meshplanes.plane_deviation(built)
         except DegenerateError:
-            dev, tol = meshes.fit_deviation(built)
+            dev, tol = meshplanes.fit_deviation(built)
             if not dev <= tol:  # not flat at all (a closed mesh): say so
                 a.at(flag, True).fail(
                     f"the mesh is not planar (a vertex lies {dev:.3g} from its best-fit "
@@ -118,7 +135,7 @@ def _check_object(obj: ObjectSpec, a: At, mesh_at: At, built) -> None:
                 f"{tol:.3g}, 1e-6 of the bounding-box diagonal)")
         try:  # the world plane, as editor.build makes it
             with np.errstate(all="ignore"):
-                math3d.transform_plane(m, *meshes.mesh_plane(built))
+                math3d.transform_plane(m, *meshplanes.mesh_plane(built))
         except (DegenerateError, np.linalg.LinAlgError):
             a.at("transform", None).at("scale", None).fail(
                 f"the {flag.replace('_', ' ')}'s plane collapses under this transform (a "

@@ -23,7 +23,7 @@ from planefx.passes import math3d
 from planefx.passes.frame import MAX_LIGHTS, Mesh
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 
-from . import meshes
+from . import meshplanes
 from .files import atomic_write, write_text
 from .gltf import open_gltf
 from .gltf_parts import Dropped, camera_of, lights_of
@@ -272,9 +272,9 @@ def _mark_planes(out: Imported, planes) -> None:
     for obj, soup, world, mat in planes:
         p, nrm, _ = transformed(world, *soup)
         mesh = Mesh("import:plane", p, nrm)
-        if not meshes.is_planar(mesh):
+        if not meshplanes.is_planar(mesh):
             continue
-        n, _ = meshes.mesh_plane(mesh)
+        n, _ = meshplanes.mesh_plane(mesh)
         if mat.metallic >= 0.9 and mat.roughness <= 0.1:
             obj.mirror = True
             obj.material.alpha = min(obj.material.alpha, MIRROR_ALPHA)

@@ -14,7 +14,8 @@ from outside, with unit per-corner normals:
 - a file: one of :data:`MESH_FORMATS`, read with :func:`editor.inputs.read_bounded` (a
   regular file, at most the ``mesh_bytes`` budget) and given to
   ``trimesh.load(..., force="mesh")`` as bytes, so it cannot pull in other files (an OBJ's
-  material library, a glTF's buffers); trimesh's ``vertex_normals``. NaN or infinite
+  material library, a glTF's buffers); trimesh's ``vertex_normals``. What the file's header
+  promises is checked against its body and the budgets first (:mod:`editor.meshcounts`). NaN or infinite
   coordinates, faces naming vertices that are not there and meshes over the
   ``mesh_triangles`` budget are refused before trimesh processes the mesh; trimesh's own
   messages are not repeated (they can quote the file).
@@ -43,19 +44,18 @@ import numpy as np
 
 from planefx.passes.frame import Mesh
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
-from planefx.passes.math3d import DegenerateError
 from planefx.passes.validate import InputError, quote
 
 from .gltf_scene import mesh_file_soup
 from .inputs import InputFileError, mesh_path, read_bounded
+from . import meshplanes
+from .meshcounts import mesh_file_problem
 from .scene import MAX_MAGNITUDE, PRIMITIVES, MeshSpec, primitive_triangles
 
-__all__ = ["MeshLoadError", "build_mesh", "mesh_key", "mesh_plane", "plane_deviation",
-           "fit_deviation", "is_planar", "clear_cache", "held", "PLANAR_TOLERANCE",
+__all__ = ["MeshLoadError", "build_mesh", "mesh_key", "clear_cache", "held",
            "MESH_FORMATS", "RECENT_TRIANGLES"]
 
 #: Planar means every vertex within this fraction of the bounding-box diagonal from the plane.
-PLANAR_TOLERANCE = 1e-6
 #: Mesh file formats read (by the file's suffix); archives are not. glTF is read by
 #: :mod:`editor.gltf` (its structure checked before anything is allocated; buffers and images it
 #: names must lie beside it in the project's folder), the others by trimesh.
@@ -66,8 +66,6 @@ RECENT_TRIANGLES = 500_000
 _cache: "weakref.WeakValueDictionary[str, Mesh]" = weakref.WeakValueDictionary()
 _recent: OrderedDict[str, Mesh] = OrderedDict()
 _holds: list[list[Mesh]] = []
-_plane_cache: "weakref.WeakKeyDictionary[Mesh, tuple[np.ndarray, float]]" = (
-    weakref.WeakKeyDictionary())
 
 
 class MeshLoadError(ValueError):
@@ -82,7 +80,7 @@ class MeshLoadError(ValueError):
 def clear_cache() -> None:
     _cache.clear()
     _recent.clear()
-    _plane_cache.clear()
+    meshplanes.clear_cache()
 
 
 @contextlib.contextmanager
@@ -306,6 +304,9 @@ def _file_mesh(path: Path, shown: str, limits: Limits, base_dir):
         data = read_bounded(path, "mesh_bytes", limits)
     except InputFileError as e:
         raise MeshLoadError(f"{quote(shown)}: {e.reason}") from None
+    problem = mesh_file_problem(data, fmt, limits)
+    if problem:
+        raise MeshLoadError(f"{quote(shown)} {problem}")
     try:
         m = trimesh.load(io.BytesIO(data), file_type=fmt, force="mesh", process=False)
         faces = np.asarray(getattr(m, "faces", np.zeros((0, 3))))
@@ -362,59 +363,3 @@ def _vertex_uvs(m, count: int):
     if uv.shape != (count, 2) or not np.isfinite(uv).all():
         return None
     return np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1)
-
-
-
-# --- planes ---------------------------------------------------------------------------------
-
-def mesh_plane(mesh: Mesh) -> tuple[np.ndarray, float]:
-    """Local plane ``(n, d)`` (n·x + d = 0, n unit) of a planar mesh.
-
-    +Y through the origin for a ``plane`` primitive, else the area-weighted face normal through
-    the mean corner. Raises :class:`passes.math3d.DegenerateError` when the area-weighted normal
-    is zero (no area, or faces cancelling).
-    """
-    cached = _plane_cache.get(mesh)
-    if cached is not None:
-        return cached[0].copy(), cached[1]
-    if mesh.key.startswith("primitive:plane:"):
-        n, d = np.array([0.0, 1.0, 0.0]), 0.0
-    else:
-        tri = mesh.positions.reshape(-1, 3, 3)
-        s = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]).sum(axis=0)
-        length = float(np.linalg.norm(s))
-        scale = float(np.abs(mesh.positions).max()) if len(mesh.positions) else 0.0
-        if not length > 1e-12 * max(scale, 1e-300) ** 2:
-            raise DegenerateError("the mesh has no plane normal (zero area-weighted normal)")
-        n = s / length
-        d = -float(n @ mesh.positions.mean(axis=0))
-    _plane_cache[mesh] = (n, d)
-    return n.copy(), d
-
-
-def plane_deviation(mesh: Mesh) -> tuple[float, float]:
-    """``(max distance of a vertex from mesh_plane(mesh), tolerance)``; the tolerance is
-    :data:`PLANAR_TOLERANCE` times the local bounding-box diagonal."""
-    n, d = mesh_plane(mesh)
-    p = mesh.positions
-    diag = float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
-    return float(np.abs(p @ n + d).max()), PLANAR_TOLERANCE * diag
-
-
-def fit_deviation(mesh: Mesh) -> tuple[float, float]:
-    """Like :func:`plane_deviation` but against the least-squares plane of the vertices (needs
-    no face normal): tells a closed, non-planar mesh from a flat one whose faces cancel."""
-    p = mesh.positions
-    c = p - p.mean(axis=0)
-    diag = float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
-    normal = np.linalg.svd(c, full_matrices=False)[2][-1]
-    return float(np.abs(c @ normal).max()), PLANAR_TOLERANCE * diag
-
-
-def is_planar(mesh: Mesh) -> bool:
-    """Every vertex within 1e-6 of the bounding-box diagonal from :func:`mesh_plane`."""
-    try:
-        dev, tol = plane_deviation(mesh)
-    except DegenerateError:
-        return False
-    return dev <= tol

@@ -6,7 +6,7 @@ from __future__ import annotations
 import copy
 from dataclasses import replace
 
-from .. import meshes, textures
+from .. import meshes, meshplanes, textures
 from ..scene import (PRIMITIVES, MaterialSpec, MeshSpec, ObjectSpec, TransformSpec,
                      mesh_params_problem)
 from ..state import AppState, Selection
@@ -93,7 +93,7 @@ def set_flag(state: AppState, name: str, flag: str, value) -> bool:
     value = boolean(value, flag)
     if flag != "casts_shadow" and value and not obj.planar:
         mesh = meshes.build_mesh(obj.mesh, state.project.base_dir)
-        if not meshes.is_planar(mesh):
+        if not meshplanes.is_planar(mesh):
             what = "a mirror" if flag == "mirror" else "a shadow receiver"
             raise ValueError(f"{name!r} cannot be {what}: its mesh is not planar")
     if flag == "casts_shadow" and value == obj.casts_shadow_effective:

@@ -12,7 +12,7 @@ import numpy as np
 
 from planefx.passes import math3d
 
-from .. import meshes
+from .. import meshes, meshplanes
 from ..build import world_from_local
 from ..scene import ObjectSpec
 from ..state import AppState
@@ -24,7 +24,7 @@ def object_plane(obj: ObjectSpec, base_dir=".") -> tuple[np.ndarray, np.ndarray,
     box projected onto its plane, N the unit normal (the side it reflects/receives on), and
     N·x + d = 0."""
     mesh = meshes.build_mesh(obj.mesh, base_dir)
-    n, d = meshes.mesh_plane(mesh)
+    n, d = meshplanes.mesh_plane(mesh)
     lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
     c = (lo + hi) / 2.0
     anchor = c - (n @ c + d) * n

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from planefx.editor.meshes import (MeshLoadError, build_mesh, fit_deviation, is_planar, mesh_plane,
-                           plane_deviation)
+from planefx.editor.meshes import MeshLoadError, build_mesh
+from planefx.editor.meshplanes import fit_deviation, is_planar, mesh_plane, plane_deviation
 from planefx.editor.scene import MeshSpec
 from planefx.passes.math3d import DegenerateError
 
