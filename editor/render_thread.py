@@ -19,6 +19,13 @@ that cannot be interrupted (stuck outside Python, e.g. in a blocking sleep) make
 *abandoned*: a new thread with a new GL context takes over the queued work, the plugin
 disabled, and the stuck one is left to finish or not (its results are dropped).
 
+Cheap while the camera moves: a viewport frame that differs from the one before only by its
+camera's view (an orbit, a pan, a zoom: same size, items, lights and settings) is rendered
+with ``moving_samples`` (default 0: no MSAA, which on llvmpipe costs the 960x540 frame 2.3x
+its time); once no new request has come for :data:`SETTLE` seconds, the last one is rendered
+again with the viewport's ``samples`` under the same tag, so the picture that stays on screen
+(and every frame of an edit) is the MSAA one. Until then the thread is not :attr:`idle`.
+
 Reloadable: :meth:`RenderThread.reload_passes` (Reload Plugins) makes the thread build its
 plugin passes again (``make_passes``) on the same context, every plugin given another chance,
 and render the last viewport frame again with them.
@@ -44,6 +51,8 @@ __all__ = ["RenderThread", "ViewResult", "ExportResult", "HISTORY"]
 
 #: viewport frames whose pass times :meth:`RenderThread.history` keeps
 HISTORY = 120
+#: seconds without a new request after which a moving camera's last frame gets its MSAA
+SETTLE = 0.15
 
 
 @dataclass(frozen=True)
@@ -98,6 +107,7 @@ class _Shared:
     banned: dict = field(default_factory=dict)  # plugin pass name -> why (stuck)
     reload: bool = False  # build the plugin passes again before the next job
     last_view: _Job | None = None  # the last viewport job taken (rendered again on reload)
+    unsettled: _Job | None = None  # a moving camera's last job, drawn without its MSAA yet
 
 
 class RenderThread:
@@ -107,15 +117,19 @@ class RenderThread:
     plugin passes to add (called in the thread; ``(passes, problems)``). ``wake`` is called
     after each finished job. ``clock`` returns seconds. Raises the context error in
     :meth:`start` if the thread cannot make a GL context. ``limits.plugin_seconds`` is the
-    time budget of each plugin call.
+    time budget of each plugin call. ``moving_samples``: the MSAA of frames whose camera
+    alone moved, until it rests for ``settle`` seconds (module docstring).
     """
 
     def __init__(self, *, samples: int = 4,
                  make_passes: Callable[[], tuple[list, list]] | None = None,
                  wake: Callable[[], None] | None = None,
                  clock: Callable[[], float] = time.perf_counter,
-                 limits: Limits = DEFAULT_LIMITS):
+                 limits: Limits = DEFAULT_LIMITS, moving_samples: int = 0,
+                 settle: float = SETTLE):
         self.samples = samples
+        self.moving_samples, self.settle = moving_samples, settle
+        self._last_frame: Frame | None = None  # the last viewport frame rendered (this thread)
         self.limits = limits
         self._make_passes = make_passes
         self._wake = wake or (lambda: None)
@@ -282,7 +296,13 @@ class RenderThread:
         with self._cond:
             while not (self._s.stop or self._s.pending or self._s.exports or self._s.reload
                        or generation != self._s.generation):
-                self._cond.wait()
+                if self._s.unsettled is None:
+                    self._cond.wait()
+                elif not self._cond.wait(self.settle) and not (
+                        self._s.pending or self._s.exports or self._s.reload or self._s.stop):
+                    job, self._s.unsettled = self._s.unsettled, None  # the camera rests
+                    self._s.current = job
+                    return job
             if self._s.stop or generation != self._s.generation:
                 return None
             self._s.busy = True
@@ -293,7 +313,7 @@ class RenderThread:
                 job = self._s.exports.popleft()
             else:
                 job, self._s.pending = self._s.pending, None
-                self._s.last_view = job
+                self._s.last_view, self._s.unsettled = job, None
             self._s.current = job
             return job
 
@@ -311,8 +331,10 @@ class RenderThread:
                     if generation == self._s.generation:
                         self._s.exported.append(done)
             else:
+                job = self._moving(job)
                 t0 = self._clock()
                 try:
+                    renderer.samples = self.samples if job.samples is None else job.samples
                     image, stats = renderer.render(job.frame, disabled=job.disabled)
                     done = ViewResult(job.tag, image, stats, (self._clock() - t0) * 1e3)
                     self.frames_rendered += 1
@@ -321,6 +343,8 @@ class RenderThread:
                         self._s.history.append((self.frames_rendered, times))
                 except Exception as e:  # a broken frame is reported, never fatal
                     done = ViewResult(job.tag, None, error=describe(e))
+                finally:
+                    renderer.samples = self.samples
                 painter = renderer.chain.painter
                 painter.evict(it.mesh.key for it in job.frame.items)
                 done = dataclasses.replace(done, gl_objects=painter.gl_object_count)
@@ -330,10 +354,23 @@ class RenderThread:
             with self._cond:
                 if generation != self._s.generation:
                     return  # abandoned meanwhile: a new thread has the work
-                self._s.busy = False
+                self._s.busy = self._s.unsettled is not None  # its MSAA frame is to come
                 self._s.current = None
                 self._cond.notify_all()
             self._wake()
+
+    def _moving(self, job: _Job) -> _Job:
+        """``job`` to render now: with ``moving_samples`` when only its camera's view moved
+        since the last viewport frame (then kept as ``unsettled``, to be drawn again with the
+        viewport's samples once the camera rests), else as it is."""
+        last, self._last_frame = self._last_frame, job.frame
+        if (job.samples is not None or self.moving_samples >= self.samples
+                or last is None or not camera_moved(last, job.frame)):
+            return job
+        with self._cond:
+            if self._s.pending is None:  # no newer frame waits: this one is the resting one
+                self._s.unsettled = job
+        return dataclasses.replace(job, samples=self.moving_samples)
 
     def _rebuild(self, renderer) -> None:
         """The plugin passes made again (after their modules were reloaded), the last
@@ -363,3 +400,22 @@ class RenderThread:
             return ExportResult(job.path, size, error=describe(e))
         finally:
             renderer.samples = self.samples
+
+
+def camera_moved(before: Frame, after: Frame) -> bool:
+    """Does ``after`` differ from ``before`` only by its camera's view (eye, target, up,
+    field of view, clip planes; not its size)? Items, lights and settings by value."""
+    a, b = before.camera, after.camera
+    if tuple(a.size_px) != tuple(b.size_px) or len(before.items) != len(after.items):
+        return False
+    if (np.array_equal(a.eye, b.eye) and np.array_equal(a.target, b.target)
+            and np.array_equal(a.up, b.up) and (a.fov_y_rad, a.near, a.far)
+            == (b.fov_y_rad, b.near, b.far)):
+        return False  # nothing moved
+    try:
+        return (all(x is y or x.key == y.key for x, y in zip(before.items, after.items))
+                and [li.key for li in before.lights] == [li.key for li in after.lights]
+                and np.array_equal(before.background, after.background)
+                and before.ambient == after.ambient and bool(before.passes == after.passes))
+    except (ValueError, TypeError):  # settings that do not compare by value: not a move
+        return False

@@ -88,3 +88,30 @@ def test_a_frame_that_fails_is_reported_and_the_thread_lives_on(thread, project)
     thread.request(frame)
     good = thread.wait()
     assert good.error is None and good.image.shape == (48, 64, 3)
+
+
+def test_a_moving_camera_is_drawn_without_msaa_until_it_rests(thread, project, make_renderer):
+    """Frames whose camera alone moved are drawn with ``moving_samples`` (0); once no request
+    has come for ``settle`` seconds the last one is drawn again with the viewport's MSAA, same
+    tag, and only then is the thread idle. An edit (not a move) keeps its MSAA."""
+    first = actions.render_frame(project, (96, 64))
+    thread.request(first, tag=0)
+    assert thread.wait_idle()
+    thread.take()
+    cam = first.camera
+    moved = dataclasses.replace(first, camera=dataclasses.replace(
+        cam, eye=cam.eye + np.array([0.3, 0.1, 0.0])))
+    thread.request(moved, tag=1)
+    fast = thread.wait()
+    assert fast.tag == 1 and not thread.idle  # its MSAA frame is still to come
+    assert np.array_equal(fast.image, make_renderer(samples=0).render(moved)[0])
+    assert thread.wait_idle()
+    rested = thread.take()
+    assert rested.tag == 1
+    assert np.array_equal(rested.image, make_renderer(samples=4).render(moved)[0])
+    edited = dataclasses.replace(moved, ambient=moved.ambient + 0.1)
+    thread.request(edited, tag=2)
+    assert thread.wait_idle()
+    done = thread.take()
+    assert done.tag == 2 and np.array_equal(done.image,
+                                            make_renderer(samples=4).render(edited)[0])
