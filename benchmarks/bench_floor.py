@@ -26,7 +26,9 @@ rounds: the before/after table of one run.
 
 ``--moving``: the chain's camera eye moves a little every frame and never comes back (an
 editor orbit: nothing a frame keeps for the next one is asked again), with an extra 480x270
-row of N = 1 (over the 1280x720 floor of N = 1, like the 16x9 row). The floor's camera stays.
+row of N = 1 (over the 1280x720 floor of N = 1, like the 16x9 row) and a "16x9 API" row: the
+public ``planefx.Renderer.render(project)`` with a new camera each call. The floor's camera
+stays.
 """
 from __future__ import annotations
 
@@ -116,6 +118,21 @@ def moving(frame):
     return next_frame
 
 
+def moving_project(n: int = 1, size=TINY):
+    """A function returning the :class:`~editor.scene.Project` of the standard scene with the
+    camera eye moved one :data:`STEP` further each call (:func:`moving` for the public API)."""
+    project = parse_project(standard_scene(n, size), "standard.json", ROOT)
+    k = 0
+
+    def next_project():
+        nonlocal k
+        k += 1
+        cam = project.camera
+        eye = tuple(float(e + k * s) for e, s in zip(cam.eye, STEP))
+        return replace(project, camera=replace(cam, eye=eye))
+    return next_project
+
+
 def renderer_of_revision(rev: str, directory: Path):
     """The ``Renderer`` class of ``passes/`` at git revision ``rev`` of this repository,
     exported into ``directory`` and imported as package ``planefx_rev_<rev>`` (its modules
@@ -149,7 +166,10 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
     Renderer (default: every built-in pass, no MSAA); ``chains`` = ``[(label, factory)]``
     measures several chains in the same rounds (default: ``[("chain", renderer_factory)]``).
     ``move``: each chain renders a frame whose camera moved (:func:`moving`), and a 480x270
-    row of N = 1 is added."""
+    row of N = 1 is added, and a "16x9 API" row: ``planefx.Renderer.render(project)`` of this
+    checkout with a project whose camera moved (:func:`moving_project`), the way a script
+    orbits through the public API (chain "API")."""
+    from planefx.api import Renderer as ApiRenderer
     from planefx.passes.renderer import Renderer
     from planefx.passes.target import create_context
     own = ctx is None
@@ -176,6 +196,12 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
                 else:
                     fns[label] = lambda r=r, f=frame: r.render(f)
             cases.append((key, frame, fns))
+        if move and 1 in counts:
+            api = ApiRenderer(ctx=ctx)
+            owned.append(api)
+            cases.append(("16x9 API", standard_frame(1, TINY), {
+                "floor": floors[1].render,
+                "API": lambda nxt=moving_project(1, TINY): api.render(nxt())}))
         runners = [(key, what, fn) for key, _, fns in cases for what, fn in fns.items()]
         for _, _, fn in runners:
             for _ in range(warmup):
@@ -186,8 +212,8 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
                 key, what, fn = runners[(i + r) % len(runners)]
                 times[(key, what)].append(_block_ms(fn, frames))
         rows = []
-        for key, frame, _ in cases:
-            for label in labels:
+        for key, frame, fns in cases:
+            for label in (label for label in labels + ["API"] if label in fns):
                 ratios = sorted(c / f for c, f in zip(times[(key, label)],
                                                       times[(key, "floor")]))
                 q = statistics.quantiles(ratios, n=4) if len(ratios) > 1 else [ratios[0]] * 3
@@ -197,7 +223,8 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
                              "frame_ms": statistics.median(times[(key, label)]),
                              "floor_ms": statistics.median(times[(key, "floor")]),
                              "ratio": statistics.median(ratios), "ratio_iqr": q[2] - q[0],
-                             "goal": GOALS.get(key)})
+                             "goal": GOALS.get(key.split()[0] if isinstance(key, str)
+                                               else key)})
         return rows
     finally:
         for o in owned:

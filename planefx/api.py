@@ -17,13 +17,15 @@ says what ``--strict`` fails on. ``planefx render`` and ``planefx batch`` share 
 """
 from __future__ import annotations
 
+import dataclasses
+import pickle
 from os import PathLike
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable, Iterable
 
 import numpy as np
 
-from planefx.editor.build import build_frame
+from planefx.editor.build import build_frame, camera_of
 from planefx.editor.files import OutputPathError, check_outputs
 from planefx.editor import project as _model
 from planefx.editor.project import Project, ProjectError, check_project
@@ -210,6 +212,8 @@ def plugin_passes(frame, project_path=None, *, limits: Limits = DEFAULT_LIMITS
     and the problems finding them (plugins missing, unloadable...); bad plugin settings are a
     ProjectError of ``project_path``. Only the plugins the project names are imported."""
     from planefx.passes.discovery import discover
+    if not frame.passes.plugins:
+        return [], []  # the project names no plugin: nothing to find
     registry = discover(names=frame.passes.plugins, plugin_seconds=limits.plugin_seconds)
     try:
         passes, problems = registry.instantiate(frame.passes.plugins)
@@ -228,14 +232,20 @@ class Renderer:
     ``on_disable(name, why)`` hears of a plugin pass disabled for misbehaving, ``on_stuck(name,
     what)`` of a plugin call that could not be interrupted (:mod:`passes.containment`).
     Renders are checked against ``limits``. ``mipmaps`` samples material textures through
-    mipmaps (faster where they are minified, no longer the reference's texel). Not
-    thread-safe: make it, use it and release it in one thread.
+    mipmaps (faster where they are minified, no longer the reference's texel). ``ctx``: a
+    moderngl context to render in instead of one of its own (the caller's: not released
+    here). Not thread-safe: make it, use it and release it in one thread.
+
+    A project that differs from the one rendered before only by its camera (an orbit) reuses
+    that frame's items, lights and settings (compared by value), so the chain's caches for
+    them hold.
     """
 
     def __init__(self, *, samples: int = 0, depth: str = "depth24",
                  on_disable: Callable[[str, str], None] | None = None,
                  limits: Limits = DEFAULT_LIMITS,
-                 on_stuck: Callable[[str, str], None] | None = None, mipmaps: bool = False):
+                 on_stuck: Callable[[str, str], None] | None = None, mipmaps: bool = False,
+                 ctx=None):
         from planefx.passes.target import DEPTH_FORMATS, create_context
         self._ctx = None
         check_samples(samples)
@@ -250,13 +260,15 @@ class Renderer:
         self.mipmaps = mipmaps
         self.limits, self.on_stuck = limits, on_stuck
         check_image((1, 1), samples, limits)
-        self._ctx = create_context()
+        self._own_ctx = ctx is None
+        self._ctx = create_context() if ctx is None else ctx
         most = self._ctx.info.get("GL_MAX_SAMPLES", 0)
         if samples > most:
             self.release()
             raise ValueError(f"samples: must be 0 or a power of two up to {most} "
                              f"(GL_MAX_SAMPLES of this GL driver), got {samples}")
         self._chains: dict[tuple[str, ...], object] = {}  # plugin names -> passes.Renderer
+        self._last: tuple | None = None  # (value key, frame) of the last project rendered
 
     def _renderer_for(self, plugins: list):
         from planefx.passes.renderer import Renderer as ChainRenderer
@@ -306,21 +318,53 @@ class Renderer:
         self._live()
         _check_options(self.limits, allow_outside_meshes)
         path = "<memory>" if isinstance(project, Project) else project
-        project, frame = load_frame(project, size, limits=self.limits,
-                                    allow_outside_meshes=allow_outside_meshes)
+        if isinstance(project, Project):
+            frame = self._frame_of(project, size)
+        else:
+            project, frame = load_frame(project, size, limits=self.limits,
+                                        allow_outside_meshes=allow_outside_meshes)
         plugins, problems = plugin_passes(frame, path, limits=self.limits)
         image, stats = self.render_frame(frame, plugins, disable=disable, repeat=repeat)
         stats.passes.extend(reports(problems))
         stats.problems[:0] = [str(p) for p in problems]  # found first, then disabled
         return image, stats
 
+    def _frame_of(self, project: Project, size):
+        """The frame of ``project`` at ``size``: when everything but its camera's view equals
+        (by value: its pickle, its mesh files' times and sizes) the project of the last call,
+        the last frame with the new camera (its items, lights and settings, and with them what
+        the chain kept of them: an orbit costs what a frame costs); else built anew."""
+        from planefx.editor import meshes
+        rest = [getattr(project, f.name) for f in dataclasses.fields(project)
+                if f.name != "camera"]
+        try:  # mesh files by path, time and size (as the mesh cache knows them)
+            files = [meshes.mesh_key(o.mesh, project.base_dir) for o in project.objects
+                     if o.mesh.file]
+            key = (pickle.dumps((rest, project.path), protocol=pickle.HIGHEST_PROTOCOL),
+                   files, tuple(project.camera.size), size, self.limits)
+        except Exception:  # something that does not pickle, a missing file: built anew
+            key = None
+        last = self._last
+        if key is not None and last is not None and last[0] == key:
+            # the rest was checked last time: the camera is checked as in a project of its own
+            c = check_project(Project(camera=project.camera), limits=self.limits,
+                              file=_in_memory(project)).camera
+            frame = dataclasses.replace(last[1], camera=camera_of(c, c.size if size is None
+                                                                  else size))
+        else:
+            frame = load_frame(project, size, limits=self.limits)[1]
+        self._last = None if key is None else (key, frame)
+        return frame
+
     def release(self) -> None:
         """Free the GL context and everything made in it; rendering afterwards is refused."""
+        self._last = None
         for r in getattr(self, "_chains", {}).values():
             r.release()
         self._chains = {}
         if self._ctx is not None:
-            self._ctx.release()
+            if self._own_ctx:
+                self._ctx.release()
             self._ctx = None
 
     def __enter__(self) -> "Renderer":

@@ -1,0 +1,70 @@
+"""``planefx.Renderer.render(project)`` keeps the last project's frame and, when only the
+camera changed (by value), reuses its items, lights and settings with the new camera: every
+render after others equals a fresh renderer's render of the same project, whether the project
+is a new object or the same one changed in place."""
+from __future__ import annotations
+
+import copy
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import planefx
+from planefx.editor.project import load_project
+
+ROOT = Path(__file__).resolve().parents[1]
+SIZE = (64, 36)
+
+
+def _fresh(gl_ctx, project):
+    with planefx.Renderer(ctx=gl_ctx) as r:
+        return r.render(project, size=SIZE)[0].copy()
+
+
+def _edits(project):
+    """The project, then with the camera moved, the light moved, a caster moved, a caster's
+    colour changed, and the camera moved back (each a new object)."""
+    cam = project.camera
+    moved_cam = replace(project, camera=replace(cam, eye=tuple(e + d for e, d in zip(
+        cam.eye, (0.4, 0.2, -0.3)))))
+    lit = copy.deepcopy(moved_cam)
+    x, y, z, w = lit.lights[0].position
+    lit.lights[0].position = (x + 0.5, y, z - 0.5, w)
+    cast = copy.deepcopy(lit)
+    obj = next(o for o in cast.objects if not (o.mirror or o.shadow_receiver))
+    t = obj.transform.translation
+    obj.transform.translation = (t[0] + 0.3, t[1], t[2] + 0.2)
+    painted = copy.deepcopy(cast)
+    next(o for o in painted.objects if o.name == obj.name).material.color = (0.9, 0.1, 0.1)
+    back = replace(painted, camera=project.camera)
+    return [project, moved_cam, lit, cast, painted, back]
+
+
+@pytest.mark.parametrize("name", ["showcase", "mirror"])
+def test_renders_after_others_equal_fresh_renders(gl_ctx, name):
+    projects = _edits(load_project(ROOT / "projects" / f"{name}.json"))
+    fresh = [_fresh(gl_ctx, p) for p in projects]
+    assert not np.array_equal(fresh[0], fresh[1])  # the camera move shows
+    with planefx.Renderer(ctx=gl_ctx) as r:
+        for step, k in enumerate((0, 1, 2, 3, 4, 5, 1, 0, 4)):
+            items = None if r._last is None else r._last[1].items
+            assert np.array_equal(r.render(projects[k], size=SIZE)[0], fresh[k]), f"project {k}"
+            if step in (1, 5, 7):  # only the camera changed: the last frame's very items
+                assert r._last[1].items is items
+
+
+def test_a_project_changed_in_place_is_seen(gl_ctx):
+    project = load_project(ROOT / "projects" / "showcase.json")
+    with planefx.Renderer(ctx=gl_ctx) as r:
+        r.render(project, size=SIZE)
+        project.camera.eye = tuple(e + 0.3 for e in project.camera.eye)
+        assert np.array_equal(r.render(project, size=SIZE)[0], _fresh(gl_ctx, project))
+        project.objects[-1].material.alpha = 0.5 * project.objects[-1].material.alpha
+        assert np.array_equal(r.render(project, size=SIZE)[0], _fresh(gl_ctx, project))
+        project.camera.size = (48, 30)
+        image, _ = r.render(project)
+        assert image.shape == (30, 48, 3)
+        with planefx.Renderer(ctx=gl_ctx) as fresh:
+            assert np.array_equal(image, fresh.render(project)[0])
