@@ -43,7 +43,7 @@ from .frame import DrawItem, Frame, Light
 from .glstate import BLEND_ALPHA, GLState, Stencil, changed
 from .memo import Memo
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
-from .shadow_geometry import shadow_about, shadow_extents, slab_planes
+from .shadow_geometry import caster_boxes, shadow_about, shadow_extents, slab_planes
 from .soft_shadow import SoftShadows
 
 
@@ -89,6 +89,7 @@ class ShadowPass(Pass):
         super().__init__()
         self._soft = SoftShadows(MARK)
         self._plans = Memo()  # ShadowPass._plan by view, receiver, light, casters; 2 frames
+        self._lit = Memo()  # what of a plan no view changes (_light_plan), 2 frames
 
     def setup(self, rc: RenderContext) -> None:
         self._soft.setup(rc.ctx)
@@ -123,6 +124,7 @@ class ShadowPass(Pass):
         flat = (*(float(c) for c in np.asarray(settings.color)[:3]), float(settings.alpha))
         size = frame.scene_size
         self._plans.start(rc)
+        self._lit.start(rc)
         for r in frame.items:
             if not r.receiver or not view.draws(r):
                 continue
@@ -150,9 +152,15 @@ class ShadowPass(Pass):
                         mark=lambda box, r=r: self._cover(rc, r, view,
                                                           changed(mark, scissor=box)))
                     continue
-                key = (view.draw_key, r.key, i, light.key, size, *[c.key for c in casters])
-                notes, box, casts = self._plans.get(key) or self._plans.put(key, self._plan(
-                    view, (n, d), light, label, casters, size))
+                keys = (r.key, i, light.key, size, *[c.key for c in casters])
+                key = (view.draw_key, *keys)
+                hit = self._plans.get(key)
+                if hit is None:  # a new view (a moving camera): the light's part is kept
+                    lit = self._lit.get(keys) or self._lit.put(keys, self._light_plan(
+                        (n, d), light, casters, size))
+                    hit = self._plans.put(key, self._plan(view, (n, d), light, label, casters,
+                                                          lit))
+                notes, box, casts = hit
                 for note in notes:
                     rc.note(note)
                 if box is None:
@@ -166,24 +174,37 @@ class ShadowPass(Pass):
                                                  scissor=bounding_rect(marked)))
 
     @staticmethod
-    def _plan(view: View, plane, light: Light, label: str, casters: list[DrawItem],
-              size: float):
-        """``(notes, box, casts)`` of one point or directional light on the receiver ``plane``
-        (n, d): the notes for the report, the pixel rectangle holding its shadows (None:
-        nothing to draw) and the draws (:meth:`_casts`, by index into ``casters``). Kept per
-        view, receiver, light and casters by value (the frames of an unchanged scene repeat
-        it); it holds no item, so an old frame's items are not kept alive by it."""
+    def _light_plan(plane, light: Light, casters: list[DrawItem], size: float):
+        """What :meth:`_plan` works out without the view: None when ``light`` casts nothing
+        onto ``plane`` (n, d) (with the reason), else its slab planes, the casters' bounding
+        boxes (:func:`caster_boxes`) and a dict for the draws of each set of casters
+        (:meth:`_casts`). Kept per receiver, light and casters by value: the frames of a moving
+        camera repeat it."""
         n, d = plane
         ok, reason = light_casts_on((n, d), light, size)
         if not ok:
+            return reason, None, None, {}
+        planes = slab_planes(light, n, d)
+        return None, planes, caster_boxes(casters, np.array(planes)[None]), {}
+
+    @staticmethod
+    def _plan(view: View, plane, light: Light, label: str, casters: list[DrawItem], lit):
+        """``(notes, box, casts)`` of one point or directional light on the receiver ``plane``
+        (n, d) (``lit``: its :meth:`_light_plan`): the notes for the report, the pixel
+        rectangle holding its shadows (None: nothing to draw) and the draws (:meth:`_casts`,
+        by index into ``casters``). Kept per view, receiver, light and casters by value (the
+        frames of an unchanged scene repeat it); it holds no item, so an old frame's items are
+        not kept alive by it."""
+        n, d = plane
+        reason, planes, boxes, draws = lit
+        if reason is not None:
             return [f"{label}: {reason}"], None, []
         origin = np.asarray(view.eye, dtype=np.float64)
         S_o = shadow_about(light, n, d, origin)  # P·L != 0: checked above
         to_world, from_world = math3d.translation(origin), math3d.translation(-origin)
-        planes = slab_planes(light, n, d)
         notes, todo, rects = [], [], []
-        for i, (c, (rect, why)) in enumerate(zip(casters, shadow_extents(casters, planes, S_o,
-                                                                         origin, view))):
+        for i, (c, (rect, why)) in enumerate(zip(casters, shadow_extents(
+                casters, planes, S_o, origin, view, boxes=boxes))):
             if why is None:
                 todo.append(i)
                 rects.append(rect)
@@ -191,26 +212,28 @@ class ShadowPass(Pass):
                 notes.append(f"{label}: {c.name} {why}")
         if not todo:
             return notes, None, []
-        casts = ShadowPass._casts([casters[i] for i in todo], light, planes,
-                                  (to_world, S_o, from_world))
-        return notes, bounding_rect(rects), [(culled, [todo[i] for i in pick], world, p)
-                                             for culled, pick, world, p in casts]
+        picked = draws.get(tuple(todo))
+        if picked is None:
+            picked = draws[tuple(todo)] = ShadowPass._casts([casters[i] for i in todo], light,
+                                                            planes)
+        m, groups = picked
+        world = to_world @ (S_o @ (from_world @ m))
+        return notes, bounding_rect(rects), [(culled, [todo[i] for i in pick], world[pick], p)
+                                             for culled, pick, p in groups]
 
     @staticmethod
-    def _casts(casters: list[DrawItem], light: Light, planes: list[np.ndarray], shadow):
-        """The draws of :meth:`_cast`: every caster through the shadow matrix ``shadow`` =
-        (T(o), S_o, T(−o)) (applied in that order of factors, right first: see
-        :func:`shadow_about`), clipped to the slab ``planes``, in one draw per mesh:
-        ``[(culled, indices into casters, world_from_local (M, 4, 4), clip planes (M, P,
-        4))]``. Closed casters (:func:`topology.closed`) are drawn with the faces turned away
-        from the light culled: seen from the front side of the
+    def _casts(casters: list[DrawItem], light: Light, planes: list[np.ndarray]):
+        """``(m, groups)``: the model matrices (M, 4, 4) of the draws of :meth:`_cast`, and
+        the draws, one per kind: ``[(culled, indices into casters, clip planes (M', P, 4))]``.
+        Every caster is drawn through the shadow matrix (T(o), S_o, T(−o)) of the view
+        (applied in that order of factors, right first, to ``m``: see :func:`shadow_about`),
+        clipped to the slab ``planes``. Closed casters (:func:`topology.closed`) are drawn
+        with the faces turned away from the light culled: seen from the front side of the
         receiver, where eye and light are, those project to clockwise triangles, and a closed
         surface's light-facing faces alone cover its whole shadow (a ray from the light enters
         the solid through one of them before it can leave it). Not when the light may be
         inside."""
         m = np.stack([c.world_from_local for c in casters])
-        to_world, S_o, from_world = shadow
-        world = to_world @ (S_o @ (from_world @ m))
         local_planes = np.einsum("kj,nji->nki", np.array(planes), m)
         point = None if light.directional else light.position[:3] / light.position[3]
         cull = np.array([topology.closed(c.mesh) and
@@ -219,8 +242,8 @@ class ShadowPass(Pass):
         for culled in (True, False):
             pick = np.flatnonzero(cull == culled)
             if len(pick):
-                out.append((culled, pick, world[pick], local_planes[pick]))
-        return out
+                out.append((culled, pick, local_planes[pick]))
+        return m, out
 
     @staticmethod
     def _cast(rc: RenderContext, view: View, casters: list[DrawItem], casts, light: Light,

@@ -53,29 +53,41 @@ def shadow_about(light, n: np.ndarray, d: float, origin: np.ndarray) -> np.ndarr
 
 
 def shadow_extents(items: list[DrawItem], planes: list[np.ndarray], S_o: np.ndarray,
-                   origin: np.ndarray, view: View) -> list[tuple[tuple | None, str | None]]:
+                   origin: np.ndarray, view: View, *, boxes=None
+                   ) -> list[tuple[tuple | None, str | None]]:
     """Per item, ``(rect, None)``: a pixel rectangle (x, y, w, h from the bottom left) holding
     all of its shadow through ``view``; or ``(None, why)`` when it casts nothing visible.
     ``planes``: :func:`slab_planes`, ``S_o``: :func:`shadow_about` ``origin``; one light's
-    :func:`sample_extents`."""
-    return sample_extents(items, np.array(planes)[None], S_o[None], origin, view)[0]
+    :func:`sample_extents` (``boxes``: its :func:`caster_boxes`, when kept)."""
+    return sample_extents(items, np.array(planes)[None], S_o[None], origin, view,
+                          boxes=boxes)[0]
+
+
+def caster_boxes(items: list[DrawItem], planes: np.ndarray):
+    """``(corners, behind, beyond)`` of :func:`sample_extents` (no view in them): the items'
+    world bounding-box corners (M, 8, 4), whether each box is wholly behind the receiver (M,),
+    wholly beyond each light (K, M); ``planes`` (K, P, 4)."""
+    c = box_corners(items)  # (M, 8, 4)
+    behind = (c @ planes[0, 0] <= 0.0).all(axis=1)
+    beyond = ((c[None] @ planes[:, None, 1, :, None])[..., 0] <= 0.0).all(axis=2) \
+        if planes.shape[1] > 1 else np.zeros((len(planes), len(c)), bool)
+    return c, behind, beyond
 
 
 def sample_extents(items: list[DrawItem], planes: np.ndarray, S_o: np.ndarray,
-                   origin: np.ndarray, view: View) -> list[list[tuple[tuple | None, str | None]]]:
+                   origin: np.ndarray, view: View, *, boxes=None
+                   ) -> list[list[tuple[tuple | None, str | None]]]:
     """:func:`shadow_extents` for K lights of one kind at once (the samples of an area light):
     ``planes`` (K, P, 4) their :func:`slab_planes`, ``S_o`` (K, 4, 4) their shadow matrices
-    about ``origin``; per light, per item ``(rect, None)`` or ``(None, why)``.
+    about ``origin``; per light, per item ``(rect, None)`` or ``(None, why)``. ``boxes``: the
+    :func:`caster_boxes` of ``items`` and ``planes``, when the caller keeps them.
 
     Decided from the world bounding boxes, all at once: wholly behind the receiver, wholly
     beyond the light, or a shadow whose rectangle misses the view. The rectangle is that of the
     box's projected corners when all of them project with w' > 0 (their hull then holds the
     projection of the clipped box), else the whole view."""
-    c = box_corners(items)  # (M, 8, 4)
+    c, behind, beyond = caster_boxes(items, planes) if boxes is None else boxes
     K, M = len(S_o), len(c)
-    behind = (c @ planes[0, 0] <= 0.0).all(axis=1)
-    beyond = ((c[None] @ planes[:, None, 1, :, None])[..., 0] <= 0.0).all(axis=2) \
-        if planes.shape[1] > 1 else np.zeros((K, M), bool)
     proj = (c - np.append(origin, 0.0))[None] @ np.swapaxes(S_o, 1, 2)[:, None]  # (K, M, 8, 4)
     w = proj[..., 3]
     finite = (w > 1e-12 * np.abs(proj[..., :3]).max(axis=(2, 3))[..., None]).all(axis=2)
