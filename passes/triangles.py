@@ -79,10 +79,14 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
         w = clip[:, 3]
         behind = w <= 0.0
         half = 0.5 / np.where(behind, 1.0, w)
-        vw, vh = size_px
+        k = len(clip)
+        xy = clip[:, :2] * half[:, None] + 0.5  # (K, 2, U): window x, y over the viewport size
+        xy *= np.array([[size_px[0]], [size_px[1]]], dtype=np.float64)
         x0, y0, ww, wh = window
-        keep = _holds_a_centre((clip[:, 0] * half + 0.5) * vw, tri, x0, ww)
-        keep &= _holds_a_centre((clip[:, 1] * half + 0.5) * vh, tri, y0, wh)
+        both = _holds_a_centre(xy.reshape(2 * k, -1), tri,  # x and y of every item at once
+                               np.array([[x0], [y0]] * k), np.array([[ww], [wh]] * k))
+        both = both.reshape(k, 2, -1)
+        keep = both[:, 0] & both[:, 1]
         if behind.any():
             keep |= behind[:, tri[0]] | behind[:, tri[1]] | behind[:, tri[2]]
     if faces == "all":
@@ -98,14 +102,15 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
     return keep & ((f > -tol) if faces == "front" else (f < tol))
 
 
-def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px: int, n_px: int) -> np.ndarray:
+def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
     """(K, T): the span of each triangle's window coordinates (``s`` (K, U) per corner) holds
-    a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin).
+    a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin; ``lo_px`` and
+    ``n_px`` numbers, or (K, 1) arrays: one per row).
 
     For many triangles the first and last centre index are rounded per corner (ceil and floor
     commute with min and max), as int32 clamped near the window, so the per-triangle work is
     integer gathers (0.6x the time for 64 icospheres); for few, fewer numpy calls win."""
-    if s.size < 4096:
+    if s.size < 8192:  # (x and y rows)
         a, b, c = s[:, tri[0]], s[:, tri[1]], s[:, tri[2]]
         first = np.ceil(np.minimum(np.minimum(a, b), c) - (0.5 + MARGIN_PX))
         last = np.floor(np.maximum(np.maximum(a, b), c) - (0.5 - MARGIN_PX))
