@@ -153,16 +153,22 @@ class DrawItem:
         p = self.world_positions
         return p.min(axis=0), p.max(axis=0)
 
+    @cached_property
+    def box_corners(self) -> np.ndarray:
+        """``(8, 4)`` homogeneous corners of :attr:`bounds` (:func:`box_corners`' order)."""
+        lo, hi = self.bounds
+        return np.concatenate([np.where(_BOX, hi, lo), np.ones((8, 1))], axis=1)
+
 
 _BOX = np.array([[(i >> 2) & 1, (i >> 1) & 1, i & 1] for i in range(8)], dtype=bool)
 
 
 def box_corners(items: list[DrawItem]) -> np.ndarray:
-    """``(M, 8, 4)`` homogeneous corners of the items' world bounding boxes."""
-    lo = np.array([it.bounds[0] for it in items]).reshape(-1, 3)
-    hi = np.array([it.bounds[1] for it in items]).reshape(-1, 3)
-    c = np.where(_BOX[None], hi[:, None], lo[:, None])
-    return np.concatenate([c, np.ones((*c.shape[:2], 1))], axis=2)
+    """``(M, 8, 4)`` homogeneous corners of the items' world bounding boxes (each item's kept
+    with it: items do not change once made)."""
+    if len(items) == 1:
+        return items[0].box_corners[None]
+    return np.stack([it.box_corners for it in items]).reshape(-1, 8, 4)
 
 
 @dataclass(frozen=True)

@@ -96,6 +96,23 @@ RESOLVE = (None, *(GLState(depth_func="always", blend=BLEND_ALPHA,
                    for k in range(1, MAX_BOUNCES + 1)))
 
 
+#: mirror plane (its vec4's bytes) -> its reflection matrix, for the views of every frame
+_REFLECTIONS: dict[bytes, np.ndarray] = {}
+
+
+def _reflection_of(plane: Plane) -> np.ndarray:
+    """:func:`math3d.reflection_matrix` of ``plane`` (kept by value: a moving camera's frames
+    reflect in the same mirrors; at most 256 kept)."""
+    key = plane.vec4.tobytes()
+    r = _REFLECTIONS.get(key)
+    if r is None:
+        if len(_REFLECTIONS) >= 256:
+            _REFLECTIONS.clear()
+        r = _REFLECTIONS[key] = math3d.reflection_matrix(plane.point, plane.normal)
+        r.flags.writeable = False
+    return r
+
+
 def label(view: View, name: str) -> str:
     """``'B'`` for a mirror of the real view, ``'B' in 'A'`` for B seen in A's reflection."""
     return " in ".join(repr(n) for n in (name, *reversed(view.mirrors)))
@@ -334,7 +351,7 @@ class ReflectionPass(Pass):
         mirror's screen rectangle. They are not drawn in the reflection (they still cast
         shadows there: the shadow pass takes its casters from the whole frame)."""
         corners = box_corners(frame.items)
-        behind = (corners @ sub.clip_plane.vec4 < 0.0).all(axis=1)
+        behind = (corners @ sub.clip_plane.vec4 < 0.0).all(axis=1).tolist()
         rects = sub.screen_rects(corners[..., :3]) if sub.scissor is not None else None
         out = set()
         for i, it in enumerate(frame.items):
@@ -353,7 +370,7 @@ class ReflectionPass(Pass):
         mirror, one level deeper. With ``rect`` (x, y, w, h pixels, the mirror's screen
         rectangle) confined to it and to the mirror's stencil level; without, not confined at
         all (stencil clipping off)."""
-        r = math3d.reflection_matrix(plane.point, plane.normal)
+        r = _reflection_of(plane)
         eye = r[:3, :3] @ np.asarray(view.eye, dtype=np.float64) + r[:3, 3]
         level = view.level + 1
         return replace(view, view_from_world=view.view_from_world @ r, eye=eye,
