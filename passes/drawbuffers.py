@@ -20,6 +20,7 @@ INSTANCE = (("i_view_from_local", 16), ("i_normal_view", 9), ("i_rgba", 4), ("i_
             ("i_clip1", 4), ("i_clip2", 4))
 INSTANCE_FLOATS = sum(n for _, n in INSTANCE)
 _VERTEX_BYTES = 32  # position, normal and texture coordinates, float32
+_MASKS = 64  # culled groups' multi-draws kept by mask (a few frames' worth)
 _CORNERS = np.arange(3)
 
 
@@ -59,6 +60,7 @@ class DrawBuffers:
         self._capacity = 0  # instances the buffer holds
         self._elements: moderngl.Buffer | None = None
         self._indirect: moderngl.Buffer | None = None
+        self._masks: dict = {}  # a culled group's keep mask (by value) -> its multi-draw parts
 
     def instances(self, table: bytes, rows: int) -> None:
         """Write the per-instance rows (``rows`` of INSTANCE_FLOATS float32) of the next
@@ -122,25 +124,17 @@ class DrawBuffers:
                 start += count
         bases = [self.base(mesh) for mesh, _, _ in groups]
         whole, commands, indices = [], [], []
+        at = 0  # indices so far
         for (mesh, start, count), base in zip(groups, bases):
             rows = slice(start, start + count)
             keep = None if cull is None else cull.visible(mesh, order, rows)
             if keep is None:
                 whole.append((base, 3 * mesh.triangle_count, count, start))
                 continue
-            sides = keep.shape[1] if keep.ndim == 3 else 1  # back then front, per item
-            k, t = np.nonzero(keep.reshape(count * sides, -1))  # k = item * sides + side
-            per_draw = np.bincount(k, minlength=count * sides)  # triangles
-            first = sum(len(i) for i in indices) + 3 * (np.cumsum(per_draw) - per_draw)
-            live = np.flatnonzero(per_draw)
-            cmd = np.zeros((len(live), 5), dtype=np.uint32)
-            cmd[:, 0] = 3 * per_draw[live]
-            cmd[:, 1] = 1
-            cmd[:, 2] = first[live]
-            cmd[:, 3] = base
-            cmd[:, 4] = start + live // sides
+            cmd, idx = self._culled(keep, count, at, base, start)
             commands.append(cmd)
-            indices.append((3 * t[:, None] + _CORNERS).astype(np.uint32).ravel())
+            indices.append(idx)
+            at += len(idx)
         multi = None
         if commands:
             cmd = np.concatenate(commands)
@@ -148,6 +142,31 @@ class DrawBuffers:
                 multi = (len(cmd), cmd.tobytes(), np.concatenate(indices).tobytes())
         return Plan(len(table), table.tobytes(), tuple(whole), multi,
                      tuple((mesh.key, base) for (mesh, _, _), base in zip(groups, bases)))
+
+    def _culled(self, keep: np.ndarray, count: int, at: int, base: int, start: int):
+        """``(commands (n, 5) uint32, corner indices)`` of a mesh group's multi-draw from its
+        ``keep`` mask ((count, T), or (count, 2, T): back then front per item), its indices
+        after ``at`` others, its vertices at ``base``, its rows at ``start``. Kept by the mask's
+        bytes: a camera that moves a little keeps most masks of the frame before."""
+        key = (keep.shape, keep.tobytes(), at, base, start)
+        hit = self._masks.get(key)
+        if hit is not None:
+            return hit
+        sides = keep.shape[1] if keep.ndim == 3 else 1
+        k, t = np.nonzero(keep.reshape(count * sides, -1))  # k = item * sides + side
+        per_draw = np.bincount(k, minlength=count * sides)  # triangles
+        first = at + 3 * (np.cumsum(per_draw) - per_draw)
+        live = np.flatnonzero(per_draw)
+        cmd = np.zeros((len(live), 5), dtype=np.uint32)
+        cmd[:, 0] = 3 * per_draw[live]
+        cmd[:, 1] = 1
+        cmd[:, 2] = first[live]
+        cmd[:, 3] = base
+        cmd[:, 4] = start + live // sides
+        if len(self._masks) >= _MASKS:
+            self._masks.clear()
+        hit = self._masks[key] = (cmd, (3 * t[:, None] + _CORNERS).astype(np.uint32).ravel())
+        return hit
 
     def holds(self, plan: Plan) -> bool:
         """Are ``plan``'s meshes still in the arena where it found them?"""
@@ -231,6 +250,7 @@ class DrawBuffers:
         self._arena = self._instances = self._elements = self._indirect = None
         self.bases.clear()
         self._sizes.clear()
+        self._masks.clear()
         self._used = self._capacity = self._dead = 0
 
 

@@ -31,6 +31,7 @@ if TYPE_CHECKING:
 
 #: pixels of slack around each triangle's bounding box
 MARGIN_PX = 1.0 / 32.0
+_XYW = [0, 1, 3]  # the rows of a clip matrix the coverage test needs
 #: relative width of "edge-on" for the facing test
 EDGE_ON = 1e-6
 
@@ -75,8 +76,9 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
     corners, tri, normals, offsets, (tol_xyz, tol_w), _ = mesh_data(mesh)
     keep = True
     if coverage:
-        clip = clip_from_local[:, :, :3] @ corners.T + clip_from_local[:, :, 3:]  # (K, 4, U)
-        w = clip[:, 3]
+        m = clip_from_local[:, _XYW]  # (K, 3, 4): the rows of clip x, y and w
+        clip = m[:, :, :3] @ corners.T + m[:, :, 3:]  # (K, 3, U)
+        w = clip[:, 2]
         behind = w <= 0.0
         half = 0.5 / np.where(behind, 1.0, w)
         k = len(clip)
@@ -107,23 +109,35 @@ def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
     a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin; ``lo_px`` and
     ``n_px`` numbers, or (K, 1) arrays: one per row).
 
-    For many triangles the first and last centre index are rounded per corner (ceil and floor
-    commute with min and max), as int32 clamped near the window, so the per-triangle work is
-    integer gathers (0.6x the time for 64 icospheres); for few, fewer numpy calls win."""
-    if s.size < 8192:  # (x and y rows)
-        a, b, c = s[:, tri[0]], s[:, tri[1]], s[:, tri[2]]
-        first = np.ceil(np.minimum(np.minimum(a, b), c) - (0.5 + MARGIN_PX))
-        last = np.floor(np.maximum(np.maximum(a, b), c) - (0.5 - MARGIN_PX))
-        return np.maximum(first, lo_px) <= np.minimum(last, lo_px + n_px - 1)
-    np.maximum(s, lo_px - 2.0, out=s)  # (int32 cannot hold a corner near the eye plane)
-    np.minimum(s, lo_px + n_px + 2.0, out=s)
-    first = np.ceil(s - (0.5 + MARGIN_PX)).astype(np.int32)
-    last = np.floor(s - (0.5 - MARGIN_PX)).astype(np.int32)
-    lo = np.minimum(np.minimum(first[:, tri[0]], first[:, tri[1]]), first[:, tri[2]])
-    hi = np.maximum(np.maximum(last[:, tri[0]], last[:, tri[1]]), last[:, tri[2]])
-    np.maximum(lo, lo_px, out=lo)
-    np.minimum(hi, lo_px + n_px - 1, out=hi)
-    return lo <= hi
+    The first and last centre index are rounded per corner (ceil and floor commute with min
+    and max), then gathered per triangle together (the lasts negated, so one min serves
+    both; ``np.take``, a third of fancy indexing's time here)."""
+    first = np.ceil(s - (0.5 + MARGIN_PX))
+    last = np.floor(s - (0.5 - MARGIN_PX))
+    k = len(s)
+    per_corner = np.concatenate([first, -last])  # (2K, U)
+    a, b, c = (np.take(per_corner, corner, axis=1) for corner in tri)
+    ends = np.minimum(np.minimum(a, b), c)  # (2K, T)
+    return np.maximum(ends[:k], lo_px) <= np.minimum(-ends[k:], lo_px + n_px - 1)
+
+
+#: (model matrices, point) by value -> the point in each item's local coordinates: a light
+#: is the same for every view (cleared at _LOCAL_POINTS entries)
+_LOCAL: dict = {}
+_LOCAL_POINTS = 256
+
+
+def _local_points(own: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """``inv(own) @ point``: the homogeneous ``point`` (4,) in the local coordinates of each
+    model matrix of ``own`` (M, 4, 4), kept by value."""
+    key = (own.tobytes(), point.tobytes())
+    hit = _LOCAL.get(key)
+    if hit is None:
+        if len(_LOCAL) >= _LOCAL_POINTS:
+            _LOCAL.clear()
+        hit = _LOCAL[key] = np.linalg.inv(own) @ point
+        hit.flags.writeable = False
+    return hit
 
 
 def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float | None:
@@ -183,7 +197,7 @@ class Culling:
         toward = None
         if self.faces != "all":
             if self._toward_local is None:
-                self._toward_local = np.linalg.inv(self.own) @ self.toward
+                self._toward_local = _local_points(self.own, self.toward)
             toward = self._toward_local[idx]
         return visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
                                  toward_local=toward, coverage=coverage)
