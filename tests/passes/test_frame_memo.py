@@ -20,7 +20,8 @@ PROJECTS = sorted(p for p in (ROOT / "projects").glob("*.json") if p.stem != "pl
 
 def _variants(frame):
     """The frame, with the camera moved, with its first item that is neither mirror nor
-    receiver moved and with its last item's alpha changed."""
+    receiver moved, with its last item's alpha changed, and with the camera and the first
+    light moved (what a shadow plan keeps without the view is kept per light)."""
     cam = frame.camera
     moved_cam = replace(frame, camera=replace(cam, eye=cam.eye + np.array([0.4, 0.2, -0.3])))
     i = next(k for k, it in enumerate(frame.items) if not (it.mirror or it.receiver))
@@ -31,7 +32,13 @@ def _variants(frame):
     moved = replace(frame, items=items)
     last = frame.items[-1]
     faded = replace(frame, items=[*frame.items[:-1], replace(last, alpha=0.5 * last.alpha)])
-    return [frame, moved_cam, moved, faded]
+    lit = moved_cam
+    if frame.lights:
+        light = frame.lights[0]
+        shift = np.array([0.3, 0.0, -0.2, 0.0])  # a point moved, a direction turned
+        lit = replace(moved_cam, lights=[replace(light, position=light.position + shift),
+                                         *frame.lights[1:]])
+    return [frame, moved_cam, moved, faded, lit]
 
 
 @pytest.mark.parametrize("path", PROJECTS, ids=lambda p: p.stem)
@@ -43,7 +50,7 @@ def test_frames_after_other_frames_are_bit_identical(make_renderer, path, size):
         image, _ = make_renderer().render(f)
         first.append(image.copy())
     r = make_renderer()
-    for k in (0, 1, 0, 2, 0, 3, 3, 1, 0, 2):  # each after others and after itself
+    for k in (0, 1, 0, 2, 0, 3, 3, 1, 4, 1, 0, 2, 4):  # each after others and after itself
         image, _ = r.render(frames[k])
         assert np.array_equal(image, first[k]), f"frame {k}"
 
