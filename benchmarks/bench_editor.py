@@ -9,7 +9,10 @@ is woken at 60 Hz, as mouse events would). Measured with the editor's default re
 resolution while dragging (``nav_scale``) and with full-resolution frames only, each in two
 set-ups, in rotated blocks in one run: ``bare`` (no overlays, nothing selected: the editor
 before the viewport overlays) and ``editor`` (as shipped: grid, orientation axes, an object
-selected with its outline and gizmo). The ratio editor/bare is the overlays' cost; the chain's
+selected with its outline and gizmo), and at full resolution a third, ``editor_msaa``: the
+editor with MSAA kept while the camera moves (the render thread draws a moving camera's frames
+without MSAA and the resting one with it; this set-up turns that off, so one run compares
+both). The ratio editor/bare is the overlays' cost; the chain's
 own times of the grid and selection passes are given too, and the render thread's side alone
 (the same orbit's frames through one renderer, without and with the overlays, in rotated
 blocks of 8 frames: far less disturbed by other load than frame rates).
@@ -79,12 +82,16 @@ def _fit_view(app):
 
 
 def _setup(app, variant: str) -> None:
-    """``bare``: no overlays, nothing selected; ``editor``: every overlay, the crate selected."""
+    """``bare``: no overlays, nothing selected; ``editor``: every overlay, the crate selected;
+    ``editor_msaa``: the editor with its MSAA kept while the camera moves (the render thread's
+    ``moving_samples`` = its ``samples``: the editor before moving frames dropped it)."""
     from planefx.editor import actions
     st = app.state
+    shipped = variant.startswith("editor")
     for which in ("grid", "axes", "outline", "gizmo"):
-        setattr(st.view, f"show_{which}", variant == "editor")
-    actions.select(st, *(("object", "crate") if variant == "editor" else (None,)))
+        setattr(st.view, f"show_{which}", shipped)
+    actions.select(st, *(("object", "crate") if shipped else (None,)))
+    app.thread.moving_samples = app.thread.samples if variant == "editor_msaa" else 0
 
 
 def _press_point(app):
@@ -136,12 +143,14 @@ def orbit_block(app, seconds: float, nav_scale: float, variant: str) -> tuple[in
     return app.frames_shown - shown0, elapsed, ms, passes
 
 
-def orbit_fps(app, seconds: float, rounds: int, nav_scale: float) -> dict:
-    """Frame rates of both set-ups in rotated blocks of ``seconds``, ``rounds`` each."""
-    names = ["bare", "editor"]
+def orbit_fps(app, seconds: float, rounds: int, nav_scale: float,
+              names=("bare", "editor")) -> dict:
+    """Frame rates of the set-ups ``names`` (:func:`_setup`) in rotated blocks of
+    ``seconds``, ``rounds`` each."""
+    names = list(names)
     acc = {n: [0, 0.0, [], []] for n in names}
     for r in range(rounds):
-        for name in names[r % 2:] + names[:r % 2]:
+        for name in names[r % len(names):] + names[:r % len(names)]:
             shown, elapsed, ms, passes = orbit_block(app, seconds, nav_scale, name)
             acc[name][0] += shown
             acc[name][1] += elapsed
@@ -161,6 +170,9 @@ def orbit_fps(app, seconds: float, rounds: int, nav_scale: float) -> dict:
         chain = sorted(sum(p.values()) for p in passes)
         out[name]["passes_ms_median"] = round(chain[len(chain) // 2], 1) if chain else None
     out["ratio_editor_to_bare"] = round(out["editor"]["fps"] / max(out["bare"]["fps"], 1e-9), 3)
+    if "editor_msaa" in out:
+        out["ratio_editor_to_editor_msaa"] = round(
+            out["editor"]["fps"] / max(out["editor_msaa"]["fps"], 1e-9), 3)
     return out
 
 
@@ -262,7 +274,8 @@ def main(argv=None) -> int:
                    "load_average_before": [round(x, 2) for x in load0],
                    "orbit_default": orbit_fps(app, args.seconds, args.rounds,
                                               state.view.nav_scale),
-                   "orbit_full_resolution": orbit_fps(app, args.seconds, args.rounds, 1.0),
+                   "orbit_full_resolution": orbit_fps(app, args.seconds, args.rounds, 1.0,
+                                                      ("bare", "editor", "editor_msaa")),
                    "render_thread_only": cost}
             _setup(app, "editor")
             out["idle"] = idle_cpu(app, max(3.0, 2 * args.seconds))
