@@ -109,16 +109,17 @@ def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
     a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin; ``lo_px`` and
     ``n_px`` numbers, or (K, 1) arrays: one per row).
 
-    The first and last centre index are rounded per corner (ceil and floor commute with min
-    and max), then gathered per triangle together (the lasts negated, so one min serves
-    both; ``np.take``, a third of fancy indexing's time here)."""
-    first = np.ceil(s - (0.5 + MARGIN_PX))
-    last = np.floor(s - (0.5 - MARGIN_PX))
+    The first and last centre index are rounded and clamped to the window per corner (ceil,
+    floor and the clamps commute with the min and max over a triangle's corners), then
+    gathered per triangle together (the lasts negated, so one min serves both; ``np.take``, a
+    third of fancy indexing's time here)."""
+    first = np.maximum(np.ceil(s - (0.5 + MARGIN_PX)), lo_px)
+    last = np.minimum(np.floor(s - (0.5 - MARGIN_PX)), lo_px + n_px - 1)
     k = len(s)
     per_corner = np.concatenate([first, -last])  # (2K, U)
     a, b, c = (np.take(per_corner, corner, axis=1) for corner in tri)
     ends = np.minimum(np.minimum(a, b), c)  # (2K, T)
-    return np.maximum(ends[:k], lo_px) <= np.minimum(-ends[k:], lo_px + n_px - 1)
+    return ends[:k] <= -ends[k:]
 
 
 #: (model matrices, point) by value -> the point in each item's local coordinates: a light
