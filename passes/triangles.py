@@ -109,14 +109,19 @@ def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
     a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin; ``lo_px`` and
     ``n_px`` numbers, or (K, 1) arrays: one per row).
 
-    The first and last centre index are rounded and clamped to the window per corner (ceil,
-    floor and the clamps commute with the min and max over a triangle's corners), then
+    The first and last centre index are rounded and clamped to the window (one past it) per
+    corner (ceil, floor and the clamps commute with the min and max over a triangle's
+    corners; a first beyond the window or a last before it still never meet), then
     gathered per triangle together (the lasts negated, so one min serves both; ``np.take``, a
-    third of fancy indexing's time here)."""
-    first = np.maximum(np.ceil(s - (0.5 + MARGIN_PX)), lo_px)
-    last = np.minimum(np.floor(s - (0.5 - MARGIN_PX)), lo_px + n_px - 1)
+    third of fancy indexing's time here), as int32 for many corners (half the bytes to
+    gather: 0.6x the time for 64 icospheres)."""
+    hi_px = lo_px + n_px - 1
+    first = np.clip(np.ceil(s - (0.5 + MARGIN_PX)), lo_px, hi_px + 1)
+    last = np.clip(np.floor(s - (0.5 - MARGIN_PX)), lo_px - 1, hi_px)
     k = len(s)
-    per_corner = np.concatenate([first, -last])  # (2K, U)
+    per_corner = np.concatenate([first, -last])  # (2K, U), within a pixel of the window
+    if per_corner.size >= 16384:
+        per_corner = per_corner.astype(np.int32)
     a, b, c = (np.take(per_corner, corner, axis=1) for corner in tri)
     ends = np.minimum(np.minimum(a, b), c)  # (2K, T)
     return ends[:k] <= -ends[k:]
