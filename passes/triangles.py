@@ -96,9 +96,12 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
     t = np.asarray(toward_local, dtype=np.float64)
     f = t[:, :3] @ normals - t[:, 3:4] * offsets
     if faces == "back_then_front":
-        front = f > 0.0
-        sides = np.stack([~front, front], axis=1)
-        return sides & keep[:, None] if coverage else sides
+        sides = np.empty((len(f), 2, f.shape[1]), dtype=bool)
+        np.greater(f, 0.0, out=sides[:, 1])  # front
+        np.logical_not(sides[:, 1], out=sides[:, 0])
+        if coverage:
+            sides &= keep[:, None]
+        return sides
     scale = np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1, keepdims=True))
     tol = scale * tol_xyz + np.abs(t[:, 3:4]) * tol_w
     return keep & ((f > -tol) if faces == "front" else (f < tol))
@@ -193,8 +196,7 @@ class Culling:
         if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
                               and count * mesh.triangle_count <= self.MAX_TRIANGLES):
             return None
-        idx = np.arange(len(self.own))[order][rows] if order is not None else np.arange(
-            rows.start, rows.stop)
+        idx = np.arange(len(self.own))[order][rows] if order is not None else rows
         cfl = self.clip_from_local[idx]
         coverage = self.coverage and (mesh.triangle_count >= self.MIN_TRIANGLES
                                       and self._small(mesh, cfl))
