@@ -53,6 +53,7 @@ __all__ = ["RenderThread", "ViewResult", "ExportResult", "HISTORY"]
 HISTORY = 120
 #: seconds without a new request after which a moving camera's last frame gets its MSAA
 SETTLE = 0.15
+_VIEW = ("eye", "target", "up", "fov_y_rad", "near", "far")  # what of a camera may move
 
 
 @dataclass(frozen=True)
@@ -406,12 +407,9 @@ def camera_moved(before: Frame, after: Frame) -> bool:
     """Does ``after`` differ from ``before`` only by its camera's view (eye, target, up,
     field of view, clip planes; not its size)? Items, lights and settings by value."""
     a, b = before.camera, after.camera
-    if tuple(a.size_px) != tuple(b.size_px) or len(before.items) != len(after.items):
-        return False
-    if (np.array_equal(a.eye, b.eye) and np.array_equal(a.target, b.target)
-            and np.array_equal(a.up, b.up) and (a.fov_y_rad, a.near, a.far)
-            == (b.fov_y_rad, b.near, b.far)):
-        return False  # nothing moved
+    if tuple(a.size_px) != tuple(b.size_px) or len(before.items) != len(after.items) or all(
+            np.array_equal(getattr(a, k), getattr(b, k)) for k in _VIEW):
+        return False  # another size or other objects, or nothing moved
     try:
         return (all(x is y or x.key == y.key for x, y in zip(before.items, after.items))
                 and [li.key for li in before.lights] == [li.key for li in after.lights]

@@ -33,6 +33,8 @@ wholly behind the receiver or beyond the light, a caster whose shadow falls outs
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from . import math3d, topology
@@ -68,8 +70,10 @@ MARK_ALL = _cover_state(on_receiver=False, op="replace")
 CLEAR_ALL = _cover_state(on_receiver=False, op="zero")
 
 
+@functools.lru_cache(maxsize=64)
 def caster_state(offset: tuple[float, float] | None) -> GLState:
-    """The blended shadow draw: only where :data:`MARK` is set, clearing it (blend once)."""
+    """The blended shadow draw: only where :data:`MARK` is set, clearing it (blend once); one
+    object per offset (the tracker and the views' confined states then compare by identity)."""
     return GLState(depth_func="<", depth_write=False, blend=BLEND_ALPHA,
                    stencil=Stencil("==", MARK, MARK, pass_="zero", write_mask=MARK),
                    polygon_offset=offset, clip_distances=3)
