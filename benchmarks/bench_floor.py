@@ -20,6 +20,11 @@ a script this prints the table:
     PYTHONPATH=. .venv/bin/python benchmarks/bench_floor.py [--rounds 9] [--frames 5]
         [--against GIT_REV] [--moving]
 
+The ratio is on the wall clock; "CPU ratio" is the same on the process's CPU clock (all
+threads, llvmpipe's rasterizers too): on a busy machine a frame waiting for a core costs wall
+time, not CPU time, so it moves less with other load (though the floor, rasterized on both
+cores, weighs more on it than in wall time).
+
 ``--against REV`` also measures the chain of that revision of ``passes/`` (exported with
 ``git archive`` and imported as a package of its own, fed the same frames) in the same
 rounds: the before/after table of one run.
@@ -148,19 +153,21 @@ def renderer_of_revision(rev: str, directory: Path):
     return importlib.import_module(f"{name}.passes.renderer").Renderer
 
 
-def _block_ms(fn, frames: int) -> float:
-    times = []
+def _block_ms(fn, frames: int) -> tuple[float, float]:
+    """The median wall and process-CPU (all threads: llvmpipe's too) ms of ``frames`` calls."""
+    wall, cpu = [], []
     for _ in range(frames):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(times)
+        wall.append((time.perf_counter() - t0) * 1e3)
+        cpu.append((time.process_time() - c0) * 1e3)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup: int = 12,
             renderer_factory=None, chains=None, move: bool = False) -> list[dict]:
     """Rows ``{"case", "chain", "objects", "triangles", "frame_ms", "floor_ms", "ratio",
-    "ratio_iqr", "goal"}``: one per N of ``counts`` and one "16x9" row (the chain's 16x9 frame
+    "ratio_iqr", "cpu_ratio", "goal"}``: one per N of ``counts`` and one "16x9" row (the chain's 16x9 frame
     of N = 1 over the 1280x720 floor of N = 1), per chain. ``ctx`` is a moderngl context
     (None: a headless one, released after); ``renderer_factory(ctx)`` makes the chain's
     Renderer (default: every built-in pass, no MSAA); ``chains`` = ``[(label, factory)]``
@@ -214,15 +221,17 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
         rows = []
         for key, frame, fns in cases:
             for label in (label for label in labels + ["API"] if label in fns):
-                ratios = sorted(c / f for c, f in zip(times[(key, label)],
-                                                      times[(key, "floor")]))
+                chain, floor = times[(key, label)], times[(key, "floor")]
+                ratios = sorted(c[0] / f[0] for c, f in zip(chain, floor))
                 q = statistics.quantiles(ratios, n=4) if len(ratios) > 1 else [ratios[0]] * 3
                 rows.append({"case": f"N={key}" if isinstance(key, int) else key, "chain": label,
                              "objects": len(frame.items),
                              "triangles": sum(it.mesh.triangle_count for it in frame.items),
-                             "frame_ms": statistics.median(times[(key, label)]),
-                             "floor_ms": statistics.median(times[(key, "floor")]),
+                             "frame_ms": statistics.median(c[0] for c in chain),
+                             "floor_ms": statistics.median(f[0] for f in floor),
                              "ratio": statistics.median(ratios), "ratio_iqr": q[2] - q[0],
+                             "cpu_ratio": statistics.median(c[1] / f[1]
+                                                            for c, f in zip(chain, floor)),
                              "goal": GOALS.get(key.split()[0] if isinstance(key, str)
                                                else key)})
         return rows
@@ -234,14 +243,14 @@ def measure(ctx=None, *, counts=COUNTS, rounds: int = 9, frames: int = 5, warmup
 
 
 def table(rows: list[dict]) -> str:
-    out = ["| case | chain | objects | triangles | chain ms | floor ms | ratio (IQR) | goal "
-           "| met |", "|---|---|---|---|---|---|---|---|---|"]
+    out = ["| case | chain | objects | triangles | chain ms | floor ms | ratio (IQR) | CPU ratio "
+           "| goal | met |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         goal = r["goal"]
         met = "" if goal is None else ("yes" if r["ratio"] <= goal else "no")
         out.append(f"| {r['case']} | {r['chain']} | {r['objects']} | {r['triangles']:,} | "
                    f"{r['frame_ms']:.2f} | {r['floor_ms']:.2f} | "
-                   f"{r['ratio']:.2f} ({r['ratio_iqr']:.2f}) | "
+                   f"{r['ratio']:.2f} ({r['ratio_iqr']:.2f}) | {r['cpu_ratio']:.2f} | "
                    f"{'' if goal is None else f'<= {goal}'} | {met} |")
     return "\n".join(out)
 
