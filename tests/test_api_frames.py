@@ -68,3 +68,16 @@ def test_a_project_changed_in_place_is_seen(gl_ctx):
         assert image.shape == (30, 48, 3)
         with planefx.Renderer(ctx=gl_ctx) as fresh:
             assert np.array_equal(image, fresh.render(project)[0])
+
+
+def test_a_bad_camera_after_cached_frames_is_refused_as_a_fresh_render_refuses_it(gl_ctx):
+    project = load_project(ROOT / "projects" / "showcase.json")
+    bad = replace(project, camera=replace(project.camera, fov_y_deg=-5.0))
+    with planefx.Renderer(ctx=gl_ctx) as fresh:
+        with pytest.raises(planefx.ProjectError) as want:
+            fresh.render(bad, size=SIZE)
+    with planefx.Renderer(ctx=gl_ctx) as r:
+        r.render(project, size=SIZE)
+        with pytest.raises(planefx.ProjectError) as got:
+            r.render(bad, size=SIZE)
+    assert str(got.value) == str(want.value) and "camera" in str(got.value)
