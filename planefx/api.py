@@ -152,6 +152,22 @@ def _in_memory(project: Project) -> str:
     return "<memory>" if project.path is None else f"{project.path} (in memory)"
 
 
+def _checked_camera(project: Project):
+    """``project.camera`` checked as :func:`check_project` checks it (the same errors: its
+    types, its JSON form's fields, the rules across them), alone: for a project whose other
+    parts were checked before. A :class:`CameraSpec` as the loader makes it."""
+    from planefx.editor.inmemory import check_parts, document
+    from planefx.editor.project import camera_json, parse_camera
+    from planefx.passes.validate import At
+    name = _in_memory(project)
+    try:
+        check_parts(project)
+        data = document({"camera": camera_json(project.camera)})
+        return parse_camera(At(name, "$", data).at("camera", data["camera"]))
+    except InputError as e:
+        raise ProjectError.of(e, name) from None
+
+
 def load_frame(project: Project | str | PathLike, size: tuple[int, int] | None = None, *,
                limits: Limits = DEFAULT_LIMITS, allow_outside_meshes: bool = False
                ) -> tuple[Project, "Frame"]:
@@ -346,9 +362,7 @@ class Renderer:
             key = None
         last = self._last
         if key is not None and last is not None and last[0] == key:
-            # the rest was checked last time: the camera is checked as in a project of its own
-            c = check_project(Project(camera=project.camera), limits=self.limits,
-                              file=_in_memory(project)).camera
+            c = _checked_camera(project)  # the rest was checked last time
             frame = dataclasses.replace(last[1], camera=camera_of(c, c.size if size is None
                                                                   else size))
         else:
