@@ -90,10 +90,20 @@ def test_a_frame_that_fails_is_reported_and_the_thread_lives_on(thread, project)
     assert good.error is None and good.image.shape == (48, 64, 3)
 
 
-def test_a_moving_camera_is_drawn_without_msaa_until_it_rests(thread, project, make_renderer):
+@pytest.fixture
+def resting_thread():
+    """A render thread whose camera must rest 2 s (long enough on a busy machine)."""
+    t = RenderThread(samples=4, settle=2.0).start()
+    yield t
+    t.stop()
+
+
+def test_a_moving_camera_is_drawn_without_msaa_until_it_rests(resting_thread, project,
+                                                               make_renderer):
     """Frames whose camera alone moved are drawn with ``moving_samples`` (0); once no request
     has come for ``settle`` seconds the last one is drawn again with the viewport's MSAA, same
     tag, and only then is the thread idle. An edit (not a move) keeps its MSAA."""
+    thread = resting_thread
     first = actions.render_frame(project, (96, 64))
     thread.request(first, tag=0)
     assert thread.wait_idle()
