@@ -20,7 +20,7 @@ INSTANCE = (("i_view_from_local", 16), ("i_normal_view", 9), ("i_rgba", 4), ("i_
             ("i_clip1", 4), ("i_clip2", 4))
 INSTANCE_FLOATS = sum(n for _, n in INSTANCE)
 _VERTEX_BYTES = 32  # position, normal and texture coordinates, float32
-_MASKS = 64  # culled groups' multi-draws kept by mask (a few frames' worth)
+_MASK_BYTES = 16 << 20  # culled groups' multi-draws kept by mask: masks and draws, at most
 _CORNERS = np.arange(3)
 
 
@@ -61,6 +61,7 @@ class DrawBuffers:
         self._elements: moderngl.Buffer | None = None
         self._indirect: moderngl.Buffer | None = None
         self._masks: dict = {}  # a culled group's keep mask (by value) -> its multi-draw parts
+        self._mask_bytes = 0  # what _masks holds
 
     def instances(self, table: bytes, rows: int) -> None:
         """Write the per-instance rows (``rows`` of INSTANCE_FLOATS float32) of the next
@@ -163,9 +164,13 @@ class DrawBuffers:
         cmd[:, 2] = first[live]
         cmd[:, 3] = base
         cmd[:, 4] = start + live // sides
-        if len(self._masks) >= _MASKS:
+        idx = (3 * t[:, None] + _CORNERS).astype(np.uint32).ravel()
+        size = len(key[1]) + cmd.nbytes + idx.nbytes
+        if self._mask_bytes + size > _MASK_BYTES:
             self._masks.clear()
-        hit = self._masks[key] = (cmd, (3 * t[:, None] + _CORNERS).astype(np.uint32).ravel())
+            self._mask_bytes = 0
+        self._mask_bytes += size
+        hit = self._masks[key] = (cmd, idx)
         return hit
 
     def holds(self, plan: Plan) -> bool:
@@ -251,7 +256,7 @@ class DrawBuffers:
         self.bases.clear()
         self._sizes.clear()
         self._masks.clear()
-        self._used = self._capacity = self._dead = 0
+        self._used = self._capacity = self._dead = self._mask_bytes = 0
 
 
 def _fit(ctx, buf, nbytes: int):
