@@ -179,11 +179,11 @@ class ShadowPass(Pass):
 
     @staticmethod
     def _light_plan(plane, light: Light, casters: list[DrawItem], size: float):
-        """What :meth:`_plan` works out without the view: None when ``light`` casts nothing
-        onto ``plane`` (n, d) (with the reason), else its slab planes, the casters' bounding
-        boxes (:func:`caster_boxes`) and a dict for the draws of each set of casters
-        (:meth:`_casts`). Kept per receiver, light and casters by value: the frames of a moving
-        camera repeat it."""
+        """What :meth:`_plan` works out without the view: ``(reason, planes, boxes, draws)``,
+        ``reason`` why ``light`` casts nothing onto ``plane`` (n, d), or None and its slab
+        planes, the casters' bounding boxes (:func:`caster_boxes`) and a dict for the draws of
+        each set of casters (:meth:`_casts`, filled as views ask). Kept per receiver, light and
+        casters by value: the frames of a moving camera repeat it."""
         n, d = plane
         ok, reason = light_casts_on((n, d), light, size)
         if not ok:
