@@ -31,6 +31,7 @@ if TYPE_CHECKING:
 
 #: pixels of slack around each triangle's bounding box
 MARGIN_PX = 1.0 / 32.0
+_XYW = [0, 1, 3]  # the rows of a clip matrix the coverage test needs
 #: relative width of "edge-on" for the facing test
 EDGE_ON = 1e-6
 
@@ -75,14 +76,19 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
     corners, tri, normals, offsets, (tol_xyz, tol_w), _ = mesh_data(mesh)
     keep = True
     if coverage:
-        clip = clip_from_local[:, :, :3] @ corners.T + clip_from_local[:, :, 3:]  # (K, 4, U)
-        w = clip[:, 3]
+        m = clip_from_local[:, _XYW]  # (K, 3, 4): the rows of clip x, y and w
+        clip = m[:, :, :3] @ corners.T + m[:, :, 3:]  # (K, 3, U)
+        w = clip[:, 2]
         behind = w <= 0.0
         half = 0.5 / np.where(behind, 1.0, w)
-        vw, vh = size_px
+        k = len(clip)
+        xy = clip[:, :2] * half[:, None] + 0.5  # (K, 2, U): window x, y over the viewport size
+        xy *= np.array([[size_px[0]], [size_px[1]]], dtype=np.float64)
         x0, y0, ww, wh = window
-        keep = _holds_a_centre((clip[:, 0] * half + 0.5) * vw, tri, x0, ww)
-        keep &= _holds_a_centre((clip[:, 1] * half + 0.5) * vh, tri, y0, wh)
+        both = _holds_a_centre(xy.reshape(2 * k, -1), tri,  # x and y of every item at once
+                               np.array([[x0], [y0]] * k), np.array([[ww], [wh]] * k))
+        both = both.reshape(k, 2, -1)
+        keep = both[:, 0] & both[:, 1]
         if behind.any():
             keep |= behind[:, tri[0]] | behind[:, tri[1]] | behind[:, tri[2]]
     if faces == "all":
@@ -90,35 +96,57 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
     t = np.asarray(toward_local, dtype=np.float64)
     f = t[:, :3] @ normals - t[:, 3:4] * offsets
     if faces == "back_then_front":
-        front = f > 0.0
-        sides = np.stack([~front, front], axis=1)
-        return sides & keep[:, None] if coverage else sides
+        sides = np.empty((len(f), 2, f.shape[1]), dtype=bool)
+        np.greater(f, 0.0, out=sides[:, 1])  # front
+        np.logical_not(sides[:, 1], out=sides[:, 0])
+        if coverage:
+            sides &= keep[:, None]
+        return sides
     scale = np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1, keepdims=True))
     tol = scale * tol_xyz + np.abs(t[:, 3:4]) * tol_w
     return keep & ((f > -tol) if faces == "front" else (f < tol))
 
 
-def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px: int, n_px: int) -> np.ndarray:
+def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
     """(K, T): the span of each triangle's window coordinates (``s`` (K, U) per corner) holds
-    a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin).
+    a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin; ``lo_px`` and
+    ``n_px`` numbers, or (K, 1) arrays: one per row).
 
-    For many triangles the first and last centre index are rounded per corner (ceil and floor
-    commute with min and max), as int32 clamped near the window, so the per-triangle work is
-    integer gathers (0.6x the time for 64 icospheres); for few, fewer numpy calls win."""
-    if s.size < 4096:
-        a, b, c = s[:, tri[0]], s[:, tri[1]], s[:, tri[2]]
-        first = np.ceil(np.minimum(np.minimum(a, b), c) - (0.5 + MARGIN_PX))
-        last = np.floor(np.maximum(np.maximum(a, b), c) - (0.5 - MARGIN_PX))
-        return np.maximum(first, lo_px) <= np.minimum(last, lo_px + n_px - 1)
-    np.maximum(s, lo_px - 2.0, out=s)  # (int32 cannot hold a corner near the eye plane)
-    np.minimum(s, lo_px + n_px + 2.0, out=s)
-    first = np.ceil(s - (0.5 + MARGIN_PX)).astype(np.int32)
-    last = np.floor(s - (0.5 - MARGIN_PX)).astype(np.int32)
-    lo = np.minimum(np.minimum(first[:, tri[0]], first[:, tri[1]]), first[:, tri[2]])
-    hi = np.maximum(np.maximum(last[:, tri[0]], last[:, tri[1]]), last[:, tri[2]])
-    np.maximum(lo, lo_px, out=lo)
-    np.minimum(hi, lo_px + n_px - 1, out=hi)
-    return lo <= hi
+    The first and last centre index are rounded and clamped to the window (one past it) per
+    corner (ceil, floor and the clamps commute with the min and max over a triangle's
+    corners; a first beyond the window or a last before it still never meet), then
+    gathered per triangle together (the lasts negated, so one min serves both; ``np.take``, a
+    third of fancy indexing's time here), as int32 for many corners (half the bytes to
+    gather: 0.6x the time for 64 icospheres)."""
+    hi_px = lo_px + n_px - 1
+    first = np.clip(np.ceil(s - (0.5 + MARGIN_PX)), lo_px, hi_px + 1)
+    last = np.clip(np.floor(s - (0.5 - MARGIN_PX)), lo_px - 1, hi_px)
+    k = len(s)
+    per_corner = np.concatenate([first, -last])  # (2K, U), within a pixel of the window
+    if per_corner.size >= 16384:
+        per_corner = per_corner.astype(np.int32)
+    a, b, c = (np.take(per_corner, corner, axis=1) for corner in tri)
+    ends = np.minimum(np.minimum(a, b), c)  # (2K, T)
+    return ends[:k] <= -ends[k:]
+
+
+#: (model matrices, point) by value -> the point in each item's local coordinates: a light
+#: is the same for every view (cleared at _LOCAL_POINTS entries)
+_LOCAL: dict = {}
+_LOCAL_POINTS = 256
+
+
+def _local_points(own: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """``inv(own) @ point``: the homogeneous ``point`` (4,) in the local coordinates of each
+    model matrix of ``own`` (M, 4, 4), kept by value."""
+    key = (own.tobytes(), point.tobytes())
+    hit = _LOCAL.get(key)
+    if hit is None:
+        if len(_LOCAL) >= _LOCAL_POINTS:
+            _LOCAL.clear()
+        hit = _LOCAL[key] = np.linalg.inv(own) @ point
+        hit.flags.writeable = False
+    return hit
 
 
 def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float | None:
@@ -168,8 +196,7 @@ class Culling:
         if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
                               and count * mesh.triangle_count <= self.MAX_TRIANGLES):
             return None
-        idx = np.arange(len(self.own))[order][rows] if order is not None else np.arange(
-            rows.start, rows.stop)
+        idx = np.arange(len(self.own))[order][rows] if order is not None else rows
         cfl = self.clip_from_local[idx]
         coverage = self.coverage and (mesh.triangle_count >= self.MIN_TRIANGLES
                                       and self._small(mesh, cfl))
@@ -178,7 +205,7 @@ class Culling:
         toward = None
         if self.faces != "all":
             if self._toward_local is None:
-                self._toward_local = np.linalg.inv(self.own) @ self.toward
+                self._toward_local = _local_points(self.own, self.toward)
             toward = self._toward_local[idx]
         return visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
                                  toward_local=toward, coverage=coverage)
