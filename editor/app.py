@@ -85,13 +85,14 @@ class EditorApp:
         self.shown_times: deque[float] = deque(maxlen=120)
         self.last_result = None
         self._arity: dict[object, int] = {}
-        self._requested = None  # (project, disabled, size) of the last request
+        self._requested = None  # (project, disabled, size, overlays, view) last requested
         self._seq = 0
         self._synced_version = -1
         self._keys = {"outliner": None, "inspector": None, "passes": None, "recent": None}
         self._awake = 0
         self._wake = None
         self._title = None
+        self._offset = (0, 0)  # the drawlist's place in the viewport window (letterbox)
 
     # -- set-up
 
@@ -150,6 +151,7 @@ class EditorApp:
                 dpg.add_text("", tag=tags.STATUS_TEXT)
         self.image = ViewportImage()
         dialogs.build(st)
+        menus.build_add_popup(st)
         self.events = events.Events(st, self.nav, self.image)
         self.events.register()
 
@@ -209,10 +211,14 @@ class EditorApp:
         w, h = dpg.get_item_rect_size(tags.VIEWPORT_WINDOW)
         if w <= 0 or h <= 0:
             return False
-        display = available_size((w, h - 4))
-        if display == self.image.display_px:
+        display, offset = available_size((w, h - 4)), (0, 0)
+        if self.state.view.through_camera:  # letterboxed to the render's aspect
+            offset, display = actions.letterbox(display, self.state.project.camera.size)
+        if (display, offset) == (self.image.display_px, self._offset):
             return False
         self.image.fit(display)
+        self._offset = offset
+        dpg.set_item_pos(tags.VIEWPORT_DRAWLIST, list(offset))
         self.state.view.size_px = display
         self.state.changed()
         return True
@@ -238,12 +244,14 @@ class EditorApp:
         st.exports.clear()
         size = self.render_size()
         overlays = overlay_settings(st)
-        key = (st.project, frozenset(st.disabled_passes), size, overlays)
+        view = (actions.view_spec(st), st.view.hidden)
+        key = (st.project, frozenset(st.disabled_passes), size, overlays, view)
         if self._requested is not None and self._requested == key:
             return
-        self._requested = (copy.deepcopy(st.project), key[1], size, overlays)
+        self._requested = (copy.deepcopy(st.project), key[1], size, overlays,
+                           copy.deepcopy(view))
         try:
-            frame = actions.render_frame(st.project, size)
+            frame = actions.viewport_frame(st, size)
         except Exception as e:  # e.g. a mesh file deleted behind our back
             st.tell(f"cannot build the frame: {e}")
             return
@@ -307,7 +315,7 @@ class EditorApp:
         dialogs.present(st)
         lights = (navigation.light_handles(st, st.view.size_px)
                   if st.view.show_light_handles else [])
-        draw_overlay(st, lights, navigation.gizmo_handles(st, st.view.size_px), self.nav.hover,
+        draw_overlay(st, lights, navigation.gizmo_handles(st, st.view.size_px), self.nav,
                      self.image.display_px, st.view.size_px)
         s = st.stats
         frame = f"{s.frame_ms:.0f} ms/frame at {s.width}x{s.height}" if s is not None else ""

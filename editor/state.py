@@ -21,7 +21,7 @@ from typing import Any
 
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 
-from .scene import Project
+from .scene import CameraSpec, Project
 
 __all__ = ["Selection", "Snapshot", "History", "ViewState", "Prompt", "ExportRequest",
            "RecentFiles", "AppState", "FileDialog", "BenchView", "config_dir", "KINDS", "GIZMO_MODES"]
@@ -138,9 +138,19 @@ class ViewState:
     ``--allow-outside-meshes``). Snapping (Ctrl while dragging) moves in steps of
     ``snap_length`` scene units, turns in steps of ``snap_angle_deg`` and scales in steps of
     ``snap_factor``.
+
+    ``camera`` is the *view camera* the viewport looks through (navigation moves it; it is
+    never saved and never undone); ``ortho`` draws it orthographically (numpad 5);
+    ``through_camera`` looks through the project's camera instead (numpad 0: the picture of
+    ``planefx render``, letterboxed to the render's aspect). ``hidden`` are objects hidden in
+    the viewport (H; a session's view, not an edit).
     """
 
     size_px: tuple[int, int] = (960, 540)
+    camera: CameraSpec = field(default_factory=CameraSpec)
+    ortho: bool = False
+    through_camera: bool = False
+    hidden: frozenset = frozenset()
     navigating: bool = False
     nav_scale: float = 0.5
     orbit_rad_per_px: float = 0.008
@@ -307,6 +317,7 @@ class AppState:
     def __post_init__(self):
         if self.saved is None:
             self.saved = copy.deepcopy(self.project)
+        self.view.camera = copy.deepcopy(self.project.camera)  # the view starts there
 
     @property
     def dirty(self) -> bool:

@@ -30,6 +30,7 @@ from dataclasses import replace
 import dearpygui.dearpygui as dpg
 import numpy as np
 
+from planefx.passes import math3d
 from planefx.passes.base import intersect_rects
 from planefx.passes.frame import box_corners
 from planefx.passes.grid import GridPass
@@ -161,7 +162,7 @@ def overlay_passes() -> list:
 
 def overlay_settings(state: AppState) -> dict[str, dict]:
     """The overlay passes' settings for the next viewport frame (``frame.passes.plugins``)."""
-    v, cam = state.view, state.project.camera
+    v, cam = state.view, actions.view_spec(state)
     dist = float(np.linalg.norm(np.subtract(cam.eye, cam.target)))
     spacing = 10.0 ** math.floor(math.log10(max(dist, 1e-6) / 4.0))
     return {
@@ -218,18 +219,92 @@ def _gizmo(handles, hover, sx: float, sy: float) -> None:
                                parent=tags.VIEWPORT_OVERLAY)
 
 
-def draw_overlay(state: AppState, lights, gizmo_handles, hover, display_px, render_px) -> None:
+def _camera_frame(state: AppState, sx: float, sy: float) -> None:
+    """The project's camera as Blender draws one: a pyramid from its eye to a frame of the
+    render's aspect, with a triangle on the side that is up (not while looking through it)."""
+    if state.view.through_camera:
+        return
+    spec = state.project.camera
+    cam = camera_of(spec, spec.size)
+    view = actions.viewport_camera(state)
+    d = 0.08 * float(np.linalg.norm(np.subtract(view.eye, view.target)))
+    rot = cam.view_from_world[:3, :3]
+    r, up, back = rot[0], rot[1], rot[2]
+    hh = d * math.tan(cam.fov_y_rad / 2.0)
+    hw = hh * spec.size[0] / spec.size[1]
+    c = cam.eye - d * back
+    corners = [c + a * hw * r + b * hh * up for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+    tip = c + (hh * 1.6) * up
+    world = [cam.eye, *corners, c + 0.5 * hw * r + hh * up, c - 0.5 * hw * r + hh * up, tip]
+    pts, front = math3d.project_to_pixels(world, view.clip_from_world, view.size_px)
+    if not front.all():
+        return
+    p = [(float(x) * sx, float(y) * sy) for x, y in pts]
+    col, thick = (20, 20, 20, 230), 1.5
+    for k in range(4):
+        dpg.draw_line(p[0], p[1 + k], color=col, thickness=thick, parent=tags.VIEWPORT_OVERLAY)
+        dpg.draw_line(p[1 + k], p[1 + (k + 1) % 4], color=col, thickness=thick,
+                      parent=tags.VIEWPORT_OVERLAY)
+    dpg.draw_triangle(p[5], p[6], p[7], color=col, fill=(20, 20, 20, 120), thickness=thick,
+                      parent=tags.VIEWPORT_OVERLAY)
+
+
+def _modal_overlay(state: AppState, nav, sx: float, sy: float, display_px) -> None:
+    """A running G/R/S's axis line and its readout across the top; a box selection's
+    rectangle."""
+    if nav.box is not None:
+        (x0, y0), (x1, y1) = nav.box
+        dpg.draw_rectangle((x0 * sx, y0 * sy), (x1 * sx, y1 * sy), color=(255, 255, 255, 220),
+                           fill=(255, 255, 255, 30), thickness=1,
+                           parent=tags.VIEWPORT_OVERLAY)
+    header = nav.header
+    if header is None:
+        return
+    guide = nav.modal.guide()
+    if guide is not None:
+        a, b, axis = guide
+        cam = actions.viewport_camera(state)
+        seg = _clipped_segment(a, b, cam)
+        if seg is not None:
+            pts, _ = math3d.project_to_pixels(seg, cam.clip_from_world, cam.size_px)
+            dpg.draw_line((pts[0][0] * sx, pts[0][1] * sy), (pts[1][0] * sx, pts[1][1] * sy),
+                          color=(*gizmo.AXIS_COLORS[axis], 230), thickness=1.5,
+                          parent=tags.VIEWPORT_OVERLAY)
+    dpg.draw_rectangle((0, 0), (display_px[0], 24), color=(0, 0, 0, 0), fill=(20, 20, 24, 190),
+                       parent=tags.VIEWPORT_OVERLAY)
+    dpg.draw_text((8, 4), header, color=(255, 255, 255, 255), size=15,
+                  parent=tags.VIEWPORT_OVERLAY)
+
+
+def _clipped_segment(a, b, cam):
+    """The part of the world segment ``a``..``b`` in front of ``cam``'s near plane (None:
+    none of it)."""
+    vfw = cam.view_from_world
+    za = -float((vfw @ np.array([*a, 1.0]))[2]) - cam.near * 1.01
+    zb = -float((vfw @ np.array([*b, 1.0]))[2]) - cam.near * 1.01
+    if za <= 0 and zb <= 0:
+        return None
+    if za < 0:
+        a = a + (b - a) * (za / (za - zb))
+    elif zb < 0:
+        b = b + (a - b) * (zb / (zb - za))
+    return [a, b]
+
+
+def draw_overlay(state: AppState, lights, gizmo_handles, nav, display_px, render_px) -> None:
     """Redraw what goes over the image shown at ``display_px`` (positions computed at
-    ``render_px``): the light handles ``lights`` (from
+    ``render_px``): the project camera's frame, the light handles ``lights`` (from
     :func:`editor.ui.navigation.light_handles`: a ring for a point light, an arrow from the
     camera target for a directional light; the selected light in yellow), the gizmo's
-    ``gizmo_handles`` (``hover`` highlighted) and the orientation axes."""
+    ``gizmo_handles`` (``nav.hover`` highlighted), the orientation axes, and from the
+    navigator ``nav`` a running G/R/S's readout and axis line or a box selection."""
     dpg.delete_item(tags.VIEWPORT_OVERLAY, children_only=True)
     sx, sy = display_px[0] / render_px[0], display_px[1] / render_px[1]
     selected = state.selection.name if state.selection.kind == "light" else None
-    _gizmo(gizmo_handles, hover, sx, sy)
+    _camera_frame(state, sx, sy)
+    _gizmo(gizmo_handles, nav.hover, sx, sy)
     if state.view.show_axes:
-        _axes_widget(camera_of(state.project.camera, render_px).view_from_world, display_px)
+        _axes_widget(actions.viewport_camera(state, render_px).view_from_world, display_px)
     for name, (x, y), directional, anchor in lights:
         colour = (255, 220, 40, 255) if name == selected else (255, 255, 255, 220)
         p = (x * sx, y * sy)
@@ -241,3 +316,4 @@ def draw_overlay(state: AppState, lights, gizmo_handles, hover, display_px, rend
                         parent=tags.VIEWPORT_OVERLAY)
         dpg.draw_text((p[0] + 10, p[1] - 8), name, color=colour, size=14,
                       parent=tags.VIEWPORT_OVERLAY)
+    _modal_overlay(state, nav, sx, sy, display_px)

@@ -1,15 +1,15 @@
 """Every edit the editor can make, as a function over :class:`~editor.state.AppState`, by
 domain: :mod:`.edits` (checking, undo, selection), :mod:`.objects`, :mod:`.imports`,
 :mod:`.transforms` (gizmo drags), :mod:`.pick` (viewport clicks), :mod:`.planes`,
-:mod:`.lights`, :mod:`.camera`, :mod:`.passes`, :mod:`.files` and :mod:`.bench` (the
+:mod:`.lights`, :mod:`.camera`, :mod:`.view` (the viewport's camera, hiding), :mod:`.passes`, :mod:`.files` and :mod:`.bench` (the
 Benchmark Results window).
 
 Each edit checks its input as the project file would, records an undo snapshot, changes the
 project and bumps ``state.version``; an edit that changes nothing records nothing. GUI
 callbacks are one line calling one of these; tests call them directly, with no window.
 """
-from .camera import (frame_scene, frame_selected, orbit, pan, set_ambient, set_background,
-                     set_camera, set_scene, zoom)
+from .camera import (camera_to_view, frame_scene, frame_selected, orbit, pan, set_ambient,
+                     set_background, set_camera, set_scene, zoom)
 from .edits import (begin_gesture, cancel_gesture, edit_field, redo, seal, select, tidy,
                     tidy_vec, to_precision, undo, unique_name)
 from .bench import (bench_clock, bench_column, bench_project, bench_rows, bench_select,
@@ -28,14 +28,16 @@ from .objects import (add_primitive, delete, delete_selected, duplicate, duplica
                       set_rotation, set_scale, set_transform, set_translation)
 from .passes import (frame_plugins, pass_enabled, pass_settings, plugin_registry,
                      render_frame, set_pass_enabled, set_setting, settings_class_of)
-from .pick import click_select, pick, pixel_ray
+from .pick import box_select, click_select, pick, pixel_ray
 from .planes import (euler_xyz_deg, mirror_plane, object_plane, receiver_plane,
                      rotation_between, rotation_of, set_mirror_plane, set_receiver_plane)
 from .transforms import apply_transform, selection_centre, starting_transforms
+from .view import (hide_selected, letterbox, look_through_camera, set_view, toggle_ortho,
+                   unhide_all, view_spec, viewport_camera, viewport_frame)
 
 __all__ = [
-    "frame_scene", "frame_selected", "orbit", "pan", "set_ambient", "set_background",
-    "set_camera", "set_scene", "zoom",
+    "camera_to_view", "frame_scene", "frame_selected", "orbit", "pan", "set_ambient",
+    "set_background", "set_camera", "set_scene", "zoom",
     "begin_gesture", "cancel_gesture", "edit_field", "redo", "seal", "select", "tidy",
     "tidy_vec", "to_precision", "undo", "unique_name",
     "bench_clock", "bench_column", "bench_project", "bench_rows", "bench_select", "bench_sort",
@@ -54,8 +56,10 @@ __all__ = [
     "set_scale", "set_transform", "set_translation",
     "frame_plugins", "pass_enabled", "pass_settings", "plugin_registry", "render_frame",
     "set_pass_enabled", "set_setting", "settings_class_of",
-    "click_select", "pick", "pixel_ray",
+    "box_select", "click_select", "pick", "pixel_ray",
     "apply_transform", "selection_centre", "starting_transforms",
+    "hide_selected", "letterbox", "look_through_camera", "set_view", "toggle_ortho",
+    "unhide_all", "view_spec", "viewport_camera", "viewport_frame",
     "euler_xyz_deg", "mirror_plane", "object_plane", "receiver_plane", "rotation_between",
     "rotation_of",
     "set_mirror_plane", "set_receiver_plane",

@@ -1,7 +1,9 @@
 """The scene's background and ambient light, the camera's fields, and navigation: orbit,
-pan, zoom, frame the scene or the selection. Navigation edits ``project.camera`` (it is saved
-with the project) and is undoable: one undo step per mouse gesture. Positions it computes are
-kept to 12 significant digits of the camera's distance (:func:`.edits.tidy`)."""
+pan, zoom, frame the scene or the selection, "Set Camera to View". Navigation moves the
+viewport's view camera (``state.view.camera``, :mod:`.view`): it is no edit (never undone,
+never saved, the project stays clean); navigating while looking through the project's camera
+goes on with the view camera from there. Positions it computes are kept to 12 significant
+digits of the camera's distance (:func:`.edits.tidy`)."""
 from __future__ import annotations
 
 import copy
@@ -10,11 +12,13 @@ import math
 import numpy as np
 
 from planefx.passes import math3d
+
 from ..build import build_frame
 from ..project import parse_camera
 from ..scene import Project
 from ..state import AppState
 from .edits import checked, declared, set_attr, tidy_vec
+from .view import leave_camera_view
 
 _CAMERA_FIELDS = ("eye", "target", "up", "fov_y_deg", "near", "far")
 
@@ -55,52 +59,71 @@ def _basis(up) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return e1, u, np.cross(e1, u)
 
 
+def _move_view(state: AppState, new) -> bool:
+    """Put the view camera at ``new`` (no undo step, the project unchanged)."""
+    if new == state.view.camera:
+        return False
+    state.view.camera = new
+    state.changed()
+    return True
+
+
 def orbit(state: AppState, dx_px: float, dy_px: float) -> bool:
-    """Turn the camera about its target: dragging right turns the scene right, dragging down
-    looks from higher up. Elevation stays within ±89° of the horizon."""
-    cam = state.project.camera
+    """Turn the view about its target around world Y: dragging right turns the scene right,
+    dragging down looks from higher up. Elevation stays within ±89° of the horizon (from a
+    top or bottom view the first drag leaves the pole on the side the screen's up shows)."""
+    leave_camera_view(state)
+    cam = state.view.camera
     k = state.view.orbit_rad_per_px
-    e1, u, e2 = _basis(cam.up)
+    e1, u, e2 = _basis((0.0, 1.0, 0.0))
     off = np.subtract(cam.eye, cam.target)
     dist = float(np.linalg.norm(off))
     x, y, z = off @ e1, off @ u, off @ e2
+    if math.hypot(x, z) < 1e-9 * dist:  # straight above or below: the azimuth the up shows
+        x, z = -float(np.asarray(cam.up) @ e1) * np.sign(y), -float(np.asarray(cam.up) @ e2) \
+            * np.sign(y)
     azimuth = math.atan2(z, x) + float(dx_px) * k
     elevation = math.atan2(y, math.hypot(x, z)) + float(dy_px) * k
     elevation = max(-math.radians(89.0), min(math.radians(89.0), elevation))
     new = dist * (math.cos(elevation) * (math.cos(azimuth) * e1 + math.sin(azimuth) * e2)
                   + math.sin(elevation) * u)
-    eye = tidy_vec(np.add(cam.target, new), dist)
-    return set_attr(state, cam, "eye", eye, "orbit", "camera")
+    view = copy.deepcopy(cam)
+    view.eye, view.up = tidy_vec(np.add(cam.target, new), dist), (0.0, 1.0, 0.0)
+    return _move_view(state, view)
 
 
 def pan(state: AppState, dx_px: float, dy_px: float) -> bool:
-    """Slide the camera and its target in the view plane so the scene follows the mouse
+    """Slide the view and its target in the view plane so the scene follows the mouse
     (at the target's depth)."""
-    cam = state.project.camera
+    leave_camera_view(state)
+    cam = state.view.camera
     r, up, _, dist = math3d.camera_axes(cam.eye, cam.target, cam.up)
     per_px = math3d.world_per_pixel(dist, math.radians(cam.fov_y_deg), state.view.size_px[1])
     delta = (-float(dx_px) * r + float(dy_px) * up) * per_px
     new = copy.deepcopy(cam)
     new.eye = tidy_vec(np.add(cam.eye, delta), dist)
     new.target = tidy_vec(np.add(cam.target, delta), dist)
-    return set_attr(state, state.project, "camera", new, "pan", "camera")
+    return _move_view(state, new)
 
 
 def zoom(state: AppState, steps: float) -> bool:
-    """Move the camera towards its target (``steps`` > 0, one per wheel notch) or away."""
-    cam = state.project.camera
+    """Move the view towards its target (``steps`` > 0, one per wheel notch) or away."""
+    leave_camera_view(state)
+    cam = state.view.camera
     off = np.subtract(cam.eye, cam.target)
     dist = float(np.linalg.norm(off))
     new_dist = min(max(dist * state.view.zoom_per_step ** float(steps), 1e-3), 1e6)
-    eye = tidy_vec(np.add(cam.target, off * (new_dist / dist)), new_dist)
-    return set_attr(state, cam, "eye", eye, "zoom", "camera")
+    new = copy.deepcopy(cam)
+    new.eye = tidy_vec(np.add(cam.target, off * (new_dist / dist)), new_dist)
+    return _move_view(state, new)
 
 
 def _frame_box(state: AppState, lo, hi, label: str) -> bool:
     """Aim at the centre of the box ``lo``..``hi`` from the current direction, close enough
-    that its bounding sphere fills the view; one undo step."""
+    that its bounding sphere fills the view (the view camera: no edit)."""
+    leave_camera_view(state)
     centre, radius = (lo + hi) / 2.0, max(float(np.linalg.norm(hi - lo)) / 2.0, 1e-3)
-    cam = state.project.camera
+    cam = state.view.camera
     w, h = state.view.size_px
     half_y = math.radians(cam.fov_y_deg) / 2.0
     half = min(half_y, math.atan(math.tan(half_y) * w / h))
@@ -109,10 +132,8 @@ def _frame_box(state: AppState, lo, hi, label: str) -> bool:
     new = copy.deepcopy(cam)
     new.target = tidy_vec(centre, dist)
     new.eye = tidy_vec(centre + direction * dist, dist)
-    state.history.seal()
-    changed = set_attr(state, state.project, "camera", new, label)
-    state.history.seal()
-    return changed
+    state.status = label
+    return _move_view(state, new)
 
 
 def frame_scene(state: AppState) -> bool:
@@ -143,3 +164,20 @@ def frame_selected(state: AppState) -> bool:
         p = np.array(li.position[:3], dtype=np.float64)
         return _frame_box(state, p - r, p + r, f"frame {li.name}")
     return frame_scene(state)
+
+
+def camera_to_view(state: AppState) -> bool:
+    """Ctrl+Alt+0: move the project's camera to the view camera (eye, target, up, field of
+    view: one undoable edit), then look through it. False when it is there already."""
+    if state.view.through_camera:
+        state.status = "looking through the camera already"
+        return False
+    cam = state.view.camera
+    state.history.seal()
+    changed = set_camera(state, eye=tuple(cam.eye), target=tuple(cam.target),
+                         up=tuple(cam.up), fov_y_deg=float(cam.fov_y_deg))
+    state.history.seal()
+    state.view.through_camera = True
+    state.status = "set camera to view" if changed else "the camera is at the view already"
+    state.changed()
+    return changed

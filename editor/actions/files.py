@@ -16,6 +16,7 @@ from .edits import flag as boolean
 from .edits import num, vec
 from .imports import localise_meshes
 from .passes import plugin_registry
+from .view import reset_view
 
 MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
 #: the files each kind of file dialog lists (unless it lists all files), and its title
@@ -45,7 +46,7 @@ def _replace_project(state: AppState, project: Project) -> None:
     state.history.redo.clear()
     state.history.seal()
     state.disabled_passes.clear()
-    state.changed()
+    reset_view(state)
 
 
 def new_project(state: AppState) -> None:

@@ -11,8 +11,8 @@ scene.
   scene of 1-unit objects) is scaled uniformly to the size of a typical object of the scene
   (the median largest extent of its ordinary objects; a quarter of the scene's extent when it
   has none; 1 unit in an empty scene), and placed standing on the floor (the top of the
-  horizontal shadow receivers, else the bottom of the scene, else y = 0) below the camera's
-  target. The status line says what was done.
+  horizontal shadow receivers, else the bottom of the scene, else y = 0) at the free spot
+  nearest the view's target (:mod:`.placement`). The status line says what was done.
 """
 from __future__ import annotations
 
@@ -28,8 +28,9 @@ from ..build import build_frame
 from ..files import atomic_write
 from ..scene import MeshSpec, ObjectSpec, Project, TransformSpec
 from ..state import AppState
-from .edits import tidy, tidy_vec, unique_name
+from .edits import tidy, unique_name
 from .objects import add_object
+from .placement import floor_height, free_spot
 
 __all__ = ["import_mesh", "localise_meshes", "fit_to_scene", "MESH_FOLDER", "FIT_BAND"]
 
@@ -90,18 +91,14 @@ def _typical_size(project: Project) -> tuple[float, float]:
         lo = np.min([it.bounds[0] for it in items], axis=0)
         hi = np.max([it.bounds[1] for it in items], axis=0)
         size = float(np.max(hi - lo)) / 4.0 or 1.0
-    floors = [it for it in items if it.receiver and it.plane is not None
-              and abs(float(it.plane.normal[1])) > 0.99]
-    if floors:
-        floor = max(float(it.bounds[1][1]) for it in floors)
-    else:
-        floor = float(np.min([it.bounds[0][1] for it in items]))
+    floor = floor_height(items)
     return size, floor
 
 
-def fit_to_scene(project: Project, mesh) -> tuple[TransformSpec, str]:
+def fit_to_scene(project: Project, mesh, near=None) -> tuple[TransformSpec, str]:
     """The transform that fits ``mesh`` (a :class:`passes.frame.Mesh`, local coordinates) to
-    ``project`` and a sentence saying what it did."""
+    ``project``, standing on the floor at the free spot nearest ``near`` (default the
+    camera's target; :mod:`.placement`), and a sentence saying what it did."""
     lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
     extent = float(np.max(hi - lo)) or 1.0
     size, floor = _typical_size(project)
@@ -111,10 +108,8 @@ def fit_to_scene(project: Project, mesh) -> tuple[TransformSpec, str]:
     if ratio > FIT_BAND or ratio < 1.0 / FIT_BAND:
         scale = tidy(size / extent, size / extent, 3)
         what += f", scaled by {scale:g} to the size of the scene's objects"
-    target = project.camera.target
-    centre = (lo + hi) / 2.0
-    t = tidy_vec((target[0] - scale * centre[0], floor - scale * lo[1],
-                  target[2] - scale * centre[2]), max(abs(floor), size), 6)
+    t = free_spot(project, scale * lo, scale * hi,
+                  project.camera.target if near is None else near)
     return (TransformSpec(translation=t, scale=(scale, scale, scale)),
             f"{what}, standing on the floor (y = {tidy(floor, size, 6):g})")
 
@@ -143,7 +138,7 @@ def import_mesh(state: AppState, path, *, fit: bool = True) -> str:
                 raise ValueError(f"cannot copy {src} into {folder / MESH_FOLDER} "
                                  f"({e.strerror or e})") from None
             note = f"; copied to {file}"
-    transform, fitted = fit_to_scene(state.project, mesh) if fit else (TransformSpec(), "")
+    transform, fitted = fit_to_scene(state.project, mesh, state.view.camera.target) if fit else (TransformSpec(), "")
     name = unique_name(state.project, src.stem or "mesh")
     add_object(state, ObjectSpec(name=name, mesh=MeshSpec.from_file(file), transform=transform),
                f"import {src.name}")

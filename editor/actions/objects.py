@@ -13,6 +13,7 @@ from ..state import AppState, Selection
 from .edits import (checked, declared, light_named, name_of, object_named, record, set_attr,
                     unique_name)
 from .edits import flag as boolean
+from .placement import free_spot
 
 FLAGS = ("mirror", "shadow_receiver", "casts_shadow")
 
@@ -122,14 +123,16 @@ def set_mesh_param(state: AppState, name: str, key: str, value) -> bool:
 
 
 def add_primitive(state: AppState, primitive: str) -> str:
-    """Add a primitive with default parameters at the camera's target; selects and returns
-    its name."""
+    """Add a primitive with default parameters standing on the floor at the free spot
+    nearest the view's target (:mod:`.placement`); selects and returns its name."""
     if primitive not in PRIMITIVES:
         raise ValueError(f"unknown primitive {primitive!r}; expected one of "
                          f"{', '.join(PRIMITIVES)}")
     name = unique_name(state.project, primitive)
-    obj = ObjectSpec(name=name, mesh=MeshSpec.of(primitive),
-                     transform=TransformSpec(translation=tuple(state.project.camera.target)))
+    mesh = MeshSpec.of(primitive)
+    pos = meshes.build_mesh(mesh).positions
+    spot = free_spot(state.project, pos.min(axis=0), pos.max(axis=0), state.view.camera.target)
+    obj = ObjectSpec(name=name, mesh=mesh, transform=TransformSpec(translation=spot))
     return add_object(state, obj, f"add {name}")
 
 
@@ -199,7 +202,25 @@ def delete_selected(state: AppState) -> bool:
 
 
 def duplicate_selected(state: AppState) -> str | None:
+    """Copy every selected object (one undo step, each moved by half a unit along +X) and
+    select the copies (the active one's copy active), or copy the selected light. Returns
+    the active copy's name (None: nothing to copy)."""
     s = state.selection
-    if s.kind in ("object", "light"):
+    if s.kind == "light":
         return duplicate(state, s.kind, s.name)
-    return None
+    if s.kind != "object":
+        return None
+    names = s.objects
+    record(state, f"duplicate {names[0]}" if len(names) == 1
+           else f"duplicate {len(names)} objects")
+    copies = []
+    for name in names:
+        obj = copy.deepcopy(object_named(state, name))
+        obj.name = unique_name(state.project, name)
+        t = obj.transform.translation
+        obj.transform.translation = (t[0] + 0.5, t[1], t[2])
+        state.project.objects.append(obj)
+        copies.append(obj.name)
+    state.selection = Selection("object", copies[0], tuple(copies[1:]))
+    state.changed()
+    return copies[0]

@@ -17,13 +17,15 @@ import copy
 import numpy as np
 
 from planefx.passes import frame as fr
+from planefx.passes import math3d
 from planefx.reference.accel import Geometry
 
 from ..build import camera_of
 from ..scene import Project
-from ..state import AppState
+from ..state import AppState, Selection
 from .edits import select
 from .passes import render_frame
+from .view import viewport_camera
 
 _built: list = []  # [(objects and settings it was built from, frame, geometry)]
 
@@ -70,15 +72,18 @@ def _hit(geom: Geometry, frame: fr.Frame, o, d, candidates, plane: fr.Plane | No
     return int(items[k]), float(t[k])
 
 
-def pick(project: Project, size_px, pos_px) -> str | None:
-    """The name of the object seen at ``pos_px`` in a viewport of ``size_px`` (None: the
+def pick(project: Project, size_px, pos_px, *, camera: fr.Camera | None = None,
+         hidden=frozenset()) -> str | None:
+    """The name of the object seen at ``pos_px`` in a viewport of ``size_px`` through
+    ``camera`` (default the project's camera) with the objects ``hidden`` left out (None: the
     background). See the module docstring."""
     frame, geom = _scene(project)
     items = frame.items
     if not items:
         return None
-    o, d = pixel_ray(camera_of(project.camera, size_px), pos_px)
-    candidates = [k for k, it in enumerate(items) if it.alpha > 0.0 or it.mirror]
+    o, d = pixel_ray(camera or camera_of(project.camera, size_px), pos_px)
+    candidates = [k for k, it in enumerate(items)
+                  if (it.alpha > 0.0 or it.mirror) and it.name not in hidden]
     reflect = frame.passes.reflection
     bounces = int(reflect.bounces) if reflect.enabled else 0
     hit = _hit(geom, frame, o, d, candidates, None)
@@ -103,7 +108,8 @@ def click_select(state: AppState, pos_px, *, add: bool = False) -> str | None:
     """A click in the viewport at ``pos_px``: select the object there (``add``: Shift, toggle
     it in the selection); a click on the background selects nothing (with ``add``: keeps the
     selection). Returns the picked name."""
-    name = pick(state.project, state.view.size_px, pos_px)
+    name = pick(state.project, state.view.size_px, pos_px, camera=viewport_camera(state),
+                hidden=state.view.hidden)
     if name is not None:
         select(state, "object", name, add=add)
     elif not add:
@@ -112,3 +118,30 @@ def click_select(state: AppState, pos_px, *, add: bool = False) -> str | None:
     state.status = (f"selected {name}" if name is not None and n == 1 else
                     f"{n} objects selected" if n else "nothing selected")
     return name
+
+
+def box_select(state: AppState, box, *, add: bool = False) -> list[str]:
+    """Select the objects whose world bounding box's centre is seen inside ``box`` (two
+    corners in viewport pixels), hidden ones left out; ``add``: keep the selection too.
+    Returns the names boxed."""
+    (x0, y0), (x1, y1) = box
+    lo, hi = (min(x0, x1), min(y0, y1)), (max(x0, x1), max(y0, y1))
+    frame, _ = _scene(state.project)
+    items = [it for it in frame.items if it.name not in state.view.hidden]
+    names = []
+    if items:
+        centres = [(it.bounds[0] + it.bounds[1]) / 2.0 for it in items]
+        cam = viewport_camera(state)
+        pts, front = math3d.project_to_pixels(centres, cam.clip_from_world, cam.size_px)
+        names = [it.name for it, p, ok in zip(items, pts, front)
+                 if ok and lo[0] <= p[0] <= hi[0] and lo[1] <= p[1] <= hi[1]]
+    keep = list(state.selection.objects) if add else []
+    chosen = keep + [n for n in names if n not in keep]
+    active = names[0] if names else (keep[0] if keep else None)
+    state.selection = (Selection("object", active, tuple(n for n in chosen if n != active))
+                       if active is not None else Selection())
+    state.field_errors.clear()
+    n = len(state.selection.objects)
+    state.status = f"box: {n} object{'s' if n != 1 else ''} selected"
+    state.changed()
+    return names

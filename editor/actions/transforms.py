@@ -6,9 +6,11 @@ step (one gesture, see :mod:`.edits`). Conventions: ``translate`` is a world vec
 ``rotate`` a (3, 3) world rotation about ``pivot``; ``scale`` three factors along each
 object's own axes, about ``pivot``. The pivot is the centre of the selection's bounding box
 (:func:`selection_centre`, where the gizmo is drawn), so a mesh whose origin lies far from
-its geometry still turns about what the user sees. Results are kept to ``precision`` scene
-units (a fraction of a pixel of the drag), degrees to 0.001° and scale factors to 6
-significant digits, so files stay readable.
+its geometry still turns about what the user sees. Positions are kept to the decimal place
+of ``precision`` scene units (a fraction of a pixel of the drag) or the starting value's own,
+whichever is finer (:func:`keep_places`): a change of zero gives back the very start, and a
+move by a rounded distance and the same move back cancel exactly. Degrees are kept to
+0.001° and scale factors to 6 significant digits, so files stay readable.
 """
 from __future__ import annotations
 
@@ -19,10 +21,27 @@ import numpy as np
 from ..build import build_item
 from ..scene import TransformSpec
 from ..state import AppState
-from .edits import object_named, record, tidy, to_precision
+from .edits import object_named, record, tidy
 from .planes import euler_xyz_deg, rotation_of
 
-__all__ = ["starting_transforms", "apply_transform", "selection_centre"]
+__all__ = ["starting_transforms", "apply_transform", "selection_centre", "keep_places",
+           "decimals"]
+
+
+def decimals(x: float) -> int:
+    """How many decimal places the shortest text of ``x`` has (17 for exponent forms)."""
+    text = repr(float(x))
+    if "e" in text or "n" in text:
+        return 17
+    frac = text.split(".")[1] if "." in text else ""
+    return 0 if frac == "0" else len(frac)
+
+
+def keep_places(v, start, precision: float) -> tuple[float, ...]:
+    """Each component of ``v`` rounded to the decimal place of ``precision`` or of the same
+    component of ``start``, whichever is finer."""
+    places = max(0, -int(np.floor(np.log10(max(float(precision), 1e-12)))))
+    return tuple(round(float(x), max(places, decimals(s))) + 0.0 for x, s in zip(v, start))
 
 
 def selection_centre(state: AppState) -> np.ndarray | None:
@@ -64,7 +83,7 @@ def apply_transform(state: AppState, starts: dict[str, TransformSpec], *, transl
             f = np.asarray(scale, dtype=np.float64)
             pos = c + r0 @ (f * (r0.T @ (pos - c)))
             t.scale = tuple(tidy(s * float(k), s * float(k), 6) for s, k in zip(t0.scale, f))
-        t.translation = to_precision(pos, precision)
+        t.translation = keep_places(pos, t0.translation, precision)
         new[name] = t
     objs = {name: object_named(state, name) for name in new}
     if all(objs[n].transform == t for n, t in new.items()):

@@ -13,14 +13,18 @@ import dearpygui.dearpygui as dpg
 
 from .. import actions
 from ..state import AppState
-from . import fields, navigation, tags
+from . import fields, modal, navigation, tags
 
 __all__ = ["Events", "MENUS", "DIALOGS"]
 
 _KEYS = {"mvKey_Z": "z", "mvKey_Y": "y", "mvKey_X": "x", "mvKey_S": "s", "mvKey_O": "o",
          "mvKey_N": "n", "mvKey_D": "d", "mvKey_F": "f", "mvKey_G": "g", "mvKey_R": "r",
          "mvKey_Delete": "delete", "mvKey_Escape": "escape", "mvKey_Home": "home",
-         "mvKey_Return": "enter", "mvKey_NumPadEnter": "enter"}
+         "mvKey_Return": "enter", "mvKey_NumPadEnter": "enter", "mvKey_B": "b", "mvKey_H": "h",
+         "mvKey_A": "a", "mvKey_Back": "backspace", "mvKey_Minus": "-", "mvKey_Subtract": "-",
+         "mvKey_Period": ".", "mvKey_Decimal": ".",
+         **{f"mvKey_{d}": d for d in "0123456789"},
+         **{f"mvKey_NumPad{d}": f"numpad{d}" for d in "0123456789"}}
 _BUTTONS = {"mvMouseButton_Left": "left", "mvMouseButton_Right": "right",
             "mvMouseButton_Middle": "middle"}
 #: the menus whose being open changes what keys do
@@ -68,7 +72,7 @@ class Events:
     def menu_open(self) -> bool:
         """Is a menu of the menu bar (or the outliner's Add popup) open now?"""
         return any(dpg.get_item_state(m).get("rect_size", [0, 0])[0] > 0 for m in MENUS) \
-            or dpg.is_item_shown(tags.OUTLINER_ADD_POPUP)
+            or dpg.is_item_shown(tags.OUTLINER_ADD_POPUP) or dpg.is_item_shown(tags.ADD_POPUP)
 
     def frame_done(self) -> None:
         """Remember, after each GUI frame's callbacks, whether a menu is open (a key pressed
@@ -91,6 +95,10 @@ class Events:
     def shift() -> bool:
         return _down(dpg.mvKey_LShift, dpg.mvKey_RShift)
 
+    @staticmethod
+    def alt() -> bool:
+        return _down(dpg.mvKey_LAlt, dpg.mvKey_RAlt)
+
     # -- handlers
 
     def press(self, button) -> None:
@@ -99,7 +107,7 @@ class Events:
             return
         name = next((v for k, v in _BUTTONS.items() if getattr(dpg, k) == button), None)
         if name is not None:
-            self.nav.press(name, self.local(), shift=self.shift())
+            self.nav.press(name, self.local(), shift=self.shift(), ctrl=self.ctrl())
 
     def release(self) -> None:
         self.nav.release()
@@ -128,22 +136,41 @@ class Events:
             return
         if self.typing():
             return
-        ctrl, shift = self.ctrl(), self.shift()
+        ctrl, shift, alt = self.ctrl(), self.shift(), self.alt()
         if self.menu_was_open or self.menu_open():
             self.close_menus()
             if name == "escape":
                 return
         if self.nav.mode == "modal" and not ctrl:
+            digit = name[-1] if name.startswith("numpad") else name
             if name in ("x", "y", "z"):
                 self.nav.constrain(name, self.local())
+            elif digit in modal.TYPED_KEYS or name == "backspace":
+                self.nav.type_key("\b" if name == "backspace" else digit)
             elif name == "enter":
                 self.nav.confirm()
             elif name == "escape":
                 self.nav.cancel()
             return
-        if name in ("g", "r", "s") and not ctrl and not shift:
+        if self.nav.mode == "box_armed" and name == "escape":
+            self.nav.cancel()
+            return
+        if name in ("g", "r", "s") and not ctrl and not shift and not alt:
             self.nav.start_modal(name, self.local())
             return
-        action = navigation.shortcut(name, ctrl=ctrl, shift=shift)
+        if name == "b" and not ctrl and not shift and not alt:
+            self.nav.arm_box()
+            return
+        if name == "a" and shift and not ctrl:
+            self.add_menu()
+            return
+        action = navigation.shortcut(name, ctrl=ctrl, shift=shift, alt=alt)
         if action is not None:
             action(self.state)
+
+    @staticmethod
+    def add_menu() -> None:
+        """Shift+A: the Add menu at the mouse."""
+        x, y = dpg.get_mouse_pos(local=False)
+        dpg.configure_item(tags.ADD_POPUP, pos=(int(x), int(y)), show=True)
+        dpg.focus_item(tags.ADD_POPUP)

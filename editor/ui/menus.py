@@ -66,6 +66,24 @@ def build(state: AppState) -> None:
             dpg.add_menu_item(label="Frame the Scene", shortcut="Home",
                               callback=lambda: actions.frame_scene(state))
             dpg.add_separator()
+            dpg.add_menu_item(label="Camera", shortcut="Numpad 0", check=True,
+                              tag=tags.MENU_CAMERA_VIEW,
+                              callback=lambda: actions.look_through_camera(state))
+            dpg.add_menu_item(label="Set Camera to View", shortcut="Ctrl+Alt+0",
+                              callback=lambda: actions.camera_to_view(state))
+            for label, key, view in (("Front", "Numpad 1", "front"),
+                                     ("Right", "Numpad 3", "right"),
+                                     ("Top", "Numpad 7", "top")):
+                dpg.add_menu_item(label=label, shortcut=key, user_data=view,
+                                  callback=lambda s, a, u: actions.set_view(state, u))
+            dpg.add_menu_item(label="Orthographic", shortcut="Numpad 5", check=True,
+                              tag=tags.MENU_ORTHO, callback=lambda: actions.toggle_ortho(state))
+            dpg.add_separator()
+            dpg.add_menu_item(label="Hide Selected", shortcut="H",
+                              callback=lambda: actions.hide_selected(state))
+            dpg.add_menu_item(label="Reveal Hidden", shortcut="Alt+H",
+                              callback=lambda: actions.unhide_all(state))
+            dpg.add_separator()
             for mode, key in (("translate", "G"), ("rotate", "R"), ("scale", "S")):
                 dpg.add_menu_item(label=f"Gizmo: {mode.capitalize()}", shortcut=key, check=True,
                                   tag=tags.menu_gizmo(mode), user_data=mode,
@@ -95,6 +113,8 @@ def sync(state: AppState) -> None:
     for mode in ("translate", "rotate", "scale"):
         dpg.set_value(tags.menu_gizmo(mode), state.view.gizmo_mode == mode)
     dpg.set_value(tags.MENU_ALLOW_OUTSIDE, state.view.allow_outside_meshes)
+    dpg.set_value(tags.MENU_CAMERA_VIEW, state.view.through_camera)
+    dpg.set_value(tags.MENU_ORTHO, state.view.ortho)
 
 
 def build_recent(state: AppState) -> None:
@@ -106,11 +126,25 @@ def build_recent(state: AppState) -> None:
                           callback=lambda s, a, u: actions.guarded(state, "open", u))
 
 
-def add_items(state) -> None:
-    """Menu items adding a primitive or a light (the Add menu and the outliner's Add... popup)."""
+def build_add_popup(state: AppState) -> None:
+    """The Add menu as a window at the mouse (Shift+A); closes after a choice or Escape."""
+    with dpg.window(tag=tags.ADD_POPUP, label="Add", show=False, popup=True, no_title_bar=True,
+                    autosize=True):
+        dpg.add_text("Add", color=(150, 190, 255))
+        add_items(state, tags.ADD_POPUP)
+        dpg.add_menu_item(label="Mesh File...", callback=lambda: (
+            dpg.hide_item(tags.ADD_POPUP), actions.request_dialog(state, "import")))
+
+
+def add_items(state, close=None) -> None:
+    """Menu items adding a primitive or a light (the Add menu, the outliner's Add... popup
+    and Shift+A's; ``close`` hides the window they are in after a choice)."""
+    def then(run):
+        return lambda s, a, u: (run(u), close and dpg.hide_item(close))
     for prim in PRIMITIVES:
         dpg.add_menu_item(label=prim.capitalize(), user_data=prim,
-                          callback=lambda s, a, u: actions.add_primitive(state, u))
+                          callback=then(lambda u: actions.add_primitive(state, u)))
     dpg.add_separator()
-    dpg.add_menu_item(label="Point Light", callback=lambda: actions.add_light(state, False))
-    dpg.add_menu_item(label="Directional Light", callback=lambda: actions.add_light(state, True))
+    dpg.add_menu_item(label="Point Light", callback=then(lambda u: actions.add_light(state, False)))
+    dpg.add_menu_item(label="Directional Light",
+                      callback=then(lambda u: actions.add_light(state, True)))

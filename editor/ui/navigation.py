@@ -8,16 +8,21 @@ Mouse (positions in viewport-render pixels, x right, y down):
 - a left drag that starts on the gizmo moves, turns or scales the selection along the grabbed
   handle (:mod:`editor.ui.gizmo`; Ctrl snaps), one on a light's handle moves that light in the
   view plane, any other left drag orbits; right or middle drag, or Shift + left drag, pans; the
-  wheel zooms. While a drag is in progress ``state.view.navigating`` is set (frames at reduced
-  resolution); each drag is one undo step.
+  wheel zooms (navigation moves the view camera: no edit). While a drag is in progress
+  ``state.view.navigating`` is set (frames at reduced resolution); each edit drag is one undo
+  step;
+- Ctrl + left drag, or B then a left drag, selects the objects whose bounding box's centre
+  lies in the rectangle (Shift: adds them).
 
 Keys, Blender style: G, R, S start moving, turning or scaling the selection with the mouse
-(no button held); X, Y, Z then constrain it to that axis (world axes; the object's own for S),
-Ctrl snaps, a left click or Enter confirms, a right click or Escape cancels. They also switch
-the gizmo to that mode. The rest is :func:`shortcut`.
+(no button held, :mod:`editor.ui.modal`); X, Y, Z then constrain it to that axis (world axes;
+the object's own for S), digits type the amount, Ctrl snaps (moves to the world grid), a left
+click or Enter confirms, a right click or Escape cancels. They also switch the gizmo to that
+mode. The rest is :func:`shortcut`.
 """
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -25,9 +30,8 @@ import numpy as np
 from planefx.passes import math3d
 
 from .. import actions
-from ..build import camera_of
 from ..state import AppState
-from . import gizmo
+from . import gizmo, modal
 
 HANDLE_RADIUS_PX = 9.0
 #: a press and release closer than this (pixels) is a click, not a drag
@@ -41,8 +45,8 @@ def light_handles(state: AppState, size_px) -> list[tuple[str, tuple[float, floa
     pixels (x right, y down). A point light's handle is at its position; a directional
     light's at the camera target plus its direction (a third of the camera distance), with
     ``anchor`` the target's pixel (the arrow's tail). Lights behind the camera are left out."""
-    cam = state.project.camera
-    clip_from_world = camera_of(cam, size_px).clip_from_world
+    cam = actions.view_spec(state)
+    clip_from_world = actions.viewport_camera(state, size_px).clip_from_world
     dist = float(np.linalg.norm(np.subtract(cam.eye, cam.target)))
     out = []
     for li in state.project.lights:
@@ -84,7 +88,7 @@ def gizmo_handles(state: AppState, size_px) -> list[gizmo.Handle]:
     frame = gizmo_frame(state)
     if frame is None:
         return []
-    return gizmo.handles(camera_of(state.project.camera, size_px), *frame)
+    return gizmo.handles(actions.viewport_camera(state, size_px), *frame)
 
 
 class Navigator:
@@ -93,7 +97,7 @@ class Navigator:
 
     def __init__(self, state: AppState):
         self.state = state
-        self.mode: str | None = None  # pending | orbit | pan | light | gizmo | modal
+        self.mode: str | None = None  # pending orbit pan light gizmo modal box_armed box
         self.last: tuple[float, float] | None = None
         self.pressed: tuple[float, float] | None = None
         self.shift = False
@@ -101,7 +105,10 @@ class Navigator:
         self.drag: gizmo.Drag | None = None
         self.starts = None  # transforms (objects) or position (a light) when the drag began
         self.hover: gizmo.Handle | None = None
-        self.modal_kind: str | None = None
+        self.modal: modal.Modal | None = None
+        self.modal_change: dict | None = None
+        self.box: tuple[tuple[float, float], tuple[float, float]] | None = None
+        self._last_modal = None  # (what it ended on, the Modal) of the last G confirmed
 
     # -- mouse
 
@@ -109,9 +116,9 @@ class Navigator:
         w, h = self.state.view.size_px
         return 0 <= pos[0] < w and 0 <= pos[1] < h
 
-    def press(self, button: str, pos, *, shift: bool = False) -> bool:
+    def press(self, button: str, pos, *, shift: bool = False, ctrl: bool = False) -> bool:
         """``button`` "left", "right" or "middle" pressed at ``pos``; False if ``pos`` is
-        outside the viewport."""
+        outside the viewport. Ctrl + left (or a left press after B) starts a box selection."""
         if self.mode == "modal":
             (self.confirm if button == "left" else self.cancel)()
             return True
@@ -122,6 +129,14 @@ class Navigator:
         pos = (float(pos[0]), float(pos[1]))
         self.last = self.pressed = pos
         self.shift = shift
+        if self.mode == "box_armed" or (button == "left" and ctrl):
+            if button != "left":
+                self.mode = None
+                st.status = "box select cancelled"
+                return True
+            self.mode, self.box = "box", (pos, pos)
+            st.changed()
+            return True
         if button != "left":
             self._start("pan")
             return True
@@ -141,6 +156,15 @@ class Navigator:
         self.mode = "pending"  # a click, unless the mouse moves far enough to orbit / pan
         return True
 
+    def arm_box(self) -> bool:
+        """B: the next left drag draws a selection box."""
+        if self.mode is not None:
+            return False
+        self.mode = "box_armed"
+        self.state.status = "box select: drag a rectangle (Shift adds to the selection)"
+        self.state.changed()
+        return True
+
     def _start(self, mode: str) -> None:
         self.mode = mode
         actions.begin_gesture(self.state)
@@ -150,16 +174,22 @@ class Navigator:
     def _grab(self, handle: gizmo.Handle, pos) -> None:
         st = self.state
         origin, axes, _ = gizmo_frame(st, handle.mode)
-        self.drag = gizmo.Drag(camera_of(st.project.camera, st.view.size_px), handle, origin,
-                               axes, pos)
+        self.drag = gizmo.Drag(actions.viewport_camera(st), handle, origin, axes, pos)
         li = st.selected_light
         self.starts = (tuple(li.position[:3]) if li is not None
                        else actions.starting_transforms(st))
 
     def move(self, pos, *, ctrl: bool = False) -> None:
         """The mouse is at ``pos``; ``ctrl`` snaps gizmo and G/R/S changes."""
-        if self.mode in ("gizmo", "modal"):
+        if self.mode == "gizmo":
             self._transform(pos, ctrl)
+            return
+        if self.mode == "modal":
+            self._modal_apply(pos, ctrl)
+            return
+        if self.mode == "box":
+            self.box = (self.box[0], (float(pos[0]), float(pos[1])))
+            self.state.changed()
             return
         if self.mode is None or self.last is None:
             return
@@ -189,14 +219,21 @@ class Navigator:
             actions.set_light_position(st, st.selection.name,
                                        actions.to_precision(p, self.drag.precision))
             return
+        if ctrl and "translate" in change:  # the active object onto the world grid
+            a = np.asarray(self.starts[st.selection.name].translation, dtype=np.float64)
+            d, step = np.asarray(change["translate"], dtype=np.float64), v.snap_length
+            change["translate"] = np.where(d != 0.0, np.round((a + d) / step) * step - a, 0.0)
         change.setdefault("pivot", self.drag.origin)
         actions.apply_transform(st, self.starts, precision=self.drag.precision, **change)
 
     def release(self) -> None:
-        if self.mode == "modal":
+        if self.mode in ("modal", "box_armed"):
             return  # the button that confirmed was pressed, not held
         mode, self.mode = self.mode, None
-        if mode == "pending":
+        if mode == "box":
+            box, self.box = self.box, None
+            actions.box_select(self.state, box, add=self.shift)
+        elif mode == "pending":
             actions.click_select(self.state, self.pressed, add=self.shift)
         self.last = self.pressed = self.light = self.drag = self.starts = None
         actions.seal(self.state)
@@ -224,7 +261,7 @@ class Navigator:
         li = next((x for x in st.project.lights if x.name == self.light), None)
         if li is None:
             return
-        cam = st.project.camera
+        cam = actions.view_spec(st)
         r, up, back, dist = math3d.camera_axes(cam.eye, cam.target, cam.up)
         xyz = np.array(li.position[:3], dtype=np.float64)
         if li.directional:
@@ -241,68 +278,112 @@ class Navigator:
 
     def start_modal(self, key: str, pos) -> bool:
         """G, R or S pressed with the mouse at ``pos``: move, turn or scale the selected
-        objects with the mouse until a click (see the module docstring)."""
+        objects with the mouse (:class:`editor.ui.modal.Modal`) until a click or Enter."""
         st = self.state
         kind = _MODAL_KEYS[key]
         st.view.gizmo_mode = kind
         st.changed()
         if self.mode is not None or not st.selection.objects or not self._inside(pos):
             return False
-        self.modal_kind = kind
-        self._modal_handle(None, pos)
+        origin, axes, _ = gizmo_frame(st, kind)
+        obj = st.selected_object
+        last = self._last_modal
+        again = last is not None and last[0] == self._modal_key(origin)
+        self.modal = modal.Modal(kind, actions.viewport_camera(st), origin, pos,
+                                 own_axes=actions.rotation_of(obj.transform.rotation_deg).T,
+                                 anchor=obj.transform.translation,
+                                 scale_of=last[1] if again else None)
+        self.starts = actions.starting_transforms(st)
         self.mode = "modal"
         actions.begin_gesture(st)
-        st.status = (f"{kind}: move the mouse; X, Y, Z constrain, Ctrl snaps; click or Enter "
-                     "confirms, right click or Escape cancels")
+        self._modal_apply(pos, False)
         return True
 
-    def _modal_handle(self, axis: int | None, pos) -> None:
-        st = self.state
-        origin, axes, _ = gizmo_frame(st, self.modal_kind)
-        camera = camera_of(st.project.camera, st.view.size_px)
-        if self.modal_kind == "rotate" and axis is None:  # about the view direction
-            r, up, back, _ = math3d.camera_axes(st.project.camera.eye, st.project.camera.target,
-                                                st.project.camera.up)
-            axes, axis = np.array([back, up, r]), 0
-        handle = next((h for h in gizmo.handles(camera, origin, axes, self.modal_kind)
-                       if h.axis == axis), None)
-        if handle is None:  # an axis pointing at the viewer: keep the motion as it was
+    def _modal_apply(self, pos, ctrl: bool) -> None:
+        st, v = self.state, self.state.view
+        self.last = (float(pos[0]), float(pos[1]))
+        change = self.modal.change(pos, snap=(v.snap_length, v.snap_angle_deg, v.snap_factor)
+                                   if ctrl else None)
+        self.modal_change = change
+        args = {k: val for k, val in change.items() if k != "angle_deg"}
+        try:
+            actions.apply_transform(st, self.starts, precision=self.modal.step, **args)
+        except ValueError as e:  # a typed scale of 0
+            st.status = str(e)
             return
-        start = self.drag.start if self.drag is not None else pos
-        self.drag = gizmo.Drag(camera, handle, origin, axes, start)
-        if self.starts is None:
-            self.starts = actions.starting_transforms(st)
+        st.status = self.modal.readout(change)
+        st.changed()
+
+    def _modal_key(self, pivot) -> tuple:
+        st = self.state
+        return (actions.view_spec(st), st.view.size_px, st.selection.objects,
+                tuple(float(x) for x in pivot))
+
+    @property
+    def header(self) -> str | None:
+        """The readout of a running G/R/S (drawn over the viewport), None otherwise."""
+        if self.mode != "modal" or self.modal_change is None:
+            return None
+        return self.modal.readout(self.modal_change)
 
     def constrain(self, key: str, pos) -> bool:
         """X, Y or Z during G/R/S: constrain to that axis (pressed again: free again)."""
         if self.mode != "modal":
             return False
-        axis = "xyz".index(key)
-        self._modal_handle(None if self.drag.handle.axis == axis else axis, pos)
-        self._transform(pos, False)
+        self.modal.constrain("xyz".index(key))
+        self._modal_apply(self.last or pos, False)
+        return True
+
+    def type_key(self, ch: str) -> bool:
+        """A digit, '.', '-' or backspace ('\\b') during G/R/S: the typed number."""
+        if self.mode != "modal":
+            return False
+        self.modal.type_key(ch)
+        self._modal_apply(self.last, False)
         return True
 
     def confirm(self) -> None:
         if self.mode == "modal":
             st = self.state
             moved = len(st.history.undo) > st.history.gesture_start
-            self.mode, self.drag, self.starts = None, None, None
+            kind = self.modal.kind
+            if kind == "translate":
+                self._last_modal = (copy.deepcopy(self._modal_key(gizmo_frame(st, kind)[0])),
+                                    self.modal)
+            self.mode, self.modal, self.modal_change, self.starts = None, None, None, None
             actions.seal(st)
-            if not moved:
-                st.status = f"{self.modal_kind}: nothing changed"
+            st.status = (st.history.undo_label if moved else f"{modal.LABELS[kind].lower()}: "
+                         "nothing changed")
             st.changed()
 
     def cancel(self) -> None:
+        if self.mode == "box_armed":
+            self.mode = None
+            self.state.status = "box select cancelled"
+            self.state.changed()
         if self.mode == "modal":
-            self.mode, self.drag, self.starts = None, None, None
+            kind = self.modal.kind
+            self.mode, self.modal, self.modal_change, self.starts = None, None, None, None
             if not actions.cancel_gesture(self.state):
-                self.state.status = f"{self.modal_kind} cancelled"
+                self.state.status = f"{modal.LABELS[kind].lower()} cancelled"
             self.state.changed()
 
 
-def shortcut(key: str, *, ctrl: bool, shift: bool):
-    """The action of a key press (``key`` a letter or "delete", "escape", "home"), or None."""
+def shortcut(key: str, *, ctrl: bool, shift: bool, alt: bool = False):
+    """The action of a key press (``key`` a letter, a digit, "numpadN" or "delete",
+    "escape", "home"), or None."""
+    if key in ("numpad0", "0") and ctrl and alt:
+        return lambda s: actions.camera_to_view(s)
+    if alt:
+        return (lambda s: actions.unhide_all(s)) if key == "h" and not ctrl else None
+    views = {"numpad1": ("front", "back"), "numpad3": ("right", "left"),
+             "numpad7": ("top", "bottom")}
+    if key in views and not shift:
+        return lambda s: actions.set_view(s, views[key][int(ctrl)])
     table = {
+        ("numpad0", False, False): lambda s: actions.look_through_camera(s),
+        ("numpad5", False, False): lambda s: actions.toggle_ortho(s),
+        ("h", False, False): lambda s: actions.hide_selected(s),
         ("z", True, False): lambda s: actions.undo(s),
         ("z", True, True): lambda s: actions.redo(s),
         ("y", True, False): lambda s: actions.redo(s),

@@ -50,6 +50,9 @@ def menu_gizmo(mode: str) -> str:
 OUTLINER = "outliner"
 OUTLINER_ADD_POPUP = "outliner_add_popup"
 OUTLINER_IMPORT = "outliner_import"
+ADD_POPUP = "add_popup"  # Shift+A at the mouse
+MENU_CAMERA_VIEW = "menu_camera_view"
+MENU_ORTHO = "menu_ortho"
 
 # inspector: one tag per field of ui.fields.INSPECTOR
 

@@ -13,7 +13,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from planefx.editor import actions as A
-from planefx.editor.build import build_frame
+from planefx.editor.build import build_frame, build_item
 from planefx.editor.project import load_project, project_to_json
 from planefx.editor.state import AppState, RecentFiles, Selection
 
@@ -163,10 +163,31 @@ def test_rename_keeps_names_unique_and_the_selection(state):
     assert state.project.object("crate") and state.selection == Selection("object", "crate")
 
 
+def _overlapping(state, name) -> list[str]:
+    """The objects whose world boxes overlap ``name``'s (touching is no overlap)."""
+    items = {it.name: it for it in build_frame(state.project, (16, 16)).items}
+    a = items.pop(name)
+    return [n for n, it in items.items()
+            if np.all(a.bounds[0] < it.bounds[1] - 1e-9) and np.all(it.bounds[0] < a.bounds[1] - 1e-9)]
+
+
+def test_new_objects_stand_on_the_floor_apart_from_the_others(state):
+    floor = state.project.object("floor")
+    top = build_item(floor, state.project.base_dir).bounds[1][1]
+    names = [A.add_primitive(state, p) for p in ("box", "sphere", "box", "cylinder", "torus")]
+    assert names[:3] == ["box", "sphere", "box.001"]
+    for n in names:
+        item = build_item(state.project.object(n), state.project.base_dir)
+        assert item.bounds[0][1] == pytest.approx(top, abs=1e-9), n
+        assert _overlapping(state, n) == [], n
+    target = state.view.camera.target  # the first one as near the view's target as is free
+    first = build_item(state.project.object("box"), state.project.base_dir)
+    assert np.linalg.norm(((first.bounds[0] + first.bounds[1]) / 2 - target)[[0, 2]]) < 3.0
+
+
 def test_add_duplicate_delete_and_undo(state):
     name = A.add_primitive(state, "torus")
     assert name == "torus" and state.selection == Selection("object", "torus")
-    assert state.project.object("torus").transform.translation == state.project.camera.target
     assert A.add_primitive(state, "torus") == "torus.001"
     dup = A.duplicate(state, "object", "glass")
     assert dup == "glass.001"
@@ -378,50 +399,95 @@ def test_light_size_edits_make_area_lights(state, tmp_path):
     assert state.project == load_project(SHOWCASE)
 
 
-def test_orbit_keeps_target_and_distance_and_one_drag_is_one_undo_step(state):
-    cam0 = copy.deepcopy(state.project.camera)
+def test_orbit_keeps_target_and_distance_and_never_edits_the_project(state):
+    cam0 = copy.deepcopy(state.view.camera)
+    assert cam0 == state.project.camera  # the view starts where the project's camera is
     dist0 = np.linalg.norm(np.subtract(cam0.eye, cam0.target))
     A.begin_gesture(state)
     for _ in range(10):
         A.orbit(state, 12, -3)
-    cam = state.project.camera
+    cam = state.view.camera
     assert cam.target == cam0.target
     assert math.isclose(np.linalg.norm(np.subtract(cam.eye, cam.target)), dist0, rel_tol=1e-10)
     # dragging right moves the eye towards the camera's left
     right = np.cross(np.subtract(cam0.target, cam0.eye), cam0.up)
     assert np.subtract(cam.eye, cam0.eye) @ right < 0
-    assert len(state.history.undo) == 1
+    assert not state.history.undo and not state.dirty and state.project.camera == cam0
     for _ in range(1000):  # elevation is clamped short of the pole
         A.orbit(state, 0, 50)
-    off = np.subtract(state.project.camera.eye, state.project.camera.target)
+    off = np.subtract(state.view.camera.eye, state.view.camera.target)
     assert off[1] / np.linalg.norm(off) < math.sin(math.radians(89.5))
-    A.undo(state)
-    assert state.project.camera == cam0
 
 
-def test_pan_zoom_and_frame(state):
-    cam0 = copy.deepcopy(state.project.camera)
+def test_pan_zoom_and_frame_move_the_view_only(state):
+    cam0 = copy.deepcopy(state.view.camera)
     A.pan(state, 40, 10)
-    cam = state.project.camera
+    cam = state.view.camera
     moved = np.subtract(cam.target, cam0.target)
     assert np.allclose(np.subtract(cam.eye, cam0.eye), moved) and np.linalg.norm(moved) > 0
     A.seal(state)
     d0 = np.linalg.norm(np.subtract(cam.eye, cam.target))
     A.zoom(state, 2)
-    cam = state.project.camera
+    cam = state.view.camera
     assert math.isclose(np.linalg.norm(np.subtract(cam.eye, cam.target)), d0 * 0.88 ** 2)
     A.frame_scene(state)
     frame = build_frame(state.project, (32, 24))
     lo = np.min([it.bounds[0] for it in frame.items], axis=0)
     hi = np.max([it.bounds[1] for it in frame.items], axis=0)
-    assert np.allclose(state.project.camera.target, (lo + hi) / 2)
-    assert len(state.history.undo) == 3
+    assert np.allclose(state.view.camera.target, (lo + hi) / 2)
+    assert not state.history.undo and not state.dirty and state.project.camera == cam0
     with pytest.raises(ValueError, match=r"camera.far must be > camera.near \(200\)"):
         A.set_camera(state, near=200.0)
     with pytest.raises(ValueError, match="parallel to the view direction"):
         A.set_camera(state, up=np.subtract(cam.target, cam.eye))
     A.set_camera(state, fov_y_deg=60.0)
     assert state.project.camera.fov_y_deg == 60.0
+
+
+def test_numpad_views_camera_view_and_set_camera_to_view(state):
+    cam0 = copy.deepcopy(state.project.camera)
+    dist = np.linalg.norm(np.subtract(cam0.eye, cam0.target))
+    for name, direction in (("front", (0, 0, 1)), ("right", (1, 0, 0)), ("top", (0, 1, 0))):
+        A.set_view(state, name)
+        v = state.view.camera
+        assert np.allclose(np.subtract(v.eye, v.target), np.multiply(direction, dist))
+        assert A.viewport_camera(state, (64, 48)).view_from_world is not None
+    A.orbit(state, 10, 0)  # off the top view: no jump to another side, no NaN
+    off = np.subtract(state.view.camera.eye, state.view.camera.target)
+    assert np.all(np.isfinite(off)) and off[2] > 0 and off[1] / dist > 0.99
+    A.toggle_ortho(state)
+    ortho = A.view_spec(state)
+    assert np.isclose(np.linalg.norm(np.subtract(ortho.eye, ortho.target)),
+                      dist * A.view.ORTHO_DISTANCE)
+    A.toggle_ortho(state)
+    A.look_through_camera(state)
+    assert A.view_spec(state) == cam0 and state.view.through_camera
+    A.look_through_camera(state)
+    A.set_view(state, "front")
+    assert state.project.camera == cam0 and not state.dirty and not state.history.undo
+    assert A.camera_to_view(state)
+    assert state.project.camera.eye == state.view.camera.eye and state.dirty
+    assert state.view.through_camera and [s.label for s in state.history.undo] == ["camera"]
+    A.undo(state)
+    assert state.project.camera == cam0 and not state.dirty
+    saved = json.loads(json.dumps(project_to_json(state.project)))
+    assert "editor" not in saved and saved["camera"]["eye"] == list(cam0.eye)
+
+
+def test_letterbox_keeps_the_render_aspect():
+    assert A.letterbox((1000, 800), (1280, 720)) == ((0, 119), (1000, 562))
+    assert A.letterbox((600, 200), (1280, 720)) == ((122, 0), (356, 200))
+    assert A.letterbox((640, 360), (1280, 720)) == ((0, 0), (640, 360))
+
+
+def test_hide_and_reveal(state):
+    A.select(state, "object", "ball")
+    A.select(state, "object", "glass", add=True)
+    assert A.hide_selected(state) == 2 and state.selection == Selection()
+    assert {it.name for it in A.viewport_frame(state, (32, 24)).items}.isdisjoint({"ball", "glass"})
+    assert not state.dirty and not state.history.undo
+    assert A.unhide_all(state) == 2 and set(state.selection.objects) == {"ball", "glass"}
+    assert len(A.viewport_frame(state, (32, 24)).items) == len(state.project.objects)
 
 
 # --- passes -----------------------------------------------------------------------------------

@@ -103,8 +103,8 @@ def test_an_import_from_elsewhere_is_copied_beside_the_project_and_fitted(state,
     typical = np.median([np.max(it.bounds[1] - it.bounds[0]) for it in others])
     assert np.max(hi - lo) == pytest.approx(typical, rel=0.01)  # the size of the scene's objects
     assert lo[1] == pytest.approx(0.0, abs=1e-6)  # standing on the floor (y = 0)
-    target = state.project.camera.target
-    assert (lo + hi)[[0, 2]] / 2 == pytest.approx([target[0], target[2]], abs=1e-6)
+    for it in others:  # at a free spot (not on the glass at the target, as it once was)
+        assert np.any(hi <= it.bounds[0]) or np.any(lo >= it.bounds[1]), it.name
     assert "scaled by" in state.status and "on the floor" in state.status
     assert "copied to meshes/ant.ply" in state.status
     # another file of the same name goes beside it; the same file again is reused

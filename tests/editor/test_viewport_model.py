@@ -183,18 +183,18 @@ def test_a_click_selects_and_a_drag_orbits(state, ref):
     frame, img = ref
     nav = navigation.Navigator(state)
     ball = _centre_of(img, [it.name for it in frame.items].index("ball"))
-    eye = state.project.camera.eye
+    eye = state.view.camera.eye
     nav.press("left", ball)
     nav.move((ball[0] + 1, ball[1]))  # within CLICK_PX: still a click
     nav.release()
     assert state.selection == Selection("object", "ball")
-    assert state.project.camera.eye == eye and not state.history.undo
+    assert state.view.camera.eye == eye and not state.history.undo
     nav.press("left", (5.0, 80.0))
     for k in range(1, 8):
         nav.move((5.0 + 5 * k, 80.0))
     nav.release()
-    assert state.project.camera.eye != eye and state.selection == Selection("object", "ball")
-    assert [s.label for s in state.history.undo] == ["orbit"]
+    assert state.view.camera.eye != eye and state.selection == Selection("object", "ball")
+    assert not state.history.undo and not state.dirty  # the view camera moved, not the project's
 
 
 @settings(max_examples=30, deadline=None)
@@ -236,14 +236,106 @@ def test_g_x_moves_along_x_and_escape_cancels_without_a_trace(state):
     assert state.view.gizmo_mode == "rotate"
 
 
+def _g(nav, state, start, path, keys=()):
+    """G at ``start``, the mouse along ``path``, ``keys`` typed, then Enter."""
+    assert nav.start_modal("g", start)
+    for p in path:
+        nav.move(p)
+    for k in keys:
+        nav.constrain(k, path[-1] if path else start) if k in "xyz" else nav.type_key(k)
+    nav.confirm()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-60, 60), st.floats(-40, 40), st.sampled_from([None, "x", "y", "z"]),
+       st.sampled_from(["crate", "ball", "ring"]))
+def test_a_g_round_trip_returns_to_the_same_float64(dx, dy, axis, name):
+    state = AppState(project=load_project(SHOWCASE))
+    state.view.size_px = SIZE
+    A.select(state, "object", name)
+    nav = navigation.Navigator(state)
+    t0 = state.project.object(name).transform.translation
+    keys = () if axis is None else (axis,)
+    start = (80.0, 45.0)
+    _g(nav, state, start, [(start[0] + dx / 2, start[1]), (start[0] + dx, start[1] + dy)], keys)
+    _g(nav, state, start, [(start[0] - dx, start[1] - dy)], keys)
+    assert state.project.object(name).transform.translation == t0
+    # within one G: back to the start is the start, whatever the way
+    assert nav.start_modal("g", start)
+    for k in range(1, 20):
+        nav.move((start[0] + 7 * k % 23, start[1] - 5 * k % 17))
+    nav.move(start)
+    assert state.project.object(name).transform.translation == t0
+    nav.confirm()
+    assert not state.history.undo or state.project == load_project(SHOWCASE)
+
+
+def test_typed_g_x_2_moves_by_exactly_2_and_shows_it(state):
+    A.select(state, "object", "crate")
+    nav = navigation.Navigator(state)
+    t0 = state.project.object("crate").transform.translation
+    assert nav.start_modal("g", (80.0, 45.0))
+    nav.move((91.0, 40.0))
+    nav.constrain("x", (91.0, 40.0))
+    for ch in "2":
+        nav.type_key(ch)
+    assert nav.header.startswith("Move X: 2.0")
+    nav.confirm()
+    t = state.project.object("crate").transform.translation
+    assert t == (t0[0] + 2, t0[1], t0[2]) and [s.label for s in state.history.undo] == ["move crate"]
+    assert nav.start_modal("r", (80.0, 45.0))
+    for ch in "z-90":
+        nav.constrain(ch, (80.0, 45.0)) if ch == "z" else nav.type_key(ch)
+    nav.confirm()
+    assert state.project.object("crate").transform.rotation_deg[2] == pytest.approx(-90.0)
+    assert nav.start_modal("s", (80.0, 45.0))
+    for ch in "0.5":
+        nav.type_key(ch)
+    nav.type_key("\b")
+    nav.type_key("25")
+    nav.confirm()
+    assert state.project.object("crate").transform.scale == pytest.approx((0.25,) * 3, rel=1e-9) \
+        or state.project.object("crate").transform.scale[0] == pytest.approx(
+            0.25 * load_project(SHOWCASE).object("crate").transform.scale[0])
+
+
+def test_ctrl_snaps_a_move_to_the_world_grid(state):
+    A.select(state, "object", "ball")
+    nav = navigation.Navigator(state)
+    assert nav.start_modal("g", (80.0, 45.0))
+    nav.move((97.3, 38.1), ctrl=True)
+    nav.confirm()
+    t = state.project.object("ball").transform.translation
+    assert all(abs(x / state.view.snap_length - round(x / state.view.snap_length)) < 1e-12
+               for x in t)
+
+
+def test_box_select_and_duplicate_copy_the_whole_selection(state):
+    state.view.size_px = SIZE
+    nav = navigation.Navigator(state)
+    nav.press("left", (0.0, 0.0), ctrl=True)
+    nav.move((SIZE[0] - 1.0, SIZE[1] - 1.0))
+    nav.release()
+    boxed = set(state.selection.objects)
+    assert len(boxed) >= 3
+    n = len(state.project.objects)
+    A.duplicate_selected(state)
+    assert len(state.project.objects) == n + len(boxed)
+    copies = set(state.selection.objects)
+    assert len(copies) == len(boxed) and copies.isdisjoint(boxed)
+    assert [s.label for s in state.history.undo] == [f"duplicate {len(boxed)} objects"]
+    A.undo(state)
+    assert len(state.project.objects) == n
+
+
 def test_frame_selected_aims_at_the_selection(state):
     A.select(state, "object", "ball")
     A.frame_selected(state)
-    assert np.allclose(state.project.camera.target, (1.8, 0.6, 1.2))
-    assert np.linalg.norm(np.subtract(state.project.camera.eye, (1.8, 0.6, 1.2))) < 5
+    assert np.allclose(state.view.camera.target, (1.8, 0.6, 1.2))
+    assert np.linalg.norm(np.subtract(state.view.camera.eye, (1.8, 0.6, 1.2))) < 5
     A.select(state, None)
     A.frame_selected(state)  # nothing selected: the whole scene
-    assert state.history.undo_label == "frame the scene"
+    assert state.status == "frame the scene" and not state.history.undo and not state.dirty
 
 
 def test_renaming_keeps_every_selected_name(state):
