@@ -141,9 +141,12 @@ class EditorApp:
                     dpg.add_group(tag=tags.INSPECTOR)
                 with dpg.child_window(tag=tags.VIEWPORT_WINDOW, width=-RIGHT_W - 8,
                                       height=-STATUS_H, no_scrollbar=True, border=False):
-                    with dpg.drawlist(width=16, height=16, tag=tags.VIEWPORT_DRAWLIST):
-                        dpg.add_draw_layer(tag=tags.VIEWPORT_IMAGE_LAYER)
-                        dpg.add_draw_layer(tag=tags.VIEWPORT_OVERLAY)
+                    dpg.add_spacer(tag=tags.VIEWPORT_TOP_BAR, show=False)  # letterbox bars
+                    with dpg.group(horizontal=True, horizontal_spacing=0):
+                        dpg.add_spacer(tag=tags.VIEWPORT_SIDE_BAR, show=False)
+                        with dpg.drawlist(width=16, height=16, tag=tags.VIEWPORT_DRAWLIST):
+                            dpg.add_draw_layer(tag=tags.VIEWPORT_IMAGE_LAYER)
+                            dpg.add_draw_layer(tag=tags.VIEWPORT_OVERLAY)
                 with dpg.child_window(tag=tags.RIGHT_PANEL, width=RIGHT_W, height=-STATUS_H):
                     dpg.add_group(tag=tags.PASS_PANEL)
             with dpg.group(horizontal=True, tag=tags.STATUS_BAR):
@@ -218,7 +221,10 @@ class EditorApp:
             return False
         self.image.fit(display)
         self._offset = offset
-        dpg.set_item_pos(tags.VIEWPORT_DRAWLIST, list(offset))
+        dpg.configure_item(tags.VIEWPORT_SIDE_BAR, width=offset[0], show=offset[0] > 0)
+        # the spacer's height plus the item spacing (4 px) is the bar
+        dpg.configure_item(tags.VIEWPORT_TOP_BAR, height=max(1, offset[1] - 4),
+                           show=offset[1] > 4)
         self.state.view.size_px = display
         self.state.changed()
         return True

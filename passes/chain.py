@@ -110,6 +110,10 @@ class FrameStats:
     #: what went wrong with the plugin passes the project names, one line each: those
     #: disabled for misbehaving (set-up, draw...), and (from the API) what finding them found
     problems: list[str] = field(default_factory=list)
+    #: of a median over repeated frames: the first frame's ms (a cold renderer's includes
+    #: compiling shaders) and the median of the others (None: one frame)
+    first_ms: float | None = None
+    warm_ms: float | None = None
 
     def as_json(self) -> dict:
         return {"width": self.width, "height": self.height, "frame_ms": round(self.frame_ms, 4),
@@ -123,9 +127,10 @@ class FrameStats:
         for i, rep in enumerate(first.passes):
             ms = statistics.median(r.passes[i].ms for r in runs)
             reports.append(PassReport(rep.name, rep.ran, ms, runs[-1].passes[i].reason))
+        warm = statistics.median(r.frame_ms for r in runs[1:]) if len(runs) > 1 else None
         return FrameStats(first.width, first.height,
                           statistics.median(r.frame_ms for r in runs), reports,
-                          list(runs[-1].problems))
+                          list(runs[-1].problems), first_ms=first.frame_ms, warm_ms=warm)
 
 
 class Chain:

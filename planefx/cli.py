@@ -139,12 +139,22 @@ def cmd_render(args) -> int:
     save_png(image, outputs["-o"])
     if "--stats" in outputs:
         write_json(outputs["--stats"], stats.as_json())
-    print(f"rendered {args.project} -> {args.output} ({stats.width}x{stats.height}, "
-          f"{stats.frame_ms:.1f} ms/frame)")
+    print(f"rendered {args.project} -> {args.output} ({stats.width}x{stats.height}; "
+          f"{frame_times(stats, args.repeat)})")
     failed = strict_problems(stats) if args.strict else []
     for line in failed:
         _say(f"--strict: {line}")
     return EXIT_FAILED if failed else 0
+
+
+def frame_times(stats, repeat: int) -> str:
+    """``first frame 1152.1 ms incl. shader compile; warm frame 9.3 ms (median of 9)``: a
+    new renderer's first frame compiles its shaders, so it is said apart from the others."""
+    first = stats.first_ms if stats.first_ms is not None else stats.frame_ms
+    text = f"first frame {first:.1f} ms incl. shader compile"
+    if stats.warm_ms is not None:
+        text += f"; warm frame {stats.warm_ms:.1f} ms (median of {repeat - 1})"
+    return text
 
 
 def cmd_reference(args) -> int:

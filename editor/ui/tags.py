@@ -16,6 +16,8 @@ VIEWPORT_DRAWLIST = "viewport_drawlist"
 VIEWPORT_IMAGE_LAYER = "viewport_image_layer"
 VIEWPORT_IMAGE = "viewport_image"
 VIEWPORT_OVERLAY = "viewport_overlay"
+VIEWPORT_TOP_BAR = "viewport_top_bar"  # spacers that centre a letterboxed picture
+VIEWPORT_SIDE_BAR = "viewport_side_bar"
 
 # handlers
 GLOBAL_HANDLERS = "global_handlers"
