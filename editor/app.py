@@ -210,6 +210,11 @@ class EditorApp:
             dpg.configure_item(tags.LEFT_PANEL, width=max(left, 1), show=left > 0)
             dpg.configure_item(tags.RIGHT_PANEL, width=max(right, 1), show=right > 0)
             dpg.configure_item(tags.VIEWPORT_WINDOW, width=-right - 8 if right else -1)
+            # no room for the pass chain on the right: it goes under the inspector (the left
+            # panel scrolls), so every panel stays reachable
+            home = tags.RIGHT_PANEL if right > 0 or left == 0 else tags.LEFT_PANEL
+            if dpg.get_item_parent(tags.PASS_PANEL) not in (home, dpg.get_alias_id(home)):
+                dpg.move_item(tags.PASS_PANEL, parent=home)
             return True
         w, h = dpg.get_item_rect_size(tags.VIEWPORT_WINDOW)
         if w <= 0 or h <= 0:

@@ -96,9 +96,11 @@ def to_precision(v, precision: float) -> tuple[float, ...]:
 
 def record(state: AppState, label: str, merge=None) -> None:
     """Remember the state before an edit (joins the open gesture's step of the same ``merge``
-    key) and put ``label`` on the status line."""
+    key) and put ``label`` on the status line; a refusal shown next to a field is old news
+    then (it is cleared)."""
     state.history.record(label, state.project, state.selection,
                          frozenset(state.disabled_passes), merge)
+    state.field_errors.clear()
     state.status = label
 
 
@@ -189,6 +191,7 @@ def edit_field(state: AppState, key: str, edit: Callable[[], Any], *,
 
 def _restore(state: AppState, snap: Snapshot) -> None:
     path = state.project.path
+    state.field_errors.clear()
     state.project = snap.project
     state.project.path = path
     state.selection = snap.selection

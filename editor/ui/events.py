@@ -13,7 +13,7 @@ import dearpygui.dearpygui as dpg
 
 from .. import actions
 from ..state import AppState
-from . import fields, modal, navigation, tags
+from . import fields, modal, navigation, tags, typed
 
 __all__ = ["Events", "MENUS", "DIALOGS"]
 
@@ -25,6 +25,13 @@ _KEYS = {"mvKey_Z": "z", "mvKey_Y": "y", "mvKey_X": "x", "mvKey_S": "s", "mvKey_
          "mvKey_Period": ".", "mvKey_Decimal": ".",
          **{f"mvKey_{d}": d for d in "0123456789"},
          **{f"mvKey_NumPad{d}": f"numpad{d}" for d in "0123456789"}}
+#: keys typed into a field: characters, or None for keys that edit in place
+_TYPED = {**{f"mvKey_{c.upper()}": c for c in "abcdefghijklmnopqrstuvwxyz"},
+          **{f"mvKey_{d}": d for d in "0123456789"},
+          **{f"mvKey_NumPad{d}": d for d in "0123456789"},
+          "mvKey_Minus": "-", "mvKey_Subtract": "-", "mvKey_Period": ".", "mvKey_Decimal": ".",
+          "mvKey_Add": "+", "mvKey_Plus": "+", "mvKey_Spacebar": " ", "mvKey_Comma": ",",
+          **{f"mvKey_{k}": None for k in ("Back", "Delete", "Left", "Right", "Home", "End")}}
 _BUTTONS = {"mvMouseButton_Left": "left", "mvMouseButton_Right": "right",
             "mvMouseButton_Middle": "middle"}
 #: the menus whose being open changes what keys do
@@ -47,6 +54,7 @@ class Events:
     def __init__(self, state: AppState, nav: navigation.Navigator, image):
         self.state, self.nav, self.image = state, nav, image
         self.menu_was_open = False
+        self.was_typing: str | None = None
 
     def register(self) -> None:
         with dpg.handler_registry(tag=tags.GLOBAL_HANDLERS):
@@ -78,14 +86,16 @@ class Events:
         """Remember, after each GUI frame's callbacks, whether a menu is open (a key pressed
         in the next frame was pressed while it was)."""
         self.menu_was_open = self.menu_open()
+        self.was_typing = self.typing()
 
     @staticmethod
     def close_menus() -> None:
         dpg.focus_item(tags.MAIN_WINDOW)  # closes open menus and popups
 
-    def typing(self) -> bool:
-        """Is a text or number field being typed into (so keys belong to it)?"""
-        return any(dpg.does_item_exist(t) and dpg.is_item_active(t) for t in fields.active_tags())
+    def typing(self) -> str | None:
+        """The text or number field being typed into (keys belong to it), if any."""
+        return next((t for t in fields.active_tags()
+                     if dpg.does_item_exist(t) and dpg.is_item_active(t)), None)
 
     @staticmethod
     def ctrl() -> bool:
@@ -124,6 +134,10 @@ class Events:
             self.nav.wheel(steps, self.local())
 
     def key(self, key) -> None:
+        field = self.typing() or self.was_typing  # Escape has let go of the field already
+        if field is not None:
+            self._typed(field, key)
+            return
         name = next((v for k, v in _KEYS.items() if getattr(dpg, k, None) == key), None)
         if name is None:
             return
@@ -133,8 +147,6 @@ class Events:
                 DIALOGS[dialog](self.state)
             elif name == "enter" and dialog == tags.FILE_DIALOG:
                 actions.choose_file(self.state, self.state.file_dialog.name)
-            return
-        if self.typing():
             return
         ctrl, shift, alt = self.ctrl(), self.shift(), self.alt()
         if self.menu_was_open or self.menu_open():
@@ -167,6 +179,16 @@ class Events:
         action = navigation.shortcut(name, ctrl=ctrl, shift=shift, alt=alt)
         if action is not None:
             action(self.state)
+
+    def _typed(self, field: str, key) -> None:
+        """A key typed into ``field`` (recorded for its refusal message; Escape cancels)."""
+        if key == dpg.mvKey_Escape:
+            typed.cancel(field)
+            return
+        for k, ch in _TYPED.items():
+            if getattr(dpg, k, None) == key:
+                typed.key(field, ch.upper() if ch and ch.isalpha() and self.shift() else ch)
+                return
 
     @staticmethod
     def add_menu() -> None:

@@ -19,7 +19,10 @@ When a value is applied:
 - switches, choices and combo boxes apply at once, one step each.
 
 A refused value never opens a dialog: its reason is shown in red under the field
-(``state.field_errors``) and the field shows the model's value again.
+(``state.field_errors``), saying what was typed (:mod:`.typed`: ``'abc' is not a number``,
+``radius must be > 0, got -1``), and the field shows the model's value again; the next value
+accepted anywhere, or an undo, clears it. Escape while typing gives the old value back and
+changes nothing else (the selection stays).
 """
 from __future__ import annotations
 
@@ -32,7 +35,7 @@ from .. import actions
 from ..scene import (PRIMITIVES, CameraSpec, LightSpec, MaterialSpec, ObjectSpec, Project,
                      TransformSpec)
 from ..state import AppState
-from . import tags
+from . import tags, typed
 
 __all__ = ["INSPECTOR", "tooltip_text", "add", "changed", "committed", "sync_errors",
            "to_dpg_color", "from_dpg_color", "forget", "active_tags"]
@@ -104,6 +107,8 @@ def from_dpg_color(app_data) -> tuple[float, float, float]:
 
 #: tag -> (the state, commit, widget value -> action value); errors are keyed by the tag
 _fields: dict[str, tuple[AppState, Callable[[Any], Any], Callable[[Any], Any]]] = {}
+#: number fields' kind (what was typed into them is checked: :mod:`.typed`)
+_numbers: dict[str, str] = {}
 #: colour fields' last value from their callback: ``get_value`` of a colour edit reads
 #: 0..255 with float32 noise (0.3 reads 76.498), the callback hands the [0, 1] floats
 _last_color: dict[str, Any] = {}
@@ -120,6 +125,7 @@ def forget(prefix: str, state: AppState | None = None) -> None:
     for tag in [t for t in _fields if t.startswith(prefix)]:
         del _fields[tag]
         _last_color.pop(tag, None)
+        _numbers.pop(tag, None)
     if state is not None:
         for tag in [t for t in state.field_errors if t.startswith(prefix)]:
             del state.field_errors[tag]
@@ -128,7 +134,9 @@ def forget(prefix: str, state: AppState | None = None) -> None:
 def _handlers() -> str:
     if not dpg.does_item_exist(tags.FIELD_HANDLERS):
         with dpg.item_handler_registry(tag=tags.FIELD_HANDLERS):
+            dpg.add_item_activated_handler(callback=lambda s, a: typed.start(_tag(a)))
             dpg.add_item_deactivated_after_edit_handler(callback=lambda s, a: committed(a))
+            dpg.add_item_deactivated_handler(callback=lambda s, a: left(a))
     return tags.FIELD_HANDLERS
 
 
@@ -188,6 +196,8 @@ def add(state: AppState, row: dict, tag: str, commit: Callable[[Any], Any], *,
             dpg.add_text(text, wrap=300)
     dpg.add_text("", tag=tags.field_error(tag), color=ERROR_COLOR, wrap=260, show=False)
     _fields[tag] = (state, commit, _convert(row))
+    if kind in ("float", "int", "vector"):
+        _numbers[tag] = kind
 
 
 def _tag(item) -> str:
@@ -223,7 +233,35 @@ def committed(tag, value=None) -> bool:
         value = _last_color.pop(tag, None) if _is_color(tag) else dpg.get_value(tag)
         if value is None:  # a colour edit left without a change
             return False
-    return actions.edit_field(state, tag, lambda: commit(convert(value)))
+    kind = _numbers.get(tag)
+    if kind is not None:
+        if typed.cancelled(tag):  # Escape: the old value stays
+            return False
+        if _refuse_typed(state, tag):
+            return False
+        value = typed.value(tag, kind, value)
+    done = actions.edit_field(state, tag, lambda: commit(convert(value)))
+    if kind is not None and tag in state.field_errors:
+        state.field_errors[tag] = typed.explain(tag, state.field_errors[tag])
+    return done
+
+
+def _refuse_typed(state: AppState, tag: str) -> bool:
+    """Say so when what was typed into number field ``tag`` is no number."""
+    why = typed.problem(tag)
+    if why is None:
+        return False
+    state.field_errors[tag] = why
+    state.changed()
+    return True
+
+
+def left(tag) -> None:
+    """A field lost the keyboard: a number field typed into with no number in it (which the
+    widget dropped, so nothing was edited) still says what was wrong."""
+    tag = _tag(tag)
+    if tag in _numbers and not typed.cancelled(tag):
+        _refuse_typed(_fields[tag][0], tag)
 
 
 def sync_errors(state: AppState) -> None:
