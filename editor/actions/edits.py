@@ -24,7 +24,7 @@ from planefx.passes.validate import At, InputError, WrongKind
 from ..scene import LightSpec, ObjectSpec, Project
 from ..state import AppState, Selection, Snapshot
 
-__all__ = ["checked", "declared", "vec", "num", "flag", "name_of", "tidy", "tidy_vec", "to_precision",
+__all__ = ["say", "checked", "declared", "vec", "num", "flag", "name_of", "tidy", "tidy_vec", "to_precision",
            "record",
            "set_attr", "object_named", "light_named", "unique_name", "begin_gesture", "seal",
            "cancel_gesture", "edit_field", "undo", "redo", "select"]
@@ -90,6 +90,18 @@ def to_precision(v, precision: float) -> tuple[float, ...]:
     thousandths): for values a mouse drag produced, kept finer than the drag can tell."""
     places = max(0, -int(np.floor(np.log10(max(float(precision), 1e-12)))))
     return tuple(round(float(x), places) + 0.0 for x in v)
+
+
+def say(value) -> str:
+    """A value as the status line says it: ``on`` / ``off``, ``0.3``, ``depth peel``,
+    ``(0.1, 0, 0.2)``."""
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    if isinstance(value, str):
+        return value.replace("_", " ")
+    if isinstance(value, (list, tuple)):
+        return "(" + ", ".join(say(x) for x in value) + ")"
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 # --- the edit protocol ----------------------------------------------------------------------

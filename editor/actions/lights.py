@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..scene import LightSpec
 from ..state import AppState, Selection
-from .edits import declared, light_named, record, set_attr, unique_name, vec
+from .edits import declared, light_named, record, say, set_attr, unique_name, vec
 from .edits import flag as boolean
 
 
@@ -63,8 +63,12 @@ def set_light(state: AppState, name: str, key: str, value) -> bool:
     if key == "angle_deg" and not li.directional:
         raise ValueError("a point light has a radius, not an angle_deg")
     what = _LABELS.get(key, key)
-    return set_attr(state, li, key, declared(LightSpec, key, value, what),
-                    f"{key} of {name}", (what, name))
+    new = declared(LightSpec, key, value, what)
+    words = key.removesuffix("_deg").replace("_", " ")
+    if not set_attr(state, li, key, new, f"{words} of {name}", (what, name)):
+        return False
+    state.status = f"{name}: {words} {say(new)}"  # the undo step's name has no value
+    return True
 
 
 def set_light_color(state: AppState, name: str, color) -> bool:
@@ -85,3 +89,4 @@ def set_light_size(state: AppState, name: str, *, radius=None, angle_deg=None,
         if value is not None:
             changed |= set_light(state, name, attr, value)
     return changed
+

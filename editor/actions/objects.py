@@ -99,7 +99,8 @@ def set_flag(state: AppState, name: str, flag: str, value) -> bool:
             raise ValueError(f"{name!r} cannot be {what}: its mesh is not planar")
     if flag == "casts_shadow" and value == obj.casts_shadow_effective:
         return False
-    return set_attr(state, obj, flag, value, f"{flag.replace('_', ' ')} of {name}")
+    return set_attr(state, obj, flag, value,
+                    f"{name}: {flag.replace('_', ' ')} {'on' if value else 'off'}")
 
 
 def set_mesh_param(state: AppState, name: str, key: str, value) -> bool:

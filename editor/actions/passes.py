@@ -11,14 +11,14 @@ from planefx.passes.builtin import (BUILTIN_PASS_NAMES, BUILTIN_PASSES, ChainSet
                                     builtin_passes)
 from planefx.passes.chain import order_passes
 from planefx.passes.plugin import validate_settings
-from planefx.passes.settings import PassSettings, Settings, json_ready, settings_class
+from planefx.passes.settings import PassSettings, Settings, settings_class
 from planefx.passes.validate import InputError
 
 from ..build import build_frame
 from ..scene import Project
 from ..state import AppState
 from .edits import flag as boolean
-from .edits import record
+from .edits import record, say
 
 __all__ = ["plugin_registry", "settings_class_of", "pass_settings", "set_setting",
            "set_pass_enabled", "pass_enabled", "frame_plugins", "render_frame",
@@ -149,13 +149,22 @@ def set_setting(state: AppState, name: str, key: str, value) -> bool:
     except InputError as e:
         raise ValueError(f"{e.json_path.rpartition('.')[2]} {e.reason}") from None
     label = (f"{'enable' if new_value else 'disable'} {name}" if key == "enabled"
-             else f"{name} {key}")
+             else setting_words(name, key))
     record(state, label, ("setting", name, key))
     state.project.passes.put(name, new)
     if key != "enabled":
-        state.status = f"{label} = {json_ready(new_value)}"
+        state.status = f"{label} {say(new_value)}"  # the undo step's name has no value
     state.changed()
     return True
+
+
+def setting_words(name: str, key: str) -> str:
+    """A setting as people say it: ``Shadow: stitching offset`` (``shadow``,
+    ``stitching_offset.enabled``), ``Transparent: peel layers``."""
+    parts = key.split(".")
+    if parts[-1] == "enabled" and len(parts) > 1:
+        parts = parts[:-1]
+    return f"{name.capitalize()}: " + " ".join(p.replace("_", " ") for p in parts)
 
 
 def set_pass_enabled(state: AppState, name: str, enabled) -> bool:

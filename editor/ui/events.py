@@ -32,6 +32,9 @@ _TYPED = {**{f"mvKey_{c.upper()}": c for c in "abcdefghijklmnopqrstuvwxyz"},
           "mvKey_Minus": "-", "mvKey_Subtract": "-", "mvKey_Period": ".", "mvKey_Decimal": ".",
           "mvKey_Add": "+", "mvKey_Plus": "+", "mvKey_Spacebar": " ", "mvKey_Comma": ",",
           **{f"mvKey_{k}": None for k in ("Back", "Delete", "Left", "Right", "Home", "End")}}
+#: text fields outside the inspector and the pass panel
+_TEXT_FIELDS = (tags.BENCH_PATH, tags.EXPORT_PATH, tags.EXPORT_SIZE, tags.EXPORT_SAMPLES,
+                tags.FILE_PATH)
 _BUTTONS = {"mvMouseButton_Left": "left", "mvMouseButton_Right": "right",
             "mvMouseButton_Middle": "middle"}
 #: the menus whose being open changes what keys do
@@ -93,8 +96,9 @@ class Events:
         dpg.focus_item(tags.MAIN_WINDOW)  # closes open menus and popups
 
     def typing(self) -> str | None:
-        """The text or number field being typed into (keys belong to it), if any."""
-        return next((t for t in fields.active_tags()
+        """The text or number field being typed into (keys belong to it), if any: an
+        inspector or pass field, or a dialog's or the Benchmark Results window's."""
+        return next((t for t in (*fields.active_tags(), *_TEXT_FIELDS)
                      if dpg.does_item_exist(t) and dpg.is_item_active(t)), None)
 
     @staticmethod
@@ -134,19 +138,19 @@ class Events:
             self.nav.wheel(steps, self.local())
 
     def key(self, key) -> None:
-        field = self.typing() or self.was_typing  # Escape has let go of the field already
-        if field is not None:
-            self._typed(field, key)
-            return
         name = next((v for k, v in _KEYS.items() if getattr(dpg, k, None) == key), None)
-        if name is None:
-            return
         dialog = self.dialog_open()
         if dialog is not None:
             if name == "escape":
                 DIALOGS[dialog](self.state)
             elif name == "enter" and dialog == tags.FILE_DIALOG:
                 actions.choose_file(self.state, self.state.file_dialog.name)
+            return
+        field = self.typing() or self.was_typing  # Escape has let go of the field already
+        if field is not None:
+            self._typed(field, key)
+            return
+        if name is None:
             return
         ctrl, shift, alt = self.ctrl(), self.shift(), self.alt()
         if self.menu_was_open or self.menu_open():
@@ -166,6 +170,9 @@ class Events:
             return
         if self.nav.mode == "box_armed" and name == "escape":
             self.nav.cancel()
+            return
+        if name == "escape" and self.state.bench.open:  # Escape closes Benchmark Results
+            actions.close_bench(self.state)
             return
         if name in ("g", "r", "s") and not ctrl and not shift and not alt:
             self.nav.start_modal(name, self.local())

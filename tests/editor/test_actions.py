@@ -104,7 +104,15 @@ def test_every_edit_says_what_it_did_on_the_status_line(state):
     A.set_pass_enabled(state, "reflection", False)
     assert state.status == "disable reflection"
     A.set_setting(state, "transparent", "peel_layers", 4)
-    assert state.status == "transparent peel_layers = 4"
+    assert state.status == "Transparent: peel layers 4"
+    A.set_setting(state, "shadow", "stitching_offset.enabled", False)
+    assert state.status == "Shadow: stitching offset off"
+    A.set_setting(state, "shadow", "alpha", 0.3)
+    assert state.status == "Shadow: alpha 0.3" and state.history.undo_label == "Shadow: alpha"
+    A.set_setting(state, "transparent", "sort", "depth_peel")
+    assert state.status == "Transparent: sort depth peel"
+    A.set_light_size(state, "key", radius=0.25)
+    assert state.status == "key: radius 0.25" and state.history.undo_label == "radius of key"
 
 
 def test_a_refused_field_value_is_kept_as_that_field_s_error(state):
@@ -394,7 +402,7 @@ def test_light_size_edits_make_area_lights(state, tmp_path):
     labels = []
     while A.undo(state):
         labels.append(state.history.redo_label)
-    assert labels[:3] == ["angle_deg of key", "directional key", "samples of key"]
+    assert labels[:3] == ["angle of key", "directional key", "samples of key"]
     assert labels[3] == "radius of key" and len(labels) == 4
     assert state.project == load_project(SHOWCASE)
 

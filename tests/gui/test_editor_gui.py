@@ -335,12 +335,13 @@ def test_unsaved_changes_guard_on_new(editor):
 
 
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool is not installed")
-def test_real_mouse_drag_orbits_and_ctrl_z_undoes(editor):
+def test_real_mouse_drag_orbits_the_view_and_ctrl_z_has_nothing_to_undo(editor):
     """Real X input events (xdotool): drag in the viewport, then Ctrl+Z."""
     app = editor.app
     env = {**os.environ, "DISPLAY": editor.display}
     x, y, w, h = editor.viewport_rect()
-    eye = app.state.project.camera.eye
+    eye, view = app.state.project.camera.eye, app.state.view.camera.eye
+    steps = len(app.state.history.undo)
 
     def xdo(*args):
         subprocess.run(["xdotool", *args], env=env, check=True)
@@ -355,11 +356,14 @@ def test_real_mouse_drag_orbits_and_ctrl_z_undoes(editor):
     assert app.state.view.navigating
     xdo("mouseup", "1")
     editor.settle()
-    assert app.state.project.camera.eye != eye and not app.state.view.navigating
+    assert app.state.view.camera.eye != view and not app.state.view.navigating
+    assert app.state.project.camera.eye == eye and len(app.state.history.undo) == steps
     assert app.last_result.image.shape[1::-1] == app.image.display_px  # full size again
     xdo("key", "ctrl+z")
     editor.settle()
     assert app.state.project.camera.eye == eye
+    actions.open_project(app.state, app.state.project.path)  # the view back where it was
+    editor.settle()
 
 
 def test_plugin_passes_are_listed_with_inspectors_that_render(editor):

@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 from planefx.editor import actions
-from planefx.editor.build import camera_of
 from planefx.editor.state import Selection
 from planefx.editor.ui import fields, navigation, tags
 from planefx.editor.viewport import SELECTION_COLOR
@@ -33,8 +32,8 @@ def _orange(view) -> np.ndarray:
 
 def _px(drv, world) -> tuple[float, float]:
     st = drv.app.state
-    (p,), _ = math3d.project_to_pixels([world], camera_of(st.project.camera, st.view.size_px)
-                                       .clip_from_world, st.view.size_px)
+    (p,), _ = math3d.project_to_pixels([world], actions.viewport_camera(st).clip_from_world,
+                                       st.view.size_px)
     return float(p[0]), float(p[1])
 
 
@@ -148,7 +147,7 @@ def test_typed_values_apply_on_enter_refusals_show_inline(live_editor):
     err = tags.field_error(tags.INSP_SCALE)
     drv.until(lambda: dpg.get_value(err), what="the inline error")
     drv.settle()
-    assert dpg.get_value(err) == "scale[1] must be > 0, got 0.0" and not st.messages
+    assert dpg.get_value(err) == "scale[1] must be > 0, got 0" and not st.messages
     screen, _ = drv.shot("36_scale_refused")
     x0, y0 = (int(v) for v in dpg.get_item_rect_min(err))
     w, h = (int(v) for v in dpg.get_item_rect_size(err))
