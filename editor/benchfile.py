@@ -23,7 +23,7 @@ from planefx.passes.validate import At, InputError, scan, show
 
 from .inputs import read_json_file
 
-__all__ = ["BenchResults", "load_bench", "default_path", "CLOCKS", "ERRORS", "ERROR_FLOOR",
+__all__ = ["log_ticks", "BenchResults", "load_bench", "default_path", "CLOCKS", "ERRORS", "ERROR_FLOOR",
            "DEFAULT_NAME", "time_of", "error_of", "interval_text", "error_text", "front_text",
            "COLUMNS", "sort_rows", "nearest"]
 
@@ -175,3 +175,26 @@ def nearest(rows: list[dict], indices: list[int], at: tuple[float, float], clock
         if d <= best_d:
             best, best_d = i, d
     return best
+
+
+#: mantissas of log-axis ticks, coarse to fine
+_MANTISSAS = ((1,), (1, 2, 5), (1, 1.5, 2, 3, 5, 7),
+              (1, 1.2, 1.4, 1.6, 1.8, 2, 2.5, 3, 3.5, 4, 5, 6, 7, 8, 9))
+
+
+def log_ticks(lo: float, hi: float, want: int = 4) -> list[tuple[str, float]]:
+    """Labelled ticks for a log axis from ``lo`` to ``hi`` (> 0): the coarsest of 1, 1-2-5,
+    1-1.5-2-3-5-7 and a finer set per decade giving at least ``want`` ticks in the range (a
+    range of 0.97 to 2.34 gets 1, 1.2, ..., 2), labelled as short as they read (``0.001``,
+    ``1.5``)."""
+    lo, hi = max(min(lo, hi), 1e-12), max(lo, hi, 1e-12)
+    ticks: list[float] = []
+    for mantissas in _MANTISSAS:
+        ticks = [float(f"{m}e{k}") for k in range(math.floor(math.log10(lo)),
+                                              math.ceil(math.log10(hi)) + 1)
+                 for m in mantissas if lo <= float(f"{m}e{k}") <= hi]
+        if len(ticks) >= want:
+            break
+    if len(ticks) < 2:  # a range within one step of 1..9: its ends
+        ticks = sorted({lo, hi})
+    return [(f"{t:.3g}", t) for t in ticks]

@@ -277,8 +277,13 @@ class Chain:
 
         def draw_scene(frame_: Frame, view: View) -> None:
             for sub in in_reflections:
+                before = len(rc.notes)
                 self._draw(sub, rc, frame_, view)
                 self.tracker.apply(BASELINE)
+                # what a pass noted inside a mirror is about the reflection, and says so (the
+                # note lands in the reflection pass's report)
+                rc.notes[before:] = [f"in {' in '.join(reversed(view.mirrors))}: {sub.name}: "
+                                     f"{n}" for n in rc.notes[before:]]
 
         rc.draw_scene = draw_scene
         if not self._clean:

@@ -25,8 +25,6 @@ from .filedialog import ERROR_COLOR
 
 FRONT, OFF, PICKED = (214, 39, 40), (150, 150, 150), (255, 210, 0)
 _W, _H = 1100, 680
-#: the table's column widths, relative
-_WEIGHTS = {"setting": 2.4, "time": 2.0, "front": 1.4}
 _shown: dict[str, object] = {"key": None, "fit": None, "notes": []}
 
 
@@ -82,12 +80,14 @@ def build(state: AppState) -> None:
 def _plot(state: AppState) -> None:
     with dpg.group() as holder, dpg.plot(tag=tags.BENCH_PLOT, height=300, width=-1,
                                          no_title=True):  # a tooltip cannot sit on a plot
-        dpg.add_plot_legend(location=dpg.mvPlot_Location_NorthEast)
+        dpg.add_plot_legend(location=dpg.mvPlot_Location_East, outside=True)
         dpg.add_plot_axis(dpg.mvXAxis, tag=tags.BENCH_PLOT_X)
         with dpg.plot_axis(dpg.mvYAxis, tag=tags.BENCH_PLOT_Y, scale=dpg.mvPlotScale_Log10):
+            # the intervals have no legend entry (the axis label says what the bars are)
             dpg.add_error_series([], [], [], [], tag=tags.BENCH_BARS, horizontal=True,
-                                 label="95 % interval")
-            dpg.add_line_series([], [], tag=tags.BENCH_FRONT, label="front")
+                                 label="##95 % interval")
+            # one name for the front: the line and its points share the legend entry
+            dpg.add_line_series([], [], tag=tags.BENCH_FRONT, label="on the front")
             dpg.add_scatter_series([], [], tag=tags.BENCH_OFF, label="off the front")
             dpg.add_scatter_series([], [], tag=tags.BENCH_TIE, label="on the front, tie")
             dpg.add_scatter_series([], [], tag=tags.BENCH_ON, label="on the front")
@@ -114,14 +114,14 @@ def _plot(state: AppState) -> None:
 
 
 def _table(state: AppState) -> None:
+    # columns as wide as their header or their widest cell (never a truncated header); the
+    # table scrolls sideways when they do not fit
     with dpg.table(tag=tags.BENCH_TABLE, sortable=True, resizable=True, row_background=True,
-                   borders_innerV=True, scrollY=True, freeze_rows=1, height=-1,
-                   policy=dpg.mvTable_SizingStretchProp,
+                   borders_innerV=True, scrollY=True, scrollX=True, freeze_rows=1, height=-1,
+                   policy=dpg.mvTable_SizingFixedFit,
                    callback=lambda s, a: _sorted(state, a)):
         for key, header, _ in B.COLUMNS:
-            dpg.add_table_column(label=header, user_data=key, default_sort=key == "time",
-                                 width_stretch=True,
-                                 init_width_or_weight=_WEIGHTS.get(key, 1.0))
+            dpg.add_table_column(label=header, user_data=key, default_sort=key == "time")
 
 
 def _sorted(state: AppState, specs) -> None:
@@ -203,6 +203,14 @@ def _series(state: AppState) -> None:
         _shown["fit"] = fit
         dpg.fit_axis_data(tags.BENCH_PLOT_X)
         dpg.fit_axis_data(tags.BENCH_PLOT_Y)
+        errors = [p[3] for p in pts.values()]
+        if errors:  # several labelled ticks on the log axis, whatever its span
+            lo, hi = math.log10(min(errors)), math.log10(max(errors))
+            pad = max(0.15 * (hi - lo), 0.1)
+            dpg.set_axis_ticks(tags.BENCH_PLOT_Y, tuple(B.log_ticks(10 ** (lo - pad),
+                                                                    10 ** (hi + pad))))
+        else:
+            dpg.reset_axis_ticks(tags.BENCH_PLOT_Y)
 
 
 def _labelled(rows: list[dict], front: list[int], picked: list[int]) -> list[list[int]]:
@@ -259,8 +267,10 @@ def present(state: AppState) -> None:
     _shown["key"] = key
     res = b.results
     dpg.delete_item(tags.BENCH_TABLE, children_only=True, slot=1)
+    dpg.configure_item(tags.BENCH_PLOT, show=res is not None)  # no empty axes
     if res is None:
-        dpg.set_value(tags.BENCH_SUMMARY, "no results loaded")
+        dpg.set_value(tags.BENCH_SUMMARY, "no results loaded: type a bench.json above, or "
+                      "Browse...")
     else:
         dpg.set_value(tags.BENCH_SUMMARY, f"{res.path}: {len(res.rows)} rows, "
                       f"{len(res.projects)} project(s), {res.gl_renderer or 'GL'}; front and "

@@ -13,27 +13,33 @@ from .. import actions
 from ..state import AppState
 from . import benchview, filedialog, tags
 
-HELP = """Viewport
+HELP = """Viewport (navigation moves the view camera: never an edit, never saved)
   click            select the object under the cursor (also through a mirror)
   Shift+click      add to / remove from the selection
-  drag the gizmo   move / turn / scale the selection (Ctrl: snap)
-  left drag        orbit around the target
-  right/middle drag, Shift + left drag   pan
-  wheel            zoom
+  Ctrl+drag, B     box select (Shift: add)
+  drag the gizmo   move / turn / scale the selection (Ctrl: snap to the grid)
+  left drag        orbit the view around its target
+  right/middle drag, Shift + left drag   pan the view
+  wheel            zoom the view
   drag a light's handle   move the light
 
 Keys (in the viewport)
   G / R / S        move / turn / scale with the mouse; X, Y, Z: along an axis;
-                   Ctrl: snap; click or Enter: done; right click or Escape: cancel
+                   type a number (G X 2); Ctrl: snap; click or Enter: done;
+                   right click or Escape: cancel (back exactly where it was)
+  numpad 0         look through the project's camera (the render's framing)
+  Ctrl+Alt+0       set the project's camera to the view (an undoable edit)
+  numpad 1 / 3 / 7 front / right / top (Ctrl: back / left / bottom); numpad 5 ortho
   F                frame the selection      Home   frame the whole scene
+  H / Alt+H        hide the selection / reveal hidden   Shift+A  add menu
   Delete, X        delete the selection     Escape select nothing
   Ctrl+Z           undo        Ctrl+Shift+Z / Ctrl+Y   redo
   Ctrl+S           save        Ctrl+Shift+S            save as
   Ctrl+O           open        Ctrl+N                  new
-  Ctrl+D           duplicate
+  Ctrl+D           duplicate the selection
 
 Fields: drag a number, or Ctrl+click / double-click it and type; Enter or leaving the
-field applies the value, Escape gives the old one back."""
+field applies the value, Escape gives the old one back (the selection stays)."""
 
 
 def build(state: AppState) -> None:
@@ -69,8 +75,8 @@ def build(state: AppState) -> None:
         dpg.add_text("", tag=tags.MESSAGE_TEXT, wrap=500)
         dpg.add_button(label="OK", callback=lambda: actions.dismiss_message(state))
 
-    with dpg.window(tag=tags.HELP_WINDOW, label="Mouse and keys", show=False, width=600,
-                    height=430):
+    with dpg.window(tag=tags.HELP_WINDOW, label="Mouse and keys", show=False, width=640,
+                    height=560):
         dpg.add_text(HELP)
 
 

@@ -20,6 +20,7 @@ from . import fields, tags
 from .fields import to_dpg_color
 
 _W = -1  # fill the panel's width
+_HINT_WRAP = 0  # hints wrap at the panel's edge (never clipped)
 
 
 def build(state: AppState) -> None:
@@ -72,7 +73,7 @@ def _object(state: AppState, obj) -> None:
     _rows(state, TransformSpec, "", lambda k, v: actions.set_transform(state, n, k, v))
     _header("Mesh")
     if obj.mesh.file is not None:
-        dpg.add_text(f"file: {obj.mesh.file}", wrap=250)
+        dpg.add_text(f"file: {obj.mesh.file}", wrap=_HINT_WRAP)
     else:
         dpg.add_text(f"primitive: {obj.mesh.primitive}")
         for key in PRIMITIVES[obj.mesh.primitive]:
@@ -107,7 +108,8 @@ def _light(state: AppState, li) -> None:
            lambda v: actions.set_light_directional(state, n, v == "directional"))
     _field(state, "light.position", "position", width=_W - 70,
            commit=lambda v: actions.set_light_position(state, n, v))
-    dpg.add_text("(directional: the direction towards the light)", color=(150, 150, 150))
+    dpg.add_text("(directional: the direction towards the light)", color=(150, 150, 150),
+                 wrap=_HINT_WRAP)
     # soft shadows: a radius (point) or an angle (directional); sync shows the one that applies
     _rows(state, LightSpec, "light.", lambda k, v: actions.set_light(state, n, k, v),
           width=_W - 70)
@@ -117,8 +119,10 @@ def _camera(state: AppState) -> None:
     _header("Camera")
     _rows(state, CameraSpec, "camera.", lambda k, v: actions.set_camera(state, **{k: v}),
           width=_W - 50)
-    dpg.add_text("Orbit: left drag. Pan: right/middle drag.\nZoom: wheel. Frame: F.",
-                 color=(150, 150, 150))
+    dpg.add_text("The project's camera: what planefx render renders. Navigating moves the "
+                 "view, not this camera; View > Camera (numpad 0) looks through it, Set Camera "
+                 "to View (Ctrl+Alt+0) moves it to the view.", color=(150, 150, 150),
+                 wrap=_HINT_WRAP)
     _scene(state)
 
 

@@ -19,12 +19,14 @@ def key(state: AppState) -> tuple:
     p = state.project
     return (tuple((o.name, o.mirror, o.shadow_receiver, o.material.alpha < 1.0)
                   for o in p.objects),
-            tuple((li.name, li.directional) for li in p.lights), state.selection)
+            tuple((li.name, li.directional) for li in p.lights), state.selection,
+            state.view.hidden)
 
 
-def _badges(obj) -> str:
+def _badges(obj, hidden=frozenset()) -> str:
     marks = [m for m, on in (("mirror", obj.mirror), ("receiver", obj.shadow_receiver),
-                             ("transparent", obj.material.alpha < 1.0 and not obj.mirror)) if on]
+                             ("transparent", obj.material.alpha < 1.0 and not obj.mirror),
+                             ("hidden", obj.name in hidden)) if on]
     return f"  [{', '.join(marks)}]" if marks else ""
 
 
@@ -41,6 +43,9 @@ def build_toolbar(state: AppState, parent) -> None:
 
 
 _rows: dict[int, Selection] = {}  # selectable item -> what it stands for
+_listed: set[str] = set()  # the names listed last time (a new one is scrolled to)
+#: a row's height in the list (text plus item spacing, Dear PyGui's default font)
+ROW_PX = 17
 
 
 def build(state: AppState) -> None:
@@ -62,7 +67,7 @@ def build(state: AppState) -> None:
             _rows[row] = Selection("light", li.name)
         dpg.add_text("Objects", color=(150, 190, 255))
         for obj in state.project.objects:
-            row = dpg.add_selectable(label=f"  {obj.name}{_badges(obj)}",
+            row = dpg.add_selectable(label=f"  {obj.name}{_badges(obj, state.view.hidden)}",
                                      default_value=sel.holds("object", obj.name),
                                      user_data=obj.name,
                                      callback=lambda s, a, u: actions.select(
@@ -70,6 +75,14 @@ def build(state: AppState) -> None:
             _rows[row] = Selection("object", obj.name)
         if not state.project.objects:
             dpg.add_text("  (none: Add... or Import...)", color=(150, 150, 150))
+    names = [o.name for o in state.project.objects]
+    new = [i for i, n in enumerate(names) if n not in _listed and n in sel.objects]
+    if _listed and new:  # an object just added: scroll the list so its row shows
+        row_y = (3 + len(state.project.lights) + new[-1]) * ROW_PX
+        height = dpg.get_item_height(tags.OUTLINER) or 200
+        dpg.set_y_scroll(tags.OUTLINER, max(0.0, row_y - height + 3 * ROW_PX))
+    _listed.clear()
+    _listed.update(names)
 
 
 def _shift() -> bool:

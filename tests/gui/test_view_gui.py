@@ -4,7 +4,7 @@ never dirties the file; numpad 0 shows exactly what ``planefx render`` renders a
 letterbox's size; a G round trip gives the same float64; G X 2 Enter moves by 2; a box
 selection duplicated copies every object; Escape in a field keeps the selection, and typed
 refusals say what was typed; at 800x500 every panel can be reached. Screenshots:
-artifacts/gui/5x_*."""
+artifacts/gui/6x_*."""
 from __future__ import annotations
 
 import copy
@@ -93,7 +93,7 @@ def test_numpad_0_shows_what_planefx_render_renders(live_editor, tmp_path):
     x0, y0 = (int(v) for v in dpg.get_item_rect_min(tags.VIEWPORT_DRAWLIST))
     bar = drv.app._offset[1]
     assert drv.app._offset[0] == 0 and bar > 20  # centred, bars above and below
-    screen, view = drv.shot("50_camera_view")
+    screen, view = drv.shot("60_camera_view")
     out = tmp_path / "render.png"
     subprocess.run([sys.executable, "-m", "planefx", "render", str(st.project.path), "-o",
                     str(out), "--size", f"{w}x{h}", "--samples", str(st.view.samples)],
@@ -167,7 +167,7 @@ def test_typed_g_x_2_enter_moves_by_2_and_escape_returns_exactly(live_editor):
     drv.settle()
     header = drv.app.nav.header
     assert header.startswith("Move X: 2.0") and "[typed 2]" in header
-    screen, _ = drv.shot("51_typed_g_x_2")
+    screen, _ = drv.shot("61_typed_g_x_2")
     _key(drv, "Return")
     drv.settle()
     assert st.project.object("crate").transform.translation == (t0[0] + 2, t0[1], t0[2])
@@ -196,7 +196,7 @@ def test_box_select_then_duplicate_copies_every_object(live_editor):
     drv.xdo("mousedown", "1")
     for k in range(1, 5):
         _to(drv, (4 + (w - 8) * k / 4, 4 + (h - 8) * k / 4))
-    drv.shot("52_box_select")
+    drv.shot("62_box_select")
     drv.xdo("mouseup", "1")
     drv.xdo("keyup", "ctrl")
     drv.settle()
@@ -257,7 +257,7 @@ def test_escape_in_a_field_keeps_the_selection_and_refusals_say_what_was_typed(l
     drv.until(lambda: "-1" in dpg.get_value(err), what="the -1 error")
     drv.settle()
     assert dpg.get_value(err) == "radius must be > 0, got -1", dpg.get_value(err)
-    drv.shot("53_typed_refusal")
+    drv.shot("63_typed_refusal")
     _type_into_number(drv, tags.INSP_ALPHA, "0.5")  # a good value elsewhere clears it
     _key(drv, "Return")
     drv.until(lambda: st.project.object("ball").material.alpha == 0.5, what="alpha 0.5")
@@ -283,7 +283,7 @@ def test_800x500_keeps_every_panel_reachable(live_editor):
     drv.settle()
     w, h = drv.app.image.display_px
     assert w >= 300 and h >= 300, (w, h)
-    drv.shot("54_800x500")
+    drv.shot("64_800x500")
     panel = dpg.get_alias_id(tags.PASS_PANEL)
     assert dpg.is_item_shown(tags.LEFT_PANEL)
     # the pass chain is in a shown, scrollable panel: scroll to its end, it is on screen
@@ -291,7 +291,7 @@ def test_800x500_keeps_every_panel_reachable(live_editor):
     assert dpg.is_item_shown(holder)
     dpg.set_y_scroll(holder, dpg.get_item_pos(panel)[1] - 30)  # scrolled to the pass chain
     drv.settle()
-    drv.shot("55_800x500_passes")
+    drv.shot("65_800x500_passes")
     assert dpg.is_item_visible(tags.PASS_TABLE)
     first = dpg.get_item_children(tags.PASS_TABLE, 1)[0]  # the first row, on the screen
     x, y = dpg.get_item_state(dpg.get_item_children(first, 1)[1])["rect_min"]
