@@ -35,7 +35,8 @@ from .. import actions
 from ..scene import (PRIMITIVES, CameraSpec, LightSpec, MaterialSpec, ObjectSpec, Project,
                      TransformSpec)
 from ..state import AppState
-from . import tags, typed
+from . import tags
+from . import typed as typed_keys
 
 __all__ = ["INSPECTOR", "tooltip_text", "add", "changed", "committed", "sync_errors",
            "to_dpg_color", "from_dpg_color", "forget", "active_tags"]
@@ -134,7 +135,7 @@ def forget(prefix: str, state: AppState | None = None) -> None:
 def _handlers() -> str:
     if not dpg.does_item_exist(tags.FIELD_HANDLERS):
         with dpg.item_handler_registry(tag=tags.FIELD_HANDLERS):
-            dpg.add_item_activated_handler(callback=lambda s, a: typed.start(_tag(a)))
+            dpg.add_item_activated_handler(callback=lambda s, a: typed_keys.start(_tag(a)))
             dpg.add_item_deactivated_after_edit_handler(callback=lambda s, a: committed(a))
             dpg.add_item_deactivated_handler(callback=lambda s, a: left(a))
     return tags.FIELD_HANDLERS
@@ -235,20 +236,20 @@ def committed(tag, value=None) -> bool:
             return False
     kind = _numbers.get(tag)
     if kind is not None:
-        if typed.cancelled(tag):  # Escape: the old value stays
+        if typed_keys.cancelled(tag):  # Escape: the old value stays
             return False
         if _refuse_typed(state, tag):
             return False
-        value = typed.value(tag, kind, value)
+        value = typed_keys.value(tag, kind, value)
     done = actions.edit_field(state, tag, lambda: commit(convert(value)))
     if kind is not None and tag in state.field_errors:
-        state.field_errors[tag] = typed.explain(tag, state.field_errors[tag])
+        state.field_errors[tag] = typed_keys.explain(tag, state.field_errors[tag])
     return done
 
 
 def _refuse_typed(state: AppState, tag: str) -> bool:
     """Say so when what was typed into number field ``tag`` is no number."""
-    why = typed.problem(tag)
+    why = typed_keys.problem(tag)
     if why is None:
         return False
     state.field_errors[tag] = why
@@ -260,7 +261,7 @@ def left(tag) -> None:
     """A field lost the keyboard: a number field typed into with no number in it (which the
     widget dropped, so nothing was edited) still says what was wrong."""
     tag = _tag(tag)
-    if tag in _numbers and not typed.cancelled(tag):
+    if tag in _numbers and not typed_keys.cancelled(tag):
         _refuse_typed(_fields[tag][0], tag)
 
 
