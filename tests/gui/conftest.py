@@ -141,6 +141,27 @@ class Driver:
         self.until(lambda: str(dpg.get_value(tag)).endswith(text),
                    what=f"{text!r} in {tag}")
 
+    def resize(self, width: int, height: int) -> tuple[int, int]:
+        """Make the window ``width`` x ``height``; the viewport's new size once settled."""
+        import dearpygui.dearpygui as dpg
+        before = self.app.image.display_px
+        dpg.set_viewport_width(width)
+        dpg.set_viewport_height(height)
+        self.until(lambda: self.app.image.display_px != before, what="the resize")
+        self.settle()
+        self.settle()
+        return self.app.image.display_px
+
+    def typing_mode(self, tag, dx: float = 0.5) -> None:
+        """Ctrl+click number field ``tag`` at ``dx`` of its width: it takes typed text."""
+        import dearpygui.dearpygui as dpg
+        x, y = self.item_xy(tag, dx)
+        self.xdo("mousemove", str(x), str(y))
+        self.xdo("keydown", "ctrl")
+        self.xdo("click", "1")
+        self.xdo("keyup", "ctrl")
+        self.until(lambda: dpg.is_item_active(tag), what=f"{tag} in typing mode")
+
     def screen_xy(self, pos_px) -> tuple[int, int]:
         """The screen pixel of viewport-render pixel ``pos_px``."""
         x, y, w, h = self.viewport_rect()

@@ -61,12 +61,7 @@ def _drag(drv, start_px, end_px, steps: int = 8) -> None:
 
 def _type_field(drv, tag, text: str, dx: float = 0.15) -> None:
     """Ctrl+click a number field (typing mode), type ``text``, press Enter."""
-    x, y = drv.item_xy(tag, dx)
-    drv.xdo("mousemove", str(x), str(y))
-    drv.xdo("keydown", "ctrl")
-    drv.xdo("click", "1")
-    drv.xdo("keyup", "ctrl")
-    drv.until(lambda: dpg.is_item_active(tag), what=f"{tag} in typing mode")
+    drv.typing_mode(tag, dx)
     drv.xdo("type", "--delay", "30", text, steps=8)
     drv.until(lambda: f"{float(text):g}" in str(dpg.get_value(tag)), what=f"{text} typed")
 
@@ -330,18 +325,10 @@ def test_pass_rows_keep_their_place_when_a_reason_changes(live_editor):
 
 def test_a_small_window_keeps_a_usable_viewport(live_editor):
     drv, st = live_editor, live_editor.app.state
-    dpg.set_viewport_width(500)
-    dpg.set_viewport_height(350)
-    drv.until(lambda: drv.app.image.display_px[0] < 480, what="the resize")
-    drv.settle()
-    drv.settle()
-    w, h = drv.app.image.display_px
+    w, h = drv.resize(500, 350)
     assert w >= 240 and h >= 200, (w, h)
     drv.shot("41_small_window")
-    dpg.set_viewport_width(1280)
-    dpg.set_viewport_height(800)
-    drv.until(lambda: drv.app.image.display_px[0] > 600, what="the resize back")
-    drv.settle()
+    drv.resize(1280, 800)
 
 
 def test_export_is_the_viewport_s_size_and_readable_by_all(live_editor, tmp_path):

@@ -128,12 +128,17 @@ def test_set_camera_to_view_is_one_undoable_edit(live_editor):
     drv.settle()
 
 
+def _selected(drv, name):
+    """Select ``name``; its translation and the pixel it is seen at."""
+    actions.select(drv.app.state, "object", name)
+    drv.settle()
+    t0 = drv.app.state.project.object(name).transform.translation
+    return t0, _px(drv, t0)
+
+
 def test_a_g_round_trip_is_exact(live_editor):
     drv, st = live_editor, live_editor.app.state
-    actions.select(st, "object", "ball")
-    drv.settle()
-    t0 = st.project.object("ball").transform.translation
-    c = _px(drv, t0)
+    t0, c = _selected(drv, "ball")
     start = (c[0] + 60, c[1] + 50)
     for _ in range(3):
         _g(drv, start, (start[0] + 40, start[1]))
@@ -156,10 +161,7 @@ def test_a_g_round_trip_is_exact(live_editor):
 
 def test_typed_g_x_2_enter_moves_by_2_and_escape_returns_exactly(live_editor):
     drv, st = live_editor, live_editor.app.state
-    actions.select(st, "object", "crate")
-    drv.settle()
-    t0 = st.project.object("crate").transform.translation
-    c = _px(drv, t0)
+    t0, c = _selected(drv, "crate")
     _to(drv, (c[0] + 30, c[1] + 20))
     _key(drv, "g")
     _to(drv, (c[0] + 70, c[1] + 10))
@@ -224,12 +226,7 @@ def test_box_select_then_duplicate_copies_every_object(live_editor):
 
 def _type_into_number(drv, tag, text: str, dx: float = 0.5) -> None:
     """Ctrl+click number field ``tag`` (typing mode) and type ``text`` (no Enter)."""
-    x, y = drv.item_xy(tag, dx)
-    drv.xdo("mousemove", str(x), str(y))
-    drv.xdo("keydown", "ctrl")
-    drv.xdo("click", "1")
-    drv.xdo("keyup", "ctrl")
-    drv.until(lambda: dpg.is_item_active(tag), what=f"{tag} in typing mode")
+    drv.typing_mode(tag, dx)
     drv.xdo("type", "--delay", "30", "--", text, steps=8)
 
 
@@ -276,12 +273,7 @@ def test_escape_in_a_field_keeps_the_selection_and_refusals_say_what_was_typed(l
 def test_800x500_keeps_every_panel_reachable(live_editor):
     drv, st = live_editor, live_editor.app.state
     actions.select(st, "object", "ball")
-    dpg.set_viewport_width(800)
-    dpg.set_viewport_height(500)
-    drv.until(lambda: drv.app.image.display_px[0] < 600, what="the resize")
-    drv.settle()
-    drv.settle()
-    w, h = drv.app.image.display_px
+    w, h = drv.resize(800, 500)
     assert w >= 300 and h >= 300, (w, h)
     drv.shot("64_800x500")
     panel = dpg.get_alias_id(tags.PASS_PANEL)
@@ -297,10 +289,7 @@ def test_800x500_keeps_every_panel_reachable(live_editor):
     x, y = dpg.get_item_state(dpg.get_item_children(first, 1)[1])["rect_min"]
     assert 0 <= x < 800 and 0 <= y < 500, (x, y)
     dpg.set_y_scroll(holder, 0)
-    dpg.set_viewport_width(1280)
-    dpg.set_viewport_height(800)
-    drv.until(lambda: drv.app.image.display_px[0] > 600, what="the resize back")
-    drv.settle()
+    drv.resize(1280, 800)
     assert dpg.get_item_parent(panel) in (tags.RIGHT_PANEL, dpg.get_alias_id(tags.RIGHT_PANEL))
     actions.select(st, None)
     drv.settle()
