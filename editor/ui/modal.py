@@ -27,9 +27,11 @@ import numpy as np
 from planefx.passes import frame as fr
 from planefx.passes import math3d
 
-__all__ = ["Modal", "LABELS", "TYPED_KEYS"]
+__all__ = ["Modal", "LABELS", "TYPED_KEYS", "HINT"]
 
 LABELS = {"translate": "Move", "rotate": "Rotate", "scale": "Scale"}
+#: the keys of a running G/R/S (on the status line after the readout)
+HINT = "X/Y/Z: axis; type a number; Ctrl: snap; Enter or click: done; Esc: cancel"
 #: what a typed key adds to the number
 TYPED_KEYS = tuple("0123456789.-")
 
@@ -197,9 +199,7 @@ class Modal:
             amount = f"{change['angle_deg']:.3f} deg"
         else:
             amount = f"x{change['scale'][0 if self.axis is None else self.axis]:.4g}"
-        return (f"{LABELS[self.kind]}{axis}: {amount}{typed}   "
-                "X/Y/Z axis, type a number, Ctrl snap, Enter/click confirm, Esc/right click "
-                "cancel")
+        return f"{LABELS[self.kind]}{axis}: {amount}{typed}"
 
     def guide(self) -> tuple[np.ndarray, np.ndarray, int] | None:
         """The axis line to draw through the pivot: two world points and the axis (None when

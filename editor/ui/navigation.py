@@ -311,7 +311,7 @@ class Navigator:
         except ValueError as e:  # a typed scale of 0
             st.status = str(e)
             return
-        st.status = self.modal.readout(change)
+        st.status = f"{self.modal.readout(change)}   ({modal.HINT})"
         st.changed()
 
     def _modal_key(self, pivot) -> tuple:

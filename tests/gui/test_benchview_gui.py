@@ -1,7 +1,7 @@
 """View > Benchmark Results... in a real window (Xvfb), driven by real X input (xdotool): the
 window opens from the menu, a typed path loads real ``planefx bench --quick`` output, the
-plot is on screen (its pixels differ from the empty plot's: the front's red markers and
-line), the table holds the rows, a click on a row highlights its point (yellow), a header
+plot is on screen (none before a file is loaded: no empty axes; then the front's red markers
+and line), the table holds the rows, a click on a row highlights its point (yellow), a header
 sorts, a bad file is one line in the window, never a message box. Screenshots:
 artifacts/gui/50_*."""
 from __future__ import annotations
@@ -85,7 +85,8 @@ def test_bench_results_window_plot_table_and_highlight(bench, quick_bench):
     drv.until(lambda: dpg.is_item_shown(tags.BENCH_WINDOW), what="the window")
     drv.settle()
     assert st.bench.open and st.bench.results is None and st.bench.error == ""  # none beside
-    empty = _plot(drv, "50_bench_empty")
+    drv.shot("50_bench_empty")
+    assert not dpg.is_item_shown(tags.BENCH_PLOT)  # nothing loaded: no plot, no empty axes
 
     shutil.copytree(quick_bench.parent, drv.work / "bench-out")
     drv.type_into(tags.BENCH_PATH, "bench-out/bench.json")  # relative to the project
@@ -94,8 +95,10 @@ def test_bench_results_window_plot_table_and_highlight(bench, quick_bench):
     drv.settle()
     assert st.bench.error == "" and st.messages == [] and st.bench.project == "mirror"
     shown = _plot(drv, "51_bench_loaded")
-    assert np.abs(shown - empty).max(axis=2).astype(bool).sum() > 2000
-    assert _near(shown, benchview.FRONT) > _near(empty, benchview.FRONT) + 200  # the front
+    assert dpg.is_item_shown(tags.BENCH_PLOT) and shown.std() > 10
+    assert _near(shown, benchview.FRONT) > 200  # the front
+    y0, y1 = dpg.get_axis_limits(tags.BENCH_PLOT_Y)
+    assert y0 > 1e-6 and y1 < 1e6  # no empty-axis nonsense
 
     # the table: the rows of the file, fastest first, with what the CSV says
     res = st.bench.results
@@ -167,3 +170,7 @@ def test_browse_opens_the_file_dialog_and_loads_the_choice(bench, quick_bench):
     drv.settle()
     assert st.bench.results.path == drv.work / "picked" / "bench.json"
     assert len(_table_rows()) == len(st.bench.results.rows)
+    drv.xdo("mousemove", *map(str, drv.item_xy(tags.BENCH_TABLE)))
+    drv.xdo("key", "Escape")  # Escape closes the window
+    drv.until(lambda: not dpg.is_item_shown(tags.BENCH_WINDOW), what="Escape to close it")
+    assert not st.bench.open

@@ -20,7 +20,7 @@ from PIL import Image
 from planefx.editor import actions
 from planefx.editor.project import load_project
 from planefx.editor.state import Selection
-from planefx.editor.ui import tags
+from planefx.editor.ui import outliner, tags
 from planefx.passes import math3d
 
 pytestmark = pytest.mark.skipif(shutil.which("xdotool") is None,
@@ -75,6 +75,7 @@ def test_navigation_leaves_the_file_clean(live_editor):
     assert st.project == saved and not st.dirty and not st.history.undo  # ... the project not
     assert not dpg.get_viewport_title().startswith("*")
     actions.select(st, None)
+    actions.view.reset_view(st)  # the view back where the project's camera is
     drv.settle()
 
 
@@ -292,4 +293,39 @@ def test_800x500_keeps_every_panel_reachable(live_editor):
     drv.resize(1280, 800)
     assert dpg.get_item_parent(panel) in (tags.RIGHT_PANEL, dpg.get_alias_id(tags.RIGHT_PANEL))
     actions.select(st, None)
+    drv.settle()
+
+
+def test_shift_a_adds_at_a_free_spot_and_the_outliner_scrolls_to_it(live_editor):
+    drv, st = live_editor, live_editor.app.state
+    _to(drv, (st.view.size_px[0] / 2, st.view.size_px[1] / 2))
+    n0 = len(st.project.objects)
+    for k in range(6):  # enough boxes to push the list past its height
+        _key(drv, "shift+a")
+        drv.until(lambda: dpg.is_item_shown(tags.ADD_POPUP), what="the add menu")
+        box = next(i for i in dpg.get_item_children(tags.ADD_POPUP, 1)
+                   if dpg.get_item_label(i) == "Box")
+        drv.xdo("mousemove", *map(str, drv.item_xy(box)))
+        drv.xdo("click", "1")
+        drv.until(lambda: len(st.project.objects) == n0 + k + 1, what="a box added")
+        drv.settle()
+        assert not dpg.is_item_shown(tags.ADD_POPUP)
+    items = {it.name: it for it in actions.render_frame(st.project, (16, 16)).items}
+    boxes = [n for n in items if n.startswith("box")]
+    assert len(boxes) == 6
+    for n in boxes:  # none inside another object (the floor they stand on aside)
+        a = items[n]
+        for m, b in items.items():
+            if m != n and m != "floor":
+                assert np.any(a.bounds[1] <= b.bounds[0] + 1e-9) or \
+                    np.any(a.bounds[0] >= b.bounds[1] - 1e-9), (n, m)
+    drv.settle()
+    drv.shot("66_added_boxes")
+    row = next(r for r, sel in outliner._rows.items() if sel.name == st.selection.name)
+    assert dpg.is_item_visible(row)  # the newest row scrolled into the list's view
+    y = dpg.get_item_state(row)["rect_min"][1]
+    top = dpg.get_item_state(tags.OUTLINER)["pos"][1]
+    assert top <= y <= top + dpg.get_item_height(tags.OUTLINER)
+    while len(st.project.objects) > n0:
+        actions.undo(st)
     drv.settle()
