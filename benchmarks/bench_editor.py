@@ -191,7 +191,7 @@ def render_cost(project: Path, rounds: int, block: int = 8) -> dict:
                 for k in range(block):
                     actions.orbit(st, 12.0, 0.0)
                     for name in frames:
-                        f = actions.render_frame(st.project, size)
+                        f = actions.viewport_frame(st, size)  # the view camera orbits
                         if name == "editor":
                             f.passes.plugins.update(overlay_settings(st))
                         frames[name].append(f)
