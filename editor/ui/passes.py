@@ -70,10 +70,10 @@ def build(state: AppState) -> None:
 
 def _plot(state: AppState) -> None:
     """Each pass's time (ms) over the frames the render thread remembers."""
-    # the legend below the plot, in a row: the lines get the panel's whole width
-    with dpg.plot(tag=tags.PASS_PLOT, height=210, width=-1, no_menus=True,
+    # the legend below the plot: the lines get the panel's whole width
+    with dpg.plot(tag=tags.PASS_PLOT, height=250, width=-1, no_menus=True,
                   no_box_select=True, no_mouse_pos=True, no_title=True):
-        dpg.add_plot_legend(location=dpg.mvPlot_Location_South, outside=True, horizontal=True)
+        dpg.add_plot_legend(location=dpg.mvPlot_Location_South, outside=True)
         dpg.add_plot_axis(dpg.mvXAxis, tag=tags.PASS_PLOT_X, no_tick_labels=True)
         with dpg.plot_axis(dpg.mvYAxis, tag=tags.PASS_PLOT_Y, label="ms"):
             for name in state.pass_names:

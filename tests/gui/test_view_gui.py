@@ -303,9 +303,11 @@ def test_shift_a_adds_at_a_free_spot_and_the_outliner_scrolls_to_it(live_editor)
     for k in range(6):  # enough boxes to push the list past its height
         _key(drv, "shift+a")
         drv.until(lambda: dpg.is_item_shown(tags.ADD_POPUP), what="the add menu")
+        drv.settle()
         box = next(i for i in dpg.get_item_children(tags.ADD_POPUP, 1)
                    if dpg.get_item_label(i) == "Box")
-        drv.xdo("mousemove", *map(str, drv.item_xy(box)))
+        (wx, wy), (ix, iy) = dpg.get_item_pos(tags.ADD_POPUP), dpg.get_item_state(box)["pos"]
+        drv.xdo("mousemove", str(wx + ix + 20), str(wy + iy + 8))  # a menu item's pos: in it
         drv.xdo("click", "1")
         drv.until(lambda: len(st.project.objects) == n0 + k + 1, what="a box added")
         drv.settle()
@@ -322,10 +324,8 @@ def test_shift_a_adds_at_a_free_spot_and_the_outliner_scrolls_to_it(live_editor)
     drv.settle()
     drv.shot("66_added_boxes")
     row = next(r for r, sel in outliner._rows.items() if sel.name == st.selection.name)
-    assert dpg.is_item_visible(row)  # the newest row scrolled into the list's view
-    y = dpg.get_item_state(row)["rect_min"][1]
-    top = dpg.get_item_state(tags.OUTLINER)["pos"][1]
-    assert top <= y <= top + dpg.get_item_height(tags.OUTLINER)
+    first = next(r for r, sel in outliner._rows.items() if sel.kind == "camera")
+    assert dpg.is_item_visible(row) and not dpg.is_item_visible(first)  # scrolled to the new
     while len(st.project.objects) > n0:
         actions.undo(st)
     drv.settle()
