@@ -227,7 +227,7 @@ def _camera_frame(state: AppState, sx: float, sy: float) -> None:
     spec = state.project.camera
     cam = camera_of(spec, spec.size)
     view = actions.viewport_camera(state)
-    d = 0.08 * float(np.linalg.norm(np.subtract(view.eye, view.target)))
+    d = 0.05 * float(np.linalg.norm(np.subtract(view.eye, view.target)))
     rot = cam.view_from_world[:3, :3]
     r, up, back = rot[0], rot[1], rot[2]
     hh = d * math.tan(cam.fov_y_rad / 2.0)
@@ -240,12 +240,12 @@ def _camera_frame(state: AppState, sx: float, sy: float) -> None:
     if not front.all():
         return
     p = [(float(x) * sx, float(y) * sy) for x, y in pts]
-    col, thick = (20, 20, 20, 230), 1.5
+    col, thick = (235, 235, 235, 230), 1.5
     for k in range(4):
         dpg.draw_line(p[0], p[1 + k], color=col, thickness=thick, parent=tags.VIEWPORT_OVERLAY)
         dpg.draw_line(p[1 + k], p[1 + (k + 1) % 4], color=col, thickness=thick,
                       parent=tags.VIEWPORT_OVERLAY)
-    dpg.draw_triangle(p[5], p[6], p[7], color=col, fill=(20, 20, 20, 120), thickness=thick,
+    dpg.draw_triangle(p[5], p[6], p[7], color=col, fill=(235, 235, 235, 120), thickness=thick,
                       parent=tags.VIEWPORT_OVERLAY)
 
 
