@@ -268,7 +268,10 @@ class EditorApp:
             return
         frame.passes.plugins.update(overlays)
         self._seq += 1
-        self.thread.request(frame, disabled=st.disabled_passes, tag=self._seq)
+        # while the view moves, passes are timed on one frame in 16 (a glFinish per pass
+        # costs); otherwise every frame, so the pass table's times are the frame shown's
+        self.thread.request(frame, disabled=st.disabled_passes, tag=self._seq,
+                            timing_every=16 if st.view.navigating else 1)
 
     def _deliver(self) -> bool:
         active = False

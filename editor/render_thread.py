@@ -78,6 +78,9 @@ class _Job:
     tag: object = None
     path: Path | None = None
     samples: int | None = None
+    #: time the passes on one frame in this many (1: every frame, so a still picture's
+    #: pass times are its own)
+    timing_every: int = 16
 
 
 _RELOAD = _Job(frame=None)  # the job "build the plugin passes again"
@@ -143,10 +146,12 @@ class RenderThread:
             raise self._startup_error
         return self
 
-    def request(self, frame: Frame, *, disabled: Iterable[str] = (), tag=None) -> None:
-        """Render ``frame`` for the viewport; replaces a request that has not started yet."""
+    def request(self, frame: Frame, *, disabled: Iterable[str] = (), tag=None,
+                timing_every: int = 16) -> None:
+        """Render ``frame`` for the viewport, its passes timed on one frame in
+        ``timing_every``; replaces a request that has not started yet."""
         with self._cond:
-            self._s.pending = _Job(frame, frozenset(disabled), tag)
+            self._s.pending = _Job(frame, frozenset(disabled), tag, timing_every=timing_every)
             self._cond.notify()
 
     def export(self, frame: Frame, path, *, samples: int = 0) -> None:
@@ -313,6 +318,7 @@ class RenderThread:
             else:
                 t0 = self._clock()
                 try:
+                    renderer.chain.pass_timing_every = job.timing_every
                     image, stats = renderer.render(job.frame, disabled=job.disabled)
                     done = ViewResult(job.tag, image, stats, (self._clock() - t0) * 1e3)
                     self.frames_rendered += 1
