@@ -16,6 +16,7 @@ from planefx.editor import actions as A
 from planefx.editor.build import build_frame, build_item
 from planefx.editor.project import load_project, project_to_json
 from planefx.editor.state import AppState, RecentFiles, Selection
+from planefx.passes import math3d
 
 ROOT = Path(__file__).resolve().parents[2]
 SHOWCASE = ROOT / "projects" / "showcase.json"
@@ -336,7 +337,6 @@ def test_rotation_between_is_a_rotation_taking_a_to_b(a, b):
 @example(rx=30.0, ry=90.0, rz=10.0)
 @example(rx=0.0, ry=-90.0, rz=0.0)
 def test_euler_angles_round_trip_through_the_matrix(rx, ry, rz):
-    from planefx.passes import math3d
     def rot(a, b, c):
         return (math3d.rotation_z(math.radians(c)) @ math3d.rotation_y(math.radians(b))
                 @ math3d.rotation_x(math.radians(a)))[:3, :3]
@@ -463,10 +463,20 @@ def test_numpad_views_camera_view_and_set_camera_to_view(state):
     A.orbit(state, 10, 0)  # off the top view: no jump to another side, no NaN
     off = np.subtract(state.view.camera.eye, state.view.camera.target)
     assert np.all(np.isfinite(off)) and off[2] > 0 and off[1] / dist > 0.99
+    persp = A.viewport_camera(state, (640, 360))
     A.toggle_ortho(state)
     ortho = A.view_spec(state)
     assert np.isclose(np.linalg.norm(np.subtract(ortho.eye, ortho.target)),
                       dist * A.view.ORTHO_DISTANCE)
+    # the same framing in the target's plane; farther and nearer points barely move apart
+    cam = A.viewport_camera(state, (640, 360))
+    r, up, back, _ = math3d.camera_axes(persp.eye, persp.target, persp.up)
+    t = np.asarray(persp.target)
+    near_far = [t + r, t + up, t + r + back * dist / 2, t + r - back * dist / 2]
+    p0, _ = math3d.project_to_pixels(near_far, persp.clip_from_world, (640, 360))
+    p1, _ = math3d.project_to_pixels(near_far, cam.clip_from_world, (640, 360))
+    assert np.allclose(p0[:2], p1[:2], atol=0.05)
+    assert np.linalg.norm(p1[2] - p1[3]) < 0.02 * np.linalg.norm(p0[2] - p0[3]) + 1.0
     A.toggle_ortho(state)
     A.look_through_camera(state)
     assert A.view_spec(state) == cam0 and state.view.through_camera
