@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -44,6 +45,12 @@ def test_render_writes_png_and_stats(tmp_path):
     assert names[:4] == ["reflection", "opaque", "shadow", "transparent"]  # the chain order
     skipped = {p["name"]: p["reason"] for p in stats["passes"] if not p["ran"]}
     assert "no transparent objects" in skipped["transparent"]
+    # the first frame (shader compile) said apart from the warm ones
+    assert re.search(r"\(80x60; first frame \d+\.\d ms incl\. shader compile; warm frame "
+                     r"\d+\.\d ms \(median of 2\)\)$", r.stdout.strip()), r.stdout
+    one = planefx("render", p, "-o", tmp_path / "one.png", "--size", "80x60")
+    assert re.search(r"first frame \d+\.\d ms incl\. shader compile\)$", one.stdout.strip())
+    assert "warm" not in one.stdout, one.stdout
 
 
 def one_line_error(r, *parts):
