@@ -129,17 +129,17 @@ class Navigator:
         pos = (float(pos[0]), float(pos[1]))
         self.last = self.pressed = pos
         self.shift = shift
-        if self.mode == "box_armed" or (button == "left" and ctrl):
+        if self.mode == "box_armed":
             if button != "left":
                 self.mode = None
                 st.status = "box select cancelled"
                 return True
-            self.mode, self.box = "box", (pos, pos)
-            st.changed()
-            return True
+            return self._start_box(pos)
         if button != "left":
             self._start("pan")
             return True
+        if ctrl and gizmo.hit(gizmo_handles(st, st.view.size_px), pos) is None:
+            return self._start_box(pos)  # Ctrl on a gizmo handle is a snapping drag
         if not shift:
             if st.view.show_light_handles:
                 for name, xy, _, _ in light_handles(st, st.view.size_px):
@@ -154,6 +154,11 @@ class Navigator:
                 self._start("gizmo")
                 return True
         self.mode = "pending"  # a click, unless the mouse moves far enough to orbit / pan
+        return True
+
+    def _start_box(self, pos) -> bool:
+        self.mode, self.box = "box", (pos, pos)
+        self.state.changed()
         return True
 
     def arm_box(self) -> bool:

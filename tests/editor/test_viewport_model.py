@@ -328,6 +328,18 @@ def test_box_select_and_duplicate_copy_the_whole_selection(state):
     assert len(state.project.objects) == n
 
 
+def test_ctrl_on_a_gizmo_handle_drags_it_elsewhere_draws_a_box(state):
+    A.select(state, "object", "crate")
+    nav = navigation.Navigator(state)
+    h = next(h for h in navigation.gizmo_handles(state, SIZE) if h.axis == 0)
+    assert nav.press("left", tuple(h.points[-1]), ctrl=True) and nav.mode == "gizmo"
+    nav.release()
+    assert nav.press("left", (2.0, 2.0), ctrl=True) and nav.mode == "box"
+    nav.move((3.0, 3.0))
+    nav.release()
+    assert state.selection == Selection()  # a box holding no object's centre
+
+
 def test_frame_selected_aims_at_the_selection(state):
     A.select(state, "object", "ball")
     A.frame_selected(state)
