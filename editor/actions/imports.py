@@ -138,7 +138,8 @@ def import_mesh(state: AppState, path, *, fit: bool = True) -> str:
                 raise ValueError(f"cannot copy {src} into {folder / MESH_FOLDER} "
                                  f"({e.strerror or e})") from None
             note = f"; copied to {file}"
-    transform, fitted = fit_to_scene(state.project, mesh, state.view.camera.target) if fit else (TransformSpec(), "")
+    transform, fitted = (fit_to_scene(state.project, mesh, state.view.camera.target) if fit
+                         else (TransformSpec(), ""))
     name = unique_name(state.project, src.stem or "mesh")
     add_object(state, ObjectSpec(name=name, mesh=MeshSpec.from_file(file), transform=transform),
                f"import {src.name}")

@@ -9,10 +9,10 @@ from .edits import flag as boolean
 
 
 def add_light(state: AppState, directional: bool = False) -> str:
-    """Add a white light (a point light above the camera target, or a directional one from
+    """Add a white light (a point light above the view's target, or a directional one from
     above); selects and returns its name."""
     name = unique_name(state.project, "light")
-    t = state.project.camera.target
+    t = state.view.camera.target
     pos = (0.3, 1.0, 0.4, 0.0) if directional else (t[0] + 2.0, t[1] + 4.0, t[2] + 2.0, 1.0)
     record(state, f"add {name}")
     state.project.lights.append(LightSpec(name=name, position=pos))

@@ -30,8 +30,7 @@ from .passes import render_frame
 
 __all__ = ["ORTHO_DISTANCE", "VIEWS", "view_spec", "viewport_camera", "viewport_frame",
            "letterbox", "reset_view", "set_view", "toggle_ortho", "look_through_camera",
-           "leave_camera_view", "hide_selected", "unhide_all",
-           "view_direction"]
+           "leave_camera_view", "hide_selected", "unhide_all"]
 
 #: how much farther the orthographic view is seen from (its lens as many times longer)
 ORTHO_DISTANCE = 100.0
@@ -106,13 +105,6 @@ def leave_camera_view(state: AppState) -> None:
         state.view.camera = copy.deepcopy(state.project.camera)
         state.view.through_camera = False
         state.changed()
-
-
-def view_direction(state: AppState) -> np.ndarray:
-    """Unit vector from the view camera's target to its eye."""
-    cam = state.view.camera
-    off = np.subtract(cam.eye, cam.target)
-    return off / (np.linalg.norm(off) or 1.0)
 
 
 def set_view(state: AppState, name: str) -> None:

@@ -30,7 +30,8 @@ from planefx.passes import math3d
 
 from ..actions import pixel_ray
 
-__all__ = ["Handle", "Drag", "SIZE_PX", "PICK_PX", "AXIS_COLORS", "handles", "hit"]
+__all__ = ["axis_rotation", "Handle", "Drag", "SIZE_PX", "PICK_PX", "AXIS_COLORS", "handles",
+           "hit"]
 
 SIZE_PX = 90.0
 MAX_SHARE = 0.3
@@ -206,7 +207,7 @@ class Drag:
             angle = -turn if facing else turn
             if snap:
                 angle = math.radians(_snap(math.degrees(angle), snap[1]))
-            return {"rotate": _axis_rotation(axis, angle), "pivot": self.origin}
+            return {"rotate": axis_rotation(axis, angle), "pivot": self.origin}
         # scale
         r0, r1 = self.start - self.centre, p - self.centre
         if h.axis is None:
@@ -222,7 +223,7 @@ class Drag:
         return {"scale": tuple(factors)}
 
 
-def _axis_rotation(axis, angle: float) -> np.ndarray:
+def axis_rotation(axis, angle: float) -> np.ndarray:
     """(3, 3) rotation by ``angle`` radians about unit ``axis`` (right-handed)."""
     x, y, z = axis
     c, s = math.cos(angle), math.sin(angle)

@@ -27,6 +27,8 @@ import numpy as np
 from planefx.passes import frame as fr
 from planefx.passes import math3d
 
+from .gizmo import axis_rotation
+
 __all__ = ["Modal", "LABELS", "TYPED_KEYS", "HINT"]
 
 LABELS = {"translate": "Move", "rotate": "Rotate", "scale": "Scale"}
@@ -34,13 +36,6 @@ LABELS = {"translate": "Move", "rotate": "Rotate", "scale": "Scale"}
 HINT = "X/Y/Z: axis; type a number; Ctrl: snap; Enter or click: done; Esc: cancel"
 #: what a typed key adds to the number
 TYPED_KEYS = tuple("0123456789.-")
-
-
-def _rotation(axis, angle: float) -> np.ndarray:
-    x, y, z = axis
-    c, s = math.cos(angle), math.sin(angle)
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
 
 
 class Modal:
@@ -142,7 +137,7 @@ class Modal:
                 if snap:
                     angle = math.radians(round(math.degrees(angle) / snap[1]) * snap[1])
                 angle = math.radians(round(math.degrees(angle), 3))
-            return {"rotate": _rotation(axis, angle), "pivot": self.pivot,
+            return {"rotate": axis_rotation(axis, angle), "pivot": self.pivot,
                     "angle_deg": math.degrees(angle)}
         if typed is not None:
             f = typed

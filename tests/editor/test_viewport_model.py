@@ -204,7 +204,7 @@ def test_rotate_and_scale_keep_the_pivot_fixed(angle_deg, factor, axis):
     A.select(state, "object", "ring")
     starts = A.starting_transforms(state)
     c = A.selection_centre(state)
-    q = gizmo._axis_rotation(np.eye(3)[axis], math.radians(angle_deg))
+    q = gizmo.axis_rotation(np.eye(3)[axis], math.radians(angle_deg))
     A.apply_transform(state, starts, rotate=q, pivot=c, precision=1e-9)
     assert np.allclose(A.selection_centre(state), c, atol=1e-6)
     f = [1.0, 1.0, 1.0]
