@@ -26,6 +26,10 @@ from .filedialog import ERROR_COLOR
 FRONT, OFF, PICKED = (214, 39, 40), (150, 150, 150), (255, 210, 0)
 _W, _H = 1100, 680
 _shown: dict[str, object] = {"key": None, "fit": None, "notes": []}
+#: a table cell's usual length in characters, by column (a setting's name, "16.57 [10.51,
+#: 17.39]", "tie (depth32f, msaa 2x)"); other columns are as wide as their header
+_CELL_CHARS = {"setting": 24, "time": 21, "front": 22}
+_CHAR_PX = 7  # Dear PyGui's default font
 
 
 def _marker_theme(fill, outline, size: float):
@@ -86,8 +90,8 @@ def _plot(state: AppState) -> None:
             # the intervals have no legend entry (the axis label says what the bars are)
             dpg.add_error_series([], [], [], [], tag=tags.BENCH_BARS, horizontal=True,
                                  label="##95 % interval")
-            # one name for the front: the line and its points share the legend entry
-            dpg.add_line_series([], [], tag=tags.BENCH_FRONT, label="on the front")
+            # one name for the front: its points' entry (the line joining them has none)
+            dpg.add_line_series([], [], tag=tags.BENCH_FRONT, label="##the front joined")
             dpg.add_scatter_series([], [], tag=tags.BENCH_OFF, label="off the front")
             dpg.add_scatter_series([], [], tag=tags.BENCH_TIE, label="on the front, tie")
             dpg.add_scatter_series([], [], tag=tags.BENCH_ON, label="on the front")
@@ -114,14 +118,16 @@ def _plot(state: AppState) -> None:
 
 
 def _table(state: AppState) -> None:
-    # columns as wide as their header or their widest cell (never a truncated header); the
-    # table scrolls sideways when they do not fit
+    # columns as wide as their header or a typical cell (never a truncated header); the
+    # table scrolls sideways when they do not fit, and a column can be dragged wider
     with dpg.table(tag=tags.BENCH_TABLE, sortable=True, resizable=True, row_background=True,
                    borders_innerV=True, scrollY=True, scrollX=True, freeze_rows=1, height=-1,
                    policy=dpg.mvTable_SizingFixedFit,
                    callback=lambda s, a: _sorted(state, a)):
         for key, header, _ in B.COLUMNS:
-            dpg.add_table_column(label=header, user_data=key, default_sort=key == "time")
+            chars = max(len(header), _CELL_CHARS.get(key, 0))
+            dpg.add_table_column(label=header, user_data=key, default_sort=key == "time",
+                                 width_fixed=True, init_width_or_weight=chars * _CHAR_PX + 14)
 
 
 def _sorted(state: AppState, specs) -> None:
