@@ -172,3 +172,15 @@ def test_nearest_point_in_axis_fractions(bench_json):
                           "mae_ss") == y  # a point of the same error (same image: same y)
     assert B.nearest(rows, ix, (1e6, 1e6), "wall", "mae_ss", (10.0, 2.0)) is None
     assert B.nearest(rows, ix, (1.0, 0.0), "wall", "mae_ss", (10.0, 2.0)) is None
+
+
+@pytest.mark.parametrize("lo, hi, want", [
+    (0.97, 2.34, ["1", "1.2", "1.4", "1.6", "1.8", "2"]),  # one decade's part: finer steps
+    (0.001, 20.0, ["0.001", "0.01", "0.1", "1", "10"]),
+    (0.05, 0.4, ["0.05", "0.07", "0.1", "0.15", "0.2", "0.3"]),
+    (1.01, 1.1, ["1.01", "1.1"]),  # within one step: its ends
+])
+def test_a_log_axis_gets_several_labelled_ticks(lo, hi, want):
+    ticks = B.log_ticks(lo, hi)
+    assert [label for label, _ in ticks] == want
+    assert all(lo <= v <= hi for _, v in ticks) and [float(t) for t in want] == [v for _, v in ticks]
