@@ -70,10 +70,9 @@ class Modal:
         #: the power of ten at most a tenth of a pixel: what moves are rounded to
         self.step = 10.0 ** math.floor(math.log10(self.per_px / 10.0))
         self.places = max(0, -int(math.floor(math.log10(self.step))))
-        #: pixels per scene unit along each world axis and own axis at the pivot (None: the
-        #: axis points at the viewer)
-        self.dirs = {(own, k): self._screen_dir((self.own_axes if own else np.eye(3))[k])
-                     for own in (False, True) for k in range(3)}
+        #: pixels per scene unit along each world axis at the pivot (None: the axis points
+        #: at the viewer)
+        self.dirs = [self._screen_dir(np.eye(3)[k]) for k in range(3)]
 
     # -- keys
 
@@ -157,7 +156,7 @@ class Modal:
             if typed is not None:
                 amount = typed
             else:
-                s = self.dirs[(self.kind == "scale", self.axis)]
+                s = self.dirs[self.axis]
                 amount = 0.0 if s is None else float(d_px @ s) / float(s @ s)
                 amount = round(amount, self.places)
             delta = amount * axis
