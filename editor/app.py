@@ -85,13 +85,14 @@ class EditorApp:
         self.shown_times: deque[float] = deque(maxlen=120)
         self.last_result = None
         self._arity: dict[object, int] = {}
-        self._requested = None  # (project, disabled, size) of the last request
+        self._requested = None  # (project, disabled, size, overlays, view) last requested
         self._seq = 0
         self._synced_version = -1
         self._keys = {"outliner": None, "inspector": None, "passes": None, "recent": None}
         self._awake = 0
         self._wake = None
         self._title = None
+        self._offset = (0, 0)  # the drawlist's place in the viewport window (letterbox)
 
     # -- set-up
 
@@ -140,9 +141,12 @@ class EditorApp:
                     dpg.add_group(tag=tags.INSPECTOR)
                 with dpg.child_window(tag=tags.VIEWPORT_WINDOW, width=-RIGHT_W - 8,
                                       height=-STATUS_H, no_scrollbar=True, border=False):
-                    with dpg.drawlist(width=16, height=16, tag=tags.VIEWPORT_DRAWLIST):
-                        dpg.add_draw_layer(tag=tags.VIEWPORT_IMAGE_LAYER)
-                        dpg.add_draw_layer(tag=tags.VIEWPORT_OVERLAY)
+                    dpg.add_spacer(tag=tags.VIEWPORT_TOP_BAR, show=False)  # letterbox bars
+                    with dpg.group(horizontal=True, horizontal_spacing=0):
+                        dpg.add_spacer(tag=tags.VIEWPORT_SIDE_BAR, show=False)
+                        with dpg.drawlist(width=16, height=16, tag=tags.VIEWPORT_DRAWLIST):
+                            dpg.add_draw_layer(tag=tags.VIEWPORT_IMAGE_LAYER)
+                            dpg.add_draw_layer(tag=tags.VIEWPORT_OVERLAY)
                 with dpg.child_window(tag=tags.RIGHT_PANEL, width=RIGHT_W, height=-STATUS_H):
                     dpg.add_group(tag=tags.PASS_PANEL)
             with dpg.group(horizontal=True, tag=tags.STATUS_BAR):
@@ -150,6 +154,7 @@ class EditorApp:
                 dpg.add_text("", tag=tags.STATUS_TEXT)
         self.image = ViewportImage()
         dialogs.build(st)
+        menus.build_add_popup(st)
         self.events = events.Events(st, self.nav, self.image)
         self.events.register()
 
@@ -205,14 +210,26 @@ class EditorApp:
             dpg.configure_item(tags.LEFT_PANEL, width=max(left, 1), show=left > 0)
             dpg.configure_item(tags.RIGHT_PANEL, width=max(right, 1), show=right > 0)
             dpg.configure_item(tags.VIEWPORT_WINDOW, width=-right - 8 if right else -1)
+            # no room for the pass chain on the right: it goes under the inspector (the left
+            # panel scrolls), so every panel stays reachable
+            home = tags.RIGHT_PANEL if right > 0 or left == 0 else tags.LEFT_PANEL
+            if dpg.get_item_parent(tags.PASS_PANEL) not in (home, dpg.get_alias_id(home)):
+                dpg.move_item(tags.PASS_PANEL, parent=home)
             return True
         w, h = dpg.get_item_rect_size(tags.VIEWPORT_WINDOW)
         if w <= 0 or h <= 0:
             return False
-        display = available_size((w, h - 4))
-        if display == self.image.display_px:
+        display, offset = available_size((w, h - 4)), (0, 0)
+        if self.state.view.through_camera:  # letterboxed to the render's aspect
+            offset, display = actions.letterbox(display, self.state.project.camera.size)
+        if (display, offset) == (self.image.display_px, self._offset):
             return False
         self.image.fit(display)
+        self._offset = offset
+        dpg.configure_item(tags.VIEWPORT_SIDE_BAR, width=offset[0], show=offset[0] > 0)
+        # the spacer's height plus the item spacing (4 px) is the bar
+        dpg.configure_item(tags.VIEWPORT_TOP_BAR, height=max(1, offset[1] - 4),
+                           show=offset[1] > 4)
         self.state.view.size_px = display
         self.state.changed()
         return True
@@ -238,18 +255,23 @@ class EditorApp:
         st.exports.clear()
         size = self.render_size()
         overlays = overlay_settings(st)
-        key = (st.project, frozenset(st.disabled_passes), size, overlays)
+        view = (actions.view_spec(st), st.view.hidden)
+        key = (st.project, frozenset(st.disabled_passes), size, overlays, view)
         if self._requested is not None and self._requested == key:
             return
-        self._requested = (copy.deepcopy(st.project), key[1], size, overlays)
+        self._requested = (copy.deepcopy(st.project), key[1], size, overlays,
+                           copy.deepcopy(view))
         try:
-            frame = actions.render_frame(st.project, size)
+            frame = actions.viewport_frame(st, size)
         except Exception as e:  # e.g. a mesh file deleted behind our back
             st.tell(f"cannot build the frame: {e}")
             return
         frame.passes.plugins.update(overlays)
         self._seq += 1
-        self.thread.request(frame, disabled=st.disabled_passes, tag=self._seq)
+        # while the view moves, passes are timed on one frame in 16 (a glFinish per pass
+        # costs); otherwise every frame, so the pass table's times are the frame shown's
+        self.thread.request(frame, disabled=st.disabled_passes, tag=self._seq,
+                            timing_every=16 if st.view.navigating else 1)
 
     def _deliver(self) -> bool:
         active = False
@@ -307,7 +329,7 @@ class EditorApp:
         dialogs.present(st)
         lights = (navigation.light_handles(st, st.view.size_px)
                   if st.view.show_light_handles else [])
-        draw_overlay(st, lights, navigation.gizmo_handles(st, st.view.size_px), self.nav.hover,
+        draw_overlay(st, lights, navigation.gizmo_handles(st, st.view.size_px), self.nav,
                      self.image.display_px, st.view.size_px)
         s = st.stats
         frame = f"{s.frame_ms:.0f} ms/frame at {s.width}x{s.height}" if s is not None else ""

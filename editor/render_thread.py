@@ -40,45 +40,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable
 
-import numpy as np
-
 from planefx.passes.containment import overrunning
 from planefx.passes.failures import describe
 from planefx.passes.frame import Frame
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 
-__all__ = ["RenderThread", "ViewResult", "ExportResult", "HISTORY"]
+from .render_results import ExportResult, ViewResult, camera_moved
+
+__all__ = ["RenderThread", "HISTORY"]
 
 #: viewport frames whose pass times :meth:`RenderThread.history` keeps
 HISTORY = 120
 #: seconds without a new request after which a moving camera's last frame gets its MSAA
 SETTLE = 0.15
-_VIEW = ("eye", "target", "up", "fov_y_rad", "near", "far")  # what of a camera may move
-
-
-@dataclass(frozen=True)
-class ViewResult:
-    """A finished viewport frame: ``image`` (h, w, 3) uint8 top row first (None when the
-    render failed: see ``error``), the chain's ``stats``, ``tag`` as given to
-    :meth:`RenderThread.request`, ``wall_ms`` render + readback as the thread measured it,
-    ``gl_objects`` the buffers and vertex arrays the renderer's painter holds afterwards."""
-
-    tag: object
-    image: np.ndarray | None
-    stats: object = None
-    wall_ms: float = 0.0
-    error: str | None = None
-    gl_objects: int = 0
-
-
-@dataclass(frozen=True)
-class ExportResult:
-    """A finished PNG export: ``path`` written, or ``error`` saying why not."""
-
-    path: Path
-    size_px: tuple[int, int]
-    error: str | None = None
-    stats: object = None
 
 
 @dataclass
@@ -88,6 +62,9 @@ class _Job:
     tag: object = None
     path: Path | None = None
     samples: int | None = None
+    #: time the passes on one frame in this many (1: every frame, so a still picture's
+    #: pass times are its own)
+    timing_every: int = 16
 
 
 _RELOAD = _Job(frame=None)  # the job "build the plugin passes again"
@@ -158,10 +135,12 @@ class RenderThread:
             raise self._startup_error
         return self
 
-    def request(self, frame: Frame, *, disabled: Iterable[str] = (), tag=None) -> None:
-        """Render ``frame`` for the viewport; replaces a request that has not started yet."""
+    def request(self, frame: Frame, *, disabled: Iterable[str] = (), tag=None,
+                timing_every: int = 16) -> None:
+        """Render ``frame`` for the viewport, its passes timed on one frame in
+        ``timing_every``; replaces a request that has not started yet."""
         with self._cond:
-            self._s.pending = _Job(frame, frozenset(disabled), tag)
+            self._s.pending = _Job(frame, frozenset(disabled), tag, timing_every=timing_every)
             self._cond.notify()
 
     def export(self, frame: Frame, path, *, samples: int = 0) -> None:
@@ -336,6 +315,7 @@ class RenderThread:
                 t0 = self._clock()
                 try:
                     renderer.samples = self.samples if job.samples is None else job.samples
+                    renderer.chain.pass_timing_every = job.timing_every
                     image, stats = renderer.render(job.frame, disabled=job.disabled)
                     done = ViewResult(job.tag, image, stats, (self._clock() - t0) * 1e3)
                     self.frames_rendered += 1
@@ -401,19 +381,3 @@ class RenderThread:
             return ExportResult(job.path, size, error=describe(e))
         finally:
             renderer.samples = self.samples
-
-
-def camera_moved(before: Frame, after: Frame) -> bool:
-    """Does ``after`` differ from ``before`` only by its camera's view (eye, target, up,
-    field of view, clip planes; not its size)? Items, lights and settings by value."""
-    a, b = before.camera, after.camera
-    if tuple(a.size_px) != tuple(b.size_px) or len(before.items) != len(after.items) or all(
-            np.array_equal(getattr(a, k), getattr(b, k)) for k in _VIEW):
-        return False  # another size or other objects, or nothing moved
-    try:
-        return (all(x is y or x.key == y.key for x, y in zip(before.items, after.items))
-                and [li.key for li in before.lights] == [li.key for li in after.lights]
-                and np.array_equal(before.background, after.background)
-                and before.ambient == after.ambient and bool(before.passes == after.passes))
-    except (ValueError, TypeError):  # settings that do not compare by value: not a move
-        return False

@@ -28,6 +28,8 @@ _EXPORTS = {
                     "planefx.editor.project"),
     **dict.fromkeys(["Project", "ObjectSpec", "MeshSpec", "CameraSpec", "LightSpec",
                      "TransformSpec", "MaterialSpec", "PRIMITIVES"], "planefx.editor.scene"),
+    "import_scene": "planefx.scenes",
+    "export_scene": "planefx.scenes",
     "projects_dir": "planefx.bundled",
     "bundled_project": "planefx.bundled",
     "FrameStats": "planefx.passes.chain",

@@ -139,12 +139,22 @@ def cmd_render(args) -> int:
     save_png(image, outputs["-o"])
     if "--stats" in outputs:
         write_json(outputs["--stats"], stats.as_json())
-    print(f"rendered {args.project} -> {args.output} ({stats.width}x{stats.height}, "
-          f"{stats.frame_ms:.1f} ms/frame)")
+    print(f"rendered {args.project} -> {args.output} ({stats.width}x{stats.height}; "
+          f"{frame_times(stats, args.repeat)})")
     failed = strict_problems(stats) if args.strict else []
     for line in failed:
         _say(f"--strict: {line}")
     return EXIT_FAILED if failed else 0
+
+
+def frame_times(stats, repeat: int) -> str:
+    """``first frame 1152.1 ms incl. shader compile; warm frame 9.3 ms (median of 9)``: a
+    new renderer's first frame compiles its shaders, so it is said apart from the others."""
+    first = stats.first_ms if stats.first_ms is not None else stats.frame_ms
+    text = f"first frame {first:.1f} ms incl. shader compile"
+    if stats.warm_ms is not None:
+        text += f"; warm frame {stats.warm_ms:.1f} ms (median of {repeat - 1})"
+    return text
 
 
 def cmd_reference(args) -> int:
@@ -219,48 +229,28 @@ def cmd_batch(args) -> int:
 
 
 def cmd_import(args) -> int:
-    from planefx.api import OutputPathError, check_outputs
-    from planefx.editor.gltf_import import import_gltf
-    from planefx.editor.project import ProjectError
-    from planefx.passes.validate import InputError
-    out = Path(args.output)
+    from planefx.api import OutputPathError
+    from planefx.scenes import import_scene
     try:
-        check_outputs({"-o": out}, inputs=[Path(args.scene)])
-    except OutputPathError as e:
-        raise UsageError(str(e)) from None
-    try:
-        imported = import_gltf(Path(args.scene), out, limits=parse_limits(args),
+        summary = import_scene(args.scene, args.output, limits=parse_limits(args),
                                mirrors_from_planes=args.mirrors_from_planes)
-    except InputError as e:
-        raise ProjectError(e.file or args.scene, e.json_path, e.reason) from None
-    for rel in imported.files:  # meshes/ and textures/ beside the project
-        (out.parent / rel).parent.mkdir(exist_ok=True)
-    try:
-        check_outputs({rel: out.parent / rel for rel in imported.files},
-                      inputs=[Path(args.scene)])
     except OutputPathError as e:
         raise UsageError(str(e)) from None
-    imported.write()
-    print(f"planefx: imported {args.scene} into {out}")
-    for line in imported.summary:
+    print(f"planefx: imported {args.scene} into {args.output}")
+    for line in summary:
         print(f"  {line}")
     return 0
 
 
 def cmd_export(args) -> int:
-    from planefx.api import OutputPathError, check_outputs, input_files
-    from planefx.editor.files import atomic_write
-    from planefx.editor.gltf_export import export_glb
-    from planefx.editor.project import load_project
-    project = load_project(Path(args.project), limits=parse_limits(args),
-                           allow_outside_meshes=args.allow_outside_meshes)
+    from planefx.api import OutputPathError
+    from planefx.scenes import export_scene
     try:
-        check_outputs({"-o": args.output}, inputs=[Path(args.project), *input_files(project)])
+        size, summary = export_scene(args.project, args.output, limits=parse_limits(args),
+                                     allow_outside_meshes=args.allow_outside_meshes)
     except OutputPathError as e:
         raise UsageError(str(e)) from None
-    data, summary = export_glb(project, limits=parse_limits(args))
-    atomic_write(Path(args.output), lambda tmp: tmp.write_bytes(data))
-    print(f"planefx: exported {args.project} to {args.output} ({len(data)} bytes)")
+    print(f"planefx: exported {args.project} to {args.output} ({size} bytes)")
     for line in summary:
         print(f"  {line}")
     return 0

@@ -24,7 +24,7 @@ ALLOWED = {
     "bundled": {"bundled"},
     "cli": {"cli", "api", "bench", "gui", "model", "passes", "reference", "bundled"},
 }
-GUI = ("app", "render_thread", "state", "viewport", "actions", "ui")
+GUI = ("app", "render_thread", "render_results", "state", "viewport", "actions", "ui")
 MAX_LINES = 420
 
 

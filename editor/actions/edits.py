@@ -24,7 +24,7 @@ from planefx.passes.validate import At, InputError, WrongKind
 from ..scene import LightSpec, ObjectSpec, Project
 from ..state import AppState, Selection, Snapshot
 
-__all__ = ["checked", "declared", "vec", "num", "flag", "name_of", "tidy", "tidy_vec", "to_precision",
+__all__ = ["say", "checked", "declared", "vec", "num", "flag", "name_of", "tidy", "tidy_vec", "to_precision",
            "record",
            "set_attr", "object_named", "light_named", "unique_name", "begin_gesture", "seal",
            "cancel_gesture", "edit_field", "undo", "redo", "select"]
@@ -92,13 +92,27 @@ def to_precision(v, precision: float) -> tuple[float, ...]:
     return tuple(round(float(x), places) + 0.0 for x in v)
 
 
+def say(value) -> str:
+    """A value as the status line says it: ``on`` / ``off``, ``0.3``, ``depth peel``,
+    ``(0.1, 0, 0.2)``."""
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    if isinstance(value, str):
+        return value.replace("_", " ")
+    if isinstance(value, (list, tuple)):
+        return "(" + ", ".join(say(x) for x in value) + ")"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
 # --- the edit protocol ----------------------------------------------------------------------
 
 def record(state: AppState, label: str, merge=None) -> None:
     """Remember the state before an edit (joins the open gesture's step of the same ``merge``
-    key) and put ``label`` on the status line."""
+    key) and put ``label`` on the status line; a refusal shown next to a field is old news
+    then (it is cleared)."""
     state.history.record(label, state.project, state.selection,
                          frozenset(state.disabled_passes), merge)
+    state.field_errors.clear()
     state.status = label
 
 
@@ -189,6 +203,7 @@ def edit_field(state: AppState, key: str, edit: Callable[[], Any], *,
 
 def _restore(state: AppState, snap: Snapshot) -> None:
     path = state.project.path
+    state.field_errors.clear()
     state.project = snap.project
     state.project.path = path
     state.selection = snap.selection

@@ -16,6 +16,8 @@ VIEWPORT_DRAWLIST = "viewport_drawlist"
 VIEWPORT_IMAGE_LAYER = "viewport_image_layer"
 VIEWPORT_IMAGE = "viewport_image"
 VIEWPORT_OVERLAY = "viewport_overlay"
+VIEWPORT_TOP_BAR = "viewport_top_bar"  # spacers that centre a letterboxed picture
+VIEWPORT_SIDE_BAR = "viewport_side_bar"
 
 # handlers
 GLOBAL_HANDLERS = "global_handlers"
@@ -50,6 +52,9 @@ def menu_gizmo(mode: str) -> str:
 OUTLINER = "outliner"
 OUTLINER_ADD_POPUP = "outliner_add_popup"
 OUTLINER_IMPORT = "outliner_import"
+ADD_POPUP = "add_popup"  # Shift+A at the mouse
+MENU_CAMERA_VIEW = "menu_camera_view"
+MENU_ORTHO = "menu_ortho"
 
 # inspector: one tag per field of ui.fields.INSPECTOR
 
