@@ -226,22 +226,21 @@ class ScenePainter:
                        pick(world_from_local), pick(clip_planes_local), faces, toward)
 
     def _texture(self, tex) -> "moderngl.Texture":
-        """The GL texture of a :class:`~passes.frame.Texture` (sRGB colour, its wrap and
-        filter, no mipmaps), uploaded once per key; the least recently used ones go once
-        they hold more than :data:`TEXTURE_CACHE_BYTES`."""
+        """The GL texture of a :class:`~passes.frame.Texture` (its colour decoded from sRGB,
+        :func:`_linear_half`; its wrap and filter; no mipmaps), uploaded once per key; the
+        least recently used ones go once they hold more than :data:`TEXTURE_CACHE_BYTES`."""
         key = (tex.key, self.mipmaps)
         hit = self._textures.pop(key, None)
         if hit is None:
             w, h = tex.size
-            t = self.ctx.texture((w, h), 4, np.ascontiguousarray(tex.rgba).tobytes(),
-                                 internal_format=gl.SRGB8_ALPHA8)
+            t = self.ctx.texture((w, h), 4, _linear_half(tex.rgba).tobytes(), dtype="f2")
             f = gl.NEAREST if tex.filter == "nearest" else gl.LINEAR
             t.filter = (f, f)
             if self.mipmaps:
                 t.build_mipmaps()
                 t.filter = (_MIPMAPPED[f], f)
             t.repeat_x = t.repeat_y = tex.wrap == "repeat"
-            hit = (t, w * h * 4)
+            hit = (t, w * h * 8)
             total = sum(b for _, b in self._textures.values())
             while self._textures and total + hit[1] > TEXTURE_CACHE_BYTES:
                 old, nbytes = self._textures.pop(next(iter(self._textures)))
@@ -412,7 +411,21 @@ class ScenePainter:
 
 
 
+def _linear_half(rgba: np.ndarray) -> np.ndarray:
+    """(h, w, 4) uint8 texels, colour sRGB-encoded, as (h, w, 4) float16: colour decoded to
+    linear (IEC 61966-2-1), alpha k/255; within 2^-12 of the exact values. Decoded here
+    rather than by a GL_SRGB8_ALPHA8 texture: llvmpipe decodes sRGB texels per fetch, four per
+    bilinear sample, which made a screen-filling textured draw 1.6x an untextured one against
+    1.2x for RGBA16F (``benchmarks/bench_textures.py --explain``)."""
+    return _SRGB_HALF[np.arange(4), rgba]
+
+
 _FACES = ("all", "front", "back", "back_then_front")
+_SRGB_CODES = np.arange(256) / 255.0
+#: [channel, byte] -> float16: sRGB decoded for the colour channels, linear for alpha
+_SRGB_HALF = np.stack([np.where(_SRGB_CODES <= 0.04045, _SRGB_CODES / 12.92,
+                                ((_SRGB_CODES + 0.055) / 1.055) ** 2.4)] * 3
+                      + [_SRGB_CODES]).astype(np.float16)
 _MIPMAPPED = {gl.NEAREST: gl.NEAREST_MIPMAP_NEAREST, gl.LINEAR: gl.LINEAR_MIPMAP_LINEAR}
 _NO_CLIPS = np.tile(NO_CLIP, 3)
 _IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))
