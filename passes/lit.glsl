@@ -4,7 +4,7 @@
 // (view_from_local, the normal matrix, colour + alpha, three clip planes in local
 // coordinates), so items sharing a mesh are one draw and all draws run the very same code.
 // TEXTURED (fragment stage) multiplies colour and alpha by the base-colour texture at v_uv
-// (a GL_SRGB8_ALPHA8 texture: texels decoded to linear before filtering).
+// (an RGBA16F texture of linear values, decoded from sRGB on the CPU: before filtering).
 #if defined VERTEX_SHADER
 uniform mat4 u_clip_from_view;
 in vec3 in_position;

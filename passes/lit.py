@@ -414,9 +414,11 @@ class ScenePainter:
 def _linear_half(rgba: np.ndarray) -> np.ndarray:
     """(h, w, 4) uint8 texels, colour sRGB-encoded, as (h, w, 4) float16: colour decoded to
     linear (IEC 61966-2-1), alpha k/255; within 2^-12 of the exact values. Decoded here
-    rather than by a GL_SRGB8_ALPHA8 texture: llvmpipe decodes sRGB texels per fetch, four per
-    bilinear sample, which made a screen-filling textured draw 1.6x an untextured one against
-    1.2x for RGBA16F (``benchmarks/bench_textures.py --explain``)."""
+    rather than by a GL_SRGB8_ALPHA8 texture: llvmpipe decodes sRGB texels per fetch (four
+    per bilinear sample), approximately. Against it, a screen-filling quad sampling a 4²
+    texture cost 1.4x its untextured frame instead of 1.5-1.6x, the benchmark's frame of
+    eight 2048² textures 2.8-2.9x instead of 3.3-3.7x (docs/gltf.md, "Speed"), and GL's
+    mean difference from the reference fell tenfold (0.034 to 0.004 levels of 255)."""
     return _SRGB_HALF[np.arange(4), rgba]
 
 

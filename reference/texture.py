@@ -1,4 +1,4 @@
-"""Texture sampling in float64, as GL samples a ``GL_SRGB8_ALPHA8`` texture without mipmaps.
+"""Texture sampling in float64, as GL samples sRGB texels (decoded, then filtered), no mipmaps.
 
 Texel (i, j)'s centre is at UV ((i + 0.5) / W, (j + 0.5) / H). ``nearest`` takes the texel
 containing the point (floor(u·W), floor(v·H)); ``linear`` the four texels around
