@@ -39,6 +39,7 @@ from .memo import Memo, array_key
 from .base import View
 from .frame import MAX_LIGHTS, DrawItem, Frame, Mesh
 from .glsl import glsl_file, load_program
+from .textures import linear_half
 
 if TYPE_CHECKING:
     import moderngl
@@ -226,14 +227,15 @@ class ScenePainter:
                        pick(world_from_local), pick(clip_planes_local), faces, toward)
 
     def _texture(self, tex) -> "moderngl.Texture":
-        """The GL texture of a :class:`~passes.frame.Texture` (its colour decoded from sRGB,
-        :func:`_linear_half`; its wrap and filter; no mipmaps), uploaded once per key; the
-        least recently used ones go once they hold more than :data:`TEXTURE_CACHE_BYTES`."""
+        """The GL texture of a :class:`~passes.frame.Texture` (RGBA16F, its colour decoded
+        from sRGB by :func:`~passes.textures.linear_half`; its wrap and filter; no mipmaps),
+        uploaded once per key; the least recently used ones go once they hold more than
+        :data:`TEXTURE_CACHE_BYTES`."""
         key = (tex.key, self.mipmaps)
         hit = self._textures.pop(key, None)
         if hit is None:
             w, h = tex.size
-            t = self.ctx.texture((w, h), 4, _linear_half(tex.rgba).tobytes(), dtype="f2")
+            t = self.ctx.texture((w, h), 4, linear_half(tex.rgba).tobytes(), dtype="f2")
             f = gl.NEAREST if tex.filter == "nearest" else gl.LINEAR
             t.filter = (f, f)
             if self.mipmaps:
@@ -411,23 +413,7 @@ class ScenePainter:
 
 
 
-def _linear_half(rgba: np.ndarray) -> np.ndarray:
-    """(h, w, 4) uint8 texels, colour sRGB-encoded, as (h, w, 4) float16: colour decoded to
-    linear (IEC 61966-2-1), alpha k/255; within 2^-12 of the exact values. Decoded here
-    rather than by a GL_SRGB8_ALPHA8 texture: llvmpipe decodes sRGB texels per fetch (four
-    per bilinear sample), approximately. Against it, a screen-filling quad sampling a 4²
-    texture cost 1.4x its untextured frame instead of 1.5-1.6x, the benchmark's frame of
-    eight 2048² textures 2.8-2.9x instead of 3.3-3.7x (docs/gltf.md, "Speed"), and GL's
-    mean difference from the reference fell tenfold (0.034 to 0.004 levels of 255)."""
-    return _SRGB_HALF[np.arange(4), rgba]
-
-
 _FACES = ("all", "front", "back", "back_then_front")
-_SRGB_CODES = np.arange(256) / 255.0
-#: [channel, byte] -> float16: sRGB decoded for the colour channels, linear for alpha
-_SRGB_HALF = np.stack([np.where(_SRGB_CODES <= 0.04045, _SRGB_CODES / 12.92,
-                                ((_SRGB_CODES + 0.055) / 1.055) ** 2.4)] * 3
-                      + [_SRGB_CODES]).astype(np.float16)
 _MIPMAPPED = {gl.NEAREST: gl.NEAREST_MIPMAP_NEAREST, gl.LINEAR: gl.LINEAR_MIPMAP_LINEAR}
 _NO_CLIPS = np.tile(NO_CLIP, 3)
 _IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))

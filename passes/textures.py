@@ -1,14 +1,17 @@
 """Raw GL textures and framebuffers that passes own (moderngl makes no depth-stencil
 textures): the transparent pass's canvases and peel layers, the frame's copies for post
-effects (:mod:`passes.postread`)."""
+effects (:mod:`passes.postread`); and the texels of material textures as the painter
+uploads them (:func:`linear_half`)."""
 from __future__ import annotations
 
 import ctypes
 
+import numpy as np
+
 from . import gl
 
 __all__ = ["DEPTH_TEXTURE_FORMATS", "DEPTH_ONLY_FORMATS", "texture", "framebuffer", "use_texture",
-           "delete"]
+           "delete", "linear_half"]
 
 #: (internal format, pixel type) of a depth-stencil texture in the frame target's depth
 #: format, by :data:`passes.target.DEPTH_FORMATS` name (a blit of depth needs the same format)
@@ -58,3 +61,21 @@ def delete(framebuffers=(), textures=()) -> None:
         gl.glDeleteFramebuffers(1, ctypes.byref(fbo))
     for tex in textures:
         gl.glDeleteTextures(1, ctypes.byref(tex))
+
+
+def linear_half(rgba: np.ndarray) -> np.ndarray:
+    """(h, w, 4) uint8 texels, colour sRGB-encoded, as (h, w, 4) float16: colour decoded to
+    linear (IEC 61966-2-1), alpha k/255; within 2^-12 of the exact values. Decoded here
+    rather than by a GL_SRGB8_ALPHA8 texture: llvmpipe decodes sRGB texels per fetch (four
+    per bilinear sample), approximately. Against it, a screen-filling quad sampling a 4²
+    texture cost 1.4x its untextured frame instead of 1.6x, the benchmark's frame of eight
+    2048² textures 2.9x instead of 3.5x (docs/gltf.md, "Speed"), and GL's mean difference
+    from the reference fell tenfold (0.034 to 0.004 levels of 255)."""
+    return _SRGB_HALF[np.arange(4), rgba]
+
+
+_CODES = np.arange(256) / 255.0
+#: [channel, byte] -> float16: sRGB decoded for the colour channels, linear for alpha
+_SRGB_HALF = np.stack([np.where(_CODES <= 0.04045, _CODES / 12.92,
+                                ((_CODES + 0.055) / 1.055) ** 2.4)] * 3
+                      + [_CODES]).astype(np.float16)
