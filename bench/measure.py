@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from planefx.api import plugin_passes
@@ -61,6 +61,24 @@ _NO_IMAGE = dict.fromkeys(("mae_point", "off_point", "off_interior", "mae_ss", "
                            "image"))
 
 
+def light_model_note(frame, setting, images, rows, error_size) -> str:
+    """The ``light model`` row's note: the seed model's image (the project's or the row's)
+    measured against the physical one's reference (mean absolute error, the fraction of
+    pixels off by more than 2/255), and the physical frame's time over the seed frame's."""
+    from planefx import reference
+    physical = replace(frame, light_model="physical").with_size(error_size)
+    truth = reference.render(physical).to_uint8()
+    seed, phys = ((setting.label, "project settings") if frame.physical
+                  else ("project settings", setting.label))
+    if images.get(seed) is None:
+        return ""
+    mae, off = errors(resample_to(images[seed], error_size), truth)
+    ms = {r["setting"]: r["frame_ms"] for r in rows}
+    return (f"seed model against the physical truth: mean error {255 * mae:.2f}/255, "
+            f"{100 * off:.2f} % of pixels off by > 2/255; physical frame "
+            f"{ms[phys] / ms[seed]:.2f}x the seed frame")
+
+
 def _times(t: timing.Timing) -> dict:
     w, c = t["wall"], t["cpu"]
     return {"frame_ms": round(w.ms, 3), "baseline_ms": round(w.baseline_ms, 3),
@@ -80,7 +98,7 @@ def measure_project(path: Path, frame, settings, ctx, cfg: Config, *, refs: Refe
     name = path.stem
     plugin_names = [p.name for p in plugins_for(frame, path)]
     pool = Renderers(ctx, lambda: plugins_for(frame, path))
-    cases, rows, by_key, timed_as = {}, [], {}, {}
+    cases, rows, by_key, timed_as, images = {}, [], {}, {}, {}
     try:
         base = ChainCase(pool, frame, disabled=(*sweep.OPAQUE_ONLY, *plugin_names))
         cases[BASELINE] = base
@@ -101,7 +119,7 @@ def measure_project(path: Path, frame, settings, ctx, cfg: Config, *, refs: Refe
                               mipmaps=s.mipmaps))
             cases[s.label] = case
             timed_as[s.label] = s.label
-            img = case.image(cfg.error_size)
+            img = images[s.label] = case.image(cfg.error_size)
             w, h = case.size_px
             row = {"project": name, "group": s.group, "setting": s.label, "width": w,
                    "height": h, "samples": s.samples, "samples_gl": case.samples_gl,
@@ -127,6 +145,11 @@ def measure_project(path: Path, frame, settings, ctx, cfg: Config, *, refs: Refe
         pool.release()
     for r in rows:
         r.update(_times(result[timed_as[r["setting"]]]))
+    for s in settings:
+        if s.group == "light model" and images.get(s.label) is not None:
+            row = next(r for r in rows if r["setting"] == s.label)
+            row["notes"] = "; ".join(filter(None, [row["notes"], light_model_note(
+                frame, s, images, rows, cfg.error_size)]))
     mark_front(rows, BY_CLOCK[cfg.clock])
     summary = {"project": name, "path": str(path), "size": list(frame.camera.size_px),
                "reference_s": round(refs.seconds, 2), "timing_s": round(seconds, 2),

@@ -72,10 +72,10 @@ class References:
         """Render the truth ``truth`` at ``k`` times the error size; ``notes`` say how it
         differs from the project's own frame."""
         from planefx import reference
-        from planefx.reference.image import quantize
+        from planefx.reference.image import encode_srgb, quantize
         t0 = time.perf_counter()
         W, H = self.error_size
         big = reference.render(truth.with_size((W * k, H * k)))
-        self.ss_u8 = quantize(box_down(big.rgb, k))
+        self.ss_u8 = (encode_srgb if big.srgb else quantize)(box_down(big.rgb, k))
         self.truth_notes = list(notes)
         self.seconds += time.perf_counter() - t0

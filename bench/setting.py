@@ -66,9 +66,13 @@ class Setting:
     edits: tuple = ()
     review: str = ""
     case: Callable | None = None
+    #: the frame's light model ("seed" / "physical"); None: the project's
+    light_model: str | None = None
 
     def apply(self, frame):
         """A copy of ``frame`` with this setting's edits (size unchanged)."""
+        if self.light_model is not None:
+            frame = replace(frame, light_model=self.light_model)
         if not self.edits:
             return frame
         passes, lights = copy.deepcopy(frame.passes), list(frame.lights)
@@ -83,7 +87,7 @@ class Setting:
         """Settings with equal keys render identically (measured once); ``samples_gl`` maps a
         requested MSAA count to the one the driver gives."""
         return (self.scale, samples_gl.get(self.samples, self.samples), self.depth,
-                self.mipmaps, self.edits, self.case)
+                self.mipmaps, self.edits, self.case, self.light_model)
 
 
 def describe(frame) -> dict:

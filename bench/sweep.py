@@ -159,6 +159,15 @@ def _light_samples_truth(frame):
             f"area lights at {TRUTH_SAMPLES} samples")
 
 
+def _light_model(frame, env):
+    """The other light model (SPEC "Physical light"): its frame's time, and the seed's model
+    measured against the physical one (:func:`bench.measure.light_model_note`)."""
+    if not frame.lights:
+        return []
+    other = "seed" if frame.physical else "physical"
+    return [Setting("light model", f"light model {other}", light_model=other)]
+
+
 #: every dimension, in the order its rows appear
 DIMENSIONS: list[Dimension] = [
     Dimension("resolution", _resolution),
@@ -170,6 +179,7 @@ DIMENSIONS: list[Dimension] = [
     Dimension("stencil", _stencil),
     Dimension("bounces", _bounces, _bounces_truth),
     Dimension("light samples", _light_samples, _light_samples_truth),
+    Dimension("light model", _light_model),
     Dimension("floor", lambda frame, env: [_floor_setting()]),
 ]
 

@@ -10,7 +10,8 @@ with those of revision REV's ``passes/`` (exported and imported as a package of 
         compared; the summary is printed at the end of the run
 
 Frames with area lights (``radius`` or ``angle_deg`` > 0) are left out: a revision without
-soft shadows renders them hard. REV defaults to ``main``.
+soft shadows renders them hard; so are frames of the physical light model (a revision
+without it renders them with the seed's). REV defaults to ``main``.
 """
 from __future__ import annotations
 
@@ -74,8 +75,9 @@ def projects(rev: str) -> int:
     try:
         for path in sorted((ROOT / "projects").glob("*.json")):
             frame = build_frame(load_project(path))
-            if any(light.area for light in frame.lights):
-                print(f"{path.name}: area lights (not comparable with {rev})")
+            if any(light.area for light in frame.lights) or frame.light_model != "seed":
+                print(f"{path.name}: area lights or the physical light model "
+                      f"(not comparable with {rev})")
                 continue
             plugins = set(frame.passes.plugins)
             img, _ = r.render(frame, disabled=plugins)
@@ -104,7 +106,8 @@ def pytest_configure(config):
 
     def render(self, frame, **kw):
         img, stats = original(self, frame, **kw)
-        twin = None if any(light.area for light in frame.lights) else _AGAINST.chain_of(self)
+        twin = (None if any(light.area for light in frame.lights)
+                or frame.light_model != "seed" else _AGAINST.chain_of(self))
         if twin is None:
             _STATS["skipped"] += 1
             return img, stats
@@ -123,7 +126,8 @@ def pytest_terminal_summary(terminalreporter):
     terminalreporter.write_line(
         f"identity against {_AGAINST.rev}: {_STATS['same']} frames byte-identical, "
         f"{len(_STATS['differ'])} differ {_STATS['differ'][:10]}, {_STATS['skipped']} not "
-        "compared (area lights, or passes the revision cannot have)")
+        "compared (area lights, the physical light model, or passes the revision cannot "
+        "have)")
 
 
 def main(argv=None) -> int:

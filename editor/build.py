@@ -119,4 +119,5 @@ def build_frame(project: Project, size: tuple[int, int] | None = None, *,
     items = [build_item(o, base, limits=limits) for o in project.objects]
     return fr.Frame(camera=camera, items=items, lights=lights,
                     background=np.array(project.background, dtype=np.float64),
-                    ambient=float(project.ambient), passes=copy.deepcopy(project.passes))
+                    ambient=float(project.ambient), passes=copy.deepcopy(project.passes),
+                    light_model=project.light_model)

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from planefx.passes.builtin import ChainSettings
+from planefx.passes.frame import LIGHT_MODELS
 from planefx.passes.validate import At, num_str, quote, show
 
 from .declared import Decl, Model, boolean, choice, group, integer, number, rgb, text, vector
@@ -181,8 +182,12 @@ class LightSpec(Model):
                             help="w = 1: a point light at xyz; w = 0: a directional light, "
                                  "xyz towards the light (not zero)")
     color: Vec3 = rgb((1.0, 1.0, 1.0), help="the light's colour", ui={})
-    intensity: float = number(1.0, ge=0, max_abs=MAX_MAGNITUDE, unit="factor",
-                              help="multiplies the light's colour", ui={"speed": 0.01})
+    intensity: float = number(1.0, ge=0, max_abs=MAX_MAGNITUDE,
+                              unit="factor; physical light: a point light's at 1 unit, times "
+                                   "1/d² at distance d",
+                              help="multiplies the light's colour (seed light model: no "
+                                   "falloff; physical: a point light falls off as 1/d², a "
+                                   "directional one does not)", ui={"speed": 0.01})
     radius: float = number(0.0, ge=0, max_abs=MAX_MAGNITUDE, unit=_LENGTH,
                            help="a point light's radius: its shadows get a penumbra (0: a "
                                 "hard point light; point lights only)", ui={"format": "%.3f",
@@ -383,6 +388,11 @@ class Project(Model):
     background: Vec3 = rgb((0.0, 0.0, 0.0), help="the colour where nothing is drawn", ui={})
     ambient: float = number(0.2, ge=0, le=1, help="ambient light added to every surface's "
                                                   "lighting (docs/image.md §1)", ui={})
+    light_model: str = choice("seed", LIGHT_MODELS, help=(
+        "seed: the seed's model (no falloff, a shadow is a grey blend, linear PNG); "
+        "physical: what a path tracer computes with direct light only (point lights fall "
+        "off as 1/d², a shadow removes the light it blocks, glass lets 1 - alpha through, "
+        "sRGB PNG)"), ui={"label": "light model"})
     lights: list[LightSpec] = field(default_factory=list)
     objects: list[ObjectSpec] = field(default_factory=list)
     passes: ChainSettings = field(default_factory=ChainSettings)

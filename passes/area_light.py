@@ -23,7 +23,7 @@ import numpy as np
 from . import math3d
 
 __all__ = ["GOLDEN_ANGLE", "golden_angles", "sphere_points", "disc_basis", "disc_directions",
-           "sample_lights"]
+           "disc_points", "sample_lights", "physical_samples"]
 
 #: φᵢ = i · GOLDEN_ANGLE (radians)
 GOLDEN_ANGLE = math.pi * (3.0 - math.sqrt(5.0))
@@ -90,6 +90,34 @@ def disc_directions(direction, /, *, angle_rad: float, count: int) -> np.ndarray
     x, y = s * np.cos(phi), s * np.sin(phi)
     d = ell + math.tan(angle_rad) * (x[:, None] * u + y[:, None] * v)
     return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def disc_points(center, normal, /, *, radius: float, count: int) -> np.ndarray:
+    """``(k, 3)`` Fibonacci points on the disc of ``radius`` through ``center`` facing
+    ``normal`` (SPEC "Physical light": the receiver's plane normal):
+    Sᵢ = center + r · √((i + ½)/k) · (cos φᵢ u + sin φᵢ v), (u, v) from
+    :func:`disc_basis` (``normal``). Radius 0 gives k copies of ``center``."""
+    k = _count(count)
+    radius = float(radius)
+    if not (radius >= 0.0 and math.isfinite(radius)):
+        raise ValueError(f"area light radius must be finite and >= 0, got {radius!r}")
+    _, u, v = disc_basis(normal)
+    phi = golden_angles(k)
+    s = radius * np.sqrt((np.arange(k, dtype=np.float64) + 0.5) / k)
+    c = np.asarray(center, dtype=np.float64).reshape(3)
+    return c + (s * np.cos(phi))[:, None] * u + (s * np.sin(phi))[:, None] * v
+
+
+def physical_samples(light, normal, /) -> np.ndarray:
+    """The sample lights of ``light`` for a receiver of plane normal ``normal`` in the
+    physical light model, ``(k, 4)``: a point light with a radius samples the disc facing
+    the receiver (:func:`disc_points`), a directional one its cone (as
+    :func:`sample_lights`); a light without either is itself alone."""
+    pos = np.asarray(light.position, dtype=np.float64).reshape(4)
+    if not light.area or pos[3] == 0.0:
+        return sample_lights(light)
+    s = disc_points(pos[:3] / pos[3], normal, radius=light.radius, count=light.samples)
+    return np.concatenate([s, np.ones((len(s), 1))], axis=1)
 
 
 def sample_lights(light, /) -> np.ndarray:

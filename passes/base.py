@@ -269,6 +269,10 @@ class RenderContext:
     depth_texture: "FrameTexture | None" = None
     #: id(view) -> (view, names of the items already final in it); one frame's worth
     _resolved: dict = field(default_factory=dict)
+    #: the names of the passes that run in this frame
+    running: frozenset = frozenset()
+    #: id(view) -> (view, mirrors whose colour a later pass draws over their reflection)
+    _deferred: dict = field(default_factory=dict)
 
     def apply(self, state: GLState, view: View | None = None) -> None:
         """Make ``state`` (confined by ``view``) the current GL state."""
@@ -287,6 +291,20 @@ class RenderContext:
     def resolved(self, view: View) -> set[str]:
         """Names of the items already final in ``view`` (see :meth:`resolve`)."""
         entry = self._resolved.get(id(view))
+        return entry[1] if entry is not None and entry[0] is view else set()
+
+    def defer(self, view: View, name: str) -> None:
+        """Say that mirror ``name``, resolved in ``view`` (its depth written, its reflection
+        drawn), still waits for its own colour: the physical shadows draw a polished floor
+        over its reflection with the light each point receives (passes/visibility.py)."""
+        entry = self._deferred.get(id(view))
+        if entry is None or entry[0] is not view:
+            entry = self._deferred[id(view)] = (view, set())
+        entry[1].add(name)
+
+    def deferred(self, view: View) -> set[str]:
+        """Names of the mirrors of ``view`` waiting for their colour (:meth:`defer`)."""
+        entry = self._deferred.get(id(view))
         return entry[1] if entry is not None and entry[0] is view else set()
 
     def note(self, message: str) -> None:

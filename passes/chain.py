@@ -19,7 +19,7 @@ import functools
 import inspect
 import statistics
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Iterable
 
 from . import bindings, gl
@@ -110,9 +110,12 @@ class FrameStats:
     #: what went wrong with the plugin passes the project names, one line each: those
     #: disabled for misbehaving (set-up, draw...), and (from the API) what finding them found
     problems: list[str] = field(default_factory=list)
+    #: the frame's light model ("seed" or "physical")
+    light_model: str = "seed"
 
     def as_json(self) -> dict:
         return {"width": self.width, "height": self.height, "frame_ms": round(self.frame_ms, 4),
+                "light_model": self.light_model,
                 "passes": [p.as_json() for p in self.passes], "problems": list(self.problems)}
 
     @staticmethod
@@ -125,7 +128,7 @@ class FrameStats:
             reports.append(PassReport(rep.name, rep.ran, ms, runs[-1].passes[i].reason))
         return FrameStats(first.width, first.height,
                           statistics.median(r.frame_ms for r in runs), reports,
-                          list(runs[-1].problems))
+                          list(runs[-1].problems), light_model=first.light_model)
 
 
 class Chain:
@@ -245,7 +248,7 @@ class Chain:
             self._disable(p, e.reason)
             raise _Restart from None
         self._check_target(p, rc.target)
-        leaked = _leaked_state(self.tracker.current, rc.target)
+        leaked = _leaked_state(self.tracker.current, rc.target, srgb=self.tracker.srgb)
         bindings.reset_tolerated()
         if leaked:
             self._disable(p, f"left GL state changed: {leaked}")
@@ -269,6 +272,7 @@ class Chain:
         active = self._active(frame, disabled, target)
         in_reflections = [p for p, why in active if why is None and p.in_reflections]
         rc = self._context(target)
+        rc.running = frozenset(p.name for p, why in active if why is None)
 
         def draw_scene(frame_: Frame, view: View) -> None:
             for sub in in_reflections:
@@ -279,6 +283,7 @@ class Chain:
         if not self._clean:
             self.tracker.force(BASELINE)
             bindings.force(target.glo)
+        self.tracker.set_srgb(target.linear)  # the physical light model's sRGB target
         self._clean = False
         running = ({p.name for p, why in active if why is None}, target.size_px, target.samples)
         if running != self._timed_set:
@@ -316,10 +321,11 @@ class Chain:
             reports.append(PassReport(p.name, True, self._pass_ms[p.name],
                                       "; ".join(rc.notes) or None))
         image = target.read()
+        self.tracker.set_srgb(False)
         self._clean = True
         disabled_now = [f"plugin pass {n!r} disabled: {why}" for n, why in self.broken.items()]
         return image, FrameStats(*target.size_px, (self.clock() - t_start) * 1e3, reports,
-                                 disabled_now)
+                                 disabled_now, light_model=frame.light_model)
 
     def release(self) -> None:
         """Free every pass's GL objects; a plugin failing to is reported (``on_disable``),
@@ -359,12 +365,17 @@ def _source(cls: type) -> str | None:
         return None
 
 
-def _leaked_state(believed: GLState | None, target: FrameTarget | None = None) -> str:
-    """What the driver's state differs in from what the tracker believes, from the
-    target's binding (framebuffer, draw buffer, viewport) and from
-    :data:`passes.bindings.BINDINGS_BASELINE` reading from the target; empty: nothing."""
+def _leaked_state(believed: GLState | None, target: FrameTarget | None = None, *,
+                  srgb: bool = False) -> str:
+    """What the driver's state differs in from what the tracker believes (with ``srgb``:
+    GL_FRAMEBUFFER_SRGB on), from the target's binding (framebuffer, draw buffer, viewport)
+    and from :data:`passes.bindings.BINDINGS_BASELINE` reading from the target; empty:
+    nothing."""
     actual = read_back()
     believed = believed or BASELINE
+    if srgb:
+        believed = replace(believed, raster=replace(
+            believed.raster, enabled=believed.raster.enabled | {"framebuffer_srgb"}))
     diffs = [f"{k}={getattr(actual, k)!r}" for k in GLState.__dataclass_fields__
              if k != "raster" and getattr(actual, k) != getattr(believed, k)]
     diffs += believed.raster.diff(actual.raster)

@@ -17,6 +17,9 @@ from .builtin_settings import ChainSettings
 
 #: Lights a frame may have (the lit program's arrays hold this many).
 MAX_LIGHTS = 16
+#: ``Frame.light_model``: "seed" (SPEC §1–§5, linear PNG) or "physical" (inverse-square
+#: point lights, shadows that remove the light they block, sRGB output; docs/shadows.md)
+LIGHT_MODELS = ("seed", "physical")
 
 
 @dataclass(frozen=True, eq=False)
@@ -241,6 +244,12 @@ class Frame:
     background: np.ndarray = field(default_factory=lambda: np.zeros(3))
     ambient: float = 0.2
     passes: ChainSettings = field(default_factory=ChainSettings)
+    light_model: str = "seed"
+
+    @property
+    def physical(self) -> bool:
+        """Is the frame lit by the physical model (``light_model`` "physical")?"""
+        return self.light_model == "physical"
 
     @cached_property
     def scene_size(self) -> float:

@@ -223,10 +223,19 @@ class StateTracker:
     """Issues GLState changes to the current context, only what differs from the last state.
 
     It assumes nobody else changes these states; call :meth:`force` after code that might.
-    """
+    ``srgb`` (:meth:`set_srgb`) keeps GL_FRAMEBUFFER_SRGB on whatever the states say (a frame
+    into the physical light model's sRGB target)."""
 
     def __init__(self) -> None:
         self.current: GLState | None = None
+        self.srgb = False
+
+    def set_srgb(self, on: bool) -> None:
+        """Keep GL_FRAMEBUFFER_SRGB on (``on``) or leave it to the states (off)."""
+        if on != self.srgb or self.current is None:
+            self.srgb = on
+            _set_cap(gl.FRAMEBUFFER_SRGB, on or (
+                self.current is not None and "framebuffer_srgb" in self.current.raster.enabled))
 
     def force(self, state: GLState = BASELINE) -> None:
         """Issue every field of ``state``, whatever is believed current."""
@@ -295,7 +304,7 @@ class StateTracker:
             if s.scissor is not None:
                 gl.glScissor(*s.scissor)
         if full or (c.raster is not s.raster and c.raster != s.raster):
-            _issue_raster(s.raster)
+            _issue_raster(s.raster, self.srgb)
         self.current = s
 
 
@@ -366,7 +375,7 @@ def _blend_named(*factors: str):
     return f"Blend({', '.join(factors)})"
 
 
-def _issue_raster(r: RasterState) -> None:
+def _issue_raster(r: RasterState, srgb: bool = False) -> None:
     gl.glPolygonMode(gl.FRONT_AND_BACK, _POLYGON_MODES[r.polygon_mode])
     gl.glDepthRange(*r.depth_range)
     gl.glBlendEquationSeparate(*(_EQUATIONS[e] for e in r.blend_equation))
@@ -376,7 +385,7 @@ def _issue_raster(r: RasterState) -> None:
     gl.glProvokingVertex(_PROVOKING[r.provoking_vertex])
     gl.glClipControl(*(_CLIP[c] for c in r.clip_control))
     for name, cap in RASTER_CAPS.items():
-        _set_cap(cap, name in r.enabled)
+        _set_cap(cap, name in r.enabled or (srgb and cap == gl.FRAMEBUFFER_SRGB))
     # the stencil's back face: the stencil block of apply() sets both faces
 
 

@@ -36,6 +36,9 @@ void main() {
     gl_ClipDistance[2] = dot(i_clip2, p);
 }
 #elif defined FRAGMENT_SHADER
+#if defined VISIBILITY && defined MULTISAMPLE
+#extension GL_ARB_sample_shading : require
+#endif
 // LIGHT_COUNT is defined when the program is compiled (one program per light count): on
 // llvmpipe a loop with a constant bound is unrolled and indexes the arrays statically, which
 // made a screen-filling lit draw 5.6x cheaper than a loop bounded by a uniform.
@@ -43,6 +46,15 @@ void main() {
 uniform float u_ambient;
 uniform vec4 u_light_pos[MAX_LIGHTS];   // view space; w = 0 directional (towards the light)
 uniform vec3 u_light_rgb[MAX_LIGHTS];   // colour times intensity
+#if defined VISIBILITY
+#if defined MULTISAMPLE
+uniform sampler2DMS u_vis[VISIBILITY];
+#define VIS_FETCH(j) texelFetch(u_vis[j], ivec2(gl_FragCoord.xy), gl_SampleID)
+#else
+uniform sampler2D u_vis[VISIBILITY];
+#define VIS_FETCH(j) texelFetch(u_vis[j], ivec2(gl_FragCoord.xy), 0)
+#endif
+#endif
 in vec3 v_pos_view;
 in vec3 v_normal_view;
 in vec2 v_uv;
@@ -60,17 +72,48 @@ void main() {
     vec3 n = normalize(v_normal_view);
     if (!gl_FrontFacing) n = -n;
     vec3 light = vec3(u_ambient);
+#if defined VISIBILITY
+    // a receiver redrawn by the physical shadows: each light's term times its V, read per
+    // pixel (per sample under MSAA) from the visibility targets, four lights a texture
+    vec3 seen = vec3(u_ambient);
+    vec4 vis[4];  // sampler arrays take constant indices only (GLSL 3.30)
+    vis[0] = VIS_FETCH(0);
+#if VISIBILITY > 1
+    vis[1] = VIS_FETCH(1);
+#endif
+#if VISIBILITY > 2
+    vis[2] = VIS_FETCH(2);
+#endif
+#if VISIBILITY > 3
+    vis[3] = VIS_FETCH(3);
+#endif
+#endif
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         vec4 L = u_light_pos[i];
+#if defined PHYSICAL
+        // physical light: a point light falls off as 1/d² (d from its centre)
+        vec3 to = L.xyz - v_pos_view;
+        vec3 l = L.w == 0.0 ? normalize(L.xyz) : normalize(to);
+        vec3 term = u_light_rgb[i] * (max(0.0, dot(n, l)) / (L.w == 0.0 ? 1.0 : dot(to, to)));
+        light += term;
+#if defined VISIBILITY
+        seen += term * vis[i / 4][i % 4];
+#endif
+#else
         vec3 l = L.w == 0.0 ? normalize(L.xyz) : normalize(L.xyz - v_pos_view);
         light += u_light_rgb[i] * max(0.0, dot(n, l));
+#endif
     }
 #if defined TEXTURED
     vec4 base = v_rgba * texture(u_texture, v_uv);
 #else
     vec4 base = v_rgba;
 #endif
+#if defined VISIBILITY
+    f_color = vec4(clamp(base.rgb * seen, 0.0, 1.0), base.a);
+#else
     f_color = vec4(clamp(base.rgb * light, 0.0, 1.0), base.a);
+#endif
 }
 #endif
 #endif

@@ -44,6 +44,8 @@ if TYPE_CHECKING:
     import moderngl
 
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
+#: the texture units of the physical shadows' visibility textures (passes/visibility.py)
+VIS_UNITS = (8, 9, 10, 11)
 #: the texture unit a textured draw binds its material's texture on (the passes use 1-7)
 MATERIAL_UNIT = 8
 #: bytes of material textures the painter keeps on the GPU (the least recently used go)
@@ -71,7 +73,8 @@ class ScenePainter:
         self.ctx = ctx
         self._source = LIT_SOURCE if source is None else source
         self._on_compile = on_compile
-        self._lit: dict[tuple[int, bool], moderngl.Program] = {}  # (lights, textured) -> program
+        # (light count, textured, physical, visibility textures, multisample) -> program
+        self._lit: dict[tuple, moderngl.Program] = {}
         self.program = self._lit_program(0)
         self._flat: moderngl.Program | None = None  # compiled on the first flat draw
         self._buffers = DrawBuffers(ctx)
@@ -87,22 +90,38 @@ class ScenePainter:
         self._clip_from_view: dict[int, bytes] = {}  # program glo -> last upload
         self._lights_key = None  # the light uniforms last computed
         self._light_count = 0
+        self._variant = (False, 0, False)  # set_lights: (physical, visibility, multisample)
         self._uploaded: dict[int, tuple] = {}  # program glo -> the light uniforms it holds
         self._textures: dict[tuple, tuple] = {}  # (key, mipmaps) -> (moderngl texture, bytes)
         self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
 
     # ------------------------------------------------------------------ programs
-    def _lit_program(self, count: int, textured: bool = False) -> moderngl.Program:
-        prog = self._lit.get((count, textured))
+    def _lit_program(self, count: int, textured: bool = False, physical: bool = False,
+                     visibility: int = 0, multisample: bool = False) -> moderngl.Program:
+        """The lit program for ``count`` lights (``textured``: its colour times the
+        material's texture); ``physical``: the physical light model's falloff;
+        ``visibility`` > 0: a receiver's redraw reading that many visibility textures
+        (:mod:`passes.visibility`, on :data:`VIS_UNITS`), per sample when ``multisample``."""
+        key = (count, textured, physical, visibility, multisample and visibility > 0)
+        prog = self._lit.get(key)
         if prog is None:
-            prog = load_program(self.ctx, self._source, fragment_defines=(
-                f"LIGHT_COUNT {count}", *(("TEXTURED",) if textured else ())))
+            defines = [f"LIGHT_COUNT {count}", *(("TEXTURED",) if textured else ())]
+            if physical:
+                defines.append("PHYSICAL")
+            if visibility:
+                defines.append(f"VISIBILITY {visibility}")
+                if multisample:
+                    defines.append("MULTISAMPLE")
+            prog = load_program(self.ctx, self._source, fragment_defines=tuple(defines))
             if self._on_compile is not None:
                 self._on_compile(prog)
             if textured and "u_texture" in prog:
                 prog["u_texture"].value = MATERIAL_UNIT
-            self._lit[(count, textured)] = prog
+            if visibility:
+                units = VIS_UNITS[:visibility]
+                prog["u_vis"].value = units if len(units) > 1 else units[0]
+            self._lit[key] = prog
         return prog
 
     def vao(self, mesh: Mesh, *, program: moderngl.Program) -> moderngl.VertexArray:
@@ -127,13 +146,16 @@ class ScenePainter:
             self._flat = load_program(self.ctx, self._source, fragment_defines=("FLAT_ONLY",))
         return self._flat
 
-    def set_lights(self, frame: Frame, view: View) -> None:
-        """Select the lit program for the frame's light count and upload ambient and the
-        lights, moved into ``view``'s space (float64 → float32)."""
+    def set_lights(self, frame: Frame, view: View, *, visibility: int = 0,
+                   multisample: bool = False) -> None:
+        """Select the lit program for the frame's light count and light model (with
+        ``visibility`` textures: the physical shadows' receiver redraw) and upload ambient
+        and the lights, moved into ``view``'s space (float64 → float32)."""
         if len(frame.lights) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
         count = self._light_count = len(frame.lights)
-        self.program = prog = self._lit_program(count)
+        self._variant = (frame.physical, visibility, multisample)
+        self.program = prog = self._lit_program(count, False, *self._variant)
         same = (prog, view, frame, *frame.lights, frame.ambient)
         if self._lights_for is not None and len(same) == len(self._lights_for) and all(
                 a is b for a, b in zip(same, self._lights_for)):
@@ -218,7 +240,7 @@ class ScenePainter:
             rows = groups[tkey]
             prog = self.program
             if tkey is not None:
-                prog = self._lit_program(self._light_count, True)
+                prog = self._lit_program(self._light_count, True, *self._variant)
                 self._upload_lights(prog)
                 self._texture(items[rows[0]].texture).use(location=MATERIAL_UNIT)
             pick = (lambda a: None if a is None else np.asarray(a)[rows])

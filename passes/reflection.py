@@ -311,9 +311,16 @@ class ReflectionPass(Pass):
             if inner is not None:
                 self._reflect(rc, frame, sub, *inner)
             rc.draw_scene(frame, sub)
-            rc.apply(self.resolve_states[level], here)
-            rc.painter.set_lights(frame, view)
-            rc.painter.draw(mirror, here)
+            if frame.physical and mirror.receiver and "shadow" in rc.running:
+                # a polished floor: its depth and level now, its colour (with the light
+                # its points receive) from the shadow pass, blended then
+                rc.apply(replace(self.resolve_states[level], color_write=_NO_COLOR), here)
+                rc.painter.draw(mirror, here, flat=(0.0, 0.0, 0.0, 0.0))
+                rc.defer(view, mirror.name)
+            else:
+                rc.apply(self.resolve_states[level], here)
+                rc.painter.set_lights(frame, view)
+                rc.painter.draw(mirror, here)
             rc.resolve(view, mirror.name)
             done.append(rect)
             if region is not None:

@@ -57,13 +57,15 @@ class Renderer:
         self.chain.release()
         self.chain = chain
 
-    def _target_for(self, size_px) -> FrameTarget:
+    def _target_for(self, size_px, linear: bool = False) -> FrameTarget:
         size_px = tuple(int(v) for v in size_px)
         t = self.target
-        if t is None or t.size_px != size_px or t.samples != self.samples or t.depth != self.depth:
+        if (t is None or t.size_px != size_px or t.samples != self.samples
+                or t.depth != self.depth or t.linear != linear):
             if t is not None:
                 t.release()
-            self.target = FrameTarget(self.ctx, size_px, samples=self.samples, depth=self.depth)
+            self.target = FrameTarget(self.ctx, size_px, samples=self.samples, depth=self.depth,
+                                      linear=linear)
         return self.target
 
     def render(self, frame: Frame, *, disabled: Iterable[str] = (), repeat: int = 1):
@@ -71,7 +73,7 @@ class Renderer:
         (h, w, 3) uint8, top row first, is the caller's: no later frame writes into it."""
         if repeat < 1:
             raise ValueError(f"repeat must be >= 1, not {repeat!r}")
-        target = self._target_for(frame.camera.size_px)
+        target = self._target_for(frame.camera.size_px, frame.physical)
         runs: list[FrameStats] = []
         image = None
         for _ in range(repeat):

@@ -77,3 +77,19 @@ def plane_of(item) -> tuple[np.ndarray, float]:
     ln = float(np.linalg.norm(a))
     n = a / ln if ln > 0 else np.array([0.0, 1.0, 0.0])
     return n, -float(n @ p.reshape(-1, 3).mean(axis=0))
+
+
+def casting_samples(plane, light, samples, scene_size: float) -> tuple[list[int], str | None]:
+    """The indices of the sample lights ``samples`` (k, 4) of ``light`` that cast on the
+    receiver ``plane`` (:func:`light_casts_on` each), and what to report: none casts: the
+    light's own reason; some do not: how many of k lie on or behind the plane (they still
+    count in k); all cast: None."""
+    casting = [i for i, s in enumerate(samples) if light_casts_on(plane, s, scene_size)[0]]
+    k = len(samples)
+    if not casting:
+        ok, why = light_casts_on(plane, light, scene_size)
+        return casting, why if not ok else "no sample casts on the receiver"
+    if len(casting) < k:
+        return casting, (f"{k - len(casting)} of {k} samples lie on or behind the receiver "
+                         "plane (cast nothing)")
+    return casting, None

@@ -38,7 +38,7 @@ import functools
 import numpy as np
 
 from . import math3d, topology
-from .area_light import sample_lights
+from .area_light import physical_samples, sample_lights
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View, bounding_rect
 from .builtin_settings import ShadowSettings, StitchingOffset  # noqa: F401 (re-exported)
 from .frame import DrawItem, Frame, Light
@@ -47,11 +47,14 @@ from .memo import Memo
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
 from .shadow_geometry import caster_boxes, shadow_about, shadow_extents, slab_planes
 from .soft_shadow import SoftShadows
+from .visibility import PhysicalShadows, factors
 
 
 #: The stencil bit (one of STENCIL_SHADOW_BITS) marking "receiver pixel not yet darkened by
 #: this light".
 MARK = 0x01 & STENCIL_SHADOW_BITS
+#: physical light: "a shadow reaches this receiver pixel" (:mod:`passes.visibility`)
+TOUCHED = 0x02 & STENCIL_SHADOW_BITS
 
 _NO_COLOR = (False, False, False, False)
 
@@ -92,14 +95,17 @@ class ShadowPass(Pass):
     def __init__(self) -> None:
         super().__init__()
         self._soft = SoftShadows(MARK)
+        self._physical = PhysicalShadows(MARK, TOUCHED)
         self._plans = Memo()  # ShadowPass._plan by view, receiver, light, casters; 2 frames
         self._lit = Memo()  # what of a plan no view changes (_light_plan), 2 frames
 
     def setup(self, rc: RenderContext) -> None:
         self._soft.setup(rc.ctx)
+        self._physical.setup(rc.ctx)
 
     def release(self) -> None:
         self._soft.release()
+        self._physical.release()
 
     def skip_reason(self, frame: Frame) -> str | None:
         receivers = [it for it in frame.items if it.receiver]
@@ -113,8 +119,10 @@ class ShadowPass(Pass):
         for r in receivers:
             for i, light in enumerate(frame.lights):
                 ok, reason = light_casts_on(plane_of(r), light, frame.scene_size)
+                samples = (physical_samples(light, plane_of(r)[0]) if frame.physical
+                           else sample_lights(light))
                 if ok or light.area and any(light_casts_on(plane_of(r), s, frame.scene_size)[0]
-                                            for s in sample_lights(light)):
+                                            for s in samples):
                     return None
                 why.append(f"{r.name}/{_light_label(light, i)}: {reason}")
         return "no light in front of a receiver (" + "; ".join(why) + ")"
@@ -129,6 +137,8 @@ class ShadowPass(Pass):
         size = frame.scene_size
         self._plans.start(rc)
         self._lit.start(rc)
+        # physical light: polished floors whose colour the reflection pass left to this pass
+        pending = set(rc.deferred(view)) if frame.physical else set()
         for r in frame.items:
             if not r.receiver or not view.draws(r):
                 continue
@@ -144,6 +154,11 @@ class ShadowPass(Pass):
             casters = [c for c in frame.items if c.casts_shadow and c is not r]
             if not casters:
                 rc.note(f"{r.name}: no shadow casters")
+                continue
+            if frame.physical:
+                self._draw_physical(rc, frame, view, r, (n, d), casters, offset,
+                                    deferred=r.name in pending)
+                pending.discard(r.name)
                 continue
             marked = []
             mark = MARK_RECEIVER if clip else MARK_ALL
@@ -176,6 +191,31 @@ class ShadowPass(Pass):
             if marked:
                 self._cover(rc, r, view, changed(CLEAR_RECEIVER if clip else CLEAR_ALL,
                                                  scissor=bounding_rect(marked)))
+        for r in frame.items:  # deferred mirrors no shadow reaches here
+            if r.name in pending:
+                self._physical.draw_plain(rc, view, frame, r)
+
+    def _draw_physical(self, rc: RenderContext, frame: Frame, view: View, r: DrawItem, plane,
+                       casters: list[DrawItem], offset, deferred: bool) -> None:
+        """The receiver ``r`` in the physical light model (:mod:`passes.visibility`)."""
+        size = frame.scene_size
+        through = factors(casters)
+
+        def plan(light: Light, label: str):
+            keys = ("physical", r.key, light.key, size, *[c.key for c in casters])
+            key = (view.draw_key, *keys)
+            hit = self._plans.get(key)
+            if hit is None:
+                lit = self._lit.get(keys) or self._lit.put(keys, self._light_plan(
+                    plane, light, casters, size))
+                hit = self._plans.put(key, self._plan(view, plane, light, label, casters, lit,
+                                                      through))
+            return hit
+
+        self._physical.draw_receiver(
+            rc, view, frame, r, plane, casters, offset=offset, plan=plan,
+            labels=[f"{r.name}/{_light_label(light, i)}" for i, light in enumerate(frame.lights)],
+            deferred=deferred)
 
     @staticmethod
     def _light_plan(plane, light: Light, casters: list[DrawItem], size: float):
@@ -192,13 +232,15 @@ class ShadowPass(Pass):
         return None, planes, caster_boxes(casters, np.array(planes)[None]), {}
 
     @staticmethod
-    def _plan(view: View, plane, light: Light, label: str, casters: list[DrawItem], lit):
+    def _plan(view: View, plane, light: Light, label: str, casters: list[DrawItem], lit,
+              through: np.ndarray | None = None):
         """``(notes, box, casts)`` of one point or directional light on the receiver ``plane``
         (n, d) (``lit``: its :meth:`_light_plan`): the notes for the report, the pixel
         rectangle holding its shadows (None: nothing to draw) and the draws (:meth:`_casts`,
         by index into ``casters``). Kept per view, receiver, light and casters by value (the
         frames of an unchanged scene repeat it); it holds no item, so an old frame's items are
-        not kept alive by it."""
+        not kept alive by it. ``through`` (physical light): what each caster lets through
+        (:meth:`_casts`)."""
         n, d = plane
         reason, planes, boxes, draws = lit
         if reason is not None:
@@ -218,15 +260,17 @@ class ShadowPass(Pass):
             return notes, None, []
         picked = draws.get(tuple(todo))
         if picked is None:
-            picked = draws[tuple(todo)] = ShadowPass._casts([casters[i] for i in todo], light,
-                                                            planes)
+            picked = draws[tuple(todo)] = ShadowPass._casts(
+                [casters[i] for i in todo], light, planes,
+                None if through is None else through[todo])
         m, groups = picked
         world = to_world @ (S_o @ (from_world @ m))
         return notes, bounding_rect(rects), [(culled, [todo[i] for i in pick], world[pick], p)
                                              for culled, pick, p in groups]
 
     @staticmethod
-    def _casts(casters: list[DrawItem], light: Light, planes: list[np.ndarray]):
+    def _casts(casters: list[DrawItem], light: Light, planes: list[np.ndarray],
+               through: np.ndarray | None = None):
         """``(m, groups)``: the model matrices (M, 4, 4) of the draws of :meth:`_cast`, and
         the draws, one per kind: ``[(culled, indices into casters, clip planes (M', P, 4))]``.
         Every caster is drawn through the shadow matrix (T(o), S_o, T(−o)) of the view
@@ -236,12 +280,15 @@ class ShadowPass(Pass):
         receiver, where eye and light are, those project to clockwise triangles, and a closed
         surface's light-facing faces alone cover its whole shadow (a ray from the light enters
         the solid through one of them before it can leave it). Not when the light may be
-        inside."""
+        inside. ``through`` (physical light): what each caster lets through; only those
+        letting nothing through (0) are culled, a transparent one's every crossing counts."""
         m = np.stack([c.world_from_local for c in casters])
         local_planes = np.einsum("kj,nji->nki", np.array(planes), m)
         point = None if light.directional else light.position[:3] / light.position[3]
         cull = np.array([topology.closed(c.mesh) and
                          (point is None or not topology.encloses(c, point)) for c in casters])
+        if through is not None:
+            cull &= through == 0.0
         out = []
         for culled in (True, False):
             pick = np.flatnonzero(cull == culled)

@@ -42,7 +42,7 @@ from .base import RenderContext, View, bounding_rect, intersect_rects
 from .frame import DrawItem, Light
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .lit import load_program
-from .rules import light_casts_on
+from .rules import casting_samples
 from .shadow_geometry import sample_extents, shadow_about, slab_planes
 
 if TYPE_CHECKING:
@@ -145,14 +145,11 @@ class SoftShadows:
         n, d = plane
         samples = sample_lights(light)
         k = len(samples)
-        casting = [i for i, s in enumerate(samples) if light_casts_on(plane, s, scene_size)[0]]
+        casting, why = casting_samples(plane, light, samples, scene_size)
+        if why is not None:
+            rc.note(f"{label}: {why}")
         if not casting:
-            ok, why = light_casts_on(plane, light, scene_size)
-            rc.note(f"{label}: {why if not ok else 'no sample casts on the receiver'}")
             return
-        if len(casting) < k:
-            rc.note(f"{label}: {k - len(casting)} of {k} samples lie on or behind the "
-                    "receiver plane (cast nothing)")
         lights = samples[casting]
         origin = np.asarray(view.eye, dtype=np.float64)
         S_o = shadow_about(lights, n, d, origin)  # (K, 4, 4); P·L != 0: the samples cast

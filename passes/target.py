@@ -12,6 +12,8 @@ from .bindings import set_pack
 
 DEPTH_FORMATS = {"depth24": gl.DEPTH24_STENCIL8, "depth32f": gl.DEPTH32F_STENCIL8}
 
+#: GL_SRGB8_ALPHA8: the linear target's colour format (moderngl names no sRGB format)
+SRGB8_ALPHA8 = 0x8C43
 _RESOLVE_UNIT = 7  # texture unit of the multisample resolve (the passes use 1-3)
 _RESOLVE_VS = """#version 450 core
 void main() {
@@ -71,7 +73,11 @@ class FrameTarget:
     """Where passes draw: RGBA8 colour and a depth-stencil buffer, ``size_px`` = (w, h).
 
     With ``samples`` > 0 the draw target is multisampled and :meth:`read` resolves it into a
-    single-sample framebuffer first. Rows of GL images start at the bottom; :meth:`read`
+    single-sample framebuffer first. With ``linear`` (the physical light model) the colour is
+    sRGB8_ALPHA8 and the chain keeps GL_FRAMEBUFFER_SRGB on while it draws: the passes write
+    and blend linear values, GL encodes each write with the sRGB transfer function (and
+    decodes what a blend reads), and :meth:`read` returns the encoded bytes as they are (the
+    MSAA resolve averages linear values and encodes them into an sRGB buffer too). Rows of GL images start at the bottom; :meth:`read`
     returns the image top row first (the one flip).
 
     Readback is RGBA (about a third of the cost of RGB on llvmpipe: 0.27 against 0.89 ms at
@@ -86,21 +92,27 @@ class FrameTarget:
     #: read buffers kept for reuse
     POOL = 3
 
-    def __init__(self, ctx: moderngl.Context, size_px, *, samples: int = 0, depth: str = "depth24"):
+    def __init__(self, ctx: moderngl.Context, size_px, *, samples: int = 0, depth: str = "depth24",
+                 linear: bool = False):
         if depth not in DEPTH_FORMATS:
             raise ValueError(f"depth must be one of {sorted(DEPTH_FORMATS)}, not {depth!r}")
         max_samples = ctx.info.get("GL_MAX_SAMPLES", 8)
         if samples < 0 or samples > max_samples:
             raise ValueError(f"samples must be 0..{max_samples}, not {samples!r}")
         self.ctx, self.size_px, self.samples, self.depth = ctx, tuple(size_px), samples, depth
-        w, h = self.size_px
-        self._color = (ctx.texture(self.size_px, 4, samples=samples) if samples
-                       else ctx.renderbuffer(self.size_px, 4))
+        self.linear = bool(linear)
+        if self.linear:
+            self._color = ctx.texture(self.size_px, 4, samples=samples,
+                                      internal_format=SRGB8_ALPHA8)
+        else:
+            self._color = (ctx.texture(self.size_px, 4, samples=samples) if samples
+                           else ctx.renderbuffer(self.size_px, 4))
         self._fbo = ctx.framebuffer(color_attachments=[self._color])
         self._ds = _DepthStencil(self.size_px, samples, DEPTH_FORMATS[depth])
         self._ds.attach(self._fbo.glo)
         if samples:
-            self._resolve_color = ctx.renderbuffer(self.size_px, 4)
+            self._resolve_color = (ctx.texture(self.size_px, 4, internal_format=SRGB8_ALPHA8)
+                                   if self.linear else ctx.renderbuffer(self.size_px, 4))
             self._resolve = ctx.framebuffer(color_attachments=[self._resolve_color])
             self._resolve_prog = ctx.program(vertex_shader=_RESOLVE_VS,
                                              fragment_shader=_RESOLVE_FS)

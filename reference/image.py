@@ -12,22 +12,37 @@ def quantize(rgb: np.ndarray) -> np.ndarray:
     return np.floor(255.0 * c + 0.5).astype(np.uint8)
 
 
+def srgb(c: np.ndarray) -> np.ndarray:
+    """The sRGB transfer function of linear values in [0, 1] (clamped first), float64:
+    12.92·c for c ≤ 0.0031308, else 1.055·c^(1/2.4) − 0.055."""
+    c = np.clip(np.asarray(c, dtype=np.float64), 0.0, 1.0)
+    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
+
+
+def encode_srgb(rgb: np.ndarray) -> np.ndarray:
+    """floor(255·s(c) + ½) of linear colors as uint8 (the physical light model's PNG)."""
+    return np.floor(255.0 * srgb(rgb) + 0.5).astype(np.uint8)
+
+
 @dataclass(eq=False)
 class RefImage:
     """``rgb`` (H, W, 3) float64 in [0, 1] before quantisation, top row first; ``signature``
     (H, W) int64, equal on neighbouring pixels where the image is continuous between them;
-    ``item`` (H, W) int64, the index in ``frame.items`` of the primary opaque hit (−1: none)."""
+    ``item`` (H, W) int64, the index in ``frame.items`` of the primary opaque hit (−1: none);
+    ``srgb``: the PNG encodes ``rgb`` with the sRGB transfer function (the physical light
+    model), else linearly."""
 
     rgb: np.ndarray
     signature: np.ndarray
     item: np.ndarray = field(default=None)
+    srgb: bool = False
 
     @property
     def size(self) -> tuple[int, int]:
         return self.rgb.shape[1], self.rgb.shape[0]
 
     def to_uint8(self) -> np.ndarray:
-        return quantize(self.rgb)
+        return encode_srgb(self.rgb) if self.srgb else quantize(self.rgb)
 
     def interior_mask(self) -> np.ndarray:
         """(H, W) bool: the "non-edge" pixels where GL and reference must agree (SPEC): those

@@ -241,10 +241,10 @@ def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.n
                 hit = geom.intersect(o, sd, t0, t1, [casters[c]], "any")
                 blocked[pt[hit], ss[sj[hit]]] = True
                 use[np.ix_(ss, mine)] = False
-            with np.errstate(divide="ignore", invalid="ignore"):
-                lam = hs_[..., None] / (hs_[..., None] - h[None])
             s_ = s2[s0:s1, None, None, :]
-            proj = s_ + lam[..., None] * (a[None] - s_)
+            with np.errstate(divide="ignore", invalid="ignore"):  # unused where not `use`
+                lam = hs_[..., None] / (hs_[..., None] - h[None])
+                proj = s_ + lam[..., None] * (a[None] - s_)
         sel = np.nonzero(use.ravel())[0]
         for r, pt in grid.candidates(proj.reshape(-1, 3, 2)[sel], tol):
             si, ti = np.divmod(sel[r], nt)
@@ -255,3 +255,44 @@ def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.n
             blocked[pt[hit], si[hit]] = True
         count += blocked.sum(axis=1)
     return count
+
+
+def visibility(geom, points, plane, samples, casters, factor, *, eps: float) -> np.ndarray:
+    """``(P,)`` float64, SPEC "Physical light": for each of ``points`` on the receiver
+    ``plane``, the mean over the sample lights ``samples`` (k, 4, each casting on the plane)
+    of V = Π ``factor[c]`` over every surface of the casters ``casters`` the point's shadow
+    ray crosses (``factor``: per item of ``geom``, 0 for an opaque caster or a mirror,
+    1 − alpha for a transparent one). The shadow rays are those of :func:`blocked_counts`;
+    opaque casters go through it per sample, the transparent ones' crossings are all found
+    along the rays the opaque ones leave open (one crossing per surface: a ray through an
+    edge two triangles of an item share counts once)."""
+    points = np.asarray(points, dtype=np.float64)
+    samples = np.asarray(samples, dtype=np.float64).reshape(-1, 4)
+    k = len(samples)
+    opaque = [c for c in casters if factor[c] == 0.0]
+    clear = [c for c in casters if factor[c] != 0.0 and geom.blocks[c].count]
+    if not clear:  # V per sample is 0 or 1: the mean is the unblocked fraction
+        return 1.0 - blocked_counts(geom, points, plane, samples, opaque, eps=eps) / k
+    directional = samples[0, 3] == 0.0
+    target = (np.array([math3d.normalize(s[:3]) for s in samples]) if directional
+              else samples[:, :3] / samples[:, 3:4])
+    total = np.zeros(len(points))
+    for s in range(k):
+        open_ = blocked_counts(geom, points, plane, samples[s:s + 1], opaque, eps=eps) == 0
+        pt = np.nonzero(open_)[0]
+        o, sd, t0, t1 = _rays(points, pt, target, np.full(len(pt), s), eps, directional)
+        r, t, tri, _, _ = geom.intersect(o, sd, t0, t1, clear, "all")
+        v = np.ones(len(pt))
+        if len(r):
+            item = geom.tri_item[tri]
+            side = np.einsum("ij,ij->i", geom.gnormal[tri], sd[r]) > 0.0
+            order = np.lexsort((side, item, t, r))
+            r, t, item, side = r[order], t[order], item[order], side[order]
+            dup = np.zeros(len(r), dtype=bool)
+            step = (t[1:] - t[:-1]) * np.linalg.norm(sd[r[1:]], axis=1)
+            dup[1:] = ((r[1:] == r[:-1]) & (item[1:] == item[:-1]) & (side[1:] == side[:-1])
+                       & (step <= 1e-9 * geom.scene_size))
+            keep = ~dup
+            np.multiply.at(v, r[keep], np.asarray(factor, dtype=np.float64)[item[keep]])
+        total[pt] += v
+    return total / k

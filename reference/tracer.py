@@ -19,13 +19,13 @@ from __future__ import annotations
 import numpy as np
 
 from planefx.passes import math3d
-from planefx.passes.area_light import sample_lights
+from planefx.passes.area_light import physical_samples, sample_lights
 from planefx.passes.frame import Frame
 from planefx.passes.rules import light_casts_on, plane_of
 
 from .accel import Geometry
 from .image import RefImage
-from .shadow_rays import blocked_counts
+from .shadow_rays import blocked_counts, visibility
 from .texture import textured
 
 # ---------------------------------------------------------------------------- signatures
@@ -36,6 +36,7 @@ _TAG_MIRROR = 0x1F3D5B79
 _TAG_LAYER = 0x2545F491
 _TAG_SHADOW = 0x7FEB352D
 _TAG_SOFT = 0x68E31DA4
+_TAG_VISIBLE = 0x4F1BBCDD
 _TAG_AMBIGUOUS = 0x3C6EF372 << 20
 
 #: relative view-depth difference below which two surfaces along a ray count as coplanar
@@ -112,27 +113,36 @@ class _Tracer:
         self.ambient = float(frame.ambient)
         # per light its sample lights; per receiver and light, the samples that cast on it
         self.samples = [sample_lights(L) for L in self.lights]
+        self.physical = frame.physical
         self.casts = {}
+        self.samples_on = {}  # physical light: per receiver (a point area light's disc faces it)
         for k, it in enumerate(items):
             if it.receiver:
+                if self.physical:
+                    self.samples_on[k] = [physical_samples(L, self.planes[k][0])
+                                          for L in self.lights]
+                ss_k = self.samples_on[k] if self.physical else self.samples
                 self.casts[k] = [np.array([i for i, s in enumerate(ss)
                                            if light_casts_on(self.planes[k], s, self.size)[0]],
-                                          dtype=np.int64) for ss in self.samples]
+                                          dtype=np.int64) for ss in ss_k]
+        # physical light: what each item lets through (0: opaque caster or mirror)
+        self.factor = np.where(self.is_mirror | (self.alpha >= 1.0), 0.0, 1.0 - self.alpha)
         self.eps = 1e-7 * self.size
         self.background = np.asarray(frame.background, np.float64)[:3]
         self._tri_item = g.tri_item
 
     # ------------------------------------------------------------------ §1
-    def _surface(self, p, d, tri, u, v):
-        """Shaded color (§1) and signature of surface points; also the item and the alpha
-        (the material's, times its texture's)."""
+    def _surface(self, p, d, tri, u, v, vis=None):
+        """Shaded color (§1; physical light: with the 1/d² falloff and, for receivers, the
+        visibility ``vis`` (P, lights)) and signature of surface points; also the item and
+        the alpha (the material's, times its texture's)."""
         g = self.geom
         item = self._tri_item[tri]
         back = np.einsum("ij,ij->i", g.gnormal[tri], d) > 0.0
         n = g.point_normal(tri, u, v)
         n[back] = -n[back]
         light = np.full((len(p), 3), self.ambient)
-        for L in self.lights:
+        for li, L in enumerate(self.lights):
             pos = np.asarray(L.position, np.float64)
             if pos[3] == 0.0:
                 ldir = np.broadcast_to(math3d.normalize(pos[:3], what="light direction"),
@@ -142,6 +152,11 @@ class _Tracer:
                 ln = np.linalg.norm(ldir, axis=1, keepdims=True)
                 ldir = ldir / np.where(ln > 0, ln, 1.0)
             ndl = np.maximum(0.0, np.einsum("ij,ij->i", n, ldir))
+            if self.physical:
+                if pos[3] != 0.0:
+                    ndl = ndl / np.maximum(ln[:, 0], 1e-300) ** 2
+                if vis is not None:
+                    ndl = ndl * vis[:, li]
             light += float(L.intensity) * ndl[:, None] * np.asarray(L.color, np.float64)[:3]
         albedo, alpha, sig = self.color[item], self.alpha[item], np.zeros(len(p), np.uint64)
         if g.uv is not None:
@@ -178,6 +193,32 @@ class _Tracer:
                     sig[sel] = hash_combine(sig[sel], _TAG_SHADOW + 2 * li + count)
         return rgb, sig
 
+    def _visibility(self, sig, p, d, item):
+        """Physical light: (P, lights) V of each point for each light (SPEC "Physical
+        light"): 1 but on receivers seen from their front, where it is the mean over the
+        light's samples of Π (1 − alpha) over the caster surfaces the shadow ray crosses.
+        Each receiver point's signature takes every light's V."""
+        vis = np.ones((len(p), len(self.lights)))
+        if not self.shadow_on:
+            return vis, sig
+        for rc, casts in self.casts.items():
+            n, _ = self.planes[rc]
+            sel = np.nonzero((item == rc) & (d @ n < 0.0))[0]
+            if len(sel) == 0 or self.items[rc].transparent:
+                continue
+            casters = [c for c in self.casters if c != rc]
+            for li in range(len(self.lights)):
+                if len(casts[li]) == 0:
+                    continue
+                ss = self.samples_on[rc][li]
+                v = visibility(self.geom, p[sel], self.planes[rc], ss[casts[li]], casters,
+                               self.factor, eps=self.eps)
+                # samples that cast nothing on the receiver let all their light through
+                vis[sel, li] = (v * len(casts[li]) + (len(ss) - len(casts[li]))) / len(ss)
+                sig[sel] = hash_combine(hash_combine(sig[sel], _TAG_VISIBLE + li),
+                                        np.round(vis[sel, li] * (1 << 24)).astype(np.int64))
+        return vis, sig
+
     # ------------------------------------------------------------------ one level
     def trace(self, o, d, tmin, tmax, level: int, exclude=(), depth0=None, pix=None):
         """Color, signature and opaque item of rays ``o + t·d``, t in (tmin, tmax); ``d`` is
@@ -198,7 +239,13 @@ class _Tracer:
         if len(hit):
             dh = d[hit]
             ph = o[hit] + t[hit, None] * dh
-            c, s, item, a_hit = self._surface(ph, dh, tri[hit], u[hit], v[hit])
+            vis = None
+            if self.physical:
+                vis, s0 = self._visibility(np.zeros(len(hit), np.uint64), ph, dh,
+                                           self._tri_item[tri[hit]])
+            c, s, item, a_hit = self._surface(ph, dh, tri[hit], u[hit], v[hit], vis)
+            if self.physical:
+                s = hash_combine(s, s0.view(np.int64))
             first[hit] = item
             if self.reflect_on and level < self.bounces:
                 for m in np.nonzero(self.is_mirror)[0]:
@@ -219,7 +266,8 @@ class _Tracer:
                     am = a_hit[sel, None]
                     c[sel] = am * c[sel] + (1.0 - am) * cr
                     s[sel] = hash_combine(hash_combine(s[sel], _TAG_MIRROR), sr.view(np.int64))
-            c, s = self._shadows(c, s, ph, dh, item)
+            if not self.physical:
+                c, s = self._shadows(c, s, ph, dh, item)
             rgb[hit] = c
             sig[hit] = s
         if self.layers:
@@ -298,4 +346,4 @@ def render(frame: Frame) -> RefImage:
     tmax *= 1.0 + 1e-12
     rgb, sig, first = tr.trace(eye, dirs, tmin, tmax, 0)
     return RefImage(rgb=rgb.reshape(h, w, 3), signature=sig.view(np.int64).reshape(h, w),
-                    item=first.reshape(h, w))
+                    item=first.reshape(h, w), srgb=frame.physical)

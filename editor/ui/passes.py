@@ -125,7 +125,8 @@ def sync(state: AppState) -> None:
         dpg.set_value(ms, t)
     if state.stats is not None:
         s = state.stats
-        dpg.set_value(tags.PASS_FRAME_MS, f"frame {s.frame_ms:.1f} ms at {s.width}x{s.height}")
+        dpg.set_value(tags.PASS_FRAME_MS, f"frame {s.frame_ms:.1f} ms at {s.width}x{s.height}, "
+                                          f"{s.light_model} light")
     _sync_plot(state)
     dpg.set_value(tags.PASS_PROBLEMS, "\n".join(state.pass_problems))
     values = {}

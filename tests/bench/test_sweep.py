@@ -44,7 +44,8 @@ def groups(frame):
 
 def test_settings_skip_what_a_scene_lacks():
     frame = build_frame(load_project(ROOT / "projects" / "opaque.json"))
-    assert set(groups(frame)) == {"default", "resolution", "msaa", "depth", "floor"}
+    assert set(groups(frame)) == {"default", "resolution", "msaa", "depth", "light model",
+                                  "floor"}
     assert all(s.samples <= 4 for s in sweep.settings_for(frame, max_samples=4))
     assert [s.label for s in sweep.settings_for(frame, quick=True)] == [
         "project settings", "msaa 2x", "depth32f"]
@@ -142,3 +143,21 @@ def test_every_project_gets_a_floor_row_with_its_own_image(gl_ctx):
         assert len(np.unique(img.reshape(-1, 3), axis=0)) > 3  # shaded objects, not a blank
     finally:
         case.release()
+
+
+def test_the_light_model_row_measures_the_seed_model_against_the_physical_truth(gl_ctx):
+    """Every project with a light gets the other model's row; its note gives the seed
+    model's error against the physical reference and the physical frame's time ratio."""
+    frame = scene(transparent=True)
+    dims = [d for d in sweep.DIMENSIONS if d.group == "light model"]
+    settings = sweep.settings_for(frame, dimensions=dims)
+    assert [s.label for s in settings] == ["project settings", "light model physical"]
+    assert settings[1].apply(frame).physical and not frame.physical
+    rows = _measure(gl_ctx, frame, settings, dims=dims)
+    note = rows[1]["notes"]
+    assert "seed model against the physical truth: mean error" in note
+    assert "x the seed frame" in note and rows[1]["mae_point"] > 0.01
+    from dataclasses import replace
+    phys = replace(frame, light_model="physical")
+    assert [s.label for s in sweep.settings_for(phys, dimensions=dims)][1] == "light model seed"
+    assert sweep.settings_for(replace(frame, lights=[]), dimensions=dims)[1:] == []

@@ -54,6 +54,18 @@ def test_set_alpha_is_undoable_and_validated(state):
     assert state.project.object("glass").material.alpha == 0.8
 
 
+def test_the_light_model_switch_is_undoable_and_reaches_the_frame(state):
+    assert state.project.light_model == "seed"
+    assert A.set_scene(state, "light_model", "physical")
+    assert state.project.light_model == "physical" and state.dirty
+    assert build_frame(state.project).physical
+    assert project_to_json(state.project)["light_model"] == "physical"
+    assert A.undo(state)
+    assert state.project.light_model == "seed" and not build_frame(state.project).physical
+    with pytest.raises(ValueError, match="light_model must be one of 'seed', 'physical'"):
+        A.set_scene(state, "light_model", "cycles")
+
+
 def test_a_slider_drag_is_one_undo_step_and_a_no_op_records_nothing(state):
     A.begin_gesture(state)  # the mouse went down on the slider
     for a in (0.5, 0.6, 0.7):

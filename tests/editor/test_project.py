@@ -389,6 +389,10 @@ BAD = [
      "the mesh is not planar"),
     (_set((O, 0, "mesh"), {"primitive": "sphere"}), "$.objects[0].shadow_receiver",
      "the mesh is not planar"),
+    # the light model
+    (_set(("light_model",), "cycles"), "$.light_model",
+     "must be one of 'seed', 'physical', got 'cycles'"),
+    (_set(("light_model",), 3), "$.light_model", 'must be one of "seed", "physical", got 3'),
     # passes
     (_set(("passes",), []), "$.passes", "must be an object, got an array"),
     (_set(("passes", "transparent", "sort"), "random"), "$.passes.transparent.sort",

@@ -249,6 +249,28 @@ def test_light_radius_and_samples_soften_the_shadow_live(editor):
     editor.settle()
 
 
+def test_the_light_model_switch_renders_the_physical_image_and_undoes(editor):
+    """The scene panel's light-model switch (SPEC "Physical light"): the viewport shows the
+    physical image as the reference renders it, the pass panel names the model, undo goes
+    back to the seed's image."""
+    app = editor.app
+    _select(editor, "camera", None)
+    _, seed = editor.shot("16_seed_light")
+    editor.click(tags.field("light_model"), "physical")
+    assert app.state.project.light_model == "physical"
+    editor.settle()
+    _, view = editor.shot("17_physical_light")
+    frame, ref = _reference(app)
+    assert frame.physical and app.state.stats.light_model == "physical"
+    cmp = compare(view, ref)
+    assert cmp.mismatch_fraction < MAX_MISMATCH, str(cmp)
+    assert _changed(seed, view).mean() > 0.2
+    assert dpg.get_value(tags.PASS_FRAME_MS).endswith("physical light")
+    actions.undo(app.state)
+    editor.settle()
+    assert app.state.project.light_model == "seed" and app.state.stats.light_model == "seed"
+
+
 def test_outliner_add_duplicate_delete_and_undo(editor):
     app = editor.app
     n = len(app.state.project.objects)

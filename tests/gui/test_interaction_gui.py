@@ -217,9 +217,10 @@ def test_import_a_mesh_by_a_typed_absolute_path(live_editor, tmp_path_factory):
     m.apply_translation((100.0, 5.0, -40.0))
     m.export(scan)
     actions.select(st, None)
+    drv.xdo("mousemove", *map(str, drv.item_xy(tags.OUTLINER_IMPORT)))  # no tooltip on screen
     drv.settle()
     _, before = drv.shot("37_before_import")
-    drv.xdo("mousemove", *map(str, drv.item_xy(tags.OUTLINER_IMPORT)), "click", "1")
+    drv.xdo("click", "1")
     drv.until(lambda: st.file_dialog is not None, what="the import dialog")
     drv.settle()
     assert st.file_dialog.folder == drv.work.resolve()  # starts in the project's folder

@@ -104,8 +104,8 @@ def test_stats_shape_and_injected_clock(make_renderer):
     r = make_renderer(clock=lambda: next(ticks))
     _, stats = r.render(frame_of([box_item()]), repeat=3)
     doc = stats.as_json()
-    assert set(doc) == {"width", "height", "frame_ms", "passes", "problems"}
-    assert (doc["width"], doc["height"]) == (96, 72)
+    assert set(doc) == {"width", "height", "frame_ms", "light_model", "passes", "problems"}
+    assert (doc["width"], doc["height"], doc["light_model"]) == (96, 72, "seed")
     assert all(set(p) == {"name", "ran", "ms", "reason"} for p in doc["passes"])
     opaque = next(p for p in doc["passes"] if p["name"] == "opaque")
     assert opaque["ms"] == pytest.approx(1.0)  # one injected tick per clock read: 1 ms
