@@ -4,7 +4,9 @@ Every pass that draws scene geometry goes through :meth:`ScenePainter.draw_batch
 :meth:`~ScenePainter.draw` for one item), so all of them run the very same vertex code (stencil
 marks and redraws line up exactly). Matrices are composed in float64 relative to the camera and
 uploaded as float32. Meshes are uploaded once per content key and kept until :meth:`evict`
-(which the editor calls after each frame) or :meth:`release`.
+(which the editor calls after each frame) or :meth:`release`. The module is long because
+every draw of every pass goes through it: the program variants (light count, texture, light
+model, visibility), the lights' upload, the instanced, culled and textured draws.
 
 Every draw is instanced: the items of a call are grouped by mesh, their per-item data (the
 matrices, colour, clip planes) written into one instance buffer, and each mesh group is one
