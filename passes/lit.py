@@ -47,7 +47,7 @@ if TYPE_CHECKING:
 
 NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
 #: the texture units of the physical shadows' visibility textures (passes/visibility.py)
-VIS_UNITS = (8, 9, 10, 11)
+VIS_UNITS = (9, 10, 11, 12)  # after MATERIAL_UNIT
 #: the texture unit a textured draw binds its material's texture on (the passes use 1-7)
 MATERIAL_UNIT = 8
 #: bytes of material textures the painter keeps on the GPU (the least recently used go)

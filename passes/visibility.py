@@ -66,7 +66,7 @@ PER_TEXTURE = 4
 #: the targets' format (moderngl dtype): RGBA16 unsigned normalized, V to 1/65535
 FORMAT = "nu2"
 #: texture unit of the scratch target (the visibility textures': ``lit.VIS_UNITS``)
-SCRATCH_UNIT = 12
+SCRATCH_UNIT = 13
 _NO_COLOR = (False, False, False, False)
 #: dst·src on every channel: the cast multiplies the light's channel by (1 − alpha)
 BLEND_PRODUCT = Blend("zero", "src_color", "zero", "src_alpha")
