@@ -83,7 +83,7 @@ class Renderer:
                     break
                 except TargetLost:  # a plugin damaged it (and is disabled): a new target
                     self.target = None  # abandoned, not released (FrameTarget.damage)
-                    target = self._target_for(frame.camera.size_px)
+                    target = self._target_for(frame.camera.size_px, frame.physical)
             runs.append(stats)
         return image, FrameStats.median(runs)
 

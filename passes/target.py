@@ -123,14 +123,15 @@ class FrameTarget:
 
     def _object_names(self) -> dict[str, tuple]:
         """What :meth:`damage` checks: label -> (is-function name, GL name)."""
-        color = "glIsTexture" if self.samples else "glIsRenderbuffer"
+        color = "glIsTexture" if self.samples or self.linear else "glIsRenderbuffer"
         names = {"framebuffer": ("glIsFramebuffer", self._fbo.glo),
                  "colour buffer": (color, self._color.glo),
                  "depth-stencil buffer": ("glIsRenderbuffer", self._ds.glo.value)}
         if self.samples:
             names.update({"resolve framebuffer": ("glIsFramebuffer", self._resolve.glo),
-                          "resolve colour buffer": ("glIsRenderbuffer",
-                                                    self._resolve_color.glo),
+                          "resolve colour buffer": (
+                              "glIsTexture" if self.linear else "glIsRenderbuffer",
+                              self._resolve_color.glo),
                           "resolve program": ("glIsProgram", self._resolve_prog.glo)})
         return names
 
