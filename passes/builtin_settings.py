@@ -11,7 +11,9 @@ plugin's validated settings objects, like the built-ins'.
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
+from types import MappingProxyType
 from typing import Literal
 
 from .settings import RGB, Field, PassSettings, Settings, json_ready
@@ -88,9 +90,15 @@ class ChainSettings:
     plugins: dict[str, dict] = field(default_factory=dict)
 
     @classmethod
-    def declared(cls) -> dict[str, type[PassSettings]]:
-        """{built-in pass name: its settings class}, in file order."""
-        return {f.name: f.default_factory for f in fields(cls) if f.name != "plugins"}
+    def declared(cls) -> Mapping[str, type[PassSettings]]:
+        """{built-in pass name: its settings class}, in file order (worked out once per
+        class: the chain asks per pass and frame; read-only)."""
+        own = cls.__dict__.get("_declared")
+        if own is None:
+            own = MappingProxyType({f.name: f.default_factory for f in fields(cls)
+                                    if f.name != "plugins"})
+            type.__setattr__(cls, "_declared", own)
+        return own
 
     def of(self, name: str):
         """The settings of pass ``name``: a built-in's, a plugin's, or None."""

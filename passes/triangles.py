@@ -119,15 +119,36 @@ def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
     third of fancy indexing's time here), as int32 for many corners (half the bytes to
     gather: 0.6x the time for 64 icospheres)."""
     hi_px = lo_px + n_px - 1
-    first = np.clip(np.ceil(s - (0.5 + MARGIN_PX)), lo_px, hi_px + 1)
-    last = np.clip(np.floor(s - (0.5 - MARGIN_PX)), lo_px - 1, hi_px)
     k = len(s)
-    per_corner = np.concatenate([first, -last])  # (2K, U), within a pixel of the window
+    per_corner = np.empty((2 * k, s.shape[1]))  # (2K, U): firsts, then -lasts
+    first, last = per_corner[:k], per_corner[k:]
+    np.ceil(np.subtract(s, 0.5 + MARGIN_PX, out=first), out=first)
+    np.minimum(np.maximum(first, lo_px, out=first), hi_px + 1, out=first)
+    np.floor(np.subtract(s, 0.5 - MARGIN_PX, out=last), out=last)
+    np.negative(np.minimum(np.maximum(last, lo_px - 1, out=last), hi_px, out=last), out=last)
     if per_corner.size >= 16384:
         per_corner = per_corner.astype(np.int32)
+    key = (id(tri), per_corner.tobytes()) if per_corner.nbytes <= _CENTRES_KEY_BYTES else None
+    hit = _CENTRES.get(key)
+    if hit is not None and hit[0] is tri:
+        return hit[1]
     a, b, c = (np.take(per_corner, corner, axis=1) for corner in tri)
     ends = np.minimum(np.minimum(a, b), c)  # (2K, T)
-    return ends[:k] <= -ends[k:]
+    held = ends[:k] <= -ends[k:]
+    if key is not None:
+        held.flags.writeable = False
+        if len(_CENTRES) >= _CENTRES_KEPT:
+            _CENTRES.clear()
+        _CENTRES[key] = (tri, held)
+    return held
+
+
+#: (id of a mesh's corner ids, the clamped first and last centres per corner) -> the result
+#: of :func:`_holds_a_centre` (with the corner ids, so a reused id never matches): a camera
+#: moving a little mostly leaves every corner's first and last pixel centre as they were
+_CENTRES: dict = {}
+_CENTRES_KEPT = 64
+_CENTRES_KEY_BYTES = 64 << 10  # larger groups (many items or corners) are not kept
 
 
 #: (model matrices, point) by value -> the point in each item's local coordinates: a light
