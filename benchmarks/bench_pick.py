@@ -38,7 +38,8 @@ pick_module = sys.modules["planefx.editor.actions.pick"]  # (the name is also th
 from planefx.editor.project import load_project  # noqa: E402
 from planefx.passes import gl  # noqa: E402
 from planefx.passes.base import View  # noqa: E402
-from planefx.passes.glstate import BASELINE, GLState, StateTracker  # noqa: E402
+from planefx.passes.glstate import BASELINE, GLState  # noqa: E402
+from planefx.passes.tracker import StateTracker  # noqa: E402
 from planefx.passes.lit import ScenePainter  # noqa: E402
 from planefx.passes.target import FrameTarget, create_context  # noqa: E402
 from planefx.reference.accel import Geometry  # noqa: E402

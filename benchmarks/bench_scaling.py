@@ -38,7 +38,8 @@ if str(ROOT) not in sys.path:
 from planefx.passes import gl, math3d  # noqa: E402
 from planefx.passes.base import View  # noqa: E402
 from planefx.passes.frame import DrawItem, Mesh  # noqa: E402
-from planefx.passes.glstate import BASELINE, StateTracker  # noqa: E402
+from planefx.passes.glstate import BASELINE  # noqa: E402
+from planefx.passes.tracker import StateTracker  # noqa: E402
 from planefx.passes.lit import ScenePainter  # noqa: E402
 from planefx.passes.renderer import Renderer  # noqa: E402
 from planefx.passes.target import FrameTarget, create_context  # noqa: E402

@@ -26,11 +26,12 @@ from . import bindings, gl
 from .base import Pass, RenderContext, View
 from .containment import Containment, PluginFailure
 from .frame import Frame
-from .glstate import BASELINE, GLState, StateTracker, read_back, read_target_binding
+from .glstate import BASELINE, GLState, read_back, read_target_binding
 from .lit import ScenePainter
 from .postread import FrameReads, check_declaration
 from .readonly import read_only
 from .target import FrameTarget
+from .tracker import StateTracker
 
 
 class ChainError(ValueError):

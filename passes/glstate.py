@@ -1,15 +1,15 @@
-"""GL state as frozen data, and the one tracker that issues it.
+"""GL state as frozen data, and what the driver reports of it.
 
-A pass declares the :class:`GLState` each of its draws needs; :class:`StateTracker.apply`
-issues only what differs from what is current (cf. three.js ``WebGLState``), and the chain
+A pass declares the :class:`GLState` each of its draws needs; the one tracker
+(:class:`passes.tracker.StateTracker`) issues only what differs from what is current (cf. three.js ``WebGLState``), and the chain
 returns to ``GLState()``, the baseline, after every pass. :func:`read_back` asks the driver
 (glGet) what is really set, for tests and for the chain's check of plugins.
 
-:class:`RasterState` (a separate block, below the tracker) is the rest of what a draw's
+:class:`RasterState` (a separate block, below) is the rest of what a draw's
 pixels depend on that no pass declares: polygon mode, rasterizer discard, depth range and
 clamp, blend equation and colour, clip control, the stencil's back-face state, multisample
 and sample-coverage switches... Its baseline is a fresh moderngl context's;
-``GLState.raster`` carries it, :meth:`StateTracker.force` restores it, :func:`read_back`
+``GLState.raster`` carries it, the tracker's ``force`` restores it, :func:`read_back`
 reports it.
 
 Baseline: depth test on (LESS) with depth writes, colour writes on, no blending, no logic op,
@@ -215,93 +215,6 @@ def changed(state: GLState, **fields) -> GLState:
     return hit
 
 
-def _set_cap(cap: int, on: bool) -> None:
-    (gl.glEnable if on else gl.glDisable)(cap)
-
-
-class StateTracker:
-    """Issues GLState changes to the current context, only what differs from the last state.
-
-    It assumes nobody else changes these states; call :meth:`force` after code that might.
-    """
-
-    def __init__(self) -> None:
-        self.current: GLState | None = None
-
-    def force(self, state: GLState = BASELINE) -> None:
-        """Issue every field of ``state``, whatever is believed current."""
-        self.current = None
-        self.apply(state)
-
-    def apply(self, s: GLState) -> None:
-        c = self.current
-        if c is s or (c is not None and hash(c) == hash(s) and c == s):
-            return
-        full = c is None
-        if full or c.depth_test != s.depth_test:
-            _set_cap(gl.DEPTH_TEST, s.depth_test)
-        if full or c.depth_func != s.depth_func:
-            gl.glDepthFunc(DEPTH_FUNCS[s.depth_func])
-        if full or c.depth_write != s.depth_write:
-            gl.glDepthMask(int(s.depth_write))
-        if full or c.color_write != s.color_write:
-            gl.glColorMask(*(int(b) for b in s.color_write))
-        if full or c.blend != s.blend:
-            if full or (c.blend is None) != (s.blend is None):
-                _set_cap(gl.BLEND, s.blend is not None)
-            if full:
-                gl.glBlendEquation(gl.FUNC_ADD)  # the only equation GLState uses
-            if s.blend is not None and (full or c.blend is None or c.blend != s.blend):
-                b = s.blend
-                gl.glBlendFuncSeparate(BLEND_FACTORS[b.src_rgb], BLEND_FACTORS[b.dst_rgb],
-                                       BLEND_FACTORS[b.src_alpha], BLEND_FACTORS[b.dst_alpha])
-        if full or c.logic_op != s.logic_op:
-            if full or (c.logic_op is None) != (s.logic_op is None):
-                _set_cap(gl.COLOR_LOGIC_OP, s.logic_op is not None)
-            # off, the mode goes back to GL's default (a plugin enabling the cap gets COPY)
-            gl.glLogicOp(LOGIC_OPS[s.logic_op or "copy"])
-        if full or c.cull != s.cull:
-            if full or (c.cull is None) != (s.cull is None):
-                _set_cap(gl.CULL_FACE, s.cull is not None)
-            if s.cull is not None:
-                gl.glCullFace(gl.BACK if s.cull == "back" else gl.FRONT)
-        if full or c.front_face != s.front_face:
-            gl.glFrontFace(gl.CCW if s.front_face == "ccw" else gl.CW)
-        if full or c.stencil != s.stencil:
-            if full or (c.stencil is None) != (s.stencil is None):
-                _set_cap(gl.STENCIL_TEST, s.stencil is not None)
-            st = s.stencil or _NO_STENCIL
-            old = _NO_STENCIL if full else (c.stencil or _NO_STENCIL)
-            if full or (old.func, old.ref, old.mask) != (st.func, st.ref, st.mask):
-                gl.glStencilFunc(DEPTH_FUNCS[st.func], st.ref, st.mask)
-            if full or (old.fail, old.depth_fail, old.pass_) != (st.fail, st.depth_fail, st.pass_):
-                gl.glStencilOp(STENCIL_OPS[st.fail], STENCIL_OPS[st.depth_fail],
-                               STENCIL_OPS[st.pass_])
-            if full or old.write_mask != st.write_mask:
-                gl.glStencilMask(st.write_mask)
-        if full or c.polygon_offset != s.polygon_offset:
-            if full or (c.polygon_offset is None) != (s.polygon_offset is None):
-                _set_cap(gl.POLYGON_OFFSET_FILL, s.polygon_offset is not None)
-            if s.polygon_offset is not None:
-                gl.glPolygonOffset(*s.polygon_offset)
-        if full or c.clip_distances != s.clip_distances:
-            lo, hi = (0, MAX_CLIP_DISTANCES) if full else sorted((c.clip_distances,
-                                                                   s.clip_distances))
-            for i in range(lo, hi):  # only the distances whose state changes
-                _set_cap(gl.CLIP_DISTANCE0 + i, i < s.clip_distances)
-        if full or c.scissor != s.scissor:
-            if full or (c.scissor is None) != (s.scissor is None):
-                _set_cap(gl.SCISSOR_TEST, s.scissor is not None)
-            if s.scissor is not None:
-                gl.glScissor(*s.scissor)
-        if full or (c.raster is not s.raster and c.raster != s.raster):
-            _issue_raster(s.raster)
-        self.current = s
-
-
-_NO_STENCIL = Stencil()
-
-
 def read_back() -> GLState:
     """The state the driver reports (glGet / glIsEnabled), as a GLState, for tests.
 
@@ -350,8 +263,7 @@ def read_back() -> GLState:
         stencil=stencil, polygon_offset=offset, clip_distances=clips, scissor=scissor)
 
 
-# --- The rest of the rasterizer's state: issuing and reading it back ----------------------
-
+# --- The rest of the rasterizer's state: reading it back -----------------------------------
 
 
 def _name(table: dict, value: int) -> str:
@@ -366,18 +278,6 @@ def _blend_named(*factors: str):
     return f"Blend({', '.join(factors)})"
 
 
-def _issue_raster(r: RasterState) -> None:
-    gl.glPolygonMode(gl.FRONT_AND_BACK, _POLYGON_MODES[r.polygon_mode])
-    gl.glDepthRange(*r.depth_range)
-    gl.glBlendEquationSeparate(*(_EQUATIONS[e] for e in r.blend_equation))
-    gl.glBlendColor(*r.blend_color)
-    gl.glPointSize(r.point_size)
-    gl.glLineWidth(r.line_width)
-    gl.glProvokingVertex(_PROVOKING[r.provoking_vertex])
-    gl.glClipControl(*(_CLIP[c] for c in r.clip_control))
-    for name, cap in RASTER_CAPS.items():
-        _set_cap(cap, name in r.enabled)
-    # the stencil's back face: the stencil block of apply() sets both faces
 
 
 def read_raster() -> RasterState:

@@ -9,9 +9,10 @@ import pytest
 
 from planefx.passes import gl
 from planefx.passes.glstate import (BLEND_FACTORS, BLEND_MULTIPLY, BASELINE, Blend, GLState,
-                                    StateTracker, read_back)
+                                    read_back)
 from planefx.passes.lit import ScenePainter
 from planefx.passes.plugin import FULLSCREEN_STATE, FullScreen, PluginPass
+from planefx.passes.tracker import StateTracker
 from planefx.passes.target import FrameTarget
 from plugscenes import BOX, FLOOR, frame, without_plugins
 
