@@ -138,7 +138,10 @@ def _camera_rules(cam: CameraSpec, a: At) -> None:
     up_at = a.at("up", cam.up)
     if not np.linalg.norm(cam.up) > 0:
         up_at.fail("must not be zero (zero-length direction)")
-    cross = np.cross(view / np.linalg.norm(view), np.divide(cam.up, np.linalg.norm(cam.up)))
+    u, w = view / np.linalg.norm(view), np.divide(cam.up, np.linalg.norm(cam.up))
+    # np.cross's products and differences, without its dispatch (a moving camera's check)
+    cross = np.array([u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                      u[0] * w[1] - u[1] * w[0]])
     if not np.linalg.norm(cross) > 1e-9:
         up_at.fail("must not be parallel to the view direction (camera.target - camera.eye)")
     if not cam.far > cam.near:

@@ -81,3 +81,42 @@ def test_a_bad_camera_after_cached_frames_is_refused_as_a_fresh_render_refuses_i
         with pytest.raises(planefx.ProjectError) as got:
             r.render(bad, size=SIZE)
     assert str(got.value) == str(want.value) and "camera" in str(got.value)
+
+
+def _moved_cameras(cam):
+    """Cameras that differ from ``cam`` only in eye or target: bad ones (for the check of a
+    moved camera) and good ones of other types (a numpy eye, an integer target)."""
+    return {"eye at the target": dict(eye=tuple(cam.target)),
+            "eye not finite": dict(eye=(float("nan"), 1.0, 2.0)),
+            "eye of two numbers": dict(eye=(1.0, 2.0)),
+            "eye with a string": dict(eye=(1.0, "2", 3.0)),
+            "target too far": dict(target=(1e300, 0.0, 0.0)),
+            "view along up": dict(eye=tuple(np.add(cam.target, np.multiply(cam.up, 3.0)))),
+            "numpy eye": dict(eye=np.add(cam.eye, 0.25)),
+            "integer target": dict(target=(0, 1, 0))}
+
+
+@pytest.mark.parametrize("case", list(_moved_cameras(load_project(
+    ROOT / "projects" / "showcase.json").camera)))
+def test_a_moved_camera_after_cached_frames_is_checked_as_a_fresh_render_checks_it(gl_ctx,
+                                                                                   case):
+    project = load_project(ROOT / "projects" / "showcase.json")
+    moved = replace(project, camera=replace(project.camera,
+                                            **_moved_cameras(project.camera)[case]))
+    with planefx.Renderer(ctx=gl_ctx) as fresh:
+        try:
+            want = fresh.render(moved, size=SIZE)[0].copy()
+        except planefx.ProjectError as e:
+            want = str(e)
+    with planefx.Renderer(ctx=gl_ctx) as r:
+        r.render(project, size=SIZE)
+        r.render(replace(project, camera=replace(project.camera, eye=tuple(
+            e + 0.1 for e in project.camera.eye))), size=SIZE)  # a moved camera: cached
+        try:
+            got = r.render(moved, size=SIZE)[0]
+        except planefx.ProjectError as e:
+            got = str(e)
+    if isinstance(want, str):
+        assert got == want and "camera" in got
+    else:
+        assert not isinstance(got, str) and np.array_equal(got, want)
