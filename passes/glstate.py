@@ -1,9 +1,10 @@
 """GL state as frozen data, and what the driver reports of it.
 
 A pass declares the :class:`GLState` each of its draws needs; the one tracker
-(:class:`passes.tracker.StateTracker`) issues only what differs from what is current (cf. three.js ``WebGLState``), and the chain
-returns to ``GLState()``, the baseline, after every pass. :func:`read_back` asks the driver
-(glGet) what is really set, for tests and for the chain's check of plugins.
+(:class:`passes.tracker.StateTracker`) issues only what differs from what is current (cf.
+three.js ``WebGLState``), and the chain returns to ``GLState()``, the baseline, after every
+pass. :func:`read_back` asks the driver (glGet) what is really set, for tests and for the
+chain's check of plugins.
 
 :class:`RasterState` (a separate block, below) is the rest of what a draw's
 pixels depend on that no pass declares: polygon mode, rasterizer discard, depth range and
