@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Callable, Iterable
 
 import numpy as np
 
+from planefx.camera_check import checked_camera
 from planefx.editor.build import build_frame, camera_of
 from planefx.editor.files import OutputPathError, check_outputs
 from planefx.editor import project as _model
@@ -150,67 +151,6 @@ def save_project(project: Project, path: str | PathLike) -> None:
 def _in_memory(project: Project) -> str:
     """How errors name an in-memory project: ``<memory>``, or ``PATH (in memory)``."""
     return "<memory>" if project.path is None else f"{project.path} (in memory)"
-
-
-def _checked_camera(project: Project, last=None):
-    """``project.camera`` checked as :func:`check_project` checks it (the same errors: its
-    types, its JSON form's fields, the rules across them), alone: for a project whose other
-    parts were checked before. A :class:`CameraSpec` as the loader makes it. ``last``: a
-    camera this made before, or None; a camera moved from it (:func:`_moved`) costs only the
-    checks its move can change."""
-    from planefx.editor.inmemory import check_parts, document
-    from planefx.editor.project import camera_json, parse_camera
-    from planefx.passes.validate import At
-    name = _in_memory(project)
-    moved = None if last is None else _moved(project.camera, last, name)
-    if moved is not None:
-        return moved
-    try:
-        check_parts(project)
-        data = document({"camera": camera_json(project.camera)})
-        return parse_camera(At(name, "$", data).at("camera", data["camera"]))
-    except InputError as e:
-        raise ProjectError.of(e, name) from None
-
-
-def _moved(cam, last, name: str):
-    """``cam`` checked, when it differs from the checked camera ``last`` only in ``eye`` and
-    ``target``, each 3 plain numbers (a script's orbit): those two fields and the rules across
-    fields checked (the others passed before, the same values of the same types); None
-    otherwise, or when a check fails (the whole check then says why, as it would)."""
-    from planefx.editor.project import CameraSpec, _camera_rules
-    from planefx.passes.validate import At
-    if type(cam) is not CameraSpec or not all(
-            _same(getattr(cam, f.name), getattr(last, f.name))
-            for f in dataclasses.fields(cam) if f.name not in _MOVING):
-        return None
-    at = At(name, "$", None).at("camera", None)
-    values = {}
-    try:
-        for attr in _MOVING:
-            v, decl = getattr(cam, attr), CameraSpec.declared()[attr]
-            if type(v) not in (tuple, list) or len(v) != 3 or any(
-                    type(x) not in (float, int) for x in v):
-                return None
-            values[attr] = decl.check(at.at(decl.key or attr, list(v)))
-        out = dataclasses.replace(last, **values)
-        out.rules(at)
-        _camera_rules(out, at)
-    except InputError:
-        return None
-    return out
-
-
-_MOVING = ("eye", "target")
-
-
-def _same(a, b) -> bool:
-    """Equal values of the same types (tuples and lists item by item)."""
-    if type(a) is not type(b):
-        return False
-    if type(a) in (tuple, list):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    return a == b
 
 
 def load_frame(project: Project | str | PathLike, size: tuple[int, int] | None = None, *,
@@ -408,7 +348,8 @@ class Renderer:
             key = None
         last = self._last
         if key is not None and last is not None and last[0] == key:
-            c = _checked_camera(project, last[2])  # the rest was checked last time
+            # the rest was checked last time
+            c = checked_camera(project, _in_memory(project), last[2])
             frame = dataclasses.replace(last[1], camera=camera_of(c, c.size if size is None
                                                                   else size))
         else:

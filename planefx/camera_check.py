@@ -1,0 +1,67 @@
+"""The camera of an in-memory project checked alone, as the loader checks it (the same
+errors), for :class:`planefx.Renderer` when only the camera changed since the last render;
+a camera whose eye and target alone moved from the last one checked costs only the checks
+those can change."""
+from __future__ import annotations
+
+import dataclasses
+
+from planefx.editor.project import (CameraSpec, Project, ProjectError, _camera_rules,
+                                    camera_json, parse_camera)
+from planefx.passes.validate import At, InputError
+
+
+def checked_camera(project: Project, name: str, last=None) -> CameraSpec:
+    """``project.camera`` checked as :func:`check_project` checks it (the same errors: its
+    types, its JSON form's fields, the rules across them), alone: for a project whose other
+    parts were checked before. A :class:`CameraSpec` as the loader makes it. ``last``: a
+    camera this made before, or None; a camera moved from it (:func:`_moved`) costs only the
+    checks its move can change. Errors name ``name`` as the file."""
+    from planefx.editor.inmemory import check_parts, document
+    moved = None if last is None else _moved(project.camera, last, name)
+    if moved is not None:
+        return moved
+    try:
+        check_parts(project)
+        data = document({"camera": camera_json(project.camera)})
+        return parse_camera(At(name, "$", data).at("camera", data["camera"]))
+    except InputError as e:
+        raise ProjectError.of(e, name) from None
+
+
+def _moved(cam, last, name: str):
+    """``cam`` checked, when it differs from the checked camera ``last`` only in ``eye`` and
+    ``target``, each 3 plain numbers (a script's orbit): those two fields and the rules across
+    fields checked (the others passed before, the same values of the same types); None
+    otherwise, or when a check fails (the whole check then says why, as it would)."""
+    if type(cam) is not CameraSpec or not all(
+            _same(getattr(cam, f.name), getattr(last, f.name))
+            for f in dataclasses.fields(cam) if f.name not in _MOVING):
+        return None
+    at = At(name, "$", None).at("camera", None)
+    values = {}
+    try:
+        for attr in _MOVING:
+            v, decl = getattr(cam, attr), CameraSpec.declared()[attr]
+            if type(v) not in (tuple, list) or len(v) != 3 or any(
+                    type(x) not in (float, int) for x in v):
+                return None
+            values[attr] = decl.check(at.at(decl.key or attr, list(v)))
+        out = dataclasses.replace(last, **values)
+        out.rules(at)
+        _camera_rules(out, at)
+    except InputError:
+        return None
+    return out
+
+
+_MOVING = ("eye", "target")
+
+
+def _same(a, b) -> bool:
+    """Equal values of the same types (tuples and lists item by item)."""
+    if type(a) is not type(b):
+        return False
+    if type(a) in (tuple, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a == b
