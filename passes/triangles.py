@@ -128,7 +128,8 @@ def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
     np.negative(np.minimum(np.maximum(last, lo_px - 1, out=last), hi_px, out=last), out=last)
     if per_corner.size >= 16384:
         per_corner = per_corner.astype(np.int32)
-    key = (id(tri), per_corner.tobytes()) if per_corner.nbytes <= _CENTRES_KEY_BYTES else None
+    key = ((id(tri), per_corner.dtype.char, per_corner.shape, per_corner.tobytes())
+           if per_corner.nbytes <= _CENTRES_KEY_BYTES else None)
     hit = _CENTRES.get(key)
     if hit is not None and hit[0] is tri:
         return hit[1]
@@ -143,7 +144,8 @@ def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
     return held
 
 
-#: (id of a mesh's corner ids, the clamped first and last centres per corner) -> the result
+#: (id of a mesh's corner ids, the clamped first and last centres per corner: their dtype,
+#: shape and bytes) -> the result
 #: of :func:`_holds_a_centre` (with the corner ids, so a reused id never matches): a camera
 #: moving a little mostly leaves every corner's first and last pixel centre as they were
 _CENTRES: dict = {}
