@@ -145,9 +145,9 @@ def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
 
 
 #: (id of a mesh's corner ids, the clamped first and last centres per corner: their dtype,
-#: shape and bytes) -> the result
-#: of :func:`_holds_a_centre` (with the corner ids, so a reused id never matches): a camera
-#: moving a little mostly leaves every corner's first and last pixel centre as they were
+#: shape and bytes) -> the result of :func:`_holds_a_centre` (with the corner ids, so a
+#: reused id never matches): a camera moving a little mostly leaves every corner's first and
+#: last pixel centre as they were
 _CENTRES: dict = {}
 _CENTRES_KEPT = 64
 _CENTRES_KEY_BYTES = 64 << 10  # larger groups (many items or corners) are not kept
