@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Callable, Iterable
 
 import numpy as np
 
+from planefx.camera_check import checked_camera
 from planefx.editor.build import build_frame, camera_of
 from planefx.editor.files import OutputPathError, check_outputs
 from planefx.editor import project as _model
@@ -152,22 +153,6 @@ def _in_memory(project: Project) -> str:
     return "<memory>" if project.path is None else f"{project.path} (in memory)"
 
 
-def _checked_camera(project: Project):
-    """``project.camera`` checked as :func:`check_project` checks it (the same errors: its
-    types, its JSON form's fields, the rules across them), alone: for a project whose other
-    parts were checked before. A :class:`CameraSpec` as the loader makes it."""
-    from planefx.editor.inmemory import check_parts, document
-    from planefx.editor.project import camera_json, parse_camera
-    from planefx.passes.validate import At
-    name = _in_memory(project)
-    try:
-        check_parts(project)
-        data = document({"camera": camera_json(project.camera)})
-        return parse_camera(At(name, "$", data).at("camera", data["camera"]))
-    except InputError as e:
-        raise ProjectError.of(e, name) from None
-
-
 def load_frame(project: Project | str | PathLike, size: tuple[int, int] | None = None, *,
                limits: Limits = DEFAULT_LIMITS, allow_outside_meshes: bool = False
                ) -> tuple[Project, "Frame"]:
@@ -284,7 +269,8 @@ class Renderer:
             raise ValueError(f"samples: must be 0 or a power of two up to {most} "
                              f"(GL_MAX_SAMPLES of this GL driver), got {samples}")
         self._chains: dict[tuple[str, ...], object] = {}  # plugin names -> passes.Renderer
-        self._last: tuple | None = None  # (value key, frame) of the last project rendered
+        #: (value key, frame, checked camera) of the last project rendered
+        self._last: tuple | None = None
 
     def _renderer_for(self, plugins: list):
         from planefx.passes.renderer import Renderer as ChainRenderer
@@ -362,12 +348,14 @@ class Renderer:
             key = None
         last = self._last
         if key is not None and last is not None and last[0] == key:
-            c = _checked_camera(project)  # the rest was checked last time
+            # the rest was checked last time
+            c = checked_camera(project, _in_memory(project), last[2])
             frame = dataclasses.replace(last[1], camera=camera_of(c, c.size if size is None
                                                                   else size))
         else:
-            frame = load_frame(project, size, limits=self.limits)[1]
-        self._last = None if key is None else (key, frame)
+            checked, frame = load_frame(project, size, limits=self.limits)
+            c = checked.camera
+        self._last = None if key is None else (key, frame, c)
         return frame
 
     def release(self) -> None:
