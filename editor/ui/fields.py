@@ -242,8 +242,10 @@ def committed(tag, value=None) -> bool:
             return False
         value = typed_keys.value(tag, kind, value)
     done = actions.edit_field(state, tag, lambda: commit(convert(value)))
-    if kind is not None and tag in state.field_errors:
-        state.field_errors[tag] = typed_keys.explain(tag, state.field_errors[tag])
+    if kind is not None:
+        if tag in state.field_errors:
+            state.field_errors[tag] = typed_keys.explain(tag, state.field_errors[tag])
+        typed_keys.forget(tag)
     return done
 
 

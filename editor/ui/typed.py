@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["start", "key", "cancel", "text", "problem", "value", "explain", "NUMBER_CHARS"]
+__all__ = ["start", "key", "cancel", "forget", "text", "problem", "value", "explain",
+           "NUMBER_CHARS"]
 
 #: what a number can be typed with
 NUMBER_CHARS = frozenset("0123456789.+-eE")
@@ -37,6 +38,12 @@ def cancel(tag: str) -> None:
     """Escape in ``tag``: the field goes back to its value; nothing typed applies."""
     _buffers[tag] = None
     _cancelled.add(tag)
+
+
+def forget(tag: str) -> None:
+    """What was typed into ``tag`` has been applied (or refused): a later commit of the
+    field (a click, a drag, a value set by code) uses the widget's value, not these keys."""
+    _buffers.pop(tag, None)
 
 
 def cancelled(tag: str) -> bool:

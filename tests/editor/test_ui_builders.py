@@ -221,3 +221,19 @@ def test_side_panels_give_way_to_the_viewport_in_a_small_window():
         assert w - 32 - left - right >= min(w - 32, max((w - 32) // 2, 320)) - 1, w
         assert right == 0 or left == LEFT_W  # the pass panel goes first
     assert panel_widths(500)[0] > 0 and panel_widths(300) == (0, 0)
+
+
+def test_keys_typed_and_committed_do_not_outlive_their_commit(ui):
+    """What was typed into a field applies to that commit only: a later commit of the same
+    field (a drag, a value set by code) takes the widget's value, not the old keys."""
+    from planefx.editor.ui import typed
+    ui.selection = Selection("object", "mirror")
+    inspector.build(ui)
+    typed.start(tags.INSP_ALPHA)
+    for ch in "0.25":
+        typed.key(tags.INSP_ALPHA, ch)
+    dpg.set_value(tags.INSP_ALPHA, 0.25)
+    fields.committed(tags.INSP_ALPHA)
+    assert ui.project.object("mirror").material.alpha == 0.25
+    _call(tags.INSP_ALPHA, 0.7)
+    assert ui.project.object("mirror").material.alpha == 0.7
