@@ -13,6 +13,7 @@ edit that would go over the ``scene_triangles`` budget is refused before it cost
 from __future__ import annotations
 
 import copy
+import itertools
 import math
 import threading
 
@@ -26,14 +27,38 @@ from planefx.passes.memo import Memo
 from . import meshes, meshplanes, textures
 from .scene import CameraSpec, ObjectSpec, Project, primitive_triangles
 
-__all__ = ["build_frame", "build_item", "world_from_local", "camera_of"]
+__all__ = ["build_frame", "build_item", "world_from_local", "world_matrices", "camera_of"]
 
 
 def world_from_local(obj: ObjectSpec) -> np.ndarray:
     """``(4, 4)`` model matrix T · Rz · Ry · Rx · S of ``obj`` (rotation converted to radians)."""
-    t = obj.transform
-    return math3d.model_matrix(t.translation, [math.radians(a) for a in t.rotation_deg],
-                               t.scale)
+    return world_matrices([obj])[0]
+
+
+def world_matrices(objects: list[ObjectSpec]) -> list[np.ndarray]:
+    """:func:`world_from_local` of each object (a new array each), those of transforms not
+    seen lately computed together (:func:`passes.math3d.model_matrices`) and kept by value:
+    the loader's checks compute a project's, its frame's items find them."""
+    keys = [(tuple(t.translation), tuple(t.rotation_deg), tuple(t.scale))
+            for t in (o.transform for o in objects)]
+    with _MATRIX_LOCK:
+        new = list(dict.fromkeys(k for k in keys if k not in _MATRICES))
+        if new:
+            tr, rot, sc = zip(*new)
+            rad = [[math.radians(a) for a in r] for r in rot]
+            _MATRICES.update(zip(new, math3d.model_matrices(tr, rad, sc)))
+        out = [_MATRICES[k].copy() for k in keys]
+        extra = len(_MATRICES) - max(_MATRICES_KEPT, len(new))
+        for old in list(itertools.islice(_MATRICES, max(0, extra))):
+            del _MATRICES[old]
+        return out
+
+
+#: model matrices by transform (translation, rotation_deg, scale), the latest last: at
+#: least this many, and every one of the latest batch
+_MATRICES: dict[tuple, np.ndarray] = {}
+_MATRICES_KEPT = 1 << 13
+_MATRIX_LOCK = threading.Lock()
 
 
 def build_item(obj: ObjectSpec, base_dir=".", *, limits: Limits = DEFAULT_LIMITS

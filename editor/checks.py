@@ -25,7 +25,7 @@ from planefx.passes.math3d import DegenerateError
 from planefx.passes.validate import At, show
 
 from . import meshes, meshplanes, textures
-from .build import world_from_local
+from .build import world_matrices
 from .inputs import InputFileError, mesh_path
 from .scene import MAX_MAGNITUDE, ObjectSpec, primitive_triangles
 
@@ -71,7 +71,8 @@ def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Lim
                 mesh_path(obj.mesh.file, base_dir, allow_outside=allow_outside)
             except InputFileError as e:
                 mesh_at.at("file", None).fail(e.reason)
-    for obj, a in zip(objects, ats):
+    corners: dict[str, np.ndarray] = {}  # of each mesh's bounding box, by its key
+    for obj, a, m in zip(objects, ats, world_matrices(objects)):
         mesh_at = a.at("mesh", a.value["mesh"])
         try:
             built = meshes.build_mesh(obj.mesh, base_dir, limits=limits)
@@ -79,8 +80,16 @@ def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Lim
             (mesh_at if obj.mesh.file is None else mesh_at.at("file", None)).fail(e.reason)
         if obj.mesh.file is not None:
             count(a, built.triangle_count)
-        _check_object(obj, a, mesh_at, built)
+        if built.key not in corners:
+            corners[built.key] = _box_corners(built)
+        _check_object(obj, a, mesh_at, built, m, corners[built.key])
     check_textures(objects, ats, base_dir, limits, allow_outside)
+
+
+def _box_corners(mesh) -> np.ndarray:
+    """``(8, 3)``: the corners of the mesh's bounding box."""
+    lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    return np.array([[(hi if (i >> k) & 1 else lo)[k] for k in range(3)] for i in range(8)])
 
 
 def check_textures(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Limits,
@@ -106,12 +115,10 @@ def check_textures(objects: list[ObjectSpec], ats: list[At], base_dir, limits: L
                 at.fail(limits.over("texture_pixels", f"{total} texels up to this object"))
 
 
-def _check_object(obj: ObjectSpec, a: At, mesh_at: At, built) -> None:
-    """What needs the built mesh: the object stays within MAX_MAGNITUDE of the origin; a
-    mirror or receiver is planar."""
-    lo, hi = built.positions.min(axis=0), built.positions.max(axis=0)
-    corners = np.array([[(hi if (i >> k) & 1 else lo)[k] for k in range(3)] for i in range(8)])
-    m = world_from_local(obj)
+def _check_object(obj: ObjectSpec, a: At, mesh_at: At, built, m: np.ndarray,
+                  corners: np.ndarray) -> None:
+    """What needs the built mesh: the object (its model matrix ``m``, the ``corners`` of its
+    mesh's box) stays within MAX_MAGNITUDE of the origin; a mirror or receiver is planar."""
     with np.errstate(all="ignore"):
         reach = float(np.abs(corners @ m[:3, :3].T + m[:3, 3]).max())
     if not reach <= MAX_MAGNITUDE:

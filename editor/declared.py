@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -79,8 +80,42 @@ class Decl:
         if self.kind == "choice":
             return at.choice(self.choices)
         if self.kind in ("vector", "rgb"):
-            return at.vector(self.length, self._scalar)
+            return self._plain_vector(at.value) or at.vector(self.length, self._scalar)
         return self._scalar(at)
+
+    def _plain_vector(self, v: Any) -> tuple | None:
+        """``v`` as :meth:`check` gives it when it is a list of plain numbers each within the
+        bounds (no place made per item), else None (and :meth:`check` says what is wrong)."""
+        if type(v) is not list or len(v) != self.length:
+            return None
+        out = []
+        for x in v:
+            if type(x) is not float and type(x) is not int:
+                return None
+            try:
+                f = float(x)
+            except OverflowError:
+                return None
+            if not math.isfinite(f):
+                return None
+            if self.item == "int":  # At.integer: whole, within ge and le
+                if not f.is_integer():
+                    return None
+                x = int(x)
+                if not ((self.ge is None or x >= self.ge) and (self.le is None or x <= self.le)):
+                    return None
+                out.append(x)
+            elif self._within(f):
+                out.append(f)
+            else:
+                return None
+        return tuple(out)
+
+    def _within(self, f: float) -> bool:
+        """Within every bound At.number checks."""
+        return ((self.gt is None or f > self.gt) and (self.ge is None or f >= self.ge)
+                and (self.lt is None or f < self.lt) and (self.le is None or f <= self.le)
+                and (self.max_abs is None or abs(f) <= self.max_abs))
 
     def bounds_text(self) -> str:
         """The bounds in words: ``in [0, 1]``, ``> 0``, ``>= 0`` (``each`` for vectors)."""
@@ -236,20 +271,38 @@ class Model:
         return out
 
     @classmethod
+    def _parsing(cls) -> tuple[tuple, tuple[str, ...]]:
+        """``(attr, file key, decl, default, default factory)`` per declared field, and the
+        file keys: made once per class (the loader reads thousands of objects)."""
+        own = cls.__dict__.get("_parsing_table")
+        if own is None:
+            table = tuple((f.name, f.metadata["decl"].key or f.name, f.metadata["decl"],
+                           f.default, None if f.default is not dataclasses.MISSING
+                           else f.default_factory)
+                          for f in dataclasses.fields(cls) if "decl" in f.metadata)
+            own = table, tuple(row[1] for row in table)
+            type.__setattr__(cls, "_parsing_table", own)
+        return own
+
+    @classmethod
     def parse_fields(cls, f: Fields) -> dict[str, Any]:
         """The declared fields of the object ``f`` reads: checked, defaults filled in."""
-        out, defaults = {}, cls.defaults()
-        for attr, decl in cls.declared().items():
-            key = decl.key or attr
-            out[attr] = (decl.check(f.req(key)) if decl.required
-                         else f.get(key, decl.check, defaults[attr]))
+        out, given = {}, f.at.value
+        for attr, key, decl, default, factory in cls._parsing()[0]:
+            if decl.required:
+                out[attr] = decl.check(f.req(key))
+            elif key in given or factory is None:
+                out[attr] = f.get(key, decl.check, default)
+            else:
+                out[attr] = factory()  # a group's own defaults, fresh
         return out
 
     @classmethod
     def parse(cls, at: At, extra=()):
         """The model of the JSON object at ``at``: unknown keys refused, each declared field
         checked, then :meth:`rules`; InputError at the offending path."""
-        f = at.fields([*(cls.file_key(a) for a in cls.declared()), *extra], cls.WHAT)
+        keys = cls._parsing()[1]
+        f = at.fields([*keys, *extra] if extra else keys, cls.WHAT)
         obj = cls(**cls.parse_fields(f))
         obj.rules(at)
         return obj

@@ -33,6 +33,7 @@ keeps a bounded amount of memory.
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import json
 import warnings
@@ -96,6 +97,10 @@ def held():
 
 
 def _remember(mesh: Mesh) -> None:
+    if _recent and next(reversed(_recent)) == mesh.key:  # the latest already
+        for hold in _holds:
+            hold.append(mesh)
+        return
     _cache[mesh.key] = mesh
     _recent[mesh.key] = mesh
     _recent.move_to_end(mesh.key)
@@ -130,7 +135,20 @@ def mesh_key(spec, base_dir=".") -> str:
             raise MeshLoadError(f"cannot read {quote(d['file'])} ({e.strerror})") from None
         return f"file:{path}:{st.st_mtime_ns}:{st.st_size}"
     prim = d.get("primitive")
-    params = {k: v for k, v in d.items() if k != "primitive"}
+    try:
+        given = tuple(sorted((k, tuple(v) if isinstance(v, (list, tuple)) else v)
+                             for k, v in d.items() if k != "primitive"))
+        hash(given)
+    except TypeError:  # a value that is not a number, or not hashable (an array)
+        return _primitive_key.__wrapped__(prim, d.items())
+    return _primitive_key(prim, given)
+
+
+@functools.lru_cache(maxsize=1024)
+def _primitive_key(prim, given) -> str:
+    """:func:`mesh_key` of primitive ``prim`` with the parameters ``given`` ((key, value)
+    pairs): kept for the specs seen lately (a project's 5000 planes share one)."""
+    params = {k: v for k, v in given if k != "primitive"}
     for k, p in PRIMITIVES.get(prim, {}).items():
         params.setdefault(k, p.default)
     canon = {k: ([float(x) for x in v] if isinstance(v, (list, tuple))

@@ -109,13 +109,14 @@ def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool)
         path=Path(base_dir) / Path(file).name,
         schema=top.get("$schema", At.string, None),
     )
-    seen: dict[str, str] = {}
+    seen: dict[str, At] = {}
     ats = top.req("objects").array()
     for a in ats:
         obj = _object(a)
         if obj.name in seen:
-            a.at("name", None).fail(f"duplicate name {quote(obj.name)} (also {seen[obj.name]})")
-        seen[obj.name] = a.path
+            a.at("name", None).fail(f"duplicate name {quote(obj.name)} "
+                                    f"(also {seen[obj.name].path})")
+        seen[obj.name] = a
         project.objects.append(obj)
     check_meshes(project.objects, ats, base_dir, limits, allow_outside)
     return project

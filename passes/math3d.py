@@ -20,7 +20,7 @@ import numpy as np
 __all__ = [
     "DegenerateError", "look_at", "camera_axes", "world_per_pixel", "project_to_pixels",
     "perspective", "translation", "rotation_x", "rotation_y",
-    "rotation_z", "scaling", "model_matrix", "normal_matrix", "reflection_matrix",
+    "rotation_z", "scaling", "model_matrix", "model_matrices", "normal_matrix", "reflection_matrix",
     "shadow_matrix", "plane_from_point_normal", "transform_plane", "gl_bytes", "normalize",
 ]
 
@@ -117,9 +117,13 @@ def translation(t, /) -> np.ndarray:
     return m
 
 
+#: the (row, column) pair a rotation about X, Y or Z turns
+_PLANES = ((1, 2), (2, 0), (0, 1))
+
+
 def _rot(axis: int, angle_rad: float) -> np.ndarray:
     c, s = math.cos(angle_rad), math.sin(angle_rad)
-    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    i, j = _PLANES[axis]
     m = np.eye(4)
     m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
     return m
@@ -146,9 +150,31 @@ def scaling(s, /) -> np.ndarray:
 
 def model_matrix(translation_xyz, rotation_rad, scale, /) -> np.ndarray:
     """``world_from_local`` = T · Rz · Ry · Rx · S (rotate about X first, then Y, then Z)."""
-    rx, ry, rz = rotation_rad
-    return (translation(translation_xyz) @ rotation_z(rz) @ rotation_y(ry) @ rotation_x(rx)
-            @ scaling(scale))
+    return model_matrices([translation_xyz], [rotation_rad], [scale])[0]
+
+
+def model_matrices(translations, rotations_rad, scales, /) -> np.ndarray:
+    """``(N, 4, 4)``: :func:`model_matrix` of N transforms at once (each an (N, 3) list of
+    translations, rotations in radians and scales), by the very same products (stacked
+    matrices multiply slice by slice, as one pair would); sines and cosines by :mod:`math`."""
+    t = np.asarray(translations, dtype=np.float64).reshape(-1, 3)
+    s = np.asarray(scales, dtype=np.float64).reshape(-1, 3)
+    n = len(t)
+    eye = np.broadcast_to(np.eye(4), (n, 4, 4))
+    out = eye.copy()
+    out[:, :3, 3] = t
+    for axis in (2, 1, 0):
+        angles = [float(r[axis]) for r in rotations_rad]
+        c = np.array([math.cos(a) for a in angles])
+        sn = np.array([math.sin(a) for a in angles])
+        i, j = _PLANES[axis]
+        rot = eye.copy()
+        rot[:, i, i], rot[:, i, j], rot[:, j, i], rot[:, j, j] = c, -sn, sn, c
+        out = out @ rot
+    scale = np.zeros((n, 4, 4))
+    scale[:, [0, 1, 2], [0, 1, 2]] = s
+    scale[:, 3, 3] = 1.0
+    return out @ scale
 
 
 def normal_matrix(m, /) -> np.ndarray:

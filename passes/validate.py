@@ -115,12 +115,26 @@ def num_str(x: float) -> str:
 
 
 class At:
-    """A JSON value together with its path; the checks raise :class:`InputError` there."""
+    """A JSON value together with its path; the checks raise :class:`InputError` there.
+    A place made by :meth:`at` keeps its parent and key and writes its path out only when
+    asked (an error, mostly), so walking a valid document builds no path text."""
 
-    __slots__ = ("file", "path", "value")
+    __slots__ = ("file", "_path", "_up", "_key", "value")
 
     def __init__(self, file: str | None, path: str, value: Any):
-        self.file, self.path, self.value = file, path, value
+        self.file, self._path, self._up, self._key, self.value = file, path, None, None, value
+
+    @property
+    def path(self) -> str:
+        """``$.objects[1].mesh``: the parents' paths written out first, without recursion."""
+        if self._path is None:
+            chain, a = [], self
+            while a._path is None:
+                chain.append(a)
+                a = a._up
+            for a in reversed(chain):
+                a._path = child(a._up._path, a._key)
+        return self._path
 
     def fail(self, reason: str) -> NoReturn:
         raise InputError(self.file, self.path, reason)
@@ -130,7 +144,9 @@ class At:
                         f"must be {what}, got {kind(self.value)} ({show(self.value)})")
 
     def at(self, key: str | int, value: Any) -> "At":
-        return At(self.file, child(self.path, key), value)
+        a = _new_at(At)
+        a.file, a._path, a._up, a._key, a.value = self.file, None, self, key, value
+        return a
 
     # scalars
     def number(self, *, gt=None, ge=None, lt=None, le=None, max_abs=None) -> float:
@@ -223,6 +239,9 @@ class At:
         return Fields(self, allowed, what)
 
 
+_new_at = object.__new__
+
+
 class Fields:
     """An object's fields: rejects unknown keys up front (with a "did you mean"), then hands
     out checked values."""
@@ -248,9 +267,20 @@ class Fields:
         return self.at.at(key, self.at.value[key])
 
     def get(self, key: str, check: Callable[[At], Any], default: Any) -> Any:
-        if key not in self.at.value:
-            return copy.deepcopy(default)
-        return check(self.at.at(key, self.at.value[key]))
+        """The checked value of ``key``, or a copy of ``default`` when it is missing (the
+        default itself when it cannot change: a number, string, None or a tuple of them)."""
+        value = self.at.value
+        if key not in value:
+            return default if _frozen(default) else copy.deepcopy(default)
+        return check(self.at.at(key, value[key]))
+
+
+_ATOMS = frozenset({type(None), bool, int, float, str})
+
+
+def _frozen(v: Any) -> bool:
+    """Is ``v`` a value no one can change (what ``copy.deepcopy`` gives back as it is)?"""
+    return type(v) in _ATOMS or (type(v) is tuple and all(type(x) in _ATOMS for x in v))
 
 
 # --- reading JSON text ------------------------------------------------------------------------
@@ -290,7 +320,10 @@ def _int(text: str):
 def scan(at: At, limits=DEFAULT_LIMITS) -> None:
     """Reject NaN / infinity, integer literals too long to convert, duplicate keys and nesting
     deeper than ``limits.json_depth`` anywhere in the document, with their path; the first in
-    document order. Iterative: any depth is walked without recursion."""
+    document order. Iterative: any depth is walked without recursion. A document of plain
+    values (:func:`_plain`, a walk that keeps no paths) passes at once."""
+    if _plain(at.value, limits.json_depth):
+        return
     stack = [(at, 1)]
     while stack:
         a, depth = stack.pop()
@@ -309,6 +342,30 @@ def scan(at: At, limits=DEFAULT_LIMITS) -> None:
             else:
                 children = [(a.at(i, x), depth + 1) for i, x in enumerate(v)]
             stack.extend(reversed(children))
+
+
+def _plain(doc: Any, max_depth: int) -> bool:
+    """True when nothing in ``doc`` is what :func:`scan` refuses: plain dicts and lists at
+    most ``max_depth`` deep, strings, finite floats, ints, booleans, None. False says only
+    "look closer" (anything else, a tuple say, is left to :func:`scan`'s own walk)."""
+    if type(doc) is not dict and type(doc) is not list:
+        return False
+    finite, atoms = math.isfinite, _ATOMS
+    stack = [(doc, 1)]
+    while stack:
+        v, depth = stack.pop()
+        if depth > max_depth:
+            return False
+        for x in (v.values() if type(v) is dict else v):
+            t = type(x)
+            if t is float:
+                if not finite(x):
+                    return False
+            elif t is dict or t is list:
+                stack.append((x, depth + 1))
+            elif t not in atoms:
+                return False
+    return True
 
 
 def plain(v: Any) -> Any:
