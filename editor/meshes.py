@@ -36,6 +36,7 @@ import contextlib
 import functools
 import io
 import json
+import threading
 import warnings
 import weakref
 from collections import OrderedDict
@@ -67,6 +68,9 @@ RECENT_TRIANGLES = 500_000
 _cache: "weakref.WeakValueDictionary[str, Mesh]" = weakref.WeakValueDictionary()
 _recent: OrderedDict[str, Mesh] = OrderedDict()
 _holds: list[list[Mesh]] = []
+#: the triangles of the meshes in ``_recent``
+_recent_triangles = 0
+_recent_lock = threading.Lock()
 
 
 class MeshLoadError(ValueError):
@@ -79,8 +83,11 @@ class MeshLoadError(ValueError):
 
 
 def clear_cache() -> None:
-    _cache.clear()
-    _recent.clear()
+    global _recent_triangles
+    with _recent_lock:
+        _cache.clear()
+        _recent.clear()
+        _recent_triangles = 0
     meshplanes.clear_cache()
 
 
@@ -97,19 +104,20 @@ def held():
 
 
 def _remember(mesh: Mesh) -> None:
-    if _recent and next(reversed(_recent)) == mesh.key:  # the latest already
-        for hold in _holds:
-            hold.append(mesh)
-        return
-    _cache[mesh.key] = mesh
-    _recent[mesh.key] = mesh
-    _recent.move_to_end(mesh.key)
+    global _recent_triangles
     for hold in _holds:
         hold.append(mesh)
-    total = sum(m.triangle_count for m in _recent.values())
-    while total > RECENT_TRIANGLES and len(_recent) > 1:
-        _, old = _recent.popitem(last=False)
-        total -= old.triangle_count
+    with _recent_lock:
+        if _recent and next(reversed(_recent)) == mesh.key:  # the latest already
+            return
+        _cache[mesh.key] = mesh
+        if mesh.key not in _recent:
+            _recent_triangles += mesh.triangle_count
+        _recent[mesh.key] = mesh
+        _recent.move_to_end(mesh.key)
+        while _recent_triangles > RECENT_TRIANGLES and len(_recent) > 1:
+            _, old = _recent.popitem(last=False)
+            _recent_triangles -= old.triangle_count
 
 
 def _spec_dict(spec) -> dict:
@@ -144,7 +152,7 @@ def mesh_key(spec, base_dir=".") -> str:
     return _primitive_key(prim, given)
 
 
-@functools.lru_cache(maxsize=1024)
+@functools.lru_cache(maxsize=8192)
 def _primitive_key(prim, given) -> str:
     """:func:`mesh_key` of primitive ``prim`` with the parameters ``given`` ((key, value)
     pairs): kept for the specs seen lately (a project's 5000 planes share one)."""

@@ -100,6 +100,23 @@ def test_330000_plane_objects(tmp_path):
     assert dt < 4 and mb < 400, (dt, mb)
 
 
+def test_a_project_at_the_objects_budget_renders_in_a_fresh_process(tmp_path):
+    """5000 planes (every budget met): the whole ``planefx render`` command, interpreter start
+    included, renders them; the bound is generous (docs/limits.md has the real figure)."""
+    planes = [{"name": f"p{i}", "mesh": {"primitive": "plane", "size": [0.1, 0.1]},
+               "transform": {"translation": [i % 70 * 0.12 - 4, 0, i // 70 * 0.12 - 4]}}
+              for i in range(5000)]
+    p = write_project(tmp_path, minimal(objects=planes))
+    t0 = time.monotonic()
+    out = subprocess.run([sys.executable, "-m", "planefx", "render", str(p), "-o",
+                          str(tmp_path / "o.png"), "--size", "320x180"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    dt = time.monotonic() - t0
+    assert out.returncode == 0 and out.stderr == "", out.stderr
+    assert (tmp_path / "o.png").is_file()
+    assert dt < 10, dt
+
+
 def test_the_objects_budget_can_be_raised(tmp_path):
     objects = [{"name": f"b{i}", "mesh": {"primitive": "box"}} for i in range(3)]
     p = write_project(tmp_path, minimal(objects=objects))

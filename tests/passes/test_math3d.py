@@ -31,6 +31,18 @@ def test_look_at_sends_eye_to_origin_and_target_down_minus_z(eye, target, up):
     assert np.linalg.det(m[:3, :3]) == pytest.approx(1.0)
 
 
+@given(st.lists(st.tuples(vec3, st.tuples(angle, angle, angle), st.tuples(scale, scale, scale)),
+                min_size=1, max_size=6))
+def test_model_matrices_are_each_the_product_t_rz_ry_rx_s_to_the_last_bit(transforms):
+    """The matrices computed together are the very numbers of each product on its own."""
+    together = math3d.model_matrices(*zip(*transforms))
+    for (t, (rx, ry, rz), s), m in zip(transforms, together):
+        one = (math3d.translation(t) @ math3d.rotation_z(rz) @ math3d.rotation_y(ry)
+               @ math3d.rotation_x(rx) @ math3d.scaling(s))
+        assert np.array_equal(m, one)
+        assert np.array_equal(math3d.model_matrix(t, (rx, ry, rz), s), one)
+
+
 @given(vec3, st.tuples(angle, angle, angle), st.tuples(scale, scale, scale))
 def test_model_matrix_inverse_round_trip_and_normals(t, r, s):
     m = math3d.model_matrix(t, r, s)
