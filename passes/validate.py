@@ -144,7 +144,7 @@ class At:
                         f"must be {what}, got {kind(self.value)} ({show(self.value)})")
 
     def at(self, key: str | int, value: Any) -> "At":
-        a = _new_at(At)
+        a = object.__new__(At)
         a.file, a._path, a._up, a._key, a.value = self.file, None, self, key, value
         return a
 
@@ -237,9 +237,6 @@ class At:
 
     def fields(self, allowed, what: str = "") -> "Fields":
         return Fields(self, allowed, what)
-
-
-_new_at = object.__new__
 
 
 class Fields:
