@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -26,19 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from benchmarks.bench_floor import standard_frame  # noqa: E402
-
-
-def _block(fn, frames: int) -> tuple[float, float]:
-    """Median wall and CPU (this process, every thread: llvmpipe's rasterizer too) ms of
-    ``frames`` calls of ``fn``."""
-    wall, cpu = [], []
-    for _ in range(frames):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append((time.perf_counter() - t0) * 1e3)
-        cpu.append((time.process_time() - c0) * 1e3)
-    return statistics.median(wall), statistics.median(cpu)
+from benchmarks.bench_floor import _block_ms as _block, standard_frame  # noqa: E402
 
 
 def measure(rounds: int = 9, frames: int = 5, warmup: int = 10) -> dict:
