@@ -85,7 +85,8 @@ class EditorApp:
         self.shown_times: deque[float] = deque(maxlen=120)
         self.last_result = None
         self._arity: dict[object, int] = {}
-        self._requested = None  # (project, disabled, size, overlays, view) last requested
+        self._requested = None  # (disabled, size, overlays, view) last requested
+        self._built = None  # (project, size, its render_frame) the last frame built
         self._seq = 0
         self._synced_version = -1
         self._keys = {"outliner": None, "inspector": None, "passes": None, "recent": None}
@@ -177,8 +178,11 @@ class EditorApp:
         active |= self._deliver()
         self._request()
         if self.state.version != self._synced_version or active:
-            self._refresh()
-            self._awake = max(self._awake, 2)
+            if self.nav.moving_view:  # the frame on its way wakes the loop
+                self._refresh_view()
+            else:
+                self._refresh()
+                self._awake = max(self._awake, 2)
 
     def _run_callbacks(self) -> bool:
         return self.run_jobs(dpg.get_callback_queue() or [])
@@ -254,19 +258,25 @@ class EditorApp:
             st.status = f"exporting {req.path.name} at {req.size_px[0]}x{req.size_px[1]}..."
         st.exports.clear()
         size = self.render_size()
-        overlays = overlay_settings(st)
-        view = (actions.view_spec(st), st.view.hidden)
-        key = (st.project, frozenset(st.disabled_passes), size, overlays, view)
-        if self._requested is not None and self._requested == key:
+        key = (frozenset(st.disabled_passes), size, overlay_settings(st),
+               (actions.view_spec(st), st.view.hidden))
+        base = self._built
+        if base is None or base[1] != size or base[0] != st.project:
+            # an edit (or another size): the project's frame is built again, once
+            try:
+                built = actions.render_frame(st.project, size)
+            except Exception as e:  # e.g. a mesh file deleted behind our back
+                st.tell(f"cannot build the frame: {e}")
+                built = None
+            self._built = base = (copy.deepcopy(st.project), size, built)
+        elif key == self._requested:
             return
-        self._requested = (copy.deepcopy(st.project), key[1], size, overlays,
-                           copy.deepcopy(view))
-        try:
-            frame = actions.viewport_frame(st, size)
-        except Exception as e:  # e.g. a mesh file deleted behind our back
-            st.tell(f"cannot build the frame: {e}")
+        self._requested = copy.deepcopy(key)
+        if base[2] is None:
             return
-        frame.passes.plugins.update(overlays)
+        # only the view, the overlays or the pass switches moved: the same items
+        frame = actions.viewport_frame(st, size, base[2])
+        frame.passes.plugins.update(key[2])
         self._seq += 1
         # while the view moves, passes are timed on one frame in 16 (a glFinish per pass
         # costs); otherwise every frame, so the pass table's times are the frame shown's
@@ -326,6 +336,13 @@ class EditorApp:
             menus.build_recent(st)
         self._keys = keys
         menus.sync(st)
+        self._refresh_view()
+
+    def _refresh_view(self) -> None:
+        """What an orbit or pan step changes: the overlays drawn over the image, the status
+        line, the title and any message (the panels stay: nothing in them moved; the pass
+        panel's times catch up when the drag ends)."""
+        st = self.state
         dialogs.present(st)
         lights = (navigation.light_handles(st, st.view.size_px)
                   if st.view.show_light_handles else [])

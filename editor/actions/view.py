@@ -16,6 +16,7 @@ for a scene as deep as the camera is far). Conventions: Y up; numpad 1 looks fro
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 
 import numpy as np
@@ -80,14 +81,18 @@ def viewport_camera(state: AppState, size_px=None) -> fr.Camera:
     return camera_of(view_spec(state), size_px or state.view.size_px)
 
 
-def viewport_frame(state: AppState, size_px) -> fr.Frame:
+def viewport_frame(state: AppState, size_px, project_frame: fr.Frame | None = None
+                   ) -> fr.Frame:
     """The frame the viewport renders: the project seen through :func:`viewport_camera`,
-    the objects hidden in the viewport left out."""
-    frame = render_frame(state.project, size_px)
-    frame.camera = viewport_camera(state, size_px)
-    if state.view.hidden:
-        frame.items = [it for it in frame.items if it.name not in state.view.hidden]
-    return frame
+    the objects hidden in the viewport left out. ``project_frame``: the project's
+    :func:`render_frame` at ``size_px`` already built (an orbit step builds nothing: the
+    result shares its items, lights and settings; it is never changed)."""
+    base = render_frame(state.project, size_px) if project_frame is None else project_frame
+    hidden = state.view.hidden
+    return dataclasses.replace(
+        base, camera=viewport_camera(state, size_px),
+        items=[it for it in base.items if it.name not in hidden] if hidden else base.items,
+        passes=dataclasses.replace(base.passes, plugins=dict(base.passes.plugins)))
 
 
 def reset_view(state: AppState) -> None:

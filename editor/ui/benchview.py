@@ -256,9 +256,8 @@ def _rows(state: AppState) -> None:
 def present(state: AppState) -> None:
     """Show, update or hide the window as ``state.bench`` says."""
     b = state.bench
-    if not b.open:
-        if dpg.is_item_shown(tags.BENCH_WINDOW):
-            dpg.hide_item(tags.BENCH_WINDOW)
+    if not b.open:  # (hiding is cheap; asking whether it is shown costs a whole config)
+        dpg.hide_item(tags.BENCH_WINDOW)
         return
     if not dpg.is_item_shown(tags.BENCH_WINDOW):
         dpg.set_item_pos(tags.BENCH_WINDOW, (60, 40))

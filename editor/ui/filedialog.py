@@ -60,8 +60,7 @@ def present(state: AppState) -> bool:
     """Show, update or hide the dialog as ``state.file_dialog`` says; True when it is shown."""
     fd = state.file_dialog
     if fd is None:
-        if dpg.is_item_shown(tags.FILE_DIALOG):
-            dpg.hide_item(tags.FILE_DIALOG)
+        dpg.hide_item(tags.FILE_DIALOG)  # cheaper than asking whether it is shown
         _shown["key"] = None
         return False
     key = (fd.kind, str(fd.folder), fd.all_files)

@@ -112,6 +112,12 @@ class Navigator:
 
     # -- mouse
 
+    @property
+    def moving_view(self) -> bool:
+        """Is an orbit or pan drag under way (only the view camera changes: no panel shows
+        anything that moves)?"""
+        return self.mode in ("orbit", "pan")
+
     def _inside(self, pos) -> bool:
         w, h = self.state.view.size_px
         return 0 <= pos[0] < w and 0 <= pos[1] < h
