@@ -79,6 +79,37 @@ def test_navigation_leaves_the_file_clean(live_editor):
     drv.settle()
 
 
+def test_an_orbit_step_reuses_the_projects_frame(live_editor):
+    """A drag moves only the view: the project's frame (and its copy) is built once, every
+    frame of the orbit shares its items, and an edit builds it again."""
+    drv, st = live_editor, live_editor.app.state
+    drv.settle()
+    built, view0 = drv.app._built, st.view.camera
+    x, y, w, h = drv.viewport_rect()
+    drv.xdo("mousemove", str(x + w // 3), str(y + h // 2))
+    drv.xdo("mousedown", "1")
+    for i in range(1, 6):
+        drv.xdo("mousemove", str(x + w // 3 + 25 * i), str(y + h // 2))
+        assert drv.app._built is built
+    assert drv.app.nav.moving_view and st.view.camera != view0
+
+    def moved():
+        f = drv.app.thread._last_frame
+        return f is not None and not np.array_equal(f.camera.eye, built[2].camera.eye)
+    drv.until(moved, what="an orbit frame rendered")
+    frame = drv.app.thread._last_frame
+    assert [id(it) for it in frame.items] == [id(it) for it in built[2].items]
+    drv.xdo("mouseup", "1")
+    drv.settle()
+    assert drv.app._built is built and not st.dirty
+    actions.set_alpha(st, "glass", 0.4)
+    drv.settle()
+    assert drv.app._built is not built and drv.app._built[0] == st.project
+    actions.undo(st)
+    actions.view.reset_view(st)
+    drv.settle()
+
+
 def test_numpad_0_shows_what_planefx_render_renders(live_editor, tmp_path):
     drv, st = live_editor, live_editor.app.state
     for which in ("light_handles", "grid", "axes", "outline", "gizmo"):
