@@ -86,7 +86,7 @@ class EditorApp:
         self.last_result = None
         self._arity: dict[object, int] = {}
         self._requested = None  # (disabled, size, overlays, view) last requested
-        self._built = None  # (project, size, its render_frame) the last frame built
+        self._built = None  # (project, its render_frame) the last frame built
         self._seq = 0
         self._synced_version = -1
         self._keys = {"outliner": None, "inspector": None, "passes": None, "recent": None}
@@ -261,21 +261,22 @@ class EditorApp:
         key = (frozenset(st.disabled_passes), size, overlay_settings(st),
                (actions.view_spec(st), st.view.hidden))
         base = self._built
-        if base is None or base[1] != size or base[0] != st.project:
-            # an edit (or another size): the project's frame is built again, once
+        if base is None or base[0] != st.project:
+            # an edit: the project's frame is built again, once (its camera is replaced by
+            # the view's at the size asked for, so no size builds it again)
             try:
-                built = actions.render_frame(st.project, size)
+                built = actions.render_frame(st.project)
             except Exception as e:  # e.g. a mesh file deleted behind our back
                 st.tell(f"cannot build the frame: {e}")
                 built = None
-            self._built = base = (copy.deepcopy(st.project), size, built)
+            self._built = base = (copy.deepcopy(st.project), built)
         elif key == self._requested:
             return
         self._requested = copy.deepcopy(key)
-        if base[2] is None:
+        if base[1] is None:
             return
-        # only the view, the overlays or the pass switches moved: the same items
-        frame = actions.viewport_frame(st, size, base[2])
+        # only the view, the size, the overlays or the pass switches moved: the same items
+        frame = actions.viewport_frame(st, size, base[1])
         frame.passes.plugins.update(key[2])
         self._seq += 1
         # while the view moves, passes are timed on one frame in 16 (a glFinish per pass

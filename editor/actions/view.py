@@ -85,8 +85,9 @@ def viewport_frame(state: AppState, size_px, project_frame: fr.Frame | None = No
                    ) -> fr.Frame:
     """The frame the viewport renders: the project seen through :func:`viewport_camera`,
     the objects hidden in the viewport left out. ``project_frame``: the project's
-    :func:`render_frame` at ``size_px`` already built (an orbit step builds nothing: the
-    result shares its items, lights and settings; it is never changed)."""
+    :func:`render_frame` already built (at any size: its camera is replaced; an orbit step
+    builds nothing: the result shares its items, lights and settings; it is never
+    changed)."""
     base = render_frame(state.project, size_px) if project_frame is None else project_frame
     hidden = state.view.hidden
     return dataclasses.replace(

@@ -95,14 +95,14 @@ def test_an_orbit_step_reuses_the_projects_frame(live_editor):
 
     def moved():
         f = drv.app.thread._last_frame
-        return f is not None and not np.array_equal(f.camera.eye, built[2].camera.eye)
+        return f is not None and not np.array_equal(f.camera.eye, built[1].camera.eye)
     drv.until(moved, what="an orbit frame rendered")
     frame = drv.app.thread._last_frame
-    assert [id(it) for it in frame.items] == [id(it) for it in built[2].items]
+    assert [id(it) for it in frame.items] == [id(it) for it in built[1].items]
     drv.xdo("mouseup", "1")
     drv.settle()
     assert drv.app._built is built and not st.dirty
-    actions.set_alpha(st, "glass", 0.4)
+    assert actions.set_alpha(st, "glass", 0.25)
     drv.settle()
     assert drv.app._built is not built and drv.app._built[0] == st.project
     actions.undo(st)
