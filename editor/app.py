@@ -262,8 +262,7 @@ class EditorApp:
                (actions.view_spec(st), st.view.hidden))
         base = self._built
         if base is None or base[0] != st.project:
-            # an edit: the project's frame is built again, once (its camera is replaced by
-            # the view's at the size asked for, so no size builds it again)
+            # an edit: the project's frame is built again, once (at any size: its camera goes)
             try:
                 built = actions.render_frame(st.project)
             except Exception as e:  # e.g. a mesh file deleted behind our back
@@ -340,9 +339,8 @@ class EditorApp:
         self._refresh_view()
 
     def _refresh_view(self) -> None:
-        """What an orbit or pan step changes: the overlays drawn over the image, the status
-        line, the title and any message (the panels stay: nothing in them moved; the pass
-        panel's times catch up when the drag ends)."""
+        """What an orbit or pan step changes: the overlays, the status line, the title, any
+        message (the panels stay; the pass panel's times catch up when the drag ends)."""
         st = self.state
         dialogs.present(st)
         lights = (navigation.light_handles(st, st.view.size_px)
