@@ -212,7 +212,7 @@ class At:
         v = self.value
         if isinstance(v, str) and all(isinstance(o, str) for o in options):
             if v not in options:
-                self.fail(f"must be one of {', '.join(map(repr, options))}, got {v!r}")
+                self.fail(f"must be one of {', '.join(map(repr, options))}, got {quote(v)}")
             return v
         if not any(v == o and type(v) is type(o) for o in options):
             self.fail(f"must be one of {', '.join(json.dumps(o) for o in options)}, "
