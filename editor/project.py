@@ -100,7 +100,7 @@ def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool)
 
     lights = top.get("lights", At.array, [])
     declared = Project.parse_fields(top)
-    _camera_rules(declared["camera"], root.at("camera", data["camera"]))
+    check_camera_rules(declared["camera"], root.at("camera", data["camera"]))
     project = Project(
         **declared,
         lights=[parse_light(a, i) for i, a in enumerate(lights)],
@@ -125,11 +125,11 @@ def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool)
 def parse_camera(a: At) -> CameraSpec:
     """The camera at ``a``: its declared fields, then the rules across them."""
     cam = CameraSpec.parse(a)
-    _camera_rules(cam, a)
+    check_camera_rules(cam, a)
     return cam
 
 
-def _camera_rules(cam: CameraSpec, a: At) -> None:
+def check_camera_rules(cam: CameraSpec, a: At) -> None:
     """Target distinct from eye, up not zero nor parallel to the view, far > near, and a
     projection float32 can hold (:func:`editor.checks.check_projection`)."""
     view = np.subtract(cam.target, cam.eye)

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from planefx.editor.project import (CameraSpec, Project, ProjectError, _camera_rules,
-                                    camera_json, parse_camera)
+from planefx.editor.project import (CameraSpec, Project, ProjectError, camera_json,
+                                    check_camera_rules, parse_camera)
 from planefx.passes.validate import At, InputError
 
 
@@ -49,7 +49,7 @@ def _moved(cam, last, name: str):
             values[attr] = decl.check(at.at(decl.key or attr, list(v)))
         out = dataclasses.replace(last, **values)
         out.rules(at)
-        _camera_rules(out, at)
+        check_camera_rules(out, at)
     except InputError:
         return None
     return out
