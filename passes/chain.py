@@ -31,7 +31,7 @@ from .lit import ScenePainter
 from .postread import FrameReads, check_declaration
 from .readonly import read_only
 from .target import FrameTarget
-from .tracker import StateTracker
+from .tracker import StateTracker, srgb_on
 
 
 class ChainError(ValueError):
@@ -380,12 +380,12 @@ def _source(cls: type) -> str | None:
 def _leaked_state(believed: GLState | None, target: FrameTarget | None = None, *,
                   srgb: bool = False) -> str:
     """What the driver's state differs in from what the tracker believes (with ``srgb``:
-    GL_FRAMEBUFFER_SRGB on), from the target's binding (framebuffer, draw buffer, viewport)
+    GL_FRAMEBUFFER_SRGB as :func:`passes.tracker.srgb_on` says), from the target's binding (framebuffer, draw buffer, viewport)
     and from :data:`passes.bindings.BINDINGS_BASELINE` reading from the target; empty:
     nothing."""
     actual = read_back()
     believed = believed or BASELINE
-    if srgb:
+    if srgb_on(believed, srgb):
         believed = replace(believed, raster=replace(
             believed.raster, enabled=believed.raster.enabled | {"framebuffer_srgb"}))
     diffs = [f"{k}={getattr(actual, k)!r}" for k in GLState.__dataclass_fields__

@@ -12,7 +12,7 @@ from .glstate import (_CLIP, _EQUATIONS, _POLYGON_MODES, _PROVOKING, BASELINE, B
                       DEPTH_FUNCS, LOGIC_OPS, MAX_CLIP_DISTANCES, RASTER_CAPS, STENCIL_OPS,
                       GLState, RasterState, Stencil)
 
-#: (state believed current or None, state wanted, sRGB kept on) -> the GL calls between them;
+#: (state believed current or None, state wanted, sRGB target) -> the GL calls between them;
 #: cleared at _TRANSITIONS_KEPT entries
 _TRANSITIONS: dict = {}
 _TRANSITIONS_KEPT = 1024
@@ -23,19 +23,20 @@ class StateTracker:
     """Issues GLState changes to the current context, only what differs from the last state.
 
     It assumes nobody else changes these states; call :meth:`force` after code that might.
-    ``srgb`` (:meth:`set_srgb`) keeps GL_FRAMEBUFFER_SRGB on whatever the states say (a frame
-    into the physical light model's sRGB target)."""
+    ``srgb`` (:meth:`set_srgb`: a frame into the physical light model's sRGB target) turns
+    GL_FRAMEBUFFER_SRGB on for every state that writes colour (:func:`srgb_on`)."""
 
     def __init__(self) -> None:
         self.current: GLState | None = None
         self.srgb = False
 
     def set_srgb(self, on: bool) -> None:
-        """Keep GL_FRAMEBUFFER_SRGB on (``on``) or leave it to the states (off)."""
+        """GL_FRAMEBUFFER_SRGB on for the states that write colour (``on``), or as the states
+        say (off)."""
         if on != self.srgb or self.current is None:
             self.srgb = on
-            fn, args = _cap(gl.FRAMEBUFFER_SRGB, on or (
-                self.current is not None and "framebuffer_srgb" in self.current.raster.enabled))
+            fn, args = _cap(gl.FRAMEBUFFER_SRGB, on if self.current is None
+                            else srgb_on(self.current, on))
             fn(*args)
 
     def force(self, state: GLState = BASELINE) -> None:
@@ -58,13 +59,21 @@ class StateTracker:
         self.current = s
 
 
+def srgb_on(s: GLState, srgb: bool) -> bool:
+    """Is GL_FRAMEBUFFER_SRGB on in state ``s``: asked for by the state itself, or (``srgb``:
+    drawing into an sRGB target) the state writes red, green or blue. A draw that writes no
+    colour leaves it off, so llvmpipe does not decode and encode pixels it keeps (the
+    stencil marks of mirrors and shadows: 3 % of the physical frame)."""
+    return "framebuffer_srgb" in s.raster.enabled or (srgb and any(s.color_write[:3]))
+
+
 def _cap(cap: int, on: bool) -> tuple:
     return (gl.glEnable if on else gl.glDisable), (cap,)
 
 
 def _transition(c: GLState | None, s: GLState, srgb: bool = False) -> list[tuple]:
     """The GL calls ``(function, arguments)`` that take state ``c`` (None: unknown, every
-    field issued) to ``s``; ``srgb``: GL_FRAMEBUFFER_SRGB stays on whatever ``s`` says."""
+    field issued) to ``s``; ``srgb``: into an sRGB target (GL_FRAMEBUFFER_SRGB: :func:`srgb_on`)."""
     out = []
     full = c is None
     if full or c.depth_test != s.depth_test:
@@ -125,13 +134,15 @@ def _transition(c: GLState | None, s: GLState, srgb: bool = False) -> list[tuple
         if s.scissor is not None:
             out.append((gl.glScissor, tuple(s.scissor)))
     if full or (c.raster is not s.raster and c.raster != s.raster):
-        out.extend(_raster(s.raster, srgb))
+        out.extend(_raster(s.raster))
+    if full or srgb_on(c, srgb) != srgb_on(s, srgb):
+        out.append(_cap(gl.FRAMEBUFFER_SRGB, srgb_on(s, srgb)))
     return out
 
 
-def _raster(r: RasterState, srgb: bool = False) -> list[tuple]:
-    """The calls that issue every field of ``r`` (the stencil's back face: the stencil
-    block of :func:`_transition` sets both faces)."""
+def _raster(r: RasterState) -> list[tuple]:
+    """The calls that issue every field of ``r`` but GL_FRAMEBUFFER_SRGB (:func:`_transition`
+    sets it; the stencil's back face: the stencil block sets both faces)."""
     out = [(gl.glPolygonMode, (gl.FRONT_AND_BACK, _POLYGON_MODES[r.polygon_mode])),
            (gl.glDepthRange, tuple(r.depth_range)),
            (gl.glBlendEquationSeparate, tuple(_EQUATIONS[e] for e in r.blend_equation)),
@@ -139,6 +150,6 @@ def _raster(r: RasterState, srgb: bool = False) -> list[tuple]:
            (gl.glPointSize, (r.point_size,)), (gl.glLineWidth, (r.line_width,)),
            (gl.glProvokingVertex, (_PROVOKING[r.provoking_vertex],)),
            (gl.glClipControl, tuple(_CLIP[c] for c in r.clip_control))]
-    out.extend(_cap(cap, name in r.enabled or (srgb and cap == gl.FRAMEBUFFER_SRGB))
-               for name, cap in RASTER_CAPS.items())
+    out.extend(_cap(cap, name in r.enabled) for name, cap in RASTER_CAPS.items()
+               if cap != gl.FRAMEBUFFER_SRGB)
     return out
