@@ -295,7 +295,7 @@ class Chain:
         if not self._clean:
             self.tracker.force(BASELINE)
             bindings.force(target.glo)
-        self.tracker.set_srgb(target.linear)  # the physical light model's sRGB target
+        self.tracker.set_srgb(False)  # the clear below writes encoded bytes itself
         self._clean = False
         running = ({p.name for p, why in active if why is None}, target.size_px, target.samples)
         if running != self._timed_set:
@@ -309,6 +309,7 @@ class Chain:
         self.painter.next_frame()
         target.bind()
         target.clear(frame.background)
+        self.tracker.set_srgb(target.linear)  # the physical light model's sRGB target
         self.reads.start()
         main_view = View.of_frame(frame)
         reports = []

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import gl
 from .bindings import set_pack
+from .srgb import encode_srgb
 
 DEPTH_FORMATS = {"depth24": gl.DEPTH24_STENCIL8, "depth32f": gl.DEPTH32F_STENCIL8}
 
@@ -74,11 +75,13 @@ class FrameTarget:
 
     With ``samples`` > 0 the draw target is multisampled and :meth:`read` resolves it into a
     single-sample framebuffer first. With ``linear`` (the physical light model) the colour is
-    sRGB8_ALPHA8 and the chain keeps GL_FRAMEBUFFER_SRGB on while it draws: the passes write
-    and blend linear values, GL encodes each write with the sRGB transfer function (and
-    decodes what a blend reads), and :meth:`read` returns the encoded bytes as they are (the
-    MSAA resolve averages linear values and encodes them into an sRGB buffer too). Rows of GL images start at the bottom; :meth:`read`
-    returns the image top row first (the one flip).
+    sRGB8_ALPHA8 and the chain turns GL_FRAMEBUFFER_SRGB on for every draw that writes
+    colour (:func:`passes.tracker.srgb_on`): the passes write and blend linear values, GL
+    encodes each write with the sRGB transfer function (and decodes what a blend reads),
+    :meth:`clear` writes the encoded background itself, and :meth:`read` returns the encoded
+    bytes as they are (the MSAA resolve averages linear values and encodes them into an sRGB
+    buffer too). Rows of GL images start at the bottom; :meth:`read` returns the image top
+    row first (the one flip).
 
     Readback is RGBA (about a third of the cost of RGB on llvmpipe: 0.27 against 0.89 ms at
     1280x720); the image is the RGB view of that buffer. A buffer is reused for a later frame
@@ -179,7 +182,13 @@ class FrameTarget:
 
     def clear(self, rgb) -> None:
         """Clear colour to ``rgb`` (alpha 1), depth to 1 and stencil to 0. Needs colour, depth and
-        stencil write masks fully open and no scissor: the chain calls it at baseline state."""
+        stencil write masks fully open and no scissor: the chain calls it at baseline state.
+        A ``linear`` target is cleared to the bytes of :func:`~passes.srgb.encode_srgb`
+        (float64, the reference's encode) with GL_FRAMEBUFFER_SRGB off: GL's own encode of a
+        clear colour is a table that is one level off on some values (8 of 1000 between 0
+        and 1)."""
+        if self.linear:
+            rgb = encode_srgb(np.asarray(rgb[:3])) / 255.0
         gl.glClearColor(float(rgb[0]), float(rgb[1]), float(rgb[2]), 1.0)
         gl.glClearDepth(1.0)
         gl.glClearStencil(0)

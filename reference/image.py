@@ -5,23 +5,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from planefx.passes.srgb import encode_srgb, srgb  # noqa: F401 (the PNG's encode, here too)
+
 
 def quantize(rgb: np.ndarray) -> np.ndarray:
     """floor(255·c + ½) of colors in [0, 1] as uint8 (values outside are clamped first)."""
     c = np.clip(np.asarray(rgb, dtype=np.float64), 0.0, 1.0)
     return np.floor(255.0 * c + 0.5).astype(np.uint8)
-
-
-def srgb(c: np.ndarray) -> np.ndarray:
-    """The sRGB transfer function of linear values in [0, 1] (clamped first), float64:
-    12.92·c for c ≤ 0.0031308, else 1.055·c^(1/2.4) − 0.055."""
-    c = np.clip(np.asarray(c, dtype=np.float64), 0.0, 1.0)
-    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
-
-
-def encode_srgb(rgb: np.ndarray) -> np.ndarray:
-    """floor(255·s(c) + ½) of linear colors as uint8 (the physical light model's PNG)."""
-    return np.floor(255.0 * srgb(rgb) + 0.5).astype(np.uint8)
 
 
 @dataclass(eq=False)
