@@ -3,6 +3,7 @@
 shadow pass, and the bare moderngl floor, in rotated blocks of frames in one process.
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_light.py [--rounds 9] [--frames 5]
+        [--against GIT_REV]
     PYTHONPATH=. .venv/bin/python benchmarks/bench_light.py --errors
 
 Printed, each the median over the rounds of the per-round ratio, by wall time and by CPU
@@ -12,12 +13,17 @@ time (this process, all threads: steadier than wall time on a machine shared wit
 - *physical frame / seed frame*, and without shadows (linear light, float target and the sRGB
   encode, nothing else);
 - *physical frame / floor*, *seed frame / floor*.
+
+``--against REV`` also renders both models with ``passes/`` of that revision
+(``bench_floor.renderer_of_revision``) in the same rounds: the ratios before and after
+of one run.
 """
 from __future__ import annotations
 
 import argparse
 import statistics
 import sys
+import tempfile
 from dataclasses import replace
 from pathlib import Path
 
@@ -25,10 +31,13 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from benchmarks.bench_floor import _block_ms as _block, standard_frame  # noqa: E402
+from benchmarks.bench_floor import _block_ms as _block  # noqa: E402
+from benchmarks.bench_floor import renderer_of_revision, standard_frame  # noqa: E402
 
 
-def measure(rounds: int = 9, frames: int = 5, warmup: int = 10) -> dict:
+def measure(rounds: int = 9, frames: int = 5, warmup: int = 10, chains=None) -> dict:
+    """``{clock: {chain: ratios}}`` (clock "wall" or "cpu"); ``chains`` = ``[(label,
+    Renderer class)]`` measured in the same rounds (default: this checkout's, label "")."""
     from planefx.bench.floor import Floor
     from planefx.passes.renderer import Renderer
     from planefx.passes.target import create_context
@@ -36,12 +45,14 @@ def measure(rounds: int = 9, frames: int = 5, warmup: int = 10) -> dict:
     seed = standard_frame(1)
     physical = replace(seed, light_model="physical")
     floor = Floor(ctx, seed)
-    renderers = {m: Renderer(ctx=ctx) for m in ("seed", "physical")}
+    chains = chains or [("", Renderer)]
+    renderers = {(label, m): cls(ctx=ctx) for label, cls in chains for m in ("seed", "physical")}
     frames_of = {"seed": seed, "physical": physical}
     cases = {"floor": floor.render}
-    for m, r in renderers.items():
-        cases[m] = lambda r=r, f=frames_of[m]: r.render(f)
-        cases[m + " no shadow"] = lambda r=r, f=frames_of[m]: r.render(f, disabled=["shadow"])
+    for (label, m), r in renderers.items():
+        cases[label, m] = lambda r=r, f=frames_of[m]: r.render(f)
+        cases[label, m + " no shadow"] = lambda r=r, f=frames_of[m]: r.render(
+            f, disabled=["shadow"])
     names = list(cases)
     try:
         for fn in cases.values():
@@ -58,8 +69,12 @@ def measure(rounds: int = 9, frames: int = 5, warmup: int = 10) -> dict:
         floor.release()
         ctx.release()
 
-    return {clock: _ratios({n: [b[j] for b in v] for n, v in blocks.items()}, rounds)
-            for j, clock in enumerate(("wall", "cpu"))}
+    out = {}
+    for j, clock in enumerate(("wall", "cpu")):
+        t = {n: [b[j] for b in v] for n, v in blocks.items()}
+        out[clock] = {label: _ratios({"floor": t["floor"], **{
+            n[1]: v for n, v in t.items() if n[0] == label}}, rounds) for label, _ in chains}
+    return out
 
 
 def _ratios(t: dict, rounds: int) -> dict:
@@ -110,6 +125,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=9)
     ap.add_argument("--frames", type=int, default=5, help="frames per block")
+    ap.add_argument("--against", metavar="GIT_REV",
+                    help="also measure passes/ of this revision (e.g. main), same rounds")
     ap.add_argument("--errors", action="store_true",
                     help="the seed model's error against the physical truth instead")
     args = ap.parse_args(argv)
@@ -118,15 +135,31 @@ def main(argv=None) -> int:
         for name, mae, off in seed_errors():
             print(f"| {name} | {mae:.1f} | {100 * off:.1f} % |")
         return 0
-    out = measure(args.rounds, args.frames)
-    wall, cpu = out["wall"], out["cpu"]
-    print("| case | wall ms | cpu ms |\n|---|---:|---:|")
-    for n, ms in wall.pop("ms").items():
-        print(f"| {n} | {ms:.2f} | {cpu['ms'][n]:.2f} |")
-    cpu.pop("ms")
-    print("\n| ratio | wall | cpu |\n|---|---:|---:|")
-    for n, v in wall.items():
-        print(f"| {n} | {v:.3f} | {cpu[n]:.3f} |")
+    from planefx.passes.renderer import Renderer
+    chains = [("this", Renderer)]
+    tmp = tempfile.TemporaryDirectory()
+    try:
+        if args.against:
+            chains.insert(0, (args.against, renderer_of_revision(args.against, Path(tmp.name))))
+        out = measure(args.rounds, args.frames, chains=chains)
+    finally:
+        tmp.cleanup()
+    with open("/proc/loadavg") as f:
+        load = " ".join(f.read().split()[:3])
+    print(f"{args.rounds} rounds of blocks of {args.frames} frames, rotated; load average {load}")
+    labels = [label for label, _ in chains]
+    head = " | ".join(f"{label} {clock}" for label in labels for clock in ("wall", "cpu"))
+    rule = "|---" + "|---:" * 2 * len(labels) + "|"
+    print(f"| case | {head} |\n{rule}")
+    ms = {(label, clock): out[clock][label].pop("ms") for label in labels
+          for clock in ("wall", "cpu")}
+    for n in ms[labels[0], "wall"]:
+        print(f"| {n} | " + " | ".join(f"{ms[label, clock][n]:.2f}" for label in labels
+                                        for clock in ("wall", "cpu")) + " |")
+    print(f"\n| ratio | {head} |\n{rule}")
+    for n in out["wall"][labels[0]]:
+        print(f"| {n} | " + " | ".join(f"{out[clock][label][n]:.3f}" for label in labels
+                                        for clock in ("wall", "cpu")) + " |")
     return 0
 
 
