@@ -295,7 +295,7 @@ class Chain:
         if not self._clean:
             self.tracker.force(BASELINE)
             bindings.force(target.glo)
-        self.tracker.set_srgb(False)  # the clear below writes encoded bytes itself
+        self.tracker.set_srgb(target.linear)  # the physical light model's sRGB target
         self._clean = False
         running = ({p.name for p, why in active if why is None}, target.size_px, target.samples)
         if running != self._timed_set:
@@ -309,7 +309,6 @@ class Chain:
         self.painter.next_frame()
         target.bind()
         target.clear(frame.background)
-        self.tracker.set_srgb(target.linear)  # the physical light model's sRGB target
         self.reads.start()
         main_view = View.of_frame(frame)
         reports = []
@@ -381,9 +380,9 @@ def _source(cls: type) -> str | None:
 def _leaked_state(believed: GLState | None, target: FrameTarget | None = None, *,
                   srgb: bool = False) -> str:
     """What the driver's state differs in from what the tracker believes (with ``srgb``:
-    GL_FRAMEBUFFER_SRGB as :func:`passes.tracker.srgb_on` says), from the target's binding (framebuffer, draw buffer, viewport)
-    and from :data:`passes.bindings.BINDINGS_BASELINE` reading from the target; empty:
-    nothing."""
+    GL_FRAMEBUFFER_SRGB as :func:`passes.tracker.srgb_on` says), from the target's binding
+    (framebuffer, draw buffer, viewport) and from :data:`passes.bindings.BINDINGS_BASELINE`
+    reading from the target; empty: nothing."""
     actual = read_back()
     believed = believed or BASELINE
     if srgb_on(believed, srgb):

@@ -1,5 +1,5 @@
-"""The sRGB transfer function (IEC 61966-2-1) of the physical light model's output, float64:
-the reference renderer's PNG and the frame target's clear colour both encode with it."""
+"""The sRGB transfer function (IEC 61966-2-1) and its inverse, float64: the reference
+renderer's PNG, the frame target's clear colour and the texels' decode use these."""
 from __future__ import annotations
 
 import numpy as np
@@ -15,3 +15,10 @@ def srgb(c: np.ndarray) -> np.ndarray:
 def encode_srgb(rgb: np.ndarray) -> np.ndarray:
     """floor(255·s(c) + ½) of linear colors as uint8 (the physical light model's PNG)."""
     return np.floor(255.0 * srgb(rgb) + 0.5).astype(np.uint8)
+
+
+def decode_srgb(s: np.ndarray) -> np.ndarray:
+    """The inverse of :func:`srgb`, float64: s/12.92 for s ≤ 0.04045, else
+    ((s + 0.055)/1.055)^2.4."""
+    s = np.asarray(s, dtype=np.float64)
+    return np.where(s <= 0.04045, s / 12.92, ((s + 0.055) / 1.055) ** 2.4)

@@ -9,7 +9,7 @@ import numpy as np
 
 from . import gl
 from .bindings import set_pack
-from .srgb import encode_srgb
+from .srgb import decode_srgb, encode_srgb
 
 DEPTH_FORMATS = {"depth24": gl.DEPTH24_STENCIL8, "depth32f": gl.DEPTH32F_STENCIL8}
 
@@ -78,7 +78,7 @@ class FrameTarget:
     sRGB8_ALPHA8 and the chain turns GL_FRAMEBUFFER_SRGB on for every draw that writes
     colour (:func:`passes.tracker.srgb_on`): the passes write and blend linear values, GL
     encodes each write with the sRGB transfer function (and decodes what a blend reads),
-    :meth:`clear` writes the encoded background itself, and :meth:`read` returns the encoded
+    :meth:`clear` makes the background the reference's bytes, and :meth:`read` returns the encoded
     bytes as they are (the MSAA resolve averages linear values and encodes them into an sRGB
     buffer too). Rows of GL images start at the bottom; :meth:`read` returns the image top
     row first (the one flip).
@@ -183,16 +183,22 @@ class FrameTarget:
     def clear(self, rgb) -> None:
         """Clear colour to ``rgb`` (alpha 1), depth to 1 and stencil to 0. Needs colour, depth and
         stencil write masks fully open and no scissor: the chain calls it at baseline state.
-        A ``linear`` target is cleared to the bytes of :func:`~passes.srgb.encode_srgb`
-        (float64, the reference's encode) with GL_FRAMEBUFFER_SRGB off: GL's own encode of a
-        clear colour is a table that is one level off on some values (8 of 1000 between 0
-        and 1)."""
+        A ``linear`` target is cleared with GL_FRAMEBUFFER_SRGB on (as the chain has it; on
+        for the clear otherwise) to the linear value of the byte that the reference's float64
+        encode gives (:func:`~passes.srgb.encode_srgb`), which GL's encode takes back to that
+        very byte (each of the 256 does); GL's encode of ``rgb`` itself is a table that is a
+        level off on some values (3 of 180 dark ones tried)."""
+        off = self.linear and not gl.is_enabled(gl.FRAMEBUFFER_SRGB)
         if self.linear:
-            rgb = encode_srgb(np.asarray(rgb[:3])) / 255.0
+            rgb = decode_srgb(encode_srgb(np.asarray(rgb[:3])) / 255.0)
+        if off:
+            gl.glEnable(gl.FRAMEBUFFER_SRGB)
         gl.glClearColor(float(rgb[0]), float(rgb[1]), float(rgb[2]), 1.0)
         gl.glClearDepth(1.0)
         gl.glClearStencil(0)
         gl.glClear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT)
+        if off:
+            gl.glDisable(gl.FRAMEBUFFER_SRGB)
 
     def _free_buffer(self) -> np.ndarray:
         """A (h, w, 4) uint8 buffer no image handed out still refers to."""

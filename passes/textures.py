@@ -9,6 +9,7 @@ import ctypes
 import numpy as np
 
 from . import gl
+from .srgb import decode_srgb
 
 __all__ = ["DEPTH_TEXTURE_FORMATS", "DEPTH_ONLY_FORMATS", "texture", "framebuffer", "use_texture",
            "delete", "linear_half"]
@@ -76,6 +77,4 @@ def linear_half(rgba: np.ndarray) -> np.ndarray:
 
 _CODES = np.arange(256) / 255.0
 #: [channel, byte] -> float16: sRGB decoded for the colour channels, linear for alpha
-_SRGB_HALF = np.stack([np.where(_CODES <= 0.04045, _CODES / 12.92,
-                                ((_CODES + 0.055) / 1.055) ** 2.4)] * 3
-                      + [_CODES]).astype(np.float16)
+_SRGB_HALF = np.stack([decode_srgb(_CODES)] * 3 + [_CODES]).astype(np.float16)

@@ -63,7 +63,8 @@ def srgb_on(s: GLState, srgb: bool) -> bool:
     """Is GL_FRAMEBUFFER_SRGB on in state ``s``: asked for by the state itself, or (``srgb``:
     drawing into an sRGB target) the state writes red, green or blue. A draw that writes no
     colour leaves it off, so llvmpipe does not decode and encode pixels it keeps (the
-    stencil marks of mirrors and shadows: 3 % of the physical frame)."""
+    stencil marks of mirrors and shadows: the standard physical frame takes 0.94x the time
+    it takes with the switch on throughout, docs/shadows.md)."""
     return "framebuffer_srgb" in s.raster.enabled or (srgb and any(s.color_write[:3]))
 
 

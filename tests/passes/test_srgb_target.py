@@ -52,6 +52,7 @@ def test_the_clear_is_the_reference_encode_byte_for_byte(gl_ctx):
             target.clear((v, v, v))
             got.append(target.read()[0, 0, 0])
         assert np.array_equal(got, encode_srgb(DARK))
+        assert not srgb_enabled()  # on for the clear only
     finally:
         target.release()
 
