@@ -78,10 +78,10 @@ class FrameTarget:
     sRGB8_ALPHA8 and the chain turns GL_FRAMEBUFFER_SRGB on for every draw that writes
     colour (:func:`passes.tracker.srgb_on`): the passes write and blend linear values, GL
     encodes each write with the sRGB transfer function (and decodes what a blend reads),
-    :meth:`clear` makes the background the reference's bytes, and :meth:`read` returns the encoded
-    bytes as they are (the MSAA resolve averages linear values and encodes them into an sRGB
-    buffer too). Rows of GL images start at the bottom; :meth:`read` returns the image top
-    row first (the one flip).
+    :meth:`clear` makes the background the reference's bytes, and :meth:`read` returns the
+    encoded bytes as they are (the MSAA resolve averages linear values and encodes them into
+    an sRGB buffer too). Rows of GL images start at the bottom; :meth:`read` returns the
+    image top row first (the one flip).
 
     Readback is RGBA (about a third of the cost of RGB on llvmpipe: 0.27 against 0.89 ms at
     1280x720); the image is the RGB view of that buffer. A buffer is reused for a later frame

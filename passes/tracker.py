@@ -74,7 +74,8 @@ def _cap(cap: int, on: bool) -> tuple:
 
 def _transition(c: GLState | None, s: GLState, srgb: bool = False) -> list[tuple]:
     """The GL calls ``(function, arguments)`` that take state ``c`` (None: unknown, every
-    field issued) to ``s``; ``srgb``: into an sRGB target (GL_FRAMEBUFFER_SRGB: :func:`srgb_on`)."""
+    field issued) to ``s``; ``srgb``: into an sRGB target (GL_FRAMEBUFFER_SRGB as
+    :func:`srgb_on` says)."""
     out = []
     full = c is None
     if full or c.depth_test != s.depth_test:
