@@ -210,7 +210,8 @@ class ScenePainter:
                    flat: tuple[float, float, float, float] | None = None,
                    world_from_local: np.ndarray | None = None,
                    clip_planes_local: np.ndarray | None = None, faces: str = "all",
-                   toward: np.ndarray | None = None) -> None:
+                   toward: np.ndarray | None = None,
+                   flat_program: moderngl.Program | None = None) -> None:
         """Draw ``items`` as :meth:`draw` would one by one, in one instanced draw per mesh.
 
         Items are drawn grouped by mesh (in the order the meshes first appear), so use it where
@@ -225,14 +226,18 @@ class ScenePainter:
         that saves time (small triangles, no MSAA: :attr:`exact_coverage`). ``faces``
         "back_then_front" (only where :meth:`splits_faces`, with no culling in the state) draws
         each item's faces turned away from ``toward`` first, then the others: the two draws of
-        the transparent pass in one.
+        the transparent pass in one. ``flat_program`` replaces the flat program of a ``flat``
+        draw (a variant of ``lit.glsl``'s with its vertex stage, e.g. the physical shadows'
+        fast path).
         """
         if not items:
             return
         if faces not in _FACES:
             raise ValueError(f"faces must be one of {_FACES}, not {faces!r}")
         if flat is not None or all(it.texture is None for it in items):
-            self._draw(self._flat_program() if flat is not None else self.program, items, view,
+            prog = self.program if flat is None else (
+                self._flat_program() if flat_program is None else flat_program)
+            self._draw(prog, items, view,
                        alpha, flat, world_from_local, clip_planes_local, faces, toward)
             return
         # textured items: one draw per texture (bound on MATERIAL_UNIT), the others first

@@ -60,6 +60,7 @@ from .frame import DrawItem, Frame, Plane, box_corners
 from .glstate import BLEND_ALPHA, GLState, Stencil
 from .memo import Memo
 from .rules import mirror_faces_eye, plane_of
+from .shadow_removal import fast_path
 
 REASON_NO_MIRRORS = "no mirrors"
 REASON_OPAQUE = "mirror alpha is 1 (its own colour hides the reflection)"
@@ -311,7 +312,8 @@ class ReflectionPass(Pass):
             if inner is not None:
                 self._reflect(rc, frame, sub, *inner)
             rc.draw_scene(frame, sub)
-            if frame.physical and mirror.receiver and "shadow" in rc.running:
+            if (frame.physical and mirror.receiver and "shadow" in rc.running
+                    and not fast_path(frame, mirror)):
                 # a polished floor: its depth and level now, its colour (with the light
                 # its points receive) from the shadow pass, blended then
                 rc.apply(replace(self.resolve_states[level], color_write=_NO_COLOR), here)

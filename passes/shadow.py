@@ -46,6 +46,7 @@ from .glstate import BLEND_ALPHA, GLState, Stencil, changed
 from .memo import Memo
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
 from .shadow_geometry import caster_boxes, shadow_about, shadow_extents, slab_planes
+from .shadow_removal import CHECK, LightRemoval, removal_factors
 from .soft_shadow import SoftShadows
 from .visibility import PhysicalShadows, factors
 
@@ -96,16 +97,19 @@ class ShadowPass(Pass):
         super().__init__()
         self._soft = SoftShadows(MARK)
         self._physical = PhysicalShadows(MARK, TOUCHED)
+        self._removal = LightRemoval(MARK)
         self._plans = Memo()  # ShadowPass._plan by view, receiver, light, casters; 2 frames
         self._lit = Memo()  # what of a plan no view changes (_light_plan), 2 frames
 
     def setup(self, rc: RenderContext) -> None:
         self._soft.setup(rc.ctx)
         self._physical.setup(rc.ctx)
+        self._removal.setup(rc.ctx)
 
     def release(self) -> None:
         self._soft.release()
         self._physical.release()
+        self._removal.release()
 
     def skip_reason(self, frame: Frame) -> str | None:
         receivers = [it for it in frame.items if it.receiver]
@@ -197,25 +201,38 @@ class ShadowPass(Pass):
 
     def _draw_physical(self, rc: RenderContext, frame: Frame, view: View, r: DrawItem, plane,
                        casters: list[DrawItem], offset, deferred: bool) -> None:
-        """The receiver ``r`` in the physical light model (:mod:`passes.visibility`)."""
+        """The receiver ``r`` in the physical light model: the fast path
+        (:mod:`passes.shadow_removal`) where it is exact, else :mod:`passes.visibility`; the
+        stats say which ran and why."""
         size = frame.scene_size
+        labels = [f"{r.name}/{_light_label(light, i)}" for i, light in enumerate(frame.lights)]
+        why = CHECK.reason(frame, r)
+        fast = why is None and not deferred
         through = factors(casters)
+        cullable = through == 0.0
+        if fast:
+            through, cullable = removal_factors(casters, through)
+        tag = "removal" if fast else "physical"
 
         def plan(light: Light, label: str):
-            keys = ("physical", r.key, light.key, size, *[c.key for c in casters])
+            keys = (tag, r.key, light.key, size, *[c.key for c in casters])
             key = (view.draw_key, *keys)
             hit = self._plans.get(key)
             if hit is None:
                 lit = self._lit.get(keys) or self._lit.put(keys, self._light_plan(
                     plane, light, casters, size))
                 hit = self._plans.put(key, self._plan(view, plane, light, label, casters, lit,
-                                                      through))
+                                                      cullable))
             return hit
 
-        self._physical.draw_receiver(
-            rc, view, frame, r, plane, casters, offset=offset, plan=plan,
-            labels=[f"{r.name}/{_light_label(light, i)}" for i, light in enumerate(frame.lights)],
-            deferred=deferred)
+        if fast:
+            rc.note(f"{r.name}: light removed in the frame's alpha (fast path)")
+            self._removal.draw_receiver(rc, view, frame, r, plane, casters, through,
+                                        offset=offset, labels=labels, plan=plan)
+            return
+        rc.note(f"{r.name}: visibility targets ({why or 'its colour was deferred'})")
+        self._physical.draw_receiver(rc, view, frame, r, plane, casters, offset=offset,
+                                     plan=plan, labels=labels, deferred=deferred)
 
     @staticmethod
     def _light_plan(plane, light: Light, casters: list[DrawItem], size: float):
@@ -233,14 +250,14 @@ class ShadowPass(Pass):
 
     @staticmethod
     def _plan(view: View, plane, light: Light, label: str, casters: list[DrawItem], lit,
-              through: np.ndarray | None = None):
+              cullable: np.ndarray | None = None):
         """``(notes, box, casts)`` of one point or directional light on the receiver ``plane``
         (n, d) (``lit``: its :meth:`_light_plan`): the notes for the report, the pixel
         rectangle holding its shadows (None: nothing to draw) and the draws (:meth:`_casts`,
         by index into ``casters``). Kept per view, receiver, light and casters by value (the
         frames of an unchanged scene repeat it); it holds no item, so an old frame's items are
-        not kept alive by it. ``through`` (physical light): what each caster lets through
-        (:meth:`_casts`)."""
+        not kept alive by it. ``cullable`` (physical light): the casters whose faces turned
+        from the light may be left out (:meth:`_casts`)."""
         n, d = plane
         reason, planes, boxes, draws = lit
         if reason is not None:
@@ -262,7 +279,7 @@ class ShadowPass(Pass):
         if picked is None:
             picked = draws[tuple(todo)] = ShadowPass._casts(
                 [casters[i] for i in todo], light, planes,
-                None if through is None else through[todo])
+                None if cullable is None else cullable[todo])
         m, groups = picked
         world = to_world @ (S_o @ (from_world @ m))
         return notes, bounding_rect(rects), [(culled, [todo[i] for i in pick], world[pick], p)
@@ -270,7 +287,7 @@ class ShadowPass(Pass):
 
     @staticmethod
     def _casts(casters: list[DrawItem], light: Light, planes: list[np.ndarray],
-               through: np.ndarray | None = None):
+               cullable: np.ndarray | None = None):
         """``(m, groups)``: the model matrices (M, 4, 4) of the draws of :meth:`_cast`, and
         the draws, one per kind: ``[(culled, indices into casters, clip planes (M', P, 4))]``.
         Every caster is drawn through the shadow matrix (T(o), S_o, T(−o)) of the view
@@ -280,15 +297,16 @@ class ShadowPass(Pass):
         receiver, where eye and light are, those project to clockwise triangles, and a closed
         surface's light-facing faces alone cover its whole shadow (a ray from the light enters
         the solid through one of them before it can leave it). Not when the light may be
-        inside. ``through`` (physical light): what each caster lets through; only those
-        letting nothing through (0) are culled, a transparent one's every crossing counts."""
+        inside. ``cullable`` (physical light): only those casters may be culled (those
+        letting nothing through; a transparent one's every crossing counts, unless the fast
+        path draws its two crossings as one)."""
         m = np.stack([c.world_from_local for c in casters])
         local_planes = np.einsum("kj,nji->nki", np.array(planes), m)
         point = None if light.directional else light.position[:3] / light.position[3]
         cull = np.array([topology.closed(c.mesh) and
                          (point is None or not topology.encloses(c, point)) for c in casters])
-        if through is not None:
-            cull &= through == 0.0
+        if cullable is not None:
+            cull &= cullable
         out = []
         for culled in (True, False):
             pick = np.flatnonzero(cull == culled)
