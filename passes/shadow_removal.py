@@ -51,8 +51,11 @@ SOURCE = "#define main lit_main\n" + LIT_SOURCE + glsl_file(
 MAX_LEVELS = 2.3
 #: rgb' = rgb − src.rgb · dst.a, alpha' = dst.a · (1 − src.a)
 BLEND_REMOVE = Blend("dst_alpha", "one", "zero", "one_minus_src_alpha")
+#: rgb' = rgb − src.rgb (V = 1 at every removal), alpha kept
+BLEND_REMOVE_ONCE = Blend("one", "one", "zero", "one")
 _REMOVE_RASTER = replace(RASTER_BASELINE, blend_equation=("reverse_subtract", "add"))
 _ALPHA_ONLY = (False, False, False, True)
+_NO_COLOR = (False, False, False, False)
 #: larger meshes are not examined for convexity (a transparent one then takes the other method)
 MAX_CONVEX_WORK = 20_000_000
 _CROSSINGS: "weakref.WeakKeyDictionary[Mesh, int | None]" = weakref.WeakKeyDictionary()
@@ -163,16 +166,19 @@ def unsupported(frame: Frame, receiver: DrawItem, casters: list[DrawItem]) -> st
     base = np.asarray(receiver.color, dtype=np.float64)[:3]
     if (base * (frame.ambient + terms.sum(axis=0))).max() > 1.0:
         return "its unshadowed colour may exceed 1 (clamped)"
-    per_light = 1  # the opaque pass's value, then one blend per transparent caster
+    glass = 0
     for c in casters:
         if c.mirror or c.alpha >= 1.0:
             continue
         if crossings(c.mesh) is None:
             return f"transparent caster {c.name} is neither flat nor closed and convex"
-        per_light += 1
+        glass += 1
+    # per light and pixel: one removal from the value before it (an opaque caster's or a
+    # lone glass's), or one per glass in a row, each from the last one's rounded value,
+    # with V rounded in alpha between them (:class:`LightRemoval`)
     casting = sum(ok for _, ok in bounds)
-    err = error_bound(base, float(frame.ambient), terms, casting * per_light,
-                      casting * (per_light - 1))
+    err = error_bound(base, float(frame.ambient), terms, casting * max(glass, 1),
+                      casting * max(glass - 1, 0))
     if err > MAX_LEVELS:
         return f"rounding error up to {err:.1f}/255 near its umbra"
     return None
@@ -225,17 +231,24 @@ def fast_path(frame: Frame, receiver: DrawItem) -> bool:
 
 
 class LightRemoval:
-    """The fast path's program and states (``mark``: the shadow pass's stencil bit)."""
+    """The fast path's program and states (``mark``: the shadow pass's stencil bit). With at
+    most one transparent caster (a closed convex glass drawn once), no pixel's shadow ray
+    crosses a caster after a transparent one (the opaque casts come first and clear the mark
+    where they reach), so every removal sees V = 1: the blend takes src.rgb from the colour
+    and alpha is not used (the seed's stencil-only mark and clear). With more, the running V
+    is kept in alpha: the mark writes alpha = 1 too."""
 
     def __init__(self, mark: int) -> None:
         self.bit = mark
-        self.mark_state = GLState(depth_func="<=", depth_write=False, color_write=_ALPHA_ONLY,
-                                  stencil=Stencil("always", mark, pass_="replace",
-                                                  write_mask=mark))
-        self.cast_state = GLState(depth_func="<", depth_write=False, blend=BLEND_REMOVE,
-                                  stencil=Stencil("==", mark, mark, write_mask=0),
-                                  clip_distances=3, raster=_REMOVE_RASTER)
-        self.clear_state = GLState(depth_func="<=", depth_write=False, color_write=_ALPHA_ONLY,
+        stencil_mark = Stencil("always", mark, pass_="replace", write_mask=mark)
+        self.mark_state = GLState(depth_func="<=", depth_write=False, color_write=_NO_COLOR,
+                                  stencil=stencil_mark)
+        self.mark_v_state = replace(self.mark_state, color_write=_ALPHA_ONLY)
+        self.cast_v_state = GLState(depth_func="<", depth_write=False, blend=BLEND_REMOVE,
+                                    stencil=Stencil("==", mark, mark, write_mask=0),
+                                    clip_distances=3, raster=_REMOVE_RASTER)
+        self.cast_state = replace(self.cast_v_state, blend=BLEND_REMOVE_ONCE)
+        self.clear_state = GLState(depth_func="<=", depth_write=False, color_write=_NO_COLOR,
                                    stencil=Stencil("always", 0, pass_="zero", write_mask=mark))
         self._program: moderngl.Program | None = None
 
@@ -248,7 +261,7 @@ class LightRemoval:
                       labels: list[str], plan) -> None:
         """Steps 1–3 for ``receiver`` (its ``plane`` = (n, d)) and every light of ``frame``;
         ``plan(light, label)`` is the pass's ``(notes, box, casts)`` of one light, ``through``
-        what each caster lets through."""
+        what each caster lets through (:func:`removal_factors`)."""
         self.setup(rc.ctx)
         prog = self._program
         n, _ = plane
@@ -259,10 +272,13 @@ class LightRemoval:
         alpha = np.zeros((len(casters), 4))
         alpha[:, 3] = 1.0 - np.asarray(through, dtype=np.float64)
         opaque = alpha[:, 3] >= 1.0
-        keep = replace(self.cast_state, polygon_offset=offset)
-        #: an opaque caster's fragment leaves V = 0: nothing more to take there, so the mark
-        #: goes (later fragments fail the stencil test before they are shaded)
+        tracked = int((~opaque).sum()) > 1  # V kept in alpha
+        keep = replace(self.cast_v_state if tracked else self.cast_state, polygon_offset=offset)
+        # an opaque caster's fragment leaves V = 0: nothing more to take there, so the mark
+        # goes (later fragments fail the stencil test before they are shaded); so does a lone
+        # glass's (nothing is drawn after it)
         zero = replace(keep, stencil=replace(keep.stencil, pass_="zero", write_mask=self.bit))
+        mark = self.mark_v_state if tracked else self.mark_state
         marked = []
         for i, light in enumerate(frame.lights):
             notes, box, casts = plan(light, labels[i])
@@ -270,7 +286,7 @@ class LightRemoval:
                 rc.note(note)
             if box is None:
                 continue
-            rc.apply(replace(self.mark_state, scissor=box), view)
+            rc.apply(replace(mark, scissor=box), view)
             rc.painter.draw(receiver, view, flat=(0.0, 0.0, 0.0, 1.0))
             marked.append(box)
             pos = np.asarray(light.position, dtype=np.float64) @ view.view_from_world.T
@@ -282,7 +298,7 @@ class LightRemoval:
                     part = opaque[pick] == solid
                     if not part.any():
                         continue
-                    rc.apply(replace(zero if solid else keep, scissor=box,
+                    rc.apply(replace(zero if solid or not tracked else keep, scissor=box,
                                      cull="back" if culled else None), view)
                     rc.painter.draw_batch(
                         [casters[pick[j]] for j in np.flatnonzero(part)], view,
@@ -291,7 +307,7 @@ class LightRemoval:
                         toward=light.position, flat_program=prog)
         if marked:
             rc.apply(replace(self.clear_state, scissor=bounding_rect(marked)), view)
-            rc.painter.draw(receiver, view, flat=(0.0, 0.0, 0.0, 1.0))
+            rc.painter.draw(receiver, view, flat=(0.0, 0.0, 0.0, 0.0))
 
     def release(self) -> None:
         if self._program is not None:
