@@ -37,7 +37,7 @@ from . import gl, topology
 from .base import RenderContext, View, bounding_rect
 from .frame import DrawItem, Frame, Light, Mesh
 from .glsl import glsl_file, load_program
-from .glstate import RASTER_BASELINE, Blend, GLState, Stencil
+from .glstate import RASTER_BASELINE, Blend, GLState, Stencil, changed
 from .lit import LIT_SOURCE
 from .rules import plane_of
 
@@ -63,8 +63,8 @@ _CROSSINGS: "weakref.WeakKeyDictionary[Mesh, int | None]" = weakref.WeakKeyDicti
 
 def _slope(x: np.ndarray) -> np.ndarray:
     """An upper bound of the sRGB encoding's slope at linear ``x`` > 0: the power law's
-    1.055/2.4 · x^(1/2.4 − 1) with 2 % to spare (the slope is within 2 % of it above 0.0031308,
-    and below it 12.92, less than the power law's)."""
+    1.055/2.4 · x^(1/2.4 − 1), which it is above 0.0031308, with 2 % to spare for the linear
+    part below (12.92, at most 1.5 % over the power law's there)."""
     return 1.02 * (1.055 / 2.4) * np.power(x, 1.0 / 2.4 - 1.0)
 
 
@@ -239,7 +239,6 @@ class LightRemoval:
     is kept in alpha: the mark writes alpha = 1 too."""
 
     def __init__(self, mark: int) -> None:
-        self.bit = mark
         stencil_mark = Stencil("always", mark, pass_="replace", write_mask=mark)
         self.mark_state = GLState(depth_func="<=", depth_write=False, color_write=_NO_COLOR,
                                   stencil=stencil_mark)
@@ -248,6 +247,7 @@ class LightRemoval:
                                     stencil=Stencil("==", mark, mark, write_mask=0),
                                     clip_distances=3, raster=_REMOVE_RASTER)
         self.cast_state = replace(self.cast_v_state, blend=BLEND_REMOVE_ONCE)
+        self.zero_stencil = Stencil("==", mark, mark, pass_="zero", write_mask=mark)
         self.clear_state = GLState(depth_func="<=", depth_write=False, color_write=_NO_COLOR,
                                    stencil=Stencil("always", 0, pass_="zero", write_mask=mark))
         self._program: moderngl.Program | None = None
@@ -273,11 +273,11 @@ class LightRemoval:
         alpha[:, 3] = 1.0 - np.asarray(through, dtype=np.float64)
         opaque = alpha[:, 3] >= 1.0
         tracked = int((~opaque).sum()) > 1  # V kept in alpha
-        keep = replace(self.cast_v_state if tracked else self.cast_state, polygon_offset=offset)
+        keep = changed(self.cast_v_state if tracked else self.cast_state, polygon_offset=offset)
         # an opaque caster's fragment leaves V = 0: nothing more to take there, so the mark
         # goes (later fragments fail the stencil test before they are shaded); so does a lone
         # glass's (nothing is drawn after it)
-        zero = replace(keep, stencil=replace(keep.stencil, pass_="zero", write_mask=self.bit))
+        zero = changed(keep, stencil=self.zero_stencil)
         mark = self.mark_v_state if tracked else self.mark_state
         marked = []
         for i, light in enumerate(frame.lights):
@@ -286,7 +286,7 @@ class LightRemoval:
                 rc.note(note)
             if box is None:
                 continue
-            rc.apply(replace(mark, scissor=box), view)
+            rc.apply(changed(mark, scissor=box), view)
             rc.painter.draw(receiver, view, flat=(0.0, 0.0, 0.0, 1.0))
             marked.append(box)
             pos = np.asarray(light.position, dtype=np.float64) @ view.view_from_world.T
@@ -298,7 +298,7 @@ class LightRemoval:
                     part = opaque[pick] == solid
                     if not part.any():
                         continue
-                    rc.apply(replace(zero if solid or not tracked else keep, scissor=box,
+                    rc.apply(changed(zero if solid or not tracked else keep, scissor=box,
                                      cull="back" if culled else None), view)
                     rc.painter.draw_batch(
                         [casters[pick[j]] for j in np.flatnonzero(part)], view,
@@ -306,7 +306,7 @@ class LightRemoval:
                         clip_planes_local=planes[part], faces="front" if culled else "all",
                         toward=light.position, flat_program=prog)
         if marked:
-            rc.apply(replace(self.clear_state, scissor=bounding_rect(marked)), view)
+            rc.apply(changed(self.clear_state, scissor=bounding_rect(marked)), view)
             rc.painter.draw(receiver, view, flat=(0.0, 0.0, 0.0, 0.0))
 
     def release(self) -> None:
