@@ -21,6 +21,9 @@ shadows of its casters (scissor):
 An area light (SPEC "Soft shadows": a radius or an angle) goes to :mod:`passes.soft_shadow`
 instead: the same mark, then all its samples' shadows counted per pixel in one draw, and one
 blend with a_s·f; a light without a radius or an angle takes exactly the steps above.
+In the physical light model a receiver goes to :mod:`passes.shadow_removal` (the same three
+steps, the blocked light taken away) where that is exact, else to :mod:`passes.visibility`;
+the stats say which and why.
 
 After its lights, the receiver's mark is cleared: the pass leaves the stencil bits it owns
 (:data:`~passes.base.STENCIL_SHADOW_BITS`) at 0. Only the stencil funcs "always" and "==" are

@@ -26,6 +26,7 @@ receiver (the bound: :func:`error_bound`); where one fails, the shadow pass take
 """
 from __future__ import annotations
 
+import threading
 import weakref
 from dataclasses import replace
 from pathlib import Path
@@ -195,29 +196,31 @@ def _normals_are(item: DrawItem, n: np.ndarray) -> bool:
 
 
 class FastPathCheck:
-    """:func:`unsupported` per receiver, kept for the last frame it was asked about (the
+    """:func:`unsupported` per receiver, kept for the last frame each thread asked about (the
     reflection pass asks whether to leave a polished floor's colour to the shadow pass, then
     the shadow pass asks again) and by value for the frames after it."""
 
     def __init__(self) -> None:
-        self._frame: "weakref.ref[Frame] | None" = None
-        self._answers: dict[str, str | None] = {}
+        self._last = threading.local()  # .frame (a weak reference), .answers {name: reason}
         self._by_value: dict[tuple, str | None] = {}
 
     def reason(self, frame: Frame, receiver: DrawItem) -> str | None:
-        if self._frame is None or self._frame() is not frame:
-            self._frame, self._answers = weakref.ref(frame), {}
-        if receiver.name not in self._answers:
-            casters = [c for c in frame.items if c.casts_shadow and c is not receiver]
-            key = (receiver.key, float(frame.ambient), *[light.key for light in frame.lights],
-                   *[(c.mesh.key, float(c.alpha), c.mirror) for c in casters
-                     if not (c.mirror or c.alpha >= 1.0)])
-            if key not in self._by_value:
-                if len(self._by_value) > 256:
-                    self._by_value.clear()
-                self._by_value[key] = unsupported(frame, receiver, casters)
-            self._answers[receiver.name] = self._by_value[key]
-        return self._answers[receiver.name]
+        last = self._last
+        if getattr(last, "frame", None) is None or last.frame() is not frame:
+            last.frame, last.answers = weakref.ref(frame), {}
+        if receiver.name in last.answers:
+            return last.answers[receiver.name]
+        casters = [c for c in frame.items if c.casts_shadow and c is not receiver]
+        key = (receiver.key, float(frame.ambient), *[light.key for light in frame.lights],
+               *[(c.mesh.key, float(c.alpha)) for c in casters
+                 if not (c.mirror or c.alpha >= 1.0)])
+        why = self._by_value.get(key, self)
+        if why is self:
+            if len(self._by_value) > 256:
+                self._by_value.clear()
+            why = self._by_value[key] = unsupported(frame, receiver, casters)
+        last.answers[receiver.name] = why
+        return why
 
 
 #: the one check the reflection and the shadow pass share

@@ -3,7 +3,8 @@
 In the physical light model a shadow removes the light it blocks: a receiver point seen from
 its front is shaded ``color · (ambient + Σ V · term)``, V = Π (1 − alpha) over the caster
 surfaces its shadow ray crosses (0 for an opaque caster or a mirror), the mean over the
-samples of an area light. The shadow pass hands each such receiver here, with all its lights
+samples of an area light. The shadow pass hands each such receiver that its fast path
+(:mod:`passes.shadow_removal`) cannot draw exactly here, with all its lights
 (the stencil method of Kilgard's and Heidmann's notes, visibility counted per light in a
 colour channel instead of a stencil bit). Inside the rectangle U that holds every light's
 shadows:
