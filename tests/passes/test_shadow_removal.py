@@ -3,8 +3,9 @@ frame target, V in its alpha), real pixels against the CPU reference: the scenes
 (a glass and an opaque caster, two glass sheets crossing, two lights on a floor and a wall, a
 polished floor with a wall mirror, 4x MSAA) and those it leaves to the visibility targets,
 each with the reason in the stats (no ambient, an unshadowed colour over 1, an area light, a
-textured receiver, a glass torus); the stencil bits back at 0; the caster counts; and the
-rounding bound against the 8-bit sRGB pipeline simulated in float64."""
+textured receiver, a glass torus); a receiver seen from behind; the stencil bits back at 0;
+the caster counts; and the rounding bound against the 8-bit sRGB pipeline simulated in
+float64."""
 from __future__ import annotations
 
 from dataclasses import replace
@@ -148,3 +149,12 @@ def test_the_rounding_bound_holds_for_the_8_bit_srgb_pipeline(base, ambient, t, 
     bound = shadow_removal.error_bound(np.full(3, base), ambient, np.full((1, 3), t),
                                        2 if two else 1, 1 if two else 0)
     assert abs(got - 255.0 * srgb(exact)) <= bound + 1e-9
+
+
+def test_a_receiver_seen_from_behind_gets_no_shadow(make_renderer):
+    """The pass skips it before choosing a method (the reference agrees); the wall in front
+    still takes the fast path."""
+    f = frame(project([floor(), WALL, POST, GLASS], [DIM], ambient=0.3, eye=(3.0, -2.5, 4.5),
+                      target=(0, 0.5, 0)))
+    notes = shadow_notes(check(make_renderer, f, min_shadowed=0))
+    assert "floor: receiver seen from behind" in notes and f"wall: {FAST}" in notes, notes
