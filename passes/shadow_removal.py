@@ -152,7 +152,8 @@ def unsupported(frame: Frame, receiver: DrawItem, casters: list[DrawItem]) -> st
     """Why the fast path cannot draw ``receiver``'s physical shadows within 2/255 (None: it
     can): an area light, a textured receiver, shading normals that are not the plane's, an
     unshadowed colour that may exceed 1 (the clamp), a transparent caster a ray may cross more
-    than twice, or a rounding error over :data:`MAX_LEVELS` (:func:`error_bound`)."""
+    than twice, a point light that may be inside a closed glass, or a rounding error over
+    :data:`MAX_LEVELS` (:func:`error_bound`)."""
     for light in frame.lights:
         if light.area:
             return f"area light {light.name or 'light'}"
@@ -168,11 +169,17 @@ def unsupported(frame: Frame, receiver: DrawItem, casters: list[DrawItem]) -> st
     if (base * (frame.ambient + terms.sum(axis=0))).max() > 1.0:
         return "its unshadowed colour may exceed 1 (clamped)"
     glass = 0
+    points = [light.position[:3] / light.position[3] for light in frame.lights
+              if light.position[3] != 0.0]
     for c in casters:
         if c.mirror or c.alpha >= 1.0:
             continue
-        if crossings(c.mesh) is None:
+        k = crossings(c.mesh)
+        if k is None:
             return f"transparent caster {c.name} is neither flat nor closed and convex"
+        if k == 2 and any(topology.encloses(c, p) for p in points):
+            # drawn whole then (the shadow pass culls no caster the light may be inside)
+            return f"a light may be inside transparent caster {c.name}"
         glass += 1
     # per light and pixel: one removal from the value before it (an opaque caster's or a
     # lone glass's), or one per glass in a row, each from the last one's rounded value,

@@ -91,6 +91,9 @@ FALLBACKS = {
     "area light dim": project([floor(), GLASS], [dict(DIM, radius=0.3, samples=4)],
                               ambient=0.3),
     "neither flat nor closed and convex": project([floor(), TORUS], [DIM], ambient=0.3),
+    "a light may be inside transparent caster shade": project(
+        [floor(), POST, box("shade", (0.0, 2.6, -0.1), (0.8, 3.4, 0.7), alpha=0.5)], [DIM],
+        ambient=0.3),
 }
 
 
