@@ -130,25 +130,34 @@ def parse_camera(a: At) -> CameraSpec:
 
 
 def check_camera_rules(cam: CameraSpec, a: At) -> None:
-    """Target distinct from eye, up not zero nor parallel to the view, far > near, and a
-    projection float32 can hold (:func:`editor.checks.check_projection`)."""
+    """Target distinct from eye, up not zero nor parallel to the view
+    (:func:`check_view_rules`), far > near, and a projection float32 can hold
+    (:func:`editor.checks.check_projection`)."""
+    check_view_rules(cam, a)
+    if not cam.far > cam.near:
+        a.at("far", cam.far).fail(f"must be > camera.near ({num_str(cam.near)}), "
+                                  f"got {show(cam.far)}")
+    check_projection(a, cam.fov_y_deg, cam.near, cam.far)
+
+
+def check_view_rules(cam: CameraSpec, a: At) -> None:
+    """The camera's rules a move of its eye or target can break: target distinct from eye,
+    up not zero nor parallel to the view direction."""
     view = np.subtract(cam.target, cam.eye)
-    if not np.linalg.norm(view) > 0:
+    length = np.linalg.norm(view)
+    if not length > 0:
         a.at("target", cam.target).fail("must differ from camera.eye (zero-length view "
                                         "direction)")
     up_at = a.at("up", cam.up)
-    if not np.linalg.norm(cam.up) > 0:
+    up = np.linalg.norm(cam.up)
+    if not up > 0:
         up_at.fail("must not be zero (zero-length direction)")
-    u, w = view / np.linalg.norm(view), np.divide(cam.up, np.linalg.norm(cam.up))
+    u, w = view / length, np.divide(cam.up, up)
     # np.cross's products and differences, without its dispatch (a moving camera's check)
     cross = np.array([u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
                       u[0] * w[1] - u[1] * w[0]])
     if not np.linalg.norm(cross) > 1e-9:
         up_at.fail("must not be parallel to the view direction (camera.target - camera.eye)")
-    if not cam.far > cam.near:
-        a.at("far", cam.far).fail(f"must be > camera.near ({num_str(cam.near)}), "
-                                  f"got {show(cam.far)}")
-    check_projection(a, cam.fov_y_deg, cam.near, cam.far)
 
 
 def parse_light(a: At, index: int) -> LightSpec:

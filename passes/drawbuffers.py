@@ -95,34 +95,43 @@ class DrawBuffers:
             self._used += len(data)
         return base
 
-    def plan(self, meshes: list[Mesh], table: np.ndarray, cull) -> Plan:
-        """The :class:`Plan` of ``table`` (one row per mesh of ``meshes``; meshes uploaded
-        here): each mesh group drawn whole (one instanced draw), or, where ``cull`` (a
-        :class:`~passes.triangles.Culling`, or None) finds it worth it, only its triangles
-        that may change a pixel (one indirect multi-draw for all such groups)."""
-        order = None
+    @staticmethod
+    def grouping(meshes: list[Mesh]):
+        """``(order, groups)`` of a draw of one row per mesh of ``meshes``: the rows sorted so
+        that each mesh's are contiguous (None: they are), and ``(mesh, first row, rows)`` per
+        mesh in the order the meshes first appear."""
         if len(meshes) == 1:
-            groups = [(meshes[0], 0, 1)]
-        else:
-            index: dict[str, int] = {}
-            uniq: list[Mesh] = []
-            ids = []  # per row, its mesh's place in uniq (few rows: Python lists)
-            for mesh in meshes:
-                i = index.get(mesh.key)
-                if i is None:
-                    i = index[mesh.key] = len(uniq)
-                    uniq.append(mesh)
-                ids.append(i)
-            if len(uniq) < len(meshes) and any(b < a for a, b in zip(ids, ids[1:])):
-                order = np.argsort(ids, kind="stable")  # each mesh's items contiguous
-                table = table[order]
-            counts = [0] * len(uniq)
-            for i in ids:
-                counts[i] += 1
-            groups, start = [], 0
-            for mesh, count in zip(uniq, counts):
-                groups.append((mesh, start, count))
-                start += count
+            return None, ((meshes[0], 0, 1),)
+        index: dict[str, int] = {}
+        uniq: list[Mesh] = []
+        ids = []  # per row, its mesh's place in uniq (few rows: Python lists)
+        for mesh in meshes:
+            i = index.get(mesh.key)
+            if i is None:
+                i = index[mesh.key] = len(uniq)
+                uniq.append(mesh)
+            ids.append(i)
+        order = None
+        if len(uniq) < len(meshes) and any(b < a for a, b in zip(ids, ids[1:])):
+            order = np.argsort(ids, kind="stable")  # each mesh's items contiguous
+        counts = [0] * len(uniq)
+        for i in ids:
+            counts[i] += 1
+        groups, start = [], 0
+        for mesh, count in zip(uniq, counts):
+            groups.append((mesh, start, count))
+            start += count
+        return order, tuple(groups)
+
+    def plan(self, grouping, table: np.ndarray, cull) -> Plan:
+        """The :class:`Plan` of ``table`` (one row per mesh of the draw, in the draw's order;
+        ``grouping``: :meth:`grouping` of its meshes, uploaded here): each mesh group drawn
+        whole (one instanced draw), or, where ``cull`` (a :class:`~passes.triangles.Culling`,
+        or None) finds it worth it, only its triangles that may change a pixel (one indirect
+        multi-draw for all such groups)."""
+        order, groups = grouping
+        if order is not None:
+            table = table[order]
         bases = [self.base(mesh) for mesh, _, _ in groups]
         whole, commands, indices = [], [], []
         at = 0  # indices so far

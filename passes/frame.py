@@ -234,6 +234,10 @@ class Camera:
         return self.clip_from_view @ self.view_from_world
 
 
+#: the items' keys -> their scene size (:attr:`Frame.scene_size`), for the frames of any camera
+_SCENE_SIZES: dict[tuple, float] = {}
+
+
 @dataclass(eq=False)
 class Frame:
     """Everything one frame needs. ``items`` in file order."""
@@ -256,9 +260,16 @@ class Frame:
         """Diagonal of the world bounding box of all items (1.0 for an empty scene)."""
         if not self.items:
             return 1.0
-        lo = np.min([it.bounds[0] for it in self.items], axis=0)
-        hi = np.max([it.bounds[1] for it in self.items], axis=0)
-        return float(np.linalg.norm(hi - lo)) or 1.0
+        key = tuple(it.key for it in self.items)  # kept by value: a moving camera's frames
+        size = _SCENE_SIZES.get(key)
+        if size is None:
+            lo = np.min([it.bounds[0] for it in self.items], axis=0)
+            hi = np.max([it.bounds[1] for it in self.items], axis=0)
+            size = float(np.linalg.norm(hi - lo)) or 1.0
+            if len(_SCENE_SIZES) >= 16:
+                _SCENE_SIZES.clear()
+            _SCENE_SIZES[key] = size
+        return size
 
     def with_size(self, size_px: tuple[int, int]) -> "Frame":
         """The same frame rendered at another size (the camera keeps its field of view)."""

@@ -97,6 +97,7 @@ class ScenePainter:
         self._uploaded: dict[int, tuple] = {}  # program glo -> the light uniforms it holds
         self._textures: dict[tuple, tuple] = {}  # (key, mipmaps) -> (moderngl texture, bytes)
         self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
+        self._lights_of = None  # (view matrix, ambient, lights) by value, of _lights_key
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
 
     # ------------------------------------------------------------------ programs
@@ -164,14 +165,20 @@ class ScenePainter:
                 a is b for a, b in zip(same, self._lights_for)):
             return  # uploaded for this very view and frame
         self._lights_for = same
-        pos = np.zeros((MAX_LIGHTS, 4))
-        rgb = np.zeros((MAX_LIGHTS, 3))
-        if count:
-            pos[:count] = np.array([light.position for light in frame.lights]) @ \
-                view.view_from_world.T
-            rgb[:count] = [np.asarray(light.color) * light.intensity for light in frame.lights]
-        pos_b, rgb_b = pos.astype(np.float32).tobytes(), rgb.astype(np.float32).tobytes()
-        self._lights_key = (pos_b, rgb_b, float(frame.ambient))
+        # by value: the views of a frame that share a matrix (a mirror's region, the real
+        # view) share the rows
+        key = (view.draw_key[0], float(frame.ambient), *[light.key for light in frame.lights])
+        if key != self._lights_of:
+            pos = np.zeros((MAX_LIGHTS, 4))
+            rgb = np.zeros((MAX_LIGHTS, 3))
+            if count:
+                pos[:count] = np.array([light.position for light in frame.lights]) @ \
+                    view.view_from_world.T
+                rgb[:count] = [np.asarray(light.color) * light.intensity
+                               for light in frame.lights]
+            self._lights_of = key
+            self._lights_key = (pos.astype(np.float32).tobytes(),
+                                rgb.astype(np.float32).tobytes(), float(frame.ambient))
         self._upload_lights(prog)
 
     def _upload_lights(self, prog: moderngl.Program) -> None:
@@ -282,31 +289,34 @@ class ScenePainter:
 
     def _draw(self, prog, items, view, alpha, flat, world_from_local, clip_planes_local, faces,
               toward) -> None:
-        key = (prog.glo, view.draw_key, self.exact_coverage, self.cpu_culling, faces,
-               None if alpha is None else float(alpha), array_key(flat),
-               array_key(world_from_local), array_key(clip_planes_local), array_key(toward),
-               *[it.key for it in items])
+        plane = view.clip_plane
+        free_key = ("free", None if alpha is None else float(alpha), array_key(flat),
+                    array_key(world_from_local), array_key(clip_planes_local),
+                    None if plane is None else plane.vec4.tobytes(), *[it.key for it in items])
+        culls = faces == "back_then_front" or (
+            self.exact_coverage and self.cpu_culling
+            and any(it.mesh.triangle_count >= triangles.Culling.MIN_TRIANGLES for it in items))
+        # without culling, a plan depends on the view's matrix alone (not its scissor or eye)
+        key = (prog.glo, view.draw_key if culls else view.view_from_world.tobytes(),
+               self.exact_coverage, self.cpu_culling, faces, array_key(toward), free_key)
         plan = self._plan_of(key)
         if plan is None:
-            plan = self._remember(key, self._plan_batch(
-                prog, items, view, alpha, flat, world_from_local, clip_planes_local, faces,
-                toward))
+            free = self._plans.get(free_key) or self._plans.put(free_key, self._free_part(
+                items, alpha, flat, world_from_local, clip_planes_local, plane))
+            plan = self._remember(key, self._plan_batch(items, view, flat, faces, toward, culls,
+                                                        free))
         self._issue(prog, view, plan)
 
-    def _plan_batch(self, prog, items, view, alpha, flat, world_from_local, clip_planes_local,
-                    faces, toward) -> Plan:
-        """The instance rows and draws of :meth:`draw_batch` (before any cache)."""
+    def _free_part(self, items, alpha, flat, world_from_local, clip_planes_local, plane):
+        """What a draw's plan holds that no view changes (kept across views: a moving camera
+        asks for it every frame): ``(model matrices, the items' own, the instance rows but
+        the view's columns, the grouping by mesh)``; ``plane`` the view's clip plane."""
         n = len(items)
         own = items[0].world_from_local[None] if n == 1 else np.stack(
             [it.world_from_local for it in items])
         m = own if world_from_local is None else np.asarray(world_from_local, dtype=np.float64)
         table = np.empty((n, INSTANCE_FLOATS), dtype=np.float32)
-        view_from_local = view.view_from_world @ m
-        table[:, 0:16] = view_from_local.transpose(0, 2, 1).reshape(n, 16)
-        local_from_view3 = None
         if flat is None:
-            local_from_view3 = np.linalg.inv(view_from_local[:, :3, :3])
-            table[:, 16:25] = local_from_view3.reshape(n, 9)
             if n == 1:
                 table[0, 25:28] = items[0].color
                 table[0, 28] = items[0].alpha if alpha is None else alpha
@@ -317,8 +327,8 @@ class ScenePainter:
             table[:, 16:25] = 0.0  # unused by the flat program
             table[:, 25:29] = flat
         planes = 0
-        if view.clip_plane is not None:
-            table[:, 29:33] = view.clip_plane.vec4 @ m
+        if plane is not None:
+            table[:, 29:33] = plane.vec4 @ m
             planes = 1
         if clip_planes_local is not None:
             extra = np.asarray(clip_planes_local, dtype=np.float64)
@@ -327,19 +337,32 @@ class ScenePainter:
             table[:, 29 + 4 * planes:29 + 4 * (planes + extra.shape[1])] = extra.reshape(n, -1)
             planes += extra.shape[1]
         table[:, 29 + 4 * planes:41] = _NO_CLIPS[:4 * (3 - planes)]
+        return m, own, table, self._buffers.grouping([it.mesh for it in items])
+
+    def _plan_batch(self, items, view, flat, faces, toward, culls, free) -> Plan:
+        """The instance rows and draws of :meth:`draw_batch` through ``view`` (before any
+        cache), from the ``free`` part (:meth:`_free_part`); ``culls``: the draw may be culled
+        on the CPU."""
+        m, own, table, grouping = free
+        n = len(items)
+        table = table.copy()
+        view_from_local = view.view_from_world @ m
+        table[:, 0:16] = view_from_local.transpose(0, 2, 1).reshape(n, 16)
+        local_from_view3 = None
+        if flat is None:
+            local_from_view3 = np.linalg.inv(view_from_local[:, :3, :3])
+            table[:, 16:25] = local_from_view3.reshape(n, 9)
         cull = None
-        if faces == "back_then_front" or (
-                self.exact_coverage and self.cpu_culling
-                and any(it.mesh.triangle_count >= triangles.Culling.MIN_TRIANGLES for it in items)):
+        if culls:
             eye_local = None
-            if toward is None and local_from_view3 is not None and world_from_local is None:
+            if toward is None and local_from_view3 is not None and m is own:
                 # the eye is the origin of view space: in local coordinates -A⁻¹ t
                 eye_local = np.ones((n, 4))
                 eye_local[:, :3] = -(local_from_view3 @ view_from_local[:, :3, 3:])[..., 0]
             cull = triangles.Culling(view, view.clip_from_view @ view_from_local, own, faces,
                          (*view.eye, 1.0) if toward is None else toward,
                          coverage=self.exact_coverage and self.cpu_culling, toward_local=eye_local)
-        return self._buffers.plan([it.mesh for it in items], table, cull)
+        return self._buffers.plan(grouping, table, cull)
 
     @staticmethod
     def splits_faces(items: list[DrawItem]) -> bool:
@@ -362,7 +385,8 @@ class ScenePainter:
             table[0, 0:16] = quad.T.ravel()
             table[0, 25:29] = rgba
             table[0, 29:41] = np.tile(NO_CLIP, 3)
-            plan = self._remember(key, self._buffers.plan([_SCREEN_QUAD], table, None))
+            plan = self._remember(key, self._buffers.plan(
+                self._buffers.grouping([_SCREEN_QUAD]), table, None))
         self._issue(prog, None, plan)
 
     # ------------------------------------------------------------------ plans of draws
@@ -433,7 +457,7 @@ class ScenePainter:
             self._flat.release()
             self._flat = None
         self._clip_from_view.clear()
-        self._lights_key = self._lights_for = None
+        self._lights_key = self._lights_for = self._lights_of = None
         self._uploaded.clear()
         for t, _ in self._textures.values():
             t.release()

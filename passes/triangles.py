@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 
 #: pixels of slack around each triangle's bounding box
 MARGIN_PX = 1.0 / 32.0
-_XYW = [0, 1, 3]  # the rows of a clip matrix the coverage test needs
+_XYW = np.array([0, 1, 3])  # the rows of a clip matrix the coverage test needs
 #: relative width of "edge-on" for the facing test
 EDGE_ON = 1e-6
 
@@ -83,7 +83,8 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
         half = 0.5 / np.where(behind, 1.0, w)
         k = len(clip)
         xy = clip[:, :2] * half[:, None] + 0.5  # (K, 2, U): window x, y over the viewport size
-        xy *= np.array([[size_px[0]], [size_px[1]]], dtype=np.float64)
+        xy[:, 0] *= size_px[0]
+        xy[:, 1] *= size_px[1]
         x0, y0, ww, wh = window
         both = _holds_a_centre(xy.reshape(2 * k, -1), tri,  # x and y of every item at once
                                np.array([[x0], [y0]] * k), np.array([[ww], [wh]] * k))

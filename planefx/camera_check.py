@@ -7,7 +7,7 @@ from __future__ import annotations
 import dataclasses
 
 from planefx.editor.project import (CameraSpec, Project, ProjectError, camera_json,
-                                    check_camera_rules, parse_camera)
+                                    check_view_rules, parse_camera)
 from planefx.passes.validate import At, InputError
 
 
@@ -32,7 +32,8 @@ def checked_camera(project: Project, name: str, last=None) -> CameraSpec:
 def _moved(cam, last, name: str):
     """``cam`` checked, when it differs from the checked camera ``last`` only in ``eye`` and
     ``target``, each 3 plain numbers (a script's orbit): those two fields and the rules across
-    fields checked (the others passed before, the same values of the same types); None
+    fields they can break checked (the others passed before, the same values of the same
+    types: :func:`editor.project.check_view_rules`); None
     otherwise, or when a check fails (the whole check then says why, as it would)."""
     if type(cam) is not CameraSpec or not all(
             _same(getattr(cam, f.name), getattr(last, f.name))
@@ -49,7 +50,7 @@ def _moved(cam, last, name: str):
             values[attr] = decl.check(at.at(decl.key or attr, list(v)))
         out = dataclasses.replace(last, **values)
         out.rules(at)
-        check_camera_rules(out, at)
+        check_view_rules(out, at)  # far, near and the projection passed before, unchanged
     except InputError:
         return None
     return out
