@@ -101,3 +101,49 @@ def test_changed_states_are_kept_by_value():
     assert changed(BASELINE, scissor=(1, 2, 3, 5)) != a
     # the hash is by value and worked out once
     assert hash(replace(a, cull=None)) == hash(changed(BASELINE, scissor=(1, 2, 3, 4)))
+
+
+def _orbit(frame, steps: int):
+    """``steps`` frames of ``frame`` whose camera eye moves a little each time, never back
+    (an editor orbit), with edits on the way: an item recoloured (what a draw keeps across
+    views is new), the ambient changed (the lights' rows), a light dimmed."""
+    out = []
+    i = next(k for k, it in enumerate(frame.items) if not (it.mirror or it.receiver))
+    for k in range(steps):
+        f = replace(frame, camera=replace(frame.camera, eye=frame.camera.eye
+                                          + k * np.array([2e-3, 1e-3, -1.5e-3])))
+        if k >= 3:
+            items = list(f.items)
+            items[i] = replace(items[i], color=np.array([0.9, 0.1, 0.2]))
+            f = replace(f, items=items)
+        if k >= 4:
+            f = replace(f, ambient=0.35)
+        if k >= 5 and f.lights:
+            f = replace(f, lights=[replace(f.lights[0], intensity=0.5), *f.lights[1:]])
+        out.append(f)
+    return out
+
+
+@pytest.mark.parametrize("name", ["showcase", "barbershop", "gallery", "physical", "soft"])
+@pytest.mark.parametrize("size", [(16, 9), (96, 54)], ids=["16x9", "96x54"])
+def test_an_orbit_renders_as_fresh_renders_do(make_renderer, name, size):
+    """What a moving camera's frames keep across views (a draw's model matrices, colours,
+    clip planes and grouping; plans without culling by the view matrix alone, so a mirror's
+    mark and a receiver's share one; the lights' rows by value; the scene size by the items)
+    changes no pixel, and an edit on the way is seen."""
+    frames = _orbit(build_frame(load_project(ROOT / "projects" / f"{name}.json"), size=size), 6)
+    r = make_renderer()
+    for k, f in enumerate(frames):
+        got = r.render(f)[0].copy()
+        assert np.array_equal(got, make_renderer().render(f)[0]), f"frame {k}"
+
+
+def test_the_scene_size_follows_the_items_not_the_frame():
+    frame = build_frame(load_project(ROOT / "projects" / "showcase.json"), size=(16, 9))
+    again = replace(frame, camera=replace(frame.camera, eye=frame.camera.eye + 1.0))
+    assert again.scene_size == frame.scene_size
+    m = frame.items[1].world_from_local.copy()
+    m[:3, 3] += [50.0, 0.0, 0.0]
+    moved = replace(frame, items=[frame.items[0], replace(frame.items[1], world_from_local=m),
+                                  *frame.items[2:]])
+    assert moved.scene_size > frame.scene_size + 40.0
