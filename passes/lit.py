@@ -301,8 +301,11 @@ class ScenePainter:
                self.exact_coverage, self.cpu_culling, faces, array_key(toward), free_key)
         plan = self._plan_of(key)
         if plan is None:
-            free = self._plans.get(free_key) or self._plans.put(free_key, self._free_part(
-                items, alpha, flat, world_from_local, clip_planes_local, plane))
+            free = self._plans.get(free_key)
+            if free is None:
+                free = self._free_part(items, alpha, flat, world_from_local, clip_planes_local,
+                                       plane)
+                self._plans.put(free_key, free, free[0].nbytes + free[2].nbytes)
             plan = self._remember(key, self._plan_batch(items, view, flat, faces, toward, culls,
                                                         free))
         self._issue(prog, view, plan)
