@@ -17,9 +17,12 @@ with ``texelFetch`` in the vertex stage: 9.6 against 11.4 and 15.7 ms for 64 ico
 
 What a draw issues (its instance rows as bytes, its whole-mesh draws, its culled multi-draw:
 a :class:`~passes.drawbuffers.Plan`) is kept for the next frame, keyed by the values it depends
-on (the program, :attr:`View.draw_key`, each item's :attr:`~passes.frame.DrawItem.key`, the
-call's arguments, the culling switches; :mod:`passes.memo`): a frame that repeats a draw of the
-last one only uploads the rows and issues the calls. The chain starts a generation per frame
+on (the program, :attr:`View.draw_key`, or only the view's matrix for a draw the CPU cannot
+cull, each item's :attr:`~passes.frame.DrawItem.key`, the call's arguments, the culling
+switches; :mod:`passes.memo`): a frame that repeats a draw of the last one only uploads the
+rows and issues the calls. What of a plan no view changes (model matrices, colours, clip
+planes, the grouping by mesh) is kept apart, so a new view (a moving camera) multiplies in
+its matrix, inverts the normal matrices and culls. The chain starts a generation per frame
 (:meth:`ScenePainter.next_frame`).
 
 Flat draws (stencil marks, shadows, fills) use a second program compiled from the same source
