@@ -257,42 +257,59 @@ def blocked_counts(geom, points, plane, samples, casters, *, eps: float) -> np.n
     return count
 
 
-def visibility(geom, points, plane, samples, casters, factor, *, eps: float) -> np.ndarray:
-    """``(P,)`` float64, SPEC "Physical light": for each of ``points`` on the receiver
-    ``plane``, the mean over the sample lights ``samples`` (k, 4, each casting on the plane)
-    of V = Π ``factor[c]`` over every surface of the casters ``casters`` the point's shadow
-    ray crosses (``factor``: per item of ``geom``, 0 for an opaque caster or a mirror,
-    1 − alpha for a transparent one). The shadow rays are those of :func:`blocked_counts`;
-    opaque casters go through it per sample, the transparent ones' crossings are all found
-    along the rays the opaque ones leave open (one crossing per surface: a ray through an
-    edge two triangles of an item share counts once)."""
+def visibility(geom, points, plane, samples, casters, factor, *, eps: float,
+               texel_alpha=None) -> tuple[np.ndarray, np.ndarray]:
+    """``(V, key)``, each ``(P,)`` float64, SPEC "Physical light": for each of ``points`` on the
+    receiver ``plane``, V is the mean over the sample lights ``samples`` (k, 4, each casting on
+    the plane) of Π ``factor[c]`` over every surface of the casters ``casters`` the point's
+    shadow ray crosses (``factor``: per item of ``geom``, 0 for an opaque caster or a mirror,
+    1 − alpha for a transparent one, NaN for one whose texture has texels of alpha < 1: there
+    a hit lets 1 − ``texel_alpha(tri, u, v)`` through, the material's alpha times the texel's).
+    ``key`` is V with every textured crossing counted as a constant of its item (and, for a
+    ``nearest`` texture, of its texel: ``texel_alpha(..., key=True)``), so it changes where V
+    jumps, not where a texture's alpha varies smoothly. The shadow rays are those of
+    :func:`blocked_counts`; opaque casters go through it per sample, the transparent ones'
+    crossings are all found along the rays the opaque ones leave open (one crossing per
+    surface: a ray through an edge two triangles of an item share counts once)."""
     points = np.asarray(points, dtype=np.float64)
     samples = np.asarray(samples, dtype=np.float64).reshape(-1, 4)
+    factor = np.asarray(factor, dtype=np.float64)
     k = len(samples)
     opaque = [c for c in casters if factor[c] == 0.0]
     clear = [c for c in casters if factor[c] != 0.0 and geom.blocks[c].count]
     if not clear:  # V per sample is 0 or 1: the mean is the unblocked fraction
-        return 1.0 - blocked_counts(geom, points, plane, samples, opaque, eps=eps) / k
+        v = 1.0 - blocked_counts(geom, points, plane, samples, opaque, eps=eps) / k
+        return v, v
     directional = samples[0, 3] == 0.0
     target = (np.array([math3d.normalize(s[:3]) for s in samples]) if directional
               else samples[:, :3] / samples[:, 3:4])
-    total = np.zeros(len(points))
+    total, total_key = np.zeros(len(points)), np.zeros(len(points))
     for s in range(k):
         open_ = blocked_counts(geom, points, plane, samples[s:s + 1], opaque, eps=eps) == 0
         pt = np.nonzero(open_)[0]
         o, sd, t0, t1 = _rays(points, pt, target, np.full(len(pt), s), eps, directional)
-        r, t, tri, _, _ = geom.intersect(o, sd, t0, t1, clear, "all")
-        v = np.ones(len(pt))
+        r, t, tri, u, w = geom.intersect(o, sd, t0, t1, clear, "all")
+        v, vk = np.ones(len(pt)), np.ones(len(pt))
         if len(r):
             item = geom.tri_item[tri]
             side = np.einsum("ij,ij->i", geom.gnormal[tri], sd[r]) > 0.0
             order = np.lexsort((side, item, t, r))
             r, t, item, side = r[order], t[order], item[order], side[order]
+            tri, u, w = tri[order], u[order], w[order]
             dup = np.zeros(len(r), dtype=bool)
             step = (t[1:] - t[:-1]) * np.linalg.norm(sd[r[1:]], axis=1)
             dup[1:] = ((r[1:] == r[:-1]) & (item[1:] == item[:-1]) & (side[1:] == side[:-1])
                        & (step <= 1e-9 * geom.scene_size))
             keep = ~dup
-            np.multiply.at(v, r[keep], np.asarray(factor, dtype=np.float64)[item[keep]])
+            r, item, tri, u, w = r[keep], item[keep], tri[keep], u[keep], w[keep]
+            f, fk = factor[item], factor[item]
+            tex = np.nonzero(np.isnan(f))[0]
+            if len(tex):
+                f[tex] = 1.0 - texel_alpha(tri[tex], u[tex], w[tex])
+                fk[tex] = 1.0 / (2.0 + item[tex] + 0.618 * texel_alpha(tri[tex], u[tex],
+                                                                        w[tex], key=True))
+            np.multiply.at(v, r, f)
+            np.multiply.at(vk, r, fk)
         total[pt] += v
-    return total / k
+        total_key[pt] += vk
+    return total / k, total_key / k

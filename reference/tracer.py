@@ -125,11 +125,23 @@ class _Tracer:
                 self.casts[k] = [np.array([i for i, s in enumerate(ss)
                                            if light_casts_on(self.planes[k], s, self.size)[0]],
                                           dtype=np.int64) for ss in ss_k]
-        # physical light: what each item lets through (0: opaque caster or mirror)
+        # physical light: what each item lets through (0: opaque caster or mirror; NaN: per
+        # hit, a texture with texels of alpha < 1)
         self.factor = np.where(self.is_mirror | (self.alpha >= 1.0), 0.0, 1.0 - self.alpha)
+        for k, it in enumerate(items):
+            if it.texture is not None and it.texture.has_alpha and not it.mirror:
+                self.factor[k] = np.nan
         self.eps = 1e-7 * self.size
         self.background = np.asarray(frame.background, np.float64)[:3]
         self._tri_item = g.tri_item
+
+    def _texel_alpha(self, tri, u, v, key=False):
+        """The alpha (material times texel) of shadow-ray hits on textured casters; with
+        ``key``, what identifies it up to continuous change (a ``nearest`` texel, else 0)."""
+        item = self._tri_item[tri]
+        _, alpha, sig = textured(self.items, self.geom, item, tri, u, v, self.color[item],
+                                 self.alpha[item], np.zeros(len(tri), np.uint64))
+        return sig.astype(np.float64) if key else alpha
 
     # ------------------------------------------------------------------ §1
     def _surface(self, p, d, tri, u, v, vis=None):
@@ -196,8 +208,10 @@ class _Tracer:
     def _visibility(self, sig, p, d, item):
         """Physical light: (P, lights) V of each point for each light (SPEC "Physical
         light"): 1 but on receivers seen from their front, where it is the mean over the
-        light's samples of Π (1 − alpha) over the caster surfaces the shadow ray crosses.
-        Each receiver point's signature takes every light's V."""
+        light's samples of Π (1 − alpha) over the caster surfaces the shadow ray crosses
+        (a textured caster's alpha is the material's times the texel's at the crossing).
+        Each receiver point's signature takes every light's V (up to a texture's smooth
+        alpha: ``shadow_rays.visibility``'s key)."""
         vis = np.ones((len(p), len(self.lights)))
         if not self.shadow_on:
             return vis, sig
@@ -211,12 +225,14 @@ class _Tracer:
                 if len(casts[li]) == 0:
                     continue
                 ss = self.samples_on[rc][li]
-                v = visibility(self.geom, p[sel], self.planes[rc], ss[casts[li]], casters,
-                               self.factor, eps=self.eps)
+                v, vk = visibility(self.geom, p[sel], self.planes[rc], ss[casts[li]], casters,
+                                   self.factor, eps=self.eps, texel_alpha=self._texel_alpha)
                 # samples that cast nothing on the receiver let all their light through
-                vis[sel, li] = (v * len(casts[li]) + (len(ss) - len(casts[li]))) / len(ss)
+                off = len(ss) - len(casts[li])
+                vis[sel, li] = (v * len(casts[li]) + off) / len(ss)
+                vk = (vk * len(casts[li]) + off) / len(ss)
                 sig[sel] = hash_combine(hash_combine(sig[sel], _TAG_VISIBLE + li),
-                                        np.round(vis[sel, li] * (1 << 24)).astype(np.int64))
+                                        np.round(vk * (1 << 24)).astype(np.int64))
         return vis, sig
 
     # ------------------------------------------------------------------ one level
