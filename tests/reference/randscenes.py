@@ -1,11 +1,12 @@
 """Random physical-light scenes (seeded, reproducible) for the path-tracer judge.
 
 ``scene(seed)`` → a project dict: a floor receiver (sometimes a polished one: mirror and
-receiver), sometimes a wall receiver and a mirror on the side, 2–4 casters (boxes, spheres,
-cylinders, glass sheets; opaque or glass of alpha 0.2–0.8; some floating, some sunk through
-the floor; a wall or a mirror that casts shadows too), 1–3 lights of random colours (point lights near, where 1/d² matters, and far;
-directional; area lights of both kinds; now and then one behind a receiver), reflection
-bounces 1 or 2, a random camera. The same seed always gives the same project.
+receiver), sometimes a wall receiver (now and then a glass one) and a mirror on the side
+(either may cast shadows too), 2–4 casters (boxes, spheres, cylinders, sheets; opaque or
+glass of alpha 0.2–0.8, some glass by their texture's texels; some floating, some sunk
+through the floor), 1–3 lights of random colours (point lights near, where 1/d² matters,
+and far; directional; area lights of both kinds; now and then one under the floor),
+reflection bounces 1 or 2, a random camera. The same seed always gives the same project.
 """
 from __future__ import annotations
 
@@ -14,6 +15,8 @@ import numpy as np
 from physscenes import obj, project
 
 SIZE = (128, 72)
+#: a texture whose texels' alpha is 0.2–0.8 (relative to the repository root)
+GLASS_TEXTURE = "projects/textures/gallery_2.png"
 
 
 def _colour(rng, lo=0.15):
@@ -47,7 +50,10 @@ def _caster(rng, name):
     alpha = 1.0 if rng.random() < 0.45 else round(float(rng.uniform(0.2, 0.8)), 3)
     if kind == "sheet" and alpha == 1.0 and rng.random() < 0.7:
         alpha = round(float(rng.uniform(0.2, 0.8)), 3)
-    return obj(name, mesh, (float(x), float(y), float(z)), _colour(rng), alpha=alpha, rot=rot)
+    o = obj(name, mesh, (float(x), float(y), float(z)), _colour(rng), alpha=alpha, rot=rot)
+    if rng.random() < 0.12:  # glass by its texels' alpha (0.2–0.8)
+        o["material"].update(texture=GLASS_TEXTURE, filter=str(rng.choice(["linear", "nearest"])))
+    return o
 
 
 def _light(rng, name, *, samples):
@@ -90,9 +96,10 @@ def scene(seed: int, *, size=SIZE, samples: int = 6) -> dict:
         floor["material"]["alpha"] = round(float(rng.uniform(0.35, 0.8)), 3)
     objects.append(floor)
     if rng.random() < 0.5:
+        wall_alpha = round(float(rng.uniform(0.4, 0.9)), 3) if rng.random() < 0.15 else 1.0
         objects.append(obj("wall", {"primitive": "plane", "size": [fl, 3.5]},
                            (0, 1.75, -float(rng.uniform(2.5, 3.5))), _colour(rng, 0.4),
-                           rot=(90, 0, 0), shadow_receiver=True,
+                           rot=(90, 0, 0), shadow_receiver=True, alpha=wall_alpha,
                            casts_shadow=bool(rng.random() < 0.3)))
     if rng.random() < 0.35:
         side = float(rng.choice([-1.0, 1.0]))

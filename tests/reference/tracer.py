@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-LEAF = 48  # triangles per box
+LEAF = 16  # triangles per box
 PAIRS = 1 << 21  # (ray, box) or (ray, triangle) pairs tested at once
 GOLDEN = math.pi * (3.0 - math.sqrt(5.0))
 
@@ -116,34 +116,27 @@ class Soup:
 
     def hits(self, o, d, tmin, tmax, items):
         """Every (ray, triangle, t, u, v) with tmin < t < tmax on the triangles of ``items``
-        (a bool mask over items), ``o``/``d`` (R, 3)."""
-        leaves = np.nonzero(items[self.leaf_item])[0] if len(self.leaf_item) else []
+        (a bool mask over items), ``o``/``d`` (R, 3): per item, the rays entering its box,
+        then the rays entering each of its leaves' boxes."""
         out = [[] for _ in range(5)]
-        if len(leaves) == 0 or len(d) == 0:
-            return tuple(np.zeros(0, dt) for dt in (np.int64, np.int64, float, float, float))
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = 1.0 / d
-        lo, hi = self.lo[leaves], self.hi[leaves]
-        step = max(1, PAIRS // len(leaves))
-        for r0 in range(0, len(d), step):
-            r1 = min(r0 + step, len(d))
-            with np.errstate(invalid="ignore"):
-                a = (lo[None] - o[r0:r1, None]) * inv[r0:r1, None]
-                b = (hi[None] - o[r0:r1, None]) * inv[r0:r1, None]
-            near = np.nanmax(np.minimum(a, b), axis=2)
-            far = np.nanmin(np.maximum(a, b), axis=2)
-            near = np.maximum(near, tmin[r0:r1, None])
-            far = np.minimum(far, tmax[r0:r1, None])
-            ray, leaf = np.nonzero(near <= far * (1 + 1e-9) + 1e-12)
-            ray = ray + r0
-            if len(ray) == 0:
+        for k in np.nonzero(items)[0]:
+            leaves = np.nonzero(self.leaf_item == k)[0]
+            if len(leaves) == 0:
                 continue
-            tris = [self.leaves[leaves[j]][1] for j in leaf]
-            cnt = np.array([len(t) for t in tris])
-            rr = np.repeat(ray, cnt)
-            tt = np.concatenate(tris)
-            for p0 in range(0, len(rr), PAIRS):
-                res = self._mt(o, d, tmin, tmax, rr[p0:p0 + PAIRS], tt[p0:p0 + PAIRS])
+            ray = _enter(o, inv, tmin, tmax, self.lo[leaves].min(axis=0, keepdims=True),
+                         self.hi[leaves].max(axis=0, keepdims=True))[0]
+            step = max(1, PAIRS // len(leaves))
+            for r0 in range(0, len(ray), step):
+                rs = ray[r0:r0 + step]
+                sub, leaf = _enter(o[rs], inv[rs], tmin[rs], tmax[rs], self.lo[leaves],
+                                   self.hi[leaves])
+                if len(sub) == 0:
+                    continue
+                tris = [self.leaves[leaves[j]][1] for j in leaf]
+                rr = np.repeat(rs[sub], [len(t) for t in tris])
+                res = self._mt(o, d, tmin, tmax, rr, np.concatenate(tris))
                 for lst, x in zip(out, res):
                     lst.append(x)
         if not out[0]:
@@ -163,6 +156,17 @@ class Soup:
         s = np.einsum("ij,ij->i", e2, qv) * inv
         m = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (s > tmin[r]) & (s < tmax[r])
         return r[m], t[m], s[m], u[m], v[m]
+
+
+def _enter(o, inv, tmin, tmax, lo, hi):
+    """(ray, box) index pairs of the rays (``inv`` = 1/d) that meet boxes [lo, hi] (B, 3)
+    inside (tmin, tmax) (a slab test, widened by a hair)."""
+    with np.errstate(invalid="ignore"):
+        a = (lo[None] - o[:, None]) * inv[:, None]
+        b = (hi[None] - o[:, None]) * inv[:, None]
+    near = np.maximum(np.nanmax(np.minimum(a, b), axis=2), tmin[:, None])
+    far = np.minimum(np.nanmin(np.maximum(a, b), axis=2), tmax[:, None])
+    return np.nonzero(near <= far * (1 + 1e-9) + 1e-12)
 
 
 def first_per_ray(r, t, *rest):
