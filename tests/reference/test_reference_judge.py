@@ -108,3 +108,17 @@ def test_gl_textured_glass_caster(make_renderer):
     f = textured_glass_scene()
     v = judge("textured glass GL", f, make_renderer(samples=0).render(copy.deepcopy(f))[0])
     assert v.ok, v
+
+
+@pytest.mark.xfail(reason="passes/transparent.py _draw_peeled sets u_first_layer on the peel "
+                          "painter's untextured program only, not its TEXTURED variant: "
+                          "from the second frame on, a textured layer peels against the last "
+                          "frame's depth", strict=False)
+def test_gl_depth_peel_of_a_textured_glass_twice(make_renderer):
+    f = textured_glass_scene(alpha=0.5)
+    f.passes.transparent.sort = "depth_peel"
+    f.items[1].casts_shadow = False  # only the peeling is judged here
+    r = make_renderer(samples=0)
+    verdicts = [judge(f"depth_peel frame {i}", f, r.render(copy.deepcopy(f))[0])
+                for i in range(2)]
+    assert_all(verdicts)

@@ -166,7 +166,7 @@ def _enter(o, inv, tmin, tmax, lo, hi):
         b = (hi[None] - o[:, None]) * inv[:, None]
     near = np.maximum(np.nanmax(np.minimum(a, b), axis=2), tmin[:, None])
     far = np.minimum(np.nanmin(np.maximum(a, b), axis=2), tmax[:, None])
-    return np.nonzero(near <= far * (1 + 1e-9) + 1e-12)
+    return np.nonzero(near <= far + 1e-9 * np.abs(far) + 1e-12)
 
 
 def first_per_ray(r, t, *rest):
@@ -396,7 +396,8 @@ class Tracer:
         sel = self.opaque.copy()
         if skip >= 0:
             sel[skip] = False
-        r, t, tri, u, v = first_per_ray(*self._nearest(o, d, tmin, tmax, sel))
+        r, tri, t, u, v = self.soup.hits(o, d, tmin, tmax, sel)
+        r, t, tri, u, v = first_per_ray(r, t, tri, u, v)
         t_op = tmax.copy()
         if len(r):
             t_op[r] = t
@@ -435,10 +436,6 @@ class Tracer:
         if self.layer.any():
             rgb, key = self._composite(o, d, tmin, t_op, rgb, key, skip)
         return rgb, key
-
-    def _nearest(self, o, d, tmin, tmax, sel):
-        r, tri, t, u, v = self.soup.hits(o, d, tmin, tmax, sel)
-        return r, t, tri, u, v
 
     def _composite(self, o, d, tmin, t_op, rgb, key, skip):
         sel = self.layer.copy()
