@@ -1,12 +1,13 @@
 """Random physical-light scenes (seeded, reproducible) for the path-tracer judge.
 
 ``scene(seed)`` → a project dict: a floor receiver (sometimes a polished one: mirror and
-receiver), sometimes a wall receiver (now and then a glass one) and a mirror on the side
-(either may cast shadows too), 2–4 casters (boxes, spheres, cylinders, sheets; opaque or
-glass of alpha 0.2–0.8, some glass by their texture's texels; some floating, some sunk
-through the floor), 1–3 lights of random colours (point lights near, where 1/d² matters,
-and far; directional; area lights of both kinds; now and then one under the floor),
-reflection bounces 1 or 2, a random camera. The same seed always gives the same project.
+receiver), sometimes a wall receiver (turned and tilted a little; now and then a glass one)
+and a mirror on the side (either may cast shadows too), 2–4 casters (boxes, spheres,
+cylinders, sheets; opaque or glass of alpha 0.2–0.8, some glass by their texture's texels;
+some floating, some sunk through the floor), 1–3 lights of random colours (point lights
+near, where 1/d² matters, and far; directional; area lights of both kinds; now and then one
+under the floor), reflection bounces 1 or 2, a random camera. The same seed always gives
+the same project.
 """
 from __future__ import annotations
 
@@ -99,7 +100,8 @@ def scene(seed: int, *, size=SIZE, samples: int = 6) -> dict:
         wall_alpha = round(float(rng.uniform(0.4, 0.9)), 3) if rng.random() < 0.15 else 1.0
         objects.append(obj("wall", {"primitive": "plane", "size": [fl, 3.5]},
                            (0, 1.75, -float(rng.uniform(2.5, 3.5))), _colour(rng, 0.4),
-                           rot=(90, 0, 0), shadow_receiver=True, alpha=wall_alpha,
+                           rot=(90, float(rng.uniform(-35, 35)), float(rng.uniform(-10, 10))),
+                           shadow_receiver=True, alpha=wall_alpha,
                            casts_shadow=bool(rng.random() < 0.3)))
     if rng.random() < 0.35:
         side = float(rng.choice([-1.0, 1.0]))
