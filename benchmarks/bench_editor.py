@@ -106,8 +106,9 @@ def _press_point(app):
     return w / 4, h / 2
 
 
-def orbit_block(app, seconds: float, nav_scale: float, variant: str) -> tuple[int, float, list]:
-    """(frames shown, seconds, render ms of each) while a simulated mouse drags."""
+def orbit_block(app, seconds: float, nav_scale: float, variant: str):
+    """(frames shown, seconds, render ms of each, the passes' times, GUI frames drawn, CPU
+    seconds of the process) while a simulated mouse drags."""
     st = app.state
     st.view.nav_scale = nav_scale
     _setup(app, variant)
@@ -124,23 +125,25 @@ def orbit_block(app, seconds: float, nav_scale: float, variant: str) -> tuple[in
     shown0 = app.frames_shown
     ms = []
     n0 = app.thread.frames_rendered
-    t0 = time.perf_counter()
+    steps = 0
+    cpu0, t0 = _cpu(), time.perf_counter()
     ticker.start()
     try:
         while (now := time.perf_counter()) - t0 < seconds:
             app.nav.move((x0 + 240.0 * (now - t0), y0))
             before = app.frames_shown
             app.step()
+            steps += 1
             if app.frames_shown > before:
                 ms.append(app.last_result.wall_ms)
     finally:
         stop.set()
         ticker.join()
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, _cpu() - cpu0
     passes = [times for n, times in app.thread.history() if n > n0]
     app.nav.release()
     _settle(app)
-    return app.frames_shown - shown0, elapsed, ms, passes
+    return app.frames_shown - shown0, elapsed, ms, passes, steps, cpu
 
 
 def orbit_fps(app, seconds: float, rounds: int, nav_scale: float,
@@ -148,21 +151,21 @@ def orbit_fps(app, seconds: float, rounds: int, nav_scale: float,
     """Frame rates of the set-ups ``names`` (:func:`_setup`) in rotated blocks of
     ``seconds``, ``rounds`` each."""
     names = list(names)
-    acc = {n: [0, 0.0, [], []] for n in names}
+    acc = {n: [0, 0.0, [], [], 0, 0.0] for n in names}
     for r in range(rounds):
         for name in names[r % len(names):] + names[:r % len(names)]:
-            shown, elapsed, ms, passes = orbit_block(app, seconds, nav_scale, name)
-            acc[name][0] += shown
-            acc[name][1] += elapsed
-            acc[name][2] += ms
-            acc[name][3] += passes
+            for k, v in enumerate(orbit_block(app, seconds, nav_scale, name)):
+                acc[name][k] += v
     out = {"nav_scale": nav_scale,
            "render_size_while_dragging": [max(16, round(VIEW[0] * nav_scale)),
                                           max(16, round(VIEW[1] * nav_scale))]}
-    for name, (shown, elapsed, ms, passes) in acc.items():
+    for name, (shown, elapsed, ms, passes, steps, cpu) in acc.items():
         out[name] = {"fps": round(shown / elapsed, 2), "frames_shown": shown,
                      "seconds": round(elapsed, 2),
-                     "render_ms_median": round(sorted(ms)[len(ms) // 2], 1) if ms else None}
+                     "render_ms_median": round(sorted(ms)[len(ms) // 2], 1) if ms else None,
+                     # other load changes these far less than frame rates
+                     "gui_frames_per_frame_shown": round(steps / max(shown, 1), 2),
+                     "cpu_ms_per_frame_shown": round(1e3 * cpu / max(shown, 1), 1)}
         # the chain's own times of the overlay passes, and of the whole chain
         for key in ("grid", "selection"):
             vals = sorted(p.get(key, 0.0) for p in passes)

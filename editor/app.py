@@ -4,20 +4,21 @@
 returns the exit code. :class:`EditorApp` is the main loop, also driven step by step by the
 GUI tests and the editor benchmark.
 
-The loop, one :meth:`EditorApp.step`: draw one GUI frame (with ``wait_for_input`` DPG blocks
-there until there is input, or until the render thread wakes it with an empty GLFW event);
-run the queued callbacks (``manual_callback_management``: in this thread, each one line
-calling an action; a ValueError becomes a message, never a crash); follow the window's size
-(the side panels give way to the viewport in a small window, :func:`panel_widths`); upload a
-frame the render thread delivered (the only upload, see :mod:`editor.viewport`); request a
-new frame only when the project, the pass switches, the viewport size, the overlays or the
-navigation state differ from what was last requested; refresh the panels when the state
-moved. When nothing changes, nothing is rendered and the process sleeps in DPG's wait.
+The loop, one :meth:`EditorApp.step`: wait until there is input, or until the render thread
+wakes the loop with an empty GLFW event (:func:`ui.native.glfw_wait`; not when a finished
+frame already waits); upload the frame the render thread delivered (the only upload, see
+:mod:`editor.viewport`), so the GUI frame drawn next shows it: one GUI frame per picture;
+draw that GUI frame; run the queued callbacks (``manual_callback_management``: in this
+thread, each one line calling an action; a ValueError becomes a message, never a crash);
+follow the window's size (the side panels give way to the viewport in a small window,
+:func:`panel_widths`); request a new frame only when the project, the pass switches, the
+viewport size, the overlays or the navigation state differ from what was last requested;
+refresh the panels when the state moved. When nothing changes, nothing is rendered and the
+process sleeps in that wait.
 """
 from __future__ import annotations
 
 import copy
-import ctypes
 import inspect
 import sys
 import time
@@ -33,7 +34,7 @@ from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from . import actions
 from .render_thread import RenderThread
 from .state import AppState, RecentFiles
-from .ui import dialogs, events, inspector, menus, navigation, outliner, passes, tags
+from .ui import dialogs, events, inspector, menus, native, navigation, outliner, passes, tags
 from .viewport import (OVERLAY_PASSES, ViewportImage, available_size, draw_overlay,
                        overlay_passes, overlay_settings)
 
@@ -53,15 +54,6 @@ def panel_widths(window_w: int) -> tuple[int, int]:
     left = min(LEFT_W, side)
     right = side - left
     return (left if left >= MIN_PANEL_PX else 0), (right if right >= MIN_PANEL_PX else 0)
-
-
-def _glfw_wake():
-    """``glfwPostEmptyEvent`` of the GLFW inside Dear PyGui (thread-safe): makes a GUI thread
-    blocked in ``glfwWaitEvents`` draw a frame."""
-    import dearpygui._dearpygui as core
-    fn = ctypes.CDLL(core.__file__).glfwPostEmptyEvent
-    fn.restype = None
-    return fn
 
 
 class EditorApp:
@@ -99,7 +91,8 @@ class EditorApp:
 
     def setup(self) -> "EditorApp":
         dpg.create_context()
-        dpg.configure_app(manual_callback_management=True, wait_for_input=self.wait_for_input)
+        # the loop waits for input itself (step), Dear PyGui only polls
+        dpg.configure_app(manual_callback_management=True, wait_for_input=False)
         dpg.add_texture_registry(tag=tags.TEXTURE_REGISTRY)
         self._build()
         dpg.create_viewport(title=self.state.title, width=self.size[0], height=self.size[1],
@@ -108,7 +101,9 @@ class EditorApp:
         dpg.setup_dearpygui()
         dpg.show_viewport()
         dpg.set_primary_window(tags.MAIN_WINDOW, True)
-        self._wake = _glfw_wake()
+        native.clear_backgrounds(tags.MAIN_WINDOW, (tags.LEFT_PANEL, tags.RIGHT_PANEL,
+                                                    tags.VIEWPORT_WINDOW))
+        self._wake = native.glfw_wake
         self.thread = RenderThread(samples=self.state.view.samples, make_passes=self._plugins,
                                    wake=self._wake).start()
         self.state.pass_names = [n for n in self.thread.pass_names if n not in OVERLAY_PASSES]
@@ -170,12 +165,13 @@ class EditorApp:
         """One turn of the loop (see the module docstring)."""
         if self._awake > 0:
             self._awake -= 1
-            self.wake()
+        elif self.wait_for_input and not self.thread.has_view:
+            native.glfw_wait()
+        active = self._deliver()  # a picture goes up before the frame that shows it
         dpg.render_dearpygui_frame()
-        active = self._run_callbacks()
+        active |= self._run_callbacks()
         self.events.frame_done()
         active |= self._follow_size()
-        active |= self._deliver()
         self._request()
         if self.state.version != self._synced_version or active:
             if self.nav.moving_view:  # the frame on its way wakes the loop

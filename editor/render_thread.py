@@ -163,6 +163,12 @@ class RenderThread:
             out, self._s.view = self._s.view, None
             return out
 
+    @property
+    def has_view(self) -> bool:
+        """A finished viewport frame waits to be taken (never blocks)."""
+        with self._cond:
+            return self._s.view is not None
+
     def take_exports(self) -> list[ExportResult]:
         with self._cond:
             out, self._s.exported = self._s.exported, []

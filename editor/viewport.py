@@ -1,14 +1,15 @@
 """The viewport's picture: the only code that copies rendered pixels into Dear PyGui, and
 everything drawn over them.
 
-A frame from the render thread (uint8 (h, w, 3), top row first, like DPG textures) goes into a
-preallocated float32 RGBA buffer in [0, 1] (alpha 1) that backs a ``dpg.add_raw_texture``; DPG
-uploads that buffer when it draws. The frame is usually the RGB view of the chain's RGBA
-readback (``FrameTarget.read``): then the whole RGBA rows are scaled (contiguous, about 0.2x
-the time of the strided RGB view at 960x540) and alpha is set back to 1 only where the frame's
-is not 255. When a frame of another size arrives (the window was resized, or a
-reduced-resolution frame while navigating) a texture of the new size replaces the old one.
-The image is drawn into the viewport's drawlist, stretched over its whole area.
+A frame from the render thread (uint8 (h, w, 3), top row first) is usually the RGB view of
+the chain's RGBA readback (``FrameTarget.read``: contiguous rows, bottom row first). Those
+rows go as they are, once per picture, into a GL texture of Dear PyGui's context
+(:class:`ui.native.PictureTexture`, drawn with its v coordinates flipped, its alpha read as 1),
+before the GUI frame that shows them; any other image is copied into such rows first. Should
+that texture's GL name not be found (another Dear PyGui), the frame goes into a float32 RGBA
+buffer backing a ``dpg.add_raw_texture`` instead, as it used to (Dear PyGui uploads that on
+every GUI frame, and the RGBA rows are scaled whole: 0.2x the time of the strided RGB view at
+960x540). The image is drawn into the viewport's drawlist, stretched over its whole area.
 
 Overlays (``state.view``'s switches; none of them is saved with the project or exported):
 
@@ -38,7 +39,7 @@ from planefx.passes.grid import GridPass
 from . import actions
 from .build import camera_of
 from .state import AppState
-from .ui import gizmo, tags
+from .ui import gizmo, native, tags
 
 __all__ = ["ViewportImage", "available_size", "draw_overlay", "overlay_passes",
            "overlay_settings", "OVERLAY_PASSES", "SELECTION_COLOR"]
@@ -54,20 +55,26 @@ NEW_TEXTURE_FRAMES = 4
 
 
 class ViewportImage:
-    """The raw texture, its buffer and the ``draw_image`` showing it in drawlist
-    :data:`tags.VIEWPORT_DRAWLIST`."""
+    """The picture's texture and the ``draw_image`` showing it in drawlist
+    :data:`tags.VIEWPORT_DRAWLIST`: a :class:`ui.native.PictureTexture` (uint8 RGBA, uploaded
+    once per picture, on screen in the next GUI frame), or, when its GL name cannot be found,
+    a Dear PyGui raw texture backed by a float32 RGBA buffer (uploaded by Dear PyGui on every
+    GUI frame, a new picture shown one frame late)."""
 
     def __init__(self) -> None:
         self.size_px: tuple[int, int] = (0, 0)  # texture (width, height)
         self.display_px: tuple[int, int] = (1, 1)
-        self.texture = None
-        self.buffer: np.ndarray | None = None
+        self.direct = native.PictureTexture(tags.TEXTURE_REGISTRY)
+        self.is_direct: bool | None = None  # None: not known until the first picture
+        self.texture = self.direct.tag
+        self.buffer: np.ndarray | None = None  # the raw texture's (not direct)
+        self._rows: np.ndarray | None = None  # a picture not read back as RGBA rows, as such
         self.uploads = 0
-        self._allocate((1, 1))
-        dpg.draw_image(self.texture, (0, 0), (1, 1), parent=tags.VIEWPORT_IMAGE_LAYER,
-                       tag=tags.VIEWPORT_IMAGE)
+        dpg.draw_image(self.texture, (0, 0), (1, 1), uv_min=(0, 1), uv_max=(1, 0),
+                       parent=tags.VIEWPORT_IMAGE_LAYER, tag=tags.VIEWPORT_IMAGE)
 
     def _allocate(self, size_px: tuple[int, int]) -> None:
+        """A raw texture of ``size_px`` in place of the one shown."""
         w, h = size_px
         buffer = np.zeros((h, w, 4), dtype=np.float32)
         buffer[..., 3] = 1.0
@@ -75,28 +82,39 @@ class ViewportImage:
                                       parent=tags.TEXTURE_REGISTRY)
         old = self.texture
         self.texture, self.buffer, self.size_px = texture, buffer, (w, h)
-        if dpg.does_item_exist(tags.VIEWPORT_IMAGE):
-            dpg.configure_item(tags.VIEWPORT_IMAGE, texture_tag=texture)
-        if old is not None:
-            dpg.delete_item(old)
+        dpg.configure_item(tags.VIEWPORT_IMAGE, texture_tag=texture, uv_min=(0, 0),
+                           uv_max=(1, 1))
+        dpg.delete_item(old)
 
     def show(self, image: np.ndarray) -> int:
         """Copy ``image`` (h, w, 3) uint8, top row first, into the texture. Returns how many
-        GUI frames it takes to appear: 1, or :data:`NEW_TEXTURE_FRAMES` when a texture of a
-        new size had to be made (DPG creates it on one frame and draws it on a later one)."""
+        GUI frames after the next it takes to appear: 0 (direct), else 1, or
+        :data:`NEW_TEXTURE_FRAMES` when a raw texture of a new size had to be made (DPG
+        creates it on one frame and draws it on a later one)."""
         h, w = image.shape[:2]
+        if self.is_direct is None:
+            self.is_direct = self.direct.adopt()
+        self.uploads += 1
+        rows = _rows_of(image)
+        if self.is_direct:
+            if rows is None:
+                if self._rows is None or self._rows.shape[:2] != (h, w):
+                    self._rows = np.empty((h, w, 4), dtype=np.uint8)
+                rows = self._rows
+                rows[::-1, :, :3] = image
+            self.direct.upload(rows, smooth=(w, h) != self.display_px)
+            self.size_px = (w, h)
+            return 0
         frames = 1
         if (w, h) != self.size_px:
             self._allocate((w, h))
             frames = NEW_TEXTURE_FRAMES
-        rgba = _rgba_of(image)
-        if rgba is None:
+        if rows is None:
             np.multiply(image, _SCALE, out=self.buffer[..., :3])  # alpha stays 1
         else:
-            np.multiply(rgba, _SCALE, out=self.buffer)
-            if rgba.view(np.uint32).min() < _OPAQUE:  # some alpha below 255
+            np.multiply(rows[::-1], _SCALE, out=self.buffer)
+            if rows.view(np.uint32).min() < _OPAQUE:  # some alpha below 255
                 self.buffer[..., 3] = 1.0
-        self.uploads += 1
         return frames
 
     def fit(self, display_px: tuple[int, int]) -> None:
@@ -107,21 +125,23 @@ class ViewportImage:
             dpg.configure_item(tags.VIEWPORT_IMAGE, pmin=(0, 0), pmax=display_px)
 
     def pixels(self) -> np.ndarray:
-        """The texture's current content as uint8 (h, w, 3) (for tests)."""
+        """The texture's current content as uint8 (h, w, 3), top row first (for tests: read
+        back from GL when direct)."""
+        if self.is_direct:
+            return self.direct.read()[::-1, :, :3]
         return np.floor(self.buffer[..., :3] * 255.0 + 0.5).astype(np.uint8)
 
 
-def _rgba_of(image: np.ndarray) -> np.ndarray | None:
-    """The RGBA rows (h, w, 4) uint8, top row first, whose RGB view ``image`` is (as
-    ``FrameTarget.read`` returns it: rows of a contiguous bottom-first RGBA buffer, reversed),
-    or None when it is not such a view."""
+def _rows_of(image: np.ndarray) -> np.ndarray | None:
+    """The contiguous RGBA rows (h, w, 4) uint8, bottom row first, whose reversed RGB view
+    ``image`` is (as ``FrameTarget.read`` returns it), or None when it is not such a view."""
     base = image.base
     h, w = image.shape[:2]
     if not (isinstance(base, np.ndarray) and base.dtype == np.uint8 and base.shape == (h, w, 4)
             and base.flags.c_contiguous and image.strides == (-4 * w, 4, 1)
             and image.__array_interface__["data"][0] == base[h - 1].ctypes.data):
         return None
-    return base[::-1]
+    return base
 
 
 def available_size(window_px: tuple[int, int], *, min_px: int = 16) -> tuple[int, int]:

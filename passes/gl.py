@@ -5,7 +5,8 @@ current in the calling thread: the moderngl context the renderer made. Only ``gl
 ``bindings`` and ``target`` call these, the scene painter for its instanced draws, the
 transparent pass for its own textures, framebuffers, blits and queries, the reflection pass
 for its occlusion query, and the shadow pass's soft shadows for their own colour target
-(binding and clearing it); no pass sets GL state with them.
+(binding and clearing it); no pass sets GL state with them. The editor's GUI thread calls a
+few in Dear PyGui's own context, for the viewport's picture (``editor/ui/native.py``).
 
 The library is opened on the first call, not at import: the enums below are plain ints, so
 modules that only declare GL state (the passes' declarations, the project loader's view of
@@ -172,6 +173,14 @@ _fn("glActiveTexture", GLenum)
 _fn("glTexImage2D", GLenum, GLint, GLint, GLsizei, GLsizei, GLint, GLenum,
                    GLenum, ctypes.c_void_p)
 _fn("glTexParameteri", GLenum, GLenum, GLint)
+# The editor's viewport picture, in Dear PyGui's context (editor/ui/native.py).
+TEXTURE_BINDING_2D, TEXTURE_SWIZZLE_A = 0x8069, 0x8E45
+TEXTURE_WIDTH, TEXTURE_HEIGHT = 0x1000, 0x1001
+_fn("glTexSubImage2D", GLenum, GLint, GLint, GLint, GLsizei, GLsizei, GLenum, GLenum,
+    ctypes.c_void_p)
+_fn("glGetTexImage", GLenum, GLint, GLenum, GLenum, ctypes.c_void_p)
+_fn("glGetTexLevelParameteriv", GLenum, GLint, GLenum, ctypes.POINTER(GLint))
+_fn("glGetError", restype=GLenum)
 _fn("glCopyTexSubImage2D", GLenum, GLint, GLint, GLint, GLint, GLint, GLsizei, GLsizei)
 _fn("glGenFramebuffers", GLsizei, ctypes.POINTER(GLuint))
 _fn("glDeleteFramebuffers", GLsizei, ctypes.POINTER(GLuint))
