@@ -66,25 +66,35 @@ class ViewportImage:
         self.display_px: tuple[int, int] = (1, 1)
         self.direct = native.PictureTexture(tags.TEXTURE_REGISTRY)
         self.is_direct: bool | None = None  # None: not known until the first picture
-        self.texture = self.direct.tag
-        self.buffer: np.ndarray | None = None  # the raw texture's (not direct)
+        self.raw = None  # the raw texture (not direct)
+        self.buffer: np.ndarray | None = None  # its pixels
         self._rows: np.ndarray | None = None  # a picture not read back as RGBA rows, as such
         self.uploads = 0
-        dpg.draw_image(self.texture, (0, 0), (1, 1), uv_min=(0, 1), uv_max=(1, 0),
+        dpg.draw_image(self.direct.tag, (0, 0), (1, 1), uv_min=(0, 1), uv_max=(1, 0),
                        parent=tags.VIEWPORT_IMAGE_LAYER, tag=tags.VIEWPORT_IMAGE)
 
-    def _allocate(self, size_px: tuple[int, int]) -> None:
-        """A raw texture of ``size_px`` in place of the one shown."""
-        w, h = size_px
-        buffer = np.zeros((h, w, 4), dtype=np.float32)
-        buffer[..., 3] = 1.0
-        texture = dpg.add_raw_texture(w, h, buffer, format=dpg.mvFormat_Float_rgba,
-                                      parent=tags.TEXTURE_REGISTRY)
-        old = self.texture
-        self.texture, self.buffer, self.size_px = texture, buffer, (w, h)
-        dpg.configure_item(tags.VIEWPORT_IMAGE, texture_tag=texture, uv_min=(0, 0),
-                           uv_max=(1, 1))
-        dpg.delete_item(old)
+    def choose(self, direct: bool) -> None:
+        """Show the next pictures through the direct texture, or through a raw texture (the
+        way when the direct one's GL name is not found)."""
+        self.is_direct, self.size_px = direct, (0, 0)  # the next picture sizes its texture
+        if direct:
+            dpg.configure_item(tags.VIEWPORT_IMAGE, texture_tag=self.direct.tag,
+                               uv_min=(0, 1), uv_max=(1, 0))
+            self._allocate(None)
+
+    def _allocate(self, size_px: tuple[int, int] | None) -> None:
+        """A raw texture of ``size_px`` shown in place of the one shown (None: none)."""
+        old, self.raw, self.buffer = self.raw, None, None
+        if size_px is not None:
+            w, h = size_px
+            self.buffer = np.zeros((h, w, 4), dtype=np.float32)
+            self.buffer[..., 3] = 1.0
+            self.raw = dpg.add_raw_texture(w, h, self.buffer, format=dpg.mvFormat_Float_rgba,
+                                           parent=tags.TEXTURE_REGISTRY)
+            dpg.configure_item(tags.VIEWPORT_IMAGE, texture_tag=self.raw, uv_min=(0, 0),
+                               uv_max=(1, 1))
+        if old is not None:
+            dpg.delete_item(old)
 
     def show(self, image: np.ndarray) -> int:
         """Copy ``image`` (h, w, 3) uint8, top row first, into the texture. Returns how many
@@ -93,7 +103,7 @@ class ViewportImage:
         creates it on one frame and draws it on a later one)."""
         h, w = image.shape[:2]
         if self.is_direct is None:
-            self.is_direct = self.direct.adopt()
+            self.choose(self.direct.adopt())
         self.uploads += 1
         rows = _rows_of(image)
         if self.is_direct:
@@ -108,7 +118,7 @@ class ViewportImage:
         frames = 1
         if (w, h) != self.size_px:
             self._allocate((w, h))
-            frames = NEW_TEXTURE_FRAMES
+            self.size_px, frames = (w, h), NEW_TEXTURE_FRAMES
         if rows is None:
             np.multiply(image, _SCALE, out=self.buffer[..., :3])  # alpha stays 1
         else:
