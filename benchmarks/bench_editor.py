@@ -192,13 +192,14 @@ def render_cost(project: Path, rounds: int, block: int = 8) -> dict:
         from planefx.editor import actions
         from planefx.editor.project import load_project
         from planefx.editor.state import AppState
-        from planefx.editor.viewport import overlay_passes, overlay_settings
+        from planefx.editor.viewport import OVERLAY_PASSES, overlay_passes, overlay_settings
         from planefx.passes.renderer import Renderer
         st = AppState(project=load_project(project))
         actions.select(st, "object", "crate")
         reg = actions.plugin_registry()
         plugins, _ = reg.instantiate({n: {"enabled": False} for n in reg.names()})
         renderer = Renderer(extra_passes=[*plugins, *overlay_passes()], samples=4)
+        renderer.chain.trusted.update(OVERLAY_PASSES)  # as the editor's render thread does
         try:
             for size in (VIEW, (VIEW[0] // 2, VIEW[1] // 2)):
                 st.view.size_px = size

@@ -105,7 +105,7 @@ class EditorApp:
                                                     tags.VIEWPORT_WINDOW))
         self._wake = native.glfw_wake
         self.thread = RenderThread(samples=self.state.view.samples, make_passes=self._plugins,
-                                   wake=self._wake).start()
+                                   wake=self._wake, trusted=OVERLAY_PASSES).start()
         self.state.pass_names = [n for n in self.thread.pass_names if n not in OVERLAY_PASSES]
         self.state.pass_problems = [str(p) for p in
                                     (*actions.plugin_registry().problems, *self.thread.problems)]

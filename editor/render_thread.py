@@ -96,7 +96,10 @@ class RenderThread:
     after each finished job. ``clock`` returns seconds. Raises the context error in
     :meth:`start` if the thread cannot make a GL context. ``limits.plugin_seconds`` is the
     time budget of each plugin call. ``moving_samples``: the MSAA of frames whose camera
-    alone moved, until it rests for ``settle`` seconds (module docstring).
+    alone moved, until it rests for ``settle`` seconds (module docstring). ``trusted``: the
+    names of passes among ``make_passes``' that are the editor's own (its overlays), run as
+    the built-in passes are, without a plugin's containment (on llvmpipe that was a quarter
+    of the render thread's CPU time of a 480x270 orbit frame).
     """
 
     def __init__(self, *, samples: int = 4,
@@ -104,11 +107,12 @@ class RenderThread:
                  wake: Callable[[], None] | None = None,
                  clock: Callable[[], float] = time.perf_counter,
                  limits: Limits = DEFAULT_LIMITS, moving_samples: int = 0,
-                 settle: float = SETTLE):
+                 settle: float = SETTLE, trusted: Iterable[str] = ()):
         self.samples = samples
         self.moving_samples, self.settle = moving_samples, settle
         self._last_frame: Frame | None = None  # the last viewport frame rendered (this thread)
         self.limits = limits
+        self.trusted = frozenset(trusted)
         self._make_passes = make_passes
         self._wake = wake or (lambda: None)
         self._clock = clock
@@ -261,6 +265,7 @@ class RenderThread:
             renderer = Renderer(extra_passes=extra, samples=self.samples, on_disable=self._note,
                                 plugin_seconds=self.limits.plugin_seconds,
                                 on_stuck=self._stuck)
+            renderer.chain.trusted.update(self.trusted)
             with self._cond:
                 renderer.chain.broken.update(self._s.banned)
             self.problems = list(problems)
@@ -365,6 +370,7 @@ class RenderThread:
         try:
             extra, problems = self._make_passes() if self._make_passes else ([], [])
             renderer.replace_plugins(extra)
+            renderer.chain.trusted.update(self.trusted)
         except Exception as e:  # the old chain keeps rendering
             self._note("render thread", f"could not rebuild its passes: {describe(e)}")
             return

@@ -165,10 +165,12 @@ def _scissored_draw(base):
     by the ring's width): the outline plugin clears its stencil bit with a full-screen fill,
     which on llvmpipe with 4x MSAA costs as much as the rest of the outline."""
     def draw(self, rc, frame, view):
-        items = [it for it in frame.items if it.name in self.settings_in(frame)["objects"]]
+        s = self.settings_in(frame)
+        names = set(s["objects"])
+        items = [it for it in frame.items if it.name in names]
         rect = view.screen_rect(box_corners(items)[..., :3].reshape(-1, 3)) if items else None
         if rect is not None:
-            r = int(self.settings_in(frame)["width_px"]) + 2
+            r = int(s["width_px"]) + 2
             rect = intersect_rects(view.scissor, (rect[0] - r, rect[1] - r, rect[2] + 2 * r,
                                                   rect[3] + 2 * r))
             base.draw(self, rc, frame, replace(view, scissor=rect))
@@ -178,7 +180,9 @@ def _scissored_draw(base):
 def overlay_passes() -> list:
     """The grid and selection-outline passes for the viewport's render thread (the outline
     only when the bundled outline plugin is installed: its pass, under the name
-    ``selection``, drawn only around the selection)."""
+    ``selection``, drawn only around the selection). They are the editor's own: the render
+    thread runs them as built-in passes, without a plugin's containment
+    (:data:`OVERLAY_PASSES` is its ``trusted``)."""
     out = [GridPass()]
     reg = actions.plugin_registry()
     if "outline" in reg:

@@ -125,3 +125,30 @@ def test_a_moving_camera_is_drawn_without_msaa_until_it_rests(resting_thread, pr
     done = thread.take()
     assert done.tag == 2 and np.array_equal(done.image,
                                             make_renderer(samples=4).render(edited)[0])
+
+
+def test_the_editor_s_own_passes_run_as_built_ins_do_plugins_contained(project):
+    """``trusted`` names passes that are the editor's own (its overlays): they see the frame
+    itself, while a plugin sees its read-only view (containment), also after Reload Plugins."""
+    from planefx.passes.plugin import PluginPass
+    seen = {}
+
+    class Probe(PluginPass):
+        def draw(self, rc, frame, view):
+            seen[self.name] = type(frame).__name__
+
+    def passes():
+        return [type("Mine", (Probe,), {"name": "mine"})(),
+                type("Theirs", (Probe,), {"name": "theirs"})()], []
+
+    t = RenderThread(samples=0, make_passes=passes, trusted=("mine",)).start()
+    try:
+        for _ in range(2):
+            seen.clear()
+            t.request(actions.render_frame(project, (32, 24)))
+            assert t.wait() is not None and t.wait_idle()
+            assert seen == {"mine": "Frame", "theirs": "ReadOnlyFrame"}
+            t.reload_passes()
+            assert t.wait() is not None  # the last frame drawn again with the new passes
+    finally:
+        t.stop()
