@@ -79,6 +79,7 @@ class PictureTexture:
                                           parent=parent)
         self.name: int | None = None
         self.size_px: tuple[int, int] | None = None  # of the storage defined here
+        self.smooth = True  # bilinear (as Dear PyGui made it), else nearest
 
     def adopt(self) -> bool:
         """Find the texture's GL name (Dear PyGui makes the texture in the first frame after
@@ -102,20 +103,27 @@ class PictureTexture:
         """Put ``rows`` ((h, w, 4) uint8, C-contiguous, bottom row first) into the texture
         (its storage made again when the size changes), sampled bilinearly when ``smooth``
         (for a picture drawn larger than it is), else the nearest texel (the same pixels at
-        1:1, and on llvmpipe about 0.6x the cost of drawing it). Needs :meth:`adopt` first."""
+        1:1, and on llvmpipe about 0.6x the cost of drawing it). Needs :meth:`adopt` first.
+        It leaves the texture bound on the active unit (ImGui binds its own for each draw
+        and restores the binding after its frame): few GL calls, each of which gives up the
+        GIL."""
         h, w = rows.shape[:2]
-        _unpack_defaults()
-        with _bound(self.name):
+        gl.glBindBuffer(gl.PIXEL_UNPACK_BUFFER, 0)  # Dear PyGui's raw textures bind theirs
+        gl.glPixelStorei(gl.UNPACK_ALIGNMENT, 4)  # ImGui's font uploads set theirs
+        gl.glPixelStorei(gl.UNPACK_ROW_LENGTH, 0)
+        gl.glBindTexture(gl.TEXTURE_2D, self.name)
+        if smooth != self.smooth:
             f = gl.LINEAR if smooth else gl.NEAREST
             gl.glTexParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, f)
             gl.glTexParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, f)
-            if (w, h) != self.size_px:
-                gl.glTexImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, w, h, 0, gl.RGBA, gl.UNSIGNED_BYTE,
-                                rows.ctypes.data)
-                self.size_px = (w, h)
-            else:
-                gl.glTexSubImage2D(gl.TEXTURE_2D, 0, 0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE,
-                                   rows.ctypes.data)
+            self.smooth = smooth
+        if (w, h) != self.size_px:
+            gl.glTexImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, w, h, 0, gl.RGBA, gl.UNSIGNED_BYTE,
+                            rows.ctypes.data)
+            self.size_px = (w, h)
+        else:
+            gl.glTexSubImage2D(gl.TEXTURE_2D, 0, 0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE,
+                               rows.ctypes.data)
 
     def read(self) -> np.ndarray:
         """The texture's texels as (h, w, 4) uint8, bottom row first (for tests)."""
@@ -144,15 +152,6 @@ class _bound:
     def __exit__(self, *exc) -> None:
         gl.glBindTexture(gl.TEXTURE_2D, self.before)
         gl.glActiveTexture(self.active)
-
-
-def _unpack_defaults() -> None:
-    """GL's default unpack store and no unpack buffer (Dear PyGui's own uploads bind their
-    buffers and set the row length they need; ImGui's set the alignment too)."""
-    gl.glBindBuffer(gl.PIXEL_UNPACK_BUFFER, 0)
-    for name, value in ((gl.UNPACK_ALIGNMENT, 4), (gl.UNPACK_ROW_LENGTH, 0),
-                        (gl.UNPACK_SKIP_ROWS, 0), (gl.UNPACK_SKIP_PIXELS, 0)):
-        gl.glPixelStorei(name, value)
 
 
 def _drain_errors() -> None:
