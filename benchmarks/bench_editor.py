@@ -15,7 +15,10 @@ without MSAA and the resting one with it; this set-up turns that off, so one run
 both). The ratio editor/bare is the overlays' cost; the chain's
 own times of the grid and selection passes are given too, and the render thread's side alone
 (the same orbit's frames through one renderer, without and with the overlays, in rotated
-blocks of 8 frames: far less disturbed by other load than frame rates).
+blocks of 8 frames: far less disturbed by other load than frame rates). Each orbit set-up
+also gives the process's CPU time (all its threads: GUI, render, llvmpipe) and the GUI
+frames drawn per frame shown: on a machine shared with other work they tell a change's
+effect better than the frame rate does.
 
 Aims (:data:`AIMS`): the overlays cost the render thread at most a third more per frame at
 the resolution frames are dragged at (480x270: the render-thread-only ratio, which other load
