@@ -1,5 +1,5 @@
 """The viewport's upload path: the chain's image is recognised as the RGB view of its RGBA
-readback (so whole RGBA rows are scaled), anything else is copied as RGB."""
+readback (so its RGBA rows go up as they are), anything else is copied first."""
 from __future__ import annotations
 
 import numpy as np
@@ -10,11 +10,11 @@ from planefx.editor import viewport
 def test_the_readback_view_is_recognised_and_other_arrays_are_not():
     buf = np.random.default_rng(1).integers(0, 256, (5, 7, 4), dtype=np.uint8)
     image = buf[::-1, :, :3]  # as FrameTarget.read returns it
-    rgba = viewport._rgba_of(image)
-    assert rgba is not None and np.array_equal(rgba[..., :3], image)
-    assert viewport._rgba_of(image.copy()) is None
-    assert viewport._rgba_of(buf[:, :, :3]) is None  # bottom row first
-    assert viewport._rgba_of(buf[:0:-1, :, :3]) is None  # not the whole buffer
+    rows = viewport._rows_of(image)
+    assert rows is buf  # bottom row first, as GL reads and uploads rows
+    assert viewport._rows_of(image.copy()) is None
+    assert viewport._rows_of(buf[:, :, :3]) is None  # bottom row first
+    assert viewport._rows_of(buf[:0:-1, :, :3]) is None  # not the whole buffer
 
 
 def test_the_alpha_test_finds_any_alpha_below_255():
