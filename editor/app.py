@@ -165,7 +165,7 @@ class EditorApp:
         """One turn of the loop (see the module docstring)."""
         if self._awake > 0:
             self._awake -= 1
-        elif self.wait_for_input and not self.thread.has_view:
+        elif self.wait_for_input and not self.thread.has_results:
             native.glfw_wait()
         active = self._deliver()  # a picture goes up before the frame that shows it
         dpg.render_dearpygui_frame()

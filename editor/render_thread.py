@@ -168,10 +168,12 @@ class RenderThread:
             return out
 
     @property
-    def has_view(self) -> bool:
-        """A finished viewport frame waits to be taken (never blocks)."""
+    def has_results(self) -> bool:
+        """A finished viewport frame, export or message waits to be taken (never blocks):
+        the GUI loop looks before it waits, as the wake that came with it may have gone to a
+        GUI frame drawn in between."""
         with self._cond:
-            return self._s.view is not None
+            return bool(self._s.view is not None or self._s.exported or self._s.disabled_notes)
 
     def take_exports(self) -> list[ExportResult]:
         with self._cond:

@@ -53,8 +53,9 @@ def test_latest_request_wins_and_nothing_renders_without_requests(thread, projec
     for i, f in enumerate(frames):
         thread.request(f, tag=i)
     assert thread.wait_idle()
+    assert thread.has_results
     res = thread.take()
-    assert res.tag == 5 and res.image.shape[0] == 53
+    assert res.tag == 5 and res.image.shape[0] == 53 and not thread.has_results
     assert thread.frames_rendered <= 3  # the first may have started; the rest were replaced
     done = thread.frames_rendered
     cpu = _cpu_seconds(thread)
@@ -67,7 +68,9 @@ def test_export_writes_the_planefx_render_image(thread, project, tmp_path, make_
     frame = actions.render_frame(project, (120, 80))
     thread.export(frame, tmp_path / "out.png", samples=0)
     assert thread.wait_idle()
+    assert thread.has_results  # the GUI loop looks before it waits (its wake may be gone)
     [done] = thread.take_exports()
+    assert not thread.has_results
     assert done.error is None and done.size_px == (120, 80)
     png = np.asarray(Image.open(tmp_path / "out.png").convert("RGB"))
     direct, _ = make_renderer(samples=0).render(frame)

@@ -29,9 +29,10 @@ def _texture_kinds() -> set[str]:
 
 
 def _picture_waiting(app, timeout: float = 60.0) -> None:
-    """Wait (without stepping the loop) until the render thread has a picture for it."""
+    """Wait (without stepping the loop) until the render thread has a result for it (a
+    picture: nothing else was asked for)."""
     deadline = time.monotonic() + timeout
-    while not app.thread.has_view:
+    while not app.thread.has_results:
         assert time.monotonic() < deadline, "no picture came"
         time.sleep(0.005)
 
