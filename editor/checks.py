@@ -48,10 +48,11 @@ def check_counts(root: At, limits: Limits) -> None:
 
 
 def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Limits,
-                  allow_outside: bool) -> None:
-    """The budgets first (the primitives' triangles counted, mesh paths confined), then
-    every mesh built and checked, files counted as they load."""
-    total = 0
+                  allow_outside: bool) -> list[int]:
+    """The budgets first (the primitives' triangles counted, the different meshes counted,
+    mesh paths confined), then every mesh built and checked, files counted as they load.
+    Returns each object's triangles."""
+    total, distinct = 0, set()
 
     def count(a: At, n: int) -> None:
         nonlocal total
@@ -61,6 +62,11 @@ def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Lim
 
     for obj, a in zip(objects, ats):
         mesh_at = a.at("mesh", a.value["mesh"])
+        distinct.add(obj.mesh.file if obj.mesh.file is not None
+                     else meshes.mesh_key(obj.mesh))
+        if len(distinct) > limits.meshes:
+            mesh_at.fail(limits.over("meshes", f"{len(distinct)} different meshes up to "
+                                               f"this object"))
         if obj.mesh.file is None:
             n = primitive_triangles(obj.mesh.primitive, obj.mesh.params)
             if n > limits.mesh_triangles:
@@ -72,6 +78,7 @@ def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Lim
             except InputFileError as e:
                 mesh_at.at("file", None).fail(e.reason)
     corners: dict[str, np.ndarray] = {}  # of each mesh's bounding box, by its key
+    triangles = []
     for obj, a, m in zip(objects, ats, world_matrices(objects)):
         mesh_at = a.at("mesh", a.value["mesh"])
         try:
@@ -80,10 +87,12 @@ def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Lim
             (mesh_at if obj.mesh.file is None else mesh_at.at("file", None)).fail(e.reason)
         if obj.mesh.file is not None:
             count(a, built.triangle_count)
+        triangles.append(built.triangle_count)
         if built.key not in corners:
             corners[built.key] = _box_corners(built)
         _check_object(obj, a, mesh_at, built, m, corners[built.key])
     check_textures(objects, ats, base_dir, limits, allow_outside)
+    return triangles
 
 
 def _box_corners(mesh) -> np.ndarray:

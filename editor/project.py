@@ -30,6 +30,7 @@ from .files import write_text
 from .inputs import path_text_problem, read_json_file
 from .checks import check_counts, check_meshes, check_projection
 from .inmemory import check_parts, document
+from .workload import check_workload
 from .scene import (FORMAT, PRIMITIVES, VERSION, CameraSpec, LightSpec, MeshSpec, ObjectSpec,
                     Project, default_light_name, mesh_params_problem)
 
@@ -118,7 +119,8 @@ def _parse(data: dict, file: str, base_dir, limits: Limits, allow_outside: bool)
                                     f"(also {seen[obj.name].path})")
         seen[obj.name] = a
         project.objects.append(obj)
-    check_meshes(project.objects, ats, base_dir, limits, allow_outside)
+    triangles = check_meshes(project.objects, ats, base_dir, limits, allow_outside)
+    check_workload(root, project, triangles, limits)
     return project
 
 

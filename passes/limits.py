@@ -1,7 +1,8 @@
 """The budgets input is checked against before anything is allocated (SPEC "Limits and trust").
 
 A project may come from someone else, so everything that costs memory or time in proportion
-to what a file says is bounded: triangles per mesh and per scene, objects per scene, pixels
+to what a file says is bounded: triangles per mesh and per scene, objects and different meshes per scene, what one frame
+draws (views, draws and their triangles: :mod:`editor.workload`), pixels
 (width x height x MSAA samples), JSON nesting depth and items (counted on the text, before it is
 decoded), bytes read from a project or mesh file, ``--repeat``, the seconds a plugin's code
 may run per call, and bytes and texels of textures.
@@ -29,6 +30,10 @@ LIMIT_HELP = {
     "scene_triangles": "triangles in the whole scene (every object's mesh counted)",
     "pixels": "pixels of one image times its MSAA samples (width x height x max(1, samples))",
     "objects": "objects in one scene",
+    "meshes": "different meshes in one scene (each is built and uploaded once)",
+    "views": "views one frame draws the scene through (the camera's and every reflection's)",
+    "draws": "object draws of one frame (every view's objects and shadows, counted up front)",
+    "drawn_triangles": "triangles all the draws of one frame send (every view counted)",
     "json_depth": "nesting depth of a JSON document (objects and arrays)",
     "json_items": "values and keys in a JSON document (an empty {} or [] counts one)",
     "project_bytes": "bytes of a project file",
@@ -56,6 +61,10 @@ class Limits:
     scene_triangles: int = 1_000_000
     pixels: int = 1 << 23
     objects: int = 5000
+    meshes: int = 500
+    views: int = 64
+    draws: int = 50_000
+    drawn_triangles: int = 8_000_000
     json_depth: int = 32
     json_items: int = 250_000
     project_bytes: int = 16 << 20
