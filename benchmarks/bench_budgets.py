@@ -2,7 +2,8 @@
 start included) timed and its peak RSS taken, for project shapes at the edge of the budgets
 (docs/limits.md, "What the budgets cost"). Each shape is a generated project; the command
 runs in a process of its own under ``/usr/bin/time -v`` (peak RSS from its report), one run
-each (the machine is shared: the load average is printed). A script, not a test:
+each (the machine is shared: the load average is printed, and the CPU time, user + system,
+which a loaded machine stretches less than the wall time). A script, not a test:
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_budgets.py [--size WxH] [SHAPE ...]
 
@@ -204,8 +205,9 @@ SHAPES = {
 
 
 def measure(doc: dict, folder: Path, name: str, args: list[str],
-            planefx: Path = PLANEFX) -> tuple[str, float, float, str]:
-    """(outcome, seconds, peak MB, the last stderr line) of ``planefx render`` on ``doc``."""
+            planefx: Path = PLANEFX) -> tuple[str, float, float, float, str]:
+    """(outcome, seconds, CPU seconds (user + system), peak MB, the last stderr line) of
+    ``planefx render`` on ``doc``."""
     p = folder / f"{name}.json"
     for file, data in doc.pop("_files", {}).items():
         (folder / file).write_bytes(data)
@@ -217,13 +219,15 @@ def measure(doc: dict, folder: Path, name: str, args: list[str],
         env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # its own checkout
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=TIMEOUT_S, env=env)
     except subprocess.TimeoutExpired:
-        return "timeout", time.monotonic() - t0, float("nan"), ""
+        return "timeout", time.monotonic() - t0, float("nan"), float("nan"), ""
     dt = time.monotonic() - t0
     m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", r.stderr)
+    cpu = sum(float(x) for x in re.findall(r"(?:User|System) time \(seconds\): ([\d.]+)",
+                                           r.stderr))
     lines = [ln for ln in r.stderr.splitlines() if ln.strip() and not ln.startswith("\t")
              and "Command exited" not in ln]
     kind = {0: "rendered", 2: "refused"}.get(r.returncode, f"exit {r.returncode}")
-    return kind, dt, int(m.group(1)) / 1024 if m else float("nan"), (lines or [""])[-1]
+    return kind, dt, cpu, int(m.group(1)) / 1024 if m else float("nan"), (lines or [""])[-1]
 
 
 def main(argv=None) -> int:
@@ -244,10 +248,12 @@ def main(argv=None) -> int:
     folder.mkdir(parents=True, exist_ok=True)
     args = (["--size", a.size] if a.size else []) + [x for e in a.extra for x in e.split()]
     print(f"load: {os.getloadavg()[0]:.1f}; render args {args}")
-    print("| shape | outcome | time (s) | peak (MB) | line |\n|---|---|---|---|---|")
+    print("| shape | outcome | time (s) | CPU (s) | peak (MB) | line |\n"
+          "|---|---|---|---|---|---|")
     for name in a.shapes or SHAPES:
-        kind, dt, mb, line = measure(SHAPES[name](), folder, name, args, a.planefx)
-        print(f"| {name} | {kind} | {dt:.2f} | {mb:.0f} | {line[:150]} |", flush=True)
+        kind, dt, cpu, mb, line = measure(SHAPES[name](), folder, name, args, a.planefx)
+        print(f"| {name} | {kind} | {dt:.2f} | {cpu:.2f} | {mb:.0f} | {line[:150]} |",
+              flush=True)
     print(f"load: {os.getloadavg()[0]:.1f}")
     return 0
 

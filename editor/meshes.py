@@ -5,8 +5,9 @@ from outside, with unit per-corner normals:
 
 - ``plane``: x in [-sx/2, sx/2], z in [-sz/2, sz/2], y = 0; two triangles CCW seen from +Y;
   normal +Y.
-- ``box``: ``trimesh.creation.box(extents)``, flat face normals.
-- ``sphere``: ``trimesh.creation.icosphere(subdivisions, radius)``, normals normalize(p).
+- ``box``: ``trimesh.creation.box(extents)``'s triangles, flat face normals (the
+  primitives' triangles are :mod:`editor.primitives`': trimesh's, built without importing it).
+- ``sphere``: ``trimesh.creation.icosphere(subdivisions, radius)``'s, normals normalize(p).
 - ``cylinder``: ``trimesh.creation.cylinder`` rotated -90 degrees about X (axis local +Y);
   side normals normalize(x, 0, z), cap normals the face normal.
 - ``torus``: ``trimesh.creation.torus`` rotated the same way (ring in local XZ); normals
@@ -50,7 +51,7 @@ from planefx.passes.validate import InputError, quote
 
 from .gltf_scene import mesh_file_soup
 from .inputs import InputFileError, mesh_path, read_bounded
-from . import meshplanes
+from . import meshplanes, primitives
 from .meshcounts import mesh_file_problem
 from .scene import MAX_MAGNITUDE, PRIMITIVES, MeshSpec, primitive_triangles
 
@@ -271,24 +272,18 @@ def _plane(size):
 
 
 def _box(extents):
-    import trimesh
-    m = trimesh.creation.box(extents=[float(e) for e in extents])
-    p = _drop_degenerate(_corners(m.vertices, m.faces))
+    p = _drop_degenerate(_corners(*primitives.box([float(e) for e in extents])))
     return p, _flat_normals(p)
 
 
 def _sphere(radius, subdivisions):
-    import trimesh
-    m = trimesh.creation.icosphere(subdivisions=int(subdivisions), radius=float(radius))
-    p = _drop_degenerate(_corners(m.vertices, m.faces))
+    p = _drop_degenerate(_corners(*primitives.icosphere(int(subdivisions), float(radius))))
     return p, _unit(p)
 
 
 def _cylinder(radius, height, sections):
-    import trimesh
-    m = trimesh.creation.cylinder(radius=float(radius), height=float(height),
-                                  sections=int(sections))
-    p = _drop_degenerate(_x_minus_90(_corners(m.vertices, m.faces)))
+    v, f = primitives.cylinder(float(radius), float(height), int(sections))
+    p = _drop_degenerate(_x_minus_90(_corners(v, f)))
     fn = _face_normals(p)
     cap = np.abs(fn[:, 1]) > 0.5  # cap faces are horizontal, side faces vertical
     n = _flat_normals(p)
@@ -299,12 +294,9 @@ def _cylinder(radius, height, sections):
 
 
 def _torus(major_radius, minor_radius, major_sections, minor_sections):
-    import trimesh
-    m = trimesh.creation.torus(major_radius=float(major_radius),
-                               minor_radius=float(minor_radius),
-                               major_sections=int(major_sections),
-                               minor_sections=int(minor_sections))
-    p = _drop_degenerate(_x_minus_90(_corners(m.vertices, m.faces)))
+    v, f = primitives.torus(float(major_radius), float(minor_radius), int(major_sections),
+                            int(minor_sections))
+    p = _drop_degenerate(_x_minus_90(_corners(v, f)))
     c = _unit(p * np.array([1.0, 0.0, 1.0])) * float(major_radius)
     return p, _unit(p - c)
 
