@@ -179,6 +179,17 @@ SHAPES = {
     "floor_3100x_16lights": lambda: caster_floor(3100, point_lights(16)),
     "physical_floor_780x_area64": lambda: caster_floor(780, area_lights(1),
                                                        light_model="physical"),
+    "floor_2900x_16lights": lambda: caster_floor(2900, point_lights(16)),
+    "floor_760x_area64": lambda: caster_floor(760, area_lights(1)),
+    "physical_floor_760x_area64": lambda: caster_floor(760, area_lights(1),
+                                                       light_model="physical"),
+    "peel_780x64_spheres": lambda: project(
+        objs(780, {"primitive": "sphere", "subdivisions": 1, "radius": 0.05},
+             material={"alpha": 0.5}),
+        passes={"transparent": {"sort": "depth_peel", "peel_layers": 64}}),
+    "spheres_500k_triangles": lambda: project(
+        [{"name": f"s{i}", "mesh": {"primitive": "sphere", "subdivisions": s, "radius": r}}
+         for i, (s, r) in enumerate([(7, 0.9), (6, 0.6), (6, 0.4)])]),
     "room_900_b3": lambda: room(900, 3),
     "room_40_b4": lambda: room(40, 4),
     "room_tori_900_b3": lambda: room(900, 3, TORUS),

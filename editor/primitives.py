@@ -49,7 +49,8 @@ def icosphere(subdivisions: int, radius: float) -> tuple[np.ndarray, np.ndarray]
     faces = np.array(_ICO_FACES, dtype=np.int64)
     for _ in range(int(subdivisions)):
         edges = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape((-1, 2)), axis=1)
-        unique, inverse = np.unique(edges, axis=0, return_index=True, return_inverse=True)[1:]
+        packed = edges[:, 0] * len(vertices) + edges[:, 1]  # one int64 per edge: a fast unique
+        unique, inverse = np.unique(packed, return_index=True, return_inverse=True)[1:]
         mid = vertices[edges[unique]].mean(axis=1)
         m = inverse.reshape((-1, 3)) + len(vertices)
         faces = np.column_stack([faces[:, 0], m[:, 0], m[:, 2], m[:, 0], faces[:, 1], m[:, 1],

@@ -273,6 +273,8 @@ class RenderContext:
     running: frozenset = frozenset()
     #: id(view) -> (view, mirrors whose colour a later pass draws over their reflection)
     _deferred: dict = field(default_factory=dict)
+    #: (notes, its length, the set of its messages): what :meth:`note` knows, or None
+    _noted: tuple | None = field(default=None, repr=False)
 
     def apply(self, state: GLState, view: View | None = None) -> None:
         """Make ``state`` (confined by ``view``) the current GL state."""
@@ -308,9 +310,18 @@ class RenderContext:
         return entry[1] if entry is not None and entry[0] is view else set()
 
     def note(self, message: str) -> None:
-        """Record a detail for this pass's report (e.g. a mirror skipped, and why)."""
-        if message not in self.notes:
-            self.notes.append(message)
+        """Record a detail for this pass's report (e.g. a mirror skipped, and why), once. The
+        notes already there are known by a set (a frame of many receivers notes tens of
+        thousands: a scan of the list each time was quadratic), rebuilt when ``notes`` was
+        replaced or changed in length; a message the set knows is looked for in the list too
+        (the chain rewrites notes in place)."""
+        notes, known = self.notes, self._noted
+        if known is None or known[0] is not notes or known[1] != len(notes):
+            known = (notes, len(notes), set(notes))
+        if not (message in known[2] and message in notes):
+            notes.append(message)
+            known[2].add(message)
+        self._noted = (notes, len(notes), known[2])
 
 
 class Pass:

@@ -79,7 +79,8 @@ class DrawBuffers:
         """The first vertex of ``mesh`` in the arena, uploaded on first use."""
         base = self.bases.get(mesh.key)
         if base is None:
-            data = np.hstack([mesh.positions, mesh.normals, mesh.texcoords]).astype(np.float32)
+            data = np.empty((len(mesh.positions), 8), dtype=np.float32)  # no float64 copy
+            data[:, :3], data[:, 3:6], data[:, 6:] = mesh.positions, mesh.normals, mesh.texcoords
             need = (self._used + len(data)) * _VERTEX_BYTES
             if self._arena is None or need > self._arena.size:
                 old = self._arena.size if self._arena is not None else 0
@@ -89,7 +90,7 @@ class DrawBuffers:
                     self._arena.release()
                 self._arena = grown
                 self._release_vaos()
-            self._arena.write(data.tobytes(), offset=self._used * _VERTEX_BYTES)
+            self._arena.write(data, offset=self._used * _VERTEX_BYTES)
             base = self.bases[mesh.key] = self._used
             self._sizes[mesh.key] = len(data)
             self._used += len(data)

@@ -98,7 +98,10 @@ SAMPLES = [0] * 50 + [1, 2, 3, 4, 64, -1]
 REPEATS = [1] * 50 + [0, 2, 100_000, -5]
 LIMITS = ["mesh_triangles=100", "scene_triangles=2000", "pixels=100", "json_depth=3",
           "project_bytes=100", "mesh_bytes=10", "repeat=1", "bogus=1", "pixels=-1",
-          "json_depth=999999"]
+          "json_depth=999999", "meshes=3", "views=2", "draws=40", "drawn_triangles=2000"]
+#: what a frame multiplies (issue 27's budgets on one frame's work: meshes, views, draws,
+#: drawn_triangles): each a way to make one frame draw much more than the file is long
+WORK = ("receivers", "mirrors", "area_lights", "peel", "distinct")
 
 
 def make_workspace(root: Path) -> Path:
@@ -169,7 +172,7 @@ def _set(doc, path, value):
 
 def _mutate_doc(rng: random.Random, doc, what: list, markers: dict):
     op = rng.choice(["tweak", "tweak", "tweak", "leaf", "leaf", "delete", "add", "grow", "mesh",
-                     "mesh", "prim", "plugin", "plugin", "text_value"])
+                     "mesh", "prim", "plugin", "plugin", "text_value", "work", "work"])
     nodes = list(_nodes(doc))
     path, value = rng.choice(nodes)
     if op == "tweak":  # a plausible edit: a number scaled, a flag flipped
@@ -234,6 +237,8 @@ def _mutate_doc(rng: random.Random, doc, what: list, markers: dict):
                 {"primitive": "box", "extents": [1e15, 1e15, 1e15]},
                 {"primitive": "x" * rng.choice([5, 10_000_000])}])
             what.append(f"primitive {str(o['mesh'])[:40]}")
+    elif op == "work":
+        _multiply(rng, doc, objects, what)
     elif op == "plugin":
         passes = doc.setdefault("passes", {})
         if isinstance(passes, dict):
@@ -242,6 +247,38 @@ def _mutate_doc(rng: random.Random, doc, what: list, markers: dict):
                                        {"objects": ["box"]}, {"x": 1}])
             what.append(f"plugin {name}")
     return doc
+
+
+def _multiply(rng: random.Random, doc: dict, objects: list, what: list) -> None:
+    """One of :data:`WORK`: a shape whose frame multiplies its draws (receivers that cast x
+    casters, mirrors in mirrors x bounces, area lights x samples, transparent objects x peel
+    layers) or its different meshes; ``n`` from a few (rendered) to hundreds (refused by the
+    defaults, from the counts alone)."""
+    kind, n = rng.choice(WORK), rng.choice([2, 3, 8, 40, 400])
+    tile = {"primitive": "plane", "size": [0.2, 0.2]}
+    if kind == "receivers":
+        objects.extend({"name": f"r{i}", "mesh": tile, "shadow_receiver": True,
+                        "casts_shadow": True, "transform": {"translation": [i * 0.3, 0.01 * i, 0]}}
+                       for i in range(n))
+    elif kind == "mirrors":
+        objects.extend({"name": f"m{i}", "mesh": tile, "mirror": True, "transform": {
+            "translation": [(-1) ** i * (1 + i * 0.1), 1, 0],
+            "rotation_deg": [0, 0, 90 if i % 2 else -90]}} for i in range(min(n, 40)))
+        doc.setdefault("passes", {}).setdefault("reflection", {})["bounces"] = rng.choice([2, 4])
+    elif kind == "area_lights":
+        doc["lights"] = [{"position": [i * 0.2, 4, 2, 1], "radius": 0.3, "samples": 64}
+                         for i in range(min(n, 16))]
+        objects.append({"name": "floor", "mesh": {"primitive": "plane", "size": [9, 9]},
+                        "shadow_receiver": True})
+    elif kind == "peel":
+        objects.extend({"name": f"g{i}", "mesh": {"primitive": "sphere", "radius": 0.2},
+                        "material": {"alpha": 0.5}} for i in range(n))
+        doc.setdefault("passes", {})["transparent"] = {"sort": "depth_peel", "peel_layers": 64}
+    else:
+        objects.extend({"name": f"d{i}", "mesh": {"primitive": "torus",
+                                                  "major_radius": 0.4 + i * 1e-4}}
+                       for i in range(n))
+    what.append(f"work {kind} x{n}")
 
 
 def generate(index: int, seed: int = 13) -> Case:

@@ -37,8 +37,12 @@ def test_the_exit_family_writes_the_image_or_says_why_not(tmp_path):
 
 
 def test_the_new_families_are_in_the_mutation_stream():
-    cases = [fuzz.generate(i) for i in range(200)]  # (of the 1000 the test above may run)
+    cases = [fuzz.generate(i) for i in range(250)]  # (of the 1000 the test above may run)
     assert {c.args[-1] for c in cases if isinstance(c.args[-1], tuple)} == set(fuzz.SPECIAL)
     texts = " ".join(c.text for c in cases)
     assert all(f'"{name}"' in texts for name in ("rowlength", "packbuffer", "readfbo",
                                                   "deletefbo", "release", "chdir"))
+    work = {w.split()[1] for c in cases for w in c.what if w.startswith("work ")}
+    assert work == set(fuzz.WORK)
+    args = " ".join(str(a) for c in cases for a in c.args)
+    assert all(f"{name}=" in args for name in ("meshes", "views", "draws", "drawn_triangles"))
