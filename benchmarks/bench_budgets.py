@@ -25,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PLANEFX = ROOT / ".venv" / "bin" / "planefx"
 #: a command still running after this is stopped and reported as a timeout
-TIMEOUT_S = 40
+TIMEOUT_S = 60
 
 
 def grid(n: int, spacing: float = 0.15):
@@ -151,6 +151,31 @@ def big_mesh(subdivisions=7, count=3):
 
 
 SHAPES = {
+    # at the edge of the defaults (each within every budget)
+    "planes_2000": lambda: project(objs(2000, {"primitive": "plane", "size": [0.1, 0.1]})),
+    "tori_2000": lambda: project(objs(2000, TORUS)),
+    "spheres_2000": lambda: project(objs(2000, {"primitive": "sphere", "subdivisions": 1,
+                                                "radius": 0.05})),
+    "tori_1750": lambda: project(objs(1750, TORUS)),
+    "transparent_1750_sorted": lambda: project(objs(1750, TORUS, material={"alpha": 0.5})),
+    "distinct_tori_250": lambda: project(objs(250, torus) + objs(1750, TORUS)[250:]),
+    "casting_receivers_150": lambda: project(
+        objs(150, {"primitive": "plane", "size": [0.1, 0.1]}, shadow_receiver=True,
+             casts_shadow=True)),
+    "floor_1400x_16lights": lambda: caster_floor(1400, point_lights(16)),
+    "floor_380x_area64": lambda: caster_floor(380, area_lights(1)),
+    "physical_floor_380x_area64": lambda: caster_floor(380, area_lights(1),
+                                                       light_model="physical"),
+    "peel_390x64_spheres": lambda: project(
+        objs(390, {"primitive": "sphere", "subdivisions": 1, "radius": 0.05},
+             material={"alpha": 0.5}),
+        passes={"transparent": {"sort": "depth_peel", "peel_layers": 64}}),
+    "room_450_b3": lambda: room(450, 3),
+    "sphere_327680": lambda: big_mesh(7, 1),
+    "textures_2x2048": lambda: textured(2, 2048),
+    "texture_1x2896": lambda: textured(1, 2896),
+    "textures_250x128": lambda: textured(250, 128),
+    # over the defaults now (the shapes of the issue and of the hunt)
     "minimal_sphere": lambda: project(objs(1, {"primitive": "sphere"})),
     "minimal_plane": lambda: project(objs(1, {"primitive": "plane"})),
     "textures_8x2048": lambda: textured(8, 2048),

@@ -10,8 +10,9 @@ Each budget has a name; ``planefx render --limit NAME=N`` (and the editor's limi
 raises it, and an input over a budget is refused with a message naming the budget and how
 to raise it (:meth:`Limits.over`).
 
-The defaults keep the heaviest accepted input to about a gigabyte of memory on these
-machines (docs/limits.md has the measurements).
+The defaults keep every accepted project's whole ``planefx render`` at its camera's default
+size (1280x720) to about 2 s and 500 MB on these machines (docs/limits.md has the
+measurements).
 """
 from __future__ import annotations
 
@@ -57,20 +58,20 @@ class Limits:
     is not a budget: how :meth:`over` tells the user to raise one (:data:`RAISE_IN_PYTHON`
     or :data:`RAISE_ON_COMMAND_LINE`)."""
 
-    mesh_triangles: int = 500_000
-    scene_triangles: int = 1_000_000
+    mesh_triangles: int = 350_000
+    scene_triangles: int = 350_000
     pixels: int = 1 << 23
-    objects: int = 5000
-    meshes: int = 500
+    objects: int = 2000
+    meshes: int = 250
     views: int = 64
-    draws: int = 50_000
-    drawn_triangles: int = 8_000_000
+    draws: int = 25_000
+    drawn_triangles: int = 4_000_000
     json_depth: int = 32
     json_items: int = 250_000
     project_bytes: int = 16 << 20
     mesh_bytes: int = 128 << 20
     texture_bytes: int = 64 << 20
-    texture_pixels: int = 1 << 25
+    texture_pixels: int = 1 << 23
     repeat: int = 1000
     plugin_seconds: int = 10
     raise_with: str = field(default=RAISE_IN_PYTHON, compare=False, repr=False)

@@ -37,7 +37,7 @@ def test_sixteen_big_tori_are_refused_before_any_is_built(tmp_path):
     p = write_project(tmp_path, minimal(objects=tori))
     before, t0 = peak_kib(), time.monotonic()
     refused(render(p), "$.objects[0].mesh", "2097152 triangles, over the mesh_triangles "
-                                            "budget of 500000 (raise it with --limit "
+                                            "budget of 350000 (raise it with --limit "
                                             "mesh_triangles=N)")
     assert time.monotonic() - t0 < 5 and peak_kib() - before < 100_000
 
@@ -47,8 +47,10 @@ def test_ten_thousand_distinct_spheres_are_refused_before_any_is_built(tmp_path)
                for i in range(10_000)]
     p = write_project(tmp_path, minimal(objects=spheres))
     before, t0 = peak_kib(), time.monotonic()
-    refused(render(p, "--limit", "objects=10000"), "$.objects[781]",
-            "over the scene_triangles budget of 1000000")
+    refused(render(p, "--limit", "objects=10000", "--limit", "meshes=10000"),
+            "$.objects[273]", "over the scene_triangles budget of 350000")
+    refused(render(p, "--limit", "objects=10000"), "$.objects[250].mesh: 251 different "
+            "meshes up to this object, over the meshes budget of 250")
     assert time.monotonic() - t0 < 10 and peak_kib() - before < 200_000
 
 

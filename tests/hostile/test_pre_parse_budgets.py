@@ -95,17 +95,17 @@ def test_330000_plane_objects(tmp_path):
     assert "2310" in line and "over the json_items budget of 250000" in line, line
     assert dt < 2 and mb < 200, (dt, mb)
     line, dt, mb = _peak_loading(p, "json_items=10000000")  # then the objects budget
-    assert line == (f"{p}: $.objects: 330000 objects, over the objects budget of 5000 "
+    assert line == (f"{p}: $.objects: 330000 objects, over the objects budget of 2000 "
                     f"(raise it with limits=planefx.Limits(objects=N))")
     assert dt < 4 and mb < 400, (dt, mb)
 
 
 def test_a_project_at_the_objects_budget_renders_in_a_fresh_process(tmp_path):
-    """5000 planes (every budget met): the whole ``planefx render`` command, interpreter start
+    """2000 planes (every budget met): the whole ``planefx render`` command, interpreter start
     included, renders them; the bound is generous (docs/limits.md has the real figure)."""
     planes = [{"name": f"p{i}", "mesh": {"primitive": "plane", "size": [0.1, 0.1]},
                "transform": {"translation": [i % 70 * 0.12 - 4, 0, i // 70 * 0.12 - 4]}}
-              for i in range(5000)]
+              for i in range(2000)]
     p = write_project(tmp_path, minimal(objects=planes))
     t0 = time.monotonic()
     out = subprocess.run([sys.executable, "-m", "planefx", "render", str(p), "-o",
@@ -185,6 +185,6 @@ def test_obj_off_and_stl_counts(tmp_path):
             "promises 3 vertices and 2000000000 faces")
     (tmp_path / "m.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 4_000_000_000))
     refused(render(with_mesh(tmp_path, "m.stl")), "'m.stl' has 4000000000 triangles, over "
-            "the mesh_triangles budget of 500000")
+            "the mesh_triangles budget of 350000")
     (tmp_path / "m.stl").write_bytes(trimesh.creation.box().export(file_type="stl"))
     rendered(render(with_mesh(tmp_path, "m.stl")), tmp_path / "o.png")
