@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from planefx.passes.limits import Limits
 from planefx.editor.build import build_frame, world_from_local
 from planefx.editor.project import load_project, parse_project
 from planefx.editor.scene import MeshSpec, ObjectSpec, Project, TransformSpec
@@ -120,9 +121,10 @@ def test_256_objects_fast():
         o.transform.translation = (i % 16 - 8.0, 0.5, i // 16 - 8.0)
         objs.append(o)
     p.objects = objs
-    build_frame(p)  # warm the mesh cache
+    many = Limits(scene_triangles=500_000)  # 256 objects of opaque.json: 488,192 triangles
+    build_frame(p, limits=many)  # warm the mesh cache
     t = time.perf_counter()
-    f = build_frame(p)
+    f = build_frame(p, limits=many)
     elapsed = time.perf_counter() - t
     assert len(f.items) == 256
     assert len({id(it.mesh) for it in f.items}) == len(src)  # meshes shared
