@@ -158,6 +158,7 @@ SHAPES = {
                                                 "radius": 0.05})),
     "tori_1750": lambda: project(objs(1750, TORUS)),
     "transparent_1750_sorted": lambda: project(objs(1750, TORUS, material={"alpha": 0.5})),
+    "transparent_1000_sorted": lambda: project(objs(1000, TORUS, material={"alpha": 0.5})),
     "distinct_tori_250": lambda: project(objs(250, torus) + objs(1750, TORUS)[250:]),
     "casting_receivers_150": lambda: project(
         objs(150, {"primitive": "plane", "size": [0.1, 0.1]}, shadow_receiver=True,

@@ -1,5 +1,6 @@
 """What one frame of a project will draw, counted from the project before anything is rendered
-(SPEC "Limits and trust"), against the ``views``, ``draws`` and ``drawn_triangles`` budgets.
+(SPEC "Limits and trust"), against the ``views``, ``transparent``, ``draws`` and
+``drawn_triangles`` budgets.
 
 The GL chain multiplies: every *view* (the camera's, and each mirror's reflection, mirrors seen
 in mirrors up to ``passes.reflection.bounces``) draws the scene again; in each view every
@@ -26,13 +27,15 @@ __all__ = ["Work", "frame_work", "check_workload"]
 @dataclass(frozen=True)
 class Work:
     """One frame's counts: ``views``; per view ``draws`` and ``triangles`` (object draws and
-    the triangles they send), of which ``shadow_draws`` are shadows; and the whole frame's
+    the triangles they send), of which ``shadow_draws`` are shadows; the ``transparent``
+    objects (each drawn on its own: costlier than a draw of a batch); and the whole frame's
     ``draws`` and ``triangles`` (times ``views``)."""
 
     views: int
     view_draws: int
     view_triangles: int
     shadow_draws: int
+    transparent: int = 0
 
     @property
     def draws(self) -> int:
@@ -59,11 +62,13 @@ def frame_work(project, triangles: list[int]) -> Work:
     have ``triangles`` triangles each."""
     passes = project.passes
     objects = project.objects
-    draws = tris = shadow = 0
+    draws = tris = shadow = transparent = 0
     peel = passes.transparent.peel_layers if passes.transparent.sort == "depth_peel" else 2
     for obj, n in zip(objects, triangles):
         see_through = obj.material.alpha < 1.0 or obj.material.texture is not None
-        k = peel if see_through and not obj.mirror and passes.transparent.enabled else 1
+        glass = see_through and not obj.mirror and passes.transparent.enabled
+        transparent += glass
+        k = peel if glass else 1
         draws, tris = draws + k, tris + k * n
     if passes.shadow.enabled and project.lights:
         samples = sum(light.samples if light.area else 1 for light in project.lights)
@@ -82,12 +87,12 @@ def frame_work(project, triangles: list[int]) -> Work:
     views = 1
     if passes.reflection.enabled:
         views = _views(sum(1 for obj in objects if obj.mirror), passes.reflection.bounces)
-    return Work(views, draws, tris, shadow)
+    return Work(views, draws, tris, shadow, transparent)
 
 
 def check_workload(root: At, project, triangles: list[int], limits: Limits) -> None:
     """Refuse ``project`` (its document at ``root``) when one frame would take more than the
-    ``views``, ``draws`` or ``drawn_triangles`` budget of ``limits``."""
+    ``views``, ``transparent``, ``draws`` or ``drawn_triangles`` budget of ``limits``."""
     w = frame_work(project, triangles)
     bounces = project.passes.reflection.bounces
     if w.views > limits.views:
@@ -96,6 +101,9 @@ def check_workload(root: At, project, triangles: list[int], limits: Limits) -> N
         at.fail(limits.over("views", f"{mirrors} mirrors reflecting each other up to "
                                      f"{bounces} bounce(s) make up to {w.views} views"))
     objects = root.at("objects", None)
+    if w.transparent > limits.transparent:
+        objects.fail(limits.over("transparent", f"{w.transparent} transparent objects (alpha "
+                                                f"below 1 or a texture)"))
     per_view = "" if w.views == 1 else f" ({w.views} views x {w.view_draws})"
     shadows = f", {w.shadow_draws} of them shadows" if w.shadow_draws else ""
     if w.draws > limits.draws:

@@ -33,6 +33,7 @@ LIMIT_HELP = {
     "objects": "objects in one scene",
     "meshes": "different meshes in one scene (each is built and uploaded once)",
     "views": "views one frame draws the scene through (the camera's and every reflection's)",
+    "transparent": "transparent objects in one scene (each is sorted and drawn on its own)",
     "draws": "object draws of one frame (every view's objects and shadows, counted up front)",
     "drawn_triangles": "triangles all the draws of one frame send (every view counted)",
     "json_depth": "nesting depth of a JSON document (objects and arrays)",
@@ -64,6 +65,7 @@ class Limits:
     objects: int = 2000
     meshes: int = 250
     views: int = 64
+    transparent: int = 1000
     draws: int = 25_000
     drawn_triangles: int = 4_000_000
     json_depth: int = 32

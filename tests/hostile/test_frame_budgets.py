@@ -13,7 +13,8 @@ from planefx.passes.limits import Limits
 
 from hostile_cases import minimal, refused, rendered, run_cli, write_project
 
-HUGE = Limits(meshes=10 ** 9, views=10 ** 9, draws=10 ** 12, drawn_triangles=10 ** 15)
+HUGE = Limits(meshes=10 ** 9, views=10 ** 9, draws=10 ** 12, drawn_triangles=10 ** 15,
+              transparent=10 ** 9)
 
 
 def render(p, *more):
@@ -122,6 +123,10 @@ def test_transparent_objects_count_their_layers(tmp_path, sort, times):
     p = write_project(tmp_path, doc)
     refused(render(p, "--limit", f"draws={3 * times - 1}"), "over the draws budget")
     rendered(render(p, "--limit", f"draws={3 * times}"), tmp_path / "o.png")
+    refused(render(p, "--limit", "transparent=2"),
+            "$.objects: 3 transparent objects (alpha below 1 or a texture), over the "
+            "transparent budget of 2 (raise it with --limit transparent=N)")
+    rendered(render(p, "--limit", "transparent=3"), tmp_path / "o.png")
 
 
 def test_the_defaults_bound_the_heaviest_shapes(tmp_path):
