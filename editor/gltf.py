@@ -109,7 +109,7 @@ def open_gltf(path, *, limits: Limits = DEFAULT_LIMITS, confine=None,
     except InputFileError as e:
         raise GltfError(file, None, e.reason) from None
     text, bin_chunk = split_glb(raw, file) if raw[:4] == b"glTF" else (utf8(raw, file), None)
-    data = read_json(text, file)
+    data = read_json(text, file, limits)
     root = At(file, "$", data)
     try:
         scan(root, limits)
@@ -307,10 +307,17 @@ def _check_nodes(doc: Document, root: At) -> None:
         for k in doc.json["nodes"][i].get("children", []):
             seen[k] = True
             stack.append(k)
-    total = 0
+    total = placed = 0
     for i in range(n):
         if seen[i] and "mesh" in doc.json["nodes"][i]:
-            total += sum(t or 0 for t in doc.triangles[doc.json["nodes"][i]["mesh"]])
+            per = doc.triangles[doc.json["nodes"][i]["mesh"]]
+            total += sum(t or 0 for t in per)
+            placed += len(per)
+    walked = sum(seen)  # each node's matrix and each instance's triangles are worked out on
+    for count, what in ((walked, "nodes in the scene"),  # their own, as an object's are
+                        (placed, "mesh instances (a primitive of a node's mesh each)")):
+        if count > doc.limits.objects:
+            root.at("nodes", None).fail(doc.limits.over("objects", f"{count} {what}"))
     if total > doc.limits.scene_triangles:
         root.at("nodes", None).fail(doc.limits.over(
             "scene_triangles", f"{total} triangles (every node's mesh counted)"))

@@ -159,7 +159,7 @@ def test_a_mesh_file_glb_goes_through_the_structural_check(tmp_path):
     write(tmp_path / "p.json", doc)
     with pytest.raises(ProjectError) as e:
         load_project(tmp_path / "p.json")
-    assert "$.objects[0].mesh.file" in str(e.value) and "scene_triangles" in str(e.value)
+    assert "$.objects[0].mesh.file" in str(e.value) and "20000 nodes in the scene" in str(e.value)
     doc["objects"][0]["mesh"]["file"] = "uv.glb"
     write(tmp_path / "p.json", doc)
     frame = build_frame(load_project(tmp_path / "p.json"), size=(8, 8))

@@ -5,6 +5,8 @@ anything is built or drawn. Over one: exit 2, one line naming the budget and how
 at it: rendered. Small budgets through ``--limit`` keep the projects small."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from planefx.editor.project import load_project
@@ -143,3 +145,18 @@ def test_the_defaults_bound_the_heaviest_shapes(tmp_path):
     p = write_project(tmp_path, minimal(objects=walls, passes={"reflection": {"bounces": 4}}))
     refused(render(p), "4 mirrors reflecting each other up to 4 bounce(s) make up to "
                        f"{1 + 4 + 12 + 36 + 108} views, over the views budget of")
+
+
+def test_a_glb_s_nodes_count_as_objects_and_its_json_within_the_raised_budget(tmp_path):
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "editor"))
+    from gltfdocs import glb_with
+    (tmp_path / "m.glb").write_bytes(glb_with([{"mesh": 0, "translation": [i * 0.01, 0, 0]}
+                                               for i in range(30)]))
+    p = write_project(tmp_path, minimal(objects=[{"name": "m", "mesh": {"file": "m.glb"}}]))
+    refused(render(p, "--limit", "objects=29"), "'m.glb': $.nodes: 30 nodes in the scene, over "
+                                                "the objects budget of 29 (raise it with "
+                                                "--limit objects=N)")
+    line = refused(render(p, "--limit", "json_items=100"), "'m.glb'")
+    assert "over the json_items budget of 100 (raise it with --limit json_items=N)" in line
+    rendered(render(p, "--limit", "objects=30"), tmp_path / "o.png")

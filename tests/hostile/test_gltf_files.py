@@ -78,8 +78,12 @@ def test_node_graphs_that_are_not_trees(tmp_path, nodes, words):
 def test_one_mesh_instanced_by_20000_nodes_is_counted(tmp_path):
     data = glb_with([{"mesh": 0}] * 20_000, mesh_triangles=100)
     assert len(data) < 1_100_000
-    line = refused(write(tmp_path / "many.glb", data))
+    path = write(tmp_path / "many.glb", data)
+    line = refused(path, Limits(objects=20_000))
     assert "scene_triangles budget" in line and "2000000 triangles" in line
+    # each node is transformed on its own: the nodes walked count as objects
+    assert refused(path).endswith("$.nodes: 20000 nodes in the scene, over the objects budget "
+                                  "of 2000 (raise it with limits=planefx.Limits(objects=N))")
 
 
 def test_3000_nested_nodes_open_fast(tmp_path):
@@ -88,7 +92,7 @@ def test_3000_nested_nodes_open_fast(tmp_path):
     path = write(tmp_path / "deep.glb", glb_with(nodes))
     assert path.stat().st_size < 150_000
     start = time.perf_counter()
-    doc = open_gltf(path)
+    doc = open_gltf(path, limits=Limits(objects=3000))
     (node, world), = [x for x in instances(doc) if x[0] == 2999]
     assert time.perf_counter() - start < 5.0  # seconds; no recursion, no quadratic walk
     assert world[0, 3] == pytest.approx(2.999)
