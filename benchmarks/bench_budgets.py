@@ -120,6 +120,19 @@ def caster_floor(casters, lights, **top):
     return project(ob, lights=lights, **top)
 
 
+def casting(n):
+    """``n`` small planes, each a shadow receiver and a caster."""
+    return project(objs(n, {"primitive": "plane", "size": [0.1, 0.1]}, shadow_receiver=True,
+                        casts_shadow=True))
+
+
+def peel(n, layers=64):
+    """``n`` transparent spheres under ``depth_peel`` with ``layers`` layers."""
+    return project(objs(n, {"primitive": "sphere", "subdivisions": 1, "radius": 0.05},
+                        material={"alpha": 0.5}),
+                   passes={"transparent": {"sort": "depth_peel", "peel_layers": layers}})
+
+
 def png(width: int, height: int, shade: int) -> bytes:
     """A one-colour PNG (small however large its dimensions)."""
     import io
@@ -150,6 +163,7 @@ def big_mesh(subdivisions=7, count=3):
                     for i in range(count)])
 
 
+PHYSICAL = {"light_model": "physical"}
 SHAPES = {
     # at the edge of the defaults (each within every budget)
     "planes_2000": lambda: project(objs(2000, {"primitive": "plane", "size": [0.1, 0.1]})),
@@ -160,17 +174,11 @@ SHAPES = {
     "transparent_1750_sorted": lambda: project(objs(1750, TORUS, material={"alpha": 0.5})),
     "transparent_1000_sorted": lambda: project(objs(1000, TORUS, material={"alpha": 0.5})),
     "distinct_tori_250": lambda: project(objs(250, torus) + objs(1750, TORUS)[250:]),
-    "casting_receivers_150": lambda: project(
-        objs(150, {"primitive": "plane", "size": [0.1, 0.1]}, shadow_receiver=True,
-             casts_shadow=True)),
+    "casting_receivers_150": lambda: casting(150),
     "floor_1400x_16lights": lambda: caster_floor(1400, point_lights(16)),
     "floor_380x_area64": lambda: caster_floor(380, area_lights(1)),
-    "physical_floor_380x_area64": lambda: caster_floor(380, area_lights(1),
-                                                       light_model="physical"),
-    "peel_390x64_spheres": lambda: project(
-        objs(390, {"primitive": "sphere", "subdivisions": 1, "radius": 0.05},
-             material={"alpha": 0.5}),
-        passes={"transparent": {"sort": "depth_peel", "peel_layers": 64}}),
+    "physical_floor_380x_area64": lambda: caster_floor(380, area_lights(1), **PHYSICAL),
+    "peel_390x64_spheres": lambda: peel(390),
     "room_450_b3": lambda: room(450, 3),
     "sphere_327680": lambda: big_mesh(7, 1),
     "textures_2x2048": lambda: textured(2, 2048),
@@ -193,26 +201,17 @@ SHAPES = {
     "distinct_tori_500": lambda: project(objs(500, torus)),
     "distinct_tori_1000": lambda: project(objs(1000, torus)),
     "receivers_5000": lambda: project(receivers(5000)),
-    "casting_receivers_5000": lambda: project(
-        objs(5000, {"primitive": "plane", "size": [0.1, 0.1]}, shadow_receiver=True,
-             casts_shadow=True)),
-    "casting_receivers_220": lambda: project(
-        objs(220, {"primitive": "plane", "size": [0.1, 0.1]}, shadow_receiver=True,
-             casts_shadow=True)),
+    "casting_receivers_5000": lambda: casting(5000),
+    "casting_receivers_220": lambda: casting(220),
     "recv_50x1000": lambda: _recv(50, 1000, None),
     "floor_780x_area64": lambda: caster_floor(780, area_lights(1)),
     "floor_3000x_16lights": lambda: caster_floor(3000, point_lights(16)),
     "floor_3100x_16lights": lambda: caster_floor(3100, point_lights(16)),
-    "physical_floor_780x_area64": lambda: caster_floor(780, area_lights(1),
-                                                       light_model="physical"),
+    "physical_floor_780x_area64": lambda: caster_floor(780, area_lights(1), **PHYSICAL),
     "floor_2900x_16lights": lambda: caster_floor(2900, point_lights(16)),
     "floor_760x_area64": lambda: caster_floor(760, area_lights(1)),
-    "physical_floor_760x_area64": lambda: caster_floor(760, area_lights(1),
-                                                       light_model="physical"),
-    "peel_780x64_spheres": lambda: project(
-        objs(780, {"primitive": "sphere", "subdivisions": 1, "radius": 0.05},
-             material={"alpha": 0.5}),
-        passes={"transparent": {"sort": "depth_peel", "peel_layers": 64}}),
+    "physical_floor_760x_area64": lambda: caster_floor(760, area_lights(1), **PHYSICAL),
+    "peel_780x64_spheres": lambda: peel(780),
     "spheres_500k_triangles": lambda: project(
         [{"name": f"s{i}", "mesh": {"primitive": "sphere", "subdivisions": s, "radius": r}}
          for i, (s, r) in enumerate([(7, 0.9), (6, 0.6), (6, 0.4)])]),

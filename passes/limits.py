@@ -1,11 +1,11 @@
 """The budgets input is checked against before anything is allocated (SPEC "Limits and trust").
 
 A project may come from someone else, so everything that costs memory or time in proportion
-to what a file says is bounded: triangles per mesh and per scene, objects and different meshes per scene, what one frame
-draws (views, draws and their triangles: :mod:`editor.workload`), pixels
-(width x height x MSAA samples), JSON nesting depth and items (counted on the text, before it is
-decoded), bytes read from a project or mesh file, ``--repeat``, the seconds a plugin's code
-may run per call, and bytes and texels of textures.
+to what a file says is bounded: triangles per mesh and per scene, objects, different meshes
+and transparent objects per scene, what one frame draws (views, draws and their triangles:
+:mod:`editor.workload`), pixels (width x height x MSAA samples), JSON nesting depth and items
+(counted on the text, before it is decoded), bytes read from a project or mesh file,
+``--repeat``, the seconds a plugin's code may run per call, and bytes and texels of textures.
 Each budget has a name; ``planefx render --limit NAME=N`` (and the editor's limits setting)
 raises it, and an input over a budget is refused with a message naming the budget and how
 to raise it (:meth:`Limits.over`).
