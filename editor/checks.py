@@ -78,7 +78,7 @@ def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Lim
             except InputFileError as e:
                 mesh_at.at("file", None).fail(e.reason)
     corners: dict[str, np.ndarray] = {}  # of each mesh's bounding box, by its key
-    triangles = []
+    triangles, files, from_files = [], set(), 0
     for obj, a, m in zip(objects, ats, world_matrices(objects)):
         mesh_at = a.at("mesh", a.value["mesh"])
         try:
@@ -87,6 +87,13 @@ def check_meshes(objects: list[ObjectSpec], ats: list[At], base_dir, limits: Lim
             (mesh_at if obj.mesh.file is None else mesh_at.at("file", None)).fail(e.reason)
         if obj.mesh.file is not None:
             count(a, built.triangle_count)
+            if not obj.mesh.file.lower().endswith((".glb", ".gltf")) and built.key not in files:
+                files.add(built.key)  # each file is read once (its header counted first)
+                from_files += built.triangle_count
+                if from_files > limits.file_triangles:
+                    mesh_at.at("file", None).fail(limits.over(
+                        "file_triangles", f"{from_files} triangles of mesh files up to this "
+                                          f"object"))
         triangles.append(built.triangle_count)
         if built.key not in corners:
             corners[built.key] = _box_corners(built)

@@ -5,7 +5,8 @@ and fills what the body lacks silently.
 - PLY: the header's element counts (``element vertex N``, ``element face M``) against the
   body: an ASCII body must have a line per element, a binary one at least the bytes of its
   fixed-size properties and list counts; a file that promises more is refused as truncated.
-  Then ``face`` counts within ``mesh_triangles`` (a face is at least one triangle).
+  Then ``face`` counts within ``mesh_triangles`` and ``file_triangles`` (a face is at least
+  one triangle); so are the other formats' counts below.
 - OFF: the counts line against the non-empty lines after it, then the faces against the
   budget.
 - OBJ: its ``f`` lines (each at least one triangle) within ``mesh_triangles``.
@@ -43,8 +44,9 @@ def _lines_at_most(body: bytes) -> int:
 
 def _faces(limits: Limits, n: int, what: str = "faces (at least one triangle each)"
            ) -> str | None:
-    if n > limits.mesh_triangles:
-        return limits.over("mesh_triangles", f"has {n} {what}")
+    for budget in ("mesh_triangles", "file_triangles"):
+        if n > getattr(limits, budget):
+            return limits.over(budget, f"has {n} {what}")
     return None
 
 

@@ -29,6 +29,8 @@ MAX_JSON_DEPTH = 400
 LIMIT_HELP = {
     "mesh_triangles": "triangles in one mesh",
     "scene_triangles": "triangles in the whole scene (every object's mesh counted)",
+    "file_triangles": "triangles of a scene's OBJ, PLY, OFF and STL files together (trimesh "
+                      "parses and processes them)",
     "pixels": "pixels of one image times its MSAA samples (width x height x max(1, samples))",
     "objects": "objects in one scene",
     "meshes": "different meshes in one scene (each is built and uploaded once)",
@@ -61,6 +63,7 @@ class Limits:
 
     mesh_triangles: int = 350_000
     scene_triangles: int = 350_000
+    file_triangles: int = 40_000
     pixels: int = 1 << 23
     objects: int = 2000
     meshes: int = 250

@@ -160,3 +160,19 @@ def test_a_glb_s_nodes_count_as_objects_and_its_json_within_the_raised_budget(tm
     line = refused(render(p, "--limit", "json_items=100"), "'m.glb'")
     assert "over the json_items budget of 100 (raise it with --limit json_items=N)" in line
     rendered(render(p, "--limit", "objects=30"), tmp_path / "o.png")
+
+
+def test_mesh_files_share_the_file_triangles_budget(tmp_path):
+    quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n"
+    (tmp_path / "a.obj").write_text(quad)
+    (tmp_path / "b.obj").write_text(quad.replace("v 0 0 0", "v 0 0 1"))
+    p = write_project(tmp_path, minimal(objects=[
+        {"name": "a", "mesh": {"file": "a.obj"}}, {"name": "b", "mesh": {"file": "b.obj"}},
+        {"name": "a2", "mesh": {"file": "a.obj"}}]))  # a file used twice is read once
+    refused(render(p, "--limit", "file_triangles=1"),
+            "$.objects[0].mesh.file: 'a.obj' has 2 faces (at least one triangle each), over the "
+            "file_triangles budget of 1 (raise it with --limit file_triangles=N)")
+    refused(render(p, "--limit", "file_triangles=3"),
+            "$.objects[1].mesh.file: 4 triangles of mesh files up to this object, over the "
+            "file_triangles budget of 3")
+    rendered(render(p, "--limit", "file_triangles=4"), tmp_path / "o.png")
