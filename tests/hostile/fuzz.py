@@ -98,7 +98,8 @@ SAMPLES = [0] * 50 + [1, 2, 3, 4, 64, -1]
 REPEATS = [1] * 50 + [0, 2, 100_000, -5]
 LIMITS = ["mesh_triangles=100", "scene_triangles=2000", "pixels=100", "json_depth=3",
           "project_bytes=100", "mesh_bytes=10", "repeat=1", "bogus=1", "pixels=-1",
-          "json_depth=999999", "meshes=3", "views=2", "draws=40", "drawn_triangles=2000"]
+          "json_depth=999999", "meshes=3", "views=2", "draws=40", "drawn_triangles=2000",
+          "transparent=2", "file_triangles=3"]
 #: what a frame multiplies (issue 27's budgets on one frame's work: meshes, views, draws,
 #: drawn_triangles): each a way to make one frame draw much more than the file is long
 WORK = ("receivers", "mirrors", "area_lights", "peel", "distinct")

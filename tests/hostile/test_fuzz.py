@@ -45,4 +45,5 @@ def test_the_new_families_are_in_the_mutation_stream():
     work = {w.split()[1] for c in cases for w in c.what if w.startswith("work ")}
     assert work == set(fuzz.WORK)
     args = " ".join(str(a) for c in cases for a in c.args)
-    assert all(f"{name}=" in args for name in ("meshes", "views", "draws", "drawn_triangles"))
+    assert all(f"{name}=" in args for name in ("meshes", "views", "draws", "drawn_triangles",
+                                               "transparent", "file_triangles"))
