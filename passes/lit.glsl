@@ -60,11 +60,16 @@ in vec3 v_normal_view;
 in vec2 v_uv;
 flat in vec4 v_rgba;
 out vec4 f_color;
-#if defined TEXTURED
+#if defined TEXTURED || defined CAST_TEXEL_ALPHA
 uniform sampler2D u_texture;
 #endif
 void main() {
-#if defined FLAT_ONLY
+#if defined FLAT_ONLY && defined CAST_TEXEL_ALPHA
+    // the physical shadows' cast of a caster whose texels are glass (passes/visibility.py):
+    // what it lets through, 1 − alpha · texel alpha in the channels v_rgba holds alpha in
+    f_color = vec4(1.0) - v_rgba * texture(u_texture, v_uv).a;
+}
+#elif defined FLAT_ONLY
     // the flat program (ScenePainter's flat draws): stencil marks, shadows, fills
     f_color = v_rgba;
 }

@@ -64,6 +64,12 @@ _SCREEN_QUAD = Mesh("planefx:screen-quad",
                     np.tile([0.0, 0.0, 1.0], (6, 1)))
 
 
+def sampling_key(tex) -> tuple:
+    """What a :class:`~passes.frame.Texture`'s GL texture depends on: its texels' key, wrap
+    and filter (one image may be sampled two ways in one frame)."""
+    return tex.key, tex.wrap, tex.filter
+
+
 class ScenePainter:
     """Draws DrawItems with SPEC shading (§1) or a flat colour, through a :class:`View`.
 
@@ -253,24 +259,31 @@ class ScenePainter:
         # textured items: one draw per texture (bound on MATERIAL_UNIT), the others first
         groups: dict = {}
         for k, it in enumerate(items):
-            groups.setdefault(None if it.texture is None else it.texture.key, []).append(k)
+            groups.setdefault(None if it.texture is None else sampling_key(it.texture),
+                              []).append(k)
         for tkey in sorted(groups, key=lambda t: t is not None):
             rows = groups[tkey]
             prog = self.program
             if tkey is not None:
                 prog = self._lit_program(self._light_count, True, *self._variant)
                 self._upload_lights(prog)
-                self._texture(items[rows[0]].texture).use(location=MATERIAL_UNIT)
+                self.use_material_texture(items[rows[0]].texture)
             pick = (lambda a: None if a is None else np.asarray(a)[rows])
             self._draw(prog, [items[k] for k in rows], view, alpha, flat,
                        pick(world_from_local), pick(clip_planes_local), faces, toward)
 
+    def use_material_texture(self, tex) -> None:
+        """Bind the GL texture of ``tex`` (a :class:`~passes.frame.Texture`) on
+        :data:`MATERIAL_UNIT` as the textured draws sample it (for a pass's own textured
+        ``flat_program``)."""
+        self._texture(tex).use(location=MATERIAL_UNIT)
+
     def _texture(self, tex) -> "moderngl.Texture":
         """The GL texture of a :class:`~passes.frame.Texture` (RGBA16F, its colour decoded
         from sRGB by :func:`~passes.textures.linear_half`; its wrap and filter; no mipmaps),
-        uploaded once per key; the least recently used ones go once they hold more than
-        :data:`TEXTURE_CACHE_BYTES`."""
-        key = (tex.key, self.mipmaps)
+        uploaded once per :func:`sampling_key`; the least recently used ones go once they
+        hold more than :data:`TEXTURE_CACHE_BYTES`."""
+        key = (*sampling_key(tex), self.mipmaps)
         hit = self._textures.pop(key, None)
         if hit is None:
             w, h = tex.size

@@ -41,6 +41,7 @@ from .glsl import glsl_file, load_program
 from .glstate import RASTER_BASELINE, Blend, GLState, Stencil, changed
 from .lit import LIT_SOURCE
 from .rules import plane_of
+from .visibility import texel_glass
 
 if TYPE_CHECKING:
     import moderngl
@@ -151,8 +152,9 @@ def error_bound(base: np.ndarray, ambient: float, terms: np.ndarray, writes: int
 def unsupported(frame: Frame, receiver: DrawItem, casters: list[DrawItem]) -> str | None:
     """Why the fast path cannot draw ``receiver``'s physical shadows within 2/255 (None: it
     can): an area light, a textured receiver, shading normals that are not the plane's, an
-    unshadowed colour that may exceed 1 (the clamp), a transparent caster a ray may cross more
-    than twice, a point light that may be inside a closed glass, or a rounding error over
+    unshadowed colour that may exceed 1 (the clamp), a caster whose texels are glass (its
+    alpha varies over it: :func:`passes.visibility.texel_glass`), a transparent caster a ray
+    may cross more than twice, a point light that may be inside a closed glass, or a rounding error over
     :data:`MAX_LEVELS` (:func:`error_bound`)."""
     for light in frame.lights:
         if light.area:
@@ -172,6 +174,8 @@ def unsupported(frame: Frame, receiver: DrawItem, casters: list[DrawItem]) -> st
     points = [light.position[:3] / light.position[3] for light in frame.lights
               if light.position[3] != 0.0]
     for c in casters:
+        if texel_glass(c):
+            return f"caster {c.name}'s texture has texels of alpha < 1"
         if c.mirror or c.alpha >= 1.0:
             continue
         k = crossings(c.mesh)
@@ -219,8 +223,8 @@ class FastPathCheck:
             return last.answers[receiver.name]
         casters = [c for c in frame.items if c.casts_shadow and c is not receiver]
         key = (receiver.key, float(frame.ambient), *[light.key for light in frame.lights],
-               *[(c.mesh.key, float(c.alpha)) for c in casters
-                 if not (c.mirror or c.alpha >= 1.0)])
+               *[(c.mesh.key, float(c.alpha), texel_glass(c) and c.texture.key)
+                 for c in casters if not (c.mirror or c.alpha >= 1.0) or texel_glass(c)])
         why = self._by_value.get(key, self)
         if why is self:
             if len(self._by_value) > 256:

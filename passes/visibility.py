@@ -14,8 +14,9 @@ shadows:
    target's depth-stencil buffer, four lights a texture (light i: channel i % 4 of texture
    i // 4), so V = 1 on the receiver and no separate clear is needed;
 2. *cast*, per light and sample: every caster through the sample's shadow matrix, clipped to
-   its slab, drawn as the flat colour (1 − alpha) (0: opaque or mirror) *multiplied* into the
-   light's channel (blend dst·src, colour mask: that channel), depth "<" with the stitching
+   its slab, drawn as the flat colour (1 − alpha) (0: opaque or mirror; a caster whose texels
+   are glass, :func:`texel_glass`, 1 − alpha · texel alpha, its texture sampled at the
+   caster point's UV as the lit draws sample it) *multiplied* into the light's channel (blend dst·src, colour mask: that channel), depth "<" with the stitching
    offset, only where the mark is set; each pixel it reaches gets :data:`TOUCHED`. A projected
    triangle covers a pixel exactly when the pixel's shadow ray crosses that triangle inside
    the slab, so the channel ends at Π (1 − alpha), one factor per crossing: (1 − a)² through
@@ -52,8 +53,8 @@ from .base import RenderContext, View, bounding_rect
 from .frame import DrawItem, Frame, Light
 from .glstate import BLEND_ALPHA, Blend, GLState, Stencil
 from .fullscreen import FullScreen
-from .glsl import glsl_file
-from .lit import VIS_UNITS
+from .glsl import glsl_file, load_program
+from .lit import LIT_SOURCE, MATERIAL_UNIT, VIS_UNITS, sampling_key
 from .rules import casting_samples
 
 if TYPE_CHECKING:
@@ -82,10 +83,17 @@ def channel(i: int) -> tuple[bool, bool, bool, bool]:
     return tuple(c == i % PER_TEXTURE for c in range(PER_TEXTURE))
 
 
+def texel_glass(c: DrawItem) -> bool:
+    """Does caster ``c`` let light through by its texels (not a mirror, a texture with texels
+    of alpha < 1)?"""
+    return not c.mirror and c.texture is not None and c.texture.has_alpha
+
+
 def factors(casters: list[DrawItem]) -> np.ndarray:
-    """What each caster lets through: 1 − alpha, 0 for an opaque one or a mirror."""
-    return np.array([0.0 if c.mirror or c.alpha >= 1.0 else 1.0 - float(c.alpha)
-                     for c in casters])
+    """What each caster lets through: 1 − alpha, 0 for an opaque one or a mirror, NaN for one
+    whose texels are glass (:func:`texel_glass`: 1 − alpha · texel alpha, per fragment)."""
+    return np.array([np.nan if texel_glass(c) else 0.0 if c.mirror or c.alpha >= 1.0
+                     else 1.0 - float(c.alpha) for c in casters])
 
 
 class Targets:
@@ -154,11 +162,22 @@ class PhysicalShadows:
                                    color_write=_NO_COLOR,
                                    stencil=Stencil("always", 0, pass_="zero", write_mask=mark))
         self._programs: dict[bool, FullScreen] = {}
+        self._texel: moderngl.Program | None = None  # the cast of casters whose texels are glass
         self._targets: Targets | None = None
 
     def setup(self, ctx: moderngl.Context) -> None:
         for ms in (False, True):
             self._program(ctx, ms)
+        self._texel_program(ctx)
+
+    def _texel_program(self, ctx: moderngl.Context) -> moderngl.Program:
+        """``lit.glsl``'s flat program outputting 1 − (its flat colour) · texel alpha, the
+        material's texture on :data:`~passes.lit.MATERIAL_UNIT` (compiled on first use)."""
+        if self._texel is None:
+            self._texel = load_program(ctx, LIT_SOURCE,
+                                       fragment_defines=("FLAT_ONLY", "CAST_TEXEL_ALPHA"))
+            self._texel["u_texture"].value = MATERIAL_UNIT
+        return self._texel
 
     def _program(self, ctx: moderngl.Context, ms: bool) -> FullScreen:
         """The sample-adding stage, single-sample or MSAA (compiled on first use when
@@ -276,25 +295,24 @@ class PhysicalShadows:
         for unit in units:
             self._unbind(rc, unit)
 
-    @staticmethod
-    def _cast(rc: RenderContext, view: View, casters: list[DrawItem], through: np.ndarray,
-              casts, toward: np.ndarray, state: GLState) -> None:
+    def _cast(self, rc: RenderContext, view: View, casters: list[DrawItem],
+              through: np.ndarray, casts, toward: np.ndarray, state: GLState) -> None:
         """The draws ``casts`` of the pass's plan for the (sample) light ``toward``, each
-        caster as its flat (1 − alpha)."""
+        caster as its flat (1 − alpha) (:meth:`_draw_casts`)."""
         for culled, pick, world, planes in casts:
             rc.apply(replace(state, cull="back" if culled else None), view)
-            flat = np.repeat(through[pick][:, None], 4, axis=1)
-            rc.painter.draw_batch([casters[i] for i in pick], view, flat=flat,
-                                  world_from_local=world, clip_planes_local=planes,
-                                  faces="front" if culled else "all", toward=toward)
+            alpha = np.array([casters[i].alpha for i in pick], dtype=np.float64)
+            flat = np.repeat(np.where(np.isnan(through[pick]), alpha, through[pick])[:, None],
+                             4, axis=1)
+            self._draw_casts(rc, view, [casters[i] for i in pick], flat, world, planes,
+                             faces="front" if culled else "all", toward=toward)
 
-    @staticmethod
-    def _cast_group(rc: RenderContext, view: View, casters: list[DrawItem],
+    def _cast_group(self, rc: RenderContext, view: View, casters: list[DrawItem],
                     through: np.ndarray, group, state: GLState) -> None:
         """Up to four samples' draws (``group``: (box, casts, sample)) at once into the
         scratch target, sample j into channel j: each caster instance's flat colour is 1 but
         (1 − alpha) in its sample's channel, so the product blend leaves the other channels
-        alone."""
+        alone (:meth:`_draw_casts`)."""
         for culled in (True, False):
             items, world, planes, flat = [], [], [], []
             for j, (_, casts, _) in enumerate(group):
@@ -305,12 +323,41 @@ class PhysicalShadows:
                         planes.append(p)
                         f = np.ones((len(pick), PER_TEXTURE))
                         f[:, j] = through[pick]
+                        texel = np.isnan(through[pick])  # its alpha in channel j, 0 elsewhere
+                        f[texel] = 0.0
+                        f[texel, j] = [casters[pick[k]].alpha for k in np.flatnonzero(texel)]
                         flat.append(f)
             if items:
                 rc.apply(replace(state, cull="back" if culled else None), view)
-                rc.painter.draw_batch(items, view, flat=np.concatenate(flat),
-                                      world_from_local=np.concatenate(world),
-                                      clip_planes_local=np.concatenate(planes))
+                self._draw_casts(rc, view, items, np.concatenate(flat),
+                                 np.concatenate(world), np.concatenate(planes))
+
+    def _draw_casts(self, rc: RenderContext, view: View, items: list[DrawItem],
+                    flat: np.ndarray, world: np.ndarray, planes: np.ndarray, **faces) -> None:
+        """``items`` through their shadow matrices ``world`` (N, 4, 4), clipped by
+        ``planes``, as their rows of ``flat`` (N, 4): the colour a caster multiplies in, or
+        for one whose texels are glass (:func:`texel_glass`; drawn per texture, with
+        :meth:`_texel_program`) its alpha in the channels it casts into (0 in the others), so
+        that it multiplies in 1 − alpha · texel alpha there. ``faces``: ``draw_batch``'s
+        ``faces`` and ``toward``."""
+        texel = np.array([texel_glass(c) for c in items])
+        if not texel.any():
+            rc.painter.draw_batch(items, view, flat=flat, world_from_local=world,
+                                  clip_planes_local=planes, **faces)
+            return
+        groups: dict = {None: list(np.flatnonzero(~texel))}
+        for k in np.flatnonzero(texel):
+            groups.setdefault(sampling_key(items[k].texture), []).append(k)
+        for key, rows in groups.items():
+            if not rows:
+                continue
+            program = None
+            if key is not None:
+                program = self._texel_program(rc.ctx)
+                rc.painter.use_material_texture(items[rows[0]].texture)
+            rc.painter.draw_batch([items[k] for k in rows], view, flat=flat[rows],
+                                  world_from_local=world[rows], clip_planes_local=planes[rows],
+                                  flat_program=program, **faces)
 
     @staticmethod
     def _unbind(rc: RenderContext, unit: int) -> None:
@@ -322,6 +369,9 @@ class PhysicalShadows:
         for fs in self._programs.values():
             fs.release()
         self._programs.clear()
+        if self._texel is not None:
+            self._texel.release()
+            self._texel = None
         if self._targets is not None:
             self._targets.release()
             self._targets = None

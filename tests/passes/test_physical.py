@@ -54,11 +54,7 @@ def check(make_renderer, f, *, samples=0, min_shadowed=30):
 
 
 @pytest.mark.parametrize("name", ["shadow", "soft", "mirror", "transparency", "opaque",
-                                  "showcase", "barbershop", "physical", pytest.param(
-                                      "gallery", marks=pytest.mark.xfail(
-                                          reason="GL casts the glass, glass by its texels, "
-                                                 "with its material's flat 1 - alpha "
-                                                 "(passes/visibility.py)"))])
+                                  "showcase", "barbershop", "physical", "gallery"])
 def test_every_bundled_project_matches_the_reference(make_renderer, projects_dir, name):
     _, f = load_frame(projects_dir / f"{name}.json", (192, 108))
     f = replace(f, light_model="physical")

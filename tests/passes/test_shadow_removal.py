@@ -3,7 +3,7 @@ frame target, V in its alpha), real pixels against the CPU reference: the scenes
 (a glass and an opaque caster, two glass sheets crossing, two lights on a floor and a wall, a
 polished floor with a wall mirror, 4x MSAA) and those it leaves to the visibility targets,
 each with the reason in the stats (no ambient, an unshadowed colour over 1, an area light, a
-textured receiver, a glass torus); a receiver seen from behind; the stencil bits back at 0;
+textured receiver, a glass torus, casters whose texels are glass); a receiver seen from behind; the stencil bits back at 0;
 the caster counts; and the rounding bound against the 8-bit sRGB pipeline simulated in
 float64."""
 from __future__ import annotations
@@ -82,6 +82,12 @@ def test_the_fast_path_leaves_the_stencil_bits_at_zero(make_renderer):
     assert read_back() == BASELINE
 
 
+def textured(o: dict, filter_: str) -> dict:
+    """Object ``o`` with the texture whose texels have alpha 0.2-0.8."""
+    o["material"].update(texture="projects/textures/gallery_2.png", filter=filter_)
+    return o
+
+
 HOT = {"name": "hot", "position": [0.4, 2.0, 0.3, 1], "intensity": 4.0}
 TORUS = obj("ring", {"primitive": "torus", "major_radius": 0.5, "minor_radius": 0.15},
             (0.2, 1.2, 0.0), (0.3, 0.6, 0.9), alpha=0.5)
@@ -94,6 +100,13 @@ FALLBACKS = {
     "a light may be inside transparent caster shade": project(
         [floor(), POST, box("shade", (0.0, 2.6, -0.1), (0.8, 3.4, 0.7), alpha=0.5)], [DIM],
         ambient=0.3),
+    # texels of alpha 0.2-0.8: on a sheet of material alpha 1 (no longer an opaque caster)
+    # and on a closed convex glass (every face drawn, no back-face shortcut); one image
+    # sampled two ways (nearest and linear: two GL textures)
+    "caster pane's texture has texels of alpha < 1": project(
+        [floor(), POST, textured(sheet("pane", 1.0, 0.55), "nearest"),
+         textured(box("cube", (-1.2, 0.5, 0.3), (-0.6, 1.1, 0.9), alpha=0.7), "linear")],
+        [DIM], ambient=0.3),
 }
 
 

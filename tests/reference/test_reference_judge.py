@@ -102,8 +102,6 @@ def test_gl_against_the_tracer(make_renderer):
     assert_all(verdicts)
 
 
-@pytest.mark.xfail(reason="GL casts a textured caster with its material's flat 1 − alpha "
-                          "(passes/visibility.py: factors, _cast, _cast_group)", strict=False)
 def test_gl_textured_glass_caster(make_renderer):
     f = textured_glass_scene()
     v = judge("textured glass GL", f, make_renderer(samples=0).render(copy.deepcopy(f))[0])
