@@ -154,8 +154,8 @@ def unsupported(frame: Frame, receiver: DrawItem, casters: list[DrawItem]) -> st
     can): an area light, a textured receiver, shading normals that are not the plane's, an
     unshadowed colour that may exceed 1 (the clamp), a caster whose texels are glass (its
     alpha varies over it: :func:`passes.visibility.texel_glass`), a transparent caster a ray
-    may cross more than twice, a point light that may be inside a closed glass, or a rounding error over
-    :data:`MAX_LEVELS` (:func:`error_bound`)."""
+    may cross more than twice, a point light that may be inside a closed glass, or a rounding
+    error over :data:`MAX_LEVELS` (:func:`error_bound`)."""
     for light in frame.lights:
         if light.area:
             return f"area light {light.name or 'light'}"

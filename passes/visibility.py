@@ -16,12 +16,13 @@ shadows:
 2. *cast*, per light and sample: every caster through the sample's shadow matrix, clipped to
    its slab, drawn as the flat colour (1 − alpha) (0: opaque or mirror; a caster whose texels
    are glass, :func:`texel_glass`, 1 − alpha · texel alpha, its texture sampled at the
-   caster point's UV as the lit draws sample it) *multiplied* into the light's channel (blend dst·src, colour mask: that channel), depth "<" with the stitching
-   offset, only where the mark is set; each pixel it reaches gets :data:`TOUCHED`. A projected
-   triangle covers a pixel exactly when the pixel's shadow ray crosses that triangle inside
-   the slab, so the channel ends at Π (1 − alpha), one factor per crossing: (1 − a)² through
-   a closed glass (its light-facing and its far faces). Closed opaque casters draw only their
-   light-facing faces (one zero is enough), transparent ones every face. An area light's
+   caster point's UV as the lit draws sample it) *multiplied* into the light's channel
+   (blend dst·src, colour mask: that channel), depth "<" with the stitching offset, only
+   where the mark is set; each pixel it reaches gets :data:`TOUCHED`. A projected triangle
+   covers a pixel exactly when the pixel's shadow ray crosses that triangle inside the slab,
+   so the channel ends at Π (1 − alpha), one factor per crossing: (1 − a)² through a closed
+   glass (its light-facing and its far faces). Closed opaque casters draw only their
+   light-facing faces (one zero is enough), transparent ones (textured ones too) every face. An area light's
    samples go four at a time into a scratch target cleared to 1, sample j of the four into
    channel j (its casters' flat colour is 1 in the other channels), in one draw; the four
    channels are then added into the light's channel times 1/k (which starts at m/k for the
@@ -162,7 +163,7 @@ class PhysicalShadows:
                                    color_write=_NO_COLOR,
                                    stencil=Stencil("always", 0, pass_="zero", write_mask=mark))
         self._programs: dict[bool, FullScreen] = {}
-        self._texel: moderngl.Program | None = None  # the cast of casters whose texels are glass
+        self._texel: moderngl.Program | None = None  # casts casters whose texels are glass
         self._targets: Targets | None = None
 
     def setup(self, ctx: moderngl.Context) -> None:
@@ -301,9 +302,11 @@ class PhysicalShadows:
         caster as its flat (1 − alpha) (:meth:`_draw_casts`)."""
         for culled, pick, world, planes in casts:
             rc.apply(replace(state, cull="back" if culled else None), view)
-            alpha = np.array([casters[i].alpha for i in pick], dtype=np.float64)
-            flat = np.repeat(np.where(np.isnan(through[pick]), alpha, through[pick])[:, None],
-                             4, axis=1)
+            rows = through[pick]
+            texel = np.isnan(rows)
+            if texel.any():  # its alpha in every channel (the colour mask picks the light's)
+                rows = np.where(texel, [casters[i].alpha for i in pick], rows)
+            flat = np.repeat(rows[:, None], 4, axis=1)
             self._draw_casts(rc, view, [casters[i] for i in pick], flat, world, planes,
                              faces="front" if culled else "all", toward=toward)
 
