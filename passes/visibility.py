@@ -22,11 +22,11 @@ shadows:
    covers a pixel exactly when the pixel's shadow ray crosses that triangle inside the slab,
    so the channel ends at Π (1 − alpha), one factor per crossing: (1 − a)² through a closed
    glass (its light-facing and its far faces). Closed opaque casters draw only their
-   light-facing faces (one zero is enough), transparent ones (textured ones too) every face. An area light's
-   samples go four at a time into a scratch target cleared to 1, sample j of the four into
-   channel j (its casters' flat colour is 1 in the other channels), in one draw; the four
-   channels are then added into the light's channel times 1/k (which starts at m/k for the
-   m samples that draw nothing);
+   light-facing faces (one zero is enough), transparent ones (textured ones too) every face.
+   An area light's samples go four at a time into a scratch target cleared to 1, sample j of
+   the four into channel j (its casters' flat colour is 1 in the other channels), in one
+   draw; the four channels are then added into the light's channel times 1/k (which starts
+   at m/k for the m samples that draw nothing);
 3. *shade*: where the mark and :data:`TOUCHED` are set, redraw the receiver with the lit
    program reading each light's V (``lit.glsl``, ``VISIBILITY``), clearing both bits: C(V)
    replaces C(1). Then the marks left are cleared.

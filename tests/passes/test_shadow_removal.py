@@ -4,8 +4,8 @@ frame target, V in its alpha), real pixels against the CPU reference: the scenes
 polished floor with a wall mirror, 4x MSAA) and those it leaves to the visibility targets,
 each with the reason in the stats (no ambient, an unshadowed colour over 1, an area light, a
 textured receiver, a glass torus, casters whose texels are glass); a receiver seen from
-behind; the stencil bits back at 0; the caster counts; and the rounding bound against the 8-bit sRGB pipeline simulated in
-float64."""
+behind; the stencil bits back at 0; the caster counts; and the rounding bound against the
+8-bit sRGB pipeline simulated in float64."""
 from __future__ import annotations
 
 from dataclasses import replace
