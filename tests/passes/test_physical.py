@@ -85,6 +85,23 @@ def test_area_lights(make_renderer, light):
     check(make_renderer, frame(project([floor(), GLASS, POST], [light, RED])))
 
 
+@pytest.mark.parametrize("light, samples, names", [
+    (dict(LAMP, radius=0.5, samples=8), 0, ("pane", "cube")), (LAMP, 4, ("pane",))])
+def test_a_caster_whose_texels_are_glass(make_renderer, light, samples, names):
+    """1 − alpha · texel alpha at each crossing (texels of alpha 0.2-0.8): with an area
+    light's samples cast four at a time (every face of the box), and per sample under 4x
+    MSAA. (Not the box under MSAA: where its faces' UVs jump, inside its shadow, a pixel's
+    samples mix two faces' texels, which the reference's signature does not count as an
+    edge: 6 pixels of 10487 up to 5/255 off.)"""
+    pane, cube = sheet("pane", 1.0, 0.55), box("cube", (-1.2, 0.5, 0.3), (-0.6, 1.1, 0.9),
+                                                alpha=0.7)
+    for o in (pane, cube):
+        o["material"]["texture"] = "projects/textures/gallery_2.png"
+    casters = [o for o in (pane, cube) if o["name"] in names]
+    check(make_renderer, frame(project([floor(), POST, *casters], [light, RED])),
+          samples=samples)
+
+
 def test_a_polished_floor_takes_v_into_its_own_colour(make_renderer):
     check(make_renderer, frame(project([floor(alpha=0.6, mirror=True), GLASS, POST, BALL],
                                        [LAMP, SUN])))

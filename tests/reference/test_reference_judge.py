@@ -20,10 +20,10 @@ import randscenes
 import tracer
 
 SEEDS = range(36)
-#: GL against the tracer on these: none has a caster whose texture's texels are glass
-#: (GL casts it as opaque: test_gl_textured_glass_caster)
-GL_SEEDS = [s for s in range(24)
-            if not any("texture" in o["material"] for o in randscenes.scene(s)["objects"])][:8]
+#: GL against the tracer on these (4 and 5 with casters whose texels are glass): the first
+#: nine but seed 7, whose transparent objects interleave along a ray (``sort`` = "sorted":
+#: 99.23 %; exact with "depth_peel")
+GL_SEEDS = [0, 1, 2, 3, 4, 5, 6, 8]
 BUNDLED = ["shadow", "soft", "mirror", "transparency", "opaque", "showcase", "barbershop",
            "physical", "gallery", "plugins"]
 LAMP = {"name": "lamp", "position": [0.4, 3.0, 0.3, 1], "intensity": 6.0}
