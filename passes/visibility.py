@@ -307,7 +307,7 @@ class PhysicalShadows:
             if texel.any():  # its alpha in every channel (the colour mask picks the light's)
                 rows = np.where(texel, [casters[i].alpha for i in pick], rows)
             flat = np.repeat(rows[:, None], 4, axis=1)
-            self._draw_casts(rc, view, [casters[i] for i in pick], flat, world, planes,
+            self._draw_casts(rc, view, [casters[i] for i in pick], flat, texel, world, planes,
                              faces="front" if culled else "all", toward=toward)
 
     def _cast_group(self, rc: RenderContext, view: View, casters: list[DrawItem],
@@ -317,7 +317,7 @@ class PhysicalShadows:
         (1 − alpha) in its sample's channel, so the product blend leaves the other channels
         alone (:meth:`_draw_casts`)."""
         for culled in (True, False):
-            items, world, planes, flat = [], [], [], []
+            items, world, planes, flat, texels = [], [], [], [], []
             for j, (_, casts, _) in enumerate(group):
                 for c, pick, w, p in casts:
                     if c == culled:
@@ -326,24 +326,26 @@ class PhysicalShadows:
                         planes.append(p)
                         f = np.ones((len(pick), PER_TEXTURE))
                         f[:, j] = through[pick]
-                        texel = np.isnan(through[pick])  # its alpha in channel j, 0 elsewhere
-                        f[texel] = 0.0
-                        f[texel, j] = [casters[pick[k]].alpha for k in np.flatnonzero(texel)]
+                        texel = np.isnan(f[:, j])
+                        if texel.any():  # its alpha in channel j, 0 elsewhere
+                            f[texel] = 0.0
+                            f[texel, j] = [casters[pick[k]].alpha for k in np.flatnonzero(texel)]
                         flat.append(f)
+                        texels.append(texel)
             if items:
                 rc.apply(replace(state, cull="back" if culled else None), view)
-                self._draw_casts(rc, view, items, np.concatenate(flat),
+                self._draw_casts(rc, view, items, np.concatenate(flat), np.concatenate(texels),
                                  np.concatenate(world), np.concatenate(planes))
 
     def _draw_casts(self, rc: RenderContext, view: View, items: list[DrawItem],
-                    flat: np.ndarray, world: np.ndarray, planes: np.ndarray, **faces) -> None:
+                    flat: np.ndarray, texel: np.ndarray, world: np.ndarray, planes: np.ndarray,
+                    **faces) -> None:
         """``items`` through their shadow matrices ``world`` (N, 4, 4), clipped by
         ``planes``, as their rows of ``flat`` (N, 4): the colour a caster multiplies in, or
-        for one whose texels are glass (:func:`texel_glass`; drawn per texture, with
-        :meth:`_texel_program`) its alpha in the channels it casts into (0 in the others), so
-        that it multiplies in 1 − alpha · texel alpha there. ``faces``: ``draw_batch``'s
-        ``faces`` and ``toward``."""
-        texel = np.array([texel_glass(c) for c in items])
+        for one whose texels are glass (``texel`` (N,) bool, :func:`texel_glass`; drawn per
+        texture, with :meth:`_texel_program`) its alpha in the channels it casts into (0 in
+        the others), so that it multiplies in 1 − alpha · texel alpha there. ``faces``:
+        ``draw_batch``'s ``faces`` and ``toward``."""
         if not texel.any():
             rc.painter.draw_batch(items, view, flat=flat, world_from_local=world,
                                   clip_planes_local=planes, **faces)
