@@ -69,8 +69,11 @@ def _depth(frame, env):
 def _sort(frame, env):
     if not any(it.transparent for it in frame.items):
         return []
+    same = {frame.passes.transparent.sort}
+    if not frame.physical and same & {"sorted", "auto"}:
+        same = {"sorted", "auto"}  # auto is sorted in the seed model: the same image
     return [Setting("sort", f"sort {m}", edits=(PassEdit("transparent", "sort", m),))
-            for m in SORT_MODES if m != frame.passes.transparent.sort]
+            for m in SORT_MODES if m not in same]
 
 
 def _mipmaps(frame, env):

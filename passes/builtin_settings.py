@@ -24,7 +24,7 @@ __all__ = ["StitchingOffset", "ShadowSettings", "ReflectionSettings", "Transpare
 #: reflections within reflections the stencil's level field can tell apart
 #: (``len(base.STENCIL_LEVELS) - 1``, tests/passes/test_stencil_layout.py)
 MAX_BOUNCES = 4
-SORT_MODES = ("sorted", "unsorted", "depth_peel")
+SORT_MODES = ("sorted", "unsorted", "depth_peel", "auto")
 MAX_PEEL_LAYERS = 64
 
 
@@ -67,9 +67,11 @@ class ReflectionSettings(PassSettings):
 class TransparentSettings(PassSettings):
     """Transparency (docs/image.md §4): how transparent objects are ordered and blended."""
 
-    sort: Literal["sorted", "unsorted", "depth_peel"] = Field(
-        "sorted", help="sorted: back to front by object (exact unless objects interleave); "
-                       "unsorted: file order (the naive method); depth_peel: order independent")
+    sort: Literal["sorted", "unsorted", "depth_peel", "auto"] = Field(
+        "auto", help="sorted: back to front by object (exact unless objects interleave); "
+                     "unsorted: file order (the naive method); depth_peel: order independent; "
+                     "auto: sorted in the seed model; in the physical model depth_peel for "
+                     "the views where two transparent objects may interleave, else sorted")
     peel_layers: int = Field(8, ge=1, le=MAX_PEEL_LAYERS,
                              help="transparent surfaces per pixel depth_peel composites "
                                   "exactly (the nearest ones)")

@@ -78,6 +78,8 @@ class ScenePainter:
     ``source`` replaces ``lit.glsl`` for a pass that needs a variant of it (it must keep every
     uniform and input of ``lit.glsl``, e.g. by wrapping its ``main``: see ``LIT_SOURCE``), and
     ``on_compile(program)`` sets up each lit program it compiles (e.g. sampler units).
+    :attr:`uniforms` holds that source's own per-draw values: every lit program a draw uses
+    (the untextured one and its ``TEXTURED`` variant alike) gets them.
     """
 
     def __init__(self, ctx: moderngl.Context, source: str | None = None, *,
@@ -104,6 +106,9 @@ class ScenePainter:
         self._light_count = 0
         self._variant = (False, 0, False)  # set_lights: (physical, visibility, multisample)
         self._uploaded: dict[int, tuple] = {}  # program glo -> the light uniforms it holds
+        #: name -> value of the source's own uniforms, given to every lit program drawn with
+        self.uniforms: dict[str, object] = {}
+        self._uniforms_of: dict[int, tuple] = {}  # program glo -> the uniforms it holds
         self._textures: dict[tuple, tuple] = {}  # (key, mipmaps) -> (moderngl texture, bytes)
         self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
         self._lights_of = None  # (view matrix, ambient, lights) by value, of _lights_key
@@ -204,6 +209,15 @@ class ScenePainter:
         if "u_ambient" in prog:
             prog["u_ambient"].value = ambient
 
+    def _set_uniforms(self, prog: moderngl.Program) -> None:
+        """Give the lit program ``prog`` the values of :attr:`uniforms` (if it lacks them)."""
+        key = tuple(self.uniforms.items())
+        if self._uniforms_of.get(prog.glo) != key:
+            self._uniforms_of[prog.glo] = key
+            for name, value in key:
+                if name in prog:  # (a stage may leave it out)
+                    prog[name].value = value
+
     # ------------------------------------------------------------------ drawing
     def draw(self, item: DrawItem, view: View, *, alpha: float | None = None,
              flat: tuple[float, float, float, float] | None = None,
@@ -253,6 +267,8 @@ class ScenePainter:
         if flat is not None or all(it.texture is None for it in items):
             prog = self.program if flat is None else (
                 self._flat_program() if flat_program is None else flat_program)
+            if flat is None:
+                self._set_uniforms(prog)
             self._draw(prog, items, view,
                        alpha, flat, world_from_local, clip_planes_local, faces, toward)
             return
@@ -268,6 +284,7 @@ class ScenePainter:
                 prog = self._lit_program(self._light_count, True, *self._variant)
                 self._upload_lights(prog)
                 self.use_material_texture(items[rows[0]].texture)
+            self._set_uniforms(prog)
             pick = (lambda a: None if a is None else np.asarray(a)[rows])
             self._draw(prog, [items[k] for k in rows], view, alpha, flat,
                        pick(world_from_local), pick(clip_planes_local), faces, toward)
@@ -478,6 +495,7 @@ class ScenePainter:
         self._clip_from_view.clear()
         self._lights_key = self._lights_for = self._lights_of = None
         self._uploaded.clear()
+        self._uniforms_of.clear()
         for t, _ in self._textures.values():
             t.release()
         self._textures.clear()

@@ -26,6 +26,10 @@ drawn later behind an already drawn transparent surface fails the depth test and
   (as if their alpha were 0; they are the most hidden ones) and the report says so. An
   occlusion query stops peeling at the first empty layer. Peeling is per pixel: with MSAA the
   transparent surfaces are not antialiased.
+- ``auto`` (the default): ``sorted`` in the seed model. In the physical model ``depth_peel``
+  for a view where two transparent items may interleave along a ray (:func:`interleaving`:
+  their screen rectangles and their view-depth ranges both overlap), else ``sorted``; the
+  report says which ran and why.
 
 Every scene draw goes through ``rc.apply(state, view)``, and so do the full-screen draws that
 bring the float results back into the target, so a mirror's stencil region, scissor, clip
@@ -132,6 +136,20 @@ def overlap_matrix(rects: list) -> np.ndarray:
     return out
 
 
+def interleaving(view: View, items: list[DrawItem], rects: list) -> tuple[int, int] | None:
+    """The first pair (i, j) of ``items`` (on screen in ``rects``) that may interleave along a
+    ray: their rectangles share a pixel and their bounding boxes' view-depth ranges overlap.
+    None when no pair may: then every ray meets the items in the order of their depth
+    ranges, which sorting by box centre keeps (exact for convex items)."""
+    if len(items) < 2:
+        return None
+    z = box_corners(items) @ view.view_from_world[2]  # (M, 8) view z (-depth) of the corners
+    near, far = -z.max(axis=1), -z.min(axis=1)
+    both = overlap_matrix(rects) & (near[:, None] < far[None]) & (near[None] < far[:, None])
+    pairs = np.argwhere(np.triu(both))
+    return None if not len(pairs) else (int(pairs[0][0]), int(pairs[0][1]))
+
+
 def runs(overlaps: np.ndarray) -> list[list[int]]:
     """Split 0..M-1 into consecutive runs whose members pairwise do not overlap."""
     out: list[list[int]] = []
@@ -202,8 +220,8 @@ class TransparentPass(Pass):
         if sort not in SORT_MODES:
             return f"unknown sort mode {sort!r}; expected one of {', '.join(SORT_MODES)}"
         layers = frame.passes.transparent.peel_layers
-        if sort == "depth_peel" and not (isinstance(layers, int) and
-                                         1 <= layers <= MAX_PEEL_LAYERS):
+        peels = sort == "depth_peel" or (sort == "auto" and frame.physical)
+        if peels and not (isinstance(layers, int) and 1 <= layers <= MAX_PEEL_LAYERS):
             return f"peel_layers must be an integer in 1..{MAX_PEEL_LAYERS}, not {layers!r}"
         return None
 
@@ -217,27 +235,44 @@ class TransparentPass(Pass):
             return
         settings = frame.passes.transparent
         self._shown.start(rc)
-        key = (view.draw_key, settings.sort, *[it.key for it in items])
-        shown, rects = self._shown.get(key) or self._shown.put(key, self._order(
-            view, items, settings.sort))
+        sort = settings.sort
+        if sort == "auto":
+            sort = "physical auto" if frame.physical else "sorted"
+        key = (view.draw_key, sort, *[it.key for it in items])
+        shown, rects, sort, why = self._shown.get(key) or self._shown.put(key, self._order(
+            view, items, sort))
+        if why is not None:
+            rc.note(why)
         if not shown:
             return  # nothing transparent on screen (or inside the view's scissor)
-        if settings.sort == "depth_peel":
+        if sort == "depth_peel":
             self._draw_peeled(rc, frame, view, [items[i] for i in shown],
                               bounding_rect(rects), settings.peel_layers)
             return
         self._draw_in_order(rc, frame, view, [items[i] for i in shown], rects,
-                            two_pass=settings.sort == "sorted")
+                            two_pass=sort == "sorted")
 
     @staticmethod
-    def _order(view: View, items: list[DrawItem], sort: str) -> tuple[list[int], list]:
-        """The items on screen in the order they are drawn (indices), and their rectangles."""
+    def _order(view: View, items: list[DrawItem], sort: str) -> tuple[list[int], list, str,
+                                                                       str | None]:
+        """The items on screen in the order they are drawn (indices), their rectangles, the
+        method that draws them, and why ``auto`` chose it (``sort`` "physical auto"; else
+        None)."""
         rects = screen_rects(view, items)
         shown = [i for i, r in enumerate(rects) if r is not None]
+        why = None
+        if sort == "physical auto":
+            pair = interleaving(view, [items[i] for i in shown], [rects[i] for i in shown])
+            if pair is None:
+                sort, why = "sorted", "auto: sorted (no two transparent objects interleave)"
+            else:
+                a, b = (items[shown[k]].name for k in pair)
+                sort, why = "depth_peel", (f"auto: depth_peel ({a} and {b} may interleave: "
+                                           "their screen rectangles and depth ranges overlap)")
         if sort == "sorted" and len(shown) > 1:  # back to front; ties keep file order
             depth = view_depths(items, view)
             shown = sorted(shown, key=lambda i: -depth[i])
-        return shown, [rects[i] for i in shown]
+        return shown, [rects[i] for i in shown], sort, why
 
     def release(self) -> None:
         if self._targets is not None:
@@ -340,7 +375,6 @@ class TransparentPass(Pass):
         painter.exact_coverage = rc.painter.exact_coverage
         painter.mipmaps = rc.painter.mipmaps
         painter.set_lights(frame, view)
-        prog = painter.program
         layers = 0
         while True:
             cur = layers % 2
@@ -348,7 +382,7 @@ class TransparentPass(Pass):
             rc.apply(local)
             _clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT)
             use_texture(_UNITS["peeled"], t.peel_depth[1 - cur])
-            prog["u_first_layer"].value = layers == 0
+            painter.uniforms["u_first_layer"] = layers == 0  # every variant (textured too)
             rc.apply(changed(self.peel, scissor=rect), view)
             gl.glBeginQuery(gl.ANY_SAMPLES_PASSED, self._query)
             painter.draw_batch(items, view)

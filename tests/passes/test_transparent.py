@@ -22,11 +22,13 @@ from planefx.passes.base import Pass, View
 from planefx.passes.frame import DrawItem, Frame, Light, Mesh, Plane
 from planefx.passes.glstate import GLState, Stencil
 from planefx.passes.opaque import OpaquePass
-from planefx.passes.transparent import TransparentPass, view_depths
+from planefx.passes.transparent import (TransparentPass, interleaving, screen_rects,
+                                        view_depths)
 from pixels import compare
 
 SIZE = (128, 96)
-PROJECT = Path(__file__).resolve().parents[2] / "projects" / "transparency.json"
+ROOT = Path(__file__).resolve().parents[2]
+PROJECT = ROOT / "projects" / "transparency.json"
 
 
 def obj(name, mesh, at, color, alpha=1.0, rot=(0, 0, 0)):
@@ -64,16 +66,17 @@ INTERPENETRATING = [obj("ball_a", sphere(0.7), (-0.35, 1.0, 0.0), (0.2, 0.4, 1.0
 
 
 def make_frame(objects, sort="sorted", size=SIZE, eye=(0.8, 2.4, 6.0), peel_layers=8,
-               **passes) -> Frame:
-    """The frame of a project with ``objects``; ``peel_layers`` is set on the frame (the
-    project format does not carry it yet)."""
+               light_model="seed", **passes) -> Frame:
+    """The frame of a project with ``objects`` (``sort`` None: the default order);
+    ``peel_layers`` is set on the frame (the project format does not carry it yet)."""
     data = {"format": "planefx-project", "version": 1,
             "camera": {"eye": list(eye), "target": [0, 0.9, 0], "fov_y": 40, "size": list(size)},
             "background": [0.1, 0.1, 0.12], "ambient": 0.2,
             "lights": [{"position": [3, 6, 4, 1], "intensity": 0.8},
                        {"position": [-1, 1, 0.5, 0], "color": [0.5, 0.6, 0.8], "intensity": 0.4}],
             "objects": copy.deepcopy(objects),
-            "passes": {"transparent": {"sort": sort, **passes}}}
+            "light_model": light_model,
+            "passes": {"transparent": {**({} if sort is None else {"sort": sort}), **passes}}}
     frame = build_frame(parse_project(data, "test.json", "."))
     frame.passes.transparent.peel_layers = peel_layers
     return frame
@@ -309,6 +312,71 @@ def test_sort_key_is_the_view_depth_in_the_given_view():
     lo, hi = mid.bounds
     centre = view.view_from_world @ np.array([*(lo + hi) / 2, 1.0])
     assert math.isclose(d_mid, -centre[2])
+
+
+# ---------------------------------------------------------------------------- the default order
+@pytest.mark.parametrize("light_model", ["seed", "physical"])
+def test_depth_peel_of_a_textured_glass_twice_in_one_renderer(make_renderer, light_model):
+    """Every frame peels its own layers: the textured variant of the peel program learns
+    which layer is the first one as the untextured one does (a stale flag peeled the second
+    frame's textured layers against the first frame's depth)."""
+    glass = obj("glass", box(1.2, 1.2, 1.2), (-0.2, 1.0, 0.4), (1, 1, 1), 0.5, rot=(10, 30, 0))
+    glass["material"].update(texture=str(ROOT / "projects/textures/gallery_2.png"))
+    frame = make_frame(STAGE + [glass, CONVEX[1]], "depth_peel", light_model=light_model)
+    ref = reference.render(frame)
+    r = make_renderer(samples=0)
+    for i in range(2):
+        c = compare(r.render(copy.deepcopy(frame))[0], ref)
+        assert c.compared > 0.6 * SIZE[0] * SIZE[1]
+        assert c.mismatch_fraction == 0, f"frame {i}: {c}"
+
+
+def test_the_default_order_is_sorted_in_the_seed_model(make_renderer):
+    r = make_renderer()
+    auto = make_frame(STAGE + INTERPENETRATING, None)
+    assert auto.passes.transparent.sort == "auto"
+    img, stats = r.render(auto)
+    assert report(stats).reason is None
+    assert np.array_equal(img, r.render(make_frame(STAGE + INTERPENETRATING, "sorted"))[0])
+
+
+def test_the_physical_default_peels_where_objects_interleave(make_renderer):
+    r = make_renderer()
+    frame = make_frame(STAGE + INTERPENETRATING, None, light_model="physical")
+    img, stats = r.render(frame)
+    assert report(stats).reason.startswith("auto: depth_peel (ball_a and ball_b may interleave")
+    c = compare(img, reference.render(frame))
+    assert c.mismatch_fraction == 0, str(c)
+    # the explicit setting keeps its meaning
+    frame.passes.transparent.sort = "sorted"
+    img, stats = r.render(frame)
+    assert report(stats).reason is None
+    assert compare(img, reference.render(frame)).mismatch_fraction > 0.005
+
+
+@pytest.mark.parametrize("objects", [CONVEX[1:2], [CONVEX[0], CONVEX[2]]], ids=["one", "apart"])
+def test_the_physical_default_sorts_objects_that_cannot_interleave(make_renderer, objects):
+    """One glass, or two whose depth ranges do not overlap, keep the sorted order."""
+    frame = make_frame(STAGE + objects, None, light_model="physical")
+    img, stats = make_renderer().render(frame)
+    assert report(stats).reason == "auto: sorted (no two transparent objects interleave)"
+    c = compare(img, reference.render(frame))
+    assert c.mismatch_fraction == 0, str(c)
+
+
+def test_interleaving_needs_overlap_on_screen_and_in_depth():
+    frame = make_frame(STAGE + CONVEX + INTERPENETRATING)
+    view = View.of_frame(frame)
+    glass = [it for it in frame.items if it.transparent]
+    names = [it.name for it in glass]
+    rects = screen_rects(view, glass)
+    assert interleaving(view, glass, rects) is not None
+    near, far = names.index("near"), names.index("far")
+    assert interleaving(view, [glass[near], glass[far]], [rects[near], rects[far]]) is None
+    apart = [(0, 0, 10, 10), (20, 20, 10, 10)]  # the same depth, apart on screen
+    a, b = names.index("ball_a"), names.index("ball_b")
+    assert interleaving(view, [glass[a], glass[b]], [rects[a], rects[b]]) is not None
+    assert interleaving(view, [glass[a], glass[b]], apart) is None
 
 
 # ---------------------------------------------------------------------------- the seed's figure

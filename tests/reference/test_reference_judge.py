@@ -108,10 +108,6 @@ def test_gl_textured_glass_caster(make_renderer):
     assert v.ok, v
 
 
-@pytest.mark.xfail(reason="passes/transparent.py _draw_peeled sets u_first_layer on the peel "
-                          "painter's untextured program only, not its TEXTURED variant: "
-                          "from the second frame on, a textured layer peels against the last "
-                          "frame's depth", strict=False)
 def test_gl_depth_peel_of_a_textured_glass_twice(make_renderer):
     f = textured_glass_scene(alpha=0.5)
     f.passes.transparent.sort = "depth_peel"
@@ -120,3 +116,19 @@ def test_gl_depth_peel_of_a_textured_glass_twice(make_renderer):
     verdicts = [judge(f"depth_peel frame {i}", f, r.render(copy.deepcopy(f))[0])
                 for i in range(2)]
     assert_all(verdicts)
+
+
+#: random scenes whose glass objects interleave along a ray: sorted by object, GL fell just
+#: under the bar there; the physical model's default order (auto) peels them
+INTERLEAVING_SEEDS = [80, 29]
+
+
+@pytest.mark.parametrize("seed", INTERLEAVING_SEEDS)
+def test_gl_default_order_where_glass_interleaves(make_renderer, seed):
+    f = scene_frame(seed)
+    assert f.passes.transparent.sort == "auto"
+    img, stats = make_renderer(samples=0).render(copy.deepcopy(f))
+    report = next(p for p in stats.passes if p.name == "transparent")
+    assert "auto: depth_peel" in report.reason
+    v = judge(f"seed {seed} GL", f, img)
+    assert v.ok, v
