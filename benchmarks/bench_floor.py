@@ -38,6 +38,7 @@ stays.
 from __future__ import annotations
 
 import argparse
+import copy
 import importlib
 import io
 import math
@@ -150,7 +151,28 @@ def renderer_of_revision(rev: str, directory: Path):
     (directory / name / "__init__.py").write_text("")
     if str(directory) not in sys.path:
         sys.path.insert(0, str(directory))
-    return importlib.import_module(f"{name}.passes.renderer").Renderer
+    renderer = importlib.import_module(f"{name}.passes.renderer").Renderer
+    if "auto" in importlib.import_module(f"{name}.passes.builtin_settings").SORT_MODES:
+        return renderer
+    return type("Renderer", (renderer,), {"render": lambda self, frame, **kw: renderer.render(
+        self, before_auto(frame), **kw), "__module__": renderer.__module__})
+
+
+_BEFORE_AUTO: dict[int, tuple] = {}  # id(frame.passes) -> (those passes, their copy)
+
+
+def before_auto(frame):
+    """``frame`` as a revision without transparency's ``sort`` "auto" reads it: "sorted",
+    what "auto" means in the seed model (the model revisions are compared in). The copy of
+    the frame's settings is kept per settings object, so a moving camera costs no copy."""
+    if frame.passes.transparent.sort != "auto":
+        return frame
+    hit = _BEFORE_AUTO.get(id(frame.passes))
+    if hit is None or hit[0] is not frame.passes:
+        passes = copy.deepcopy(frame.passes)
+        passes.transparent.sort = "sorted"
+        hit = _BEFORE_AUTO[id(frame.passes)] = (frame.passes, passes)
+    return replace(frame, passes=hit[1])
 
 
 def _block_ms(fn, frames: int) -> tuple[float, float]:

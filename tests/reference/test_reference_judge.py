@@ -118,17 +118,22 @@ def test_gl_depth_peel_of_a_textured_glass_twice(make_renderer):
     assert_all(verdicts)
 
 
-#: random scenes whose glass objects interleave along a ray: sorted by object, GL fell just
-#: under the bar there; the physical model's default order (auto) peels them
+#: random scenes (at judge.py's size) whose glass objects interleave along a ray: sorted by
+#: object, GL falls just under the bar there; the physical model's default order (auto)
+#: peels them
 INTERLEAVING_SEEDS = [80, 29]
 
 
 @pytest.mark.parametrize("seed", INTERLEAVING_SEEDS)
 def test_gl_default_order_where_glass_interleaves(make_renderer, seed):
-    f = scene_frame(seed)
+    f = scene_frame(seed, size=(160, 90), samples=16)
     assert f.passes.transparent.sort == "auto"
-    img, stats = make_renderer(samples=0).render(copy.deepcopy(f))
+    r = make_renderer(samples=0)
+    img, stats = r.render(copy.deepcopy(f))
     report = next(p for p in stats.passes if p.name == "transparent")
-    assert "auto: depth_peel" in report.reason
+    assert report.reason.startswith("auto: depth_peel ("), report.reason
     v = judge(f"seed {seed} GL", f, img)
-    assert v.ok, v
+    assert v.ok and v.max_diff <= 2, v
+    f.passes.transparent.sort = "sorted"
+    v = judge(f"seed {seed} GL sorted", f, r.render(copy.deepcopy(f))[0])
+    assert not v.ok, v  # the explicit setting keeps its meaning (and its departure)
