@@ -540,7 +540,7 @@ def test_pass_switches_and_effect_settings(state):
     so = p.shadow.stitching_offset
     assert (so.enabled, so.factor, so.units) == (False, -2.0, -4.0)
     assert p.transparent.sort == "depth_peel" and p.shadow.alpha == 0.8
-    with pytest.raises(ValueError, match="sort must be one of 'sorted', 'unsorted', 'depth_peel'"):
+    with pytest.raises(ValueError, match="sort must be one of 'sorted', 'unsorted', 'depth_peel', 'auto'"):
         A.set_setting(state, "transparent", "sort", "random")
     with pytest.raises(ValueError, match="pass 'transparent' has no setting 'stencil_clip'"):
         A.set_setting(state, "transparent", "stencil_clip", True)

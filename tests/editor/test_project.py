@@ -86,7 +86,8 @@ def test_defaults_exactly_as_spec():
     assert (c.up, c.fov_y_deg, c.near, c.far, c.size) == ((0, 1, 0), 45, 0.1, 100, (1280, 720))
     assert p.background == (0, 0, 0) and p.ambient == 0.2 and p.lights == []
     ps = p.passes
-    assert ps.transparent.enabled and ps.transparent.sort == "sorted"
+    # "auto": the seed model's "sorted" (docs/transparency.md), the physical model's own order
+    assert ps.transparent.enabled and ps.transparent.sort == "auto"
     assert ps.reflection.enabled and ps.reflection.stencil_clip
     assert ps.shadow.enabled and ps.shadow.stencil_clip
     assert ps.shadow.color == (0, 0, 0) and ps.shadow.alpha == 0.5
@@ -396,7 +397,7 @@ BAD = [
     # passes
     (_set(("passes",), []), "$.passes", "must be an object, got an array"),
     (_set(("passes", "transparent", "sort"), "random"), "$.passes.transparent.sort",
-     "must be one of 'sorted', 'unsorted', 'depth_peel', got 'random'"),
+     "must be one of 'sorted', 'unsorted', 'depth_peel', 'auto', got 'random'"),
     (_set(("passes", "transparent", "enabled"), 1), "$.passes.transparent.enabled",
      "must be true or false"),
     (_set(("passes", "transparent", "layers"), 4), "$.passes.transparent.layers",
@@ -583,7 +584,7 @@ def projects(draw):
             mirror=mirror, shadow_receiver=receiver,
             casts_shadow=draw(st.sampled_from([None, True, False]))))
     passes = ChainSettings()
-    passes.transparent.sort = draw(st.sampled_from(["sorted", "unsorted", "depth_peel"]))
+    passes.transparent.sort = draw(st.sampled_from(["sorted", "unsorted", "depth_peel", "auto"]))
     passes.transparent.enabled = draw(st.booleans())
     passes.reflection.stencil_clip = draw(st.booleans())
     passes.shadow.color = draw(col)
