@@ -28,8 +28,8 @@ drawn later behind an already drawn transparent surface fails the depth test and
   transparent surfaces are not antialiased.
 - ``auto`` (the default): ``sorted`` in the seed model. In the physical model ``depth_peel``
   for a view where two transparent items may interleave along a ray (:func:`interleaving`:
-  their screen rectangles and their view-depth ranges both overlap), else ``sorted``; the
-  report says which ran and why.
+  their screen rectangles and view-depth ranges overlap and no axis plane between their
+  boxes puts them in the sorted order), else ``sorted``; the report says which ran and why.
 
 Every scene draw goes through ``rc.apply(state, view)``, and so do the full-screen draws that
 bring the float results back into the target, so a mirror's stencil region, scissor, clip
@@ -137,17 +137,38 @@ def overlap_matrix(rects: list) -> np.ndarray:
 
 
 def interleaving(view: View, items: list[DrawItem], rects: list) -> tuple[int, int] | None:
-    """The first pair (i, j) of ``items`` (on screen in ``rects``) that may interleave along a
-    ray: their rectangles share a pixel and their bounding boxes' view-depth ranges overlap.
-    None when no pair may: then every ray meets the items in the order of their depth
-    ranges, which sorting by box centre keeps (exact for convex items)."""
+    """The first pair (i, j) of ``items`` (on screen in ``rects``) that the sorted order may
+    blend wrongly, or None: their rectangles share a pixel, their bounding boxes' view-depth
+    ranges overlap, and no plane x_k = c between their world bounding boxes has the one
+    :func:`view_depths` puts nearer on the eye's side. Such a plane makes every ray from the
+    eye meet the item on its side first; so do disjoint depth ranges. (Exact for convex
+    items, as ``sorted`` is.)"""
     if len(items) < 2:
         return None
     z = box_corners(items) @ view.view_from_world[2]  # (M, 8) view z (-depth) of the corners
     near, far = -z.max(axis=1), -z.min(axis=1)
     both = overlap_matrix(rects) & (near[:, None] < far[None]) & (near[None] < far[:, None])
     pairs = np.argwhere(np.triu(both))
-    return None if not len(pairs) else (int(pairs[0][0]), int(pairs[0][1]))
+    if not len(pairs):
+        return None
+    lo = np.array([it.bounds[0] for it in items]).reshape(-1, 3)
+    hi = np.array([it.bounds[1] for it in items]).reshape(-1, 3)
+    eye = np.linalg.solve(view.view_from_world, [0.0, 0.0, 0.0, 1.0])
+    eye, depth = eye[:3] / eye[3], view_depths(items, view)
+    for i, j in pairs:
+        if not any(_front(a, b, k, lo, hi, eye, depth)
+                   for a, b in ((i, j), (j, i)) for k in range(3)):
+            return int(i), int(j)
+    return None
+
+
+def _front(a, b, k, lo, hi, eye, depth) -> bool:
+    """Does the plane x_k = lo[b, k] part boxes a and b (a below it), with the item on the
+    eye's side also the nearer by ``depth`` (the sorted order right on every ray)?"""
+    if hi[a, k] > lo[b, k]:
+        return False
+    first, second = (a, b) if eye[k] <= lo[b, k] else (b, a)
+    return bool(depth[first] < depth[second])
 
 
 def runs(overlaps: np.ndarray) -> list[list[int]]:
@@ -268,7 +289,7 @@ class TransparentPass(Pass):
             else:
                 a, b = (items[shown[k]].name for k in pair)
                 sort, why = "depth_peel", (f"auto: depth_peel ({a} and {b} may interleave: "
-                                           "their screen rectangles and depth ranges overlap)")
+                                           "they overlap on screen, in depth and in space)")
         if sort == "sorted" and len(shown) > 1:  # back to front; ties keep file order
             depth = view_depths(items, view)
             shown = sorted(shown, key=lambda i: -depth[i])

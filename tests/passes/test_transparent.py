@@ -22,8 +22,9 @@ from planefx.passes.base import Pass, View
 from planefx.passes.frame import DrawItem, Frame, Light, Mesh, Plane
 from planefx.passes.glstate import GLState, Stencil
 from planefx.passes.opaque import OpaquePass
-from planefx.passes.transparent import (TransparentPass, interleaving, screen_rects,
-                                        view_depths)
+from planefx.passes.frame import box_corners
+from planefx.passes.transparent import (TransparentPass, interleaving, overlap_matrix,
+                                        screen_rects, view_depths)
 from pixels import compare
 
 SIZE = (128, 96)
@@ -364,19 +365,37 @@ def test_the_physical_default_sorts_objects_that_cannot_interleave(make_renderer
     assert c.mismatch_fraction == 0, str(c)
 
 
-def test_interleaving_needs_overlap_on_screen_and_in_depth():
+def test_interleaving_needs_overlap_on_screen_in_depth_and_in_space():
     frame = make_frame(STAGE + CONVEX + INTERPENETRATING)
     view = View.of_frame(frame)
     glass = [it for it in frame.items if it.transparent]
     names = [it.name for it in glass]
     rects = screen_rects(view, glass)
     assert interleaving(view, glass, rects) is not None
-    near, far = names.index("near"), names.index("far")
-    assert interleaving(view, [glass[near], glass[far]], [rects[near], rects[far]]) is None
-    apart = [(0, 0, 10, 10), (20, 20, 10, 10)]  # the same depth, apart on screen
     a, b = names.index("ball_a"), names.index("ball_b")
     assert interleaving(view, [glass[a], glass[b]], [rects[a], rects[b]]) is not None
+    apart = [(0, 0, 10, 10), (20, 20, 10, 10)]  # the same boxes, apart on screen
     assert interleaving(view, [glass[a], glass[b]], apart) is None
+    near, far = names.index("near"), names.index("far")  # apart in depth
+    assert interleaving(view, [glass[near], glass[far]], [rects[near], rects[far]]) is None
+
+
+@pytest.mark.parametrize("x, parted", [(-0.5, True), (-0.2, False)])
+def test_a_plane_between_the_boxes_keeps_the_sorted_order(make_renderer, x, parted):
+    """Two cubes side by side overlap on screen and in depth; with a gap between their boxes
+    (x = -0.1 .. 0.1) every ray meets them in the sorted order, overlapping boxes peel."""
+    cubes = [obj("a", box(0.8, 0.8, 0.8), (x, 1.0, 0.3), (1, 0.2, 0.2), 0.5),
+             obj("b", box(0.8, 0.8, 0.8), (0.5, 1.0, 0.3), (0.2, 1, 0.2), 0.5)]
+    frame = make_frame(STAGE + cubes, None, light_model="physical")
+    view = View.of_frame(frame)
+    glass = [it for it in frame.items if it.transparent]
+    rects = screen_rects(view, glass)
+    z = box_corners(glass)[..., :3] @ view.view_from_world[2, :3]
+    assert overlap_matrix(rects)[0, 1] and z.min(axis=1).max() < z.max(axis=1).min()
+    img, stats = make_renderer().render(frame)
+    assert report(stats).reason.startswith("auto: sorted" if parted else "auto: depth_peel")
+    c = compare(img, reference.render(frame))
+    assert c.mismatch_fraction == 0, str(c)
 
 
 # ---------------------------------------------------------------------------- the seed's figure
