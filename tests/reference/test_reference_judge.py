@@ -121,7 +121,7 @@ def test_gl_depth_peel_of_a_textured_glass_twice(make_renderer):
 #: random scenes (at judge.py's size) whose glass objects interleave along a ray: sorted by
 #: object, GL falls just under the bar there; the physical model's default order (auto)
 #: peels them
-INTERLEAVING_SEEDS = [80, 29]
+INTERLEAVING_SEEDS = [7, 29, 80]
 
 
 @pytest.mark.parametrize("seed", INTERLEAVING_SEEDS)
