@@ -68,31 +68,45 @@ class _Targets:
     """What the pass owns for one target size and depth format.
 
     ``canvas_fbo``: RGBA32F ``canvas`` + ``opaque_depth`` (the target's own depth-stencil
-    format, so colour, depth and stencil can be blitted over); ``peel_fbo[i]``: RGBA32F
-    ``layer`` + DEPTH32F ``peel_depth[i]`` (ping-pong); ``accum_fbo``: RGBA32F ``accum``.
+    format, so colour, depth and stencil can be blitted over); and only once depth peeling
+    asks for them (:meth:`add_peeling`; 52 more bytes a pixel, 0.4 GB at 4096x2048):
+    ``peel_fbo[i]``: RGBA32F ``layer`` + DEPTH32F ``peel_depth[i]`` (ping-pong);
+    ``accum_fbo``: RGBA32F ``accum``.
     """
 
     def __init__(self, size_px, depth: str):
         self.key = (tuple(size_px), depth)
         internal, kind = DEPTH_TEXTURE_FORMATS[depth]
-        f32 = (gl.RGBA32F, gl.RGBA, gl.FLOAT)
         self.opaque_depth = texture(size_px, internal, gl.DEPTH_STENCIL, kind)
-        self.peel_depth = [texture(size_px, gl.DEPTH_COMPONENT32F, gl.DEPTH_COMPONENT, gl.FLOAT)
-                           for _ in range(2)]
-        self.canvas, self.layer, self.accum = (texture(size_px, *f32) for _ in range(3))
-        self.textures = [self.opaque_depth, *self.peel_depth, self.canvas, self.layer,
-                         self.accum]
+        self.canvas = texture(size_px, *_F32)
+        self.textures = [self.opaque_depth, self.canvas]
         self.canvas_fbo = framebuffer([(gl.COLOR_ATTACHMENT0, self.canvas),
                                         (gl.DEPTH_STENCIL_ATTACHMENT, self.opaque_depth)])
+        self.fbos = [self.canvas_fbo]
+        self.peel_fbo: list = []
+        gl.glBindFramebuffer(gl.FRAMEBUFFER, 0)
+
+    def add_peeling(self) -> None:
+        """Allocate the peeling's layer, depth and accumulation targets (once)."""
+        if self.peel_fbo:
+            return
+        size_px = self.key[0]
+        self.peel_depth = [texture(size_px, gl.DEPTH_COMPONENT32F, gl.DEPTH_COMPONENT, gl.FLOAT)
+                           for _ in range(2)]
+        self.layer, self.accum = (texture(size_px, *_F32) for _ in range(2))
+        self.textures += [*self.peel_depth, self.layer, self.accum]
         self.peel_fbo = [framebuffer([(gl.COLOR_ATTACHMENT0, self.layer),
                                        (gl.DEPTH_ATTACHMENT, d)]) for d in self.peel_depth]
         self.accum_fbo = framebuffer([(gl.COLOR_ATTACHMENT0, self.accum)])
-        self.fbos = [self.canvas_fbo, *self.peel_fbo, self.accum_fbo]
+        self.fbos += [*self.peel_fbo, self.accum_fbo]
         gl.glBindFramebuffer(gl.FRAMEBUFFER, 0)
 
     def release(self) -> None:
         delete(self.fbos, self.textures)
-        self.fbos, self.textures = [], []
+        self.fbos, self.textures, self.peel_fbo = [], [], []
+
+
+_F32 = (gl.RGBA32F, gl.RGBA, gl.FLOAT)
 
 
 def _bind(fbo: gl.GLuint, size_px) -> None:
@@ -333,6 +347,7 @@ class TransparentPass(Pass):
     def _draw_peeled(self, rc: RenderContext, frame: Frame, view: View,
                      items: list[DrawItem], rect, max_layers: int) -> None:
         t = self._own_targets(rc)
+        t.add_peeling()
         size = rc.target.size_px
         local = changed(BASELINE, scissor=rect)
         self._blit_from_target(rc, t, rect, gl.DEPTH_BUFFER_BIT)

@@ -174,16 +174,31 @@ def load_frame(project: Project | str | PathLike, size: tuple[int, int] | None =
         return project, build_frame(project, size=size, limits=limits)
 
 
-def check_image(size_px, samples: int, limits: Limits = DEFAULT_LIMITS) -> None:
+def check_image(size_px, samples: int, limits: Limits = DEFAULT_LIMITS, *,
+                peels: bool = False) -> None:
     """:class:`BudgetError` when an image of ``size_px`` (width, height) with ``samples`` MSAA
     samples goes over the ``pixels`` budget, ValueError for a sample count that is not 0 or
-    a power of two."""
+    a power of two. A frame that ``peels`` (:func:`may_peel`) keeps three float images and
+    two depth images of the image's size besides (about 52 bytes a pixel): its width x
+    height counts twice, so depth peeling is refused from 4096x2048 (0.7 GB) on by default."""
     w, h = (int(v) for v in size_px)
     check_samples(samples)
     n = w * h * max(1, samples)
     if n > limits.pixels:
         raise BudgetError(limits.over("pixels", f"{w}x{h} x {max(1, samples)} sample(s) = "
                                                 f"{n} pixels"))
+    if peels and 2 * w * h > limits.pixels:
+        raise BudgetError(limits.over("pixels", f"{w}x{h} depth-peeled counts twice = "
+                                                f"{2 * w * h} pixels"))
+
+
+def may_peel(frame: "Frame") -> bool:
+    """Whether ``frame``'s transparent pass may peel: ``sort`` "depth_peel" with a visible
+    transparent object, or the physical model's "auto" with two (it peels where they may
+    interleave)."""
+    glass = sum(1 for it in frame.items if it.transparent and it.alpha > 0.0)
+    sort = frame.passes.transparent.sort
+    return glass >= 1 and sort == "depth_peel" or glass >= 2 and sort == "auto" and frame.physical
 
 
 def input_files(project: Project) -> list[Path]:
@@ -299,7 +314,7 @@ class Renderer:
         plugins = list(plugins)
         disable = check_disable(disable, lambda names: _known_passes(frame, plugins, names))
         _want("repeat", _is_int(repeat), repeat, "an integer")
-        check_image(frame.camera.size_px, self.samples, self.limits)
+        check_image(frame.camera.size_px, self.samples, self.limits, peels=may_peel(frame))
         if not 1 <= repeat <= self.limits.repeat:
             raise BudgetError(f"repeat must be >= 1, got {repeat}" if repeat < 1 else
                               self.limits.over("repeat", f"{repeat} frames"))

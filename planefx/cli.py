@@ -65,12 +65,13 @@ def parse_limits(args):
 
 def _load(args, size, limits):
     """``(project, frame)`` of ``args.project``, its image checked against the budget."""
-    from planefx.api import BudgetError, check_image, load_frame
+    from planefx.api import BudgetError, check_image, load_frame, may_peel
     from planefx.editor.project import ProjectError
     project, frame = load_frame(Path(args.project), size, limits=limits,
                                 allow_outside_meshes=args.allow_outside_meshes)
     try:
-        check_image(frame.camera.size_px, getattr(args, "samples", 0), limits)
+        check_image(frame.camera.size_px, getattr(args, "samples", 0), limits,
+                    peels=may_peel(frame))
     except BudgetError as e:
         if size is not None:
             raise UsageError(f"--size {args.size}: {e}") from None

@@ -176,3 +176,22 @@ def test_mesh_files_share_the_file_triangles_budget(tmp_path):
             "$.objects[1].mesh.file: 4 triangles of mesh files up to this object, over the "
             "file_triangles budget of 3")
     rendered(render(p, "--limit", "file_triangles=4"), tmp_path / "o.png")
+
+
+def test_a_depth_peeled_image_counts_its_pixels_twice(tmp_path):
+    """Depth peeling keeps three float images and two depth images of the image's size: its
+    width x height counts twice against ``pixels`` (4096x2048 peeled was 0.7 GB)."""
+    glass = [box(f"g{i}", y=0.6 + 0.1 * i, material={"alpha": 0.5}) for i in range(2)]
+    doc = minimal(objects=glass, passes={"transparent": {"sort": "depth_peel"}})
+    p = write_project(tmp_path, doc)
+    refused(render(p, "--limit", "pixels=1535"),
+            "planefx: --size 32x24: 32x24 depth-peeled counts twice = 1536 pixels, over the "
+            "pixels budget of 1535 (raise it with --limit pixels=N)")
+    rendered(render(p, "--limit", "pixels=1536"), tmp_path / "o.png")
+    doc["passes"]["transparent"]["sort"] = "sorted"  # sorted keeps one float image at most
+    rendered(render(write_project(tmp_path, doc), "--limit", "pixels=768"), tmp_path / "o.png")
+    doc["passes"]["transparent"]["sort"] = "auto"  # auto peels in the physical model only
+    rendered(render(write_project(tmp_path, doc), "--limit", "pixels=768"), tmp_path / "o.png")
+    doc["light_model"] = "physical"
+    refused(render(write_project(tmp_path, doc), "--limit", "pixels=768"),
+            "depth-peeled counts twice = 1536 pixels")
