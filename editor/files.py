@@ -97,15 +97,23 @@ def write_json(path, doc) -> None:
     write_text(path, json.dumps(doc, indent=2, allow_nan=False) + "\n")
 
 
+#: zlib level of the PNGs written (Blender's default, "15 %", is about the same): at 4096x2048
+#: level 2 writes the bundled projects in 0.38-0.45 s against 0.59-0.97 s at PIL's default 6,
+#: for files 1.3-1.6x as large
+PNG_COMPRESS_LEVEL = 2
+
+
 def save_png(image, path) -> None:
-    """Write (h, w, 3) uint8 ``image`` (top row first) as an 8-bit RGB PNG, atomically."""
+    """Write (h, w, 3) uint8 ``image`` (top row first) as an 8-bit RGB PNG, atomically
+    (zlib level :data:`PNG_COMPRESS_LEVEL`)."""
     import numpy as np
     from PIL import Image
     a = np.asarray(image)
     if a.dtype != np.uint8 or a.ndim != 3 or a.shape[2] != 3:
         raise ValueError(f"expected an (H, W, 3) uint8 image, got {a.dtype} {a.shape}")
     img = Image.fromarray(np.ascontiguousarray(a), "RGB")
-    atomic_write(path, lambda tmp: img.save(tmp, format="PNG"))
+    atomic_write(path, lambda tmp: img.save(tmp, format="PNG",
+                                            compress_level=PNG_COMPRESS_LEVEL))
 
 
 class OutputPathError(ValueError):

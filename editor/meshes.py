@@ -306,8 +306,8 @@ _BUILDERS = {"plane": _plane, "box": _box, "sphere": _sphere, "cylinder": _cylin
 
 
 def _file_mesh(path: Path, shown: str, limits: Limits, base_dir):
-    """``(positions, normals, uvs or None)`` of a mesh file."""
-    import trimesh
+    """``(positions, normals, uvs or None)`` of a mesh file (trimesh, imported only here, reads
+    OBJ, PLY, OFF and STL: its import costs about 1 s of CPU; glTF is read by planefx)."""
     fmt = Path(shown).suffix.lower().lstrip(".")  # the format is the name as written
     if fmt not in MESH_FORMATS:
         raise MeshLoadError(f"cannot load {quote(shown)}: {quote(fmt) if fmt else 'no suffix'} "
@@ -325,6 +325,7 @@ def _file_mesh(path: Path, shown: str, limits: Limits, base_dir):
     problem = mesh_file_problem(data, fmt, limits)
     if problem:
         raise MeshLoadError(f"{quote(shown)} {problem}")
+    import trimesh
     try:
         m = trimesh.load(io.BytesIO(data), file_type=fmt, force="mesh", process=False)
         faces = np.asarray(getattr(m, "faces", np.zeros((0, 3))))

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -55,10 +56,13 @@ def test_torus(major, ratio, major_sections, minor_sections):
         m.vertices, m.faces)
 
 
-def test_a_project_of_primitives_loads_without_trimesh():
+@pytest.mark.parametrize("project", ["soft.json", "gallery.json"])
+def test_primitives_and_gltf_meshes_load_without_trimesh(project):
+    """Its import costs about 1 s of CPU: only OBJ, PLY, OFF and STL files need it (soft.json
+    is primitives, gallery.json glb meshes and textures)."""
     code = ("import sys\nfrom planefx.api import load_frame\n"
             "load_frame(sys.argv[1])\nprint('trimesh' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code, str(ROOT / "projects" / "soft.json")],
+    out = subprocess.run([sys.executable, "-c", code, str(ROOT / "projects" / project)],
                          capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
