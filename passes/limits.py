@@ -63,13 +63,13 @@ class Limits:
 
     mesh_triangles: int = 350_000
     scene_triangles: int = 350_000
-    file_triangles: int = 40_000
+    file_triangles: int = 20_000
     pixels: int = 1 << 23
     objects: int = 2000
-    meshes: int = 250
+    meshes: int = 200
     views: int = 64
-    transparent: int = 1000
-    draws: int = 25_000
+    transparent: int = 800
+    draws: int = 20_000
     drawn_triangles: int = 4_000_000
     json_depth: int = 32
     json_items: int = 250_000

@@ -49,8 +49,8 @@ def test_ten_thousand_distinct_spheres_are_refused_before_any_is_built(tmp_path)
     before, t0 = peak_kib(), time.monotonic()
     refused(render(p, "--limit", "objects=10000", "--limit", "meshes=10000"),
             "$.objects[273]", "over the scene_triangles budget of 350000")
-    refused(render(p, "--limit", "objects=10000"), "$.objects[250].mesh: 251 different "
-            "meshes up to this object, over the meshes budget of 250")
+    refused(render(p, "--limit", "objects=10000"), "$.objects[200].mesh: 201 different "
+            "meshes up to this object, over the meshes budget of 200")
     assert time.monotonic() - t0 < 10 and peak_kib() - before < 200_000
 
 
