@@ -250,6 +250,18 @@ def intersect_rects(a, b):
     return x0, y0, max(0, x1 - x0), max(0, y1 - y0)
 
 
+def _names_of(table: dict, view: View, *, add: bool = False) -> set[str]:
+    """The set of names ``table`` keeps for ``view`` (keyed by its id, checked against the
+    view itself: a view's id may be reused once it is gone); with ``add``, made when
+    missing, else an empty set that is not kept."""
+    entry = table.get(id(view))
+    if entry is None or entry[0] is not view:
+        if not add:
+            return set()
+        entry = table[id(view)] = (view, set())
+    return entry[1]
+
+
 @dataclass
 class RenderContext:
     """What the chain hands a pass: the GL context, the target, the shared scene painter, and
@@ -285,29 +297,21 @@ class RenderContext:
         which the reflection pass has drawn over its reflection. Passes that draw an item's
         own shading (the opaque pass) leave it out of that view; passes that work on what is
         there (shadows, fog) still see it."""
-        entry = self._resolved.get(id(view))
-        if entry is None or entry[0] is not view:
-            entry = self._resolved[id(view)] = (view, set())
-        entry[1].add(name)
+        _names_of(self._resolved, view, add=True).add(name)
 
     def resolved(self, view: View) -> set[str]:
         """Names of the items already final in ``view`` (see :meth:`resolve`)."""
-        entry = self._resolved.get(id(view))
-        return entry[1] if entry is not None and entry[0] is view else set()
+        return _names_of(self._resolved, view)
 
     def defer(self, view: View, name: str) -> None:
         """Say that mirror ``name``, resolved in ``view`` (its depth written, its reflection
         drawn), still waits for its own colour: the physical shadows draw a polished floor
         over its reflection with the light each point receives (passes/visibility.py)."""
-        entry = self._deferred.get(id(view))
-        if entry is None or entry[0] is not view:
-            entry = self._deferred[id(view)] = (view, set())
-        entry[1].add(name)
+        _names_of(self._deferred, view, add=True).add(name)
 
     def deferred(self, view: View) -> set[str]:
         """Names of the mirrors of ``view`` waiting for their colour (:meth:`defer`)."""
-        entry = self._deferred.get(id(view))
-        return entry[1] if entry is not None and entry[0] is view else set()
+        return _names_of(self._deferred, view)
 
     def note(self, message: str) -> None:
         """Record a detail for this pass's report (e.g. a mirror skipped, and why), once. The
