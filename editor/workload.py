@@ -4,8 +4,8 @@
 
 The GL chain multiplies: every *view* (the camera's, and each mirror's reflection, mirrors seen
 in mirrors up to ``passes.reflection.bounces``) draws the scene again; in each view every
-object is drawn once (a transparent one twice when sorted, ``peel_layers`` times under
-``depth_peel``), and for every shadow receiver and light each caster's shadow is drawn (an
+object is drawn once (a transparent one twice when sorted, ``peel_layers`` times when the
+pass may peel: ``depth_peel``, or ``auto`` in the physical model, :func:`may_peel`), and for every shadow receiver and light each caster's shadow is drawn (an
 area light: once per sample), with the receiver drawn to mark and to clear. The counts are
 upper bounds: with M mirrors a view of level k can see at most M - 1 others, so there are at
 most 1 + M + M(M-1) + ... + M(M-1)^(bounces-1) views (the pass culls those it cannot see, the
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from planefx.passes.builtin_settings import may_peel
 from planefx.passes.limits import Limits
 from planefx.passes.validate import At
 
@@ -62,13 +63,15 @@ def frame_work(project, triangles: list[int]) -> Work:
     have ``triangles`` triangles each."""
     passes = project.passes
     objects = project.objects
-    draws = tris = shadow = transparent = 0
-    peel = passes.transparent.peel_layers if passes.transparent.sort == "depth_peel" else 2
-    for obj, n in zip(objects, triangles):
-        see_through = obj.material.alpha < 1.0 or obj.material.texture is not None
-        glass = see_through and not obj.mirror and passes.transparent.enabled
-        transparent += glass
-        k = peel if glass else 1
+    draws = tris = shadow = 0
+    glass = [passes.transparent.enabled and not obj.mirror
+             and (obj.material.alpha < 1.0 or obj.material.texture is not None)
+             for obj in objects]
+    transparent = sum(glass)
+    peels = may_peel(passes.transparent.sort, project.light_model == "physical", transparent)
+    peel = passes.transparent.peel_layers if peels else 2
+    for is_glass, n in zip(glass, triangles):
+        k = peel if is_glass else 1
         draws, tris = draws + k, tris + k * n
     if passes.shadow.enabled and project.lights:
         samples = sum(light.samples if light.area else 1 for light in project.lights)

@@ -19,13 +19,20 @@ from typing import Literal
 from .settings import RGB, Field, PassSettings, Settings, json_ready
 
 __all__ = ["StitchingOffset", "ShadowSettings", "ReflectionSettings", "TransparentSettings",
-           "ChainSettings", "MAX_BOUNCES", "MAX_PEEL_LAYERS", "SORT_MODES"]
+           "ChainSettings", "MAX_BOUNCES", "MAX_PEEL_LAYERS", "SORT_MODES", "may_peel"]
 
 #: reflections within reflections the stencil's level field can tell apart
 #: (``len(base.STENCIL_LEVELS) - 1``, tests/passes/test_stencil_layout.py)
 MAX_BOUNCES = 4
 SORT_MODES = ("sorted", "unsorted", "depth_peel", "auto")
 MAX_PEEL_LAYERS = 64
+
+
+def may_peel(sort: str, physical: bool, glass: int) -> bool:
+    """Whether the transparent pass may depth-peel a frame of ``glass`` visible transparent
+    objects: ``sort`` "depth_peel" with one, or the physical model's "auto" with two (it
+    peels the views where two may interleave). What the budgets count peeling by."""
+    return glass >= 1 and sort == "depth_peel" or glass >= 2 and sort == "auto" and physical
 
 
 class StitchingOffset(Settings):

@@ -193,12 +193,11 @@ def check_image(size_px, samples: int, limits: Limits = DEFAULT_LIMITS, *,
 
 
 def may_peel(frame: "Frame") -> bool:
-    """Whether ``frame``'s transparent pass may peel: ``sort`` "depth_peel" with a visible
-    transparent object, or the physical model's "auto" with two (it peels where they may
-    interleave)."""
+    """Whether ``frame``'s transparent pass may peel
+    (:func:`passes.builtin_settings.may_peel` of its visible transparent items)."""
+    from planefx.passes.builtin_settings import may_peel as peels
     glass = sum(1 for it in frame.items if it.transparent and it.alpha > 0.0)
-    sort = frame.passes.transparent.sort
-    return glass >= 1 and sort == "depth_peel" or glass >= 2 and sort == "auto" and frame.physical
+    return peels(frame.passes.transparent.sort, frame.physical, glass)
 
 
 def input_files(project: Project) -> list[Path]:

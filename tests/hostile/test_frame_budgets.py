@@ -131,6 +131,20 @@ def test_transparent_objects_count_their_layers(tmp_path, sort, times):
     rendered(render(p, "--limit", "transparent=3"), tmp_path / "o.png")
 
 
+
+@pytest.mark.parametrize("model, glass, times", [("seed", 3, 2), ("physical", 3, 16),
+                                                 ("physical", 1, 2)])
+def test_auto_counts_the_layers_where_it_may_peel(tmp_path, model, glass, times):
+    """``auto`` is ``sorted`` in the seed model; in the physical model, with two transparent
+    objects or more, it may peel, so the budget counts ``peel_layers`` draws each."""
+    doc = minimal(objects=[box(f"g{i}", material={"alpha": 0.5}) for i in range(glass)],
+                  light_model=model, passes={"transparent": {"sort": "auto", "peel_layers": 16}})
+    assert work(tmp_path, doc).view_draws == glass * times
+    p = write_project(tmp_path, doc)
+    refused(render(p, "--limit", f"draws={glass * times - 1}"), "over the draws budget")
+    rendered(render(p, "--limit", f"draws={glass * times}"), tmp_path / "o.png")
+
+
 def test_the_defaults_bound_the_heaviest_shapes(tmp_path):
     """Shapes that took seconds to minutes (docs/limits.md's table) are refused by the
     defaults, from the counts alone (no mesh of theirs is needed for that)."""
