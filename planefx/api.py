@@ -30,6 +30,7 @@ from planefx.editor.build import build_frame, camera_of
 from planefx.editor.files import OutputPathError, check_outputs
 from planefx.editor import project as _model
 from planefx.editor.project import Project, ProjectError, check_project
+from planefx.passes.builtin_settings import may_peel as _peels
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.validate import InputError
 
@@ -195,9 +196,8 @@ def check_image(size_px, samples: int, limits: Limits = DEFAULT_LIMITS, *,
 def may_peel(frame: "Frame") -> bool:
     """Whether ``frame``'s transparent pass may peel
     (:func:`passes.builtin_settings.may_peel` of its visible transparent items)."""
-    from planefx.passes.builtin_settings import may_peel as peels
     glass = sum(1 for it in frame.items if it.transparent and it.alpha > 0.0)
-    return peels(frame.passes.transparent.sort, frame.physical, glass)
+    return _peels(frame.passes.transparent.sort, frame.physical, glass)
 
 
 def input_files(project: Project) -> list[Path]:
