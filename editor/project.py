@@ -17,6 +17,7 @@ keeps mesh paths in the project's folder, the triangles within budget and every 
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 
@@ -144,21 +145,19 @@ def check_camera_rules(cam: CameraSpec, a: At) -> None:
 
 def check_view_rules(cam: CameraSpec, a: At) -> None:
     """The camera's rules a move of its eye or target can break: target distinct from eye,
-    up not zero nor parallel to the view direction."""
-    view = np.subtract(cam.target, cam.eye)
-    length = np.linalg.norm(view)
+    up not zero nor parallel to the view direction. In Python floats (``math.hypot``: no
+    overflow), a moving camera's check costing a few microseconds."""
+    view = [float(t) - float(e) for t, e in zip(cam.target, cam.eye)]
+    length = math.hypot(*view)
     if not length > 0:
         a.at("target", cam.target).fail("must differ from camera.eye (zero-length view "
                                         "direction)")
     up_at = a.at("up", cam.up)
-    up = np.linalg.norm(cam.up)
+    up = math.hypot(*(float(x) for x in cam.up))
     if not up > 0:
         up_at.fail("must not be zero (zero-length direction)")
-    u, w = view / length, np.divide(cam.up, up)
-    # np.cross's products and differences, without its dispatch (a moving camera's check)
-    cross = np.array([u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
-                      u[0] * w[1] - u[1] * w[0]])
-    if not np.linalg.norm(cross) > 1e-9:
+    (u0, u1, u2), (w0, w1, w2) = (x / length for x in view), (float(x) / up for x in cam.up)
+    if not math.hypot(u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0) > 1e-9:
         up_at.fail("must not be parallel to the view direction (camera.target - camera.eye)")
 
 
