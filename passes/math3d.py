@@ -57,16 +57,36 @@ def cross3(a, b, /) -> np.ndarray:
 
 
 def look_at(eye, target, up, /) -> np.ndarray:
-    """``view_from_world`` of a camera at ``eye`` looking at ``target`` (gluLookAt)."""
+    """``view_from_world`` of a camera at ``eye`` looking at ``target`` (gluLookAt). The axes
+    in Python floats (the same products, sums and square roots as :func:`normalize` and
+    :func:`cross3`, to the bit; a third of the time), the translation ``-R @ eye`` by numpy."""
     eye = np.asarray(eye, dtype=np.float64)
-    f = normalize(np.asarray(target, dtype=np.float64) - eye, what="view direction")
-    s = cross3(f, up)
-    s = normalize(s, what="camera right vector (up is parallel to the view direction)")
-    u = cross3(s, f)
-    m = np.eye(4)
-    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    ex, ey, ez = eye.tolist()
+    tx, ty, tz = np.asarray(target, dtype=np.float64).tolist()
+    f = _unit(tx - ex, ty - ey, tz - ez)
+    if f is None:
+        f = normalize(np.asarray(target, dtype=np.float64) - eye, what="view direction").tolist()
+    fx, fy, fz = f
+    ux, uy, uz = np.asarray(up, dtype=np.float64).tolist()
+    s = _unit(fy * uz - fz * uy, fz * ux - fx * uz, fx * uy - fy * ux)
+    if s is None:
+        s = normalize(cross3(f, up), what="camera right vector (up is parallel to the view "
+                      "direction)").tolist()
+    sx, sy, sz = s
+    m = np.array([[sx, sy, sz, 0.0],
+                  [sy * fz - sz * fy, sz * fx - sx * fz, sx * fy - sy * fx, 0.0],
+                  [-fx, -fy, -fz, 0.0], [0.0, 0.0, 0.0, 1.0]])
     m[:3, 3] = -m[:3, :3] @ eye
     return m
+
+
+def _unit(x: float, y: float, z: float) -> tuple[float, float, float] | None:
+    """(x, y, z) / |(x, y, z)| as :func:`normalize` gives it, or None where it would rescale
+    first or raise (|v| outside (1e-150, 1e150), or not finite)."""
+    n = math.sqrt(x * x + y * y + z * z)
+    if not 1e-150 < n < 1e150:
+        return None
+    return x / n, y / n, z / n
 
 
 def camera_axes(eye, target, up, /) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:

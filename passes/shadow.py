@@ -48,7 +48,8 @@ from .frame import DrawItem, Frame, Light
 from .glstate import BLEND_ALPHA, GLState, Stencil, changed
 from .memo import Memo
 from .rules import ON_PLANE_REL, light_casts_on, plane_of
-from .shadow_geometry import caster_boxes, shadow_about, shadow_extents, slab_planes
+from .shadow_geometry import (caster_boxes, extents_in, shadow_about, shadow_corners,
+                              slab_planes)
 from .shadow_removal import CHECK, LightRemoval, removal_factors
 from .soft_shadow import SoftShadows
 from .visibility import PhysicalShadows, factors
@@ -239,17 +240,23 @@ class ShadowPass(Pass):
 
     @staticmethod
     def _light_plan(plane, light: Light, casters: list[DrawItem], size: float):
-        """What :meth:`_plan` works out without the view: ``(reason, planes, boxes, draws)``,
-        ``reason`` why ``light`` casts nothing onto ``plane`` (n, d), or None and its slab
-        planes, the casters' bounding boxes (:func:`caster_boxes`) and a dict for the draws of
-        each set of casters (:meth:`_casts`, filled as views ask). Kept per receiver, light and
-        casters by value: the frames of a moving camera repeat it."""
+        """What :meth:`_plan` works out without the view: ``(reason, planes, boxes, corners,
+        draws)``, ``reason`` why ``light`` casts nothing onto ``plane`` (n, d), or None and its
+        slab planes, the casters' bounding boxes (:func:`caster_boxes`), their shadows' world
+        corners (:func:`shadow_corners`, projected about the boxes' centroid: the matrix stays
+        the size of the scene however far it is from the world origin) and a dict for the
+        draws of each set of casters (:meth:`_casts`, filled as views ask). Kept per receiver,
+        light and casters by value: the frames of a moving camera repeat it."""
         n, d = plane
         ok, reason = light_casts_on((n, d), light, size)
         if not ok:
-            return reason, None, None, {}
+            return reason, None, None, None, {}
         planes = slab_planes(light, n, d)
-        return None, planes, caster_boxes(casters, np.array(planes)[None]), {}
+        boxes = caster_boxes(casters, np.array(planes)[None])
+        origin = boxes[0][..., :3].reshape(-1, 3).mean(axis=0)
+        S_o = shadow_about(light, n, d, origin)
+        corners = shadow_corners(boxes, S_o[None], origin)
+        return None, planes, boxes, corners, {"about": (origin, S_o)}
 
     @staticmethod
     def _plan(view: View, plane, light: Light, label: str, casters: list[DrawItem], lit,
@@ -262,15 +269,11 @@ class ShadowPass(Pass):
         not kept alive by it. ``cullable`` (physical light): the casters whose faces turned
         from the light may be left out (:meth:`_casts`)."""
         n, d = plane
-        reason, planes, boxes, draws = lit
+        reason, planes, boxes, corners, draws = lit
         if reason is not None:
             return [f"{label}: {reason}"], None, []
-        origin = np.asarray(view.eye, dtype=np.float64)
-        S_o = shadow_about(light, n, d, origin)  # P·L != 0: checked above
-        to_world, from_world = math3d.translation(origin), math3d.translation(-origin)
         notes, todo, rects = [], [], []
-        for i, (c, (rect, why)) in enumerate(zip(casters, shadow_extents(
-                casters, planes, S_o, origin, view, boxes=boxes))):
+        for i, (c, (rect, why)) in enumerate(zip(casters, extents_in(view, boxes, corners)[0])):
             if why is None:
                 todo.append(i)
                 rects.append(rect)
@@ -280,11 +283,12 @@ class ShadowPass(Pass):
             return notes, None, []
         picked = draws.get(tuple(todo))
         if picked is None:
-            picked = draws[tuple(todo)] = ShadowPass._casts(
-                [casters[i] for i in todo], light, planes,
-                None if cullable is None else cullable[todo])
-        m, groups = picked
-        world = to_world @ (S_o @ (from_world @ m))
+            m, groups = ShadowPass._casts([casters[i] for i in todo], light, planes,
+                                          None if cullable is None else cullable[todo])
+            origin, S_o = draws["about"]
+            to_world, from_world = math3d.translation(origin), math3d.translation(-origin)
+            picked = draws[tuple(todo)] = (to_world @ (S_o @ (from_world @ m)), groups)
+        world, groups = picked
         return notes, bounding_rect(rects), [(culled, [todo[i] for i in pick], world[pick], p)
                                              for culled, pick, p in groups]
 

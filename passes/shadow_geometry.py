@@ -74,27 +74,42 @@ def caster_boxes(items: list[DrawItem], planes: np.ndarray):
     return c, behind, beyond
 
 
+def shadow_corners(boxes, S_o: np.ndarray, origin: np.ndarray):
+    """``(points, finite)``: the shadows of the :func:`caster_boxes` corners through K shadow
+    matrices ``S_o`` (K, 4, 4) about ``origin`` (:func:`shadow_about`), in world space (no
+    view in them): ``points`` (K, M, 8, 3) and ``finite`` (K, M), whether every corner of the
+    box projects with w' > 0 (its points are then those of its shadow, else 0)."""
+    proj = (boxes[0] - np.append(origin, 0.0))[None] @ np.swapaxes(S_o, 1, 2)[:, None]
+    w = proj[..., 3]  # (K, M, 8)
+    finite = (w > 1e-12 * np.abs(proj[..., :3]).max(axis=(2, 3))[..., None]).all(axis=2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        points = np.where(finite[..., None, None], proj[..., :3] / w[..., None] + origin, 0.0)
+    return points, finite
+
+
 def sample_extents(items: list[DrawItem], planes: np.ndarray, S_o: np.ndarray,
                    origin: np.ndarray, view: View, *, boxes=None
                    ) -> list[list[tuple[tuple | None, str | None]]]:
     """:func:`shadow_extents` for K lights of one kind at once (the samples of an area light):
     ``planes`` (K, P, 4) their :func:`slab_planes`, ``S_o`` (K, 4, 4) their shadow matrices
     about ``origin``; per light, per item ``(rect, None)`` or ``(None, why)``. ``boxes``: the
-    :func:`caster_boxes` of ``items`` and ``planes``, when the caller keeps them.
+    :func:`caster_boxes` of ``items`` and ``planes``, when the caller keeps them."""
+    boxes = caster_boxes(items, planes) if boxes is None else boxes
+    return extents_in(view, boxes, shadow_corners(boxes, S_o, origin))
+
+
+def extents_in(view: View, boxes, corners) -> list[list[tuple[tuple | None, str | None]]]:
+    """Per light, per item ``(rect, None)`` or ``(None, why)`` through ``view``, from the
+    :func:`caster_boxes` ``boxes`` and their :func:`shadow_corners` ``corners``.
 
     Decided from the world bounding boxes, all at once: wholly behind the receiver, wholly
     beyond the light, or a shadow whose rectangle misses the view. The rectangle is that of the
     box's projected corners when all of them project with w' > 0 (their hull then holds the
     projection of the clipped box), else the whole view."""
-    c, behind, beyond = caster_boxes(items, planes) if boxes is None else boxes
-    K, M = len(S_o), len(c)
-    proj = (c - np.append(origin, 0.0))[None] @ np.swapaxes(S_o, 1, 2)[:, None]  # (K, M, 8, 4)
-    w = proj[..., 3]
-    finite = (w > 1e-12 * np.abs(proj[..., :3]).max(axis=(2, 3))[..., None]).all(axis=2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rects = view.screen_rects(np.where(finite[..., None, None],
-                                           proj[..., :3] / w[..., None] + origin,
-                                           0.0).reshape(K * M, 8, 3))
+    _, behind, beyond = boxes
+    points, finite = corners
+    K, M = finite.shape
+    rects = view.screen_rects(points.reshape(K * M, 8, 3))
     out = []
     for k in range(K):
         row = []

@@ -1,0 +1,128 @@
+"""The passes' per-view plans made from what no view changes: shadow extents from world-space
+shadow corners, shadow draws about the casters' centroid, the camera's matrix in Python floats;
+each against the per-view computation it replaces, on random views (hypothesis)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from planefx.passes import math3d
+from planefx.passes.base import View
+from planefx.passes.frame import Light
+from planefx.passes.rules import light_casts_on, plane_of
+from planefx.passes.shadow import ShadowPass
+from planefx.passes.shadow_geometry import shadow_about, shadow_extents, slab_planes
+from test_shadow import BALL, BOX, FLOOR, obj, scene
+
+POST = obj("post", {"primitive": "box", "extents": [0.3, 1.8, 0.3]}, (-0.2, 0.9, 0.2))
+FRAME = scene([FLOOR, BOX, BALL, POST], [{"name": "key", "position": [-1.3, 3.0, 1.0, 1.0]}])
+
+coord = st.floats(-6.0, 6.0, allow_nan=False, allow_infinity=False)
+point = st.tuples(coord, coord, coord).map(np.array)
+lights = st.one_of(
+    st.tuples(st.floats(-3, 3), st.floats(0.5, 6), st.floats(-3, 3)).map(
+        lambda p: np.array([*p, 1.0])),
+    st.tuples(st.floats(-1, 1), st.floats(0.05, 1), st.floats(-1, 1)).map(
+        lambda p: np.array([*p, 0.0])))
+
+
+def view_at(eye, target, size=(160, 120), offset=np.zeros(3)):
+    eye, target = np.asarray(eye, float) + offset, np.asarray(target, float) + offset
+    return View(math3d.look_at(eye, target, np.array([0.0, 1.0, 0.0])),
+                math3d.perspective(0.8, size[0] / size[1], 0.1, 100.0), eye, size)
+
+
+def old_plan(view, plane, light, casters):
+    """The rectangles and reasons as the pass made them before: projected about the eye."""
+    n, d = plane
+    S_o = shadow_about(light, n, d, view.eye)
+    return shadow_extents(casters, slab_planes(light, n, d), S_o, view.eye, view)
+
+
+@settings(max_examples=150, deadline=None)
+@given(point, point, lights)
+def test_world_shadow_extents_are_the_per_view_ones(eye, target, position):
+    """The rectangles from the world-space shadow corners (kept per light) are those projected
+    about the eye, within the rounding of a pixel edge; the reasons are the same."""
+    assume(np.linalg.norm(eye - target) > 0.5 and np.linalg.norm(np.cross(eye - target,
+                                                                          [0, 1, 0])) > 0.1)
+    view = view_at(eye, target)
+    light = Light(position=position)
+    plane = plane_of(FRAME.items[0])
+    assume(light_casts_on(plane, light, FRAME.scene_size)[0])
+    casters = FRAME.items[1:]
+    lit = ShadowPass._light_plan(plane, light, casters, FRAME.scene_size)
+    notes, box, casts = ShadowPass._plan(view, plane, light, "floor/key", casters, lit)
+    old = old_plan(view, plane, light, casters)
+    assert notes == [f"floor/key: {c.name} {why}" for c, (_, why) in zip(casters, old)
+                     if why is not None]
+    rects = [r for r, why in old if why is None]
+    if not rects:
+        assert box is None
+        return
+    want = (min(r[0] for r in rects), min(r[1] for r in rects),
+            max(r[0] + r[2] for r in rects), max(r[1] + r[3] for r in rects))
+    got = (box[0], box[1], box[0] + box[2], box[1] + box[3])
+    assert np.abs(np.subtract(got, want)).max() <= 1
+
+
+@pytest.mark.parametrize("exponent", [0, 3, 6, 9])
+@pytest.mark.parametrize("position", [[-1.3, 3.0, 1.0, 1.0], [-0.6, 1.0, 0.4, 0.0]],
+                         ids=["point", "directional"])
+def test_shadow_draws_about_the_casters_agree_with_those_about_the_eye(exponent, position):
+    """The casts' model matrices, made once per light about the casters' centroid, put every
+    vertex where the matrices about the eye (the pass's before) put it in the view, far below
+    float32's precision, also 10^9 from the world origin (the scene and the camera moved
+    there)."""
+    offset = np.array([1.0, 0.3, -0.7]) * 10.0 ** exponent
+    moved = [dict(o, transform=dict(o["transform"], translation=list(
+        np.add(o["transform"]["translation"], offset)))) for o in (FLOOR, BOX, BALL, POST)]
+    light = Light(position=np.array(position) + np.append(offset * position[3], 0.0))
+    frame = scene(moved, [{"name": "k", "position": light.position.tolist()}])
+    view = view_at([2.4, 2.6, 3.2], [0, 0, 0], offset=offset)
+    plane = plane_of(frame.items[0])
+    casters = frame.items[1:]
+    lit = ShadowPass._light_plan(plane, light, casters, frame.scene_size)
+    _, box, casts = ShadowPass._plan(view, plane, light, "", casters, lit)
+    assert box is not None
+    n, d = plane
+    S_o = shadow_about(light, n, d, view.eye)
+    to_world, from_world = math3d.translation(view.eye), math3d.translation(-view.eye)
+    for _, pick, world, _ in casts:
+        for i, w in zip(pick, world):
+            c = casters[i]
+            p = np.c_[c.mesh.positions, np.ones(len(c.mesh.positions))]
+            got = p @ (view.view_from_world @ w).T
+            want = p @ (view.view_from_world @ (to_world @ (S_o @ (
+                from_world @ c.world_from_local)))).T
+            got, want = got[:, :3] / got[:, 3:], want[:, :3] / want[:, 3:]
+            assert np.abs(got - want).max() <= 1e-9 * max(1.0, np.abs(want).max())
+
+
+def _look_at_numpy(eye, target, up):
+    """math3d.look_at as it was written with numpy (the reference for the bits)."""
+    eye = np.asarray(eye, dtype=np.float64)
+    f = math3d.normalize(np.asarray(target, dtype=np.float64) - eye)
+    s = math3d.normalize(np.cross(f, up))
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+wide = st.floats(-1e9, 1e9, allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.tuples(wide, wide, wide), st.tuples(coord, coord, coord),
+       st.sampled_from([(0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (0.3, 0.9, -0.2)]))
+def test_look_at_is_the_numpy_formula_to_the_bit(eye, step, up):
+    eye = np.array(eye)
+    target = eye + np.array(step)
+    assume(np.linalg.norm(np.array(step)) > 1e-3)
+    assume(np.linalg.norm(np.cross(np.array(step), up)) > 1e-3 * np.linalg.norm(step))
+    assert math3d.look_at(eye, target, np.array(up)).tobytes() == \
+        _look_at_numpy(eye, target, np.array(up)).tobytes()
