@@ -361,15 +361,12 @@ class ReflectionPass(Pass):
         shadows there: the shadow pass takes its casters from the whole frame)."""
         corners = box_corners(frame.items)
         behind = (corners @ sub.clip_plane.vec4 < 0.0).all(axis=1).tolist()
-        rects = sub.screen_rects(corners[..., :3]) if sub.scissor is not None else None
-        out = set()
-        for i, it in enumerate(frame.items):
-            if behind[i]:
-                out.add(it.name)
-            elif rects is not None:
-                r = rects[i]
+        out = {it.name for it, b in zip(frame.items, behind) if b}
+        if sub.scissor is not None:  # the others but those ``sub`` leaves out already
+            ask = [i for i, it in enumerate(frame.items) if not behind[i] and sub.draws(it)]
+            for i, r in zip(ask, sub.screen_rects(corners[ask, :, :3]) if ask else ()):
                 if r is None or 0 in intersect_rects(r, sub.scissor)[2:]:
-                    out.add(it.name)
+                    out.add(frame.items[i].name)
         return out
 
     @staticmethod

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from planefx.passes import math3d
+from planefx.passes import base, math3d
 from planefx.passes.base import View
 from planefx.passes.frame import Light
 from planefx.passes.rules import light_casts_on, plane_of
@@ -126,3 +126,29 @@ def test_look_at_is_the_numpy_formula_to_the_bit(eye, step, up):
     assume(np.linalg.norm(np.cross(np.array(step), up)) > 1e-3 * np.linalg.norm(step))
     assert math3d.look_at(eye, target, np.array(up)).tobytes() == \
         _look_at_numpy(eye, target, np.array(up)).tobytes()
+
+
+@settings(max_examples=200, deadline=None)
+@given(point, point, st.lists(st.tuples(point, st.tuples(*[st.floats(0.01, 4)] * 3)),
+                              min_size=1, max_size=8))
+def test_few_points_give_the_numpy_paths_rectangles(eye, target, boxes):
+    """The Python-float path of ``View.screen_rects`` (few points) and the numpy path give the
+    same rectangles, or ones a pixel apart where a rounding decides an edge."""
+    assume(np.linalg.norm(eye - target) > 0.5 and np.linalg.norm(np.cross(eye - target,
+                                                                          [0, 1, 0])) > 0.1)
+    view = view_at(eye, target)
+    unit = np.array([[(i >> 2) & 1, (i >> 1) & 1, i & 1] for i in range(8)], dtype=float)
+    pts = np.array([lo + unit * np.array(ext) for lo, ext in boxes])
+    few = view.screen_rects(pts)
+    old = base.FEW_POINTS
+    try:
+        base.FEW_POINTS = 0
+        many = view.screen_rects(pts)
+    finally:
+        base.FEW_POINTS = old
+    for a, b in zip(few, many):
+        if a is None or b is None:  # or a sliver at the screen's edge that a rounding drops
+            r = a or b
+            assert r is None or min(r[2], r[3]) <= 2
+        else:
+            assert np.abs(np.subtract(a, b)).max() <= 1
