@@ -37,7 +37,7 @@ class Mesh:
     #: ``(3T, 2)`` texture coordinates per corner, or None: :func:`passes.texcoords.default_uvs`
     uvs: np.ndarray | None = None
 
-    @property
+    @cached_property
     def triangle_count(self) -> int:
         return len(self.positions) // 3
 
@@ -88,9 +88,12 @@ class Plane:
         """Signed distance(s) of point(s) ``x`` (..., 3) to the plane."""
         return np.asarray(x, dtype=np.float64) @ self.normal + self.d
 
-    @property
+    @cached_property
     def vec4(self) -> np.ndarray:
-        return np.array([*self.normal, self.d])
+        """``(n, d)`` as one read-only (4,) array (made once per plane)."""
+        v = np.array([*np.asarray(self.normal, dtype=np.float64).tolist(), float(self.d)])
+        v.flags.writeable = False
+        return v
 
 
 @dataclass(eq=False)
@@ -256,11 +259,18 @@ class Frame:
         return self.light_model == "physical"
 
     @cached_property
+    def items_key(self) -> tuple:
+        """Every item by value (their :attr:`DrawItem.key`, in order), worked out once per
+        frame (like :attr:`scene_size`, it assumes the items are not changed once the frame
+        is made)."""
+        return tuple(it.key for it in self.items)
+
+    @cached_property
     def scene_size(self) -> float:
         """Diagonal of the world bounding box of all items (1.0 for an empty scene)."""
         if not self.items:
             return 1.0
-        key = tuple(it.key for it in self.items)  # kept by value: a moving camera's frames
+        key = self.items_key  # kept by value: a moving camera's frames
         size = _SCENE_SIZES.get(key)
         if size is None:
             lo = np.min([it.bounds[0] for it in self.items], axis=0)

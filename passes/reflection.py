@@ -277,10 +277,8 @@ class ReflectionPass(Pass):
         # the pass tests and sets the level field itself: not confined by the view's stencil
         free = self._memo.get(("free", view.key)) or self._memo.put(
             ("free", view.key), replace(view, stencil_require=(0, 0)))
-        items = None  # every item by value, for the keys of the views below
         for mirror, plane, rect, poly in work:
-            items = items or tuple(it.key for it in frame.items)
-            key = ("views", view.key, mirror.key, rect, clip, items)
+            key = ("views", view.key, mirror.key, rect, clip, frame.items_key)
             views = self._memo.get(key)
             if views is None:
                 sub = self.mirrored_view(view, mirror, plane, rect if clip else None)

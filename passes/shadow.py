@@ -25,7 +25,8 @@ In the physical light model a receiver goes to :mod:`passes.shadow_removal` (the
 steps, the blocked light taken away) where that is exact, else to :mod:`passes.visibility`;
 the stats say which and why.
 
-After its lights, the receiver's mark is cleared: the pass leaves the stencil bits it owns
+After its lights, the receiver's mark is cleared (a stencil clear of :data:`MARK` inside the
+rectangle of its marks): the pass leaves the stencil bits it owns
 (:data:`~passes.base.STENCIL_SHADOW_BITS`) at 0. Only the stencil funcs "always" and "==" are
 used, so the reflection pass can confine the whole pass to a mirror (``in_reflections``).
 
@@ -40,7 +41,7 @@ import functools
 
 import numpy as np
 
-from . import math3d, topology
+from . import gl, math3d, topology
 from .area_light import physical_samples, sample_lights
 from .base import STENCIL_SHADOW_BITS, Pass, RenderContext, View, bounding_rect
 from .builtin_settings import ShadowSettings, StitchingOffset  # noqa: F401 (re-exported)
@@ -73,9 +74,11 @@ def _cover_state(*, on_receiver: bool, op: str) -> GLState:
 
 
 MARK_RECEIVER = _cover_state(on_receiver=True, op="replace")
-CLEAR_RECEIVER = _cover_state(on_receiver=True, op="zero")
 MARK_ALL = _cover_state(on_receiver=False, op="replace")
-CLEAR_ALL = _cover_state(on_receiver=False, op="zero")
+#: the state of the stencil clear that takes :data:`MARK` back to 0 (its write mask, with the
+#: box as scissor): only the receiver's pixels hold it, so a clear does what redrawing the
+#: receiver with "zero" did, without a draw
+CLEAR_MARK = _cover_state(on_receiver=False, op="zero")
 
 
 @functools.lru_cache(maxsize=64)
@@ -104,6 +107,7 @@ class ShadowPass(Pass):
         self._removal = LightRemoval(MARK)
         self._plans = Memo()  # ShadowPass._plan by view, receiver, light, casters; 2 frames
         self._lit = Memo()  # what of a plan no view changes (_light_plan), 2 frames
+        self._skip: tuple | None = None  # (what skip_reason depends on, its answer)
 
     def setup(self, rc: RenderContext) -> None:
         self._soft.setup(rc.ctx)
@@ -116,6 +120,14 @@ class ShadowPass(Pass):
         self._removal.release()
 
     def skip_reason(self, frame: Frame) -> str | None:
+        key = (frame.physical, frame.items_key, *[light.key for light in frame.lights])
+        if self._skip is None or self._skip[0] != key:  # no view in it: a moving camera's
+            self._skip = (key, self._skip_reason(frame))  # frames repeat it
+        return self._skip[1]
+
+    @staticmethod
+    def _skip_reason(frame: Frame) -> str | None:
+        """:meth:`skip_reason` worked out (from the items, the lights and the light model)."""
         receivers = [it for it in frame.items if it.receiver]
         if not receivers:
             return "no shadow receivers"
@@ -127,10 +139,10 @@ class ShadowPass(Pass):
         for r in receivers:
             for i, light in enumerate(frame.lights):
                 ok, reason = light_casts_on(plane_of(r), light, frame.scene_size)
-                samples = (physical_samples(light, plane_of(r)[0]) if frame.physical
-                           else sample_lights(light))
                 if ok or light.area and any(light_casts_on(plane_of(r), s, frame.scene_size)[0]
-                                            for s in samples):
+                                            for s in (physical_samples(light, plane_of(r)[0])
+                                                      if frame.physical
+                                                      else sample_lights(light))):
                     return None
                 why.append(f"{r.name}/{_light_label(light, i)}: {reason}")
         return "no light in front of a receiver (" + "; ".join(why) + ")"
@@ -197,8 +209,9 @@ class ShadowPass(Pass):
                 marked.append(box)
                 self._cast(rc, view, casters, casts, light, changed(cast, scissor=box), flat)
             if marked:
-                self._cover(rc, r, view, changed(CLEAR_RECEIVER if clip else CLEAR_ALL,
-                                                 scissor=bounding_rect(marked)))
+                rc.apply(changed(CLEAR_MARK, scissor=bounding_rect(marked)), view)
+                gl.glClearStencil(0)
+                gl.glClear(gl.STENCIL_BUFFER_BIT)
         for r in frame.items:  # deferred mirrors no shadow reaches here
             if r.name in pending:
                 self._physical.draw_plain(rc, view, frame, r)
