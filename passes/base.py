@@ -8,7 +8,6 @@ A pass leaves its own bits at 0 when it ends.
 """
 from __future__ import annotations
 
-import math
 import sys
 import weakref
 from dataclasses import dataclass, field, replace
@@ -17,7 +16,7 @@ from typing import TYPE_CHECKING, Callable, ClassVar
 
 import numpy as np
 
-from . import math3d
+from . import math3d, screen
 from .frame import DrawItem, Frame, Plane
 from .glstate import BASELINE, GLState, Stencil
 from .settings import PassSettings, settings_class
@@ -36,10 +35,6 @@ STENCIL_LEVEL_BITS = 0xC8
 STENCIL_LEVELS = (0x00, 0x80, 0xC0, 0x40, 0x48)
 STENCIL_MIRROR_BIT = STENCIL_LEVELS[1]  # level 1: today's one-bounce mark
 
-#: point sets larger than this that the near plane cuts get the whole screen as their rectangle
-MAX_CUT_POINTS = 16
-#: :meth:`View.screen_rects` of at most this many points in all: in Python floats
-FEW_POINTS = 64
 
 _MAIN_VIEWS: "weakref.WeakKeyDictionary[Frame, tuple]" = weakref.WeakKeyDictionary()
 #: (state, what of a view confines it) -> confined state, for the views of every frame (a
@@ -167,127 +162,15 @@ class View:
     def screen_rect(self, points) -> tuple[int, int, int, int] | None:
         """Pixel rectangle (x, y, w, h, from bottom left) covering world ``points`` (N, 3), or
         None when none of the convex hull's part in front of the near plane is on screen.
-        The hull is cut at the near plane as GL clips it (more than :data:`MAX_CUT_POINTS`
+        The hull is cut at the near plane as GL clips it (more than
+        :data:`passes.screen.MAX_CUT_POINTS`
         points partly behind it give the whole screen, conservatively)."""
         return self.screen_rects(np.asarray(points, dtype=np.float64)[None])[0]
 
     def screen_rects(self, points) -> list[tuple[int, int, int, int] | None]:
-        """:meth:`screen_rect` of each of M point sets at once: ``points`` (M, N, 3). Up to
-        :data:`FEW_POINTS` points wholly in front of the near plane are projected in Python
-        floats (:func:`_rects_of_few`), more by numpy (the same rectangles but where a
-        rounding puts an edge on the other side of a pixel boundary: the rectangles keep a
-        pixel of margin)."""
-        points = np.asarray(points, dtype=np.float64)
-        w, h = self.size_px
-        if points.shape[0] * points.shape[1] <= FEW_POINTS:
-            rects = _rects_of_few(self._clip_rows, points.tolist(), w, h)
-            cut = [i for i, r in enumerate(rects) if r is _CUT]
-            if cut:
-                for i, r in zip(cut, self._rects_of_many(points[cut])):
-                    rects[i] = r
-            return rects
-        return self._rects_of_many(points)
-
-    def _rects_of_many(self, points: np.ndarray) -> list:
-        """:meth:`screen_rects` by numpy (cutting the hulls the near plane cuts)."""
-        w, h = self.size_px
-        m = self.clip_from_world
-        clip = points @ m[:, :3].T + m[:, 3]
-        s = clip[..., 2] + clip[..., 3]  # >= 0: on or in front of the near plane (w >= near)
-        front = s >= 0.0
-        if front.all() and (clip[..., 3] > 0.0).all():
-            return _rects_in_front(clip, w, h)
-        behind_near = ~front.any(axis=1)
-        cut = ~behind_near & ~front.all(axis=1)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            ndc = clip[..., :2] / clip[..., 3:4]  # used only where w >= near
-        lo = np.where(front[..., None], ndc, np.inf).min(axis=1)
-        hi = np.where(front[..., None], ndc, -np.inf).max(axis=1)
-        whole = np.zeros(len(clip), dtype=bool)
-        if cut.any():
-            if clip.shape[1] > MAX_CUT_POINTS:
-                whole = cut
-            else:  # the hull's edges from a point in front to one behind, cut at the plane
-                c, sc = clip[cut], s[cut]
-                si, sj = sc[:, :, None], sc[:, None, :]
-                edge = (si >= 0.0) & (sj < 0.0)
-                t = np.where(edge, si / np.where(edge, si - sj, 1.0), 0.0)[..., None]
-                q = c[:, :, None] + t * (c[:, None, :] - c[:, :, None])  # w = near > 0
-                qn = (q[..., :2] / np.where(edge, q[..., 3], 1.0)[..., None]).reshape(
-                    len(c), -1, 2)
-                e = edge.reshape(len(c), -1, 1)
-                lo[cut] = np.minimum(lo[cut], np.where(e, qn, np.inf).min(axis=1))
-                hi[cut] = np.maximum(hi[cut], np.where(e, qn, -np.inf).max(axis=1))
-        off = (hi < -1).any(axis=1) | (lo > 1).any(axis=1)
-        with np.errstate(invalid="ignore"):
-            x0 = np.maximum(0, np.floor((lo[:, 0] + 1) / 2 * w) - 1)
-            y0 = np.maximum(0, np.floor((lo[:, 1] + 1) / 2 * h) - 1)
-            x1 = np.minimum(w, np.ceil((hi[:, 0] + 1) / 2 * w) + 1)
-            y1 = np.minimum(h, np.ceil((hi[:, 1] + 1) / 2 * h) + 1)
-        out = []
-        for i in range(len(clip)):
-            if behind_near[i]:
-                out.append(None)
-            elif whole[i]:
-                out.append((0, 0, w, h))
-            elif off[i] or x1[i] <= x0[i] or y1[i] <= y0[i]:
-                out.append(None)
-            else:
-                out.append((int(x0[i]), int(y0[i]), int(x1[i] - x0[i]), int(y1[i] - y0[i])))
-        return out
-
-
-def _rects_of_few(rows, sets: list, w: int, h: int) -> list | None:
-    """:meth:`View.screen_rects` of point sets ``sets`` (lists of [x, y, z]) in Python floats,
-    ``rows`` the rows of ``clip_from_world``; :data:`_CUT` for a set with a point not in front
-    of the near plane (w > 0 and z + w >= 0: the numpy path cuts its hull there)."""
-    (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3), (d0, d1, d2, d3) = rows
-    out = []
-    for pts in sets:
-        lx = ly = math.inf
-        hx = hy = -math.inf
-        for x, y, z in pts:
-            cw = d0 * x + d1 * y + d2 * z + d3
-            if not (cw > 0.0 and c0 * x + c1 * y + c2 * z + c3 + cw >= 0.0):
-                out.append(_CUT)
-                break
-            nx = (a0 * x + a1 * y + a2 * z + a3) / cw
-            ny = (b0 * x + b1 * y + b2 * z + b3) / cw
-            if nx < lx:
-                lx = nx
-            if nx > hx:
-                hx = nx
-            if ny < ly:
-                ly = ny
-            if ny > hy:
-                hy = ny
-        else:
-            out.append(_pixel_rect(lx, ly, hx, hy, w, h))
-    return out
-
-
-_CUT = object()  # a set of _rects_of_few's that the near plane may cut
-
-
-def _pixel_rect(lx: float, ly: float, hx: float, hy: float, w: int, h: int):
-    """The pixel rectangle (x, y, w, h) of the NDC box [lx, hx] x [ly, hy] with a pixel of
-    margin, clamped to the ``w`` x ``h`` screen; None when it misses the screen."""
-    if hx < -1 or hy < -1 or lx > 1 or ly > 1:
-        return None
-    x0 = max(0, math.floor((lx + 1) / 2 * w) - 1)
-    y0 = max(0, math.floor((ly + 1) / 2 * h) - 1)
-    x1 = min(w, math.ceil((hx + 1) / 2 * w) + 1)
-    y1 = min(h, math.ceil((hy + 1) / 2 * h) + 1)
-    return None if x1 <= x0 or y1 <= y0 else (x0, y0, x1 - x0, y1 - y0)
-
-
-def _rects_in_front(clip: np.ndarray, w: int, h: int) -> list:
-    """:meth:`View.screen_rects` where every point is in front of the near plane (w > 0):
-    the same numbers, the last steps in Python floats (fewer numpy calls for few sets)."""
-    ndc = clip[..., :2] / clip[..., 3:4]
-    return [_pixel_rect(lx, ly, hx, hy, w, h)
-            for (lx, ly), (hx, hy) in zip(ndc.min(axis=1).tolist(), ndc.max(axis=1).tolist())]
-
+        """:meth:`screen_rect` of each of M point sets at once: ``points`` (M, N, 3)
+        (:func:`passes.screen.rects`)."""
+        return screen.rects(self.clip_from_world, self._clip_rows, points, self.size_px)
 
 def bounding_rect(rects):
     """The rectangle (x, y, w, h) holding all of ``rects`` (None when there are none)."""

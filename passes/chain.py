@@ -129,13 +129,18 @@ class FrameStats:
         first = runs[0]
         reports = []
         for i, rep in enumerate(first.passes):
-            ms = statistics.median(r.passes[i].ms for r in runs)
+            ms = _median([r.passes[i].ms for r in runs])
             reports.append(PassReport(rep.name, rep.ran, ms, runs[-1].passes[i].reason))
         warm = statistics.median(r.frame_ms for r in runs[1:]) if len(runs) > 1 else None
         return FrameStats(first.width, first.height,
-                          statistics.median(r.frame_ms for r in runs), reports,
+                          _median([r.frame_ms for r in runs]), reports,
                           list(runs[-1].problems), first_ms=first.frame_ms, warm_ms=warm,
                           light_model=first.light_model)
+
+
+def _median(values: list[float]) -> float:
+    """``statistics.median``, without its work for one value (a frame rendered once)."""
+    return values[0] if len(values) == 1 else statistics.median(values)
 
 
 class Chain:

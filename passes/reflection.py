@@ -271,12 +271,12 @@ class ReflectionPass(Pass):
         clip = frame.passes.reflection.stencil_clip
         query = clip and self.skip_unseen and self.occlusion_query != "never" and (
             self.occlusion_query == "always" or last - level >= self.query_depth)
-        bg = (*(float(c) for c in frame.background[:3]), 1.0)
         done: list[tuple[int, int, int, int]] = []  # rectangles of the mirrors resolved so far
         shown: list[np.ndarray] = []  # and their regions
         # the pass tests and sets the level field itself: not confined by the view's stencil
-        free = self._memo.get(("free", view.key)) or self._memo.put(
-            ("free", view.key), replace(view, stencil_require=(0, 0)))
+        free = view if view.stencil_require == (0, 0) else (
+            self._memo.get(("free", view.key)) or self._memo.put(
+                ("free", view.key), replace(view, stencil_require=(0, 0))))
         for mirror, plane, rect, poly in work:
             key = ("views", view.key, mirror.key, rect, clip, frame.items_key)
             views = self._memo.get(key)
@@ -305,7 +305,8 @@ class ReflectionPass(Pass):
             overlap = bounding_rect(overlaps)
             if overlap is not None:
                 rc.apply(self.reset_states[level], replace(free, scissor=overlap))
-                rc.painter.fill(bg, depth=1.0)
+                rc.painter.fill((*np.asarray(frame.background, dtype=np.float64)[:3].tolist(),
+                                 1.0), depth=1.0)
             tally.views += 1
             if inner is not None:
                 self._reflect(rc, frame, sub, *inner)

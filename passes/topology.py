@@ -77,19 +77,20 @@ def encloses(item: DrawItem, point, radius: float = 0.0) -> bool:
     """Could ``point`` (world), or a point within ``radius`` of it, be inside ``item``? (By its
     world bounding box, grown by ``radius`` and 1e-6 of its size: conservative.) With the eye
     and the near plane's corner distance as radius: could the near plane cut into the item?"""
-    lo, hi = item.bounds
-    pad = radius + 1e-6 * _diagonal(item) + 1e-12
+    lo, hi, diagonal = _box(item)
+    pad = radius + 1e-6 * diagonal + 1e-12
     p = np.asarray(point, dtype=np.float64)[:3].tolist()  # three numbers: Python floats
-    return all(a - pad <= x <= b + pad for x, a, b in zip(p, lo.tolist(), hi.tolist()))
+    return all(a - pad <= x <= b + pad for x, a, b in zip(p, lo, hi))
 
 
-#: item -> |hi - lo| of its world bounding box (items do not change once made)
-_DIAGONALS: "weakref.WeakKeyDictionary[DrawItem, float]" = weakref.WeakKeyDictionary()
+#: item -> (lo, hi, |hi - lo|) of its world bounding box in Python floats (items do not
+#: change once made)
+_BOXES: "weakref.WeakKeyDictionary[DrawItem, tuple]" = weakref.WeakKeyDictionary()
 
 
-def _diagonal(item: DrawItem) -> float:
-    d = _DIAGONALS.get(item)
-    if d is None:
+def _box(item: DrawItem) -> tuple[list, list, float]:
+    box = _BOXES.get(item)
+    if box is None:
         lo, hi = item.bounds
-        d = _DIAGONALS[item] = float(np.linalg.norm(hi - lo))
-    return d
+        box = _BOXES[item] = (lo.tolist(), hi.tolist(), float(np.linalg.norm(hi - lo)))
+    return box

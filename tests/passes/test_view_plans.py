@@ -8,7 +8,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from planefx.passes import base, math3d
+from planefx.passes import math3d, screen
 from planefx.passes.base import View
 from planefx.passes.frame import Light
 from planefx.passes.rules import light_casts_on, plane_of
@@ -140,12 +140,12 @@ def test_few_points_give_the_numpy_paths_rectangles(eye, target, boxes):
     unit = np.array([[(i >> 2) & 1, (i >> 1) & 1, i & 1] for i in range(8)], dtype=float)
     pts = np.array([lo + unit * np.array(ext) for lo, ext in boxes])
     few = view.screen_rects(pts)
-    old = base.FEW_POINTS
+    old = screen.FEW_POINTS
     try:
-        base.FEW_POINTS = 0
+        screen.FEW_POINTS = 0
         many = view.screen_rects(pts)
     finally:
-        base.FEW_POINTS = old
+        screen.FEW_POINTS = old
     for a, b in zip(few, many):
         if a is None or b is None:  # or a sliver at the screen's edge that a rounding drops
             r = a or b
