@@ -74,6 +74,19 @@ class View:
     def level(self) -> int:
         return len(self.mirrors)
 
+    def derived(self, **changes) -> "View":
+        """``dataclasses.replace(self, **changes)`` without ``__init__``'s work per field (a
+        View checks nothing when made; a reflection makes several per view and frame). The
+        caches of ``self`` are not carried over."""
+        if not changes.keys() <= _FIELDS.keys():
+            raise TypeError(f"View has no field {sorted(changes.keys() - _FIELDS.keys())}")
+        view = object.__new__(type(self))
+        fields = view.__dict__
+        for name in _FIELDS:
+            fields[name] = self.__dict__[name]
+        fields.update(changes)
+        return view
+
     @classmethod
     def of_frame(cls, frame: Frame) -> "View":
         """The camera's view of ``frame`` (made once per frame and camera)."""
@@ -171,6 +184,9 @@ class View:
         """:meth:`screen_rect` of each of M point sets at once: ``points`` (M, N, 3)
         (:func:`passes.screen.rects`)."""
         return screen.rects(self.clip_from_world, self._clip_rows, points, self.size_px)
+
+_FIELDS = View.__dataclass_fields__
+
 
 def bounding_rect(rects):
     """The rectangle (x, y, w, h) holding all of ``rects`` (None when there are none)."""

@@ -114,6 +114,27 @@ def _reflection_of(plane: Plane) -> np.ndarray:
     return r
 
 
+#: (mirror plane, items, exclusions) -> what of ReflectionPass.unseen no view changes
+_BEHIND: dict[tuple, tuple] = {}
+
+
+def _behind_mirror(frame: Frame, plane: Plane, exclude: frozenset):
+    """``(names, ask, corners)``: the names of the items whose world bounding boxes lie wholly
+    behind ``plane``, the indices of the others not in ``exclude`` and their box corners
+    (K, 8, 3). Kept by value (a moving camera's reflections ask again; at most 64 kept)."""
+    key = (plane.vec4.tobytes(), frame.items_key, exclude)
+    hit = _BEHIND.get(key)
+    if hit is None:
+        corners = box_corners(frame.items)
+        behind = (corners @ plane.vec4 < 0.0).all(axis=1).tolist()
+        ask = [i for i, it in enumerate(frame.items) if not behind[i] and it.name not in exclude]
+        if len(_BEHIND) >= 64:
+            _BEHIND.clear()
+        hit = _BEHIND[key] = (frozenset(it.name for it, b in zip(frame.items, behind) if b),
+                              ask, corners[ask, :, :3])
+    return hit
+
+
 def label(view: View, name: str) -> str:
     """``'B'`` for a mirror of the real view, ``'B' in 'A'`` for B seen in A's reflection."""
     return " in ".join(repr(n) for n in (name, *reversed(view.mirrors)))
@@ -276,15 +297,15 @@ class ReflectionPass(Pass):
         # the pass tests and sets the level field itself: not confined by the view's stencil
         free = view if view.stencil_require == (0, 0) else (
             self._memo.get(("free", view.key)) or self._memo.put(
-                ("free", view.key), replace(view, stencil_require=(0, 0))))
+                ("free", view.key), view.derived(stencil_require=(0, 0))))
         for mirror, plane, rect, poly in work:
             key = ("views", view.key, mirror.key, rect, clip, frame.items_key)
             views = self._memo.get(key)
             if views is None:
                 sub = self.mirrored_view(view, mirror, plane, rect if clip else None)
                 views = self._memo.put(key, (
-                    replace(free, scissor=intersect_rects(view.scissor, rect)),
-                    replace(sub, exclude=sub.exclude | self.unseen(frame, sub))))
+                    free.derived(scissor=intersect_rects(view.scissor, rect)),
+                    sub.derived(exclude=sub.exclude | self.unseen(frame, sub))))
             here, sub = views
             overlaps = [r for r in (intersect_rects(rect, d) for d in done) if r[2] and r[3]]
             region = self._region(view, mirror, poly) if query or level < last else None
@@ -304,7 +325,7 @@ class ReflectionPass(Pass):
                 continue
             overlap = bounding_rect(overlaps)
             if overlap is not None:
-                rc.apply(self.reset_states[level], replace(free, scissor=overlap))
+                rc.apply(self.reset_states[level], free.derived(scissor=overlap))
                 rc.painter.fill((*np.asarray(frame.background, dtype=np.float64)[:3].tolist(),
                                  1.0), depth=1.0)
             tally.views += 1
@@ -358,12 +379,10 @@ class ReflectionPass(Pass):
         boxes: wholly behind the mirror plane, or (with a scissor) mirrored wholly outside the
         mirror's screen rectangle. They are not drawn in the reflection (they still cast
         shadows there: the shadow pass takes its casters from the whole frame)."""
-        corners = box_corners(frame.items)
-        behind = (corners @ sub.clip_plane.vec4 < 0.0).all(axis=1).tolist()
-        out = {it.name for it, b in zip(frame.items, behind) if b}
-        if sub.scissor is not None:  # the others but those ``sub`` leaves out already
-            ask = [i for i, it in enumerate(frame.items) if not behind[i] and sub.draws(it)]
-            for i, r in zip(ask, sub.screen_rects(corners[ask, :, :3]) if ask else ()):
+        behind, ask, corners = _behind_mirror(frame, sub.clip_plane, sub.exclude)
+        out = set(behind)
+        if sub.scissor is not None and ask:  # the others but those ``sub`` leaves out already
+            for i, r in zip(ask, sub.screen_rects(corners)):
                 if r is None or 0 in intersect_rects(r, sub.scissor)[2:]:
                     out.add(frame.items[i].name)
         return out
@@ -378,9 +397,9 @@ class ReflectionPass(Pass):
         r = _reflection_of(plane)
         eye = r[:3, :3] @ np.asarray(view.eye, dtype=np.float64) + r[:3, 3]
         level = view.level + 1
-        return replace(view, view_from_world=view.view_from_world @ r, eye=eye,
-                       mirrored=not view.mirrored, clip_plane=plane,
-                       stencil_require=((STENCIL_LEVELS[level], STENCIL_LEVEL_BITS)
-                                        if rect is not None else (0, 0)),
-                       scissor=rect, exclude=frozenset({mirror.name}),
-                       mirrors=(*view.mirrors, mirror.name))
+        return view.derived(view_from_world=view.view_from_world @ r, eye=eye,
+                            mirrored=not view.mirrored, clip_plane=plane,
+                            stencil_require=((STENCIL_LEVELS[level], STENCIL_LEVEL_BITS)
+                                             if rect is not None else (0, 0)),
+                            scissor=rect, exclude=frozenset({mirror.name}),
+                            mirrors=(*view.mirrors, mirror.name))
