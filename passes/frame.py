@@ -229,14 +229,26 @@ class Camera:
 
     @property
     def clip_from_view(self) -> np.ndarray:
+        """The projection (read-only, kept per field of view, aspect, near and far: a moving
+        camera's frames share it)."""
         w, h = self.size_px
-        return math3d.perspective(self.fov_y_rad, w / h, self.near, self.far)
+        key = (float(self.fov_y_rad), w / h, float(self.near), float(self.far))
+        m = _PROJECTIONS.get(key)
+        if m is None:
+            m = math3d.perspective(*key)
+            m.flags.writeable = False
+            if len(_PROJECTIONS) >= 64:
+                _PROJECTIONS.clear()
+            _PROJECTIONS[key] = m
+        return m
 
     @property
     def clip_from_world(self) -> np.ndarray:
         return self.clip_from_view @ self.view_from_world
 
 
+#: (fov_y_rad, aspect, near, far) -> Camera.clip_from_view
+_PROJECTIONS: dict[tuple, np.ndarray] = {}
 #: the items' keys -> their scene size (:attr:`Frame.scene_size`), for the frames of any camera
 _SCENE_SIZES: dict[tuple, float] = {}
 

@@ -153,8 +153,7 @@ class ShadowPass(Pass):
         so = settings.stitching_offset
         offset = (float(so.factor), float(so.units)) if so.enabled else None
         cast = caster_state(offset)
-        flat = (*np.asarray(settings.color, dtype=np.float64)[:3].tolist(),
-                float(settings.alpha))
+        flat = (*(float(c) for c in settings.color[:3]), float(settings.alpha))
         size = frame.scene_size
         self._plans.start(rc)
         self._lit.start(rc)
