@@ -103,20 +103,23 @@ class View:
 
     def confine(self, state: GLState) -> GLState:
         """``state`` as this view requires it: front face, stencil region, clip plane, scissor."""
-        hit = self._confined.get(state)
-        if hit is None:
-            key = (state, self.mirrored, self.stencil_require, self.clip_plane is not None,
-                   self.scissor)
-            hit = _CONFINED.get(key)
-            if hit is None:
-                if len(_CONFINED) >= _CONFINED_LIMIT:
-                    _CONFINED.clear()
-                hit = _CONFINED[key] = self._confine(state)
-            self._confined[state] = hit
-        return hit
+        hit = self._confined.get(id(state))
+        if hit is not None and hit[0] is state:
+            return hit[1]
+        key = (state, self.mirrored, self.stencil_require, self.clip_plane is not None,
+               self.scissor)
+        confined = _CONFINED.get(key)
+        if confined is None:
+            if len(_CONFINED) >= _CONFINED_LIMIT:
+                _CONFINED.clear()
+            confined = _CONFINED[key] = self._confine(state)
+        self._confined[id(state)] = (state, confined)
+        return confined
 
     @cached_property
     def _confined(self) -> dict:
+        """id(state) -> (state, confined state): what :meth:`confine` gave in this view,
+        found without hashing the state (checked by identity)."""
         return {}
 
     def _confine(self, state: GLState) -> GLState:

@@ -29,6 +29,10 @@ class StateTracker:
     def __init__(self) -> None:
         self.current: GLState | None = None
         self.srgb = False
+        #: (id of the state believed current, id of the state wanted, sRGB) -> (those two
+        #: states, the calls between them): the transitions this tracker made, found without
+        #: hashing the states (checked by identity: an id may be reused once its state is gone)
+        self._by_id: dict = {}
 
     def set_srgb(self, on: bool) -> None:
         """GL_FRAMEBUFFER_SRGB on for the states that write colour (``on``), or as the states
@@ -46,14 +50,23 @@ class StateTracker:
 
     def apply(self, s: GLState) -> None:
         c = self.current
-        if c is s or (c is not None and hash(c) == hash(s) and c == s):
+        if c is s:
             return
-        key = (c, s, self.srgb)
-        calls = _TRANSITIONS.get(key)
-        if calls is None:
-            if len(_TRANSITIONS) >= _TRANSITIONS_KEPT:
-                _TRANSITIONS.clear()
-            calls = _TRANSITIONS[key] = tuple(_transition(c, s, self.srgb))
+        hit = self._by_id.get((id(c), id(s), self.srgb))
+        if hit is not None and hit[0] is c and hit[1] is s:
+            calls = hit[2]
+        else:
+            if c is not None and hash(c) == hash(s) and c == s:
+                return
+            key = (c, s, self.srgb)
+            calls = _TRANSITIONS.get(key)
+            if calls is None:
+                if len(_TRANSITIONS) >= _TRANSITIONS_KEPT:
+                    _TRANSITIONS.clear()
+                calls = _TRANSITIONS[key] = tuple(_transition(c, s, self.srgb))
+            if len(self._by_id) >= _TRANSITIONS_KEPT:
+                self._by_id.clear()
+            self._by_id[(id(c), id(s), self.srgb)] = (c, s, calls)
         for fn, args in calls:
             fn(*args)
         self.current = s
