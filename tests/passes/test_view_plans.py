@@ -1,7 +1,10 @@
 """The passes' per-view plans made from what no view changes: shadow extents from world-space
-shadow corners, shadow draws about the casters' centroid, the camera's matrix in Python floats;
-each against the per-view computation it replaces, on random views (hypothesis)."""
+shadow corners, shadow draws about the casters' centroid, the camera's matrix and few points'
+screen rectangles in Python floats, skip reasons and unseen items kept by value; each against
+the computation it replaces (on random views: hypothesis)."""
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -9,8 +12,9 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from planefx.passes import math3d, screen
-from planefx.passes.base import View
-from planefx.passes.frame import Light
+from planefx.passes.base import View, intersect_rects
+from planefx.passes.frame import Light, box_corners
+from planefx.passes.reflection import ReflectionPass
 from planefx.passes.rules import light_casts_on, plane_of
 from planefx.passes.shadow import ShadowPass
 from planefx.passes.shadow_geometry import shadow_about, shadow_extents, slab_planes
@@ -152,3 +156,54 @@ def test_few_points_give_the_numpy_paths_rectangles(eye, target, boxes):
             assert r is None or min(r[2], r[3]) <= 2
         else:
             assert np.abs(np.subtract(a, b)).max() <= 1
+
+
+def test_derived_views_are_replaced_ones():
+    """``View.derived`` gives what ``dataclasses.replace`` gives (by value), and knows its
+    fields."""
+    view = view_at([2.4, 2.6, 3.2], [0, 0, 0])
+    got = view.derived(scissor=(1, 2, 3, 4), exclude=frozenset({"box"}))
+    want = replace(view, scissor=(1, 2, 3, 4), exclude=frozenset({"box"}))
+    assert type(got) is View and got.key == want.key
+    assert got.draw_key == want.draw_key and got.clip_from_world.tobytes() == \
+        want.clip_from_world.tobytes()
+    with pytest.raises(TypeError, match="scisor"):
+        view.derived(scisor=None)
+
+
+def test_skip_reasons_kept_by_value_follow_the_frame():
+    """The shadow pass keeps its skip reason by what it depends on (items, lights, light
+    model): a frame whose light moved below the floor gets the new reason, and back."""
+    shadow = ShadowPass()
+    lit = scene([FLOOR, BOX], [{"name": "key", "position": [-1.3, 3.0, 1.0, 1.0]}])
+    under = scene([FLOOR, BOX], [{"name": "key", "position": [-1.3, -3.0, 1.0, 1.0]}])
+    fresh = ShadowPass._skip_reason
+    for frame in (lit, under, lit, under):
+        assert shadow.skip_reason(frame) == fresh(frame)
+    assert shadow.skip_reason(lit) is None and "behind" in shadow.skip_reason(under)
+
+
+@settings(max_examples=60, deadline=None)
+@given(point, point)
+def test_unseen_items_kept_by_value_are_the_fresh_ones(eye, target):
+    """What the reflection pass keeps of its unseen items (per mirror plane and items) gives
+    the same names as working them out for the view alone."""
+    from planefx.passes import reflection
+    assume(np.linalg.norm(eye - target) > 0.5 and np.linalg.norm(np.cross(eye - target,
+                                                                          [0, 1, 0])) > 0.1)
+    mirror = scene([dict(FLOOR, mirror=True, material={"color": [0.8] * 3, "alpha": 0.5}),
+                    BOX, BALL, POST], [])
+    view = view_at(eye, target)
+    floor = mirror.items[0]
+    assume(float(floor.plane.normal @ view.eye) + floor.plane.d > 1e-3)
+    sub = ReflectionPass.mirrored_view(view, floor, floor.plane, (0, 0, 160, 120))
+    reflection._BEHIND.clear()
+    first = ReflectionPass.unseen(mirror, sub)
+    assert ReflectionPass.unseen(mirror, sub) == first  # kept
+    corners = box_corners(mirror.items)
+    behind = (corners @ floor.plane.vec4 < 0.0).all(axis=1)
+    rects = sub.screen_rects(corners[..., :3])
+    want = {it.name for it, b, r in zip(mirror.items, behind, rects)
+            if it.name != floor.name and (b or r is None or 0 in intersect_rects(
+                r, sub.scissor)[2:])}
+    assert first == want
