@@ -197,7 +197,7 @@ class ShadowPass(Pass):
                 if hit is None:  # a new view (a moving camera): the light's part is kept
                     lit = self._lit.get(keys) or self._lit.put(keys, self._light_plan(
                         (n, d), light, casters, size))
-                    hit = self._plans.put(key, self._plan(view, (n, d), light, label, casters,
+                    hit = self._plans.put(key, self._plan(view, light, label, casters,
                                                           lit))
                 notes, box, casts = hit
                 for note in notes:
@@ -238,7 +238,7 @@ class ShadowPass(Pass):
             if hit is None:
                 lit = self._lit.get(keys) or self._lit.put(keys, self._light_plan(
                     plane, light, casters, size))
-                hit = self._plans.put(key, self._plan(view, plane, light, label, casters, lit,
+                hit = self._plans.put(key, self._plan(view, light, label, casters, lit,
                                                       cullable))
             return hit
 
@@ -254,35 +254,35 @@ class ShadowPass(Pass):
     @staticmethod
     def _light_plan(plane, light: Light, casters: list[DrawItem], size: float):
         """What :meth:`_plan` works out without the view: ``(reason, planes, boxes, corners,
-        draws)``, ``reason`` why ``light`` casts nothing onto ``plane`` (n, d), or None and its
-        slab planes, the casters' bounding boxes (:func:`caster_boxes`), their shadows' world
-        corners (:func:`shadow_corners`, projected about the boxes' centroid: the matrix stays
-        the size of the scene however far it is from the world origin) and a dict for the
-        draws of each set of casters (:meth:`_casts`, filled as views ask). Kept per receiver,
-        light and casters by value: the frames of a moving camera repeat it."""
+        about, draws)``, ``reason`` why ``light`` casts nothing onto ``plane`` (n, d), or None
+        and its slab planes, the casters' bounding boxes (:func:`caster_boxes`), their
+        shadows' world corners (:func:`shadow_corners`), the shadow matrix as ``(T(o), S_o,
+        T(−o))`` about the boxes' centroid o (it stays the size of the scene however far that
+        is from the world origin: :func:`shadow_about`) and a dict for the draws of each set of
+        casters (:meth:`_casts`, filled as views ask). Kept per receiver, light and casters by
+        value: the frames of a moving camera repeat it."""
         n, d = plane
         ok, reason = light_casts_on((n, d), light, size)
         if not ok:
-            return reason, None, None, None, {}
+            return reason, None, None, None, None, {}
         planes = slab_planes(light, n, d)
         boxes = caster_boxes(casters, np.array(planes)[None])
         origin = boxes[0][..., :3].reshape(-1, 3).mean(axis=0)
-        S_o = shadow_about(light, n, d, origin)
-        corners = shadow_corners(boxes, S_o[None], origin)
-        return None, planes, boxes, corners, {"about": (origin, S_o)}
+        S_o = shadow_about(light, n, d, origin)  # P·L != 0: checked above
+        about = (math3d.translation(origin), S_o, math3d.translation(-origin))
+        return None, planes, boxes, shadow_corners(boxes, S_o[None], origin), about, {}
 
     @staticmethod
-    def _plan(view: View, plane, light: Light, label: str, casters: list[DrawItem], lit,
+    def _plan(view: View, light: Light, label: str, casters: list[DrawItem], lit,
               cullable: np.ndarray | None = None):
-        """``(notes, box, casts)`` of one point or directional light on the receiver ``plane``
-        (n, d) (``lit``: its :meth:`_light_plan`): the notes for the report, the pixel
+        """``(notes, box, casts)`` of one point or directional light on a receiver (``lit``:
+        its :meth:`_light_plan`): the notes for the report, the pixel
         rectangle holding its shadows (None: nothing to draw) and the draws (:meth:`_casts`,
         by index into ``casters``). Kept per view, receiver, light and casters by value (the
         frames of an unchanged scene repeat it); it holds no item, so an old frame's items are
         not kept alive by it. ``cullable`` (physical light): the casters whose faces turned
         from the light may be left out (:meth:`_casts`)."""
-        n, d = plane
-        reason, planes, boxes, corners, draws = lit
+        reason, planes, boxes, corners, about, draws = lit
         if reason is not None:
             return [f"{label}: {reason}"], None, []
         notes, todo, rects = [], [], []
@@ -298,8 +298,7 @@ class ShadowPass(Pass):
         if picked is None:
             m, groups = ShadowPass._casts([casters[i] for i in todo], light, planes,
                                           None if cullable is None else cullable[todo])
-            origin, S_o = draws["about"]
-            to_world, from_world = math3d.translation(origin), math3d.translation(-origin)
+            to_world, S_o, from_world = about
             picked = draws[tuple(todo)] = (to_world @ (S_o @ (from_world @ m)), groups)
         world, groups = picked
         return notes, bounding_rect(rects), [(culled, [todo[i] for i in pick], world[pick], p)
@@ -310,8 +309,9 @@ class ShadowPass(Pass):
                cullable: np.ndarray | None = None):
         """``(m, groups)``: the model matrices (M, 4, 4) of the draws of :meth:`_cast`, and
         the draws, one per kind: ``[(culled, indices into casters, clip planes (M', P, 4))]``.
-        Every caster is drawn through the shadow matrix (T(o), S_o, T(−o)) of the view
-        (applied in that order of factors, right first, to ``m``: see :func:`shadow_about`),
+        Every caster is drawn through the shadow matrix (T(o), S_o, T(−o)) about the casters'
+        centroid (:meth:`_light_plan`; applied in that order of factors, right first, to
+        ``m``: see :func:`shadow_about`),
         clipped to the slab ``planes``. Closed casters (:func:`topology.closed`) are drawn
         with the faces turned away from the light culled: seen from the front side of the
         receiver, where eye and light are, those project to clockwise triangles, and a closed

@@ -44,7 +44,8 @@ def shadow_about(light, n: np.ndarray, d: float, origin: np.ndarray) -> np.ndarr
 
     In world coordinates far from the origin the entries of S grow with the square of the
     distance (P·L ~ 1e18 at 1e9) and cancel badly once composed with the model and view
-    matrices; about a nearby origin (the eye) they stay the size of the scene. The world
+    matrices; about a nearby origin (the casters' centroid, or the eye) they stay the
+    size of the scene. The world
     shadow matrix is T(origin) · S_o · T(−origin). K lights (K, 4): K matrices (K, 4, 4).
     """
     pos = _position(light)

@@ -58,7 +58,7 @@ def test_world_shadow_extents_are_the_per_view_ones(eye, target, position):
     assume(light_casts_on(plane, light, FRAME.scene_size)[0])
     casters = FRAME.items[1:]
     lit = ShadowPass._light_plan(plane, light, casters, FRAME.scene_size)
-    notes, box, casts = ShadowPass._plan(view, plane, light, "floor/key", casters, lit)
+    notes, box, casts = ShadowPass._plan(view, light, "floor/key", casters, lit)
     old = old_plan(view, plane, light, casters)
     assert notes == [f"floor/key: {c.name} {why}" for c, (_, why) in zip(casters, old)
                      if why is not None]
@@ -89,7 +89,7 @@ def test_shadow_draws_about_the_casters_agree_with_those_about_the_eye(exponent,
     plane = plane_of(frame.items[0])
     casters = frame.items[1:]
     lit = ShadowPass._light_plan(plane, light, casters, frame.scene_size)
-    _, box, casts = ShadowPass._plan(view, plane, light, "", casters, lit)
+    _, box, casts = ShadowPass._plan(view, light, "", casters, lit)
     assert box is not None
     n, d = plane
     S_o = shadow_about(light, n, d, view.eye)
