@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Callable, ClassVar
 import numpy as np
 
 from . import math3d, screen
-from .frame import DrawItem, Frame, Plane
+from .frame import DrawItem, Frame, Plane, box_corners
 from .glstate import BASELINE, GLState, Stencil
 from .settings import PassSettings, settings_class
 
@@ -76,15 +76,18 @@ class View:
 
     def derived(self, **changes) -> "View":
         """``dataclasses.replace(self, **changes)`` without ``__init__``'s work per field (a
-        View checks nothing when made; a reflection makes several per view and frame). The
-        caches of ``self`` are not carried over."""
+        View checks nothing when made; a reflection makes several per view and frame), sharing
+        the caches of ``self`` that depend on none of the fields changed (:data:`_CACHES`)."""
         if not changes.keys() <= _FIELDS.keys():
             raise TypeError(f"View has no field {sorted(changes.keys() - _FIELDS.keys())}")
         view = object.__new__(type(self))
-        fields = view.__dict__
+        fields, own = view.__dict__, self.__dict__
         for name in _FIELDS:
-            fields[name] = self.__dict__[name]
+            fields[name] = own[name]
         fields.update(changes)
+        for name, depends in _CACHES.items():
+            if name in own and depends.isdisjoint(changes):
+                fields[name] = own[name]
         return view
 
     @classmethod
@@ -175,6 +178,21 @@ class View:
         """:attr:`clip_from_world` as four rows of Python floats."""
         return self.clip_from_world.tolist()
 
+    def box_rects(self, items: list[DrawItem]) -> list:
+        """Per item, :meth:`screen_rects` of its world bounding box's corners (not scissored),
+        kept in this view per item by value (and in the views :meth:`derived` from it with the
+        same matrices and size)."""
+        kept = self._box_rects
+        missing = [it for it in items if it.key not in kept]
+        if missing:
+            for it, r in zip(missing, self.screen_rects(box_corners(missing)[..., :3])):
+                kept[it.key] = r
+        return [kept[it.key] for it in items]
+
+    @cached_property
+    def _box_rects(self) -> dict:
+        return {}
+
     def screen_rect(self, points) -> tuple[int, int, int, int] | None:
         """Pixel rectangle (x, y, w, h, from bottom left) covering world ``points`` (N, 3), or
         None when none of the convex hull's part in front of the near plane is on screen.
@@ -189,6 +207,17 @@ class View:
         return screen.rects(self.clip_from_world, self._clip_rows, points, self.size_px)
 
 _FIELDS = View.__dataclass_fields__
+#: View's caches -> the fields they depend on: :meth:`View.derived` shares a cache with the
+#: view it makes when none of them changes (a cache not named here is not shared)
+_CACHES = {
+    "draw_key": {"view_from_world", "clip_from_view", "eye", "size_px", "scissor", "clip_plane"},
+    "clip_from_view_bytes": {"clip_from_view"},
+    "near_radius": {"clip_from_view"},
+    "clip_from_world": {"view_from_world", "clip_from_view"},
+    "_clip_rows": {"view_from_world", "clip_from_view"},
+    "_box_rects": {"view_from_world", "clip_from_view", "size_px"},
+    "_confined": {"mirrored", "stencil_require", "clip_plane", "scissor"},
+}
 
 
 def bounding_rect(rects):

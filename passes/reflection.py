@@ -119,19 +119,18 @@ _BEHIND: dict[tuple, tuple] = {}
 
 
 def _behind_mirror(frame: Frame, plane: Plane, exclude: frozenset):
-    """``(names, ask, corners)``: the names of the items whose world bounding boxes lie wholly
-    behind ``plane``, the indices of the others not in ``exclude`` and their box corners
-    (K, 8, 3). Kept by value (a moving camera's reflections ask again; at most 64 kept)."""
+    """``(names, indices)``: the names of the items whose world bounding boxes lie wholly
+    behind ``plane``, and the indices of the others not in ``exclude``. Kept by value (a
+    moving camera's reflections ask again; at most 64 kept)."""
     key = (plane.vec4.tobytes(), frame.items_key, exclude)
     hit = _BEHIND.get(key)
     if hit is None:
-        corners = box_corners(frame.items)
-        behind = (corners @ plane.vec4 < 0.0).all(axis=1).tolist()
-        ask = [i for i, it in enumerate(frame.items) if not behind[i] and it.name not in exclude]
+        behind = (box_corners(frame.items) @ plane.vec4 < 0.0).all(axis=1).tolist()
         if len(_BEHIND) >= 64:
             _BEHIND.clear()
-        hit = _BEHIND[key] = (frozenset(it.name for it, b in zip(frame.items, behind) if b),
-                              ask, corners[ask, :, :3])
+        hit = _BEHIND[key] = (
+            frozenset(it.name for it, b in zip(frame.items, behind) if b),
+            [i for i, it in enumerate(frame.items) if not behind[i] and it.name not in exclude])
     return hit
 
 
@@ -379,12 +378,13 @@ class ReflectionPass(Pass):
         boxes: wholly behind the mirror plane, or (with a scissor) mirrored wholly outside the
         mirror's screen rectangle. They are not drawn in the reflection (they still cast
         shadows there: the shadow pass takes its casters from the whole frame)."""
-        behind, ask, corners = _behind_mirror(frame, sub.clip_plane, sub.exclude)
+        behind, ask = _behind_mirror(frame, sub.clip_plane, sub.exclude)
         out = set(behind)
         if sub.scissor is not None and ask:  # the others but those ``sub`` leaves out already
-            for i, r in zip(ask, sub.screen_rects(corners)):
+            ask = [frame.items[i] for i in ask]
+            for it, r in zip(ask, sub.box_rects(ask)):
                 if r is None or 0 in intersect_rects(r, sub.scissor)[2:]:
-                    out.add(frame.items[i].name)
+                    out.add(it.name)
         return out
 
     @staticmethod

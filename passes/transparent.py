@@ -47,7 +47,7 @@ import numpy as np
 from . import gl
 from .base import Pass, RenderContext, View, bounding_rect, intersect_rects
 from .builtin_settings import MAX_PEEL_LAYERS, SORT_MODES, TransparentSettings
-from .frame import DrawItem, Frame, box_corners
+from .frame import DrawItem, Frame
 from .glstate import BASELINE, BLEND_ALPHA, Blend, GLState, changed
 from .glsl import glsl_file, load_program
 from .lit import LIT_SOURCE, ScenePainter
@@ -125,7 +125,7 @@ def screen_rects(view: View, items: list[DrawItem]) -> list:
     """Per item, the pixel rectangle of its bounding box within the view's scissor, or None
     when it is not on screen there."""
     out = []
-    for r in view.screen_rects(box_corners(items)[..., :3]):
+    for r in view.box_rects(items):
         if r is not None and view.scissor is not None:
             r = intersect_rects(r, view.scissor)
         out.append(r if r is not None and r[2] > 0 and r[3] > 0 else None)

@@ -158,15 +158,28 @@ def test_few_points_give_the_numpy_paths_rectangles(eye, target, boxes):
             assert np.abs(np.subtract(a, b)).max() <= 1
 
 
-def test_derived_views_are_replaced_ones():
-    """``View.derived`` gives what ``dataclasses.replace`` gives (by value), and knows its
-    fields."""
+def _caches(view, state):
+    """Every cache of ``view`` by value (those ``View.derived`` may share)."""
+    return (view.key, view.draw_key, view.clip_from_view_bytes, view.near_radius,
+            view.clip_from_world.tobytes(), view._clip_rows, view.box_rects(FRAME.items),
+            view.confine(state))
+
+
+@pytest.mark.parametrize("changes", [
+    {"scissor": (1, 2, 3, 4)}, {"exclude": frozenset({"box"})},
+    {"view_from_world": math3d.translation([0.0, 0.5, 0.0]) @ math3d.look_at(
+        np.array([2.4, 2.6, 3.2]), np.zeros(3), np.array([0.0, 1.0, 0.0]))},
+    {"mirrored": True, "stencil_require": (0x80, 0xC8)}, {"size_px": (80, 60)}],
+    ids=["scissor", "exclude", "matrix", "mirrored", "size"])
+def test_derived_views_are_replaced_ones(changes):
+    """``View.derived`` gives what ``dataclasses.replace`` gives, caches and all (those it
+    shares with the view it was derived from, and the others), and knows its fields."""
+    from planefx.passes.shadow import MARK_RECEIVER
     view = view_at([2.4, 2.6, 3.2], [0, 0, 0])
-    got = view.derived(scissor=(1, 2, 3, 4), exclude=frozenset({"box"}))
-    want = replace(view, scissor=(1, 2, 3, 4), exclude=frozenset({"box"}))
-    assert type(got) is View and got.key == want.key
-    assert got.draw_key == want.draw_key and got.clip_from_world.tobytes() == \
-        want.clip_from_world.tobytes()
+    _caches(view, MARK_RECEIVER)  # made, so that derived views may share them
+    got = view.derived(**changes)
+    assert type(got) is View
+    assert _caches(got, MARK_RECEIVER) == _caches(replace(view, **changes), MARK_RECEIVER)
     with pytest.raises(TypeError, match="scisor"):
         view.derived(scisor=None)
 
