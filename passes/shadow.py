@@ -148,6 +148,10 @@ class ShadowPass(Pass):
         return "no light in front of a receiver (" + "; ".join(why) + ")"
 
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
+        # physical light: polished floors whose colour the reflection pass left to this pass
+        pending = set(rc.deferred(view)) if frame.physical else set()
+        if not pending and not any(r.receiver and view.draws(r) for r in frame.items):
+            return  # (a reflection in a floor that is the only receiver)
         settings = frame.passes.shadow
         clip = settings.stencil_clip
         so = settings.stitching_offset
@@ -157,8 +161,6 @@ class ShadowPass(Pass):
         size = frame.scene_size
         self._plans.start(rc)
         self._lit.start(rc)
-        # physical light: polished floors whose colour the reflection pass left to this pass
-        pending = set(rc.deferred(view)) if frame.physical else set()
         for r in frame.items:
             if not r.receiver or not view.draws(r):
                 continue
