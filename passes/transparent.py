@@ -179,6 +179,7 @@ class TransparentPass(Pass):
         self._query = gl.GLuint(0)  # ANY_SAMPLES_PASSED: did a peel find a layer?
         self._targets: _Targets | None = None
         self._shown = Memo()  # (items drawn, their rectangles) per view and items, 2 frames
+        self._skip: tuple | None = None  # (what skip_reason depends on, its answer)
 
     # ------------------------------------------------------------------ chain interface
     def setup(self, rc: RenderContext) -> None:
@@ -193,6 +194,16 @@ class TransparentPass(Pass):
         gl.glGenQueries(1, ctypes.byref(self._query))
 
     def skip_reason(self, frame: Frame) -> str | None:
+        s = frame.passes.transparent
+        key = (frame.physical, frame.items_key, s.sort, type(s.peel_layers), s.peel_layers)
+        if self._skip is None or self._skip[0] != key:  # no view in it: a moving camera's
+            self._skip = (key, self._skip_reason(frame))  # frames repeat it
+        return self._skip[1]
+
+    @staticmethod
+    def _skip_reason(frame: Frame) -> str | None:
+        """:meth:`skip_reason` worked out (from the items, the sort settings and the light
+        model)."""
         items = [it for it in frame.items if it.transparent]
         if not items:
             return "no transparent objects"

@@ -220,3 +220,18 @@ def test_unseen_items_kept_by_value_are_the_fresh_ones(eye, target):
             if it.name != floor.name and (b or r is None or 0 in intersect_rects(
                 r, sub.scissor)[2:])}
     assert first == want
+
+
+def test_transparent_skip_reason_kept_by_value_follows_the_settings():
+    """The transparent pass keeps its skip reason by items, sort settings and light model: a
+    bad ``peel_layers`` (1.0 is not an integer, though equal to 1) gets its reason, and back."""
+    from planefx.passes.transparent import TransparentPass
+    glass = scene([FLOOR, dict(BALL, material={"color": [0.2, 0.3, 0.9], "alpha": 0.5})], [])
+    p = TransparentPass()
+    for layers, sort in ((1, "depth_peel"), (1.0, "depth_peel"), (1, "depth_peel"),
+                         (1.0, "sorted")):
+        glass.passes.transparent.sort = sort
+        glass.passes.transparent.peel_layers = layers
+        assert p.skip_reason(glass) == TransparentPass._skip_reason(glass)
+    glass.passes.transparent.sort = "depth_peel"
+    assert "peel_layers" in p.skip_reason(glass)
