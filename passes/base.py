@@ -35,7 +35,6 @@ STENCIL_LEVEL_BITS = 0xC8
 STENCIL_LEVELS = (0x00, 0x80, 0xC0, 0x40, 0x48)
 STENCIL_MIRROR_BIT = STENCIL_LEVELS[1]  # level 1: today's one-bounce mark
 
-
 _MAIN_VIEWS: "weakref.WeakKeyDictionary[Frame, tuple]" = weakref.WeakKeyDictionary()
 #: (state, what of a view confines it) -> confined state, for the views of every frame (a
 #: moving camera makes new views each frame; their confined states are the same); cleared
@@ -197,8 +196,8 @@ class View:
         """Pixel rectangle (x, y, w, h, from bottom left) covering world ``points`` (N, 3), or
         None when none of the convex hull's part in front of the near plane is on screen.
         The hull is cut at the near plane as GL clips it (more than
-        :data:`passes.screen.MAX_CUT_POINTS`
-        points partly behind it give the whole screen, conservatively)."""
+        :data:`passes.screen.MAX_CUT_POINTS` points partly behind it give the whole screen,
+        conservatively)."""
         return self.screen_rects(np.asarray(points, dtype=np.float64)[None])[0]
 
     def screen_rects(self, points) -> list[tuple[int, int, int, int] | None]:

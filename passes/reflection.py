@@ -381,8 +381,8 @@ class ReflectionPass(Pass):
         behind, ask = _behind_mirror(frame, sub.clip_plane, sub.exclude)
         out = set(behind)
         if sub.scissor is not None and ask:  # the others but those ``sub`` leaves out already
-            ask = [frame.items[i] for i in ask]
-            for it, r in zip(ask, sub.box_rects(ask)):
+            others = [frame.items[i] for i in ask]
+            for it, r in zip(others, sub.box_rects(others)):
                 if r is None or 0 in intersect_rects(r, sub.scissor)[2:]:
                     out.add(it.name)
         return out
