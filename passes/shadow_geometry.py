@@ -53,17 +53,6 @@ def shadow_about(light, n: np.ndarray, d: float, origin: np.ndarray) -> np.ndarr
     return math3d.shadow_matrix(shifted, n, d + float(n @ origin))
 
 
-def shadow_extents(items: list[DrawItem], planes: list[np.ndarray], S_o: np.ndarray,
-                   origin: np.ndarray, view: View, *, boxes=None
-                   ) -> list[tuple[tuple | None, str | None]]:
-    """Per item, ``(rect, None)``: a pixel rectangle (x, y, w, h from the bottom left) holding
-    all of its shadow through ``view``; or ``(None, why)`` when it casts nothing visible.
-    ``planes``: :func:`slab_planes`, ``S_o``: :func:`shadow_about` ``origin``; one light's
-    :func:`sample_extents` (``boxes``: its :func:`caster_boxes`, when kept)."""
-    return sample_extents(items, np.array(planes)[None], S_o[None], origin, view,
-                          boxes=boxes)[0]
-
-
 def caster_boxes(items: list[DrawItem], planes: np.ndarray):
     """``(corners, behind, beyond)`` of :func:`sample_extents` (no view in them): the items'
     world bounding-box corners (M, 8, 4), whether each box is wholly behind the receiver (M,),
@@ -91,10 +80,12 @@ def shadow_corners(boxes, S_o: np.ndarray, origin: np.ndarray):
 def sample_extents(items: list[DrawItem], planes: np.ndarray, S_o: np.ndarray,
                    origin: np.ndarray, view: View, *, boxes=None
                    ) -> list[list[tuple[tuple | None, str | None]]]:
-    """:func:`shadow_extents` for K lights of one kind at once (the samples of an area light):
-    ``planes`` (K, P, 4) their :func:`slab_planes`, ``S_o`` (K, 4, 4) their shadow matrices
-    about ``origin``; per light, per item ``(rect, None)`` or ``(None, why)``. ``boxes``: the
-    :func:`caster_boxes` of ``items`` and ``planes``, when the caller keeps them."""
+    """Per light of K lights of one kind (the samples of an area light), per item, ``(rect,
+    None)``: a pixel rectangle (x, y, w, h from the bottom left) holding all of its shadow
+    through ``view``, or ``(None, why)`` when it casts nothing visible (:func:`extents_in`).
+    ``planes`` (K, P, 4): their :func:`slab_planes`, ``S_o`` (K, 4, 4): their shadow matrices
+    about ``origin``; ``boxes``: the :func:`caster_boxes` of ``items`` and ``planes``, when the
+    caller keeps them."""
     boxes = caster_boxes(items, planes) if boxes is None else boxes
     return extents_in(view, boxes, shadow_corners(boxes, S_o, origin))
 

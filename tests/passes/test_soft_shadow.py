@@ -17,11 +17,12 @@ import pytest
 
 from planefx import reference
 from planefx.passes.base import View
+from planefx.passes.frame import Light
 from planefx.passes.glstate import GLState, read_back
 from planefx.passes.opaque import OpaquePass
 from planefx.passes.reflection import ReflectionPass
 from planefx.passes.shadow import ShadowPass
-from planefx.passes.shadow_geometry import (sample_extents, shadow_about, shadow_extents,
+from planefx.passes.shadow_geometry import (extents_in, sample_extents, shadow_about,
                                             slab_planes)
 from planefx.passes.area_light import sample_lights
 from planefx.passes.rules import plane_of
@@ -273,7 +274,9 @@ def test_logic_op_is_tracked_state(make_renderer):
 
 @pytest.mark.parametrize("light", [SOFT_KEY, SOFT_SUN], ids=["point", "directional"])
 def test_sample_extents_are_each_samples_shadow_extents(light):
-    """The vectorised extents of k samples are, sample by sample, the hard light's."""
+    """The vectorised extents of k samples (projected about the eye) are, sample by sample,
+    the hard light's (the shadow pass's world corners, about the casters' centroid), within the
+    rounding of a pixel edge."""
     f = scene([FLOOR, BOX, BALL, POST], [light])
     view = View.of_frame(f)
     n, d = plane_of(f.items[0])
@@ -283,8 +286,8 @@ def test_sample_extents_are_each_samples_shadow_extents(light):
     planes = slab_planes(samples, n, d)
     got = sample_extents(casters, planes, S_o, view.eye, view)
     for s, row in zip(samples, got):
-        hard = shadow_extents(casters, slab_planes(s, n, d), shadow_about(s, n, d, view.eye),
-                              view.eye, view)
+        lit = ShadowPass._light_plan((n, d), Light(position=s), casters, f.scene_size)
+        hard = extents_in(view, lit[2], lit[3])[0]
         assert [why for _, why in row] == [why for _, why in hard]
         for (a, _), (b, _) in zip(row, hard):
             assert a is None or np.abs(np.subtract(a, b)).max() <= 1

@@ -17,7 +17,7 @@ from planefx.passes.frame import Light, box_corners
 from planefx.passes.reflection import ReflectionPass
 from planefx.passes.rules import light_casts_on, plane_of
 from planefx.passes.shadow import ShadowPass
-from planefx.passes.shadow_geometry import shadow_about, shadow_extents, slab_planes
+from planefx.passes.shadow_geometry import sample_extents, shadow_about, slab_planes
 from test_shadow import BALL, BOX, FLOOR, obj, scene
 
 POST = obj("post", {"primitive": "box", "extents": [0.3, 1.8, 0.3]}, (-0.2, 0.9, 0.2))
@@ -42,7 +42,8 @@ def old_plan(view, plane, light, casters):
     """The rectangles and reasons as the pass made them before: projected about the eye."""
     n, d = plane
     S_o = shadow_about(light, n, d, view.eye)
-    return shadow_extents(casters, slab_planes(light, n, d), S_o, view.eye, view)
+    return sample_extents(casters, np.array(slab_planes(light, n, d))[None], S_o[None],
+                          view.eye, view)[0]
 
 
 @settings(max_examples=150, deadline=None)
