@@ -77,11 +77,12 @@ class View:
         """``dataclasses.replace(self, **changes)`` without ``__init__``'s work per field (a
         View checks nothing when made; a reflection makes several per view and frame), sharing
         the caches of ``self`` that depend on none of the fields changed (:data:`_CACHES`)."""
-        if not changes.keys() <= _FIELDS.keys():
-            raise TypeError(f"View has no field {sorted(changes.keys() - _FIELDS.keys())}")
+        names = type(self).__dataclass_fields__
+        if not changes.keys() <= names.keys():
+            raise TypeError(f"View has no field {sorted(changes.keys() - names.keys())}")
         view = object.__new__(type(self))
         fields, own = view.__dict__, self.__dict__
-        for name in _FIELDS:
+        for name in names:
             fields[name] = own[name]
         fields.update(changes)
         for name, depends in _CACHES.items():
@@ -205,7 +206,6 @@ class View:
         (:func:`passes.screen.rects`)."""
         return screen.rects(self.clip_from_world, self._clip_rows, points, self.size_px)
 
-_FIELDS = View.__dataclass_fields__
 #: View's caches -> the fields they depend on: :meth:`View.derived` shares a cache with the
 #: view it makes when none of them changes (a cache not named here is not shared)
 _CACHES = {
