@@ -221,13 +221,14 @@ _CACHES = {
 
 def bounding_rect(rects):
     """The rectangle (x, y, w, h) holding all of ``rects`` (None when there are none)."""
-    rects = list(rects)
-    if not rects:
+    rects = iter(rects)
+    first = next(rects, None)
+    if first is None:
         return None
-    x0 = min(r[0] for r in rects)
-    y0 = min(r[1] for r in rects)
-    x1 = max(r[0] + r[2] for r in rects)
-    y1 = max(r[1] + r[3] for r in rects)
+    x0, y0, w, h = first
+    x1, y1 = x0 + w, y0 + h
+    for x, y, w, h in rects:
+        x0, y0, x1, y1 = min(x0, x), min(y0, y), max(x1, x + w), max(y1, y + h)
     return x0, y0, x1 - x0, y1 - y0
 
 
