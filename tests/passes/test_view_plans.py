@@ -12,12 +12,13 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from planefx.passes import math3d, screen
-from planefx.passes.base import View, intersect_rects
+from planefx.passes.base import View, bounding_rect, intersect_rects
 from planefx.passes.frame import Light, box_corners
 from planefx.passes.reflection import ReflectionPass
 from planefx.passes.rules import light_casts_on, plane_of
 from planefx.passes.shadow import ShadowPass
-from planefx.passes.shadow_geometry import sample_extents, shadow_about, slab_planes
+from planefx.passes.shadow_geometry import (extents_in, sample_extents, shadow_about,
+                                            slab_planes)
 from test_shadow import BALL, BOX, FLOOR, obj, scene
 
 POST = obj("post", {"primitive": "box", "extents": [0.3, 1.8, 0.3]}, (-0.2, 0.9, 0.2))
@@ -46,11 +47,21 @@ def old_plan(view, plane, light, casters):
                           view.eye, view)[0]
 
 
+def _same_within_an_edge(a, b) -> bool:
+    """Two rectangles a pixel apart at most per edge, or None and a sliver (at most 2 pixels
+    across: at the screen's edge, where a rounding may drop it)."""
+    if a is None or b is None:
+        r = a or b
+        return r is None or min(r[2], r[3]) <= 2
+    return np.abs(np.subtract(a, b)).max() <= 1
+
+
 @settings(max_examples=150, deadline=None)
 @given(point, point, lights)
 def test_world_shadow_extents_are_the_per_view_ones(eye, target, position):
     """The rectangles from the world-space shadow corners (kept per light) are those projected
-    about the eye, within the rounding of a pixel edge; the reasons are the same."""
+    about the eye, within the rounding of a pixel edge; so are the reasons; the plan's box
+    holds the rectangles."""
     assume(np.linalg.norm(eye - target) > 0.5 and np.linalg.norm(np.cross(eye - target,
                                                                           [0, 1, 0])) > 0.1)
     view = view_at(eye, target)
@@ -59,18 +70,14 @@ def test_world_shadow_extents_are_the_per_view_ones(eye, target, position):
     assume(light_casts_on(plane, light, FRAME.scene_size)[0])
     casters = FRAME.items[1:]
     lit = ShadowPass._light_plan(plane, light, casters, FRAME.scene_size)
-    notes, box, casts = ShadowPass._plan(view, light, "floor/key", casters, lit)
-    old = old_plan(view, plane, light, casters)
-    assert notes == [f"floor/key: {c.name} {why}" for c, (_, why) in zip(casters, old)
+    new = extents_in(view, lit[2], lit[3])[0]
+    for (a, why_a), (b, why_b) in zip(new, old_plan(view, plane, light, casters)):
+        assert why_a == why_b or {why_a, why_b} <= {None, "casts its shadow outside the view"}
+        assert _same_within_an_edge(a, b)
+    notes, box, _ = ShadowPass._plan(view, light, "floor/key", casters, lit)
+    assert notes == [f"floor/key: {c.name} {why}" for c, (_, why) in zip(casters, new)
                      if why is not None]
-    rects = [r for r, why in old if why is None]
-    if not rects:
-        assert box is None
-        return
-    want = (min(r[0] for r in rects), min(r[1] for r in rects),
-            max(r[0] + r[2] for r in rects), max(r[1] + r[3] for r in rects))
-    got = (box[0], box[1], box[0] + box[2], box[1] + box[3])
-    assert np.abs(np.subtract(got, want)).max() <= 1
+    assert box == bounding_rect(r for r, why in new if why is None)
 
 
 @pytest.mark.parametrize("exponent", [0, 3, 6, 9])
@@ -152,11 +159,7 @@ def test_few_points_give_the_numpy_paths_rectangles(eye, target, boxes):
     finally:
         screen.FEW_POINTS = old
     for a, b in zip(few, many):
-        if a is None or b is None:  # or a sliver at the screen's edge that a rounding drops
-            r = a or b
-            assert r is None or min(r[2], r[3]) <= 2
-        else:
-            assert np.abs(np.subtract(a, b)).max() <= 1
+        assert _same_within_an_edge(a, b)
 
 
 def _caches(view, state):
