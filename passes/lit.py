@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from . import gl, math3d, triangles
+from . import drawplan, gl, math3d, triangles
 from .drawbuffers import INSTANCE_FLOATS, DrawBuffers, Plan
 from .memo import Memo, array_key
 from .base import View
@@ -49,7 +49,6 @@ from .textures import linear_half
 if TYPE_CHECKING:
     import moderngl
 
-NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
 #: the texture units of the physical shadows' visibility textures (passes/visibility.py)
 VIS_UNITS = (9, 10, 11, 12)  # after MATERIAL_UNIT
 #: the texture unit a textured draw binds its material's texture on (the passes use 1-7)
@@ -113,6 +112,7 @@ class ScenePainter:
         self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
         self._lights_of = None  # (view matrix, ambient, lights) by value, of _lights_key
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
+        self._view_inverse = (None, None)  # (a view_from_world, its 3x3 part's inverse)
 
     # ------------------------------------------------------------------ programs
     def _lit_program(self, count: int, textured: bool = False, physical: bool = False,
@@ -330,75 +330,38 @@ class ScenePainter:
             self.exact_coverage and self.cpu_culling
             and any(it.mesh.triangle_count >= triangles.Culling.MIN_TRIANGLES for it in items))
         # without culling, a plan depends on the view's matrix alone (not its scissor or eye)
-        key = (prog.glo, view.draw_key if culls else view.view_from_world.tobytes(),
+        key = (prog.glo, view.draw_key if culls else view.draw_key[0],
                self.exact_coverage, self.cpu_culling, faces, array_key(toward), free_key)
         plan = self._plan_of(key)
         if plan is None:
             free = self._plans.get(free_key)
             if free is None:
-                free = self._free_part(items, alpha, flat, world_from_local, clip_planes_local,
-                                       plane)
-                self._plans.put(free_key, free, free[0].nbytes + free[2].nbytes)
-            plan = self._remember(key, self._plan_batch(items, view, flat, faces, toward, culls,
-                                                        free))
+                free = drawplan.free_part(items, alpha, flat, world_from_local,
+                                          clip_planes_local, plane,
+                                          self._buffers.grouping([it.mesh for it in items]))
+                self._plans.put(free_key, free, free.nbytes)
+            plan = self._remember(key, self._plan_batch(view, flat, faces, toward, culls, free))
         self._issue(prog, view, plan)
 
-    def _free_part(self, items, alpha, flat, world_from_local, clip_planes_local, plane):
-        """What a draw's plan holds that no view changes (kept across views: a moving camera
-        asks for it every frame): ``(model matrices, the items' own, the instance rows but
-        the view's columns, the grouping by mesh)``; ``plane`` the view's clip plane."""
-        n = len(items)
-        own = items[0].world_from_local[None] if n == 1 else np.stack(
-            [it.world_from_local for it in items])
-        m = own if world_from_local is None else np.asarray(world_from_local, dtype=np.float64)
-        table = np.empty((n, INSTANCE_FLOATS), dtype=np.float32)
-        if flat is None:
-            if n == 1:
-                table[0, 25:28] = items[0].color
-                table[0, 28] = items[0].alpha if alpha is None else alpha
-            else:
-                table[:, 25:28] = [it.color for it in items]
-                table[:, 28] = [it.alpha for it in items] if alpha is None else alpha
-        else:
-            table[:, 16:25] = 0.0  # unused by the flat program
-            table[:, 25:29] = flat
-        planes = 0
-        if plane is not None:
-            table[:, 29:33] = plane.vec4 @ m
-            planes = 1
-        if clip_planes_local is not None:
-            extra = np.asarray(clip_planes_local, dtype=np.float64)
-            if planes + extra.shape[1] > 3:
-                raise ValueError("at most 3 clip planes per draw")
-            table[:, 29 + 4 * planes:29 + 4 * (planes + extra.shape[1])] = extra.reshape(n, -1)
-            planes += extra.shape[1]
-        table[:, 29 + 4 * planes:41] = _NO_CLIPS[:4 * (3 - planes)]
-        return m, own, table, self._buffers.grouping([it.mesh for it in items])
-
-    def _plan_batch(self, items, view, flat, faces, toward, culls, free) -> Plan:
+    def _plan_batch(self, view, flat, faces, toward, culls, free) -> Plan:
         """The instance rows and draws of :meth:`draw_batch` through ``view`` (before any
-        cache), from the ``free`` part (:meth:`_free_part`); ``culls``: the draw may be culled
-        on the CPU."""
-        m, own, table, grouping = free
-        n = len(items)
-        table = table.copy()
-        view_from_local = view.view_from_world @ m
-        table[:, 0:16] = view_from_local.transpose(0, 2, 1).reshape(n, 16)
-        local_from_view3 = None
-        if flat is None:
-            local_from_view3 = np.linalg.inv(view_from_local[:, :3, :3])
-            table[:, 16:25] = local_from_view3.reshape(n, 9)
+        cache), from the ``free`` part (:class:`~passes.drawplan.FreePart`); ``culls``: the
+        draw may be culled on the CPU."""
+        lit = flat is None
+        vfw = view.view_from_world
+        inverse = None
+        if lit:
+            if self._view_inverse[0] is not vfw:
+                self._view_inverse = (vfw, drawplan.inverse3(vfw[:3, :3]))
+            inverse = self._view_inverse[1]
+        view_from_local, table = free.view_rows(vfw, inverse, lit)
         cull = None
         if culls:
-            eye_local = None
-            if toward is None and local_from_view3 is not None and m is own:
-                # the eye is the origin of view space: in local coordinates -A⁻¹ t
-                eye_local = np.ones((n, 4))
-                eye_local[:, :3] = -(local_from_view3 @ view_from_local[:, :3, 3:])[..., 0]
-            cull = triangles.Culling(view, view.clip_from_view @ view_from_local, own, faces,
-                         (*view.eye, 1.0) if toward is None else toward,
-                         coverage=self.exact_coverage and self.cpu_culling, toward_local=eye_local)
-        return self._buffers.plan(grouping, table, cull)
+            point = (*view.eye, 1.0) if toward is None else toward
+            cull = triangles.Culling(view, view.clip_from_view @ view_from_local, faces,
+                                     lambda: free.local_points(point),
+                                     coverage=self.exact_coverage and self.cpu_culling)
+        return self._buffers.plan(free.grouping, table, cull)
 
     @staticmethod
     def splits_faces(items: list[DrawItem]) -> bool:
@@ -420,7 +383,7 @@ class ScenePainter:
             table = np.zeros((1, INSTANCE_FLOATS), dtype=np.float32)
             table[0, 0:16] = quad.T.ravel()
             table[0, 25:29] = rgba
-            table[0, 29:41] = np.tile(NO_CLIP, 3)
+            table[0, 29:41] = np.tile(drawplan.NO_CLIP, 3)
             plan = self._remember(key, self._buffers.plan(
                 self._buffers.grouping([_SCREEN_QUAD]), table, None))
         self._issue(prog, None, plan)
@@ -494,6 +457,7 @@ class ScenePainter:
             self._flat = None
         self._clip_from_view.clear()
         self._lights_key = self._lights_for = self._lights_of = None
+        self._view_inverse = (None, None)
         self._uploaded.clear()
         self._uniforms_of.clear()
         for t, _ in self._textures.values():
@@ -505,5 +469,4 @@ class ScenePainter:
 
 _FACES = ("all", "front", "back", "back_then_front")
 _MIPMAPPED = {gl.NEAREST: gl.NEAREST_MIPMAP_NEAREST, gl.LINEAR: gl.LINEAR_MIPMAP_LINEAR}
-_NO_CLIPS = np.tile(NO_CLIP, 3)
 _IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))

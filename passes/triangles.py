@@ -19,7 +19,7 @@ without MSAA (samples sit off the pixel centre): the painter asks for it then.
 from __future__ import annotations
 
 import weakref
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -31,35 +31,45 @@ if TYPE_CHECKING:
 
 #: pixels of slack around each triangle's bounding box
 MARGIN_PX = 1.0 / 32.0
-_XYW = np.array([0, 1, 3])  # the rows of a clip matrix the coverage test needs
 #: relative width of "edge-on" for the facing test
 EDGE_ON = 1e-6
 
 #: per mesh object (not key: a mesh the scene no longer holds takes its entry with it)
-_MESHES: "weakref.WeakKeyDictionary[Mesh, tuple]" = weakref.WeakKeyDictionary()
+_MESHES: "weakref.WeakKeyDictionary[Mesh, MeshData]" = weakref.WeakKeyDictionary()
 
 
-def mesh_data(mesh: Mesh):
-    """``(corners, tri, normals, offsets, tol, box)`` of ``mesh`` (cached by key): its distinct
-    corner positions (U, 3), each triangle's corner ids (3, T), face normals by winding
-    (3, T, unnormalised), n·p0 per triangle (T,), the facing tolerance per triangle and unit
-    of distance ((T,): :data:`EDGE_ON` |n|; and |n|·max|p|, for a light's w) and the 8 corners
-    of its bounding box, homogeneous (8, 4)."""
+class MeshData(NamedTuple):
+    """What the culling needs of a mesh, view-free: its distinct corners, homogeneous
+    ``corners`` (4, U); each triangle's corner ids ``tri`` (3, T); ``planes`` (6, T): each
+    triangle's plane by winding (n, -n·p0; n unnormalised) and its facing tolerance per unit
+    of distance and of w (:data:`EDGE_ON` |n|, and that times max|p|, for a light's w); and the
+    8 corners of its bounding box, homogeneous ``box`` (8, 4)."""
+
+    corners: np.ndarray
+    tri: np.ndarray
+    planes: np.ndarray
+    box: np.ndarray
+
+
+def mesh_data(mesh: Mesh) -> MeshData:
+    """The :class:`MeshData` of ``mesh`` (cached per mesh object)."""
     hit = _MESHES.get(mesh)
     if hit is None:
         p = np.asarray(mesh.positions, dtype=np.float64)
         corners, ids = topology.weld(p)
-        tri = np.ascontiguousarray(ids.reshape(-1, 3).T)
         q = p.reshape(-1, 3, 3)
         normals = np.cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])
-        offsets = np.einsum("ij,ij->i", normals, q[:, 0])
-        length = EDGE_ON * np.linalg.norm(normals, axis=1)
-        tol = (length, length * (float(np.abs(p).max()) if len(p) else 0.0))
+        planes = np.empty((6, len(q)))
+        planes[:3] = normals.T
+        planes[3] = -np.einsum("ij,ij->i", normals, q[:, 0])
+        planes[4] = EDGE_ON * np.linalg.norm(normals, axis=1)
+        planes[5] = planes[4] * (float(np.abs(p).max()) if len(p) else 0.0)
         lo, hi = p.min(axis=0), p.max(axis=0)
         box = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                         for z in (lo[2], hi[2])])
-        hit = _MESHES[mesh] = (corners, tri, np.ascontiguousarray(normals.T), offsets, tol,
-                                   box)
+        hit = _MESHES[mesh] = MeshData(
+            np.ascontiguousarray(np.vstack([corners.T, np.ones(len(corners))])),
+            np.ascontiguousarray(ids.reshape(-1, 3).T), planes, box)
     return hit
 
 
@@ -73,70 +83,69 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
     each item's local coordinates (the eye, or a light; w = 0 a direction) / facing away.
     "back_then_front" returns (K, 2, T): each triangle on exactly one side (nothing is culled
     by GL then: edge-on ones go by sign). ``coverage`` False: only the facing."""
-    corners, tri, normals, offsets, (tol_xyz, tol_w), _ = mesh_data(mesh)
-    keep = True
-    if coverage:
-        m = clip_from_local[:, _XYW]  # (K, 3, 4): the rows of clip x, y and w
-        clip = m[:, :, :3] @ corners.T + m[:, :, 3:]  # (K, 3, U)
-        w = clip[:, 2]
-        behind = w <= 0.0
-        half = 0.5 / np.where(behind, 1.0, w)
-        k = len(clip)
-        xy = clip[:, :2] * half[:, None] + 0.5  # (K, 2, U): window x, y over the viewport size
-        xy[:, 0] *= size_px[0]
-        xy[:, 1] *= size_px[1]
-        x0, y0, ww, wh = window
-        both = _holds_a_centre(xy.reshape(2 * k, -1), tri,  # x and y of every item at once
-                               np.array([[x0], [y0]] * k), np.array([[ww], [wh]] * k))
-        both = both.reshape(k, 2, -1)
-        keep = both[:, 0] & both[:, 1]
-        if behind.any():
-            keep |= behind[:, tri[0]] | behind[:, tri[1]] | behind[:, tri[2]]
+    data = mesh_data(mesh)
+    keep = _covering(data, clip_from_local, window, size_px) if coverage else True
     if faces == "all":
         return keep
     t = np.asarray(toward_local, dtype=np.float64)
-    f = t[:, :3] @ normals - t[:, 3:4] * offsets
     if faces == "back_then_front":
-        sides = np.empty((len(f), 2, f.shape[1]), dtype=bool)
-        np.greater(f, 0.0, out=sides[:, 1])  # front
-        np.logical_not(sides[:, 1], out=sides[:, 0])
+        front = (t @ data.planes[:4]) > 0.0  # (K, T)
+        sides = np.equal(front[:, None], _BACK_FRONT)  # (K, 2, T)
         if coverage:
             sides &= keep[:, None]
         return sides
-    scale = np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1, keepdims=True))
-    tol = scale * tol_xyz + np.abs(t[:, 3:4]) * tol_w
-    return keep & ((f > -tol) if faces == "front" else (f < tol))
+    # f ± tol by one product: the toward point, then its scale per unit of distance and of w
+    sign = 1.0 if faces == "front" else -1.0
+    tt = np.empty((len(t), 6))
+    tt[:, :4] = t
+    tt[:, 4] = sign * np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1))
+    tt[:, 5] = sign * np.abs(t[:, 3])
+    f = tt @ data.planes
+    return keep & ((f > 0.0) if faces == "front" else (f < 0.0))
 
 
-def _holds_a_centre(s: np.ndarray, tri: np.ndarray, lo_px, n_px) -> np.ndarray:
-    """(K, T): the span of each triangle's window coordinates (``s`` (K, U) per corner) holds
-    a pixel centre i + 1/2 with lo_px <= i < lo_px + n_px (with the margin; ``lo_px`` and
-    ``n_px`` numbers, or (K, 1) arrays: one per row).
+_BACK_FRONT = np.array([[False], [True]])
 
-    The first and last centre index are rounded and clamped to the window (one past it) per
-    corner (ceil, floor and the clamps commute with the min and max over a triangle's
-    corners; a first beyond the window or a last before it still never meet), then
-    gathered per triangle together (the lasts negated, so one min serves both; ``np.take``, a
-    third of fancy indexing's time here), as int32 for many corners (half the bytes to
-    gather: 0.6x the time for 64 icospheres)."""
-    hi_px = lo_px + n_px - 1
-    k = len(s)
-    per_corner = np.empty((2 * k, s.shape[1]))  # (2K, U): firsts, then -lasts
-    first, last = per_corner[:k], per_corner[k:]
-    np.ceil(np.subtract(s, 0.5 + MARGIN_PX, out=first), out=first)
-    np.minimum(np.maximum(first, lo_px, out=first), hi_px + 1, out=first)
-    np.floor(np.subtract(s, 0.5 - MARGIN_PX, out=last), out=last)
-    np.negative(np.minimum(np.maximum(last, lo_px - 1, out=last), hi_px, out=last), out=last)
-    if per_corner.size >= 16384:
-        per_corner = per_corner.astype(np.int32)
-    key = ((id(tri), per_corner.dtype.char, per_corner.shape, per_corner.tobytes())
-           if per_corner.nbytes <= _CENTRES_KEY_BYTES else None)
+
+def _covering(data: MeshData, clip_from_local, window, size_px) -> np.ndarray:
+    """(K, T): the screen bounding box of each triangle of each item holds a pixel centre of
+    ``window`` (with the margin), or the triangle has a corner at or behind the eye plane.
+
+    Per corner, the first and last centre index on each axis (``ceil(x - 1/2 - margin)``,
+    ``floor(x - 1/2 + margin)`` in window pixels) come out of one product with
+    :func:`_window_rows` (the lasts negated, so one min per triangle serves both), clamped to
+    the window (one past it: ceil, floor and the clamps commute with the min and max over a
+    triangle's corners; a first beyond the window or a last before it still never meet) and
+    made small integers; :func:`_holds_a_centre` takes it from there."""
+    k = len(clip_from_local)
+    rows = _window_rows(size_px) @ clip_from_local  # (K, 5, 4)
+    p = (rows.reshape(5 * k, 4) @ data.corners).reshape(k, 5, -1)  # (K, 5, U)
+    w = p[:, 4:]
+    behind = None
+    if not w.min() > 0.0:
+        behind = w[:, 0] <= 0.0
+        w = np.where(w > 0.0, w, 1.0)
+    ends = np.divide(p[:, :4], w)
+    np.ceil(ends, out=ends)
+    lo, hi, dtype = _window_bounds(window)
+    np.fmin(np.fmax(ends, lo, out=ends), hi, out=ends)  # (NaN corners: kept)
+    held = _holds_a_centre(ends.astype(dtype), data.tri)
+    if behind is not None and behind.any():
+        held = held | behind[:, data.tri].any(axis=1)
+    return held
+
+
+def _holds_a_centre(ends: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """(K, T) from ``ends`` (K, 4, U): per corner the clamped first x and y centre and the
+    negated last x and y: the minima over each triangle's corners (``np.take``, a third of
+    fancy indexing's time) meet, on both axes."""
+    key = ((id(tri), ends.dtype.char, ends.shape, ends.tobytes())
+           if ends.nbytes <= _CENTRES_KEY_BYTES else None)
     hit = _CENTRES.get(key)
     if hit is not None and hit[0] is tri:
         return hit[1]
-    a, b, c = (np.take(per_corner, corner, axis=1) for corner in tri)
-    ends = np.minimum(np.minimum(a, b), c)  # (2K, T)
-    held = ends[:k] <= -ends[k:]
+    e = np.take(ends, tri, axis=2).min(axis=2)  # (K, 4, T)
+    held = np.maximum(e[:, 0] + e[:, 2], e[:, 1] + e[:, 3]) <= 0  # first <= last, both axes
     if key is not None:
         held.flags.writeable = False
         if len(_CENTRES) >= _CENTRES_KEPT:
@@ -153,30 +162,51 @@ _CENTRES: dict = {}
 _CENTRES_KEPT = 64
 _CENTRES_KEY_BYTES = 64 << 10  # larger groups (many items or corners) are not kept
 
-
-#: (model matrices, point) by value -> the point in each item's local coordinates: a light
-#: is the same for every view (cleared at _LOCAL_POINTS entries)
-_LOCAL: dict = {}
-_LOCAL_POINTS = 256
+_ROWS: dict = {}  # viewport size -> _window_rows
+_BOUNDS: dict = {}  # window -> _window_bounds
 
 
-def _local_points(own: np.ndarray, point: np.ndarray) -> np.ndarray:
-    """``inv(own) @ point``: the homogeneous ``point`` (4,) in the local coordinates of each
-    model matrix of ``own`` (M, 4, 4), kept by value."""
-    key = (own.tobytes(), point.tobytes())
-    hit = _LOCAL.get(key)
+def _window_rows(size_px) -> np.ndarray:
+    """(5, 4): rows that take clip coordinates to ``w`` times the first x, y centre, the
+    negated last x, y centre (before rounding; window pixels of the viewport ``size_px``,
+    the margin included) and ``w``."""
+    size_px = tuple(size_px)
+    hit = _ROWS.get(size_px)
     if hit is None:
-        if len(_LOCAL) >= _LOCAL_POINTS:
-            _LOCAL.clear()
-        hit = _LOCAL[key] = np.linalg.inv(own) @ point
-        hit.flags.writeable = False
+        hw, hh = size_px[0] / 2.0, size_px[1] / 2.0
+        hit = np.zeros((5, 4))
+        hit[0, 0], hit[0, 3] = hw, hw - 0.5 - MARGIN_PX
+        hit[1, 1], hit[1, 3] = hh, hh - 0.5 - MARGIN_PX
+        hit[2, 0], hit[2, 3] = -hw, -(hw - 0.5 + MARGIN_PX)
+        hit[3, 1], hit[3, 3] = -hh, -(hh - 0.5 + MARGIN_PX)
+        hit[4, 3] = 1.0
+        if len(_ROWS) >= 64:
+            _ROWS.clear()
+        _ROWS[size_px] = hit
+    return hit
+
+
+def _window_bounds(window):
+    """``(lo, hi, dtype)``: the clamps (4, 1) of :func:`_covering`'s rows for ``window``
+    (x, y, w, h): the first centres to [x0, x0 + w], the lasts to [x0 - 1, x0 + w - 1]
+    (negated), and the integer type that holds them and their sums."""
+    window = tuple(window)
+    hit = _BOUNDS.get(window)
+    if hit is None:
+        x0, y0, ww, wh = window
+        lo = np.array([[x0], [y0], [1 - x0 - ww], [1 - y0 - wh]], dtype=np.float64)
+        hi = np.array([[x0 + ww], [y0 + wh], [1 - x0], [1 - y0]], dtype=np.float64)
+        big = 2 * max(abs(x0) + ww, abs(y0) + wh) + 4
+        if len(_BOUNDS) >= 64:
+            _BOUNDS.clear()
+        hit = _BOUNDS[window] = (lo, hi, np.int16 if big < 1 << 15 else np.int64)
     return hit
 
 
 def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float | None:
     """Pixels covered by the screen rectangles of the items' bounding boxes (summed), or None
     when a box reaches behind the eye."""
-    box = mesh_data(mesh)[5]
+    box = mesh_data(mesh).box
     clip = clip_from_local @ box.T  # (K, 4, 8)
     w = clip[:, 3]
     if (w <= 0.0).any():
@@ -203,12 +233,12 @@ class Culling:
     MAX_MESH = 100_000
     SMALL_PX = 1.0
 
-    def __init__(self, view: View, clip_from_local, own, faces: str, toward, *,
-                 coverage: bool, toward_local=None) -> None:
-        self.view, self.clip_from_local, self.own = view, clip_from_local, own
-        self.faces, self.toward = faces, np.asarray(toward, dtype=np.float64)
+    def __init__(self, view: View, clip_from_local, faces: str, toward_local, *,
+                 coverage: bool) -> None:
+        self.view, self.clip_from_local, self.faces = view, clip_from_local, faces
+        self._toward_local = toward_local  # () -> (M, 4): the eye or light, per item, local
+        self._toward = None
         self.coverage = coverage
-        self._toward_local = toward_local  # ``toward`` per item, local (computed when asked)
         w, h = view.size_px
         self.window = (0, 0, w, h) if view.scissor is None else view.scissor
 
@@ -220,7 +250,7 @@ class Culling:
         if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
                               and count * mesh.triangle_count <= self.MAX_TRIANGLES):
             return None
-        idx = np.arange(len(self.own))[order][rows] if order is not None else rows
+        idx = np.arange(len(self.clip_from_local))[order][rows] if order is not None else rows
         cfl = self.clip_from_local[idx]
         coverage = self.coverage and (mesh.triangle_count >= self.MIN_TRIANGLES
                                       and self._small(mesh, cfl))
@@ -228,11 +258,11 @@ class Culling:
             return None
         toward = None
         if self.faces != "all":
-            if self._toward_local is None:
-                self._toward_local = _local_points(self.own, self.toward)
-            toward = self._toward_local[idx]
+            if self._toward is None:
+                self._toward = self._toward_local()
+            toward = self._toward[idx]
         return visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
-                                 toward_local=toward, coverage=coverage)
+                       toward_local=toward, coverage=coverage)
 
     def _small(self, mesh: Mesh, cfl) -> bool:
         w, h = self.view.size_px

@@ -1,0 +1,113 @@
+"""The instance rows of a scene painter draw: what no view changes, kept per draw, and what
+each view adds to it.
+
+A draw's :class:`FreePart` holds what no view changes (the painter keeps it across views: a
+moving camera asks for it every frame): the model matrices, the instance rows but the view's
+columns (colours, clip planes), the grouping by mesh, and what makes a view's columns two
+matrix products (:meth:`FreePart.view_rows`): the model matrices transposed and stacked, so
+``(V M_i)ᵀ = M_iᵀ Vᵀ`` (the column-major upload of ``view_from_local``) is one product for all
+items, and the inverses of their 3x3 parts, so the normal matrix ``(V₃ M₃)⁻¹ = M₃⁻¹ V₃⁻¹``
+is one more (``V₃⁻¹`` by :func:`inverse3`, once per view matrix). Float64 throughout, the
+rows float32.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .drawbuffers import INSTANCE_FLOATS
+
+NO_CLIP = np.array([0.0, 0.0, 0.0, 1.0])
+_NO_CLIPS = np.tile(NO_CLIP, 3)
+
+
+def inverse3(a: np.ndarray) -> np.ndarray:
+    """The inverse of the (3, 3) matrix ``a`` by its adjugate over its determinant (float64;
+    a few float64 ulps from ``np.linalg.inv``, at a tenth of its time for one matrix). A
+    singular ``a`` raises ``np.linalg.LinAlgError``."""
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = a.tolist()
+    k0, k1, k2 = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0
+    det = a0 * k0 + a1 * k1 + a2 * k2
+    if det == 0.0 or det != det:
+        raise np.linalg.LinAlgError("singular 3x3 matrix")
+    r = 1.0 / det
+    return np.array([[k0 * r, (a2 * c1 - a1 * c2) * r, (a1 * b2 - a2 * b1) * r],
+                     [k1 * r, (a0 * c2 - a2 * c0) * r, (a2 * b0 - a0 * b2) * r],
+                     [k2 * r, (a1 * c0 - a0 * c1) * r, (a0 * b1 - a1 * b0) * r]])
+
+
+class FreePart:
+    """The view-free part of a draw of ``n`` items: ``m`` (n, 4, 4) the matrices drawn with,
+    ``own`` the items' own model matrices, ``table`` (n, INSTANCE_FLOATS) float32 the
+    instance rows (the view's columns rewritten by :meth:`view_rows`), ``grouping`` the
+    draw's grouping by mesh (:meth:`~passes.drawbuffers.DrawBuffers.grouping`)."""
+
+    __slots__ = ("m", "own", "table", "grouping", "_mt", "_normal", "_inv_own")
+
+    def __init__(self, m, own, table, grouping, lit: bool) -> None:
+        self.m, self.own, self.table, self.grouping = m, own, table, grouping
+        n = len(m)
+        self._mt = np.ascontiguousarray(m.transpose(0, 2, 1)).reshape(4 * n, 4)
+        # M₃⁻¹ stacked (3n, 3), for an affine m (a lit draw: the normal matrices); else None
+        self._normal = (np.linalg.inv(m[:, :3, :3]).reshape(3 * n, 3)
+                        if lit and not m[:, 3, :3].any() else None)
+        self._inv_own = None
+
+    @property
+    def nbytes(self) -> int:
+        return self.m.nbytes + self.table.nbytes
+
+    def view_rows(self, view_from_world: np.ndarray, local_from_view3, lit: bool) -> np.ndarray:
+        """``(view_from_local (n, 4, 4), table)``: the instance rows with ``view_from_world``'s
+        columns written (the normal matrices too when ``lit``; ``local_from_view3`` the
+        inverse of its 3x3 part). The table is this part's own, rewritten per call."""
+        n = len(self.m)
+        vt = self._mt @ view_from_world.T  # (4n, 4): each item's view_from_local, transposed
+        table = self.table
+        table[:, 0:16] = vt.reshape(n, 16)
+        view_from_local = vt.reshape(n, 4, 4).transpose(0, 2, 1)
+        if lit:
+            if self._normal is not None:
+                table[:, 16:25] = (self._normal @ local_from_view3).reshape(n, 9)
+            else:  # a projective m: the 3x3 part of the product is not V₃ M₃
+                table[:, 16:25] = np.linalg.inv(view_from_local[:, :3, :3]).reshape(n, 9)
+        return view_from_local, table
+
+    def local_points(self, point) -> np.ndarray:
+        """(n, 4): the homogeneous world ``point`` (4,) in each item's own local
+        coordinates."""
+        if self._inv_own is None:
+            self._inv_own = np.linalg.inv(self.own).reshape(4 * len(self.own), 4)
+        return (self._inv_own @ np.asarray(point, dtype=np.float64)).reshape(-1, 4)
+
+
+def free_part(items, alpha, flat, world_from_local, clip_planes_local, plane,
+              grouping) -> FreePart:
+    """The :class:`FreePart` of a draw of ``items`` (the painter's ``draw_batch`` arguments;
+    ``plane`` the view's clip plane, ``grouping`` that of the items' meshes)."""
+    n = len(items)
+    own = items[0].world_from_local[None] if n == 1 else np.stack(
+        [it.world_from_local for it in items])
+    m = own if world_from_local is None else np.asarray(world_from_local, dtype=np.float64)
+    table = np.empty((n, INSTANCE_FLOATS), dtype=np.float32)
+    if flat is None:
+        if n == 1:
+            table[0, 25:28] = items[0].color
+            table[0, 28] = items[0].alpha if alpha is None else alpha
+        else:
+            table[:, 25:28] = [it.color for it in items]
+            table[:, 28] = [it.alpha for it in items] if alpha is None else alpha
+    else:
+        table[:, 16:25] = 0.0  # unused by the flat program
+        table[:, 25:29] = flat
+    planes = 0
+    if plane is not None:
+        table[:, 29:33] = plane.vec4 @ m
+        planes = 1
+    if clip_planes_local is not None:
+        extra = np.asarray(clip_planes_local, dtype=np.float64)
+        if planes + extra.shape[1] > 3:
+            raise ValueError("at most 3 clip planes per draw")
+        table[:, 29 + 4 * planes:29 + 4 * (planes + extra.shape[1])] = extra.reshape(n, -1)
+        planes += extra.shape[1]
+    table[:, 29 + 4 * planes:41] = _NO_CLIPS[:4 * (3 - planes)]
+    return FreePart(m, own, table, grouping, flat is None)
