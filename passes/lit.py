@@ -101,7 +101,10 @@ class ScenePainter:
         #: nearest level): faster for minified textures, but no longer the reference's texel
         self.mipmaps = False
         self._clip_from_view: dict[int, bytes] = {}  # program glo -> last upload
-        self._lights_key = None  # the light uniforms last computed
+        self._positions = None  # the lights' float32 view-space positions last computed
+        self._colours = None  # (their float32 rgb bytes, ambient), last computed
+        self._colours_of = None  # (ambient, light keys) of _colours
+        self._light_world = None  # (L, 4) the lights' world positions, of _colours_of
         self._light_count = 0
         self._variant = (False, 0, False)  # set_lights: (physical, visibility, multisample)
         self._uploaded: dict[int, tuple] = {}  # program glo -> the light uniforms it holds
@@ -110,7 +113,7 @@ class ScenePainter:
         self._uniforms_of: dict[int, tuple] = {}  # program glo -> the uniforms it holds
         self._textures: dict[tuple, tuple] = {}  # (key, mipmaps) -> (moderngl texture, bytes)
         self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
-        self._lights_of = None  # (view matrix, ambient, lights) by value, of _lights_key
+        self._lights_of = None  # the view matrix's bytes of _positions
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
         self._view_inverse = (None, None)  # (a view_from_world, its 3x3 part's inverse)
 
@@ -180,34 +183,47 @@ class ScenePainter:
             return  # uploaded for this very view and frame
         self._lights_for = same
         # by value: the views of a frame that share a matrix (a mirror's region, the real
-        # view) share the rows
-        key = (view.draw_key[0], float(frame.ambient), *[light.key for light in frame.lights])
+        # view) share the rows; the colours and ambient need no view
+        colours_of = (float(frame.ambient), *[light.key for light in frame.lights])
+        if colours_of != self._colours_of:
+            self._colours_of = colours_of
+            self._light_world = np.array([light.position for light in frame.lights],
+                                         dtype=np.float64).reshape(count, 4)
+            rgb = np.array([np.asarray(light.color) * light.intensity for light in frame.lights],
+                           dtype=np.float32).reshape(count, 3)
+            self._colours = (rgb.tobytes() + bytes(12 * (MAX_LIGHTS - count)),
+                             float(frame.ambient))
+            self._lights_of = None
+        key = view.draw_key[0]
         if key != self._lights_of:
-            pos = np.zeros((MAX_LIGHTS, 4))
-            rgb = np.zeros((MAX_LIGHTS, 3))
-            if count:
-                pos[:count] = np.array([light.position for light in frame.lights]) @ \
-                    view.view_from_world.T
-                rgb[:count] = [np.asarray(light.color) * light.intensity
-                               for light in frame.lights]
             self._lights_of = key
-            self._lights_key = (pos.astype(np.float32).tobytes(),
-                                rgb.astype(np.float32).tobytes(), float(frame.ambient))
+            self._positions = (self._light_world @ view.view_from_world.T).astype(
+                np.float32).tobytes() + bytes(16 * (MAX_LIGHTS - count))  # all MAX_LIGHTS
         self._upload_lights(prog)
 
     def _upload_lights(self, prog: moderngl.Program) -> None:
-        """Give ``prog`` the light uniforms :meth:`set_lights` made last (if it lacks them)."""
-        key = self._lights_key
-        if key is None or self._uploaded.get(prog.glo) == key:
+        """Give ``prog`` the light uniforms :meth:`set_lights` made last (those it lacks)."""
+        if self._colours is None:
             return
-        self._uploaded[prog.glo] = key
-        pos_b, rgb_b, ambient = key
-        if "u_light_pos" in prog:  # the compiler sizes the arrays to the light count (or none)
-            n = prog["u_light_pos"].array_length
-            prog["u_light_pos"].write(pos_b[:16 * n])
-            prog["u_light_rgb"].write(rgb_b[:12 * n])
-        if "u_ambient" in prog:
-            prog["u_ambient"].value = ambient
+        held = self._uploaded.get(prog.glo)
+        if held is None:  # the compiler sizes the arrays to the light count (or drops them)
+            has = "u_light_pos" in prog
+            held = self._uploaded[prog.glo] = [
+                None, None, prog["u_light_pos"] if has else None,
+                prog["u_light_rgb"] if has else None,
+                prog["u_ambient"] if "u_ambient" in prog else None]
+        pos_u, rgb_u, ambient_u = held[2:]
+        if held[0] != self._positions:
+            held[0] = self._positions
+            if pos_u is not None:
+                pos_u.write(self._positions[:16 * pos_u.array_length])
+        if held[1] != self._colours:
+            held[1] = self._colours
+            rgb_b, ambient = self._colours
+            if rgb_u is not None:
+                rgb_u.write(rgb_b[:12 * rgb_u.array_length])
+            if ambient_u is not None:
+                ambient_u.value = ambient
 
     def _set_uniforms(self, prog: moderngl.Program) -> None:
         """Give the lit program ``prog`` the values of :attr:`uniforms` (if it lacks them)."""
@@ -358,7 +374,7 @@ class ScenePainter:
         cull = None
         if culls:
             point = (*view.eye, 1.0) if toward is None else toward
-            cull = triangles.Culling(view, view.clip_from_view @ view_from_local, faces,
+            cull = triangles.Culling(view, view_from_local, faces,
                                      lambda: free.local_points(point),
                                      coverage=self.exact_coverage and self.cpu_culling)
         return self._buffers.plan(free.grouping, table, cull)
@@ -456,7 +472,8 @@ class ScenePainter:
             self._flat.release()
             self._flat = None
         self._clip_from_view.clear()
-        self._lights_key = self._lights_for = self._lights_of = None
+        self._positions = self._colours = self._colours_of = self._light_world = None
+        self._lights_for = self._lights_of = None
         self._view_inverse = (None, None)
         self._uploaded.clear()
         self._uniforms_of.clear()

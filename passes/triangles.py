@@ -73,18 +73,20 @@ def mesh_data(mesh: Mesh) -> MeshData:
     return hit
 
 
-def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: str = "all",
-            toward_local: np.ndarray | None = None, coverage: bool = True) -> np.ndarray:
+def visible(mesh: Mesh, window_from_local: np.ndarray | None, window, *, faces: str = "all",
+            toward_local: np.ndarray | None = None) -> np.ndarray:
     """(K, T) bool: triangle t of item k may produce a fragment.
 
-    ``clip_from_local`` (K, 4, 4) per item; ``window`` (x, y, w, h) the pixels that can be
-    written (viewport within the scissor); ``size_px`` the viewport (w, h). ``faces`` "front" /
+    ``window_from_local`` (K, 5, 4) per item: :func:`window_rows` of the viewport times the
+    item's clip_from_local (None: no coverage test, only the facing); ``window`` (x, y, w, h)
+    the pixels that can be written (the viewport within the scissor). ``faces`` "front" /
     "back" keeps only the triangles facing ``toward_local`` (K, 4): a homogeneous point in
     each item's local coordinates (the eye, or a light; w = 0 a direction) / facing away.
     "back_then_front" returns (K, 2, T): each triangle on exactly one side (nothing is culled
-    by GL then: edge-on ones go by sign). ``coverage`` False: only the facing."""
+    by GL then: edge-on ones go by sign)."""
     data = mesh_data(mesh)
-    keep = _covering(data, clip_from_local, window, size_px) if coverage else True
+    coverage = window_from_local is not None
+    keep = _covering(data, window_from_local, window) if coverage else True
     if faces == "all":
         return keep
     t = np.asarray(toward_local, dtype=np.float64)
@@ -107,18 +109,17 @@ def visible(mesh: Mesh, clip_from_local: np.ndarray, window, size_px, *, faces: 
 _BACK_FRONT = np.array([[False], [True]])
 
 
-def _covering(data: MeshData, clip_from_local, window, size_px) -> np.ndarray:
+def _covering(data: MeshData, rows: np.ndarray, window) -> np.ndarray:
     """(K, T): the screen bounding box of each triangle of each item holds a pixel centre of
     ``window`` (with the margin), or the triangle has a corner at or behind the eye plane.
 
     Per corner, the first and last centre index on each axis (``ceil(x - 1/2 - margin)``,
-    ``floor(x - 1/2 + margin)`` in window pixels) come out of one product with
-    :func:`_window_rows` (the lasts negated, so one min per triangle serves both), clamped to
+    ``floor(x - 1/2 + margin)`` in window pixels) come out of one product with the ``rows``
+    (:func:`window_rows`: the lasts negated, so one min per triangle serves both), clamped to
     the window (one past it: ceil, floor and the clamps commute with the min and max over a
     triangle's corners; a first beyond the window or a last before it still never meet) and
     made small integers; :func:`_holds_a_centre` takes it from there."""
-    k = len(clip_from_local)
-    rows = _window_rows(size_px) @ clip_from_local  # (K, 5, 4)
+    k = len(rows)
     p = (rows.reshape(5 * k, 4) @ data.corners).reshape(k, 5, -1)  # (K, 5, U)
     w = p[:, 4:]
     behind = None
@@ -162,28 +163,21 @@ _CENTRES: dict = {}
 _CENTRES_KEPT = 64
 _CENTRES_KEY_BYTES = 64 << 10  # larger groups (many items or corners) are not kept
 
-_ROWS: dict = {}  # viewport size -> _window_rows
 _BOUNDS: dict = {}  # window -> _window_bounds
 
 
-def _window_rows(size_px) -> np.ndarray:
+def window_rows(size_px) -> np.ndarray:
     """(5, 4): rows that take clip coordinates to ``w`` times the first x, y centre, the
     negated last x, y centre (before rounding; window pixels of the viewport ``size_px``,
     the margin included) and ``w``."""
-    size_px = tuple(size_px)
-    hit = _ROWS.get(size_px)
-    if hit is None:
-        hw, hh = size_px[0] / 2.0, size_px[1] / 2.0
-        hit = np.zeros((5, 4))
-        hit[0, 0], hit[0, 3] = hw, hw - 0.5 - MARGIN_PX
-        hit[1, 1], hit[1, 3] = hh, hh - 0.5 - MARGIN_PX
-        hit[2, 0], hit[2, 3] = -hw, -(hw - 0.5 + MARGIN_PX)
-        hit[3, 1], hit[3, 3] = -hh, -(hh - 0.5 + MARGIN_PX)
-        hit[4, 3] = 1.0
-        if len(_ROWS) >= 64:
-            _ROWS.clear()
-        _ROWS[size_px] = hit
-    return hit
+    hw, hh = size_px[0] / 2.0, size_px[1] / 2.0
+    rows = np.zeros((5, 4))
+    rows[0, 0], rows[0, 3] = hw, hw - 0.5 - MARGIN_PX
+    rows[1, 1], rows[1, 3] = hh, hh - 0.5 - MARGIN_PX
+    rows[2, 0], rows[2, 3] = -hw, -(hw - 0.5 + MARGIN_PX)
+    rows[3, 1], rows[3, 3] = -hh, -(hh - 0.5 + MARGIN_PX)
+    rows[4, 3] = 1.0
+    return rows
 
 
 def _window_bounds(window):
@@ -233,9 +227,9 @@ class Culling:
     MAX_MESH = 100_000
     SMALL_PX = 1.0
 
-    def __init__(self, view: View, clip_from_local, faces: str, toward_local, *,
+    def __init__(self, view: View, view_from_local, faces: str, toward_local, *,
                  coverage: bool) -> None:
-        self.view, self.clip_from_local, self.faces = view, clip_from_local, faces
+        self.view, self.view_from_local, self.faces = view, view_from_local, faces
         self._toward_local = toward_local  # () -> (M, 4): the eye or light, per item, local
         self._toward = None
         self.coverage = coverage
@@ -250,10 +244,10 @@ class Culling:
         if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
                               and count * mesh.triangle_count <= self.MAX_TRIANGLES):
             return None
-        idx = np.arange(len(self.clip_from_local))[order][rows] if order is not None else rows
-        cfl = self.clip_from_local[idx]
+        idx = np.arange(len(self.view_from_local))[order][rows] if order is not None else rows
+        vfl = self.view_from_local[idx]
         coverage = self.coverage and (mesh.triangle_count >= self.MIN_TRIANGLES
-                                      and self._small(mesh, cfl))
+                                      and self._small(mesh, vfl))
         if not (split or coverage):
             return None
         toward = None
@@ -261,12 +255,26 @@ class Culling:
             if self._toward is None:
                 self._toward = self._toward_local()
             toward = self._toward[idx]
-        return visible(mesh, cfl, self.window, self.view.size_px, faces=self.faces,
-                       toward_local=toward, coverage=coverage)
+        return visible(mesh, _view_rows(self.view) @ vfl if coverage else None, self.window,
+                       faces=self.faces, toward_local=toward)
 
-    def _small(self, mesh: Mesh, cfl) -> bool:
+    def _small(self, mesh: Mesh, vfl) -> bool:
         w, h = self.view.size_px
         if w * h < self.SMALL_PX * mesh.triangle_count:
             return True  # the whole view is smaller than that
-        area = projected_area_px(mesh, cfl, self.view.size_px)
-        return area is not None and area < self.SMALL_PX * len(cfl) * mesh.triangle_count
+        area = projected_area_px(mesh, self.view.clip_from_view @ vfl, self.view.size_px)
+        return area is not None and area < self.SMALL_PX * len(vfl) * mesh.triangle_count
+
+
+_VIEW_ROWS: dict = {}  # id(view) -> (view, window rows @ its clip_from_view)
+
+
+def _view_rows(view: View) -> np.ndarray:
+    """(5, 4): :func:`window_rows` of ``view``'s size times its ``clip_from_view`` (kept per
+    view object)."""
+    hit = _VIEW_ROWS.get(id(view))
+    if hit is None or hit[0] is not view:
+        if len(_VIEW_ROWS) >= 64:
+            _VIEW_ROWS.clear()
+        hit = _VIEW_ROWS[id(view)] = (view, window_rows(view.size_px) @ view.clip_from_view)
+    return hit[1]

@@ -82,9 +82,9 @@ def test_no_coverage_culling_with_msaa(make_renderer, monkeypatch):
     calls = []
     visible = triangles.visible
 
-    def recorded(*a, **k):
-        calls.append((k.get("faces"), k.get("coverage")))
-        return visible(*a, **k)
+    def recorded(mesh, window_from_local, *a, **k):
+        calls.append((k.get("faces"), window_from_local is not None))
+        return visible(mesh, window_from_local, *a, **k)
 
     monkeypatch.setattr(triangles, "visible", recorded)
     make_renderer(samples=4).render(scenes.frame_of(scenes.showcase_like(size=(64, 36))))
