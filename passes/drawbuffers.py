@@ -98,11 +98,11 @@ class DrawBuffers:
 
     @staticmethod
     def grouping(meshes: list[Mesh]):
-        """``(order, groups)`` of a draw of one row per mesh of ``meshes``: the rows sorted so
-        that each mesh's are contiguous (None: they are), and ``(mesh, first row, rows)`` per
-        mesh in the order the meshes first appear."""
+        """``(order, groups, keys)`` of a draw of one row per mesh of ``meshes``: the rows
+        sorted so that each mesh's are contiguous (None: they are), ``(mesh, first row,
+        rows)`` per mesh in the order the meshes first appear, and those meshes' keys."""
         if len(meshes) == 1:
-            return None, ((meshes[0], 0, 1),)
+            return None, ((meshes[0], 0, 1),), (meshes[0].key,)
         index: dict[str, int] = {}
         uniq: list[Mesh] = []
         ids = []  # per row, its mesh's place in uniq (few rows: Python lists)
@@ -122,7 +122,7 @@ class DrawBuffers:
         for mesh, count in zip(uniq, counts):
             groups.append((mesh, start, count))
             start += count
-        return order, tuple(groups)
+        return order, tuple(groups), tuple(index)
 
     def plan(self, grouping, table: np.ndarray, cull) -> Plan:
         """The :class:`Plan` of ``table`` (one row per mesh of the draw, in the draw's order;
@@ -130,35 +130,36 @@ class DrawBuffers:
         whole (one instanced draw), or, where ``cull`` (a :class:`~passes.triangles.Culling`,
         or None) finds it worth it, only its triangles that may change a pixel (one indirect
         multi-draw for all such groups)."""
-        order, groups = grouping
+        order, groups, keys = grouping
         if order is not None:
             table = table[order]
-        bases = [self.base(mesh) for mesh, _, _ in groups]
+        bases = tuple([self.base(mesh) for mesh, _, _ in groups])
         whole, commands, indices = [], [], []
-        at = 0  # indices so far
+        draws = at = 0  # commands, indices so far
         for (mesh, start, count), base in zip(groups, bases):
-            rows = slice(start, start + count)
-            keep = None if cull is None else cull.visible(mesh, order, rows)
+            keep = None if cull is None else cull.visible(mesh, order,
+                                                          slice(start, start + count))
             if keep is None:
                 whole.append((base, 3 * mesh.triangle_count, count, start))
                 continue
-            cmd, idx = self._culled(keep, count, at, base, start)
-            commands.append(cmd)
-            indices.append(idx)
-            at += len(idx)
+            n, cmd, idx = self._culled(keep, count, at, base, start)
+            if n:
+                draws += n
+                at += len(idx) // 4
+                commands.append(cmd)
+                indices.append(idx)
         multi = None
-        if commands:
-            cmd = np.concatenate(commands)
-            if len(cmd):
-                multi = (len(cmd), cmd.tobytes(), np.concatenate(indices).tobytes())
-        return Plan(len(table), table.tobytes(), tuple(whole), multi,
-                     tuple((mesh.key, base) for (mesh, _, _), base in zip(groups, bases)))
+        if draws:
+            multi = ((draws, commands[0], indices[0]) if len(commands) == 1 else
+                     (draws, b"".join(commands), b"".join(indices)))
+        return Plan(len(table), table.tobytes(), tuple(whole), multi, tuple(zip(keys, bases)))
 
     def _culled(self, keep: np.ndarray, count: int, at: int, base: int, start: int):
-        """``(commands (n, 5) uint32, corner indices)`` of a mesh group's multi-draw from its
-        ``keep`` mask ((count, T), or (count, 2, T): back then front per item), its indices
-        after ``at`` others, its vertices at ``base``, its rows at ``start``. Kept by the mask's
-        bytes: a camera that moves a little keeps most masks of the frame before."""
+        """``(n, commands, corner indices)`` of a mesh group's multi-draw from its ``keep``
+        mask ((count, T), or (count, 2, T): back then front per item): its n commands (n, 5)
+        uint32 and its indices after ``at`` others as bytes, its vertices at ``base``, its
+        rows at ``start``. Kept by the mask's bytes: a camera that moves a little keeps most
+        masks of the frame before."""
         key = (keep.shape, keep.tobytes(), at, base, start)
         hit = self._masks.get(key)
         if hit is not None:
@@ -174,13 +175,13 @@ class DrawBuffers:
         cmd[:, 2] = first[live]
         cmd[:, 3] = base
         cmd[:, 4] = start + live // sides
-        idx = (3 * t[:, None] + _CORNERS).astype(np.uint32).ravel()
-        size = len(key[1]) + cmd.nbytes + idx.nbytes
+        idx = (3 * t[:, None] + _CORNERS).astype(np.uint32).tobytes()
+        size = len(key[1]) + cmd.nbytes + len(idx)
         if self._mask_bytes + size > _MASK_BYTES:
             self._masks.clear()
             self._mask_bytes = 0
         self._mask_bytes += size
-        hit = self._masks[key] = (cmd, idx)
+        hit = self._masks[key] = (len(cmd), cmd.tobytes(), idx)
         return hit
 
     def holds(self, plan: Plan) -> bool:

@@ -76,8 +76,27 @@ class FreePart:
         """(n, 4): the homogeneous world ``point`` (4,) in each item's own local
         coordinates."""
         if self._inv_own is None:
-            self._inv_own = np.linalg.inv(self.own).reshape(4 * len(self.own), 4)
+            self._inv_own = _inverses(self.own)
         return (self._inv_own @ np.asarray(point, dtype=np.float64)).reshape(-1, 4)
+
+
+#: own model matrices' bytes -> their inverses, stacked (4n, 4), for up to _INVERSES_ITEMS
+#: items: a draw whose other matrices change every frame (a shadow's casts about the eye)
+#: keeps its items' own
+_INVERSES: dict = {}
+_INVERSES_ITEMS = 64
+
+
+def _inverses(own: np.ndarray) -> np.ndarray:
+    key = own.tobytes() if len(own) <= _INVERSES_ITEMS else None
+    hit = _INVERSES.get(key)
+    if hit is None:
+        hit = np.linalg.inv(own).reshape(4 * len(own), 4)
+        if key is not None:
+            if len(_INVERSES) >= 256:
+                _INVERSES.clear()
+            _INVERSES[key] = hit
+    return hit
 
 
 def free_part(items, alpha, flat, world_from_local, clip_planes_local, plane,
