@@ -43,12 +43,14 @@ class MeshData(NamedTuple):
     ``corners`` (4, U); each triangle's corner ids ``tri`` (3, T); ``planes`` (6, T): each
     triangle's plane by winding (n, -n·p0; n unnormalised) and its facing tolerance per unit
     of distance and of w (:data:`EDGE_ON` |n|, and that times max|p|, for a light's w); and the
-    8 corners of its bounding box, homogeneous ``box`` (8, 4)."""
+    8 corners of its bounding box, homogeneous ``box`` (8, 4); and ``kept``: kind -> input ->
+    answer, of :func:`_holds_a_centre` and :func:`_facing` (:data:`KEPT` of a kind at most)."""
 
     corners: np.ndarray
     tri: np.ndarray
     planes: np.ndarray
     box: np.ndarray
+    kept: dict
 
 
 def mesh_data(mesh: Mesh) -> MeshData:
@@ -69,7 +71,7 @@ def mesh_data(mesh: Mesh) -> MeshData:
                         for z in (lo[2], hi[2])])
         hit = _MESHES[mesh] = MeshData(
             np.ascontiguousarray(np.vstack([corners.T, np.ones(len(corners))])),
-            np.ascontiguousarray(ids.reshape(-1, 3).T), planes, box)
+            np.ascontiguousarray(ids.reshape(-1, 3).T), planes, box, {})
     return hit
 
 
@@ -89,23 +91,50 @@ def visible(mesh: Mesh, window_from_local: np.ndarray | None, window, *, faces: 
     keep = _covering(data, window_from_local, window) if coverage else True
     if faces == "all":
         return keep
-    t = np.asarray(toward_local, dtype=np.float64)
+    facing = _facing(data, np.asarray(toward_local, dtype=np.float64), faces)
+    if faces == "back_then_front":
+        return facing & keep[:, None] if coverage else facing
+    return keep & facing
+
+
+def _facing(data: MeshData, t: np.ndarray, faces: str) -> np.ndarray:
+    """:func:`visible`'s facing part for ``t`` (K, 4), kept by value (a light's is the same
+    for every view)."""
+    key = (faces, t.tobytes()) if len(t) * data.planes.shape[1] <= KEPT_BYTES // 2 else None
+    hit = data.kept.get("facing", _NONE).get(key)
+    if hit is not None:
+        return hit
     if faces == "back_then_front":
         front = (t @ data.planes[:4]) > 0.0  # (K, T)
-        sides = np.equal(front[:, None], _BACK_FRONT)  # (K, 2, T)
-        if coverage:
-            sides &= keep[:, None]
-        return sides
-    # f ± tol by one product: the toward point, then its scale per unit of distance and of w
-    sign = 1.0 if faces == "front" else -1.0
-    tt = np.empty((len(t), 6))
-    tt[:, :4] = t
-    tt[:, 4] = sign * np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1))
-    tt[:, 5] = sign * np.abs(t[:, 3])
-    f = tt @ data.planes
-    return keep & ((f > 0.0) if faces == "front" else (f < 0.0))
+        out = np.equal(front[:, None], _BACK_FRONT)  # (K, 2, T)
+    else:  # f ± tol by one product: the point, then its scale per unit of distance and of w
+        sign = 1.0 if faces == "front" else -1.0
+        tt = np.empty((len(t), 6))
+        tt[:, :4] = t
+        tt[:, 4] = sign * np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1))
+        tt[:, 5] = sign * np.abs(t[:, 3])
+        f = tt @ data.planes
+        out = (f > 0.0) if faces == "front" else (f < 0.0)
+    return _keep(data, "facing", key, out)
 
 
+def _keep(data: MeshData, kind: str, key, answer: np.ndarray) -> np.ndarray:
+    """``answer``, kept (read-only) in ``data.kept[kind]`` under ``key`` (None: not kept);
+    :data:`KEPT` answers of a kind at most."""
+    if key is not None:
+        answer.flags.writeable = False
+        kept = data.kept.setdefault(kind, {})
+        if len(kept) >= KEPT:
+            kept.clear()
+        kept[key] = answer
+    return answer
+
+
+#: answers of a kind kept per mesh (a moving camera mostly leaves every corner's first and
+#: last pixel centre as they were, and a light's facing as it was), and their largest size
+KEPT = 16
+KEPT_BYTES = 64 << 10
+_NONE: dict = {}
 _BACK_FRONT = np.array([[False], [True]])
 
 
@@ -130,38 +159,24 @@ def _covering(data: MeshData, rows: np.ndarray, window) -> np.ndarray:
     np.ceil(ends, out=ends)
     lo, hi, dtype = _window_bounds(window)
     np.fmin(np.fmax(ends, lo, out=ends), hi, out=ends)  # (NaN corners: kept)
-    held = _holds_a_centre(ends.astype(dtype), data.tri)
+    held = _holds_a_centre(data, ends.astype(dtype))
     if behind is not None and behind.any():
         held = held | behind[:, data.tri].any(axis=1)
     return held
 
 
-def _holds_a_centre(ends: np.ndarray, tri: np.ndarray) -> np.ndarray:
+def _holds_a_centre(data: MeshData, ends: np.ndarray) -> np.ndarray:
     """(K, T) from ``ends`` (K, 4, U): per corner the clamped first x and y centre and the
     negated last x and y: the minima over each triangle's corners (``np.take``, a third of
-    fancy indexing's time) meet, on both axes."""
-    key = ((id(tri), ends.dtype.char, ends.shape, ends.tobytes())
-           if ends.nbytes <= _CENTRES_KEY_BYTES else None)
-    hit = _CENTRES.get(key)
-    if hit is not None and hit[0] is tri:
-        return hit[1]
-    e = np.take(ends, tri, axis=2).min(axis=2)  # (K, 4, T)
+    fancy indexing's time) meet, on both axes. Kept by ``ends``."""
+    key = (ends.dtype.char, ends.shape, ends.tobytes()) if ends.nbytes <= KEPT_BYTES else None
+    hit = data.kept.get("centres", _NONE).get(key)
+    if hit is not None:
+        return hit
+    e = np.take(ends, data.tri, axis=2).min(axis=2)  # (K, 4, T)
     held = np.maximum(e[:, 0] + e[:, 2], e[:, 1] + e[:, 3]) <= 0  # first <= last, both axes
-    if key is not None:
-        held.flags.writeable = False
-        if len(_CENTRES) >= _CENTRES_KEPT:
-            _CENTRES.clear()
-        _CENTRES[key] = (tri, held)
-    return held
+    return _keep(data, "centres", key, held)
 
-
-#: (id of a mesh's corner ids, the clamped first and last centres per corner: their dtype,
-#: shape and bytes) -> the result of :func:`_holds_a_centre` (with the corner ids, so a
-#: reused id never matches): a camera moving a little mostly leaves every corner's first and
-#: last pixel centre as they were
-_CENTRES: dict = {}
-_CENTRES_KEPT = 64
-_CENTRES_KEY_BYTES = 64 << 10  # larger groups (many items or corners) are not kept
 
 _BOUNDS: dict = {}  # window -> _window_bounds
 
