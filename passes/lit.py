@@ -21,9 +21,9 @@ on (the program, :attr:`View.draw_key`, or only the view's matrix for a draw the
 cull, each item's :attr:`~passes.frame.DrawItem.key`, the call's arguments, the culling
 switches; :mod:`passes.memo`): a frame that repeats a draw of the last one only uploads the
 rows and issues the calls. What of a plan no view changes (model matrices, colours, clip
-planes, the grouping by mesh) is kept apart, so a new view (a moving camera) multiplies in
-its matrix, inverts the normal matrices and culls. The chain starts a generation per frame
-(:meth:`ScenePainter.next_frame`).
+planes, the grouping by mesh: :class:`~passes.drawplan.FreePart`) is kept apart, so a new
+view (a moving camera) costs two matrix products for the rows and the culling. The chain
+starts a generation per frame (:meth:`ScenePainter.next_frame`).
 
 Flat draws (stencil marks, shadows, fills) use a second program compiled from the same source
 with ``FLAT_ONLY`` defined in the fragment stage only: the vertex stage is the very same code,

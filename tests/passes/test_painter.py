@@ -2,6 +2,7 @@
 no fragment: images with it are bit-identical to images without it, in every pass and view."""
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -74,6 +75,23 @@ def test_culling_changes_no_pixel_for_many_copies(make_renderer, monkeypatch):
     culled, whole, dropped = _both(make_renderer, scenes.frame_of(doc), monkeypatch)
     assert dropped > 1000
     assert np.array_equal(culled, whole)
+
+
+def test_culling_changes_no_pixel_while_the_camera_moves(make_renderer, monkeypatch):
+    """An orbit's frames, one renderer culling every group (its tests' answers kept from frame
+    to frame by their input), one not: every frame the same, in every pass and view."""
+    monkeypatch.setattr(triangles.Culling, "SMALL_PX", 1e30)
+    monkeypatch.setattr(triangles.Culling, "MIN_TRIANGLES", 1)
+    frame = scenes.frame_of(scenes.showcase_like(size=(48, 27)))
+    culled, whole = make_renderer(), make_renderer()
+    whole.chain.painter.cpu_culling = False
+    for k in range(16):
+        eye = np.asarray(frame.camera.eye) + k * np.array([0.02, 0.004, -0.013])
+        moved = replace(frame, camera=replace(frame.camera, eye=eye))
+        a, _ = culled.render(moved)
+        a = a.copy()
+        b, _ = whole.render(moved)
+        assert np.array_equal(a, b), k
 
 
 def test_no_coverage_culling_with_msaa(make_renderer, monkeypatch):
