@@ -15,41 +15,39 @@ from __future__ import annotations
 
 import numpy as np
 
-_MISS = object()
-
-
 class Memo:
     """Answers by key, for this generation and the last. ``next_frame()`` starts a new
     generation (the chain calls it per frame); one also starts by itself once this one holds
-    ``limit`` answers or ``max_bytes`` (the sizes given to :meth:`put`)."""
+    ``limit`` answers or ``max_bytes`` (the sizes given to :meth:`put`). Each answer is held
+    with its size, so a key is hashed once per lookup or store."""
 
     def __init__(self, limit: int = 512, max_bytes: int = 16 << 20) -> None:
         self.limit, self.max_bytes = limit, max_bytes
-        self._new: dict = {}
-        self._old: dict = {}
-        self._bytes = 0
-        self._sizes: dict = {}
+        self._new: dict = {}  # key -> (answer, nbytes), this generation
+        self._old: dict = {}  # the same, the last generation
+        self._bytes = 0  # what this generation holds
         self._marker = None
 
     def get(self, key, default=None):
-        hit = self._new.get(key, _MISS)
-        if hit is _MISS:
-            hit = self._old.get(key, _MISS)
-            if hit is _MISS:
+        hit = self._new.get(key)
+        if hit is None:
+            hit = self._old.pop(key, None)  # the last generation's: moved into this one
+            if hit is None:
                 return default
-            self.put(key, hit, self._sizes.get(key, 0))
-        return hit
+            self._store(key, hit)
+        return hit[0]
 
     def put(self, key, value, nbytes: int = 0):
         """Keep ``value`` for ``key`` (``nbytes``: what it holds, towards ``max_bytes``);
         returns ``value``."""
-        if len(self._new) >= self.limit or self._bytes + nbytes > self.max_bytes:
-            self.next_frame()
-        self._new[key] = value
-        if nbytes:
-            self._sizes[key] = nbytes
-            self._bytes += nbytes
+        self._store(key, (value, nbytes))
         return value
+
+    def _store(self, key, held: tuple) -> None:
+        if len(self._new) >= self.limit or self._bytes + held[1] > self.max_bytes:
+            self.next_frame()
+        self._new[key] = held
+        self._bytes += held[1]
 
     def start(self, marker) -> None:
         """:meth:`next_frame` when ``marker`` is not the one of the last call: a pass passes
@@ -60,11 +58,9 @@ class Memo:
 
     def next_frame(self) -> None:
         self._old, self._new, self._bytes = self._new, {}, 0
-        if self._sizes:
-            self._sizes = {k: n for k, n in self._sizes.items() if k in self._old}
 
     def clear(self) -> None:
-        self._new, self._old, self._sizes, self._bytes = {}, {}, {}, 0
+        self._new, self._old, self._bytes = {}, {}, 0
         self._marker = None
 
 
