@@ -41,7 +41,7 @@ class FreePart:
     instance rows (the view's columns rewritten by :meth:`view_rows`), ``grouping`` the
     draw's grouping by mesh (:meth:`~passes.drawbuffers.DrawBuffers.grouping`)."""
 
-    __slots__ = ("m", "own", "table", "grouping", "_mt", "_normal", "_inv_own")
+    __slots__ = ("m", "own", "table", "grouping", "kept", "_mt", "_normal", "_inv_own")
 
     def __init__(self, m, own, table, grouping, lit: bool) -> None:
         self.m, self.own, self.table, self.grouping = m, own, table, grouping
@@ -51,32 +51,38 @@ class FreePart:
         self._normal = (np.linalg.inv(m[:, :3, :3]).reshape(3 * n, 3)
                         if lit and not m[:, 3, :3].any() else None)
         self._inv_own = None
+        self.kept: dict = {}  # what the culling keeps with the draw (triangles.Culling)
 
     @property
     def nbytes(self) -> int:
         return self.m.nbytes + self.table.nbytes
 
     def view_rows(self, view_from_world: np.ndarray, local_from_view3, lit: bool) -> np.ndarray:
-        """``(view_from_local (n, 4, 4), table)``: the instance rows with ``view_from_world``'s
-        columns written (the normal matrices too when ``lit``; ``local_from_view3`` the
-        inverse of its 3x3 part). The table is this part's own, rewritten per call."""
+        """The instance rows with ``view_from_world``'s columns written (the normal matrices
+        too when ``lit``; ``local_from_view3`` the inverse of its 3x3 part): this part's own
+        table, rewritten per call."""
         n = len(self.m)
         vt = self._mt @ view_from_world.T  # (4n, 4): each item's view_from_local, transposed
         table = self.table
         table[:, 0:16] = vt.reshape(n, 16)
-        view_from_local = vt.reshape(n, 4, 4).transpose(0, 2, 1)
         if lit:
             if self._normal is not None:
                 table[:, 16:25] = (self._normal @ local_from_view3).reshape(n, 9)
             else:  # a projective m: the 3x3 part of the product is not V₃ M₃
-                table[:, 16:25] = np.linalg.inv(view_from_local[:, :3, :3]).reshape(n, 9)
-        return view_from_local, table
+                vfl = vt.reshape(n, 4, 4).transpose(0, 2, 1)
+                table[:, 16:25] = np.linalg.inv(vfl[:, :3, :3]).reshape(n, 9)
+        return table
+
+    def own_inverses(self) -> np.ndarray:
+        """(n, 4, 4): the inverses of the items' own model matrices."""
+        if self._inv_own is None:
+            self._inv_own = _inverses(self.own)
+        return self._inv_own.reshape(-1, 4, 4)
 
     def local_points(self, point) -> np.ndarray:
         """(n, 4): the homogeneous world ``point`` (4,) in each item's own local
         coordinates."""
-        if self._inv_own is None:
-            self._inv_own = _inverses(self.own)
+        self.own_inverses()
         return (self._inv_own @ np.asarray(point, dtype=np.float64)).reshape(-1, 4)
 
 

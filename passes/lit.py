@@ -370,12 +370,10 @@ class ScenePainter:
             if self._view_inverse[0] is not vfw:
                 self._view_inverse = (vfw, drawplan.inverse3(vfw[:3, :3]))
             inverse = self._view_inverse[1]
-        view_from_local, table = free.view_rows(vfw, inverse, lit)
+        table = free.view_rows(vfw, inverse, lit)
         cull = None
         if culls:
-            point = (*view.eye, 1.0) if toward is None else toward
-            cull = triangles.Culling(view, view_from_local, faces,
-                                     lambda: free.local_points(point),
+            cull = triangles.Culling(view, free, faces, toward,
                                      coverage=self.exact_coverage and self.cpu_culling)
         return self._buffers.plan(free.grouping, table, cull)
 

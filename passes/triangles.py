@@ -87,35 +87,46 @@ def visible(mesh: Mesh, window_from_local: np.ndarray | None, window, *, faces: 
     "back_then_front" returns (K, 2, T): each triangle on exactly one side (nothing is culled
     by GL then: edge-on ones go by sign)."""
     data = mesh_data(mesh)
-    coverage = window_from_local is not None
-    keep = _covering(data, window_from_local, window) if coverage else True
+    p = None
+    if window_from_local is not None:
+        k = len(window_from_local)
+        p = (window_from_local.reshape(5 * k, 4) @ data.corners).reshape(k, 5, -1)
+        p = p.transpose(1, 0, 2)
+    t = None if faces == "all" else np.asarray(toward_local, dtype=np.float64)
+    return decide(mesh, p, window, faces, t @ data.planes[:4] if faces == "back_then_front" else t)
+
+
+def decide(mesh: Mesh, p, window, faces: str, toward) -> np.ndarray:
+    """:func:`visible` from ``p`` (5, K, U): :func:`window_rows` at every corner of every item
+    (None: no coverage test), and ``toward``: for "back_then_front" each triangle's plane at
+    the eye (K, T), else the point to face per item, local (K, 4)."""
+    data = mesh_data(mesh)
+    keep = True if p is None else _covering(data, p, window)
     if faces == "all":
         return keep
-    facing = _facing(data, np.asarray(toward_local, dtype=np.float64), faces)
     if faces == "back_then_front":
-        return facing & keep[:, None] if coverage else facing
-    return keep & facing
+        sides = np.equal((toward > 0.0)[:, None], _BACK_FRONT)  # (K, 2, T): back, front
+        if p is not None:
+            sides &= keep[:, None]
+        return sides
+    return keep & _facing(data, toward, faces)
 
 
 def _facing(data: MeshData, t: np.ndarray, faces: str) -> np.ndarray:
-    """:func:`visible`'s facing part for ``t`` (K, 4), kept by value (a light's is the same
-    for every view)."""
-    key = (faces, t.tobytes()) if len(t) * data.planes.shape[1] <= KEPT_BYTES // 2 else None
+    """(K, T): the triangles facing ``t`` (K, 4), within :data:`EDGE_ON` ("front"), or not
+    clearly facing it ("back"); kept by ``t`` (a light's is the same for every view)."""
+    key = (faces, t.tobytes()) if len(t) * data.planes.shape[1] <= KEPT_BYTES else None
     hit = data.kept.get("facing", _NONE).get(key)
     if hit is not None:
         return hit
-    if faces == "back_then_front":
-        front = (t @ data.planes[:4]) > 0.0  # (K, T)
-        out = np.equal(front[:, None], _BACK_FRONT)  # (K, 2, T)
-    else:  # f ± tol by one product: the point, then its scale per unit of distance and of w
-        sign = 1.0 if faces == "front" else -1.0
-        tt = np.empty((len(t), 6))
-        tt[:, :4] = t
-        tt[:, 4] = sign * np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1))
-        tt[:, 5] = sign * np.abs(t[:, 3])
-        f = tt @ data.planes
-        out = (f > 0.0) if faces == "front" else (f < 0.0)
-    return _keep(data, "facing", key, out)
+    # f ± tol by one product: the point, then its scale per unit of distance and of w
+    sign = 1.0 if faces == "front" else -1.0
+    tt = np.empty((len(t), 6))
+    tt[:, :4] = t
+    tt[:, 4] = sign * np.sqrt((t[:, :3] * t[:, :3]).sum(axis=1))
+    tt[:, 5] = sign * np.abs(t[:, 3])
+    f = tt @ data.planes
+    return _keep(data, "facing", key, (f > 0.0) if faces == "front" else (f < 0.0))
 
 
 def _keep(data: MeshData, kind: str, key, answer: np.ndarray) -> np.ndarray:
@@ -138,24 +149,22 @@ _NONE: dict = {}
 _BACK_FRONT = np.array([[False], [True]])
 
 
-def _covering(data: MeshData, rows: np.ndarray, window) -> np.ndarray:
+def _covering(data: MeshData, p: np.ndarray, window) -> np.ndarray:
     """(K, T): the screen bounding box of each triangle of each item holds a pixel centre of
     ``window`` (with the margin), or the triangle has a corner at or behind the eye plane.
 
-    Per corner, the first and last centre index on each axis (``ceil(x - 1/2 - margin)``,
-    ``floor(x - 1/2 + margin)`` in window pixels) come out of one product with the ``rows``
-    (:func:`window_rows`: the lasts negated, so one min per triangle serves both), clamped to
-    the window (one past it: ceil, floor and the clamps commute with the min and max over a
-    triangle's corners; a first beyond the window or a last before it still never meet) and
-    made small integers; :func:`_holds_a_centre` takes it from there."""
-    k = len(rows)
-    p = (rows.reshape(5 * k, 4) @ data.corners).reshape(k, 5, -1)  # (K, 5, U)
-    w = p[:, 4:]
+    ``p`` (5, K, U): :func:`window_rows` at every corner, so per corner the first and last
+    centre index on each axis (``ceil(x - 1/2 - margin)``, ``floor(x - 1/2 + margin)`` in
+    window pixels: the lasts negated, so one min per triangle serves both) once divided by
+    w, clamped to the window (one past it: ceil, floor and the clamps commute with the min
+    and max over a triangle's corners; a first beyond the window or a last before it still
+    never meet) and made small integers; :func:`_holds_a_centre` takes it from there."""
+    w = p[4]
     behind = None
     if not w.min() > 0.0:
-        behind = w[:, 0] <= 0.0
-        w = np.where(w > 0.0, w, 1.0)
-    ends = np.divide(p[:, :4], w)
+        behind = w <= 0.0
+        w = np.where(behind, 1.0, w)
+    ends = np.divide(p[:4], w)  # (4, K, U)
     np.ceil(ends, out=ends)
     lo, hi, dtype = _window_bounds(window)
     np.fmin(np.fmax(ends, lo, out=ends), hi, out=ends)  # (NaN corners: kept)
@@ -166,15 +175,15 @@ def _covering(data: MeshData, rows: np.ndarray, window) -> np.ndarray:
 
 
 def _holds_a_centre(data: MeshData, ends: np.ndarray) -> np.ndarray:
-    """(K, T) from ``ends`` (K, 4, U): per corner the clamped first x and y centre and the
+    """(K, T) from ``ends`` (4, K, U): per corner the clamped first x and y centre and the
     negated last x and y: the minima over each triangle's corners (``np.take``, a third of
     fancy indexing's time) meet, on both axes. Kept by ``ends``."""
     key = (ends.dtype.char, ends.shape, ends.tobytes()) if ends.nbytes <= KEPT_BYTES else None
     hit = data.kept.get("centres", _NONE).get(key)
     if hit is not None:
         return hit
-    e = np.take(ends, data.tri, axis=2).min(axis=2)  # (K, 4, T)
-    held = np.maximum(e[:, 0] + e[:, 2], e[:, 1] + e[:, 3]) <= 0  # first <= last, both axes
+    e = np.take(ends, data.tri, axis=2).min(axis=2)  # (4, K, T)
+    held = np.maximum(e[0] + e[2], e[1] + e[3]) <= 0  # first <= last, on both axes
     return _keep(data, "centres", key, held)
 
 
@@ -196,15 +205,15 @@ def window_rows(size_px) -> np.ndarray:
 
 
 def _window_bounds(window):
-    """``(lo, hi, dtype)``: the clamps (4, 1) of :func:`_covering`'s rows for ``window``
+    """``(lo, hi, dtype)``: the clamps (4, 1, 1) of :func:`_covering`'s rows for ``window``
     (x, y, w, h): the first centres to [x0, x0 + w], the lasts to [x0 - 1, x0 + w - 1]
     (negated), and the integer type that holds them and their sums."""
     window = tuple(window)
     hit = _BOUNDS.get(window)
     if hit is None:
         x0, y0, ww, wh = window
-        lo = np.array([[x0], [y0], [1 - x0 - ww], [1 - y0 - wh]], dtype=np.float64)
-        hi = np.array([[x0 + ww], [y0 + wh], [1 - x0], [1 - y0]], dtype=np.float64)
+        lo = np.array([x0, y0, 1 - x0 - ww, 1 - y0 - wh], dtype=np.float64)[:, None, None]
+        hi = np.array([x0 + ww, y0 + wh, 1 - x0, 1 - y0], dtype=np.float64)[:, None, None]
         big = 2 * max(abs(x0) + ww, abs(y0) + wh) + 4
         if len(_BOUNDS) >= 64:
             _BOUNDS.clear()
@@ -228,7 +237,7 @@ def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float
 
 
 class Culling:
-    """What :func:`visible` needs for one draw of the painter, and when it is worth asking: the
+    """What :func:`decide` needs for one draw of the painter, and when it is worth asking: the
     group has enough triangles, and they are small on screen (fewer than
     :data:`SMALL_PX` pixels of the items' projected bounding boxes per triangle, about a
     pixel per front face; larger ones nearly all cover a pixel centre, and GL culls back
@@ -242,54 +251,97 @@ class Culling:
     MAX_MESH = 100_000
     SMALL_PX = 1.0
 
-    def __init__(self, view: View, view_from_local, faces: str, toward_local, *,
-                 coverage: bool) -> None:
-        self.view, self.view_from_local, self.faces = view, view_from_local, faces
-        self._toward_local = toward_local  # () -> (M, 4): the eye or light, per item, local
-        self._toward = None
-        self.coverage = coverage
+    #: at most this many columns (items times corners and triangles) of world corners and
+    #: planes kept per draw
+    MAX_KEPT_COLUMNS = 1 << 14
+
+    def __init__(self, view: View, free, faces: str, toward, *, coverage: bool) -> None:
+        self.view, self.faces, self.coverage = view, faces, coverage
+        self._free = free  # the draw's drawplan.FreePart: m, own_inverses(), kept
+        self._toward = toward  # the homogeneous world point (4,) to face, None: the eye
         w, h = view.size_px
         self.window = (0, 0, w, h) if view.scissor is None else view.scissor
+        self._toward_local = None
 
     def visible(self, mesh: Mesh, order, rows: slice):
         """(count, T) keep mask of the group at ``rows`` (of the table, sorted by ``order``),
-        (count, 2, T) back and front for "back_then_front", or None to draw it whole."""
+        (count, 2, T) back and front for "back_then_front", or None to draw it whole.
+
+        The group's corners and (for "back_then_front") triangle planes in world coordinates
+        are view-free (kept with the draw), so one product with the view's window rows and
+        eye (:func:`_view_rows`) gives every corner's window rows and every plane at the
+        eye."""
         count = rows.stop - rows.start
         split = self.faces == "back_then_front"
         if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
                               and count * mesh.triangle_count <= self.MAX_TRIANGLES):
             return None
-        idx = np.arange(len(self.view_from_local))[order][rows] if order is not None else rows
-        vfl = self.view_from_local[idx]
+        idx = np.arange(len(self._free.m))[order][rows] if order is not None else rows
         coverage = self.coverage and (mesh.triangle_count >= self.MIN_TRIANGLES
-                                      and self._small(mesh, vfl))
+                                      and self._small(mesh, idx, count))
         if not (split or coverage):
             return None
-        toward = None
-        if self.faces != "all":
-            if self._toward is None:
-                self._toward = self._toward_local()
-            toward = self._toward[idx]
-        return visible(mesh, _view_rows(self.view) @ vfl if coverage else None, self.window,
-                       faces=self.faces, toward_local=toward)
+        data = mesh_data(mesh)
+        world = self._world(data, idx, (rows.start, rows.stop, split))
+        left = _view_rows(self.view)
+        p = toward = None
+        if split:
+            if self._toward is not None:
+                left = np.vstack([left[:5], self._toward])
+            u = count * data.corners.shape[1]
+            if coverage:
+                out = left @ world
+                p, toward = out[:5, :u].reshape(5, count, -1), out[5, u:]
+            else:
+                toward = left[5] @ world[:, u:]
+            toward = toward.reshape(count, -1)
+        else:
+            p = (left[:5] @ world).reshape(5, count, -1)
+            if self.faces != "all":
+                if self._toward_local is None:
+                    point = left[5] if self._toward is None else self._toward
+                    self._toward_local = self._free.local_points(point)
+                toward = self._toward_local[idx]
+        return decide(mesh, p, self.window, self.faces, toward)
 
-    def _small(self, mesh: Mesh, vfl) -> bool:
+    def _world(self, data: MeshData, idx, key) -> np.ndarray:
+        """(4, K U [+ K T]): the group's corners in world coordinates (by the draw's
+        matrices), then, to split it by facing, its triangles' planes (by the items' own:
+        ``inv(own)ᵀ`` times the local planes), each item's together; kept with the draw."""
+        hit = self._free.kept.get(key)
+        if hit is None:
+            m = self._free.m[idx]
+            parts = [(m @ data.corners).transpose(1, 0, 2).reshape(4, -1)]
+            if key[2]:
+                inv = self._free.own_inverses()[idx]
+                parts.append((inv.transpose(0, 2, 1) @ data.planes[:4]).transpose(1, 0, 2)
+                             .reshape(4, -1))
+            hit = np.concatenate(parts, axis=1)
+            if hit.shape[1] <= self.MAX_KEPT_COLUMNS:
+                self._free.kept[key] = hit
+        return hit
+
+    def _small(self, mesh: Mesh, idx, count: int) -> bool:
         w, h = self.view.size_px
         if w * h < self.SMALL_PX * mesh.triangle_count:
             return True  # the whole view is smaller than that
-        area = projected_area_px(mesh, self.view.clip_from_view @ vfl, self.view.size_px)
-        return area is not None and area < self.SMALL_PX * len(vfl) * mesh.triangle_count
+        area = projected_area_px(mesh, self.view.clip_from_world @ self._free.m[idx],
+                                 self.view.size_px)
+        return area is not None and area < self.SMALL_PX * count * mesh.triangle_count
 
 
-_VIEW_ROWS: dict = {}  # id(view) -> (view, window rows @ its clip_from_view)
+_VIEW_ROWS: dict = {}  # id(view) -> (view, its rows)
 
 
 def _view_rows(view: View) -> np.ndarray:
-    """(5, 4): :func:`window_rows` of ``view``'s size times its ``clip_from_view`` (kept per
-    view object)."""
+    """(6, 4): :func:`window_rows` of ``view``'s size times its ``clip_from_world``, and its
+    eye, homogeneous (kept per view object)."""
     hit = _VIEW_ROWS.get(id(view))
     if hit is None or hit[0] is not view:
         if len(_VIEW_ROWS) >= 64:
             _VIEW_ROWS.clear()
-        hit = _VIEW_ROWS[id(view)] = (view, window_rows(view.size_px) @ view.clip_from_view)
+        rows = np.empty((6, 4))
+        rows[:5] = window_rows(view.size_px) @ view.clip_from_world
+        rows[5, :3], rows[5, 3] = view.eye, 1.0
+        hit = _VIEW_ROWS[id(view)] = (view, rows)
     return hit[1]

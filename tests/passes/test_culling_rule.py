@@ -56,7 +56,8 @@ def _covers(clip_from_local, size_px, window, margin):
     for axis, n in ((0, size_px[0]), (1, size_px[1])):
         s = (clip[..., axis] / safe * 0.5 + 0.5) * n
         first = np.maximum(np.ceil(s.min(axis=2) - 0.5 - margin), window[axis])
-        last = np.minimum(np.floor(s.max(axis=2) - 0.5 + margin), window[axis] + window[axis + 2] - 1)
+        last = np.minimum(np.floor(s.max(axis=2) - 0.5 + margin),
+                          window[axis] + window[axis + 2] - 1)
         held &= first <= last
     return held | behind
 

@@ -54,9 +54,8 @@ def test_view_rows_are_the_view_from_local_and_normal_matrices(transforms, eye, 
     n = len(m)
     table = np.zeros((n, drawplan.INSTANCE_FLOATS), dtype=np.float32)
     free = drawplan.FreePart(m, m, table, None, True)
-    vfl, rows = free.view_rows(view, drawplan.inverse3(view[:3, :3]), True)
+    rows = free.view_rows(view, drawplan.inverse3(view[:3, :3]), True)
     direct = view @ m
-    assert np.allclose(vfl, direct, rtol=1e-12, atol=1e-12 * np.abs(direct).max())
     assert np.allclose(rows[:, 0:16], direct.transpose(0, 2, 1).reshape(n, 16).astype(np.float32),
                        rtol=1e-6, atol=1e-6 * np.abs(direct).max())
     normal = np.linalg.inv(direct[:, :3, :3]).reshape(n, 9)
@@ -72,7 +71,7 @@ def test_view_rows_of_a_projective_matrix_invert_the_product():
     view = _view(np.array([3.0, 2.0, 5.0]), np.zeros(3))
     table = np.zeros((1, drawplan.INSTANCE_FLOATS), dtype=np.float32)
     free = drawplan.FreePart(m, np.eye(4)[None], table, None, True)
-    _, rows = free.view_rows(view, drawplan.inverse3(view[:3, :3]), True)
+    rows = free.view_rows(view, drawplan.inverse3(view[:3, :3]), True)
     want = np.linalg.inv((view @ m)[0, :3, :3]).ravel()
     assert np.allclose(rows[0, 16:25], want, rtol=1e-6, atol=1e-6)
 

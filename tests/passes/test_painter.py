@@ -24,14 +24,14 @@ def _both(make_renderer, frame, monkeypatch, **kw):
     monkeypatch.setattr(triangles.Culling, "MIN_TRIANGLES", 1)  # or small
     r = make_renderer(**kw)
     calls = []
-    visible = triangles.visible
+    decide = triangles.decide
 
     def counted(*a, **k):
-        keep = visible(*a, **k)
+        keep = decide(*a, **k)
         calls.append(keep.size - int(keep.sum()))
         return keep
 
-    monkeypatch.setattr(triangles, "visible", counted)
+    monkeypatch.setattr(triangles, "decide", counted)
     culled, _ = r.render(frame)
     culled = culled.copy()
     r.chain.painter.cpu_culling = False
@@ -98,13 +98,13 @@ def test_no_coverage_culling_with_msaa(make_renderer, monkeypatch):
     """MSAA samples lie off the pixel centre: only the transparent pass's facing split (back
     faces then front faces in one draw) runs on the CPU then."""
     calls = []
-    visible = triangles.visible
+    decide = triangles.decide
 
-    def recorded(mesh, window_from_local, *a, **k):
-        calls.append((k.get("faces"), window_from_local is not None))
-        return visible(mesh, window_from_local, *a, **k)
+    def recorded(mesh, p, window, faces, toward):
+        calls.append((faces, p is not None))
+        return decide(mesh, p, window, faces, toward)
 
-    monkeypatch.setattr(triangles, "visible", recorded)
+    monkeypatch.setattr(triangles, "decide", recorded)
     make_renderer(samples=4).render(scenes.frame_of(scenes.showcase_like(size=(64, 36))))
     assert calls and set(calls) == {("back_then_front", False)}
 
