@@ -21,9 +21,10 @@ _NO_CLIPS = np.tile(NO_CLIP, 3)
 
 
 def inverse3(a: np.ndarray) -> np.ndarray:
-    """The inverse of the (3, 3) matrix ``a`` by its adjugate over its determinant (float64;
-    a few float64 ulps from ``np.linalg.inv``, at a tenth of its time for one matrix). A
-    singular ``a`` raises ``np.linalg.LinAlgError``."""
+    """The inverse of the (3, 3) matrix ``a`` by its adjugate over its determinant, in Python
+    floats (float64; a few ulps from ``np.linalg.inv``, at 0.4 of its time here, and more so
+    between GL draws, where LAPACK's call is cold). A singular ``a`` raises
+    ``np.linalg.LinAlgError``."""
     (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = a.tolist()
     k0, k1, k2 = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0
     det = a0 * k0 + a1 * k1 + a2 * k2
@@ -39,7 +40,9 @@ class FreePart:
     """The view-free part of a draw of ``n`` items: ``m`` (n, 4, 4) the matrices drawn with,
     ``own`` the items' own model matrices, ``table`` (n, INSTANCE_FLOATS) float32 the
     instance rows (the view's columns rewritten by :meth:`view_rows`), ``grouping`` the
-    draw's grouping by mesh (:meth:`~passes.drawbuffers.DrawBuffers.grouping`)."""
+    draw's grouping by mesh (:meth:`~passes.drawbuffers.DrawBuffers.grouping`), ``kept``
+    what the culling keeps with the draw (:class:`~passes.triangles.Culling`, bounded there;
+    not in :attr:`nbytes`)."""
 
     __slots__ = ("m", "own", "table", "grouping", "kept", "_mt", "_normal", "_inv_own")
 
@@ -51,7 +54,7 @@ class FreePart:
         self._normal = (np.linalg.inv(m[:, :3, :3]).reshape(3 * n, 3)
                         if lit and not m[:, 3, :3].any() else None)
         self._inv_own = None
-        self.kept: dict = {}  # what the culling keeps with the draw (triangles.Culling)
+        self.kept: dict = {}
 
     @property
     def nbytes(self) -> int:

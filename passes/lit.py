@@ -107,7 +107,8 @@ class ScenePainter:
         self._light_world = None  # (L, 4) the lights' world positions, of _colours_of
         self._light_count = 0
         self._variant = (False, 0, False)  # set_lights: (physical, visibility, multisample)
-        self._uploaded: dict[int, tuple] = {}  # program glo -> the light uniforms it holds
+        # program glo -> [positions, colours it holds, its position, colour, ambient uniforms]
+        self._uploaded: dict[int, list] = {}
         #: name -> value of the source's own uniforms, given to every lit program drawn with
         self.uniforms: dict[str, object] = {}
         self._uniforms_of: dict[int, tuple] = {}  # program glo -> the uniforms it holds
