@@ -187,7 +187,10 @@ class DrawBuffers:
     def holds(self, plan: Plan) -> bool:
         """Are ``plan``'s meshes still in the arena where it found them?"""
         bases = self.bases
-        return all(bases.get(key) == base for key, base in plan.meshes)
+        for key, base in plan.meshes:
+            if bases.get(key) != base:
+                return False
+        return True
 
     def evict(self, keep: set[str]) -> int:
         """Forget the meshes whose key is not in ``keep``; once forgotten meshes hold half the

@@ -281,7 +281,7 @@ class ScenePainter:
             return
         if faces not in _FACES:
             raise ValueError(f"faces must be one of {_FACES}, not {faces!r}")
-        if flat is not None or all(it.texture is None for it in items):
+        if flat is not None or not any([it.texture is not None for it in items]):
             prog = self.program if flat is None else (
                 self._flat_program() if flat_program is None else flat_program)
             if flat is None:
@@ -345,7 +345,7 @@ class ScenePainter:
                     None if plane is None else plane.vec4.tobytes(), *[it.key for it in items])
         culls = faces == "back_then_front" or (
             self.exact_coverage and self.cpu_culling
-            and any(it.mesh.triangle_count >= triangles.Culling.MIN_TRIANGLES for it in items))
+            and max([it.mesh.triangle_count for it in items]) >= triangles.Culling.MIN_TRIANGLES)
         # without culling, a plan depends on the view's matrix alone (not its scissor or eye)
         key = (prog.glo, view.draw_key if culls else view.draw_key[0],
                self.exact_coverage, self.cpu_culling, faces, array_key(toward), free_key)

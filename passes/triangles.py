@@ -331,6 +331,7 @@ class Culling:
 
 
 _VIEW_ROWS: dict = {}  # id(view) -> (view, its rows)
+_WINDOW_ROWS: dict = {}  # viewport size -> window_rows
 
 
 def _view_rows(view: View) -> np.ndarray:
@@ -340,8 +341,13 @@ def _view_rows(view: View) -> np.ndarray:
     if hit is None or hit[0] is not view:
         if len(_VIEW_ROWS) >= 64:
             _VIEW_ROWS.clear()
+            _WINDOW_ROWS.clear()
+        size = tuple(view.size_px)
+        window = _WINDOW_ROWS.get(size)
+        if window is None:
+            window = _WINDOW_ROWS[size] = window_rows(size)
         rows = np.empty((6, 4))
-        rows[:5] = window_rows(view.size_px) @ view.clip_from_world
+        rows[:5] = window @ view.clip_from_world
         rows[5, :3], rows[5, 3] = view.eye, 1.0
         hit = _VIEW_ROWS[id(view)] = (view, rows)
     return hit[1]
