@@ -93,14 +93,14 @@ def visible(mesh: Mesh, window_from_local: np.ndarray | None, window, *, faces: 
         p = (window_from_local.reshape(5 * k, 4) @ data.corners).reshape(k, 5, -1)
         p = p.transpose(1, 0, 2)
     t = None if faces == "all" else np.asarray(toward_local, dtype=np.float64)
-    return decide(mesh, p, window, faces, t @ data.planes[:4] if faces == "back_then_front" else t)
+    return decide(data, p, window, faces, t @ data.planes[:4] if faces == "back_then_front" else t)
 
 
-def decide(mesh: Mesh, p, window, faces: str, toward) -> np.ndarray:
-    """:func:`visible` from ``p`` (5, K, U): :func:`window_rows` at every corner of every item
-    (None: no coverage test), and ``toward``: for "back_then_front" each triangle's plane at
-    the eye (K, T), else the point to face per item, local (K, 4)."""
-    data = mesh_data(mesh)
+def decide(data: MeshData, p, window, faces: str, toward) -> np.ndarray:
+    """:func:`visible` of the mesh of ``data`` (:func:`mesh_data`) from ``p`` (5, K, U):
+    :func:`window_rows` at every corner of every item (None: no coverage test), and
+    ``toward``: for "back_then_front" each triangle's plane at the eye (K, T), else the point
+    to face per item, local (K, 4)."""
     keep = True if p is None else _covering(data, p, window)
     if faces == "all":
         return keep
@@ -281,8 +281,7 @@ class Culling:
                                       and self._small(mesh, idx, count))
         if not (split or coverage):
             return None
-        data = mesh_data(mesh)
-        world = self._world(data, idx, (rows.start, rows.stop, split))
+        data, world = self._world(mesh, idx, (rows.start, rows.stop, split))
         left = _view_rows(self.view)
         p = toward = None
         if split:
@@ -302,22 +301,24 @@ class Culling:
                     point = left[5] if self._toward is None else self._toward
                     self._toward_local = self._free.local_points(point)
                 toward = self._toward_local[idx]
-        return decide(mesh, p, self.window, self.faces, toward)
+        return decide(data, p, self.window, self.faces, toward)
 
-    def _world(self, data: MeshData, idx, key) -> np.ndarray:
-        """(4, K U [+ K T]): the group's corners in world coordinates (by the draw's
-        matrices), then, to split it by facing, its triangles' planes (by the items' own:
-        ``inv(own)ᵀ`` times the local planes), each item's together; kept with the draw."""
+    def _world(self, mesh: Mesh, idx, key):
+        """``(mesh_data(mesh), (4, K U [+ K T]))``: the group's corners in world coordinates
+        (by the draw's matrices), then, to split it by facing, its triangles' planes (by the
+        items' own: ``inv(own)ᵀ`` times the local planes), each item's together; kept with
+        the draw."""
         hit = self._free.kept.get(key)
         if hit is None:
+            data = mesh_data(mesh)
             m = self._free.m[idx]
             parts = [(m @ data.corners).transpose(1, 0, 2).reshape(4, -1)]
             if key[2]:
                 inv = self._free.own_inverses()[idx]
                 parts.append((inv.transpose(0, 2, 1) @ data.planes[:4]).transpose(1, 0, 2)
                              .reshape(4, -1))
-            hit = np.concatenate(parts, axis=1)
-            if hit.shape[1] <= self.MAX_KEPT_COLUMNS:
+            hit = data, np.concatenate(parts, axis=1)
+            if hit[1].shape[1] <= self.MAX_KEPT_COLUMNS:
                 self._free.kept[key] = hit
         return hit
 

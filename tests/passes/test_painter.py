@@ -100,9 +100,9 @@ def test_no_coverage_culling_with_msaa(make_renderer, monkeypatch):
     calls = []
     decide = triangles.decide
 
-    def recorded(mesh, p, window, faces, toward):
+    def recorded(data, p, window, faces, toward):
         calls.append((faces, p is not None))
-        return decide(mesh, p, window, faces, toward)
+        return decide(data, p, window, faces, toward)
 
     monkeypatch.setattr(triangles, "decide", recorded)
     make_renderer(samples=4).render(scenes.frame_of(scenes.showcase_like(size=(64, 36))))
