@@ -252,8 +252,8 @@ class Culling:
     SMALL_PX = 1.0
 
     #: at most this many columns (items times corners and triangles) of world corners and
-    #: planes kept per draw
-    MAX_KEPT_COLUMNS = 1 << 14
+    #: planes kept per group of a draw (128 KiB: a draw's free part is counted without them)
+    MAX_KEPT_COLUMNS = 1 << 12
 
     def __init__(self, view: View, free, faces: str, toward, *, coverage: bool) -> None:
         self.view, self.faces, self.coverage = view, faces, coverage
