@@ -44,37 +44,41 @@ class FreePart:
     what the culling keeps with the draw (:class:`~passes.triangles.Culling`, bounded there;
     not in :attr:`nbytes`)."""
 
-    __slots__ = ("m", "own", "table", "grouping", "kept", "_mt", "_normal", "_inv_own")
+    __slots__ = ("m", "own", "table", "grouping", "kept", "_mt", "_normal", "_inv_own",
+                 "_rows", "_vt", "_n3")
 
     def __init__(self, m, own, table, grouping, lit: bool) -> None:
         self.m, self.own, self.table, self.grouping = m, own, table, grouping
         n = len(m)
-        self._mt = np.ascontiguousarray(m.transpose(0, 2, 1)).reshape(4 * n, 4)
-        # M₃⁻¹ stacked (3n, 3), for an affine m (a lit draw: the normal matrices); else None
-        self._normal = (np.linalg.inv(m[:, :3, :3]).reshape(3 * n, 3)
+        self._mt = np.ascontiguousarray(m.transpose(0, 2, 1))  # (n, 4, 4): each M_iᵀ
+        # M₃⁻¹ (n, 3, 3), for an affine m (a lit draw: the normal matrices); else None
+        self._normal = (np.linalg.inv(m[:, :3, :3])
                         if lit and not m[:, 3, :3].any() else None)
+        # the view's columns in float64 (n, 25), the products written into them
+        self._rows = np.empty((n, 25))
+        self._vt = self._rows[:, :16].reshape(n, 4, 4)
+        self._n3 = self._rows[:, 16:].reshape(n, 3, 3)
         self._inv_own = None
         self.kept: dict = {}
 
     @property
     def nbytes(self) -> int:
-        return self.m.nbytes + self.table.nbytes
+        return self.m.nbytes + self.table.nbytes + 2 * self._rows.nbytes
 
     def view_rows(self, view_from_world: np.ndarray, local_from_view3, lit: bool) -> np.ndarray:
         """The instance rows with ``view_from_world``'s columns written (the normal matrices
         too when ``lit``; ``local_from_view3`` the inverse of its 3x3 part): this part's own
         table, rewritten per call."""
-        n = len(self.m)
-        vt = self._mt @ view_from_world.T  # (4n, 4): each item's view_from_local, transposed
-        table = self.table
-        table[:, 0:16] = vt.reshape(n, 16)
-        if lit:
-            if self._normal is not None:
-                table[:, 16:25] = (self._normal @ local_from_view3).reshape(n, 9)
-            else:  # a projective m: the 3x3 part of the product is not V₃ M₃
-                vfl = vt.reshape(n, 4, 4).transpose(0, 2, 1)
-                table[:, 16:25] = np.linalg.inv(vfl[:, :3, :3]).reshape(n, 9)
-        return table
+        np.matmul(self._mt, view_from_world.T, out=self._vt)  # (V M_i)ᵀ: column-major
+        if not lit:
+            self.table[:, 0:16] = self._rows[:, :16]
+            return self.table
+        if self._normal is not None:
+            np.matmul(self._normal, local_from_view3, out=self._n3)
+        else:  # a projective m: the 3x3 part of the product is not V₃ M₃
+            self._n3[...] = np.linalg.inv(self._vt[:, :3, :3].transpose(0, 2, 1))
+        self.table[:, 0:25] = self._rows
+        return self.table
 
     def own_inverses(self) -> np.ndarray:
         """(n, 4, 4): the inverses of the items' own model matrices."""
