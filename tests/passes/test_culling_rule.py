@@ -2,7 +2,8 @@
 (hypothesis over views, scissors, viewport sizes and items): a triangle is kept when its
 corners' screen bounding box, widened by the margin, holds a pixel centre of the window, or a
 corner lies at or behind the eye plane; and by the side it faces. The two may only disagree
-within rounding of a boundary (1e-7 pixel of the margin, 1e-9 of the facing tolerance)."""
+within rounding of a boundary (1e-7 pixel of the margin, 1e-9 of the facing tolerance). And
+the painter's per-draw culling, from world coordinates, against it from local ones."""
 from __future__ import annotations
 
 import math
@@ -12,7 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planefx.editor import primitives
-from planefx.passes import math3d, triangles
+from planefx.passes import drawplan, math3d, triangles
+from planefx.passes.base import View
 from planefx.passes.frame import Mesh
 
 _V, _F = primitives.icosphere(2, 1.0)
@@ -28,7 +30,7 @@ size = st.sampled_from([(16, 9), (24, 14), (160, 90), (40_000, 30)])
 
 @st.composite
 def views(draw):
-    """(clip_from_view @ view_from_world, eye, viewport size, window): eyes from inside the
+    """(clip_from_view, view_from_world, eye, viewport size, window): eyes from inside the
     items (corners behind the eye) to far away."""
     w, h = draw(size)
     r = draw(st.floats(0.2, 30.0))
@@ -42,7 +44,7 @@ def views(draw):
     if draw(st.booleans()):
         x0, y0 = draw(st.integers(0, w - 1)), draw(st.integers(0, h - 1))
         window = (x0, y0, draw(st.integers(1, w - x0)), draw(st.integers(1, h - y0)))
-    return proj @ math3d.look_at(eye, target, [0, 1, 0]), eye, (w, h), window
+    return proj, math3d.look_at(eye, target, [0, 1, 0]), eye, (w, h), window
 
 
 def _covers(clip_from_local, size_px, window, margin):
@@ -77,9 +79,9 @@ def _facing(toward_local):
 @given(st.lists(item, min_size=1, max_size=3), views(),
        st.sampled_from(["all", "front", "back", "back_then_front"]), st.booleans())
 def test_visible_is_the_rule_within_rounding(items, view, faces, coverage):
-    clip_from_world, eye, size_px, window = view
+    proj, vfw, eye, size_px, window = view
     m = math3d.model_matrices(*zip(*items))
-    cfl = clip_from_world @ m
+    cfl = proj @ vfw @ m
     toward = np.linalg.inv(m) @ np.array([*eye, 1.0])
     rows = triangles.window_rows(size_px) @ cfl if coverage else None
     got = triangles.visible(SPHERE, rows, window, faces=faces, toward_local=toward)
@@ -102,3 +104,27 @@ def test_visible_is_the_rule_within_rounding(items, view, faces, coverage):
         lo, hi = lo & (sign * f > -tol * (1 - 1e-9)), hi & (sign * f > -tol * (1 + 1e-9))
     assert not (got & ~hi).any(), "kept a triangle the rule drops"
     assert not (lo & ~got).any(), "dropped a triangle the rule keeps"
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(item, min_size=1, max_size=3), views(),
+       st.sampled_from(["front", "back", "back_then_front"]),
+       st.one_of(st.none(), st.tuples(*[st.floats(-5, 5)] * 3)))
+def test_a_draws_culling_in_world_coordinates_is_the_local_test(items, view, faces, toward):
+    """The painter's per-draw culling (the group's world corners and planes, kept with the
+    draw, times the view's window rows and eye) answers as :func:`visible` does from each
+    item's own coordinates, toward the eye or a given point."""
+    proj, vfw, eye, size_px, window = view
+    scissor = None if window == (0, 0, *size_px) else window
+    v = View(vfw, proj, eye, size_px, scissor=scissor)
+    m = math3d.model_matrices(*zip(*items))
+    free = drawplan.FreePart(m, m, np.zeros((len(m), drawplan.INSTANCE_FLOATS), np.float32),
+                             None, False)
+    point = None if toward is None else np.array([*toward, 1.0])
+    cull = triangles.Culling(v, free, faces, point, coverage=True)
+    cull.SMALL_PX = 1e30  # ask whatever the size
+    got = cull.visible(SPHERE, None, slice(0, len(m)))
+    local = np.linalg.inv(m) @ (np.array([*eye, 1.0]) if point is None else point)
+    want = triangles.visible(SPHERE, triangles.window_rows(size_px) @ proj @ vfw @ m,
+                             window, faces=faces, toward_local=local)
+    assert np.array_equal(got, want)
