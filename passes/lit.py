@@ -113,7 +113,7 @@ class ScenePainter:
         self.uniforms: dict[str, object] = {}
         self._uniforms_of: dict[int, tuple] = {}  # program glo -> the uniforms it holds
         self._textures: dict[tuple, tuple] = {}  # (key, mipmaps) -> (moderngl texture, bytes)
-        self._lights_for = None  # (program, view, frame, lights..., ambient) they were for
+        self._lights_for = None  # (view, frame, visibility, multisample, lights..., ambient)
         self._lights_of = None  # the view matrix's bytes of _positions
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
         self._view_inverse = (None, None)  # (a view_from_world, its 3x3 part's inverse)
@@ -173,15 +173,16 @@ class ScenePainter:
         """Select the lit program for the frame's light count and light model (with
         ``visibility`` textures: the physical shadows' receiver redraw) and upload ambient
         and the lights, moved into ``view``'s space (float64 → float32)."""
+        same = (view, frame, visibility, multisample, *frame.lights, frame.ambient)
+        last = self._lights_for
+        if last is not None and len(same) == len(last) and all(
+                a is b for a, b in zip(same, last)):
+            return  # this very view and frame: its program selected, its lights uploaded
         if len(frame.lights) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
         count = self._light_count = len(frame.lights)
         self._variant = (frame.physical, visibility, multisample)
         self.program = prog = self._lit_program(count, False, *self._variant)
-        same = (prog, view, frame, *frame.lights, frame.ambient)
-        if self._lights_for is not None and len(same) == len(self._lights_for) and all(
-                a is b for a, b in zip(same, self._lights_for)):
-            return  # uploaded for this very view and frame
         self._lights_for = same
         # by value: the views of a frame that share a matrix (a mirror's region, the real
         # view) share the rows; the colours and ambient need no view
