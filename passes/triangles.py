@@ -85,7 +85,8 @@ def visible(mesh: Mesh, window_from_local: np.ndarray | None, window, *, faces: 
     "back" keeps only the triangles facing ``toward_local`` (K, 4): a homogeneous point in
     each item's local coordinates (the eye, or a light; w = 0 a direction) / facing away.
     "back_then_front" returns (K, 2, T): each triangle on exactly one side (nothing is culled
-    by GL then: edge-on ones go by sign)."""
+    by GL then: edge-on ones go by sign). The test from each item's own coordinates; the
+    painter's :class:`Culling` asks :func:`decide` the same from world coordinates."""
     data = mesh_data(mesh)
     p = None
     if window_from_local is not None:
