@@ -21,8 +21,9 @@ on (the program, :attr:`View.draw_key`, or only the view's matrix for a draw the
 cull, each item's :attr:`~passes.frame.DrawItem.key`, the call's arguments, the culling
 switches; :mod:`passes.memo`): a frame that repeats a draw of the last one only uploads the
 rows and issues the calls. What of a plan no view changes (model matrices, colours, clip
-planes, the grouping by mesh: :class:`~passes.drawplan.FreePart`) is kept apart, so a new
-view (a moving camera) costs two matrix products for the rows and the culling. The chain
+planes, the grouping by mesh: :class:`~passes.drawplan.FreePart`) is kept apart, found by the
+identity of the draw's items first (the same objects frame to frame), so a new view (a moving
+camera) costs two matrix products for the rows and the culling. The chain
 starts a generation per frame (:meth:`ScenePainter.next_frame`).
 
 Flat draws (stencil marks, shadows, fills) use a second program compiled from the same source
@@ -116,6 +117,9 @@ class ScenePainter:
         self._lights_for = None  # (view, frame, visibility, multisample, lights..., ambient)
         self._lights_of = None  # the view matrix's bytes of _positions
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
+        # a draw's inputs' identities and values -> (its FreePart, most triangles, the inputs)
+        self._free_of: dict = {}
+        self._free_bytes = 0  # what the free parts of _free_of hold
         self._view_inverse = (None, None)  # (a view_from_world, its 3x3 part's inverse)
 
     # ------------------------------------------------------------------ programs
@@ -340,26 +344,47 @@ class ScenePainter:
 
     def _draw(self, prog, items, view, alpha, flat, world_from_local, clip_planes_local, faces,
               toward) -> None:
-        plane = view.clip_plane
-        free_key = ("free", None if alpha is None else float(alpha), array_key(flat),
-                    array_key(world_from_local), array_key(clip_planes_local),
-                    None if plane is None else plane.vec4.tobytes(), *[it.key for it in items])
+        free, most = self._free(items, view.clip_plane, alpha, flat, world_from_local,
+                                clip_planes_local)
         culls = faces == "back_then_front" or (
-            self.exact_coverage and self.cpu_culling
-            and max([it.mesh.triangle_count for it in items]) >= triangles.Culling.MIN_TRIANGLES)
-        # without culling, a plan depends on the view's matrix alone (not its scissor or eye)
-        key = (prog.glo, view.draw_key if culls else view.draw_key[0],
-               self.exact_coverage, self.cpu_culling, faces, array_key(toward), free_key)
+            self.exact_coverage and self.cpu_culling and most >= triangles.Culling.MIN_TRIANGLES)
+        # without culling, a plan depends on the view's matrix alone (not its scissor or eye);
+        # the free part by identity (found by value, or by its inputs' identities)
+        vkey = view.draw_key
+        key = (prog.glo, vkey if culls else vkey[0], self.exact_coverage, self.cpu_culling,
+               faces, array_key(toward), free)
         plan = self._plan_of(key)
         if plan is None:
-            free = self._plans.get(free_key)
-            if free is None:
-                free = drawplan.free_part(items, alpha, flat, world_from_local,
-                                          clip_planes_local, plane,
-                                          self._buffers.grouping([it.mesh for it in items]))
-                self._plans.put(free_key, free, free.nbytes)
             plan = self._remember(key, self._plan_batch(view, flat, faces, toward, culls, free))
         self._issue(prog, view, plan)
+
+    def _free(self, items, plane, alpha, flat, world_from_local, clip_planes_local):
+        """``(free part, most triangles of an item)`` of a draw
+        (:func:`~passes.drawplan.free_part`): kept by the identity of its items, clip plane and
+        flat tuple (held by the entry, so no other object takes their ids: they are not
+        changed once made) and the values of the rest; else found by value in the memo."""
+        ident = (None if alpha is None else float(alpha),
+                 id(flat) if type(flat) is tuple else array_key(flat),
+                 array_key(world_from_local), array_key(clip_planes_local), id(plane),
+                 *map(id, items))
+        hit = self._free_of.get(ident)
+        if hit is not None:
+            return hit[0], hit[1]
+        free_key = ("free", ident[0], array_key(flat), ident[2], ident[3],
+                    None if plane is None else plane.vec4.tobytes(), *[it.key for it in items])
+        free = self._plans.get(free_key)
+        if free is None:
+            free = drawplan.free_part(items, alpha, flat, world_from_local,
+                                      clip_planes_local, plane,
+                                      self._buffers.grouping([it.mesh for it in items]))
+            self._plans.put(free_key, free, free.nbytes)
+        if len(self._free_of) >= _FREE_KEPT or self._free_bytes > self._plans.max_bytes:
+            self._free_of.clear()
+            self._free_bytes = 0
+        most = max([it.mesh.triangle_count for it in items])
+        self._free_of[ident] = (free, most, tuple(items), plane, flat)
+        self._free_bytes += free.nbytes
+        return free, most
 
     def _plan_batch(self, view, flat, faces, toward, culls, free) -> Plan:
         """The instance rows and draws of :meth:`draw_batch` through ``view`` (before any
@@ -481,9 +506,12 @@ class ScenePainter:
             t.release()
         self._textures.clear()
         self._plans.clear()
+        self._free_of.clear()
+        self._free_bytes = 0
 
 
-
+#: draws whose free part :meth:`ScenePainter._free` keeps by its inputs' identities
+_FREE_KEPT = 256
 _FACES = ("all", "front", "back", "back_then_front")
 _MIPMAPPED = {gl.NEAREST: gl.NEAREST_MIPMAP_NEAREST, gl.LINEAR: gl.LINEAR_MIPMAP_LINEAR}
 _IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))

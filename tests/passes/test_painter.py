@@ -120,3 +120,29 @@ def test_closed_meshes():
     assert not topology.closed(flipped)  # inward winding: culling by facing would be wrong
     open_box = type(cube)("test:open", cube.positions[6:], cube.normals[6:])
     assert not topology.closed(open_box)
+
+
+def test_free_parts_kept_by_identity_follow_changed_values(gl_ctx):
+    """The painter keeps a draw's view-free part by its items' identities and its arrays'
+    values: an array changed in place, or other items equal in value, give the part a fresh
+    computation gives."""
+    from planefx.passes import drawplan
+    from planefx.passes.lit import ScenePainter
+
+    frame = scenes.frame_of(scenes.showcase_like(size=(48, 27)))
+    items = list(frame.items[1:3])
+    world = np.stack([it.world_from_local for it in items])
+    planes = np.tile([0.0, 1.0, 0.0, 0.5], (2, 1, 1))
+    painter = ScenePainter(gl_ctx)
+    try:
+        for step in range(3):
+            free, _ = painter._free(items, None, None, (0.0, 0.0, 0.0, 0.5), world, planes)
+            fresh = drawplan.free_part(items, None, (0.0, 0.0, 0.0, 0.5), world, planes, None,
+                                       painter._buffers.grouping([it.mesh for it in items]))
+            assert np.array_equal(free.table[:, 16:], fresh.table[:, 16:])  # (not the view's)
+            assert np.array_equal(free.m, fresh.m)
+            world[:, :3, 3] += 0.25  # in place: the same array object, other values
+            planes[:, :, 3] -= 0.1
+            items = [replace(it) for it in items]  # equal in value, other objects
+    finally:
+        painter.release()
