@@ -269,9 +269,9 @@ class Culling:
         (count, 2, T) back and front for "back_then_front", or None to draw it whole.
 
         The group's corners and (for "back_then_front") triangle planes in world coordinates
-        are view-free (kept with the draw), so one product with the view's window rows and
-        eye (:func:`_view_rows`) gives every corner's window rows and every plane at the
-        eye."""
+        are view-free (kept with the draw), so a product with the view's window rows
+        (:func:`_view_rows`) gives every corner's window rows, and one with its eye every
+        plane at the eye."""
         count = rows.stop - rows.start
         split = self.faces == "back_then_front"
         if not split and not (self.MIN_TRIANGLES <= mesh.triangle_count <= self.MAX_MESH
@@ -282,44 +282,39 @@ class Culling:
                                       and self._small(mesh, idx, count))
         if not (split or coverage):
             return None
-        data, world = self._world(mesh, idx, (rows.start, rows.stop, split))
+        data, corners, planes = self._world(mesh, idx, (rows.start, rows.stop, split))
         left = _view_rows(self.view)
         p = toward = None
-        if split:
-            if self._toward is not None:
-                left = np.vstack([left[:5], self._toward])
-            u = count * data.corners.shape[1]
-            if coverage:
-                out = left @ world
-                p, toward = out[:5, :u].reshape(5, count, -1), out[5, u:]
-            else:
-                toward = left[5] @ world[:, u:]
-            toward = toward.reshape(count, -1)
-        else:
-            p = (left[:5] @ world).reshape(5, count, -1)
-            if self.faces != "all":
-                if self._toward_local is None:
-                    point = left[5] if self._toward is None else self._toward
-                    self._toward_local = self._free.local_points(point)
-                toward = self._toward_local[idx]
+        if coverage:
+            p = (left[:5] @ corners).reshape(5, count, -1)
+        if split:  # each plane at the eye (or the point to face): its own product
+            point = left[5] if self._toward is None else self._toward
+            toward = (point @ planes).reshape(count, -1)
+        elif self.faces != "all":
+            if self._toward_local is None:
+                point = left[5] if self._toward is None else self._toward
+                self._toward_local = self._free.local_points(point)
+            toward = self._toward_local[idx]
         return decide(data, p, self.window, self.faces, toward)
 
     def _world(self, mesh: Mesh, idx, key):
-        """``(mesh_data(mesh), (4, K U [+ K T]))``: the group's corners in world coordinates
-        (by the draw's matrices), then, to split it by facing, its triangles' planes (by the
-        items' own: ``inv(own)ᵀ`` times the local planes), each item's together; kept with
-        the draw."""
+        """``(mesh_data(mesh), (4, K U), (4, K T) or None)``: the group's corners in world
+        coordinates (by the draw's matrices) and, to split it by facing, its triangles' planes
+        (by the items' own: ``inv(own)ᵀ`` times the local planes), each item's together; kept
+        with the draw."""
         hit = self._free.kept.get(key)
         if hit is None:
             data = mesh_data(mesh)
             m = self._free.m[idx]
-            parts = [(m @ data.corners).transpose(1, 0, 2).reshape(4, -1)]
+            corners = np.ascontiguousarray((m @ data.corners).transpose(1, 0, 2).reshape(4, -1))
+            planes = None
             if key[2]:
                 inv = self._free.own_inverses()[idx]
-                parts.append((inv.transpose(0, 2, 1) @ data.planes[:4]).transpose(1, 0, 2)
-                             .reshape(4, -1))
-            hit = data, np.concatenate(parts, axis=1)
-            if hit[1].shape[1] <= self.MAX_KEPT_COLUMNS:
+                planes = np.ascontiguousarray((inv.transpose(0, 2, 1) @ data.planes[:4])
+                                              .transpose(1, 0, 2).reshape(4, -1))
+            hit = data, corners, planes
+            if corners.shape[1] + (0 if planes is None else planes.shape[1]) <= \
+                    self.MAX_KEPT_COLUMNS:
                 self._free.kept[key] = hit
         return hit
 
