@@ -133,7 +133,8 @@ class DrawBuffers:
         order, groups, keys = grouping
         if order is not None:
             table = table[order]
-        bases = tuple([self.base(mesh) for mesh, _, _ in groups])
+        known = self.bases
+        bases = tuple([known.get(mesh.key) or self.base(mesh) for mesh, _, _ in groups])
         whole, commands, indices = [], [], []
         draws = at = 0  # commands, indices so far
         for (mesh, start, count), base in zip(groups, bases):

@@ -34,6 +34,7 @@ skips it (docs/numerics.md, "Where the time goes").
 """
 from __future__ import annotations
 
+import operator
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
@@ -179,8 +180,7 @@ class ScenePainter:
         and the lights, moved into ``view``'s space (float64 → float32)."""
         same = (view, frame, visibility, multisample, *frame.lights, frame.ambient)
         last = self._lights_for
-        if last is not None and len(same) == len(last) and all(
-                a is b for a, b in zip(same, last)):
+        if last is not None and len(same) == len(last) and all(map(operator.is_, same, last)):
             return  # this very view and frame: its program selected, its lights uploaded
         if len(frame.lights) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
@@ -353,8 +353,8 @@ class ScenePainter:
         vkey = view.draw_key
         key = (prog.glo, vkey if culls else vkey[0], self.exact_coverage, self.cpu_culling,
                faces, array_key(toward), free)
-        plan = self._plan_of(key)
-        if plan is None:
+        plan = self._plans.get(key)
+        if plan is None or not self._buffers.holds(plan):
             plan = self._remember(key, self._plan_batch(view, flat, faces, toward, culls, free))
         self._issue(prog, view, plan)
 
@@ -448,11 +448,13 @@ class ScenePainter:
         """Upload ``plan``'s instance rows and issue its draws."""
         self._buffers.instances(plan.table, plan.rows)
         vao = self._buffers.vao(prog)
+        glo = prog.glo
         cfv = _IDENTITY_BYTES if view is None else view.clip_from_view_bytes
-        if self._clip_from_view.get(prog.glo) != cfv:
+        last = self._clip_from_view.get(glo)
+        if last is not cfv and last != cfv:
             prog["u_clip_from_view"].write(cfv)
-            self._clip_from_view[prog.glo] = cfv
-        gl.glUseProgram(prog.glo)
+            self._clip_from_view[glo] = cfv
+        gl.glUseProgram(glo)
         gl.glBindVertexArray(vao.glo)
         for base, vertices, count, start in plan.whole:
             gl.glDrawArraysInstancedBaseInstance(gl.TRIANGLES, base, vertices, count, start)
