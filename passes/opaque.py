@@ -21,23 +21,41 @@ class OpaquePass(Pass):
     in_reflections = True
     state = GLState()
 
+    def __init__(self) -> None:
+        super().__init__()
+        # (ids of a frame's items, the view's exclusions, names resolved in it) -> (the
+        # frame's items, the opaque ones to draw, which are closed): no view moves them
+        self._drawn: dict = {}
+
     def skip_reason(self, frame: Frame) -> str | None:
         if not any(not it.transparent for it in frame.items):
             return "no opaque objects"
         return None
 
+    def _opaque(self, frame: Frame, view: View, done) -> tuple[list, list]:
+        """The items to draw in ``view`` and which of them are closed (kept by the identity
+        of the frame's items, held by the entry: items are not changed once made)."""
+        key = (*map(id, frame.items), view.exclude, tuple(sorted(done)) if done else ())
+        hit = self._drawn.get(key)
+        if hit is None:
+            items = [it for it in frame.items
+                     if not it.transparent and view.draws(it) and it.name not in done]
+            if len(self._drawn) >= 64:
+                self._drawn.clear()
+            hit = self._drawn[key] = (tuple(frame.items), items,
+                                      [topology.closed(it.mesh) for it in items])
+        return hit[1], hit[2]
+
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
-        done = rc.resolved(view)
-        items = [it for it in frame.items
-                 if not it.transparent and view.draws(it) and it.name not in done]
+        items, closed = self._opaque(frame, view, rc.resolved(view))
         if not items:
             return
         rc.painter.set_lights(frame, view)
         near = view.near_radius
-        closed = [topology.closed(it.mesh) and not topology.encloses(it, view.eye, near)
-                  for it in items]
+        outside = [c and not topology.encloses(it, view.eye, near)
+                   for it, c in zip(items, closed)]
         for culled in (True, False):
-            group = [it for it, c in zip(items, closed) if c == culled]
+            group = [it for it, c in zip(items, outside) if c == culled]
             if group:
                 rc.apply(changed(self.state, cull="back") if culled else self.state, view)
                 rc.painter.draw_batch(group, view, faces="front" if culled else "all")

@@ -112,3 +112,33 @@ def test_non_uniform_scale_renormalises_the_normals(make_renderer, tmp_path, kin
     assert c.compared > 5000 and c.mismatch_fraction == 0, str(c)
     if kind != "plane":  # the object really is curved or faceted in view, not a sliver
         assert (ref.item == 1).sum() > 800
+
+
+def test_items_kept_by_identity_follow_a_changed_item_list():
+    """The pass keeps which items it draws (and which are closed) by the identity of the
+    frame's items: an item replaced in the very same list, an item excluded or resolved in
+    the view, each give what a fresh pass gives."""
+    from dataclasses import replace
+
+    from planefx.passes.base import View
+    from planefx.passes.opaque import OpaquePass
+    from stress import scenes
+
+    frame = scenes.frame_of(scenes.showcase_like(size=(48, 27)))
+    frame = replace(frame, items=list(frame.items))
+    view = View.of_frame(frame)
+    kept = OpaquePass()
+
+    def same(view, done=frozenset()):
+        got = kept._opaque(frame, view, set(done))
+        fresh = OpaquePass()._opaque(frame, view, set(done))
+        assert [it.name for it in got[0]] == [it.name for it in fresh[0]]
+        assert [a is b for a, b in zip(got[0], fresh[0])] == [True] * len(fresh[0])
+        assert got[1] == fresh[1]
+
+    same(view)
+    k = next(i for i, it in enumerate(frame.items) if not it.transparent and not it.mirror)
+    frame.items[k] = replace(frame.items[k], alpha=0.5)  # now transparent: not drawn here
+    same(view)
+    same(view.derived(exclude=frozenset({frame.items[0].name})))
+    same(view, {frame.items[0].name})
