@@ -42,10 +42,11 @@ class FreePart:
     instance rows (the view's columns rewritten by :meth:`view_rows`), ``grouping`` the
     draw's grouping by mesh (:meth:`~passes.drawbuffers.DrawBuffers.grouping`), ``kept``
     what the culling keeps with the draw (:class:`~passes.triangles.Culling`, bounded there;
-    not in :attr:`nbytes`)."""
+    not in :attr:`nbytes`), ``whole`` the last plan the painter made of it unculled (its
+    calls serve every view: :class:`~passes.drawbuffers.Plan`, or None)."""
 
-    __slots__ = ("m", "own", "table", "grouping", "kept", "_mt", "_normal", "_inv_own",
-                 "_rows", "_vt", "_n3")
+    __slots__ = ("m", "own", "table", "grouping", "kept", "whole", "_mt", "_normal",
+                 "_inv_own", "_rows", "_vt", "_n3")
 
     def __init__(self, m, own, table, grouping, lit: bool) -> None:
         self.m, self.own, self.table, self.grouping = m, own, table, grouping
@@ -60,6 +61,7 @@ class FreePart:
         self._n3 = self._rows[:, 16:].reshape(n, 3, 3)
         self._inv_own = None
         self.kept: dict = {}
+        self.whole = None
 
     @property
     def nbytes(self) -> int:

@@ -398,11 +398,16 @@ class ScenePainter:
                 self._view_inverse = (vfw, drawplan.inverse3(vfw[:3, :3]))
             inverse = self._view_inverse[1]
         table = free.view_rows(vfw, inverse, lit)
-        cull = None
         if culls:
-            cull = triangles.Culling(view, free, faces, toward,
-                                     coverage=self.exact_coverage and self.cpu_culling)
-        return self._buffers.plan(free.grouping, table, cull)
+            return self._buffers.plan(free.grouping, table, triangles.Culling(
+                view, free, faces, toward, coverage=self.exact_coverage and self.cpu_culling))
+        last = free.whole  # an unculled draw's calls are those of any view: only rows change
+        if last is not None and self._buffers.holds(last):
+            order = free.grouping[0]
+            return Plan(last.rows, (table if order is None else table[order]).tobytes(),
+                        last.whole, None, last.meshes)
+        free.whole = self._buffers.plan(free.grouping, table, None)
+        return free.whole
 
     @staticmethod
     def splits_faces(items: list[DrawItem]) -> bool:

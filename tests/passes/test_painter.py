@@ -146,3 +146,29 @@ def test_free_parts_kept_by_identity_follow_changed_values(gl_ctx):
             items = [replace(it) for it in items]  # equal in value, other objects
     finally:
         painter.release()
+
+
+def test_an_unculled_plan_of_a_new_view_is_a_fresh_one(gl_ctx):
+    """A draw the CPU does not cull keeps its calls from its last plan (only the rows are
+    the new view's): each view's plan is the one a fresh painter makes."""
+    from planefx.passes.base import View
+    from planefx.passes.lit import ScenePainter
+
+    frame = scenes.frame_of(scenes.showcase_like(size=(48, 27)))
+    items = [it for it in frame.items if not it.transparent][:3]
+    kept = ScenePainter(gl_ctx)
+    try:
+        for k in range(3):
+            eye = np.asarray(frame.camera.eye) + k * np.array([0.3, 0.1, -0.2])
+            view = View.of_frame(replace(frame, camera=replace(frame.camera, eye=eye)))
+            fresh = ScenePainter(gl_ctx)
+            try:
+                plans = []
+                for painter in (kept, fresh):
+                    free, _ = painter._free(items, None, None, None, None, None)
+                    plans.append(painter._plan_batch(view, None, "all", None, False, free))
+                assert plans[0] == plans[1]
+            finally:
+                fresh.release()
+    finally:
+        kept.release()
