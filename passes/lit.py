@@ -16,15 +16,15 @@ per vertex than any other way of feeding per-item data (uniforms per draw, or a 
 with ``texelFetch`` in the vertex stage: 9.6 against 11.4 and 15.7 ms for 64 icospheres).
 
 What a draw issues (its instance rows as bytes, its whole-mesh draws, its culled multi-draw:
-a :class:`~passes.drawbuffers.Plan`) is kept for the next frame, keyed by the values it depends
-on (the program, :attr:`View.draw_key`, or only the view's matrix for a draw the CPU cannot
-cull, each item's :attr:`~passes.frame.DrawItem.key`, the call's arguments, the culling
-switches; :mod:`passes.memo`): a frame that repeats a draw of the last one only uploads the
-rows and issues the calls. What of a plan no view changes (model matrices, colours, clip
-planes, the grouping by mesh: :class:`~passes.drawplan.FreePart`) is kept apart, found by the
-identity of the draw's items first (the same objects frame to frame), so a new view (a moving
-camera) costs two matrix products for the rows and the culling. The chain
-starts a generation per frame (:meth:`ScenePainter.next_frame`).
+a :class:`~passes.drawbuffers.Plan`) is kept for the next frame (:mod:`passes.memo`), keyed
+by the program, :attr:`View.draw_key` (or only the view's matrix for a draw the CPU cannot
+cull), the culling switches and the draw's view-free part: a frame that repeats a draw of the
+last one only uploads the rows and issues the calls. That part (model matrices, colours, clip
+planes, the grouping by mesh: :class:`~passes.drawplan.FreePart`) is kept by value (each
+item's :attr:`~passes.frame.DrawItem.key`, the call's arguments) and found by the identity of
+the draw's items first (the same objects frame to frame), so a new view (a moving camera)
+costs two matrix products for the rows and the culling. The chain starts a generation per
+frame (:meth:`ScenePainter.next_frame`).
 
 Flat draws (stencil marks, shadows, fills) use a second program compiled from the same source
 with ``FLAT_ONLY`` defined in the fragment stage only: the vertex stage is the very same code,
