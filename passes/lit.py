@@ -406,8 +406,9 @@ class ScenePainter:
             order = free.grouping[0]
             return Plan(last.rows, (table if order is None else table[order]).tobytes(),
                         last.whole, None, last.meshes)
-        free.whole = self._buffers.plan(free.grouping, table, None)
-        return free.whole
+        plan = self._buffers.plan(free.grouping, table, None)
+        free.whole = plan._replace(table=b"")  # (its rows are the view's)
+        return plan
 
     @staticmethod
     def splits_faces(items: list[DrawItem]) -> bool:
