@@ -11,12 +11,12 @@ from __future__ import annotations
 import sys
 import weakref
 from dataclasses import dataclass, field, replace
-from functools import cached_property
 from typing import TYPE_CHECKING, Callable, ClassVar
 
 import numpy as np
 
 from . import math3d, screen
+from .cached import cached
 from .frame import DrawItem, Frame, Plane, box_corners
 from .glstate import BASELINE, GLState, Stencil
 from .settings import PassSettings, settings_class
@@ -119,7 +119,7 @@ class View:
         self._confined[id(state)] = (state, confined)
         return confined
 
-    @cached_property
+    @cached
     def _confined(self) -> dict:
         """id(state) -> (state, confined state): what :meth:`confine` gave in this view,
         found without hashing the state (checked by identity)."""
@@ -140,7 +140,7 @@ class View:
             s = replace(s, scissor=intersect_rects(s.scissor, self.scissor))
         return s
 
-    @cached_property
+    @cached
     def draw_key(self) -> tuple:
         """What a draw of the scene painter depends on in this view, by value (matrices, eye,
         size, scissor, clip plane; not the stencil or ``exclude``): equal for equal views of
@@ -150,17 +150,17 @@ class View:
                 np.asarray(self.eye, dtype=np.float64).tobytes(), tuple(self.size_px),
                 self.scissor, None if plane is None else plane.vec4.tobytes())
 
-    @cached_property
+    @cached
     def key(self) -> tuple:
         """The whole view by value: :attr:`draw_key` and the stencil, exclusions, mirrors."""
         return (*self.draw_key, self.mirrored, self.stencil_require, self.exclude, self.mirrors)
 
-    @cached_property
+    @cached
     def clip_from_view_bytes(self) -> bytes:
         """``clip_from_view`` as the float32 column-major bytes a shader reads."""
         return math3d.gl_bytes(self.clip_from_view)
 
-    @cached_property
+    @cached
     def near_radius(self) -> float:
         """Distance from the eye to the corners of the near plane (scene units): what lies
         farther than this from the eye is not cut by the near plane."""
@@ -168,12 +168,12 @@ class View:
         near = p[2, 3] / (p[2, 2] - 1.0)
         return float(abs(near) * np.sqrt(1.0 + 1.0 / p[0, 0] ** 2 + 1.0 / p[1, 1] ** 2))
 
-    @cached_property
+    @cached
     def clip_from_world(self) -> np.ndarray:
         """``clip_from_view @ view_from_world`` (computed once per View)."""
         return self.clip_from_view @ self.view_from_world
 
-    @cached_property
+    @cached
     def _clip_rows(self) -> list:
         """:attr:`clip_from_world` as four rows of Python floats."""
         return self.clip_from_world.tolist()
@@ -189,7 +189,7 @@ class View:
                 kept[it.key] = r
         return [kept[it.key] for it in items]
 
-    @cached_property
+    @cached
     def _box_rects(self) -> dict:
         return {}
 

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from functools import cached_property
 
 import numpy as np
 
 from . import math3d, texcoords
 from .builtin_settings import ChainSettings
+from .cached import cached
 
 #: Lights a frame may have (the lit program's arrays hold this many).
 MAX_LIGHTS = 16
@@ -37,11 +37,11 @@ class Mesh:
     #: ``(3T, 2)`` texture coordinates per corner, or None: :func:`passes.texcoords.default_uvs`
     uvs: np.ndarray | None = None
 
-    @cached_property
+    @cached
     def triangle_count(self) -> int:
         return len(self.positions) // 3
 
-    @cached_property
+    @cached
     def texcoords(self) -> np.ndarray:
         """``(3T, 2)`` float64 UVs: the mesh's own, else the documented default mapping."""
         if self.uvs is not None:
@@ -61,7 +61,7 @@ class Texture:
     wrap: str = "repeat"
     filter: str = "linear"
 
-    @cached_property
+    @cached
     def has_alpha(self) -> bool:
         """Is any texel's alpha below 1?"""
         return bool((self.rgba[..., 3] < 255).any())
@@ -88,7 +88,7 @@ class Plane:
         """Signed distance(s) of point(s) ``x`` (..., 3) to the plane."""
         return np.asarray(x, dtype=np.float64) @ self.normal + self.d
 
-    @cached_property
+    @cached
     def vec4(self) -> np.ndarray:
         """``(n, d)`` as one read-only (4,) array (made once per plane)."""
         v = np.array([*np.asarray(self.normal, dtype=np.float64).tolist(), float(self.d)])
@@ -126,7 +126,7 @@ class DrawItem:
         """Drawn by the transparent pass: not a mirror, :attr:`see_through`."""
         return not self.mirror and self.see_through
 
-    @cached_property
+    @cached
     def key(self) -> tuple:
         """Everything the item is, by value (name, mesh key, matrix, colour, flags, plane,
         texture):
@@ -140,26 +140,26 @@ class DrawItem:
                 None if self.texture is None else (self.texture.key, self.texture.wrap,
                                                    self.texture.filter))
 
-    @cached_property
+    @cached
     def world_positions(self) -> np.ndarray:
         """``(3T, 3)`` corner positions in world space."""
         p = self.mesh.positions
         m = self.world_from_local
         return p @ m[:3, :3].T + m[:3, 3]
 
-    @cached_property
+    @cached
     def world_normals(self) -> np.ndarray:
         """``(3T, 3)`` unit corner normals in world space (inverse transpose, renormalised)."""
         n = self.mesh.normals @ math3d.normal_matrix(self.world_from_local).T
         return n / np.linalg.norm(n, axis=1, keepdims=True)
 
-    @cached_property
+    @cached
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """World axis-aligned bounding box ``(lo, hi)``."""
         p = self.world_positions
         return p.min(axis=0), p.max(axis=0)
 
-    @cached_property
+    @cached
     def box_corners(self) -> np.ndarray:
         """``(8, 4)`` homogeneous corners of :attr:`bounds` (:func:`box_corners`' order)."""
         lo, hi = self.bounds
@@ -194,7 +194,7 @@ class Light:
     angle_rad: float = 0.0
     samples: int = 16
 
-    @cached_property
+    @cached
     def key(self) -> tuple:
         """The light by value (for :class:`passes.memo.Memo` keys)."""
         return (np.asarray(self.position, dtype=np.float64).tobytes(),
@@ -270,14 +270,14 @@ class Frame:
         """Is the frame lit by the physical model (``light_model`` "physical")?"""
         return self.light_model == "physical"
 
-    @cached_property
+    @cached
     def items_key(self) -> tuple:
         """Every item by value (their :attr:`DrawItem.key`, in order), worked out once per
         frame (like :attr:`scene_size`, it assumes the items are not changed once the frame
         is made)."""
         return tuple(it.key for it in self.items)
 
-    @cached_property
+    @cached
     def scene_size(self) -> float:
         """Diagonal of the world bounding box of all items (1.0 for an empty scene)."""
         if not self.items:
