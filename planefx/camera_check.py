@@ -17,10 +17,10 @@ def checked_camera(project: Project, name: str, last=None) -> CameraSpec:
     parts were checked before. A :class:`CameraSpec` as the loader makes it. ``last``: a
     camera this made before, or None; a camera moved from it (:func:`_moved`) costs only the
     checks its move can change. Errors name ``name`` as the file."""
-    from planefx.editor.inmemory import check_parts, document
     moved = None if last is None else _moved(project.camera, last, name)
     if moved is not None:
         return moved
+    from planefx.editor.inmemory import check_parts, document
     try:
         check_parts(project)
         data = document({"camera": camera_json(project.camera)})
@@ -36,19 +36,20 @@ def _moved(cam, last, name: str):
     types: :func:`editor.project.check_view_rules`); None
     otherwise, or when a check fails (the whole check then says why, as it would)."""
     if type(cam) is not CameraSpec or not all(
-            _same(getattr(cam, f.name), getattr(last, f.name))
-            for f in dataclasses.fields(cam) if f.name not in _MOVING):
+            _same(getattr(cam, attr), getattr(last, attr)) for attr in _FIXED):
         return None
     at = At(name, "$", None).at("camera", None)
-    values = {}
+    declared = CameraSpec.declared()
+    values = {attr: getattr(last, attr) for attr in _FIELDS}  # in their order
     try:
         for attr in _MOVING:
-            v, decl = getattr(cam, attr), CameraSpec.declared()[attr]
-            if type(v) not in (tuple, list) or len(v) != 3 or any(
-                    type(x) not in (float, int) for x in v):
+            v, decl = getattr(cam, attr), declared[attr]
+            if type(v) not in (tuple, list) or len(v) != 3 or not (
+                    type(v[0]) in _PLAIN and type(v[1]) in _PLAIN and type(v[2]) in _PLAIN):
                 return None
             values[attr] = decl.check(at.at(decl.key or attr, list(v)))
-        out = dataclasses.replace(last, **values)
+        out = object.__new__(CameraSpec)  # dataclasses.replace(last, ...) without __init__
+        out.__dict__.update(values)
         out.rules(at)
         check_view_rules(out, at)  # far, near and the projection passed before, unchanged
     except InputError:
@@ -57,12 +58,17 @@ def _moved(cam, last, name: str):
 
 
 _MOVING = ("eye", "target")
+#: a camera's fields, those a moved camera keeps, and the types of a plain vector's numbers
+_FIELDS = tuple(f.name for f in dataclasses.fields(CameraSpec))
+_FIXED = tuple(f for f in _FIELDS if f not in _MOVING)
+_PLAIN = (float, int)
 
 
 def _same(a, b) -> bool:
     """Equal values of the same types (tuples and lists item by item)."""
-    if type(a) is not type(b):
+    kind = type(a)
+    if kind is not type(b):
         return False
-    if type(a) in (tuple, list):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if kind is tuple or kind is list:
+        return len(a) == len(b) and all(map(_same, a, b))
     return a == b
