@@ -293,6 +293,15 @@ class Frame:
             _SCENE_SIZES[key] = size
         return size
 
+    def with_camera(self, camera: Camera) -> "Frame":
+        """``dataclasses.replace(self, camera=camera)`` keeping what the frame worked out of
+        its items (:attr:`items_key`, :attr:`scene_size`: no property of a frame depends on
+        its camera), the items, lights and settings shared (a moving camera's frames)."""
+        frame = object.__new__(type(self))
+        frame.__dict__.update(self.__dict__)
+        frame.__dict__["camera"] = camera
+        return frame
+
     def with_size(self, size_px: tuple[int, int]) -> "Frame":
         """The same frame rendered at another size (the camera keeps its field of view)."""
         return replace(self, camera=replace(self.camera, size_px=tuple(size_px)))

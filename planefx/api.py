@@ -18,6 +18,7 @@ says what ``--strict`` fails on. ``planefx render`` and ``planefx batch`` share 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import pickle
 from os import PathLike
 from pathlib import Path
@@ -351,8 +352,7 @@ class Renderer:
         the last frame with the new camera (its items, lights and settings, and with them what
         the chain kept of them: an orbit costs what a frame costs); else built anew."""
         from planefx.editor import meshes
-        rest = [getattr(project, f.name) for f in dataclasses.fields(project)
-                if f.name != "camera"]
+        rest = [getattr(project, name) for name in _rest_fields(type(project))]
         try:  # mesh files by path, time and size (as the mesh cache knows them)
             files = [meshes.mesh_key(o.mesh, project.base_dir) for o in project.objects
                      if o.mesh.file]
@@ -364,8 +364,7 @@ class Renderer:
         if key is not None and last is not None and last[0] == key:
             # the rest was checked last time
             c = checked_camera(project, _in_memory(project), last[2])
-            frame = dataclasses.replace(last[1], camera=camera_of(c, c.size if size is None
-                                                                  else size))
+            frame = last[1].with_camera(camera_of(c, c.size if size is None else size))
         else:
             checked, frame = load_frame(project, size, limits=self.limits)
             c = checked.camera
@@ -388,6 +387,12 @@ class Renderer:
 
     def __exit__(self, *exc) -> None:
         self.release()
+
+
+@functools.lru_cache(maxsize=8)
+def _rest_fields(kind: type) -> tuple[str, ...]:
+    """The fields of project type ``kind`` but its camera, in their order."""
+    return tuple(f.name for f in dataclasses.fields(kind) if f.name != "camera")
 
 
 def render(project: Project | str | PathLike, *, size: tuple[int, int] | None = None,
