@@ -125,22 +125,21 @@ class FrameStats:
 
     @staticmethod
     def median(runs: list["FrameStats"]) -> "FrameStats":
-        """Per-field median over repeated frames of the same chain."""
+        """Per-field median over repeated frames of the same chain; of one frame, its own
+        stats with ``first_ms`` set (the chain makes a frame's stats for that frame alone)."""
         first = runs[0]
+        if len(runs) == 1:
+            first.first_ms = first.frame_ms
+            return first
         reports = []
         for i, rep in enumerate(first.passes):
-            ms = _median([r.passes[i].ms for r in runs])
+            ms = statistics.median(r.passes[i].ms for r in runs)
             reports.append(PassReport(rep.name, rep.ran, ms, runs[-1].passes[i].reason))
-        warm = statistics.median(r.frame_ms for r in runs[1:]) if len(runs) > 1 else None
+        warm = statistics.median(r.frame_ms for r in runs[1:])
         return FrameStats(first.width, first.height,
-                          _median([r.frame_ms for r in runs]), reports,
+                          statistics.median(r.frame_ms for r in runs), reports,
                           list(runs[-1].problems), first_ms=first.frame_ms, warm_ms=warm,
                           light_model=first.light_model)
-
-
-def _median(values: list[float]) -> float:
-    """``statistics.median``, without its work for one value (a frame rendered once)."""
-    return values[0] if len(values) == 1 else statistics.median(values)
 
 
 class Chain:
