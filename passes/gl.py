@@ -87,6 +87,23 @@ def __getattr__(name: str):
     return f
 
 
+def replayable(fn, args: tuple) -> tuple:
+    """``(f, a)`` for the call ``fn(*args)`` of a declared GL function made many times (the
+    tracker's transitions): ``f(*a)`` is the same call without ctypes' conversion of every
+    argument at every call (0.38 against 0.68 us a glEnable): ``f`` the C function with no
+    argument types, ``a`` the arguments converted once to what its parameters take (floats
+    and doubles as those C types, the others as plain ints)."""
+    raw = _RAW.get(fn.__name__)
+    if raw is None:
+        raw = _RAW[fn.__name__] = _lib[fn.__name__]  # a new pointer: no argtypes set
+        raw.restype = None
+    return raw, tuple(t(v) if t in (GLfloat, GLdouble) else int(v)
+                      for t, v in zip(fn.argtypes, args))
+
+
+_RAW: dict = {}  # GL function name -> its pointer for replayable()
+
+
 _fn("glEnable", GLenum)
 _fn("glDisable", GLenum)
 _fn("glIsEnabled", GLenum, restype=GLboolean)

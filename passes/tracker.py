@@ -3,7 +3,8 @@
 :meth:`StateTracker.apply` issues only what differs from the state it believes current. The GL
 calls between two states depend on the two states alone, so they are worked out once per
 pair (by value: states hash once, and :func:`~passes.glstate.changed` gives the same object
-for the same arguments) and replayed: a frame asks for the same few transitions every time.
+for the same arguments) and replayed (:func:`passes.gl.replayable`: without ctypes' argument
+conversion per call): a frame asks for the same few transitions every time.
 """
 from __future__ import annotations
 
@@ -63,7 +64,8 @@ class StateTracker:
             if calls is None:
                 if len(_TRANSITIONS) >= _TRANSITIONS_KEPT:
                     _TRANSITIONS.clear()
-                calls = _TRANSITIONS[key] = tuple(_transition(c, s, self.srgb))
+                calls = _TRANSITIONS[key] = tuple(gl.replayable(fn, args) for fn, args
+                                                      in _transition(c, s, self.srgb))
             if len(self._by_id) >= _TRANSITIONS_KEPT:
                 self._by_id.clear()
             self._by_id[(id(c), id(s), self.srgb)] = (c, s, calls)
