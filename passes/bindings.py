@@ -148,7 +148,16 @@ def reset_tolerated() -> None:
 
 def set_pack(alignment: int = 1) -> None:
     """The pack store GL's defaults but ``alignment``, and no pixel pack buffer: what a
-    ``glReadPixels`` into a tightly packed array of the image's size needs."""
-    for (name, pack, _, default) in _STORE:
-        gl.glPixelStorei(pack, alignment if name == "alignment" else default)
-    gl.glBindBuffer(gl.PIXEL_PACK_BUFFER, 0)
+    ``glReadPixels`` into a tightly packed array of the image's size needs (the calls made
+    once per alignment and replayed: :func:`passes.gl.replayable`)."""
+    calls = _PACKS.get(alignment)
+    if calls is None:
+        calls = _PACKS[alignment] = tuple(gl.replayable(fn, args) for fn, args in (
+            *((gl.glPixelStorei, (pack, alignment if name == "alignment" else default))
+              for (name, pack, _, default) in _STORE),
+            (gl.glBindBuffer, (gl.PIXEL_PACK_BUFFER, 0))))
+    for fn, args in calls:
+        fn(*args)
+
+
+_PACKS: dict = {}  # alignment -> set_pack's GL calls

@@ -123,6 +123,15 @@ class FrameTarget:
             self._resolve_quad = ctx.vertex_array(self._resolve_prog, [])
         self._pool: list[np.ndarray] = []
         self._names = self._object_names()
+        #: the GL calls of bind() and of read() before its pack store, the same every frame:
+        #: replayed without ctypes' argument conversion (:func:`passes.gl.replayable`)
+        self._binding = tuple(gl.replayable(fn, args) for fn, args in (
+            (gl.glBindFramebuffer, (gl.FRAMEBUFFER, self._fbo.glo)),
+            (gl.glDrawBuffer, (gl.COLOR_ATTACHMENT0,)), (gl.glViewport, (0, 0, *self.size_px))))
+        self._reading = tuple(gl.replayable(fn, args) for fn, args in (
+            (gl.glBindFramebuffer, (gl.READ_FRAMEBUFFER, (self._resolve if samples
+                                                          else self._fbo).glo)),
+            (gl.glReadBuffer, (gl.COLOR_ATTACHMENT0,))))
 
     def _object_names(self) -> dict[str, tuple]:
         """What :meth:`damage` checks: label -> (is-function name, GL name)."""
@@ -176,9 +185,8 @@ class FrameTarget:
     def bind(self) -> None:
         """Make this the draw (and read) framebuffer, drawing into its colour buffer, with a
         full viewport (raw GL: fbo.use() would reset masks)."""
-        gl.glBindFramebuffer(gl.FRAMEBUFFER, self._fbo.glo)
-        gl.glDrawBuffer(gl.COLOR_ATTACHMENT0)
-        gl.glViewport(0, 0, *self.size_px)
+        for fn, args in self._binding:
+            fn(*args)
 
     def clear(self, rgb) -> None:
         """Clear colour to ``rgb`` (alpha 1), depth to 1 and stencil to 0. Needs colour, depth and
@@ -213,13 +221,11 @@ class FrameTarget:
     def read(self) -> np.ndarray:
         """The image as (h, w, 3) uint8, top row first: the RGB view of an RGBA buffer that is
         not written again while this image (or any view of it) is alive."""
-        src = self._fbo
         if self.samples:
             self._resolve_samples()
-            src = self._resolve
         buf = self._free_buffer()
-        gl.glBindFramebuffer(gl.READ_FRAMEBUFFER, src.glo)
-        gl.glReadBuffer(gl.COLOR_ATTACHMENT0)
+        for fn, args in self._reading:
+            fn(*args)
         set_pack(alignment=1)
         gl.glReadPixels(0, 0, *self.size_px, gl.RGBA, gl.UNSIGNED_BYTE, buf.ctypes.data)
         return buf[::-1, :, :3]
