@@ -226,6 +226,9 @@ class Chain:
                 out.append((p, f"disabled: {self.broken[p.name]}"))
             elif p.name in disabled:
                 out.append((p, "disabled on the command line"))
+            elif p.name in self.trusted:  # called directly, on the frame itself
+                out.append((p, "disabled in the project" if not p.enabled(frame)
+                            else p.skip_reason(frame)))
             else:
                 seen = self._frame_for(p, frame)
                 try:
@@ -283,7 +286,7 @@ class Chain:
         active = self._active(frame, disabled, target)
         in_reflections = [p for p, why in active if why is None and p.in_reflections]
         rc = self._context(target)
-        rc.running = frozenset(p.name for p, why in active if why is None)
+        rc.running = running = frozenset(p.name for p, why in active if why is None)
 
         def draw_scene(frame_: Frame, view: View) -> None:
             for sub in in_reflections:
@@ -301,7 +304,7 @@ class Chain:
             bindings.force(target.glo)
         self.tracker.set_srgb(target.linear)  # the physical light model's sRGB target
         self._clean = False
-        running = ({p.name for p, why in active if why is None}, target.size_px, target.samples)
+        running = (running, target.size_px, target.samples)
         if running != self._timed_set:
             # another set of passes or target: time its first two frames (the first one may
             # compile llvmpipe's state variants)
