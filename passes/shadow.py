@@ -296,15 +296,15 @@ class ShadowPass(Pass):
                 notes.append(f"{label}: {c.name} {why}")
         if not todo:
             return notes, None, []
-        picked = draws.get(tuple(todo))
-        if picked is None:
+        casts = draws.get(tuple(todo))
+        if casts is None:  # the draws of these casters, the same for every view
             m, groups = ShadowPass._casts([casters[i] for i in todo], light, planes,
                                           None if cullable is None else cullable[todo])
             to_world, S_o, from_world = about
-            picked = draws[tuple(todo)] = (to_world @ (S_o @ (from_world @ m)), groups)
-        world, groups = picked
-        return notes, bounding_rect(rects), [(culled, [todo[i] for i in pick], world[pick], p)
-                                             for culled, pick, p in groups]
+            world = to_world @ (S_o @ (from_world @ m))
+            casts = draws[tuple(todo)] = [(culled, [todo[i] for i in pick], world[pick], p)
+                                          for culled, pick, p in groups]
+        return notes, bounding_rect(rects), casts
 
     @staticmethod
     def _casts(casters: list[DrawItem], light: Light, planes: list[np.ndarray],
