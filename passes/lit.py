@@ -118,9 +118,9 @@ class ScenePainter:
         self._lights_for = None  # (view, frame, visibility, multisample, lights..., ambient)
         self._lights_of = None  # the view matrix's bytes of _positions
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
-        # a draw's inputs' identities and values -> (its FreePart, most triangles, the inputs)
-        self._free_of: dict = {}
-        self._free_bytes = 0  # what the free parts of _free_of hold
+        # a draw's inputs' identities and values -> (its FreePart, most triangles, the
+        # inputs), for this frame and the last (so it holds no older frame's items or meshes)
+        self._free_of = Memo()
         self._view_inverse = (None, None)  # (a view_from_world, its 3x3 part's inverse)
 
     # ------------------------------------------------------------------ programs
@@ -360,8 +360,8 @@ class ScenePainter:
 
     def _free(self, items, plane, alpha, flat, world_from_local, clip_planes_local):
         """``(free part, most triangles of an item)`` of a draw
-        (:func:`~passes.drawplan.free_part`): kept by the identity of its items, clip plane and
-        flat tuple (held by the entry, so no other object takes their ids: they are not
+        (:func:`~passes.drawplan.free_part`): kept for this frame and the last by the identity
+        of its items, clip plane and flat tuple (held by the entry, so no other object takes their ids: they are not
         changed once made) and the values of the rest; else found by value in the memo."""
         ident = (None if alpha is None else float(alpha),
                  id(flat) if type(flat) is tuple else array_key(flat),
@@ -378,12 +378,8 @@ class ScenePainter:
                                       clip_planes_local, plane,
                                       self._buffers.grouping([it.mesh for it in items]))
             self._plans.put(free_key, free, free.nbytes)
-        if len(self._free_of) >= _FREE_KEPT or self._free_bytes > self._plans.max_bytes:
-            self._free_of.clear()
-            self._free_bytes = 0
         most = max([it.mesh.triangle_count for it in items])
-        self._free_of[ident] = (free, most, tuple(items), plane, flat)
-        self._free_bytes += free.nbytes
+        self._free_of.put(ident, (free, most, tuple(items), plane, flat), free.nbytes)
         return free, most
 
     def _plan_batch(self, view, flat, faces, toward, culls, free) -> Plan:
@@ -440,6 +436,7 @@ class ScenePainter:
         """Start a frame: the plans of draws the last two frames made are kept, older ones
         dropped."""
         self._plans.next_frame()
+        self._free_of.next_frame()
 
     def _plan_of(self, key) -> Plan | None:
         """The plan made for ``key`` this frame or the last one, if the arena still holds its
@@ -515,11 +512,9 @@ class ScenePainter:
         self._textures.clear()
         self._plans.clear()
         self._free_of.clear()
-        self._free_bytes = 0
 
 
 #: draws whose free part :meth:`ScenePainter._free` keeps by its inputs' identities
-_FREE_KEPT = 256
 _FACES = ("all", "front", "back", "back_then_front")
 _MIPMAPPED = {gl.NEAREST: gl.NEAREST_MIPMAP_NEAREST, gl.LINEAR: gl.LINEAR_MIPMAP_LINEAR}
 _IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))

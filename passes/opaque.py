@@ -14,6 +14,7 @@ from . import topology
 from .base import Pass, RenderContext, View
 from .frame import Frame
 from .glstate import GLState, changed
+from .memo import Memo
 
 
 class OpaquePass(Pass):
@@ -24,8 +25,9 @@ class OpaquePass(Pass):
     def __init__(self) -> None:
         super().__init__()
         # (ids of a frame's items, the view's exclusions, names resolved in it) -> (the
-        # frame's items, the opaque ones to draw, which are closed): no view moves them
-        self._drawn: dict = {}
+        # frame's items, the opaque ones to draw, which are closed): no view moves them; for
+        # this frame and the last (no older frame's items or meshes held)
+        self._drawn = Memo()
 
     def skip_reason(self, frame: Frame) -> str | None:
         if not any(not it.transparent for it in frame.items):
@@ -40,13 +42,12 @@ class OpaquePass(Pass):
         if hit is None:
             items = [it for it in frame.items
                      if not it.transparent and view.draws(it) and it.name not in done]
-            if len(self._drawn) >= 64:
-                self._drawn.clear()
-            hit = self._drawn[key] = (tuple(frame.items), items,
-                                      [topology.closed(it.mesh) for it in items])
+            hit = self._drawn.put(key, (tuple(frame.items), items,
+                                        [topology.closed(it.mesh) for it in items]))
         return hit[1], hit[2]
 
     def draw(self, rc: RenderContext, frame: Frame, view: View) -> None:
+        self._drawn.start(rc)
         items, closed = self._opaque(frame, view, rc.resolved(view))
         if not items:
             return
