@@ -304,4 +304,4 @@ class Frame:
 
     def with_size(self, size_px: tuple[int, int]) -> "Frame":
         """The same frame rendered at another size (the camera keeps its field of view)."""
-        return replace(self, camera=replace(self.camera, size_px=tuple(size_px)))
+        return self.with_camera(replace(self.camera, size_px=tuple(size_px)))

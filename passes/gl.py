@@ -4,8 +4,9 @@ They go through ctypes to ``libOpenGL.so.0`` (glvnd), which dispatches to whatev
 current in the calling thread: the moderngl context the renderer made. Only ``glstate``,
 ``bindings`` and ``target`` call these, the scene painter for its instanced draws, the
 transparent pass for its own textures, framebuffers, blits and queries, the reflection pass
-for its occlusion query, and the shadow pass's soft shadows for their own colour target
-(binding and clearing it); no pass sets GL state with them. The editor's GUI thread calls a
+for its occlusion query, the shadow pass for the stencil clear of its mark, and its soft
+shadows for their own colour target (binding and clearing it); no pass sets GL state with
+them. The editor's GUI thread calls a
 few in Dear PyGui's own context, for the viewport's picture (``editor/ui/native.py``).
 
 The library is opened on the first call, not at import: the enums below are plain ints, so
