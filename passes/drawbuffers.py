@@ -4,6 +4,7 @@ program over them (:class:`DrawBuffers`); and the :class:`Plan` of a draw (what 
 made once and kept by the painter while the frames repeat it)."""
 from __future__ import annotations
 
+import ctypes
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
@@ -26,10 +27,11 @@ _CORNERS = np.arange(3)
 
 class Plan(NamedTuple):
     """What one draw call of the painter issues: its instance rows (float32 bytes, ``rows`` of
-    them), its whole-mesh instanced draws ``(base vertex, vertices, instances, base
-    instance)``, its culled multi-draw ``(commands, command bytes, index bytes)`` or None, and
-    ``(mesh key, base vertex)`` of its meshes (valid while the arena holds them there:
-    :meth:`DrawBuffers.holds`)."""
+    them), its whole-mesh instanced draws (the arguments of glDrawArraysInstancedBaseInstance:
+    ``(TRIANGLES, base vertex, vertices, instances, base instance)``), its culled multi-draw
+    ``(commands, their corner indices then the commands as bytes, the commands' offset in
+    them)`` or None, and ``(mesh key, base vertex)`` of its meshes (valid while the arena
+    holds them there: :meth:`DrawBuffers.holds`)."""
 
     rows: int
     table: bytes
@@ -39,8 +41,7 @@ class Plan(NamedTuple):
 
     @property
     def nbytes(self) -> int:
-        return len(self.table) + (0 if self.multi is None else len(self.multi[1]) +
-                                  len(self.multi[2]))
+        return len(self.table) + (0 if self.multi is None else len(self.multi[1]))
 
 
 class DrawBuffers:
@@ -58,10 +59,12 @@ class DrawBuffers:
         self._vaos: dict[int, moderngl.VertexArray] = {}  # program glo -> arena + instances
         self._instances: moderngl.Buffer | None = None
         self._capacity = 0  # instances the buffer holds
-        self._elements: moderngl.Buffer | None = None
-        self._indirect: moderngl.Buffer | None = None
+        self._multi: moderngl.Buffer | None = None  # a multi-draw's indices and commands
         self._masks: dict = {}  # a culled group's keep mask (by value) -> its multi-draw parts
         self._mask_bytes = 0  # what _masks holds
+        self._draw_arrays = gl.raw(gl.glDrawArraysInstancedBaseInstance)
+        self._multi_draw = gl.raw(gl.glMultiDrawElementsIndirect)
+        self._bind, self._bind_vao = gl.raw(gl.glBindBuffer), gl.raw(gl.glBindVertexArray)
 
     def instances(self, table: bytes, rows: int) -> None:
         """Write the per-instance rows (``rows`` of INSTANCE_FLOATS float32) of the next
@@ -141,7 +144,7 @@ class DrawBuffers:
             keep = None if cull is None else cull.visible(mesh, order,
                                                           slice(start, start + count))
             if keep is None:
-                whole.append((base, 3 * mesh.triangle_count, count, start))
+                whole.append((gl.TRIANGLES, base, 3 * mesh.triangle_count, count, start))
                 continue
             n, cmd, idx = self._culled(keep, count, at, base, start)
             if n:
@@ -151,8 +154,8 @@ class DrawBuffers:
                 indices.append(idx)
         multi = None
         if draws:
-            multi = ((draws, commands[0], indices[0]) if len(commands) == 1 else
-                     (draws, b"".join(commands), b"".join(indices)))
+            indices.extend(commands)
+            multi = (draws, b"".join(indices), 4 * at)
         return Plan(len(table), table.tobytes(), tuple(whole), multi, tuple(zip(keys, bases)))
 
     def _culled(self, keep: np.ndarray, count: int, at: int, base: int, start: int):
@@ -221,7 +224,7 @@ class DrawBuffers:
     def object_count(self) -> int:
         """GL buffers and vertex arrays held."""
         return len(self._vaos) + sum(b is not None for b in (
-            self._arena, self._instances, self._elements, self._indirect))
+            self._arena, self._instances, self._multi))
 
     def vao(self, prog) -> moderngl.VertexArray:
         """The vertex array of ``prog`` over the arena and the instance buffer (call
@@ -244,18 +247,28 @@ class DrawBuffers:
                 prog, [(self._arena, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])
         return vao
 
-    def multi_draw(self, n: int, commands: bytes, indices: bytes) -> None:
-        """glMultiDrawElementsIndirect of ``n`` ``commands`` (n, 5) uint32 (count, instances,
-        first index, base vertex, base instance) over ``indices`` (uint32), as bytes, in the
-        bound vertex array."""
-        self._elements = _fit(self.ctx, self._elements, len(indices))
-        self._indirect = _fit(self.ctx, self._indirect, len(commands))
-        self._elements.write(indices)
-        self._indirect.write(commands)
-        gl.glBindBuffer(gl.ELEMENT_ARRAY_BUFFER, self._elements.glo)
-        gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, self._indirect.glo)
-        gl.glMultiDrawElementsIndirect(gl.TRIANGLES, gl.UNSIGNED_INT, None, n, 0)
-        gl.glBindBuffer(gl.DRAW_INDIRECT_BUFFER, 0)
+    def draw(self, plan: Plan, vao: int) -> None:
+        """Issue ``plan``'s draws in vertex array ``vao`` (its glo; the program in use, the
+        rows uploaded: :meth:`instances`), through the C functions with no argument types
+        (:func:`gl.raw`: its arguments are ints, bar the commands' offset). Its multi-draw is
+        one glMultiDrawElementsIndirect of the (n, 5) uint32 commands (count, instances, first
+        index, base vertex, base instance) over the uint32 corner indices before them, both
+        in one buffer bound as the element and the indirect buffer."""
+        bind_vao, bind = self._bind_vao, self._bind
+        bind_vao(vao)
+        draw = self._draw_arrays
+        for a in plan.whole:
+            draw(*a)
+        if plan.multi is not None:
+            n, data, offset = plan.multi
+            buf = self._multi = _fit(self.ctx, self._multi, len(data))
+            buf.write(data)
+            glo = buf.glo
+            bind(gl.ELEMENT_ARRAY_BUFFER, glo)
+            bind(gl.DRAW_INDIRECT_BUFFER, glo)
+            self._multi_draw(gl.TRIANGLES, gl.UNSIGNED_INT, ctypes.c_void_p(offset), n, 0)
+            bind(gl.DRAW_INDIRECT_BUFFER, 0)
+        bind_vao(0)
 
     def _release_vaos(self) -> None:
         for vao in self._vaos.values():
@@ -264,10 +277,10 @@ class DrawBuffers:
 
     def release(self) -> None:
         self._release_vaos()
-        for buf in (self._arena, self._instances, self._elements, self._indirect):
+        for buf in (self._arena, self._instances, self._multi):
             if buf is not None:
                 buf.release()
-        self._arena = self._instances = self._elements = self._indirect = None
+        self._arena = self._instances = self._multi = None
         self.bases.clear()
         self._sizes.clear()
         self._masks.clear()

@@ -94,15 +94,22 @@ def replayable(fn, args: tuple) -> tuple:
     argument at every call (0.38 against 0.68 us a glEnable): ``f`` the C function with no
     argument types, ``a`` the arguments converted once to what its parameters take (floats
     and doubles as those C types, the others as plain ints)."""
-    raw = _RAW.get(fn.__name__)
-    if raw is None:
-        raw = _RAW[fn.__name__] = _lib[fn.__name__]  # a new pointer: no argtypes set
-        raw.restype = None
-    return raw, tuple(t(v) if t in (GLfloat, GLdouble) else int(v)
-                      for t, v in zip(fn.argtypes, args))
+    return raw(fn), tuple(t(v) if t in (GLfloat, GLdouble) else int(v)
+                          for t, v in zip(fn.argtypes, args))
 
 
-_RAW: dict = {}  # GL function name -> its pointer for replayable()
+def raw(fn):
+    """The C function of the declared GL function ``fn`` with no argument types (ctypes
+    passes Python ints as C ints, None as a null pointer): for calls made many times with
+    arguments that need no conversion (:func:`replayable`, the scene painter's draws)."""
+    f = _RAW.get(fn.__name__)
+    if f is None:
+        f = _RAW[fn.__name__] = _lib[fn.__name__]  # a new pointer: no argtypes set
+        f.restype = None
+    return f
+
+
+_RAW: dict = {}  # GL function name -> its pointer for raw()
 
 
 _fn("glEnable", GLenum)

@@ -93,6 +93,7 @@ class ScenePainter:
         self.program = self._lit_program(0)
         self._flat: moderngl.Program | None = None  # compiled on the first flat draw
         self._buffers = DrawBuffers(ctx)
+        self._use_program = gl.raw(gl.glUseProgram)
         # mesh key -> (vbo, {program glo: vertex array}) for plugins' own programs (vao())
         self._plugin_meshes: dict[str, tuple[moderngl.Buffer, dict]] = {}
         #: triangles that cover no pixel centre may be left out (no MSAA; set per frame)
@@ -457,13 +458,8 @@ class ScenePainter:
         if last is not cfv and last != cfv:
             prog["u_clip_from_view"].write(cfv)
             self._clip_from_view[glo] = cfv
-        gl.glUseProgram(glo)
-        gl.glBindVertexArray(vao.glo)
-        for base, vertices, count, start in plan.whole:
-            gl.glDrawArraysInstancedBaseInstance(gl.TRIANGLES, base, vertices, count, start)
-        if plan.multi is not None:
-            self._buffers.multi_draw(*plan.multi)
-        gl.glBindVertexArray(0)
+        self._use_program(glo)
+        self._buffers.draw(plan, vao.glo)
 
     @property
     def mesh_count(self) -> int:
