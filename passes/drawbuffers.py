@@ -23,6 +23,8 @@ INSTANCE_FLOATS = sum(n for _, n in INSTANCE)
 _VERTEX_BYTES = 32  # position, normal and texture coordinates, float32
 _MASK_BYTES = 16 << 20  # culled groups' multi-draws kept by mask: masks and draws, at most
 _CORNERS = np.arange(3)
+_ELEMENTS, _INDIRECT = gl.ELEMENT_ARRAY_BUFFER, gl.DRAW_INDIRECT_BUFFER
+_TRIANGLES, _UINT = gl.TRIANGLES, gl.UNSIGNED_INT
 
 
 class Plan(NamedTuple):
@@ -57,26 +59,17 @@ class DrawBuffers:
         self._sizes: dict[str, int] = {}  # mesh key -> its vertices in the arena
         self._dead = 0  # vertices in the arena of forgotten meshes
         self._vaos: dict[int, moderngl.VertexArray] = {}  # program glo -> arena + instances
+        self._vao_glos: dict[int, int] = {}  # program glo -> its vertex array's glo
         self._instances: moderngl.Buffer | None = None
         self._capacity = 0  # instances the buffer holds
         self._multi: moderngl.Buffer | None = None  # a multi-draw's indices and commands
+        self._multi_size = 0  # its bytes
+        self._write_rows = self._write_multi = None  # the two buffers' write
         self._masks: dict = {}  # a culled group's keep mask (by value) -> its multi-draw parts
         self._mask_bytes = 0  # what _masks holds
         self._draw_arrays = gl.raw(gl.glDrawArraysInstancedBaseInstance)
         self._multi_draw = gl.raw(gl.glMultiDrawElementsIndirect)
         self._bind, self._bind_vao = gl.raw(gl.glBindBuffer), gl.raw(gl.glBindVertexArray)
-
-    def instances(self, table: bytes, rows: int) -> None:
-        """Write the per-instance rows (``rows`` of INSTANCE_FLOATS float32) of the next
-        draw."""
-        if rows > self._capacity:
-            self._release_vaos()
-            if self._instances is not None:
-                self._instances.release()
-            self._capacity = max(64, 1 << (rows - 1).bit_length())
-            self._instances = self.ctx.buffer(reserve=self._capacity * INSTANCE_FLOATS * 4,
-                                              dynamic=True)
-        self._instances.write(table)
 
     def base(self, mesh: Mesh) -> int:
         """The first vertex of ``mesh`` in the arena, uploaded on first use."""
@@ -226,54 +219,81 @@ class DrawBuffers:
         return len(self._vaos) + sum(b is not None for b in (
             self._arena, self._instances, self._multi))
 
-    def vao(self, prog) -> moderngl.VertexArray:
-        """The vertex array of ``prog`` over the arena and the instance buffer (call
-        :meth:`instances` and :meth:`base` first: they may replace the buffers)."""
-        vao = self._vaos.get(prog.glo)
+    def issue(self, plan: Plan, prog) -> None:
+        """Upload ``plan``'s instance rows and issue its draws in the vertex array of ``prog``
+        (the program in use) over the arena and the instance buffer, through the C functions
+        with no argument types (:func:`gl.raw`: the arguments are ints, bar the commands'
+        offset). Its multi-draw is one glMultiDrawElementsIndirect of the (n, 5) uint32
+        commands (count, instances, first index, base vertex, base instance) over the uint32
+        corner indices before them, both in one buffer bound as the element and the indirect
+        buffer (the element binding is the vertex array's: set again by each multi-draw)."""
+        if plan.rows > self._capacity:
+            self._grow(plan.rows)
+        self._write_rows(plan.table, 0)
+        vao = self._vao_glos.get(prog.glo)
         if vao is None:
-            def layout(attrs):  # attributes a stage does not use are optimised away: skip them
-                fmt, names = [], []
-                for name, n in attrs:
-                    if name in prog:
-                        fmt.append(f"{n}f")
-                        names.append(name)
-                    else:
-                        fmt.append(f"{4 * n}x")
-                return " ".join(fmt), names
-
-            vfmt, vnames = layout((("in_position", 3), ("in_normal", 3), ("in_uv", 2)))
-            ifmt, inames = layout(INSTANCE)
-            vao = self._vaos[prog.glo] = self.ctx.vertex_array(
-                prog, [(self._arena, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])
-        return vao
-
-    def draw(self, plan: Plan, vao: int) -> None:
-        """Issue ``plan``'s draws in vertex array ``vao`` (its glo; the program in use, the
-        rows uploaded: :meth:`instances`), through the C functions with no argument types
-        (:func:`gl.raw`: its arguments are ints, bar the commands' offset). Its multi-draw is
-        one glMultiDrawElementsIndirect of the (n, 5) uint32 commands (count, instances, first
-        index, base vertex, base instance) over the uint32 corner indices before them, both
-        in one buffer bound as the element and the indirect buffer."""
-        bind_vao, bind = self._bind_vao, self._bind
+            vao = self._vao(prog)
+        bind_vao = self._bind_vao
         bind_vao(vao)
         draw = self._draw_arrays
         for a in plan.whole:
             draw(*a)
-        if plan.multi is not None:
-            n, data, offset = plan.multi
-            buf = self._multi = _fit(self.ctx, self._multi, len(data))
-            buf.write(data)
-            glo = buf.glo
-            bind(gl.ELEMENT_ARRAY_BUFFER, glo)
-            bind(gl.DRAW_INDIRECT_BUFFER, glo)
-            self._multi_draw(gl.TRIANGLES, gl.UNSIGNED_INT, ctypes.c_void_p(offset), n, 0)
-            bind(gl.DRAW_INDIRECT_BUFFER, 0)
+        multi = plan.multi
+        if multi is not None:
+            n, data, offset = multi
+            if len(data) > self._multi_size:
+                self._grow_multi(len(data))
+            self._write_multi(data, 0)
+            bind, glo = self._bind, self._multi.glo
+            bind(_ELEMENTS, glo)
+            bind(_INDIRECT, glo)
+            self._multi_draw(_TRIANGLES, _UINT, ctypes.c_void_p(offset), n, 0)
+            bind(_INDIRECT, 0)
         bind_vao(0)
+
+    def _grow(self, rows: int) -> None:
+        """An instance buffer for at least ``rows`` rows (the vertex arrays over the old one
+        go)."""
+        self._release_vaos()
+        if self._instances is not None:
+            self._instances.release()
+        self._capacity = max(64, 1 << (rows - 1).bit_length())
+        self._instances = self.ctx.buffer(reserve=self._capacity * INSTANCE_FLOATS * 4,
+                                          dynamic=True)
+        self._write_rows = self._instances.mglo.write  # (moderngl's Buffer.write calls it)
+
+    def _grow_multi(self, nbytes: int) -> None:
+        if self._multi is not None:
+            self._multi.release()
+        self._multi_size = max(1 << 12, 1 << (nbytes - 1).bit_length())
+        self._multi = self.ctx.buffer(reserve=self._multi_size, dynamic=True)
+        self._write_multi = self._multi.mglo.write
+
+    def _vao(self, prog) -> int:
+        """The glo of ``prog``'s vertex array over the arena and the instance buffer, made on
+        first use (after :meth:`_grow` and :meth:`base`: they may replace the buffers)."""
+        def layout(attrs):  # attributes a stage does not use are optimised away: skip them
+            fmt, names = [], []
+            for name, n in attrs:
+                if name in prog:
+                    fmt.append(f"{n}f")
+                    names.append(name)
+                else:
+                    fmt.append(f"{4 * n}x")
+            return " ".join(fmt), names
+
+        vfmt, vnames = layout((("in_position", 3), ("in_normal", 3), ("in_uv", 2)))
+        ifmt, inames = layout(INSTANCE)
+        vao = self._vaos[prog.glo] = self.ctx.vertex_array(
+            prog, [(self._arena, vfmt, *vnames), (self._instances, ifmt + "/i", *inames)])
+        glo = self._vao_glos[prog.glo] = vao.glo
+        return glo
 
     def _release_vaos(self) -> None:
         for vao in self._vaos.values():
             vao.release()
         self._vaos.clear()
+        self._vao_glos.clear()
 
     def release(self) -> None:
         self._release_vaos()
@@ -284,13 +304,5 @@ class DrawBuffers:
         self.bases.clear()
         self._sizes.clear()
         self._masks.clear()
-        self._used = self._capacity = self._dead = self._mask_bytes = 0
-
-
-def _fit(ctx, buf, nbytes: int):
-    """``buf``, or a larger dynamic buffer when it cannot hold ``nbytes``."""
-    if buf is None or buf.size < nbytes:
-        if buf is not None:
-            buf.release()
-        buf = ctx.buffer(reserve=max(1 << 12, 1 << (nbytes - 1).bit_length()), dynamic=True)
-    return buf
+        self._used = self._capacity = self._dead = self._mask_bytes = self._multi_size = 0
+        self._write_rows = self._write_multi = None

@@ -450,8 +450,6 @@ class ScenePainter:
 
     def _issue(self, prog, view: View | None, plan: Plan) -> None:
         """Upload ``plan``'s instance rows and issue its draws."""
-        self._buffers.instances(plan.table, plan.rows)
-        vao = self._buffers.vao(prog)
         glo = prog.glo
         cfv = _IDENTITY_BYTES if view is None else view.clip_from_view_bytes
         last = self._clip_from_view.get(glo)
@@ -459,7 +457,7 @@ class ScenePainter:
             prog["u_clip_from_view"].write(cfv)
             self._clip_from_view[glo] = cfv
         self._use_program(glo)
-        self._buffers.draw(plan, vao.glo)
+        self._buffers.issue(plan, prog)
 
     @property
     def mesh_count(self) -> int:
