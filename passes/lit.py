@@ -116,7 +116,8 @@ class ScenePainter:
         self.uniforms: dict[str, object] = {}
         self._uniforms_of: dict[int, tuple] = {}  # program glo -> the uniforms it holds
         self._textures: dict[tuple, tuple] = {}  # (key, mipmaps) -> (moderngl texture, bytes)
-        self._lights_for = None  # (view, frame, visibility, multisample, lights..., ambient)
+        self._lights_for = None  # (frame, visibility, multisample, ambient, lights...)
+        self._lights_view = None  # the view of the last set_lights
         self._lights_of = None  # the view matrix's bytes of _positions
         self._plans = Memo()  # the Plan of each draw of this frame and the last one
         # a draw's inputs' identities and values -> (its FreePart, most triangles, the
@@ -179,18 +180,31 @@ class ScenePainter:
         """Select the lit program for the frame's light count and light model (with
         ``visibility`` textures: the physical shadows' receiver redraw) and upload ambient
         and the lights, moved into ``view``'s space (float64 → float32)."""
-        same = (view, frame, visibility, multisample, *frame.lights, frame.ambient)
+        same = (frame, visibility, multisample, frame.ambient, *frame.lights)
         last = self._lights_for
-        if last is not None and len(same) == len(last) and all(map(operator.is_, same, last)):
+        if last is None or len(same) != len(last) or not all(map(operator.is_, same, last)):
+            self._select_lights(frame, visibility, multisample)
+            self._lights_for = same
+        elif view is self._lights_view:
             return  # this very view and frame: its program selected, its lights uploaded
+        self._lights_view = view
+        # by value: the views of a frame that share a matrix (a mirror's region, the real
+        # view) share the rows
+        key = view.draw_key[0]
+        if key != self._lights_of:
+            self._lights_of = key
+            self._positions = (self._light_world @ view.view_from_world.T).astype(
+                np.float32).tobytes() + bytes(16 * (MAX_LIGHTS - self._light_count))
+        self._upload_lights(self.program)
+
+    def _select_lights(self, frame: Frame, visibility: int, multisample: bool) -> None:
+        """:meth:`set_lights`' work that needs no view: the program, and the lights' world
+        positions, colours and ambient (by value: an editor's rebuilt frame keeps them)."""
         if len(frame.lights) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} lights are supported, got {len(frame.lights)}")
         count = self._light_count = len(frame.lights)
         self._variant = (frame.physical, visibility, multisample)
-        self.program = prog = self._lit_program(count, False, *self._variant)
-        self._lights_for = same
-        # by value: the views of a frame that share a matrix (a mirror's region, the real
-        # view) share the rows; the colours and ambient need no view
+        self.program = self._lit_program(count, False, *self._variant)
         colours_of = (float(frame.ambient), *[light.key for light in frame.lights])
         if colours_of != self._colours_of:
             self._colours_of = colours_of
@@ -201,12 +215,6 @@ class ScenePainter:
             self._colours = (rgb.tobytes() + bytes(12 * (MAX_LIGHTS - count)),
                              float(frame.ambient))
             self._lights_of = None
-        key = view.draw_key[0]
-        if key != self._lights_of:
-            self._lights_of = key
-            self._positions = (self._light_world @ view.view_from_world.T).astype(
-                np.float32).tobytes() + bytes(16 * (MAX_LIGHTS - count))  # all MAX_LIGHTS
-        self._upload_lights(prog)
 
     def _upload_lights(self, prog: moderngl.Program) -> None:
         """Give ``prog`` the light uniforms :meth:`set_lights` made last (those it lacks)."""
@@ -497,7 +505,7 @@ class ScenePainter:
             self._flat = None
         self._clip_from_view.clear()
         self._positions = self._colours = self._colours_of = self._light_world = None
-        self._lights_for = self._lights_of = None
+        self._lights_for = self._lights_of = self._lights_view = None
         self._view_inverse = (None, None)
         self._uploaded.clear()
         self._uniforms_of.clear()
