@@ -219,9 +219,9 @@ class DrawBuffers:
         return len(self._vaos) + sum(b is not None for b in (
             self._arena, self._instances, self._multi))
 
-    def issue(self, plan: Plan, prog) -> None:
+    def issue(self, plan: Plan, prog, glo: int) -> None:
         """Upload ``plan``'s instance rows and issue its draws in the vertex array of ``prog``
-        (the program in use) over the arena and the instance buffer, through the C functions
+        (``glo``; the program in use) over the arena and the instance buffer, through the C functions
         with no argument types (:func:`gl.raw`: the arguments are ints, bar the commands'
         offset). Its multi-draw is one glMultiDrawElementsIndirect of the (n, 5) uint32
         commands (count, instances, first index, base vertex, base instance) over the uint32
@@ -230,7 +230,7 @@ class DrawBuffers:
         if plan.rows > self._capacity:
             self._grow(plan.rows)
         self._write_rows(plan.table, 0)
-        vao = self._vao_glos.get(prog.glo)
+        vao = self._vao_glos.get(glo)
         if vao is None:
             vao = self._vao(prog)
         bind_vao = self._bind_vao

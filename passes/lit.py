@@ -360,12 +360,14 @@ class ScenePainter:
         # without culling, a plan depends on the view's matrix alone (not its scissor or eye);
         # the free part by identity (found by value, or by its inputs' identities)
         vkey = view.draw_key
-        key = (prog.glo, vkey if culls else vkey[0], self.exact_coverage, self.cpu_culling,
-               faces, array_key(toward), free)
+        glo = prog.glo
+        key = (glo, vkey if culls else vkey[0], self.exact_coverage, self.cpu_culling, faces,
+               None if toward is None else array_key(toward), free)
         plan = self._plans.get(key)
         if plan is None or not self._buffers.holds(plan):
-            plan = self._remember(key, self._plan_batch(view, flat, faces, toward, culls, free))
-        self._issue(prog, view, plan)
+            plan = self._plan_batch(view, flat, faces, toward, culls, free)
+            self._plans.put(key, plan, plan.nbytes)
+        self._issue(prog, glo, view.clip_from_view_bytes, plan)
 
     def _free(self, items, plane, alpha, flat, world_from_local, clip_planes_local):
         """``(free part, most triangles of an item)`` of a draw
@@ -373,8 +375,9 @@ class ScenePainter:
         of its items, clip plane and flat tuple (held by the entry, so no other object takes their ids: they are not
         changed once made) and the values of the rest; else found by value in the memo."""
         ident = (None if alpha is None else float(alpha),
-                 id(flat) if type(flat) is tuple else array_key(flat),
-                 array_key(world_from_local), array_key(clip_planes_local), id(plane),
+                 id(flat) if type(flat) is tuple else None if flat is None else array_key(flat),
+                 None if world_from_local is None else array_key(world_from_local),
+                 None if clip_planes_local is None else array_key(clip_planes_local), id(plane),
                  *map(id, items))
         hit = self._free_of.get(ident)
         if hit is not None:
@@ -438,7 +441,7 @@ class ScenePainter:
             table[0, 29:41] = np.tile(drawplan.NO_CLIP, 3)
             plan = self._remember(key, self._buffers.plan(
                 self._buffers.grouping([_SCREEN_QUAD]), table, None))
-        self._issue(prog, None, plan)
+        self._issue(prog, prog.glo, _IDENTITY_BYTES, plan)
 
     # ------------------------------------------------------------------ plans of draws
     def next_frame(self) -> None:
@@ -456,16 +459,15 @@ class ScenePainter:
     def _remember(self, key, plan: Plan) -> Plan:
         return self._plans.put(key, plan, plan.nbytes)
 
-    def _issue(self, prog, view: View | None, plan: Plan) -> None:
-        """Upload ``plan``'s instance rows and issue its draws."""
-        glo = prog.glo
-        cfv = _IDENTITY_BYTES if view is None else view.clip_from_view_bytes
+    def _issue(self, prog, glo: int, cfv: bytes, plan: Plan) -> None:
+        """Upload ``plan``'s instance rows and issue its draws with ``prog`` (its ``glo``),
+        ``cfv`` its clip_from_view (float32 bytes)."""
         last = self._clip_from_view.get(glo)
         if last is not cfv and last != cfv:
             prog["u_clip_from_view"].write(cfv)
             self._clip_from_view[glo] = cfv
         self._use_program(glo)
-        self._buffers.issue(plan, prog)
+        self._buffers.issue(plan, prog, glo)
 
     @property
     def mesh_count(self) -> int:
