@@ -221,12 +221,13 @@ class DrawBuffers:
 
     def issue(self, plan: Plan, prog, glo: int) -> None:
         """Upload ``plan``'s instance rows and issue its draws in the vertex array of ``prog``
-        (``glo``; the program in use) over the arena and the instance buffer, through the C functions
-        with no argument types (:func:`gl.raw`: the arguments are ints, bar the commands'
-        offset). Its multi-draw is one glMultiDrawElementsIndirect of the (n, 5) uint32
-        commands (count, instances, first index, base vertex, base instance) over the uint32
-        corner indices before them, both in one buffer bound as the element and the indirect
-        buffer (the element binding is the vertex array's: set again by each multi-draw)."""
+        (its glo ``glo``; the program in use) over the arena and the instance buffer, through
+        the C functions with no argument types (:func:`gl.raw`: the arguments are ints, bar
+        the commands' offset). Its multi-draw is one glMultiDrawElementsIndirect of the (n, 5)
+        uint32 commands (count, instances, first index, base vertex, base instance) over the
+        uint32 corner indices before them, both in one buffer bound as the element and the
+        indirect buffer (the element binding is the vertex array's: set again by each
+        multi-draw)."""
         if plan.rows > self._capacity:
             self._grow(plan.rows)
         self._write_rows(plan.table, 0)
@@ -244,9 +245,9 @@ class DrawBuffers:
             if len(data) > self._multi_size:
                 self._grow_multi(len(data))
             self._write_multi(data, 0)
-            bind, glo = self._bind, self._multi.glo
-            bind(_ELEMENTS, glo)
-            bind(_INDIRECT, glo)
+            bind, buf = self._bind, self._multi.glo
+            bind(_ELEMENTS, buf)
+            bind(_INDIRECT, buf)
             self._multi_draw(_TRIANGLES, _UINT, ctypes.c_void_p(offset), n, 0)
             bind(_INDIRECT, 0)
         bind_vao(0)
