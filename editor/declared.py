@@ -80,10 +80,10 @@ class Decl:
         if self.kind == "choice":
             return at.choice(self.choices)
         if self.kind in ("vector", "rgb"):
-            return self._plain_vector(at.value) or at.vector(self.length, self._scalar)
+            return self.plain_vector(at.value) or at.vector(self.length, self._scalar)
         return self._scalar(at)
 
-    def _plain_vector(self, v: Any) -> tuple | None:
+    def plain_vector(self, v: Any) -> tuple | None:
         """``v`` as :meth:`check` gives it when it is a list of plain numbers each within the
         bounds (no place made per item), else None (and :meth:`check` says what is wrong)."""
         if type(v) is not list or len(v) != self.length:

@@ -144,21 +144,32 @@ def check_camera_rules(cam: CameraSpec, a: At) -> None:
 
 
 def check_view_rules(cam: CameraSpec, a: At) -> None:
-    """The camera's rules a move of its eye or target can break: target distinct from eye,
-    up not zero nor parallel to the view direction. In Python floats (``math.hypot``: no
-    overflow), a moving camera's check costing a few microseconds."""
-    view = [float(t) - float(e) for t, e in zip(cam.target, cam.eye)]
-    length = math.hypot(*view)
+    """The camera's rules a move of its eye or target can break (:func:`view_rule_problem`),
+    failing at the field that breaks one."""
+    problem = view_rule_problem(cam)
+    if problem is not None:
+        key, reason = problem
+        a.at(key, getattr(cam, key)).fail(reason)
+
+
+def view_rule_problem(cam: CameraSpec) -> tuple[str, str] | None:
+    """``(field, reason)`` of the first of the camera's rules a move of its eye or target can
+    break (target distinct from eye, up not zero nor parallel to the view direction), or None.
+    In Python floats (``math.hypot``: no overflow), a moving camera's check costing a few
+    microseconds."""
+    (t0, t1, t2), (e0, e1, e2) = cam.target, cam.eye
+    v0, v1, v2 = float(t0) - float(e0), float(t1) - float(e1), float(t2) - float(e2)
+    length = math.hypot(v0, v1, v2)
     if not length > 0:
-        a.at("target", cam.target).fail("must differ from camera.eye (zero-length view "
-                                        "direction)")
-    up_at = a.at("up", cam.up)
-    up = math.hypot(*(float(x) for x in cam.up))
+        return "target", "must differ from camera.eye (zero-length view direction)"
+    w0, w1, w2 = map(float, cam.up)
+    up = math.hypot(w0, w1, w2)
     if not up > 0:
-        up_at.fail("must not be zero (zero-length direction)")
-    (u0, u1, u2), (w0, w1, w2) = (x / length for x in view), (float(x) / up for x in cam.up)
+        return "up", "must not be zero (zero-length direction)"
+    u0, u1, u2, w0, w1, w2 = v0 / length, v1 / length, v2 / length, w0 / up, w1 / up, w2 / up
     if not math.hypot(u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0) > 1e-9:
-        up_at.fail("must not be parallel to the view direction (camera.target - camera.eye)")
+        return "up", "must not be parallel to the view direction (camera.target - camera.eye)"
+    return None
 
 
 def parse_light(a: At, index: int) -> LightSpec:

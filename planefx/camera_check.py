@@ -7,7 +7,7 @@ from __future__ import annotations
 import dataclasses
 
 from planefx.editor.project import (CameraSpec, Project, ProjectError, camera_json,
-                                    check_view_rules, parse_camera)
+                                    parse_camera, view_rule_problem)
 from planefx.passes.validate import At, InputError
 
 
@@ -33,35 +33,39 @@ def _moved(cam, last, name: str):
     """``cam`` checked, when it differs from the checked camera ``last`` only in ``eye`` and
     ``target``, each 3 plain numbers (a script's orbit): those two fields and the rules across
     fields they can break checked (the others passed before, the same values of the same
-    types: :func:`editor.project.check_view_rules`); None
-    otherwise, or when a check fails (the whole check then says why, as it would)."""
-    if type(cam) is not CameraSpec or not all(
-            _same(getattr(cam, attr), getattr(last, attr)) for attr in _FIXED):
+    types: :func:`editor.project.view_rule_problem`); None otherwise, or when a check fails
+    (the whole check then says why, as it would)."""
+    if type(cam) is not CameraSpec:
         return None
-    at = At(name, "$", None).at("camera", None)
+    now, before = cam.__dict__, last.__dict__
+    for attr in _FIXED:
+        if not _same(now[attr], before[attr]):
+            return None
     declared = CameraSpec.declared()
-    values = {attr: getattr(last, attr) for attr in _FIELDS}  # in their order
+    values = {attr: before[attr] for attr in _FIELDS}  # in their order
+    for attr in _MOVING:
+        v = now[attr]
+        if type(v) is not tuple and type(v) is not list:
+            return None
+        v = declared[attr].plain_vector(list(v))  # 3 plain numbers within the bounds
+        if v is None:
+            return None
+        values[attr] = v
+    out = object.__new__(CameraSpec)  # dataclasses.replace(last, ...) without __init__
+    out.__dict__.update(values)
     try:
-        for attr in _MOVING:
-            v, decl = getattr(cam, attr), declared[attr]
-            if type(v) not in (tuple, list) or len(v) != 3 or not (
-                    type(v[0]) in _PLAIN and type(v[1]) in _PLAIN and type(v[2]) in _PLAIN):
-                return None
-            values[attr] = decl.check(at.at(decl.key or attr, list(v)))
-        out = object.__new__(CameraSpec)  # dataclasses.replace(last, ...) without __init__
-        out.__dict__.update(values)
-        out.rules(at)
-        check_view_rules(out, at)  # far, near and the projection passed before, unchanged
+        out.rules(At(name, "$", None).at("camera", None))
     except InputError:
         return None
-    return out
+    # far, near and the projection passed before, unchanged
+    return out if view_rule_problem(out) is None else None
 
 
 _MOVING = ("eye", "target")
 #: a camera's fields, those a moved camera keeps, and the types of a plain vector's numbers
 _FIELDS = tuple(f.name for f in dataclasses.fields(CameraSpec))
 _FIXED = tuple(f for f in _FIELDS if f not in _MOVING)
-_PLAIN = (float, int)
+_PLAIN = frozenset((float, int))
 
 
 def _same(a, b) -> bool:
@@ -70,5 +74,8 @@ def _same(a, b) -> bool:
     if kind is not type(b):
         return False
     if kind is tuple or kind is list:
+        types = tuple(map(type, a))
+        if types == tuple(map(type, b)) and _PLAIN.issuperset(types):
+            return a == b  # plain numbers of the same types, in order
         return len(a) == len(b) and all(map(_same, a, b))
     return a == b

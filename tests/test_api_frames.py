@@ -85,7 +85,8 @@ def test_a_bad_camera_after_cached_frames_is_refused_as_a_fresh_render_refuses_i
 
 def _moved_cameras(cam):
     """Cameras that differ from ``cam`` only in eye or target: bad ones (for the check of a
-    moved camera) and good ones of other types (a numpy eye, an integer target)."""
+    moved camera) and good ones of other types (a numpy eye, an integer target); and cameras
+    whose other fields hold equal values of other types (checked whole)."""
     return {"eye at the target": dict(eye=tuple(cam.target)),
             "eye not finite": dict(eye=(float("nan"), 1.0, 2.0)),
             "eye of two numbers": dict(eye=(1.0, 2.0)),
@@ -93,7 +94,11 @@ def _moved_cameras(cam):
             "target too far": dict(target=(1e300, 0.0, 0.0)),
             "view along up": dict(eye=tuple(np.add(cam.target, np.multiply(cam.up, 3.0)))),
             "numpy eye": dict(eye=np.add(cam.eye, 0.25)),
-            "integer target": dict(target=(0, 1, 0))}
+            "integer target": dict(target=(0, 1, 0)),
+            "up as a list": dict(up=list(cam.up)),
+            "up of integers": dict(up=tuple(int(x) for x in cam.up)),
+            "up with a bool": dict(up=(0.0, True, 0.0)),
+            "size of floats": dict(size=tuple(float(x) for x in cam.size))}
 
 
 @pytest.mark.parametrize("case", list(_moved_cameras(load_project(
