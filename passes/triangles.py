@@ -106,9 +106,14 @@ def decide(data: MeshData, p, window, faces: str, toward) -> np.ndarray:
     if faces == "all":
         return keep
     if faces == "back_then_front":
-        sides = np.equal((toward > 0.0)[:, None], _BACK_FRONT)  # (K, 2, T): back, front
-        if p is not None:
-            sides &= keep[:, None]
+        sides = np.empty((len(toward), 2, toward.shape[1]), dtype=bool)  # back, front
+        front = sides[:, 1]
+        np.greater(toward, 0.0, out=front)
+        if p is None:
+            np.logical_not(front, out=sides[:, 0])
+        else:
+            np.greater(keep, front, out=sides[:, 0])  # kept and not front
+            front &= keep
         return sides
     return keep & _facing(data, toward, faces)
 
@@ -147,7 +152,6 @@ def _keep(data: MeshData, kind: str, key, answer: np.ndarray) -> np.ndarray:
 KEPT = 16
 KEPT_BYTES = 64 << 10
 _NONE: dict = {}
-_BACK_FRONT = np.array([[False], [True]])
 
 
 def _covering(data: MeshData, p: np.ndarray, window) -> np.ndarray:
@@ -178,13 +182,15 @@ def _covering(data: MeshData, p: np.ndarray, window) -> np.ndarray:
 def _holds_a_centre(data: MeshData, ends: np.ndarray) -> np.ndarray:
     """(K, T) from ``ends`` (4, K, U): per corner the clamped first x and y centre and the
     negated last x and y: the minima over each triangle's corners (``np.take``, a third of
-    fancy indexing's time) meet, on both axes. Kept by ``ends``."""
+    fancy indexing's time) meet, on both axes (first + negated last <= 0).
+    Kept by ``ends``."""
     key = (ends.dtype.char, ends.shape, ends.tobytes()) if ends.nbytes <= KEPT_BYTES else None
     hit = data.kept.get("centres", _NONE).get(key)
     if hit is not None:
         return hit
     e = np.take(ends, data.tri, axis=2).min(axis=2)  # (4, K, T)
-    held = np.maximum(e[0] + e[2], e[1] + e[3]) <= 0  # first <= last, on both axes
+    s = np.add(e[:2], e[2:])  # first + negated last, on each axis: (2, K, T)
+    held = np.maximum(s[0], s[1], out=s[0]) <= 0
     return _keep(data, "centres", key, held)
 
 
@@ -218,7 +224,8 @@ def _window_bounds(window):
         big = 2 * max(abs(x0) + ww, abs(y0) + wh) + 4
         if len(_BOUNDS) >= 64:
             _BOUNDS.clear()
-        hit = _BOUNDS[window] = (lo, hi, np.int16 if big < 1 << 15 else np.int64)
+        dtype = np.int8 if big < 1 << 7 else np.int16 if big < 1 << 15 else np.int64
+        hit = _BOUNDS[window] = (lo, hi, dtype)
     return hit
 
 
