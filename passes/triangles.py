@@ -91,17 +91,18 @@ def visible(mesh: Mesh, window_from_local: np.ndarray | None, window, *, faces: 
     p = None
     if window_from_local is not None:
         k = len(window_from_local)
-        p = (window_from_local.reshape(5 * k, 4) @ data.corners).reshape(k, 5, -1)
-        p = p.transpose(1, 0, 2)
+        rows = np.array(window_from_local, dtype=np.float64)
+        rows[:, :4] -= _window_bounds(window).bias[:, None] * rows[:, 4:]
+        p = (rows.reshape(5 * k, 4) @ data.corners).reshape(k, 5, -1).transpose(1, 0, 2)
     t = None if faces == "all" else np.asarray(toward_local, dtype=np.float64)
     return decide(data, p, window, faces, t @ data.planes[:4] if faces == "back_then_front" else t)
 
 
 def decide(data: MeshData, p, window, faces: str, toward) -> np.ndarray:
     """:func:`visible` of the mesh of ``data`` (:func:`mesh_data`) from ``p`` (5, K, U):
-    :func:`window_rows` at every corner of every item (None: no coverage test), and
-    ``toward``: for "back_then_front" each triangle's plane at the eye (K, T), else the point
-    to face per item, local (K, 4)."""
+    :func:`window_rows` less the ``window``'s :attr:`Bounds.bias` (times ``w``) at every
+    corner of every item (None: no coverage test), and ``toward``: for "back_then_front"
+    each triangle's plane at the eye (K, T), else the point to face per item, local (K, 4)."""
     keep = True if p is None else _covering(data, p, window)
     if faces == "all":
         return keep
@@ -158,39 +159,40 @@ def _covering(data: MeshData, p: np.ndarray, window) -> np.ndarray:
     """(K, T): the screen bounding box of each triangle of each item holds a pixel centre of
     ``window`` (with the margin), or the triangle has a corner at or behind the eye plane.
 
-    ``p`` (5, K, U): :func:`window_rows` at every corner, so per corner the first and last
-    centre index on each axis (``ceil(x - 1/2 - margin)``, ``floor(x - 1/2 + margin)`` in
-    window pixels: the lasts negated, so one min per triangle serves both) once divided by
-    w, clamped to the window (one past it: ceil, floor and the clamps commute with the min
-    and max over a triangle's corners; a first beyond the window or a last before it still
-    never meet) and made small integers; :func:`_holds_a_centre` takes it from there."""
+    ``p`` (5, K, U): :func:`window_rows` less the bias at every corner, so per corner the
+    first and last centre index on each axis (``ceil(x - 1/2 - margin)``,
+    ``floor(x - 1/2 + margin)`` in window pixels: the lasts negated, so one min per triangle
+    serves both) less the bias once divided by w, clamped to the window (one past it: ceil,
+    floor and the clamps commute with the min and max over a triangle's corners; a first
+    beyond the window or a last before it still never meet): at most 0 then, so the integer
+    conversion's truncation is the ceiling; :func:`_holds_a_centre` takes it from there."""
     w = p[4]
     behind = None
     if not w.min() > 0.0:
         behind = w <= 0.0
         w = np.where(behind, 1.0, w)
     ends = np.divide(p[:4], w)  # (4, K, U)
-    np.ceil(ends, out=ends)
-    lo, hi, dtype = _window_bounds(window)
-    np.fmin(np.fmax(ends, lo, out=ends), hi, out=ends)  # (NaN corners: kept)
-    held = _holds_a_centre(data, ends.astype(dtype))
+    b = _window_bounds(window)
+    np.fmin(np.fmax(ends, b.lo, out=ends), b.hi, out=ends)  # (NaN corners: kept)
+    held = _holds_a_centre(data, ends.astype(b.dtype), b.limit)
     if behind is not None and behind.any():
         held = held | behind[:, data.tri].any(axis=1)
     return held
 
 
-def _holds_a_centre(data: MeshData, ends: np.ndarray) -> np.ndarray:
+def _holds_a_centre(data: MeshData, ends: np.ndarray, limit: int) -> np.ndarray:
     """(K, T) from ``ends`` (4, K, U): per corner the clamped first x and y centre and the
-    negated last x and y: the minima over each triangle's corners (``np.take``, a third of
-    fancy indexing's time) meet, on both axes (first + negated last <= 0).
-    Kept by ``ends``."""
-    key = (ends.dtype.char, ends.shape, ends.tobytes()) if ends.nbytes <= KEPT_BYTES else None
+    negated last x and y, less the bias: the minima over each triangle's corners
+    (``np.take``, a third of fancy indexing's time) meet, on both axes (first + negated last
+    <= 0, so less the bias <= ``limit``, :attr:`Bounds.limit`). Kept by ``ends``."""
+    key = (limit, ends.dtype.char, ends.shape, ends.tobytes()) \
+        if ends.nbytes <= KEPT_BYTES else None
     hit = data.kept.get("centres", _NONE).get(key)
     if hit is not None:
         return hit
     e = np.take(ends, data.tri, axis=2).min(axis=2)  # (4, K, T)
     s = np.add(e[:2], e[2:])  # first + negated last, on each axis: (2, K, T)
-    held = np.maximum(s[0], s[1], out=s[0]) <= 0
+    held = np.maximum(s[0], s[1], out=s[0]) <= limit
     return _keep(data, "centres", key, held)
 
 
@@ -211,21 +213,37 @@ def window_rows(size_px) -> np.ndarray:
     return rows
 
 
-def _window_bounds(window):
-    """``(lo, hi, dtype)``: the clamps (4, 1, 1) of :func:`_covering`'s rows for ``window``
-    (x, y, w, h): the first centres to [x0, x0 + w], the lasts to [x0 - 1, x0 + w - 1]
-    (negated), and the integer type that holds them and their sums."""
+class Bounds(NamedTuple):
+    """What :func:`_covering` needs of a window (x0, y0, w, h): the ``bias`` (4,) subtracted
+    from each corner's first x, y and negated last x, y centre, ``x0 + w``, ``y0 + h``,
+    ``c - x0 - w``, ``c - y0 - h`` with ``c = max(w, h) + 1`` (each row's clamp less the
+    bias is at most 0 then); the clamps less the bias (4, 1, 1), ``lo`` and ``hi``: the
+    first centres to [x0, x0 + w], the lasts to [x0 - 1, x0 + w - 1] (negated); ``limit``
+    ``-c``: a first and negated last meet when their sum less the bias is at most that; and
+    the integer ``dtype`` that holds them and their sums."""
+
+    bias: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    limit: int
+    dtype: type
+
+
+def _window_bounds(window) -> Bounds:
+    """The :class:`Bounds` of ``window`` (x, y, w, h)."""
     window = tuple(window)
     hit = _BOUNDS.get(window)
     if hit is None:
         x0, y0, ww, wh = window
-        lo = np.array([x0, y0, 1 - x0 - ww, 1 - y0 - wh], dtype=np.float64)[:, None, None]
-        hi = np.array([x0 + ww, y0 + wh, 1 - x0, 1 - y0], dtype=np.float64)[:, None, None]
-        big = 2 * max(abs(x0) + ww, abs(y0) + wh) + 4
+        c = max(ww, wh) + 1
+        bias = np.array([x0 + ww, y0 + wh, c - x0 - ww, c - y0 - wh], dtype=np.float64)
+        lo = np.array([x0, y0, 1 - x0 - ww, 1 - y0 - wh], dtype=np.float64) - bias
+        hi = np.array([x0 + ww, y0 + wh, 1 - x0, 1 - y0], dtype=np.float64) - bias
+        big = 2 * c + 2
         if len(_BOUNDS) >= 64:
             _BOUNDS.clear()
         dtype = np.int8 if big < 1 << 7 else np.int16 if big < 1 << 15 else np.int64
-        hit = _BOUNDS[window] = (lo, hi, dtype)
+        hit = _BOUNDS[window] = Bounds(bias, lo[:, None, None], hi[:, None, None], -c, dtype)
     return hit
 
 
@@ -290,7 +308,7 @@ class Culling:
         if not (split or coverage):
             return None
         data, corners, planes = self._world(mesh, idx, (rows.start, rows.stop, split))
-        left = _view_rows(self.view)
+        left = _view_rows(self.view, self.window)
         p = toward = None
         if coverage:
             p = (left[:5] @ corners).reshape(5, count, -1)
@@ -335,23 +353,25 @@ class Culling:
 
 
 _VIEW_ROWS: dict = {}  # id(view) -> (view, its rows)
-_WINDOW_ROWS: dict = {}  # viewport size -> window_rows
+_WINDOW_ROWS: dict = {}  # (viewport size, window) -> window_rows less the bias
 
 
-def _view_rows(view: View) -> np.ndarray:
-    """(6, 4): :func:`window_rows` of ``view``'s size times its ``clip_from_world``, and its
-    eye, homogeneous (kept per view object)."""
+def _view_rows(view: View, window) -> np.ndarray:
+    """(6, 4): :func:`window_rows` of ``view``'s size, less the :attr:`Bounds.bias` of
+    ``window`` (its viewport within its scissor) times ``w``, times its
+    ``clip_from_world``; and its eye, homogeneous (kept per view object)."""
     hit = _VIEW_ROWS.get(id(view))
     if hit is None or hit[0] is not view:
         if len(_VIEW_ROWS) >= 64:
             _VIEW_ROWS.clear()
             _WINDOW_ROWS.clear()
-        size = tuple(view.size_px)
-        window = _WINDOW_ROWS.get(size)
-        if window is None:
-            window = _WINDOW_ROWS[size] = window_rows(size)
+        key = (tuple(view.size_px), tuple(window))
+        left = _WINDOW_ROWS.get(key)
+        if left is None:
+            left = _WINDOW_ROWS[key] = window_rows(key[0])
+            left[:4, 3] -= _window_bounds(window).bias
         rows = np.empty((6, 4))
-        rows[:5] = window @ view.clip_from_world
+        rows[:5] = left @ view.clip_from_world
         rows[5, :3], rows[5, 3] = view.eye, 1.0
         hit = _VIEW_ROWS[id(view)] = (view, rows)
     return hit[1]
