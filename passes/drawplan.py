@@ -70,13 +70,21 @@ class FreePart:
     def view_rows(self, view_from_world: np.ndarray, local_from_view3, lit: bool) -> np.ndarray:
         """The instance rows with ``view_from_world``'s columns written (the normal matrices
         too when ``lit``; ``local_from_view3`` the inverse of its 3x3 part): this part's own
-        table, rewritten per call."""
-        np.matmul(self._mt, view_from_world.T, out=self._vt)  # (V M_i)ᵀ: column-major
+        table, rewritten per call. (One item's by 2-D products: ``np.dot`` costs 2/3 of a
+        stacked ``np.matmul`` of one, the same sums.)"""
+        one = len(self._vt) == 1
+        if one:
+            np.dot(self._mt[0], view_from_world.T, out=self._vt[0])
+        else:
+            np.matmul(self._mt, view_from_world.T, out=self._vt)  # (V M_i)ᵀ: column-major
         if not lit:
             self.table[:, 0:16] = self._rows[:, :16]
             return self.table
         if self._normal is not None:
-            np.matmul(self._normal, local_from_view3, out=self._n3)
+            if one:
+                np.dot(self._normal[0], local_from_view3, out=self._n3[0])
+            else:
+                np.matmul(self._normal, local_from_view3, out=self._n3)
         else:  # a projective m: the 3x3 part of the product is not V₃ M₃
             self._n3[...] = np.linalg.inv(self._vt[:, :3, :3].transpose(0, 2, 1))
         self.table[:, 0:25] = self._rows

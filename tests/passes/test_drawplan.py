@@ -61,6 +61,11 @@ def test_view_rows_are_the_view_from_local_and_normal_matrices(transforms, eye, 
     normal = np.linalg.inv(direct[:, :3, :3]).reshape(n, 9)
     assert np.allclose(rows[:, 16:25], normal.astype(np.float32), rtol=1e-5,
                        atol=1e-5 * np.abs(normal).max())
+    # the stacked products (one item's by 2-D ones: the same sums), rounded once
+    stacked = np.concatenate([
+        (np.ascontiguousarray(m.transpose(0, 2, 1)) @ view.T).reshape(n, 16),
+        (np.linalg.inv(m[:, :3, :3]) @ drawplan.inverse3(view[:3, :3])).reshape(n, 9)], axis=1)
+    assert np.array_equal(rows[:, 0:25], stacked.astype(np.float32))
 
 
 def test_view_rows_of_a_projective_matrix_invert_the_product():
