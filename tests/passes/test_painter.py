@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planefx.editor.build import build_frame
 from planefx.editor.project import load_project
@@ -16,6 +18,7 @@ from stress import scenes
 ROOT = Path(__file__).resolve().parents[2]
 # plugins.json: plugin passes have their own pixel tests (tests/plugins)
 PROJECTS = sorted(p for p in (ROOT / "projects").glob("*.json") if p.stem != "plugins")
+_SHOWCASE = scenes.frame_of(scenes.showcase_like())
 
 
 def _both(make_renderer, frame, monkeypatch, **kw):
@@ -172,3 +175,20 @@ def test_an_unculled_plan_of_a_new_view_is_a_fresh_one(gl_ctx):
                 fresh.release()
     finally:
         kept.release()
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 4), st.tuples(*[st.floats(-4, 4)] * 3), st.floats(0.0, 2.0),
+       st.booleans())
+def test_encloses_is_the_grown_world_box(index, point, radius, on_face):
+    """topology.encloses: the point within the item's world box grown by the radius and
+    1e-6 of its diagonal (its faces included)."""
+    item = _SHOWCASE.items[index]
+    lo, hi = item.bounds
+    p = np.array(point)
+    if on_face:  # on a face of the grown box exactly
+        pad = radius + 1e-6 * float(np.linalg.norm(hi - lo)) + 1e-12
+        p[index % 3] = hi[index % 3] + pad
+    pad = radius + 1e-6 * np.linalg.norm(hi - lo) + 1e-12
+    assert topology.encloses(item, p, radius) == bool(
+        np.all((lo - pad <= p) & (p <= hi + pad)))
