@@ -25,7 +25,8 @@ SLACK_PX = 1e-7
 angle = st.floats(-math.pi, math.pi)
 item = st.tuples(st.tuples(*[st.floats(-2, 2)] * 3), st.tuples(angle, angle, angle),
                  st.tuples(*[st.floats(0.3, 2.0)] * 3))
-size = st.sampled_from([(16, 9), (24, 14), (160, 90), (40_000, 30)])
+#: the ends' integer types: int8 up to 61 pixels a side, int16 up to 16381, else int64
+size = st.sampled_from([(16, 9), (24, 14), (61, 34), (62, 35), (160, 90), (40_000, 30)])
 
 
 @st.composite
