@@ -8,6 +8,7 @@ chain against it.
 """
 from __future__ import annotations
 
+import moderngl
 import numpy as np
 
 from planefx.passes import math3d
@@ -50,6 +51,9 @@ class Floor:
 
     def __init__(self, ctx, frame):
         self.ctx = ctx
+        # moderngl's current framebuffer, given back by release(): its record (None on a
+        # standalone context) and the framebuffer to bind for it
+        self._found = (ctx.fbo, ctx.fbo or ctx.detect_framebuffer(0))
         self.prog = ctx.program(
             vertex_shader="#version 330 core\n#define VERTEX_SHADER\n" + _LAMBERT,
             fragment_shader="#version 330 core\n" + _LAMBERT)
@@ -92,6 +96,17 @@ class Floor:
         return np.frombuffer(self.render(), np.uint8).reshape(h, w, 3)[::-1].copy()
 
     def release(self) -> None:
+        """Free the floor's objects, leaving moderngl's current framebuffer as the floor found
+        it: moderngl binds its current framebuffer again after each framebuffer it makes,
+        clears or reads, so this floor's (current since :meth:`render`), once deleted, would
+        make those calls fail with GL_INVALID_OPERATION, or bind whichever framebuffer takes
+        its name next."""
+        if self.ctx.fbo is self.fbo:
+            record, fbo = self._found
+            if isinstance(fbo.mglo, moderngl.InvalidObject):  # released since: the default one
+                record = fbo = self.ctx.detect_framebuffer(0)
+            fbo.use()
+            self.ctx.fbo = record
         for vbo, vao, *_ in self.draws:
             vao.release()
             vbo.release()

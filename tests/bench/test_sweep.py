@@ -161,3 +161,56 @@ def test_the_light_model_row_measures_the_seed_model_against_the_physical_truth(
     phys = replace(frame, light_model="physical")
     assert [s.label for s in sweep.settings_for(phys, dimensions=dims)][1] == "light model seed"
     assert sweep.settings_for(replace(frame, lights=[]), dimensions=dims)[1:] == []
+
+
+def test_the_sweep_leaves_the_shared_context_as_it_found_it(gl_ctx, make_renderer):
+    """The sweep's cases (the chain's and the floor's: image, warm-up, timing, release) on the
+    shared context, then what any later user of it does: a framebuffer made with moderngl
+    (which binds its current framebuffer again after) and a normal render. No GL error, and
+    the render matches the reference."""
+    from planefx import reference
+    from planefx.passes.glstate import BASELINE, read_back
+    from pixels import compare
+    frame = build_frame(load_project(ROOT / "projects" / "shadow.json"), size=(64, 36))
+    dims = [d for d in sweep.DIMENSIONS if d.group == "floor"]
+    settings = sweep.settings_for(frame, dimensions=dims)
+    assert [s.group for s in settings] == ["default", "floor"]
+    _measure(gl_ctx, frame, settings, dims=dims)
+    assert gl_ctx.error == "GL_NO_ERROR" and read_back() == BASELINE
+    _check_a_moderngl_framebuffer_binds_nothing(gl_ctx)
+    img, _ = make_renderer().render(frame)
+    assert gl_ctx.error == "GL_NO_ERROR"
+    c = compare(img, reference.render(frame))
+    assert c.mismatch_fraction == 0.0 and c.compared > 0.3 * 64 * 36, c
+
+
+def test_floors_released_in_the_order_made_leave_no_deleted_framebuffer_current(gl_ctx):
+    """A floor made while another one's framebuffer is current, and released after it: the
+    framebuffer it found is gone, so it gives back the default one."""
+    from planefx.bench.floor import Floor
+    frame = build_frame(load_project(ROOT / "projects" / "shadow.json"), size=(16, 9))
+    _ = gl_ctx.error
+    first = Floor(gl_ctx, frame)
+    first.render()
+    second = Floor(gl_ctx, frame)
+    first.release()
+    second.render()
+    second.release()
+    assert gl_ctx.error == "GL_NO_ERROR"
+    _check_a_moderngl_framebuffer_binds_nothing(gl_ctx)
+
+
+def _check_a_moderngl_framebuffer_binds_nothing(ctx):
+    """Making a framebuffer with moderngl raises no GL error and leaves GL's binding as it was
+    (moderngl binds its current framebuffer again: a deleted one errs, or binds whichever
+    framebuffer took its name)."""
+    from planefx.passes import gl
+    before = gl.get_int(gl.DRAW_FRAMEBUFFER_BINDING)
+    colour = ctx.renderbuffer((4, 4))
+    fbo = ctx.framebuffer([colour])
+    try:
+        assert ctx.error == "GL_NO_ERROR"
+        assert gl.get_int(gl.DRAW_FRAMEBUFFER_BINDING) == before
+    finally:
+        fbo.release()
+        colour.release()
