@@ -17,7 +17,7 @@ import numpy as np
 
 from . import math3d, screen
 from .cached import cached
-from .frame import DrawItem, Frame, Plane, box_corners
+from .frame import DrawItem, Frame, Plane
 from .glstate import BASELINE, GLState, Stencil
 from .settings import PassSettings, settings_class
 
@@ -41,6 +41,10 @@ _MAIN_VIEWS: "weakref.WeakKeyDictionary[Frame, tuple]" = weakref.WeakKeyDictiona
 #: when it reaches _CONFINED_LIMIT
 _CONFINED: dict = {}
 _CONFINED_LIMIT = 4096
+#: id(projection) -> (that read-only array, {cache name: value}): what a View works out of its
+#: ``clip_from_view`` alone, for the views of every frame (a moving camera's share one
+#: projection object, :attr:`passes.frame.Camera.clip_from_view`); cleared at 64 entries
+_OF_PROJECTION: dict = {}
 
 
 @dataclass(frozen=True)
@@ -158,15 +162,13 @@ class View:
     @cached
     def clip_from_view_bytes(self) -> bytes:
         """``clip_from_view`` as the float32 column-major bytes a shader reads."""
-        return math3d.gl_bytes(self.clip_from_view)
+        return _of_projection(self.clip_from_view, "bytes", math3d.gl_bytes)
 
     @cached
     def near_radius(self) -> float:
         """Distance from the eye to the corners of the near plane (scene units): what lies
         farther than this from the eye is not cut by the near plane."""
-        p = self.clip_from_view
-        near = p[2, 3] / (p[2, 2] - 1.0)
-        return float(abs(near) * np.sqrt(1.0 + 1.0 / p[0, 0] ** 2 + 1.0 / p[1, 1] ** 2))
+        return _of_projection(self.clip_from_view, "near", _near_radius)
 
     @cached
     def clip_from_world(self) -> np.ndarray:
@@ -185,7 +187,8 @@ class View:
         kept = self._box_rects
         missing = [it for it in items if it.key not in kept]
         if missing:
-            for it, r in zip(missing, self.screen_rects(box_corners(missing)[..., :3])):
+            for it, r in zip(missing, self.point_set_rects(
+                    [it.box_corner_points for it in missing])):
                 kept[it.key] = r
         return [kept[it.key] for it in items]
 
@@ -206,6 +209,11 @@ class View:
         (:func:`passes.screen.rects`)."""
         return screen.rects(self.clip_from_world, self._clip_rows, points, self.size_px)
 
+    def point_set_rects(self, sets: list) -> list[tuple[int, int, int, int] | None]:
+        """:meth:`screen_rects` of M point sets of N points given as lists of ``[x, y, z]``
+        Python floats (:func:`passes.screen.rects_of_sets`)."""
+        return screen.rects_of_sets(self.clip_from_world, self._clip_rows, sets, self.size_px)
+
 #: View's caches -> the fields they depend on: :meth:`View.derived` shares a cache with the
 #: view it makes when none of them changes (a cache not named here is not shared)
 _CACHES = {
@@ -217,6 +225,29 @@ _CACHES = {
     "_box_rects": {"view_from_world", "clip_from_view", "size_px"},
     "_confined": {"mirrored", "stencil_require", "clip_plane", "scissor"},
 }
+
+
+def _of_projection(p, name: str, fn):
+    """``fn(p)``, kept with projection ``p`` when it is a read-only array owning its data (it
+    cannot change: the camera's), by identity (:data:`_OF_PROJECTION`)."""
+    hit = _OF_PROJECTION.get(id(p))
+    if hit is None or hit[0] is not p:
+        if not (isinstance(p, np.ndarray) and p.base is None and not p.flags.writeable):
+            return fn(p)
+        if len(_OF_PROJECTION) >= 64:
+            _OF_PROJECTION.clear()
+        hit = _OF_PROJECTION[id(p)] = (p, {})
+    kept = hit[1]
+    value = kept.get(name)
+    if value is None:
+        value = kept[name] = fn(p)
+    return value
+
+
+def _near_radius(p: np.ndarray) -> float:
+    """:attr:`View.near_radius` of projection ``p``."""
+    near = p[2, 3] / (p[2, 2] - 1.0)
+    return float(abs(near) * np.sqrt(1.0 + 1.0 / p[0, 0] ** 2 + 1.0 / p[1, 1] ** 2))
 
 
 def bounding_rect(rects):

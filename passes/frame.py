@@ -165,6 +165,12 @@ class DrawItem:
         lo, hi = self.bounds
         return np.concatenate([np.where(_BOX, hi, lo), np.ones((8, 1))], axis=1)
 
+    @cached
+    def box_corner_points(self) -> list:
+        """The 8 corners of :attr:`bounds` as ``[x, y, z]`` lists of Python floats (the screen
+        rectangles of few points take them so)."""
+        return self.box_corners[:, :3].tolist()
+
 
 _BOX = np.array([[(i >> 2) & 1, (i >> 1) & 1, i & 1] for i in range(8)], dtype=bool)
 

@@ -26,10 +26,27 @@ def rects(clip_from_world: np.ndarray, rows: list, points, size_px) -> list:
     w, h = size_px
     if points.shape[0] * points.shape[1] > FEW_POINTS:
         return _rects_of_many(clip_from_world, points, w, h)
-    out = _rects_of_few(rows, points.tolist(), w, h)
+    return _rects_of_sets(clip_from_world, rows, points.tolist(), w, h, points)
+
+
+def rects_of_sets(clip_from_world: np.ndarray, rows: list, sets: list, size_px) -> list:
+    """:func:`rects` of M point sets of N points each given as lists of [x, y, z] Python
+    floats (kept by the caller: no array is made for few points)."""
+    w, h = size_px
+    if len(sets) * len(sets[0]) > FEW_POINTS:
+        return _rects_of_many(clip_from_world, np.array(sets, dtype=np.float64), w, h)
+    return _rects_of_sets(clip_from_world, rows, sets, w, h)
+
+
+def _rects_of_sets(m: np.ndarray, rows: list, sets: list, w: int, h: int, points=None):
+    """:func:`_rects_of_few`, the sets the near plane may cut by numpy (``points``: the sets
+    as an array, when there is one)."""
+    out = _rects_of_few(rows, sets, w, h)
     cut = [i for i, r in enumerate(out) if r is _CUT]
     if cut:
-        for i, r in zip(cut, _rects_of_many(clip_from_world, points[cut], w, h)):
+        cut_points = points[cut] if points is not None else np.array(
+            [sets[i] for i in cut], dtype=np.float64)
+        for i, r in zip(cut, _rects_of_many(m, cut_points, w, h)):
             out[i] = r
     return out
 

@@ -260,19 +260,22 @@ class ShadowPass(Pass):
         and its slab planes, the casters' bounding boxes (:func:`caster_boxes`), their
         shadows' world corners (:func:`shadow_corners`), the shadow matrix as ``(T(o), S_o,
         T(−o))`` about the boxes' centroid o (it stays the size of the scene however far that
-        is from the world origin: :func:`shadow_about`) and a dict for the draws of each set of
-        casters (:meth:`_casts`, filled as views ask). Kept per receiver, light and casters by
-        value: the frames of a moving camera repeat it."""
+        is from the world origin: :func:`shadow_about`), a dict for the draws of each set of
+        casters (:meth:`_casts`, filled as views ask) and the corners' points as lists of
+        Python floats (for :func:`extents_in`). Kept per receiver, light and casters by value:
+        the frames of a moving camera repeat it."""
         n, d = plane
         ok, reason = light_casts_on((n, d), light, size)
         if not ok:
-            return reason, None, None, None, None, {}
+            return reason, None, None, None, None, {}, None
         planes = slab_planes(light, n, d)
         boxes = caster_boxes(casters, np.array(planes)[None])
         origin = boxes[0][..., :3].reshape(-1, 3).mean(axis=0)
         S_o = shadow_about(light, n, d, origin)  # P·L != 0: checked above
         about = (math3d.translation(origin), S_o, math3d.translation(-origin))
-        return None, planes, boxes, shadow_corners(boxes, S_o[None], origin), about, {}
+        corners = shadow_corners(boxes, S_o[None], origin)
+        return (None, planes, boxes, corners, about, {},
+                corners[0].reshape(-1, 8, 3).tolist())
 
     @staticmethod
     def _plan(view: View, light: Light, label: str, casters: list[DrawItem], lit,
@@ -284,11 +287,12 @@ class ShadowPass(Pass):
         frames of an unchanged scene repeat it); it holds no item, so an old frame's items are
         not kept alive by it. ``cullable`` (physical light): the casters whose faces turned
         from the light may be left out (:meth:`_casts`)."""
-        reason, planes, boxes, corners, about, draws = lit
+        reason, planes, boxes, corners, about, draws, sets = lit
         if reason is not None:
             return [f"{label}: {reason}"], None, []
         notes, todo, rects = [], [], []
-        for i, (c, (rect, why)) in enumerate(zip(casters, extents_in(view, boxes, corners)[0])):
+        for i, (c, (rect, why)) in enumerate(zip(casters, extents_in(view, boxes, corners,
+                                                                     sets)[0])):
             if why is None:
                 todo.append(i)
                 rects.append(rect)

@@ -90,9 +90,11 @@ def sample_extents(items: list[DrawItem], planes: np.ndarray, S_o: np.ndarray,
     return extents_in(view, boxes, shadow_corners(boxes, S_o, origin))
 
 
-def extents_in(view: View, boxes, corners) -> list[list[tuple[tuple | None, str | None]]]:
+def extents_in(view: View, boxes, corners, sets: list | None = None
+               ) -> list[list[tuple[tuple | None, str | None]]]:
     """Per light, per item ``(rect, None)`` or ``(None, why)`` through ``view``, from the
-    :func:`caster_boxes` ``boxes`` and their :func:`shadow_corners` ``corners``.
+    :func:`caster_boxes` ``boxes`` and their :func:`shadow_corners` ``corners`` (``sets``:
+    its points as K·M lists of 8 ``[x, y, z]``, when the caller keeps them so).
 
     Decided from the world bounding boxes, all at once: wholly behind the receiver, wholly
     beyond the light, or a shadow whose rectangle misses the view. The rectangle is that of the
@@ -101,7 +103,8 @@ def extents_in(view: View, boxes, corners) -> list[list[tuple[tuple | None, str 
     _, behind, beyond = boxes
     points, finite = corners
     K, M = finite.shape
-    rects = view.screen_rects(points.reshape(K * M, 8, 3))
+    rects = (view.screen_rects(points.reshape(K * M, 8, 3)) if sets is None
+             else view.point_set_rects(sets))
     out = []
     for k in range(K):
         row = []
