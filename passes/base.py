@@ -210,8 +210,8 @@ class View:
         return screen.rects(self.clip_from_world, self._clip_rows, points, self.size_px)
 
     def point_set_rects(self, sets: list) -> list[tuple[int, int, int, int] | None]:
-        """:meth:`screen_rects` of M point sets of N points given as lists of ``[x, y, z]``
-        Python floats (:func:`passes.screen.rects_of_sets`)."""
+        """:meth:`screen_rects` of M point sets of N points given as sequences of ``(x, y,
+        z)`` in Python floats (:func:`passes.screen.rects_of_sets`)."""
         return screen.rects_of_sets(self.clip_from_world, self._clip_rows, sets, self.size_px)
 
 #: View's caches -> the fields they depend on: :meth:`View.derived` shares a cache with the

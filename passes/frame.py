@@ -116,14 +116,15 @@ class DrawItem:
     #: the base-colour texture (colour and alpha multiply ``color`` and ``alpha``), or None
     texture: Texture | None = None
 
-    @property
+    @cached
     def see_through(self) -> bool:
         """alpha < 1, or a texture with a texel of alpha < 1."""
         return self.alpha < 1.0 or (self.texture is not None and self.texture.has_alpha)
 
-    @property
+    @cached
     def transparent(self) -> bool:
-        """Drawn by the transparent pass: not a mirror, :attr:`see_through`."""
+        """Drawn by the transparent pass: not a mirror, :attr:`see_through` (worked out once,
+        like :attr:`key`: the passes ask per view and frame)."""
         return not self.mirror and self.see_through
 
     @cached
@@ -166,10 +167,11 @@ class DrawItem:
         return np.concatenate([np.where(_BOX, hi, lo), np.ones((8, 1))], axis=1)
 
     @cached
-    def box_corner_points(self) -> list:
-        """The 8 corners of :attr:`bounds` as ``[x, y, z]`` lists of Python floats (the screen
-        rectangles of few points take them so)."""
-        return self.box_corners[:, :3].tolist()
+    def box_corner_points(self) -> tuple:
+        """The 8 corners of :attr:`bounds` as ``(x, y, z)`` tuples of Python floats (the
+        screen rectangles of few points take them so; tuples: a read-only frame shares
+        them)."""
+        return tuple(map(tuple, self.box_corners[:, :3].tolist()))
 
 
 _BOX = np.array([[(i >> 2) & 1, (i >> 1) & 1, i & 1] for i in range(8)], dtype=bool)

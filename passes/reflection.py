@@ -267,7 +267,7 @@ class ReflectionPass(Pass):
             work, notes = planned[2]
         else:
             work, notes = self.plan(frame, view)
-        self._levels = (view.level, min(frame.passes.reflection.bounces, MAX_BOUNCES))
+        self._levels = (view.level, min(frame.passes.reflection["bounces"], MAX_BOUNCES))
         self.bounce_reports = [Bounce() for _ in range(max(0, self._levels[1] - view.level))]
         if not self.bounce_reports:
             return
@@ -288,7 +288,7 @@ class ReflectionPass(Pass):
         first, last = self._levels
         tally = self.bounce_reports[level - 1 - first]
         tally.skipped += notes
-        clip = frame.passes.reflection.stencil_clip
+        clip = frame.passes.reflection["stencil_clip"]
         query = clip and self.skip_unseen and self.occlusion_query != "never" and (
             self.occlusion_query == "always" or last - level >= self.query_depth)
         done: list[tuple[int, int, int, int]] = []  # rectangles of the mirrors resolved so far

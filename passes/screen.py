@@ -30,8 +30,8 @@ def rects(clip_from_world: np.ndarray, rows: list, points, size_px) -> list:
 
 
 def rects_of_sets(clip_from_world: np.ndarray, rows: list, sets: list, size_px) -> list:
-    """:func:`rects` of M point sets of N points each given as lists of [x, y, z] Python
-    floats (kept by the caller: no array is made for few points)."""
+    """:func:`rects` of M point sets of N points each given as sequences of (x, y, z) in
+    Python floats (kept by the caller: no array is made for few points)."""
     w, h = size_px
     if len(sets) * len(sets[0]) > FEW_POINTS:
         return _rects_of_many(clip_from_world, np.array(sets, dtype=np.float64), w, h)

@@ -152,12 +152,12 @@ class ShadowPass(Pass):
         pending = set(rc.deferred(view)) if frame.physical else set()
         if not pending and not any(r.receiver and view.draws(r) for r in frame.items):
             return  # (a reflection in a floor that is the only receiver)
-        settings = frame.passes.shadow
-        clip = settings.stencil_clip
-        so = settings.stitching_offset
-        offset = (float(so.factor), float(so.units)) if so.enabled else None
+        settings = frame.passes.shadow  # by item: a Settings attribute goes through __getattr__
+        clip = settings["stencil_clip"]
+        so = settings["stitching_offset"]
+        offset = (float(so["factor"]), float(so["units"])) if so["enabled"] else None
         cast = caster_state(offset)
-        flat = (*(float(c) for c in settings.color[:3]), float(settings.alpha))
+        flat = (*(float(c) for c in settings["color"][:3]), float(settings["alpha"]))
         size = frame.scene_size
         self._plans.start(rc)
         self._lit.start(rc)

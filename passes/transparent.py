@@ -195,7 +195,7 @@ class TransparentPass(Pass):
 
     def skip_reason(self, frame: Frame) -> str | None:
         s = frame.passes.transparent
-        key = (frame.physical, frame.items_key, s.sort, type(s.peel_layers), s.peel_layers)
+        key = (frame.physical, frame.items_key, s["sort"], type(s["peel_layers"]), s["peel_layers"])
         if self._skip is None or self._skip[0] != key:  # no view in it: a moving camera's
             self._skip = (key, self._skip_reason(frame))  # frames repeat it
         return self._skip[1]
@@ -209,10 +209,10 @@ class TransparentPass(Pass):
             return "no transparent objects"
         if all(it.alpha <= 0.0 for it in items):
             return "every transparent object has alpha 0 (invisible)"
-        sort = frame.passes.transparent.sort
+        sort = frame.passes.transparent["sort"]
         if sort not in SORT_MODES:
             return f"unknown sort mode {sort!r}; expected one of {', '.join(SORT_MODES)}"
-        layers = frame.passes.transparent.peel_layers
+        layers = frame.passes.transparent["peel_layers"]
         peels = sort == "depth_peel" or (sort == "auto" and frame.physical)
         if peels and not (isinstance(layers, int) and 1 <= layers <= MAX_PEEL_LAYERS):
             return f"peel_layers must be an integer in 1..{MAX_PEEL_LAYERS}, not {layers!r}"
@@ -228,7 +228,7 @@ class TransparentPass(Pass):
             return
         settings = frame.passes.transparent
         self._shown.start(rc)
-        sort = settings.sort
+        sort = settings["sort"]
         if sort == "auto":
             sort = "physical auto" if frame.physical else "sorted"
         key = (view.draw_key, sort, *[it.key for it in items])
@@ -240,7 +240,7 @@ class TransparentPass(Pass):
             return  # nothing transparent on screen (or inside the view's scissor)
         if sort == "depth_peel":
             self._draw_peeled(rc, frame, view, [items[i] for i in shown],
-                              bounding_rect(rects), settings.peel_layers)
+                              bounding_rect(rects), settings["peel_layers"])
             return
         self._draw_in_order(rc, frame, view, [items[i] for i in shown], rects,
                             two_pass=sort == "sorted")
