@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 import weakref
-from dataclasses import dataclass, field, replace
+from dataclasses import MISSING, dataclass, field, fields, replace
 from typing import TYPE_CHECKING, Callable, ClassVar
 
 import numpy as np
@@ -100,9 +100,12 @@ class View:
         hit = _MAIN_VIEWS.get(frame)
         if hit is None or hit[0] is not frame.camera:
             cam = frame.camera
-            hit = _MAIN_VIEWS[frame] = (cam, cls(cam.view_from_world, cam.clip_from_view,
-                                                 np.asarray(cam.eye, dtype=float),
-                                                 tuple(cam.size_px)))
+            view = object.__new__(cls)  # as derived(): no __init__ setting field by field
+            view.__dict__.update(view_from_world=cam.view_from_world,
+                                 clip_from_view=cam.clip_from_view,
+                                 eye=np.asarray(cam.eye, dtype=float),
+                                 size_px=tuple(cam.size_px), **_DEFAULTS)
+            hit = _MAIN_VIEWS[frame] = (cam, view)
         return hit[1]
 
     def draws(self, item: DrawItem) -> bool:
@@ -160,6 +163,11 @@ class View:
         return (*self.draw_key, self.mirrored, self.stencil_require, self.exclude, self.mirrors)
 
     @cached
+    def eye_floats(self) -> tuple[float, float, float]:
+        """:attr:`eye` as three Python floats."""
+        return tuple(np.asarray(self.eye, dtype=np.float64).tolist())
+
+    @cached
     def clip_from_view_bytes(self) -> bytes:
         """``clip_from_view`` as the float32 column-major bytes a shader reads."""
         return _of_projection(self.clip_from_view, "bytes", math3d.gl_bytes)
@@ -204,6 +212,13 @@ class View:
         conservatively)."""
         return self.screen_rects(np.asarray(points, dtype=np.float64)[None])[0]
 
+    def item_rect(self, item: DrawItem) -> tuple[int, int, int, int] | None:
+        """:meth:`screen_rect` of ``item``'s world corners (of few corners, from the Python
+        floats kept with the item: :attr:`~passes.frame.DrawItem.world_points`)."""
+        if len(item.world_positions) > screen.FEW_POINTS:
+            return self.screen_rect(item.world_positions)
+        return self.point_set_rects([item.world_points])[0]
+
     def screen_rects(self, points) -> list[tuple[int, int, int, int] | None]:
         """:meth:`screen_rect` of each of M point sets at once: ``points`` (M, N, 3)
         (:func:`passes.screen.rects`)."""
@@ -214,10 +229,13 @@ class View:
         z)`` in Python floats (:func:`passes.screen.rects_of_sets`)."""
         return screen.rects_of_sets(self.clip_from_world, self._clip_rows, sets, self.size_px)
 
+#: the defaults of View's fields (those that have one)
+_DEFAULTS = {f.name: f.default for f in fields(View) if f.default is not MISSING}
 #: View's caches -> the fields they depend on: :meth:`View.derived` shares a cache with the
 #: view it makes when none of them changes (a cache not named here is not shared)
 _CACHES = {
     "draw_key": {"view_from_world", "clip_from_view", "eye", "size_px", "scissor", "clip_plane"},
+    "eye_floats": {"eye"},
     "clip_from_view_bytes": {"clip_from_view"},
     "near_radius": {"clip_from_view"},
     "clip_from_world": {"view_from_world", "clip_from_view"},

@@ -170,6 +170,7 @@ class Chain:
         for p in self.passes:
             check_declaration(p)
         self.reads = FrameReads()  # the frame's copies for passes that read it
+        self._reading = any(p.reads for p in self.passes)  # else no pass needs them
         self.trusted = set(p.name for p in self.passes) if trusted is None else set(trusted)
         self.clock = clock
         self.on_disable = on_disable
@@ -316,7 +317,9 @@ class Chain:
         self.painter.next_frame()
         target.bind()
         target.clear(frame.background)
-        self.reads.start()
+        reading = self._reading
+        if reading:
+            self.reads.start()
         main_view = View.of_frame(frame)
         reports = []
         for p, why in active:
@@ -325,7 +328,8 @@ class Chain:
                 continue
             rc.notes = []
             t0 = self.clock()
-            self.reads.before(p, rc)
+            if reading:
+                self.reads.before(p, rc)
             try:
                 self._draw(p, rc, frame, main_view)
             except TargetLost:
@@ -333,7 +337,8 @@ class Chain:
             except _Restart:
                 return None
             self.tracker.apply(BASELINE)
-            self.reads.after(p)
+            if reading:
+                self.reads.after(p)
             if timed:
                 gl.glFinish()
                 self._pass_ms[p.name] = (self.clock() - t0) * 1e3

@@ -149,6 +149,12 @@ class DrawItem:
         return p @ m[:3, :3].T + m[:3, 3]
 
     @cached
+    def world_points(self) -> tuple:
+        """:attr:`world_positions` as ``(x, y, z)`` tuples of Python floats (for the screen
+        rectangle of an item of few corners, a mirror's)."""
+        return tuple(map(tuple, self.world_positions.tolist()))
+
+    @cached
     def world_normals(self) -> np.ndarray:
         """``(3T, 3)`` unit corner normals in world space (inverse transpose, renormalised)."""
         n = self.mesh.normals @ math3d.normal_matrix(self.world_from_local).T

@@ -97,21 +97,23 @@ RESOLVE = (None, *(GLState(depth_func="always", blend=BLEND_ALPHA,
                    for k in range(1, MAX_BOUNCES + 1)))
 
 
-#: mirror plane (its vec4's bytes) -> its reflection matrix, for the views of every frame
-_REFLECTIONS: dict[bytes, np.ndarray] = {}
+#: mirror plane (its vec4's bytes) -> its reflection matrix R, R's 3x3 part and its
+#: translation, for the views of every frame
+_REFLECTIONS: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
 
-def _reflection_of(plane: Plane) -> np.ndarray:
-    """:func:`math3d.reflection_matrix` of ``plane`` (kept by value: a moving camera's frames
-    reflect in the same mirrors; at most 256 kept)."""
+def _reflection_of(plane: Plane) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`math3d.reflection_matrix` R of ``plane``, ``R[:3, :3]`` and ``R[:3, 3]`` (kept by
+    value: a moving camera's frames reflect in the same mirrors; at most 256 kept)."""
     key = plane.vec4.tobytes()
-    r = _REFLECTIONS.get(key)
-    if r is None:
+    hit = _REFLECTIONS.get(key)
+    if hit is None:
         if len(_REFLECTIONS) >= 256:
             _REFLECTIONS.clear()
-        r = _REFLECTIONS[key] = math3d.reflection_matrix(plane.point, plane.normal)
+        r = math3d.reflection_matrix(plane.point, plane.normal)
         r.flags.writeable = False
-    return r
+        hit = _REFLECTIONS[key] = (r, r[:3, :3], r[:3, 3])
+    return hit
 
 
 #: (mirror plane, items, exclusions) -> what of ReflectionPass.unseen no view changes
@@ -224,7 +226,7 @@ class ReflectionPass(Pass):
                 notes.append((label(view, item.name), why))
                 continue
             if inside is None:
-                rect, poly = view.screen_rect(item.world_positions), None
+                rect, poly = view.item_rect(item), None
                 if rect is None:
                     notes.append((label(view, item.name), REASON_OFF_SCREEN))
                     continue
@@ -394,8 +396,8 @@ class ReflectionPass(Pass):
         mirror, one level deeper. With ``rect`` (x, y, w, h pixels, the mirror's screen
         rectangle) confined to it and to the mirror's stencil level; without, not confined at
         all (stencil clipping off)."""
-        r = _reflection_of(plane)
-        eye = r[:3, :3] @ np.asarray(view.eye, dtype=np.float64) + r[:3, 3]
+        r, r3, t = _reflection_of(plane)
+        eye = r3 @ np.asarray(view.eye, dtype=np.float64) + t
         level = view.level + 1
         return view.derived(view_from_world=view.view_from_world @ r, eye=eye,
                             mirrored=not view.mirrored, clip_plane=plane,

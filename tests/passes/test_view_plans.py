@@ -164,8 +164,8 @@ def test_few_points_give_the_numpy_paths_rectangles(eye, target, boxes):
 
 def _caches(view, state):
     """Every cache of ``view`` by value (those ``View.derived`` may share)."""
-    return (view.key, view.draw_key, view.clip_from_view_bytes, view.near_radius,
-            view.clip_from_world.tobytes(), view._clip_rows, view.box_rects(FRAME.items),
+    return (view.key, view.draw_key, view.eye_floats, view.clip_from_view_bytes,
+            view.near_radius, view.clip_from_world.tobytes(), view._clip_rows, view.box_rects(FRAME.items),
             view.confine(state))
 
 
@@ -173,8 +173,9 @@ def _caches(view, state):
     {"scissor": (1, 2, 3, 4)}, {"exclude": frozenset({"box"})},
     {"view_from_world": math3d.translation([0.0, 0.5, 0.0]) @ math3d.look_at(
         np.array([2.4, 2.6, 3.2]), np.zeros(3), np.array([0.0, 1.0, 0.0]))},
-    {"mirrored": True, "stencil_require": (0x80, 0xC8)}, {"size_px": (80, 60)}],
-    ids=["scissor", "exclude", "matrix", "mirrored", "size"])
+    {"mirrored": True, "stencil_require": (0x80, 0xC8)}, {"size_px": (80, 60)},
+    {"eye": np.array([1.0, 2.0, 3.0])}],
+    ids=["scissor", "exclude", "matrix", "mirrored", "size", "eye"])
 def test_derived_views_are_replaced_ones(changes):
     """``View.derived`` gives what ``dataclasses.replace`` gives, caches and all (those it
     shares with the view it was derived from, and the others), and knows its fields."""
