@@ -9,7 +9,6 @@ A pass leaves its own bits at 0 when it ends.
 from __future__ import annotations
 
 import sys
-import weakref
 from dataclasses import MISSING, dataclass, field, fields, replace
 from typing import TYPE_CHECKING, Callable, ClassVar
 
@@ -35,7 +34,9 @@ STENCIL_LEVEL_BITS = 0xC8
 STENCIL_LEVELS = (0x00, 0x80, 0xC0, 0x40, 0x48)
 STENCIL_MIRROR_BIT = STENCIL_LEVELS[1]  # level 1: today's one-bounce mark
 
-_MAIN_VIEWS: "weakref.WeakKeyDictionary[Frame, tuple]" = weakref.WeakKeyDictionary()
+#: (frame, its camera, the camera's view) of the last :meth:`View.of_frame`: the chain asks
+#: twice per frame (a weak dictionary's entry and its removal cost more than the view)
+_MAIN_VIEW: tuple = (None, None, None)
 #: (state, what of a view confines it) -> confined state, for the views of every frame (a
 #: moving camera makes new views each frame; their confined states are the same); cleared
 #: when it reaches _CONFINED_LIMIT
@@ -96,17 +97,19 @@ class View:
 
     @classmethod
     def of_frame(cls, frame: Frame) -> "View":
-        """The camera's view of ``frame`` (made once per frame and camera)."""
-        hit = _MAIN_VIEWS.get(frame)
-        if hit is None or hit[0] is not frame.camera:
+        """The camera's view of ``frame`` (made once per frame and camera while it is the last
+        frame asked for)."""
+        global _MAIN_VIEW
+        last = _MAIN_VIEW
+        if last[0] is not frame or last[1] is not frame.camera:
             cam = frame.camera
             view = object.__new__(cls)  # as derived(): no __init__ setting field by field
             view.__dict__.update(view_from_world=cam.view_from_world,
                                  clip_from_view=cam.clip_from_view,
                                  eye=np.asarray(cam.eye, dtype=float),
                                  size_px=tuple(cam.size_px), **_DEFAULTS)
-            hit = _MAIN_VIEWS[frame] = (cam, view)
-        return hit[1]
+            last = _MAIN_VIEW = (frame, cam, view)
+        return last[2]
 
     def draws(self, item: DrawItem) -> bool:
         return item.name not in self.exclude

@@ -122,6 +122,8 @@ class FrameTarget:
             self._resolve_prog["u_samples"].value = _RESOLVE_UNIT
             self._resolve_quad = ctx.vertex_array(self._resolve_prog, [])
         self._pool: list[np.ndarray] = []
+        self._data: dict[int, int] = {}  # id of a pool buffer -> its data pointer
+        self._clearing: tuple = (None, ())  # (rgb, clear()'s GL calls for it)
         self._names = self._object_names()
         #: the GL calls of bind() and of read() before its pack store, the same every frame:
         #: replayed without ctypes' argument conversion (:func:`passes.gl.replayable`)
@@ -197,14 +199,19 @@ class FrameTarget:
         very byte (each of the 256 does); GL's encode of ``rgb`` itself is a table that is a
         level off on some values (3 of 180 dark ones tried)."""
         off = self.linear and not gl.is_enabled(gl.FRAMEBUFFER_SRGB)
-        if self.linear:
-            rgb = decode_srgb(encode_srgb(np.asarray(rgb[:3])) / 255.0)
+        key = (float(rgb[0]), float(rgb[1]), float(rgb[2]))
+        if key != self._clearing[0]:  # the calls kept for the next frame's same background
+            if self.linear:
+                rgb = decode_srgb(encode_srgb(np.asarray(rgb[:3])) / 255.0)
+            self._clearing = (key, tuple(gl.replayable(fn, args) for fn, args in (
+                (gl.glClearColor, (float(rgb[0]), float(rgb[1]), float(rgb[2]), 1.0)),
+                (gl.glClearDepth, (1.0,)), (gl.glClearStencil, (0,)),
+                (gl.glClear, (gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT
+                              | gl.STENCIL_BUFFER_BIT,)))))
         if off:
             gl.glEnable(gl.FRAMEBUFFER_SRGB)
-        gl.glClearColor(float(rgb[0]), float(rgb[1]), float(rgb[2]), 1.0)
-        gl.glClearDepth(1.0)
-        gl.glClearStencil(0)
-        gl.glClear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT)
+        for fn, args in self._clearing[1]:
+            fn(*args)
         if off:
             gl.glDisable(gl.FRAMEBUFFER_SRGB)
 
@@ -216,6 +223,7 @@ class FrameTarget:
         w, h = self.size_px
         buf = np.empty((h, w, 4), dtype=np.uint8)
         self._pool = [buf, *self._pool[:self.POOL - 1]]  # images in use keep the others alive
+        self._data = {id(b): b.ctypes.data for b in self._pool}
         return buf
 
     def read(self) -> np.ndarray:
@@ -227,7 +235,7 @@ class FrameTarget:
         for fn, args in self._reading:
             fn(*args)
         set_pack(alignment=1)
-        gl.glReadPixels(0, 0, *self.size_px, gl.RGBA, gl.UNSIGNED_BYTE, buf.ctypes.data)
+        gl.glReadPixels(0, 0, *self.size_px, gl.RGBA, gl.UNSIGNED_BYTE, self._data[id(buf)])
         return buf[::-1, :, :3]
 
     def _resolve_samples(self) -> None:
