@@ -166,11 +166,6 @@ class View:
         return (*self.draw_key, self.mirrored, self.stencil_require, self.exclude, self.mirrors)
 
     @cached
-    def eye_floats(self) -> tuple[float, float, float]:
-        """:attr:`eye` as three Python floats."""
-        return tuple(np.asarray(self.eye, dtype=np.float64).tolist())
-
-    @cached
     def clip_from_view_bytes(self) -> bytes:
         """``clip_from_view`` as the float32 column-major bytes a shader reads."""
         return _of_projection(self.clip_from_view, "bytes", math3d.gl_bytes)
@@ -179,7 +174,7 @@ class View:
     def near_radius(self) -> float:
         """Distance from the eye to the corners of the near plane (scene units): what lies
         farther than this from the eye is not cut by the near plane."""
-        return _of_projection(self.clip_from_view, "near", _near_radius)
+        return _of_projection(self.clip_from_view, "near", math3d.near_corner_distance)
 
     @cached
     def clip_from_world(self) -> np.ndarray:
@@ -238,7 +233,6 @@ _DEFAULTS = {f.name: f.default for f in fields(View) if f.default is not MISSING
 #: view it makes when none of them changes (a cache not named here is not shared)
 _CACHES = {
     "draw_key": {"view_from_world", "clip_from_view", "eye", "size_px", "scissor", "clip_plane"},
-    "eye_floats": {"eye"},
     "clip_from_view_bytes": {"clip_from_view"},
     "near_radius": {"clip_from_view"},
     "clip_from_world": {"view_from_world", "clip_from_view"},
@@ -263,12 +257,6 @@ def _of_projection(p, name: str, fn):
     if value is None:
         value = kept[name] = fn(p)
     return value
-
-
-def _near_radius(p: np.ndarray) -> float:
-    """:attr:`View.near_radius` of projection ``p``."""
-    near = p[2, 3] / (p[2, 2] - 1.0)
-    return float(abs(near) * np.sqrt(1.0 + 1.0 / p[0, 0] ** 2 + 1.0 / p[1, 1] ** 2))
 
 
 def bounding_rect(rects):

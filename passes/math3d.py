@@ -19,7 +19,7 @@ import numpy as np
 
 __all__ = [
     "DegenerateError", "look_at", "camera_axes", "world_per_pixel", "project_to_pixels",
-    "perspective", "translation", "rotation_x", "rotation_y",
+    "perspective", "near_corner_distance", "translation", "rotation_x", "rotation_y",
     "rotation_z", "scaling", "model_matrix", "model_matrices", "normal_matrix", "reflection_matrix",
     "shadow_matrix", "plane_from_point_normal", "transform_plane", "gl_bytes", "normalize",
 ]
@@ -129,6 +129,14 @@ def perspective(fov_y_rad: float, aspect: float, near: float, far: float, /) -> 
     m[2, 3] = 2.0 * far * near / (near - far)
     m[3, 2] = -1.0
     return m
+
+
+def near_corner_distance(clip_from_view, /) -> float:
+    """Distance from the eye to the corners of the near plane of the projection
+    ``clip_from_view`` (:func:`perspective`'s form; scene units)."""
+    p = clip_from_view
+    near = p[2, 3] / (p[2, 2] - 1.0)
+    return float(abs(near) * np.sqrt(1.0 + 1.0 / p[0, 0] ** 2 + 1.0 / p[1, 1] ** 2))
 
 
 def translation(t, /) -> np.ndarray:

@@ -83,14 +83,14 @@ def test_a_projection_keeps_its_values_by_identity(fov_deg):
     """The camera's projection is one read-only object per field of view, aspect, near and
     far, and a view's shader bytes and near radius are those of its own projection."""
     from planefx.passes import math3d
-    from planefx.passes.base import View, _near_radius
+    from planefx.passes.base import View
     frame = _frame()
     cam = replace(frame.camera, fov_y_rad=math.radians(fov_deg))
     f = replace(frame, camera=cam)
     view = View.of_frame(f)
     assert view.clip_from_view is replace(cam).clip_from_view
     assert view.clip_from_view_bytes == math3d.gl_bytes(cam.clip_from_view)
-    assert view.near_radius == _near_radius(cam.clip_from_view)
+    assert view.near_radius == math3d.near_corner_distance(cam.clip_from_view)
     writable = cam.clip_from_view.copy()  # not kept: it could change
     other = replace(view, clip_from_view=writable)
     writable[0, 0] *= 2.0

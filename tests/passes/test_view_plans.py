@@ -164,8 +164,8 @@ def test_few_points_give_the_numpy_paths_rectangles(eye, target, boxes):
 
 def _caches(view, state):
     """Every cache of ``view`` by value (those ``View.derived`` may share)."""
-    return (view.key, view.draw_key, view.eye_floats, view.clip_from_view_bytes,
-            view.near_radius, view.clip_from_world.tobytes(), view._clip_rows, view.box_rects(FRAME.items),
+    return (view.key, view.draw_key, view.clip_from_view_bytes, view.near_radius,
+            view.clip_from_world.tobytes(), view._clip_rows, view.box_rects(FRAME.items),
             view.confine(state))
 
 
