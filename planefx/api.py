@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import pickle
 from os import PathLike
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable, Iterable
@@ -31,6 +30,7 @@ from planefx.editor.build import build_frame, camera_of
 from planefx.editor.files import OutputPathError, check_outputs
 from planefx.editor import project as _model
 from planefx.editor.project import Project, ProjectError, check_project
+from planefx.fingerprint import fingerprint
 from planefx.passes.builtin_settings import may_peel as _peels
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.validate import InputError
@@ -348,16 +348,17 @@ class Renderer:
 
     def _frame_of(self, project: Project, size):
         """The frame of ``project`` at ``size``: when everything but its camera's view equals
-        (by value: its pickle, its mesh files' times and sizes) the project of the last call,
-        the last frame with the new camera (its items, lights and settings, and with them what
-        the chain kept of them: an orbit costs what a frame costs); else built anew."""
+        (by value: its pickle, :func:`planefx.fingerprint.fingerprint`, its mesh files' times
+        and sizes) the project of the last call, the last frame with the new camera (its items,
+        lights and settings, and with them what the chain kept of them: an orbit costs what a
+        frame costs); else built anew."""
         from planefx.editor import meshes
         rest = [getattr(project, name) for name in _rest_fields(type(project))]
         try:  # mesh files by path, time and size (as the mesh cache knows them)
             files = [meshes.mesh_key(o.mesh, project.base_dir) for o in project.objects
                      if o.mesh.file]
-            key = (pickle.dumps((rest, project.path), protocol=pickle.HIGHEST_PROTOCOL),
-                   files, tuple(project.camera.size), size, self.limits)
+            key = (fingerprint((rest, project.path)), files, tuple(project.camera.size), size,
+                   self.limits)
         except Exception:  # something that does not pickle, a missing file: built anew
             key = None
         last = self._last
