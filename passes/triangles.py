@@ -367,9 +367,10 @@ def _view_rows(view: View, window) -> np.ndarray:
             _WINDOW_ROWS.clear()
         key = (tuple(view.size_px), tuple(window))
         left = _WINDOW_ROWS.get(key)
-        if left is None:
-            left = _WINDOW_ROWS[key] = window_rows(key[0])
+        if left is None:  # whole before it is shared (another thread may read it next)
+            left = window_rows(key[0])
             left[:4, 3] -= _window_bounds(window).bias
+            _WINDOW_ROWS[key] = left
         rows = np.empty((6, 4))
         rows[:5] = left @ view.clip_from_world
         rows[5, :3], rows[5, 3] = view.eye, 1.0
