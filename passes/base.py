@@ -9,6 +9,7 @@ A pass leaves its own bits at 0 when it ends.
 from __future__ import annotations
 
 import sys
+import weakref
 from dataclasses import MISSING, dataclass, field, fields, replace
 from typing import TYPE_CHECKING, Callable, ClassVar
 
@@ -34,9 +35,10 @@ STENCIL_LEVEL_BITS = 0xC8
 STENCIL_LEVELS = (0x00, 0x80, 0xC0, 0x40, 0x48)
 STENCIL_MIRROR_BIT = STENCIL_LEVELS[1]  # level 1: today's one-bounce mark
 
-#: (frame, its camera, the camera's view) of the last :meth:`View.of_frame`: the chain asks
-#: twice per frame (a weak dictionary's entry and its removal cost more than the view)
-_MAIN_VIEW: tuple = (None, None, None)
+#: (weak reference to the frame, its camera, the camera's view) of the last
+#: :meth:`View.of_frame`: the chain asks twice per frame (a weak dictionary's entry and its
+#: removal cost more than the view); weak, so a released renderer's last frame goes
+_MAIN_VIEW: tuple = (lambda: None, None, None)
 #: (state, what of a view confines it) -> confined state, for the views of every frame (a
 #: moving camera makes new views each frame; their confined states are the same); cleared
 #: when it reaches _CONFINED_LIMIT
@@ -101,14 +103,14 @@ class View:
         frame asked for)."""
         global _MAIN_VIEW
         last = _MAIN_VIEW
-        if last[0] is not frame or last[1] is not frame.camera:
+        if last[0]() is not frame or last[1] is not frame.camera:
             cam = frame.camera
             view = object.__new__(cls)  # as derived(): no __init__ setting field by field
             view.__dict__.update(view_from_world=cam.view_from_world,
                                  clip_from_view=cam.clip_from_view,
                                  eye=np.asarray(cam.eye, dtype=float),
                                  size_px=tuple(cam.size_px), **_DEFAULTS)
-            last = _MAIN_VIEW = (frame, cam, view)
+            last = _MAIN_VIEW = (weakref.ref(frame), cam, view)
         return last[2]
 
     def draws(self, item: DrawItem) -> bool:
