@@ -74,7 +74,8 @@ def build_item(obj: ObjectSpec, base_dir=".", *, limits: Limits = DEFAULT_LIMITS
     t, mat = obj.transform, obj.material
     key = (obj.name, mesh, _floats(t.translation), _floats(t.rotation_deg), _floats(t.scale),
            _floats(mat.color), float(mat.alpha), bool(obj.mirror), bool(obj.shadow_receiver),
-           bool(obj.casts_shadow_effective), mat.texture, mat.wrap, mat.filter)
+           bool(obj.casts_shadow_effective), mat.texture, mat.wrap, mat.filter,
+           None if mat.texture is None else textures.file_key(mat.texture, base_dir))
     with _LOCK:
         item = _ITEMS.get(key)
         if item is None:

@@ -58,6 +58,17 @@ def decode_image(data: bytes, shown: str, limits: Limits = DEFAULT_LIMITS) -> np
                                ) from None
 
 
+def file_key(file: str, base_dir) -> tuple | None:
+    """``(path, modification time in ns, size in bytes)`` of image ``file`` as
+    :func:`load_texture` caches it, or None when it cannot be read (load_texture says why)."""
+    try:
+        path = mesh_path(file, base_dir, allow_outside=True)
+        st = path.stat()
+    except (InputFileError, OSError):
+        return None
+    return str(path), st.st_mtime_ns, st.st_size
+
+
 def load_texture(file: str, base_dir, *, wrap: str = "repeat", filter: str = "linear",
                  limits: Limits = DEFAULT_LIMITS, allow_outside: bool = True) -> Texture:
     """The :class:`~passes.frame.Texture` of image ``file`` (relative to ``base_dir``);

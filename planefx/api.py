@@ -348,15 +348,17 @@ class Renderer:
 
     def _frame_of(self, project: Project, size):
         """The frame of ``project`` at ``size``: when everything but its camera's view equals
-        (by value: its pickle, :func:`planefx.fingerprint.fingerprint`, its mesh files' times
-        and sizes) the project of the last call, the last frame with the new camera (its items,
+        (by value: its pickle, :func:`planefx.fingerprint.fingerprint`, its mesh and texture
+        files' times and sizes) the project of the last call, the last frame with the new camera (its items,
         lights and settings, and with them what the chain kept of them: an orbit costs what a
         frame costs); else built anew."""
-        from planefx.editor import meshes
+        from planefx.editor import meshes, textures
         rest = [getattr(project, name) for name in _rest_fields(type(project))]
-        try:  # mesh files by path, time and size (as the mesh cache knows them)
+        try:  # mesh and texture files by path, time and size (as their caches know them)
             files = [meshes.mesh_key(o.mesh, project.base_dir) for o in project.objects
                      if o.mesh.file]
+            files += [textures.file_key(o.material.texture, project.base_dir)
+                      for o in project.objects if o.material.texture is not None]
             key = (fingerprint((rest, project.path)), files, tuple(project.camera.size), size,
                    self.limits)
         except Exception:  # something that does not pickle, a missing file: built anew

@@ -36,3 +36,23 @@ def test_a_texture_rewritten_between_renders_is_drawn_anew(gl_ctx, tmp_path):
     with planefx.Renderer(ctx=gl_ctx) as r:
         after = r.render(path, size=SIZE)[0]
     assert not np.array_equal(before, after)  # the red shows
+
+
+def test_a_texture_rewritten_between_renders_of_one_project_object_is_drawn_anew(gl_ctx,
+                                                                                 tmp_path):
+    """The renderer keeps the last project's frame when only its camera changed: a texture
+    file's new time and size count as a change (as a mesh file's do)."""
+    for part in ("textures", "meshes"):
+        shutil.copytree(ROOT / "projects" / part, tmp_path / part)
+    shutil.copy(ROOT / "projects" / "gallery.json", tmp_path / "gallery.json")
+    project = planefx.load_project(tmp_path / "gallery.json")
+    with planefx.Renderer(ctx=gl_ctx) as r:
+        before = r.render(project, size=SIZE)[0].copy()
+        stamp = (tmp_path / "gallery.json").stat().st_mtime_ns
+        for k, png in enumerate(sorted((tmp_path / "textures").glob("*.png"))):
+            Image.fromarray(np.full((8, 8, 3), RED, dtype=np.uint8)).save(png)
+            os.utime(png, ns=(stamp + 10**9 * (k + 1),) * 2)
+        after = r.render(project, size=SIZE)[0].copy()
+    with planefx.Renderer(ctx=gl_ctx) as fresh:
+        want = fresh.render(project, size=SIZE)[0]
+    assert not np.array_equal(before, after) and np.array_equal(after, want)
