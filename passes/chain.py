@@ -44,9 +44,8 @@ class _Restart(BaseException):
 
 
 class TargetLost(_Restart):
-    """An untrusted pass damaged the frame target (deleted or detached its GL objects) and
-    is now disabled: the frame is drawn again without it into a new target (the
-    :class:`passes.renderer.Renderer` makes it)."""
+    """An untrusted pass damaged the frame target (deleted or detached its GL objects) and is
+    now disabled: the frame is drawn again without it into a new target (the Renderer's)."""
 
 
 @dataclass
@@ -155,8 +154,9 @@ class Chain:
     are timed on one frame in ``pass_timing_every``, and on the first two frames whenever the
     set of passes that run, the target's size or its samples change (the first one may include
     compiling llvmpipe's state variants); the frames in between report the last times measured
-    (a display refreshed every 16 frames; a tool comparing passes across changed frames sets
-    ``pass_timing_every`` to 1). ``frame_ms`` is measured on every frame.
+    (a display refreshed every 16 frames; a tool comparing across changed frames sets it to 1).
+    ``frame_ms`` is measured on every frame. A frame of a new view (a moving camera) flushes
+    after its first pass: llvmpipe rasterizes it while the others work the new view out.
     """
 
     def __init__(self, ctx, passes: Iterable[Pass], *, trusted: Iterable[str] | None = None,
@@ -189,6 +189,7 @@ class Chain:
         self._timed_set = None  # (passes that ran, size, samples) when timing last restarted
         self._timed_count = 0  # frames timed since
         self._clean = False  # GL state is known to be the baseline (a frame completed)
+        self._flushed_view = None  # the last frame's main view's draw_key
 
     def pass_named(self, name: str) -> Pass:
         for p in self.passes:
@@ -307,8 +308,7 @@ class Chain:
         self._clean = False
         running = (running, target.size_px, target.samples)
         if running != self._timed_set:
-            # another set of passes or target: time its first two frames (the first one may
-            # compile llvmpipe's state variants)
+            # another set of passes or target: time its first two frames (see the class)
             self._timed_set, self._timed_count = running, 0
         timed = self._timed_count < 2 or self._untimed + 1 >= self.pass_timing_every
         self._untimed = 0 if timed else self._untimed + 1
@@ -322,6 +322,7 @@ class Chain:
             self.reads.start()
         main_view = View.of_frame(frame)
         reports = []
+        flush, self._flushed_view = main_view.draw_key != self._flushed_view, main_view.draw_key
         for p, why in active:
             if why is not None:
                 reports.append(PassReport(p.name, False, 0.0, why))
@@ -336,6 +337,9 @@ class Chain:
                 raise
             except _Restart:
                 return None
+            if flush:
+                gl.glFlush()
+                flush = False
             self.tracker.apply(BASELINE)
             if reading:
                 self.reads.after(p)

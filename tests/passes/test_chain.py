@@ -151,3 +151,44 @@ def test_passes_are_timed_on_a_sample_of_frames(make_renderer, monkeypatch):
     before = len(finishes)
     r.render(frame.with_size((48, 36)))  # another target size
     assert len(finishes) > before
+
+
+class Mark(Pass):
+    """Logs its name when drawn; ``skip``: says the frame does not need it."""
+
+    def __init__(self, name, log, skip=False):
+        super().__init__()
+        self.name, self.log, self.skip = name, log, skip
+
+    def skip_reason(self, frame):
+        return "not needed" if self.skip else None
+
+    def draw(self, rc, frame, view):
+        self.log.append(self.name)
+
+
+def test_a_new_view_flushes_once_after_the_first_pass_that_runs(make_renderer, monkeypatch):
+    """A frame of a new view (its first, a moved camera, another size) flushes once, right
+    after the first pass that ran (a skipped one does not count), timed frames or not: llvmpipe
+    rasterizes it while the later passes work the view out. A repeated view does not flush.
+    The image is the one drawn without the flush."""
+    from dataclasses import replace
+    from planefx.passes import gl
+    log = []
+    real = gl.glFlush
+    monkeypatch.setattr(gl, "glFlush", lambda: (log.append("flush"), real())[1])
+    r = make_renderer(passes=[Mark("skipped", log, skip=True), Mark("a", log), Mark("b", log)])
+    r.chain.pass_timing_every = 3
+    frame = frame_of([box_item()])
+    moved = replace(frame, camera=replace(frame.camera, eye=frame.camera.eye + 0.01))
+    for f, flushes in [(frame, True), (frame, False), (frame, False), (moved, True),
+                       (moved, False), (frame.with_size((48, 36)), True), (frame, True)]:
+        log.clear()
+        r.render(f)
+        assert log == (["a", "flush", "b"] if flushes else ["a", "b"])
+    frame = frame_of([quad_item(mirror=True, alpha=0.5), box_item(),
+                      box_item("glass", at=(1, 0.5, 1), alpha=0.5)])
+    flushed, _ = make_renderer().render(frame)
+    monkeypatch.setattr(gl, "glFlush", lambda: None)
+    unflushed, _ = make_renderer().render(frame)
+    assert (flushed == unflushed).all()
