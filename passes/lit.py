@@ -363,17 +363,16 @@ class ScenePainter:
         glo = prog.glo
         key = (glo, vkey if culls else vkey[0], self.exact_coverage, self.cpu_culling, faces,
                None if toward is None else array_key(toward), free)
-        plan = self._plans.get(key)
-        if plan is None or not self._buffers.holds(plan):
-            plan = self._plan_batch(view, flat, faces, toward, culls, free)
-            self._plans.put(key, plan, plan.nbytes)
+        plan = self._plan_of(key) or self._remember(
+            key, self._plan_batch(view, flat, faces, toward, culls, free))
         self._issue(prog, glo, view.clip_from_view_bytes, plan)
 
     def _free(self, items, plane, alpha, flat, world_from_local, clip_planes_local):
         """``(free part, most triangles of an item)`` of a draw
         (:func:`~passes.drawplan.free_part`): kept for this frame and the last by the identity
-        of its items, clip plane and flat tuple (held by the entry, so no other object takes their ids: they are not
-        changed once made) and the values of the rest; else found by value in the memo."""
+        of its items, clip plane and flat tuple (held by the entry, so no other object takes
+        their ids: they are not changed once made) and the values of the rest; else found by
+        value in the memo."""
         ident = (None if alpha is None else float(alpha),
                  id(flat) if type(flat) is tuple else None if flat is None else array_key(flat),
                  None if world_from_local is None else array_key(world_from_local),
@@ -518,7 +517,7 @@ class ScenePainter:
         self._free_of.clear()
 
 
-#: draws whose free part :meth:`ScenePainter._free` keeps by its inputs' identities
+#: the sides :meth:`ScenePainter.draw_batch` may be asked to draw (``faces``)
 _FACES = ("all", "front", "back", "back_then_front")
 _MIPMAPPED = {gl.NEAREST: gl.NEAREST_MIPMAP_NEAREST, gl.LINEAR: gl.LINEAR_MIPMAP_LINEAR}
 _IDENTITY_BYTES = math3d.gl_bytes(np.eye(4))

@@ -349,9 +349,9 @@ class Renderer:
     def _frame_of(self, project: Project, size):
         """The frame of ``project`` at ``size``: when everything but its camera's view equals
         (by value: its pickle, :func:`planefx.fingerprint.fingerprint`, its mesh and texture
-        files' times and sizes) the project of the last call, the last frame with the new camera (its items,
-        lights and settings, and with them what the chain kept of them: an orbit costs what a
-        frame costs); else built anew."""
+        files' times and sizes) the project of the last call, the last frame with the new
+        camera (its items, lights and settings, and with them what the chain kept of them: an
+        orbit costs what a frame costs); else built anew."""
         from planefx.editor import meshes, textures
         rest = [getattr(project, name) for name in _rest_fields(type(project))]
         try:  # mesh and texture files by path, time and size (as their caches know them)
