@@ -12,7 +12,9 @@ import numpy as np
 from PIL import Image
 
 import planefx
+from planefx import reference
 from planefx.api import load_frame
+from pixels import compare
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZE = (64, 36)
@@ -36,6 +38,7 @@ def test_a_texture_rewritten_between_renders_is_drawn_anew(gl_ctx, tmp_path):
     with planefx.Renderer(ctx=gl_ctx) as r:
         after = r.render(path, size=SIZE)[0]
     assert not np.array_equal(before, after)  # the red shows
+    assert compare(after, reference.render(frame)).mismatch_fraction == 0.0
 
 
 def test_a_texture_rewritten_between_renders_of_one_project_object_is_drawn_anew(gl_ctx,
@@ -56,3 +59,5 @@ def test_a_texture_rewritten_between_renders_of_one_project_object_is_drawn_anew
     with planefx.Renderer(ctx=gl_ctx) as fresh:
         want = fresh.render(project, size=SIZE)[0]
     assert not np.array_equal(before, after) and np.array_equal(after, want)
+    _, frame = load_frame(project, SIZE)
+    assert compare(after, reference.render(frame)).mismatch_fraction == 0.0

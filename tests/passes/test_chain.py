@@ -171,7 +171,7 @@ def test_a_new_view_flushes_once_after_the_first_pass_that_runs(make_renderer, m
     """A frame of a new view (its first, a moved camera, another size) flushes once, right
     after the first pass that ran (a skipped one does not count), timed frames or not: llvmpipe
     rasterizes it while the later passes work the view out. A repeated view does not flush.
-    The image is the one drawn without the flush."""
+    The image is the one drawn without the flush, and the reference renderer's."""
     from dataclasses import replace
     from planefx.passes import gl
     log = []
@@ -192,3 +192,6 @@ def test_a_new_view_flushes_once_after_the_first_pass_that_runs(make_renderer, m
     monkeypatch.setattr(gl, "glFlush", lambda: None)
     unflushed, _ = make_renderer().render(frame)
     assert (flushed == unflushed).all()
+    from planefx import reference
+    from pixels import compare
+    assert compare(flushed, reference.render(frame)).mismatch_fraction == 0.0

@@ -1,10 +1,13 @@
 """The scene painter's GPU buffers grown between frames (an instance buffer too small for a
 draw's rows: its vertex arrays made again; a larger multi-draw; new meshes in the arena): every
-frame's image is the one a fresh renderer makes of it, and no GL error is left."""
+frame's image is the one a fresh renderer makes of it and matches the reference renderer, and
+no GL error is left."""
 from __future__ import annotations
 
 import numpy as np
 
+from planefx import reference
+from pixels import compare
 from stress import scenes
 
 
@@ -31,4 +34,6 @@ def test_grown_buffers_draw_what_a_fresh_renderer_draws(make_renderer):
         image = image.copy()
         fresh, _ = make_renderer().render(frame)
         assert np.array_equal(image, fresh), k
+        if k < 2:  # (the last two repeat these frames)
+            assert compare(image, reference.render(frame)).mismatch_fraction == 0.0, k
     assert buffers._capacity > 64  # (rows) the instance buffer grew past its first size
