@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from . import gl
+from . import cullkernel, gl
 from .frame import Mesh
 
 if TYPE_CHECKING:
@@ -156,7 +156,11 @@ class DrawBuffers:
         mask ((count, T), or (count, 2, T): back then front per item): its n commands (n, 5)
         uint32 and its indices after ``at`` others as bytes, its vertices at ``base``, its
         rows at ``start``. Kept by the mask's bytes: a camera that moves a little keeps most
-        masks of the frame before."""
+        masks of the frame before; by the compiled kernel where there is one
+        (:func:`cullkernel.draws`: faster than the mask's key)."""
+        fn = cullkernel.draws()
+        if fn is not None:
+            return cullkernel.drawn(fn, keep, count, at, base, start)
         key = (keep.shape, keep.tobytes(), at, base, start)
         hit = self._masks.get(key)
         if hit is not None:
@@ -307,3 +311,4 @@ class DrawBuffers:
         self._masks.clear()
         self._used = self._capacity = self._dead = self._mask_bytes = self._multi_size = 0
         self._write_rows = self._write_multi = None
+

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from . import topology
+from . import cullkernel, topology
 from .frame import Mesh
 
 if TYPE_CHECKING:
@@ -44,13 +44,15 @@ class MeshData(NamedTuple):
     triangle's plane by winding (n, -n·p0; n unnormalised) and its facing tolerance per unit
     of distance and of w (:data:`EDGE_ON` |n|, and that times max|p|, for a light's w); and the
     8 corners of its bounding box, homogeneous ``box`` (8, 4); and ``kept``: kind -> input ->
-    answer, of :func:`_holds_a_centre` and :func:`_facing` (:data:`KEPT` of a kind at most)."""
+    answer, of :func:`_holds_a_centre` and :func:`_facing` (:data:`KEPT` of a kind at most);
+    ``tri_at``: the address of ``tri``'s data (the compiled kernel's argument)."""
 
     corners: np.ndarray
     tri: np.ndarray
     planes: np.ndarray
     box: np.ndarray
     kept: dict
+    tri_at: int  # tri's address, for the compiled kernel
 
 
 def mesh_data(mesh: Mesh) -> MeshData:
@@ -69,9 +71,10 @@ def mesh_data(mesh: Mesh) -> MeshData:
         lo, hi = p.min(axis=0), p.max(axis=0)
         box = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                         for z in (lo[2], hi[2])])
+        tri = np.ascontiguousarray(ids.reshape(-1, 3).T, dtype=np.int64)
         hit = _MESHES[mesh] = MeshData(
             np.ascontiguousarray(np.vstack([corners.T, np.ones(len(corners))])),
-            np.ascontiguousarray(ids.reshape(-1, 3).T), planes, box, {})
+            tri, planes, box, {}, tri.ctypes.data)
     return hit
 
 
@@ -227,6 +230,7 @@ class Bounds(NamedTuple):
     hi: np.ndarray
     limit: int
     dtype: type
+    at: tuple[int, int]  # lo's and hi's addresses, for the compiled kernel
 
 
 def _window_bounds(window) -> Bounds:
@@ -243,7 +247,8 @@ def _window_bounds(window) -> Bounds:
         if len(_BOUNDS) >= 64:
             _BOUNDS.clear()
         dtype = np.int8 if big < 1 << 7 else np.int16 if big < 1 << 15 else np.int64
-        hit = _BOUNDS[window] = Bounds(bias, lo[:, None, None], hi[:, None, None], -c, dtype)
+        hit = _BOUNDS[window] = Bounds(bias, lo[:, None, None], hi[:, None, None], -c, dtype,
+                                       (lo.ctypes.data, hi.ctypes.data))
     return hit
 
 
@@ -307,8 +312,19 @@ class Culling:
                                       and self._small(mesh, idx, count))
         if not (split or coverage):
             return None
-        data, corners, planes = self._world(mesh, idx, (rows.start, rows.stop, split))
-        left = _view_rows(self.view, self.window)
+        world = self._world(mesh, idx, (rows.start, rows.stop, split))
+        data, corners, planes = world[:3]
+        left, left_at = _view_rows(self.view, self.window)
+        fn = cullkernel.cover() if coverage else None
+        if fn is not None:
+            point = None
+            if split:
+                point = left[5] if self._toward is None else self._toward
+            keep = cullkernel.covered(fn, data, left_at, world, count,
+                                      _window_bounds(self.window), point)
+            if split or self.faces == "all":
+                return keep
+            return keep & _facing(data, self._local_toward(idx), self.faces)
         p = toward = None
         if coverage:
             p = (left[:5] @ corners).reshape(5, count, -1)
@@ -316,14 +332,20 @@ class Culling:
             point = left[5] if self._toward is None else self._toward
             toward = (point @ planes).reshape(count, -1)
         elif self.faces != "all":
-            if self._toward_local is None:
-                point = left[5] if self._toward is None else self._toward
-                self._toward_local = self._free.local_points(point)
-            toward = self._toward_local[idx]
+            toward = self._local_toward(idx)
         return decide(data, p, self.window, self.faces, toward)
 
+    def _local_toward(self, idx) -> np.ndarray:
+        """(K, 4): the point to face (the eye, or the given one) in each item's coordinates."""
+        if self._toward_local is None:
+            point = _view_rows(self.view, self.window)[0][5] if self._toward is None \
+                else self._toward
+            self._toward_local = self._free.local_points(point)
+        return self._toward_local[idx]
+
     def _world(self, mesh: Mesh, idx, key):
-        """``(mesh_data(mesh), (4, K U), (4, K T) or None)``: the group's corners in world
+        """``(mesh_data(mesh), (4, K U), (4, K T) or None, and the two's addresses)``: the
+        group's corners in world
         coordinates (by the draw's matrices) and, to split it by facing, its triangles' planes
         (by the items' own: ``inv(own)ᵀ`` times the local planes), each item's together; kept
         with the draw."""
@@ -337,7 +359,8 @@ class Culling:
                 inv = self._free.own_inverses()[idx]
                 planes = np.ascontiguousarray((inv.transpose(0, 2, 1) @ data.planes[:4])
                                               .transpose(1, 0, 2).reshape(4, -1))
-            hit = data, corners, planes
+            hit = (data, corners, planes, corners.ctypes.data,
+                   None if planes is None else planes.ctypes.data)
             if corners.shape[1] + (0 if planes is None else planes.shape[1]) <= \
                     self.MAX_KEPT_COLUMNS:
                 self._free.kept[key] = hit
@@ -352,14 +375,14 @@ class Culling:
         return area is not None and area < self.SMALL_PX * count * mesh.triangle_count
 
 
-_VIEW_ROWS: dict = {}  # id(view) -> (view, its rows)
+_VIEW_ROWS: dict = {}  # id(view) -> (view, its rows, their address)
 _WINDOW_ROWS: dict = {}  # (viewport size, window) -> window_rows less the bias
 
 
-def _view_rows(view: View, window) -> np.ndarray:
+def _view_rows(view: View, window) -> tuple[np.ndarray, int]:
     """(6, 4): :func:`window_rows` of ``view``'s size, less the :attr:`Bounds.bias` of
     ``window`` (its viewport within its scissor) times ``w``, times its
-    ``clip_from_world``; and its eye, homogeneous (kept per view object)."""
+    ``clip_from_world``; and its eye, homogeneous (kept per view object); and its address."""
     hit = _VIEW_ROWS.get(id(view))
     if hit is None or hit[0] is not view:
         if len(_VIEW_ROWS) >= 64:
@@ -374,5 +397,5 @@ def _view_rows(view: View, window) -> np.ndarray:
         rows = np.empty((6, 4))
         rows[:5] = left @ view.clip_from_world
         rows[5, :3], rows[5, 3] = view.eye, 1.0
-        hit = _VIEW_ROWS[id(view)] = (view, rows)
-    return hit[1]
+        hit = _VIEW_ROWS[id(view)] = (view, rows, rows.ctypes.data)
+    return hit[1:]

@@ -9,6 +9,7 @@ command -v Xvfb >/dev/null 2>&1 || need+=(xvfb)
 command -v xwd >/dev/null 2>&1 || need+=(x11-apps)
 command -v xdotool >/dev/null 2>&1 || need+=(xdotool)
 [ -x /usr/bin/convert ] || need+=(imagemagick)
+command -v "${CC:-cc}" >/dev/null 2>&1 || need+=(gcc)  # the culling's compiled kernel
 [ -e /usr/lib/x86_64-linux-gnu/libEGL_mesa.so.0 ] || [ -e /usr/lib/aarch64-linux-gnu/libEGL_mesa.so.0 ] \
   || need+=(libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0)
 if [ ${#need[@]} -gt 0 ]; then

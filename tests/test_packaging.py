@@ -89,7 +89,8 @@ def test_the_wheel_holds_only_planefx_with_its_data_and_type_marker(wheel):
     names = zipfile.ZipFile(wheel).namelist()
     tops = {name.split("/")[0] for name in names}
     assert tops == {"planefx", f"{wheel.name.split('-')[0]}-{wheel.name.split('-')[1]}.dist-info"}
-    for shipped in ("planefx/py.typed", "planefx/passes/lit.glsl", "planefx/plugins/fog.glsl",
+    for shipped in ("planefx/py.typed", "planefx/passes/lit.glsl", "planefx/passes/cull.c",
+                    "planefx/plugins/fog.glsl",
                     "planefx/projects/showcase.json"):
         assert shipped in names
 
@@ -107,6 +108,9 @@ def test_the_readme_runs_from_a_wheel_in_a_fresh_virtualenv(venv, elsewhere, tmp
                env={**os.environ, "PATH": f"{venv / 'bin'}{os.pathsep}{os.environ['PATH']}"})
     assert f"{venv}" in out.stdout and (elsewhere / "showcase.png").stat().st_size > 0
     _run(python, "-c", "import distributed, planefx.batch.engine_dask", cwd=elsewhere)
+    kernel = _run(python, "-c", "from planefx.passes import cullkernel; "
+                  "print(cullkernel.status())", cwd=elsewhere).stdout.strip()
+    assert kernel.startswith("compiled ("), kernel  # the wheel ships the culling's source
 
 
 def test_discovery_from_the_wheel_finds_the_bundled_plugins(venv, elsewhere):

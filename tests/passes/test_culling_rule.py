@@ -3,7 +3,8 @@
 corners' screen bounding box, widened by the margin, holds a pixel centre of the window, or a
 corner lies at or behind the eye plane; and by the side it faces. The two may only disagree
 within rounding of a boundary (1e-7 pixel of the margin, 1e-9 of the facing tolerance). And
-the painter's per-draw culling, from world coordinates, against it from local ones."""
+the painter's per-draw culling, from world coordinates, against it from local ones, by the
+compiled kernel and by numpy."""
 from __future__ import annotations
 
 import math
@@ -13,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planefx.editor import primitives
-from planefx.passes import drawplan, math3d, triangles
+from planefx.passes import cullkernel, drawplan, math3d, triangles
 from planefx.passes.base import View
 from planefx.passes.frame import Mesh
 
@@ -129,3 +130,32 @@ def test_a_draws_culling_in_world_coordinates_is_the_local_test(items, view, fac
     want = triangles.visible(SPHERE, triangles.window_rows(size_px) @ proj @ vfw @ m,
                              window, faces=faces, toward_local=local)
     assert np.array_equal(got, want)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(item, min_size=1, max_size=3), views(),
+       st.sampled_from(["all", "front", "back", "back_then_front"]),
+       st.one_of(st.none(), st.tuples(*[st.floats(-5, 5)] * 3)))
+def test_the_compiled_kernel_answers_as_numpy(items, view, faces, toward):
+    """The painter's culling by the compiled kernel (passes/cull.c) and by numpy: the same
+    answer, eyes inside the items and scissors included."""
+    proj, vfw, eye, size_px, window = view
+    scissor = None if window == (0, 0, *size_px) else window
+    v = View(vfw, proj, eye, size_px, scissor=scissor)
+    m = math3d.model_matrices(*zip(*items))
+    point = None if toward is None else np.array([*toward, 1.0])
+    got = {}
+    for path in ("kernel", "numpy"):
+        free = drawplan.FreePart(m, m, np.zeros((len(m), drawplan.INSTANCE_FLOATS),
+                                                np.float32), None, False)
+        cull = triangles.Culling(v, free, faces, point, coverage=True)
+        cull.SMALL_PX = 1e30  # ask whatever the size
+        real = cullkernel._functions
+        if path == "numpy":
+            cullkernel._functions = lambda: None
+        try:
+            got[path] = cull.visible(SPHERE, None, slice(0, len(m)))
+        finally:
+            cullkernel._functions = real
+    assert cullkernel.cover() is not None, cullkernel.status()
+    assert np.array_equal(got["kernel"], got["numpy"])

@@ -23,7 +23,7 @@ def test_rows_of_new_views_in_two_threads_are_the_rows_of_one():
     base = View.of_frame(scenes.frame_of(scenes.showcase_like(size=SIZE)))
     triangles._VIEW_ROWS.clear()
     triangles._WINDOW_ROWS.clear()
-    expected = triangles._view_rows(base, WINDOW).copy()
+    expected = triangles._view_rows(base, WINDOW)[0].copy()
     wrong: list[tuple[int, int]] = []
     deadline = time.monotonic() + 4.0
 
@@ -33,7 +33,7 @@ def test_rows_of_new_views_in_two_threads_are_the_rows_of_one():
             view = base.derived(eye=base.eye + 0.0)  # a new view: the same numbers
             if tid == 0:  # as _view_rows does when its 64 views are reached
                 triangles._WINDOW_ROWS.clear()
-            if not np.array_equal(triangles._view_rows(view, WINDOW), expected):
+            if not np.array_equal(triangles._view_rows(view, WINDOW)[0], expected):
                 wrong.append((tid, n))
             n += 1
 

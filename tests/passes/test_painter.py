@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from planefx.editor.build import build_frame
 from planefx.editor.project import load_project
-from planefx.passes import topology, triangles
+from planefx.passes import cullkernel, topology, triangles
 from stress import scenes
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -27,14 +27,15 @@ def _both(make_renderer, frame, monkeypatch, **kw):
     monkeypatch.setattr(triangles.Culling, "MIN_TRIANGLES", 1)  # or small
     r = make_renderer(**kw)
     calls = []
-    decide = triangles.decide
+    visible = triangles.Culling.visible
 
     def counted(*a, **k):
-        keep = decide(*a, **k)
-        calls.append(keep.size - int(keep.sum()))
+        keep = visible(*a, **k)
+        if keep is not None:
+            calls.append(keep.size - int(keep.sum()))
         return keep
 
-    monkeypatch.setattr(triangles, "decide", counted)
+    monkeypatch.setattr(triangles.Culling, "visible", counted)
     culled, _ = r.render(frame)
     culled = culled.copy()
     r.chain.painter.cpu_culling = False
@@ -80,9 +81,13 @@ def test_culling_changes_no_pixel_for_many_copies(make_renderer, monkeypatch):
     assert np.array_equal(culled, whole)
 
 
-def test_culling_changes_no_pixel_while_the_camera_moves(make_renderer, monkeypatch):
-    """An orbit's frames, one renderer culling every group (its tests' answers kept from frame
-    to frame by their input), one not: every frame the same, in every pass and view."""
+@pytest.mark.parametrize("path", ["kernel", "numpy"])
+def test_culling_changes_no_pixel_while_the_camera_moves(make_renderer, monkeypatch, path):
+    """An orbit's frames, one renderer culling every group (by the compiled kernel, or by
+    numpy: its tests' answers kept from frame to frame by their input), one not: every frame
+    the same, in every pass and view."""
+    if path == "numpy":
+        monkeypatch.setattr(cullkernel, "_functions", lambda: None)
     monkeypatch.setattr(triangles.Culling, "SMALL_PX", 1e30)
     monkeypatch.setattr(triangles.Culling, "MIN_TRIANGLES", 1)
     frame = scenes.frame_of(scenes.showcase_like(size=(48, 27)))
@@ -97,17 +102,26 @@ def test_culling_changes_no_pixel_while_the_camera_moves(make_renderer, monkeypa
         assert np.array_equal(a, b), k
 
 
-def test_no_coverage_culling_with_msaa(make_renderer, monkeypatch):
+@pytest.mark.parametrize("path", ["kernel", "numpy"])
+def test_no_coverage_culling_with_msaa(make_renderer, monkeypatch, path):
     """MSAA samples lie off the pixel centre: only the transparent pass's facing split (back
-    faces then front faces in one draw) runs on the CPU then."""
+    faces then front faces in one draw) runs on the CPU then (numpy's: the compiled kernel
+    does coverage only)."""
+    if path == "numpy":
+        monkeypatch.setattr(cullkernel, "_functions", lambda: None)
     calls = []
-    decide = triangles.decide
+    decide, compiled = triangles.decide, cullkernel.covered
 
     def recorded(data, p, window, faces, toward):
         calls.append((faces, p is not None))
         return decide(data, p, window, faces, toward)
 
+    def covered(*a):
+        calls.append("compiled coverage")
+        return compiled(*a)
+
     monkeypatch.setattr(triangles, "decide", recorded)
+    monkeypatch.setattr(cullkernel, "covered", covered)
     make_renderer(samples=4).render(scenes.frame_of(scenes.showcase_like(size=(64, 36))))
     assert calls and set(calls) == {("back_then_front", False)}
 
