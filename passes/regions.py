@@ -26,6 +26,10 @@ from .frame import DrawItem
 MARGIN = 1.0
 #: twice the area (pixels²) below which a polygon holds no pixel centre
 _EMPTY = 1e-9
+#: distance from a view's clip plane, relative to the coordinates' size, within which GL's
+#: float32 clip distance may keep a point (a mirror lying in the plane of the mirror it is
+#: seen through: its region is the whole of it, not what rounding leaves)
+ON_PLANE = 1e-6
 
 _HULLS: "weakref.WeakKeyDictionary[DrawItem, np.ndarray]" = weakref.WeakKeyDictionary()
 
@@ -133,13 +137,14 @@ def screen(size_px) -> np.ndarray:
 
 def seen(view, item: DrawItem, region: np.ndarray) -> np.ndarray | None:
     """The region (K, 2) of mirror ``item`` seen through ``view`` inside ``region``: its
-    outline cut by the view's clip plane and near plane, projected, grown by :data:`MARGIN`,
-    intersected with ``region``; None when that holds no pixel."""
+    outline cut by the view's clip plane (within :data:`ON_PLANE`) and near plane, projected,
+    grown by :data:`MARGIN`, intersected with ``region``; None when that holds no pixel."""
     if len(region) < 3:
         return None
     poly = mirror_outline(item)
-    if view.clip_plane is not None:
-        poly = cut(poly, poly @ view.clip_plane.normal + view.clip_plane.d)
+    if view.clip_plane is not None:  # kept within GL's float32 rounding of the plane
+        d = poly @ view.clip_plane.normal + view.clip_plane.d
+        poly = cut(poly, d + ON_PLANE * max(1.0, abs(view.clip_plane.d), np.abs(poly).max()))
     if len(poly):
         m = view.clip_from_world
         poly = cut(poly, poly @ (m[2, :3] + m[3, :3]) + (m[2, 3] + m[3, 3]))  # z + w >= 0

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from planefx.passes import math3d, regions
@@ -98,10 +98,17 @@ mirrors = st.builds(_mirror, st.tuples(coord, coord, coord), angle, angle,
 @settings(max_examples=300, deadline=None)
 @given(mirrors, mirrors, st.tuples(coord, coord, coord), angle, st.floats(-1.2, 1.2),
        st.lists(st.tuples(st.floats(0, 1), st.floats(0, 1)), min_size=1, max_size=40))
+@example(_mirror((0.0, 3.0, 0.0), -0.5, -math.pi, (2.0, 1.0)),
+         _mirror((0.0, 3.0, 0.0), 0.75, 0.0, (0.0625, 2.0)), (0.0, 0.0, 0.0), 1.0, 1.0,
+         [(0.0, 0.875)])
+@example(_mirror((0.0, 3.0, 0.0), -0.5, -math.pi, (2.0, 1.0)),
+         _mirror((0.0, 3.0, 0.0), 0.75, 0.0, (1.0, 2.0)), (0.0, 0.0, 0.0), 1.0, 1.0,
+         [(0.5, 0.875)])
 def test_a_mirrors_region_holds_every_pixel_it_can_cover(first, second, eye, yaw, pitch, uv):
     """Points of a mirror GL may draw (in front of the near and clip planes, on screen) lie in
     its region; through a first mirror's reflection, inside that mirror's region too. (For
-    mirrors facing the view's eye: the pass plans no others.)"""
+    mirrors facing the view's eye: the pass plans no others. The examples: a second mirror in
+    the first's plane, seen through it: on its clip plane, to within rounding.)"""
     cam = _camera(eye, yaw, pitch)
     view = View(cam.view_from_world, cam.clip_from_view, cam.eye, SIZE)
     screen = regions.screen(SIZE)
