@@ -180,8 +180,9 @@ class View:
 
     @cached
     def clip_from_world(self) -> np.ndarray:
-        """``clip_from_view @ view_from_world`` (computed once per View)."""
-        return self.clip_from_view @ self.view_from_world
+        """``clip_from_view @ view_from_world`` (computed once per View; by ``ndarray.dot``,
+        the same sums as ``@`` at less than half its cost for one 4x4 pair)."""
+        return self.clip_from_view.dot(self.view_from_world)
 
     @cached
     def _clip_rows(self) -> list:

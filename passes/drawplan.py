@@ -46,48 +46,45 @@ class FreePart:
     calls serve every view: :class:`~passes.drawbuffers.Plan`, or None)."""
 
     __slots__ = ("m", "own", "table", "grouping", "kept", "whole", "_mt", "_normal",
-                 "_inv_own", "_rows", "_vt", "_n3")
+                 "_inv_own", "_vt", "_n3", "_copies")
 
     def __init__(self, m, own, table, grouping, lit: bool) -> None:
         self.m, self.own, self.table, self.grouping = m, own, table, grouping
         n = len(m)
-        self._mt = np.ascontiguousarray(m.transpose(0, 2, 1))  # (n, 4, 4): each M_iᵀ
-        # M₃⁻¹ (n, 3, 3), for an affine m (a lit draw: the normal matrices); else None
-        self._normal = (np.linalg.inv(m[:, :3, :3])
+        # each M_iᵀ, stacked (4n, 4)
+        self._mt = np.ascontiguousarray(m.transpose(0, 2, 1)).reshape(4 * n, 4)
+        # M₃⁻¹ stacked (3n, 3), for an affine m (a lit draw: the normal matrices); else None
+        self._normal = (np.linalg.inv(m[:, :3, :3]).reshape(3 * n, 3)
                         if lit and not m[:, 3, :3].any() else None)
-        # the view's columns in float64 (n, 25), the products written into them
-        self._rows = np.empty((n, 25))
-        self._vt = self._rows[:, :16].reshape(n, 4, 4)
-        self._n3 = self._rows[:, 16:].reshape(n, 3, 3)
+        # the products in float64, rewritten per view, and the table's columns they go to
+        self._vt, self._n3 = np.empty((4 * n, 4)), np.empty((3 * n, 3))
+        self._copies = ((table[:, 0:16], self._vt.reshape(n, 16)),
+                        (table[:, 16:25], self._n3.reshape(n, 9)))
         self._inv_own = None
         self.kept: dict = {}
         self.whole = None
 
     @property
     def nbytes(self) -> int:
-        return self.m.nbytes + self.table.nbytes + 2 * self._rows.nbytes
+        return self.m.nbytes + self.table.nbytes + 2 * (self._vt.nbytes + self._n3.nbytes)
 
     def view_rows(self, view_from_world: np.ndarray, local_from_view3, lit: bool) -> np.ndarray:
         """The instance rows with ``view_from_world``'s columns written (the normal matrices
         too when ``lit``; ``local_from_view3`` the inverse of its 3x3 part): this part's own
-        table, rewritten per call. (One item's by 2-D products: ``np.dot`` costs 2/3 of a
-        stacked ``np.matmul`` of one, the same sums.)"""
-        one = len(self._vt) == 1
-        if one:
-            np.dot(self._mt[0], view_from_world.T, out=self._vt[0])
-        else:
-            np.matmul(self._mt, view_from_world.T, out=self._vt)  # (V M_i)ᵀ: column-major
+        table, rewritten per call. (All items' by one 2-D ``ndarray.dot`` of the stacked
+        matrices: the sums of a stacked ``np.matmul``, slice by slice, at a third of its
+        cost.)"""
+        self._mt.dot(view_from_world.T, out=self._vt)  # (V M_i)ᵀ: column-major
+        np.copyto(*self._copies[0])
         if not lit:
-            self.table[:, 0:16] = self._rows[:, :16]
             return self.table
         if self._normal is not None:
-            if one:
-                np.dot(self._normal[0], local_from_view3, out=self._n3[0])
-            else:
-                np.matmul(self._normal, local_from_view3, out=self._n3)
+            self._normal.dot(local_from_view3, out=self._n3)
         else:  # a projective m: the 3x3 part of the product is not V₃ M₃
-            self._n3[...] = np.linalg.inv(self._vt[:, :3, :3].transpose(0, 2, 1))
-        self.table[:, 0:25] = self._rows
+            n = len(self.m)
+            self._n3[...] = np.linalg.inv(self._vt.reshape(n, 4, 4)[:, :3, :3].transpose(
+                0, 2, 1)).reshape(3 * n, 3)
+        np.copyto(*self._copies[1])
         return self.table
 
     def own_inverses(self) -> np.ndarray:
@@ -100,7 +97,7 @@ class FreePart:
         """(n, 4): the homogeneous world ``point`` (4,) in each item's own local
         coordinates."""
         self.own_inverses()
-        return (self._inv_own @ np.asarray(point, dtype=np.float64)).reshape(-1, 4)
+        return self._inv_own.dot(np.asarray(point, dtype=np.float64)).reshape(-1, 4)
 
 
 #: own model matrices' bytes -> their inverses, stacked (4n, 4), for up to _INVERSES_ITEMS

@@ -76,7 +76,7 @@ def look_at(eye, target, up, /) -> np.ndarray:
     m = np.array([[sx, sy, sz, 0.0],
                   [sy * fz - sz * fy, sz * fx - sx * fz, sx * fy - sy * fx, 0.0],
                   [-fx, -fy, -fz, 0.0], [0.0, 0.0, 0.0, 1.0]])
-    m[:3, 3] = -m[:3, :3] @ eye
+    m[:3, 3] = (-m[:3, :3]).dot(eye)  # ndarray.dot: the sums of @ at less of its cost
     return m
 
 

@@ -397,9 +397,9 @@ class ReflectionPass(Pass):
         rectangle) confined to it and to the mirror's stencil level; without, not confined at
         all (stencil clipping off)."""
         r, r3, t = _reflection_of(plane)
-        eye = r3 @ np.asarray(view.eye, dtype=np.float64) + t
+        eye = r3.dot(np.asarray(view.eye, dtype=np.float64)) + t  # (.dot: as @, cheaper)
         level = view.level + 1
-        return view.derived(view_from_world=view.view_from_world @ r, eye=eye,
+        return view.derived(view_from_world=view.view_from_world.dot(r), eye=eye,
                             mirrored=not view.mirrored, clip_plane=plane,
                             stencil_require=((STENCIL_LEVELS[level], STENCIL_LEVEL_BITS)
                                              if rect is not None else (0, 0)),

@@ -61,11 +61,31 @@ def test_view_rows_are_the_view_from_local_and_normal_matrices(transforms, eye, 
     normal = np.linalg.inv(direct[:, :3, :3]).reshape(n, 9)
     assert np.allclose(rows[:, 16:25], normal.astype(np.float32), rtol=1e-5,
                        atol=1e-5 * np.abs(normal).max())
-    # the stacked products (one item's by 2-D ones: the same sums), rounded once
+    # the stacked products (the part's by 2-D ones: the same sums), rounded once
     stacked = np.concatenate([
         (np.ascontiguousarray(m.transpose(0, 2, 1)) @ view.T).reshape(n, 16),
         (np.linalg.inv(m[:, :3, :3]) @ drawplan.inverse3(view[:3, :3])).reshape(n, 9)], axis=1)
     assert np.array_equal(rows[:, 0:25], stacked.astype(np.float32))
+
+
+@given(st.lists(transform, min_size=1, max_size=12), vec3, vec3)
+def test_view_rows_products_are_the_stacked_matmuls_to_the_bit(transforms, eye, target):
+    """The float64 products behind the rows (one 2-D ``ndarray.dot`` of the stacked
+    matrices) are those of the stacked ``np.matmul`` slice by slice, to the bit: the rows of
+    any number of items are what the per-item products gave."""
+    f = target - eye
+    assume(np.linalg.norm(f) > 1e-2 and np.linalg.norm(np.cross(f, [0, 1, 0])) > 1e-3 *
+           np.linalg.norm(f))
+    view = _view(eye, target)
+    m = math3d.model_matrices(*zip(*transforms))
+    n = len(m)
+    free = drawplan.FreePart(m, m, np.zeros((n, drawplan.INSTANCE_FLOATS), np.float32), None,
+                             True)
+    local_from_view3 = drawplan.inverse3(view[:3, :3])
+    free.view_rows(view, local_from_view3, True)
+    vt = np.matmul(np.ascontiguousarray(m.transpose(0, 2, 1)), view.T)
+    n3 = np.matmul(np.linalg.inv(m[:, :3, :3]), local_from_view3)
+    assert free._vt.tobytes() == vt.tobytes() and free._n3.tobytes() == n3.tobytes()
 
 
 def test_view_rows_of_a_projective_matrix_invert_the_product():

@@ -141,6 +141,28 @@ def test_look_at_is_the_numpy_formula_to_the_bit(eye, step, up):
 
 
 @settings(max_examples=200, deadline=None)
+@given(point, point, st.sampled_from([(0.0, 1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.6, 0.8)]),
+       coord)
+def test_a_views_products_are_those_of_matmul_to_the_bit(eye, target, normal, offset):
+    """The products a view makes per frame by ``ndarray.dot`` (its clip_from_world, a
+    mirrored view's matrix and eye) are ``@``'s, to the bit (signed zeros too)."""
+    from planefx.passes.frame import Plane
+    assume(np.linalg.norm(eye - target) > 0.5 and np.linalg.norm(np.cross(eye - target,
+                                                                          [0, 1, 0])) > 0.1)
+    view = view_at(eye, target)
+    assert view.clip_from_world.tobytes() == (view.clip_from_view @ view.view_from_world
+                                              ).tobytes()
+    n = np.array(normal)
+    plane = Plane(n, float(offset))
+    sub = ReflectionPass.mirrored_view(view, FRAME.items[0], plane)
+    r = math3d.reflection_matrix(plane.point, plane.normal)
+    assert sub.view_from_world.tobytes() == (view.view_from_world @ r).tobytes()
+    assert sub.eye.tobytes() == (r[:3, :3] @ view.eye + r[:3, 3]).tobytes()
+    assert sub.clip_from_world.tobytes() == (sub.clip_from_view @ sub.view_from_world
+                                             ).tobytes()
+
+
+@settings(max_examples=200, deadline=None)
 @given(point, point, st.lists(st.tuples(point, st.tuples(*[st.floats(0.01, 4)] * 3)),
                               min_size=1, max_size=8))
 def test_few_points_give_the_numpy_paths_rectangles(eye, target, boxes):
