@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Callable, ClassVar
 import numpy as np
 
 from . import math3d, screen
+from .screen import bounding_rect, intersect_rects
 from .cached import cached
 from .frame import DrawItem, Frame, Plane
 from .glstate import BASELINE, GLState, Stencil
@@ -95,6 +96,9 @@ class View:
         for name, depends in _CACHES.items():
             if name in own and depends.isdisjoint(changes):
                 fields[name] = own[name]
+        key = own.get("draw_key")
+        if key is not None and changes.keys() == {"scissor"}:  # (a mirror's rectangle)
+            fields["draw_key"] = (*key[:4], fields["scissor"], key[5])
         return view
 
     @classmethod
@@ -173,6 +177,12 @@ class View:
         return _of_projection(self.clip_from_view, "bytes", math3d.gl_bytes)
 
     @cached
+    def eye_xyz(self) -> tuple[float, float, float]:
+        """``eye`` as three Python floats (for the tests of few numbers per item)."""
+        x, y, z = np.asarray(self.eye, dtype=np.float64)[:3].tolist()
+        return x, y, z
+
+    @cached
     def near_radius(self) -> float:
         """Distance from the eye to the corners of the near plane (scene units): what lies
         farther than this from the eye is not cut by the near plane."""
@@ -220,6 +230,11 @@ class View:
             return self.screen_rect(item.world_positions)
         return self.point_set_rects([item.world_points])[0]
 
+    def shows_inside(self, point, rect) -> bool:
+        """:func:`passes.screen.shows_inside` in this view: does world ``point`` show inside
+        pixel rectangle ``rect`` (then every :meth:`screen_rects` hull holding it overlaps it)?"""
+        return screen.shows_inside(self._clip_rows, point, rect, self.size_px)
+
     def screen_rects(self, points) -> list[tuple[int, int, int, int] | None]:
         """:meth:`screen_rect` of each of M point sets at once: ``points`` (M, N, 3)
         (:func:`passes.screen.rects`)."""
@@ -238,6 +253,7 @@ _CACHES = {
     "draw_key": {"view_from_world", "clip_from_view", "eye", "size_px", "scissor", "clip_plane"},
     "clip_from_view_bytes": {"clip_from_view"},
     "near_radius": {"clip_from_view"},
+    "eye_xyz": {"eye"},
     "clip_from_world": {"view_from_world", "clip_from_view"},
     "_clip_rows": {"view_from_world", "clip_from_view"},
     "_box_rects": {"view_from_world", "clip_from_view", "size_px"},
@@ -260,27 +276,6 @@ def _of_projection(p, name: str, fn):
     if value is None:
         value = kept[name] = fn(p)
     return value
-
-
-def bounding_rect(rects):
-    """The rectangle (x, y, w, h) holding all of ``rects`` (None when there are none)."""
-    rects = iter(rects)
-    first = next(rects, None)
-    if first is None:
-        return None
-    x0, y0, w, h = first
-    x1, y1 = x0 + w, y0 + h
-    for x, y, w, h in rects:
-        x0, y0, x1, y1 = min(x0, x), min(y0, y), max(x1, x + w), max(y1, y + h)
-    return x0, y0, x1 - x0, y1 - y0
-
-
-def intersect_rects(a, b):
-    if a is None:
-        return b
-    x0, y0 = max(a[0], b[0]), max(a[1], b[1])
-    x1, y1 = min(a[0] + a[2], b[0] + b[2]), min(a[1] + a[3], b[1] + b[3])
-    return x0, y0, max(0, x1 - x0), max(0, y1 - y0)
 
 
 def _names_of(table: dict, view: View, *, add: bool = False) -> set[str]:

@@ -150,9 +150,10 @@ class DrawItem:
 
     @cached
     def world_points(self) -> tuple:
-        """:attr:`world_positions` as ``(x, y, z)`` tuples of Python floats (for the screen
-        rectangle of an item of few corners, a mirror's)."""
-        return tuple(map(tuple, self.world_positions.tolist()))
+        """The distinct points of :attr:`world_positions` as ``(x, y, z)`` tuples of Python
+        floats, in order (for the screen rectangle of an item of few corners, a mirror's:
+        its triangles share corners)."""
+        return tuple(dict.fromkeys(map(tuple, self.world_positions.tolist())))
 
     @cached
     def world_normals(self) -> np.ndarray:
@@ -171,6 +172,12 @@ class DrawItem:
         """``(8, 4)`` homogeneous corners of :attr:`bounds` (:func:`box_corners`' order)."""
         lo, hi = self.bounds
         return np.concatenate([np.where(_BOX, hi, lo), np.ones((8, 1))], axis=1)
+
+    @cached
+    def box_centre(self) -> tuple:
+        """The centre of :attr:`bounds` as ``(x, y, z)`` Python floats (inside the box)."""
+        lo, hi = self.bounds
+        return tuple(((lo + hi) / 2).tolist())
 
     @cached
     def box_corner_points(self) -> tuple:

@@ -53,7 +53,7 @@ class OpaquePass(Pass):
             return
         rc.painter.set_lights(frame, view)
         near = view.near_radius
-        outside = [c and not topology.encloses(it, view.eye, near)
+        outside = [c and not topology.encloses(it, view.eye_xyz, near)
                    for it, c in zip(items, closed)]
         for culled in (True, False):
             group = [it for it, c in zip(items, outside) if c == culled]

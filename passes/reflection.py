@@ -383,7 +383,9 @@ class ReflectionPass(Pass):
         behind, ask = _behind_mirror(frame, sub.clip_plane, sub.exclude)
         out = set(behind)
         if sub.scissor is not None and ask:  # the others but those ``sub`` leaves out already
-            others = [frame.items[i] for i in ask]
+            # a box whose centre shows inside the scissor is seen there (no rectangle needed)
+            others = [it for it in (frame.items[i] for i in ask)
+                      if not sub.shows_inside(it.box_centre, sub.scissor)]
             for it, r in zip(others, sub.box_rects(others)):
                 if r is None or 0 in intersect_rects(r, sub.scissor)[2:]:
                     out.add(it.name)

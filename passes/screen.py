@@ -2,6 +2,10 @@
 left, a pixel of margin) holding the part of each set's convex hull in front of the near plane,
 as :meth:`passes.base.View.screen_rects` gives them (scissors and skip tests of the passes).
 
+:func:`shows_inside` says when one point settles that a set's rectangle overlaps a given one;
+:func:`bounding_rect` and :func:`intersect_rects` combine rectangles (``passes.base`` exports
+them too).
+
 Few points wholly in front of the near plane are projected in Python floats (fewer numpy calls
 than the numbers), more by numpy; the two give the same rectangles but where a rounding puts
 an edge on the other side of a pixel boundary (the margin holds either).
@@ -149,3 +153,42 @@ def _rects_in_front(clip: np.ndarray, w: int, h: int) -> list:
     ndc = clip[..., :2] / clip[..., 3:4]
     return [_pixel_rect(lx, ly, hx, hy, w, h)
             for (lx, ly), (hx, hy) in zip(ndc.min(axis=1).tolist(), ndc.max(axis=1).tolist())]
+
+
+def shows_inside(rows, point, rect, size_px) -> bool:
+    """Does world ``point`` ``(x, y, z)`` (Python floats) lie in front of the near plane and
+    project strictly inside the pixel rectangle ``rect`` (x, y, w, h) of the ``size_px``
+    screen (``rows``: as :func:`rects`)? Then the rectangle :func:`rects` gives any point set
+    whose hull holds it overlaps ``rect`` (it holds the pixel of each of the hull's points in
+    front, with a pixel of margin). False says nothing."""
+    (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3), (d0, d1, d2, d3) = rows
+    x, y, z = point
+    cw = d0 * x + d1 * y + d2 * z + d3
+    if not (cw > 0.0 and c0 * x + c1 * y + c2 * z + c3 + cw >= 0.0):
+        return False
+    w, h = size_px
+    px = ((a0 * x + a1 * y + a2 * z + a3) / cw + 1) / 2 * w
+    py = ((b0 * x + b1 * y + b2 * z + b3) / cw + 1) / 2 * h
+    rx, ry, rw, rh = rect
+    return max(0, rx) < px < min(w, rx + rw) and max(0, ry) < py < min(h, ry + rh)
+
+
+def bounding_rect(rects):
+    """The rectangle (x, y, w, h) holding all of ``rects`` (None when there are none)."""
+    rects = iter(rects)
+    first = next(rects, None)
+    if first is None:
+        return None
+    x0, y0, w, h = first
+    x1, y1 = x0 + w, y0 + h
+    for x, y, w, h in rects:
+        x0, y0, x1, y1 = min(x0, x), min(y0, y), max(x1, x + w), max(y1, y + h)
+    return x0, y0, x1 - x0, y1 - y0
+
+
+def intersect_rects(a, b):
+    if a is None:
+        return b
+    x0, y0 = max(a[0], b[0]), max(a[1], b[1])
+    x1, y1 = min(a[0] + a[2], b[0] + b[2]), min(a[1] + a[3], b[1] + b[3])
+    return x0, y0, max(0, x1 - x0), max(0, y1 - y0)

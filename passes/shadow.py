@@ -168,7 +168,7 @@ class ShadowPass(Pass):
                 rc.note(f"{r.name}: transparent receivers get no shadows")
                 continue
             n, d = plane_of(r)
-            (nx, ny, nz), (ex, ey, ez) = n.tolist(), np.asarray(view.eye, np.float64).tolist()
+            (nx, ny, nz), (ex, ey, ez) = n.tolist(), view.eye_xyz
             eye_dist = nx * ex + ny * ey + nz * ez + d  # n·eye + d in Python floats
             if eye_dist <= ON_PLANE_REL * size:
                 side = "edge-on" if abs(eye_dist) <= ON_PLANE_REL * size else "from behind"

@@ -76,10 +76,12 @@ def _is_closed(positions: np.ndarray) -> bool:
 def encloses(item: DrawItem, point, radius: float = 0.0) -> bool:
     """Could ``point`` (world), or a point within ``radius`` of it, be inside ``item``? (By its
     world bounding box, grown by ``radius`` and 1e-6 of its size: conservative.) With the eye
-    and the near plane's corner distance as radius: could the near plane cut into the item?"""
+    and the near plane's corner distance as radius: could the near plane cut into the item?
+    (A tuple ``point`` is taken as Python floats ``(x, y, z)``.)"""
     (x0, y0, z0), (x1, y1, z1), diagonal = _box(item)
     pad = radius + 1e-6 * diagonal + 1e-12
-    x, y, z = np.asarray(point, dtype=np.float64)[:3].tolist()  # Python floats
+    x, y, z = point if type(point) is tuple else np.asarray(  # Python floats
+        point, dtype=np.float64)[:3].tolist()
     return (x0 - pad <= x <= x1 + pad and y0 - pad <= y <= y1 + pad
             and z0 - pad <= z <= z1 + pad)
 

@@ -184,11 +184,50 @@ def test_few_points_give_the_numpy_paths_rectangles(eye, target, boxes):
         assert _same_within_an_edge(a, b)
 
 
+@settings(max_examples=200, deadline=None)
+@given(point, point, st.lists(st.tuples(point, st.tuples(*[st.floats(0.01, 4)] * 3)),
+                              min_size=1, max_size=4),
+       st.tuples(st.integers(-20, 170), st.integers(-20, 130), st.integers(0, 180),
+                 st.integers(0, 140)))
+def test_a_centre_shown_inside_a_rectangle_means_the_box_overlaps_it(eye, target, boxes,
+                                                                      rect):
+    """``View.shows_inside``: a box whose centre shows inside a pixel rectangle has a screen
+    rectangle overlapping it (by either path of ``screen_rects``), so the reflection pass may
+    call the box seen there without its rectangle."""
+    assume(np.linalg.norm(eye - target) > 0.5 and np.linalg.norm(np.cross(eye - target,
+                                                                          [0, 1, 0])) > 0.1)
+    view = view_at(eye, target)
+    unit = np.array([[(i >> 2) & 1, (i >> 1) & 1, i & 1] for i in range(8)], dtype=float)
+    pts = np.array([lo + unit * np.array(ext) for lo, ext in boxes])
+    old = screen.FEW_POINTS
+    for few in (old, 0):
+        try:
+            screen.FEW_POINTS = few
+            rects = view.screen_rects(pts)
+        finally:
+            screen.FEW_POINTS = old
+        for box, r in zip(pts, rects):
+            centre = tuple(((box.min(axis=0) + box.max(axis=0)) / 2).tolist())
+            if view.shows_inside(centre, rect):
+                assert r is not None and 0 not in intersect_rects(r, rect)[2:]
+
+
+def test_a_mirrors_rectangle_is_that_of_its_corners():
+    """``View.item_rect`` projects a mirror's distinct corners (its triangles share them): the
+    rectangle of all its corner positions."""
+    floor = scene([dict(FLOOR, mirror=True, material={"color": [0.8] * 3, "alpha": 0.5})],
+                  []).items[0]
+    assert len(floor.world_points) < len(floor.world_positions)
+    for eye in ([2.4, 2.6, 3.2], [0.3, 0.4, -2.0], [8.0, 0.2, 0.0]):
+        view = view_at(eye, [0, 0, 0])
+        assert view.item_rect(floor) == view.screen_rect(floor.world_positions)
+
+
 def _caches(view, state):
     """Every cache of ``view`` by value (those ``View.derived`` may share)."""
     return (view.key, view.draw_key, view.clip_from_view_bytes, view.near_radius,
             view.clip_from_world.tobytes(), view._clip_rows, view.box_rects(FRAME.items),
-            view.confine(state))
+            view.confine(state), view.eye_xyz)
 
 
 @pytest.mark.parametrize("changes", [
@@ -224,10 +263,12 @@ def test_skip_reasons_kept_by_value_follow_the_frame():
 
 
 @settings(max_examples=60, deadline=None)
-@given(point, point)
-def test_unseen_items_kept_by_value_are_the_fresh_ones(eye, target):
+@given(point, point, st.sampled_from([(0, 0, 160, 120), (40, 30, 50, 40), (0, 0, 20, 120),
+                                      (150, 100, 10, 20)]))
+def test_unseen_items_kept_by_value_are_the_fresh_ones(eye, target, scissor):
     """What the reflection pass keeps of its unseen items (per mirror plane and items) gives
-    the same names as working them out for the view alone."""
+    the same names as working them out for the view alone (every item's rectangle against
+    the scissor: the pass skips the rectangles of boxes whose centre shows inside it)."""
     from planefx.passes import reflection
     assume(np.linalg.norm(eye - target) > 0.5 and np.linalg.norm(np.cross(eye - target,
                                                                           [0, 1, 0])) > 0.1)
@@ -236,7 +277,7 @@ def test_unseen_items_kept_by_value_are_the_fresh_ones(eye, target):
     view = view_at(eye, target)
     floor = mirror.items[0]
     assume(float(floor.plane.normal @ view.eye) + floor.plane.d > 1e-3)
-    sub = ReflectionPass.mirrored_view(view, floor, floor.plane, (0, 0, 160, 120))
+    sub = ReflectionPass.mirrored_view(view, floor, floor.plane, scissor)
     reflection._BEHIND.clear()
     first = ReflectionPass.unseen(mirror, sub)
     assert ReflectionPass.unseen(mirror, sub) == first  # kept
