@@ -395,7 +395,7 @@ def _view_rows(view: View, window) -> tuple[np.ndarray, int]:
             left[:4, 3] -= _window_bounds(window).bias
             _WINDOW_ROWS[key] = left
         rows = np.empty((6, 4))
-        rows[:5] = left @ view.clip_from_world
+        left.dot(view.clip_from_world, out=rows[:5])  # (@'s sums at less of its cost)
         rows[5, :3], rows[5, 3] = view.eye, 1.0
         hit = _VIEW_ROWS[id(view)] = (view, rows, rows.ctypes.data)
     return hit[1:]
