@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import operator
 from os import PathLike
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable, Iterable
@@ -30,7 +31,7 @@ from planefx.editor.build import build_frame, camera_of
 from planefx.editor.files import OutputPathError, check_outputs
 from planefx.editor import project as _model
 from planefx.editor.project import Project, ProjectError, check_project
-from planefx.fingerprint import fingerprint
+from planefx.fingerprint import watch
 from planefx.passes.builtin_settings import may_peel as _peels
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.validate import InputError
@@ -284,7 +285,8 @@ class Renderer:
             raise ValueError(f"samples: must be 0 or a power of two up to {most} "
                              f"(GL_MAX_SAMPLES of this GL driver), got {samples}")
         self._chains: dict[tuple[str, ...], object] = {}  # plugin names -> passes.Renderer
-        #: (value key, frame, checked camera) of the last project rendered
+        #: (files and sizes key, watch of the rest, frame, checked camera) of the last
+        #: project rendered
         self._last: tuple | None = None
 
     def _renderer_for(self, plugins: list):
@@ -347,31 +349,34 @@ class Renderer:
         return image, stats
 
     def _frame_of(self, project: Project, size):
-        """The frame of ``project`` at ``size``: when everything but its camera's view equals
-        (by value: its pickle, :func:`planefx.fingerprint.fingerprint`, its mesh and texture
-        files' times and sizes) the project of the last call, the last frame with the new
-        camera (its items, lights and settings, and with them what the chain kept of them: an
-        orbit costs what a frame costs); else built anew."""
+        """The frame of ``project`` at ``size``: when everything but its camera's view is as
+        it was in the project of the last call (by value: :func:`planefx.fingerprint.watch`,
+        the very same parts or else the same pickle; its mesh and texture files' times and
+        sizes), the last frame with the new camera (its items, lights and settings, and with
+        them what the chain kept of them: an orbit costs what a frame costs); else built
+        anew."""
         from planefx.editor import meshes, textures
-        rest = [getattr(project, name) for name in _rest_fields(type(project))]
+        rest = _rest_of(type(project))(project)
         try:  # mesh and texture files by path, time and size (as their caches know them)
             files = [meshes.mesh_key(o.mesh, project.base_dir) for o in project.objects
                      if o.mesh.file]
             files += [textures.file_key(o.material.texture, project.base_dir)
                       for o in project.objects if o.material.texture is not None]
-            key = (fingerprint((rest, project.path)), files, tuple(project.camera.size), size,
-                   self.limits)
-        except Exception:  # something that does not pickle, a missing file: built anew
+            key = (files, tuple(project.camera.size), size, self.limits)
+        except Exception:  # a missing file...: built anew
             key = None
         last = self._last
-        if key is not None and last is not None and last[0] == key:
+        if key is not None and last is not None and last[0] == key and last[1].holds(rest):
             # the rest was checked last time
-            c = checked_camera(project, _in_memory(project), last[2])
-            frame = last[1].with_camera(camera_of(c, c.size if size is None else size))
-        else:
-            checked, frame = load_frame(project, size, limits=self.limits)
-            c = checked.camera
-        self._last = None if key is None else (key, frame, c)
+            c = checked_camera(project, _in_memory(project), last[3])
+            frame = last[2].with_camera(camera_of(c, c.size if size is None else size))
+            self._last = (key, last[1], frame, c)
+            return frame
+        self._last = None
+        seen = None if key is None else watch(rest)
+        checked, frame = load_frame(project, size, limits=self.limits)
+        if seen is not None:
+            self._last = (key, seen, frame, checked.camera)
         return frame
 
     def release(self) -> None:
@@ -393,9 +398,10 @@ class Renderer:
 
 
 @functools.lru_cache(maxsize=8)
-def _rest_fields(kind: type) -> tuple[str, ...]:
-    """The fields of project type ``kind`` but its camera, in their order."""
-    return tuple(f.name for f in dataclasses.fields(kind) if f.name != "camera")
+def _rest_of(kind: type) -> Callable[[Project], tuple]:
+    """The fields of a project of type ``kind`` but its camera, in their order (a function
+    of the project giving their values)."""
+    return operator.attrgetter(*(f.name for f in dataclasses.fields(kind) if f.name != "camera"))
 
 
 def render(project: Project | str | PathLike, *, size: tuple[int, int] | None = None,

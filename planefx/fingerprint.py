@@ -15,6 +15,10 @@ import dataclasses
 import io
 import pathlib
 import pickle
+from itertools import chain
+from operator import is_
+
+import numpy as np
 
 from planefx.editor import scene
 from planefx.editor.declared import Model
@@ -61,3 +65,105 @@ def _make_known() -> tuple[dict, dict]:
     classes = list(dict.fromkeys(classes))
     _known = ({id(c): (i, c) for i, c in enumerate(classes)}, {c: _reduce for c in plain})
     return _known
+
+
+def watch(value: tuple | list):
+    """What a value seen again is compared with (its ``holds(value)``: is it as it was?): a
+    :class:`Watch` of ``value``, else (parts a watch cannot tell unchanged) its fingerprint,
+    else (it does not pickle) None."""
+    try:
+        return Watch.of(value) or _Pickled(value)
+    except Exception:
+        return None
+
+
+class _Pickled:
+    """A value's :func:`fingerprint`: :meth:`holds` one that pickles alike."""
+
+    __slots__ = ("_key",)
+
+    def __init__(self, value):
+        self._key = fingerprint(value)
+
+    def holds(self, value) -> bool:
+        try:
+            return fingerprint(value) == self._key
+        except Exception:
+            return False
+
+
+#: values that cannot change: compared by identity, the same object is the same value
+_LEAVES = frozenset((type(None), bool, int, float, complex, str, bytes,
+                     type(pathlib.Path()), type(pathlib.PurePath()),
+                     np.float64, np.float32, np.int64, np.int32, np.bool_))
+_from = chain.from_iterable
+
+
+class Watch:
+    """The parts of a tuple or list of values (a project's but its camera), by identity:
+    :meth:`holds` a value whose every part is as it was when watched (then its
+    :func:`fingerprint` is as it was); :meth:`of` makes one, or None for a value with parts
+    it cannot tell unchanged (then compare fingerprints)."""
+
+    __slots__ = ("_top", "_objects", "_types", "_dicts", "_lists", "_sizes", "_parts")
+
+    @classmethod
+    def of(cls, value: tuple | list) -> "Watch | None":
+        objects, dicts, lists, seen = [], [], [], set()
+        table = _known_table()[1]
+
+        def known(v) -> bool:  # v immutable, or its mutable parts listed, recursively
+            kind = type(v)
+            if kind in _LEAVES:
+                return True
+            if kind is tuple:
+                return all(map(known, v))
+            if id(v) in seen:
+                return True  # a part met before: listed once
+            seen.add(id(v))
+            if kind is list:
+                lists.append(v)
+                return all(map(known, v))
+            if kind is dict or issubclass(kind, Settings) and _items_only(kind):
+                dicts.append(v)
+            elif table.get(kind) is _reduce:
+                objects.append(v)
+                v = v.__dict__
+            else:
+                return False
+            return all(map(known, dict.keys(v))) and all(map(known, dict.values(v)))
+
+        if not all(map(known, value)):
+            return None
+        w = object.__new__(cls)
+        w._top, w._objects, w._types = tuple(value), objects, list(map(type, objects))
+        w._dicts, w._lists = dicts, lists
+        w._sizes, w._parts = w._now()
+        return w
+
+    def _now(self) -> tuple[list, list]:
+        """The sizes of the parts and what they hold, in order."""
+        dicts = [*map(vars, self._objects), *self._dicts]
+        sizes = [*map(len, dicts), *map(len, self._lists)]
+        return sizes, [*_from(map(dict.keys, dicts)), *_from(map(dict.values, dicts)),
+                       *_from(self._lists)]
+
+    def holds(self, value: tuple | list) -> bool:
+        """Is ``value`` (its items the same objects as the watched value's) as it was?"""
+        top = self._top
+        if len(value) != len(top) or not all(map(is_, value, top)):
+            return False
+        if list(map(type, self._objects)) != self._types:
+            return False
+        sizes, parts = self._now()
+        return sizes == self._sizes and all(map(is_, parts, self._parts))
+
+
+def _known_table() -> tuple[dict, dict]:
+    return _known or _make_known()
+
+
+def _items_only(kind: type) -> bool:
+    """Does a settings group of class ``kind`` pickle as its items alone (its own
+    reduction, not a plugin's)?"""
+    return kind.__reduce__ is Settings.__reduce__ and kind.__reduce_ex__ is Settings.__reduce_ex__

@@ -49,10 +49,10 @@ def test_renders_after_others_equal_fresh_renders(gl_ctx, name):
     assert not np.array_equal(fresh[0], fresh[1])  # the camera move shows
     with planefx.Renderer(ctx=gl_ctx) as r:
         for step, k in enumerate((0, 1, 2, 3, 4, 5, 1, 0, 4)):
-            items = None if r._last is None else r._last[1].items
+            items = None if r._last is None else r._last[2].items
             assert np.array_equal(r.render(projects[k], size=SIZE)[0], fresh[k]), f"project {k}"
             if step in (1, 5, 7):  # only the camera changed: the last frame's very items
-                assert r._last[1].items is items
+                assert r._last[2].items is items
 
 
 def test_a_project_changed_in_place_is_seen(gl_ctx):
@@ -125,3 +125,71 @@ def test_a_moved_camera_after_cached_frames_is_checked_as_a_fresh_render_checks_
         assert got == want and "camera" in got
     else:
         assert not isinstance(got, str) and np.array_equal(got, want)
+
+
+def _in_place_edits(project):
+    """Edits of ``project``'s own objects, lists and settings (none makes a new project)."""
+    caster = next(o for o in project.objects if not (o.mirror or o.shadow_receiver))
+    glass = next((o for o in project.objects if o.material.alpha < 1.0), caster)
+    return {
+        "a colour": lambda: setattr(caster.material, "color", (0.9, 0.1, 0.1)),
+        "a vector made a list, then an item changed": lambda: (
+            setattr(caster.transform, "translation", list(caster.transform.translation)),
+            caster.transform.translation.__setitem__(1, caster.transform.translation[1] + 0.3)),
+        "a mesh parameter": lambda: caster.mesh.params.__setitem__(
+            next(k for k, v in caster.mesh.params.items() if isinstance(v, float)),
+            0.7 * next(v for v in caster.mesh.params.values() if isinstance(v, float))),
+        "an opacity": lambda: setattr(glass.material, "alpha", 0.5 * glass.material.alpha),
+        "the shadow's alpha": lambda: project.passes.shadow.__setitem__("alpha", 0.9),
+        "a light moved": lambda: setattr(project.lights[0], "position", tuple(
+            x + d for x, d in zip(project.lights[0].position, (0.5, 0.0, -0.5, 0.0)))),
+        "an object appended": lambda: project.objects.append(replace(
+            copy.deepcopy(caster), name="copy", transform=replace(
+                caster.transform, translation=tuple(
+                    x + d for x, d in zip(caster.transform.translation, (0.6, 0.0, 0.6)))))),
+        "the last object removed": lambda: project.objects.pop(),
+        "the ambient": lambda: setattr(project, "ambient", 0.45),
+    }
+
+
+def test_a_project_edited_in_place_between_orbit_frames_renders_as_the_reference_says(gl_ctx):
+    """Each edit of the project's parts in place, between two frames of an orbit (the
+    second frame kept the first one's items), shows in the next frame as the reference
+    renderer draws the project now."""
+    from planefx import reference
+    from planefx.api import load_frame
+    from pixels import compare
+    project = load_project(ROOT / "projects" / "showcase.json")
+    edits = _in_place_edits(project)
+    with planefx.Renderer(ctx=gl_ctx) as r:
+        for k, (what, edit) in enumerate(edits.items()):
+            project.camera.eye = tuple(e + 0.05 for e in project.camera.eye)
+            r.render(project, size=SIZE)
+            items = r._last[2].items
+            project.camera.eye = tuple(e + 0.05 for e in project.camera.eye)
+            r.render(project, size=SIZE)
+            assert r._last[2].items is items  # only the camera moved: the frame was kept
+            edit()
+            got = r.render(project, size=SIZE)[0].copy()
+            assert np.array_equal(got, _fresh(gl_ctx, project)), what
+            c = compare(got, reference.render(load_frame(project, SIZE)[1]))
+            assert c.mismatch_fraction == 0.0, f"{what}: {c}"
+
+
+def test_an_array_in_the_project_edited_in_place_between_orbit_frames_is_seen(gl_ctx):
+    """A part compared by its pickle, not by identity (a numpy colour): its edit in place
+    shows as the reference draws it."""
+    from planefx import reference
+    from planefx.api import load_frame
+    from pixels import compare
+    project = load_project(ROOT / "projects" / "showcase.json")
+    caster = next(o for o in project.objects if not (o.mirror or o.shadow_receiver))
+    caster.material.color = np.array(caster.material.color)
+    with planefx.Renderer(ctx=gl_ctx) as r:
+        for _ in range(2):
+            project.camera.eye = tuple(e + 0.05 for e in project.camera.eye)
+            r.render(project, size=SIZE)
+        caster.material.color[:] = (0.9, 0.1, 0.1)
+        got = r.render(project, size=SIZE)[0].copy()
+    assert np.array_equal(got, _fresh(gl_ctx, project))
+    assert compare(got, reference.render(load_frame(project, SIZE)[1])).mismatch_fraction == 0

@@ -1,17 +1,20 @@
 """``planefx.fingerprint``: the key :class:`planefx.Renderer` compares a project's parts by is
 exactly as fine as their plain pickle: two values get the same fingerprint if and only if
-they pickle to the same bytes (every field by value, types exact), whatever is edited."""
+they pickle to the same bytes (every field by value, types exact), whatever is edited; a
+:class:`Watch` of them holds only while they pickle as they did."""
 from __future__ import annotations
 
 import copy
 import pickle
 from pathlib import Path
 
+import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planefx.editor.project import load_project
-from planefx.fingerprint import fingerprint
+from planefx.fingerprint import Watch, fingerprint
 from planefx.passes.settings import Field, PassSettings
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,12 +53,8 @@ VALUES = st.one_of(st.floats(allow_nan=False), st.integers(-3, 3), st.booleans()
                    st.lists(st.integers(0, 2), max_size=3))
 
 
-@settings(max_examples=150, deadline=None)
-@given(st.data())
-def test_an_edit_changes_the_fingerprint_exactly_when_it_changes_the_pickle(data):
-    project = copy.deepcopy(PROJECT)
-    before = copy.deepcopy(_parts(project))
-    assert _same_both_ways(_parts(project), before)
+def _edit(data, project) -> None:
+    """One to three values drawn set at places of ``project`` drawn (:func:`_targets`)."""
     places = _targets(project)
     for _ in range(data.draw(st.integers(1, 3))):
         owner, key = data.draw(st.sampled_from(places))
@@ -64,6 +63,15 @@ def test_an_edit_changes_the_fingerprint_exactly_when_it_changes_the_pickle(data
             dict.__setitem__(owner, key, value)
         else:
             object.__setattr__(owner, key, value)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.data())
+def test_an_edit_changes_the_fingerprint_exactly_when_it_changes_the_pickle(data):
+    project = copy.deepcopy(PROJECT)
+    before = copy.deepcopy(_parts(project))
+    assert _same_both_ways(_parts(project), before)
+    _edit(data, project)
     _same_both_ways(_parts(project), before)
 
 
@@ -96,3 +104,86 @@ def test_an_attribute_added_to_a_model_object_is_seen():
     a, b = copy.deepcopy(PROJECT), copy.deepcopy(PROJECT)
     b.objects[0].extra = 1.0
     assert not _same_both_ways(_parts(a), _parts(b))
+
+
+# -- Watch: the same parts, by identity, or not held
+
+
+def test_a_watch_holds_an_untouched_value_and_a_new_tuple_of_the_same_parts():
+    parts = _parts(copy.deepcopy(PROJECT))
+    w = Watch.of(parts)
+    assert w is not None and w.holds(parts) and w.holds(tuple(parts))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.data())
+def test_a_watch_that_holds_after_edits_means_the_pickle_is_as_it_was(data):
+    project = copy.deepcopy(PROJECT)
+    before = pickle.dumps(_parts(project), protocol=pickle.HIGHEST_PROTOCOL)
+    w = Watch.of(_parts(project))
+    _edit(data, project)
+    if w.holds(_parts(project)):
+        assert pickle.dumps(_parts(project), protocol=pickle.HIGHEST_PROTOCOL) == before
+
+
+def _edited(edit):
+    project = copy.deepcopy(PROJECT)
+    w = Watch.of(_parts(project))
+    edit(project)
+    return w.holds(_parts(project))
+
+
+def _swap_keys(d):
+    items = list(d.items())
+    d.clear()
+    d.update(reversed(items))
+
+
+EDITS = {
+    "an object appended": lambda p: p.objects.append(copy.deepcopy(p.objects[0])),
+    "the objects reordered": lambda p: p.objects.reverse(),
+    "a light removed": lambda p: p.lights.pop(),
+    "an equal number of another type": lambda p: setattr(p.objects[0].material, "alpha",
+                                                         int(p.objects[0].material.alpha)),
+    "an equal new tuple": lambda p: setattr(p.objects[0].transform, "scale",
+                                            tuple(map(float, p.objects[0].transform.scale))),
+    "a vector made a list, then an item changed": lambda p: (
+        setattr(p.objects[0].transform, "scale", list(p.objects[0].transform.scale)),
+        p.objects[0].transform.scale.__setitem__(0, 2.0)),
+    "a mesh parameter": lambda p: p.objects[0].mesh.params.__setitem__(
+        next(iter(p.objects[0].mesh.params)), 0.25),
+    "a settings value": lambda p: p.passes.shadow.__setitem__("alpha", 0.25),
+    "a nested settings value": lambda p: setattr(p.passes.shadow.stitching_offset, "units",
+                                                 -3.0),
+    "a settings group's keys reordered": lambda p: _swap_keys(p.passes.shadow),
+    "an attribute added": lambda p: setattr(p.objects[0], "extra", 1.0),
+    "an attribute deleted": lambda p: delattr(p.objects[0], "casts_shadow"),
+    "a __dict__ replaced by an equal copy, then edited": lambda p: (
+        setattr(p.objects[0], "__dict__", dict(vars(p.objects[0]))),
+        setattr(p.objects[0], "name", "renamed")),
+    "a class changed": lambda p: setattr(p.objects[0].transform, "__class__",
+                                         type("Other", (type(p.objects[0].transform),), {})),
+    "a plugin's settings added": lambda p: p.passes.plugins.__setitem__("x", {"enabled": True}),
+}
+
+
+@pytest.mark.parametrize("edit", list(EDITS))
+def test_a_watch_sees_every_edit_in_place(edit):
+    assert not _edited(EDITS[edit])
+
+
+def test_a_value_freed_and_replaced_is_not_taken_for_the_old_one():
+    """The watch keeps what it saw alive: a new object cannot take a freed one's identity."""
+    project = copy.deepcopy(PROJECT)
+    w = Watch.of(_parts(project))
+    for _ in range(50):
+        project.objects[0].transform.translation = tuple(
+            float(x) + 1.0 for x in project.objects[0].transform.translation)
+        assert not w.holds(_parts(project))
+
+
+def test_parts_a_watch_cannot_tell_unchanged_make_none():
+    project = copy.deepcopy(PROJECT)
+    project.objects[0].material.color = np.array(project.objects[0].material.color)
+    assert Watch.of(_parts(project)) is None
+    assert Watch.of([{1, 2}]) is None and Watch.of([bytearray(b"x")]) is None
