@@ -109,8 +109,26 @@ def _new_item(obj: ObjectSpec, mesh: fr.Mesh, base_dir, limits: Limits) -> fr.Dr
             filter=obj.material.filter, limits=limits))
 
 
-def camera_of(spec: CameraSpec, size_px) -> fr.Camera:
-    """The :class:`passes.frame.Camera` of a camera spec at ``size_px`` (width, height)."""
+def camera_of(spec: CameraSpec, size_px, like: tuple | None = None) -> fr.Camera:
+    """The :class:`passes.frame.Camera` of a camera spec at ``size_px`` (width, height).
+    ``like``: ``(spec, camera)`` made before: when ``spec`` holds the very same ``up``, field of
+    view, near and far (values no one can change in place) at the same size, the camera made
+    keeps that one's numbers and its ``target`` array too if the target is the same object (a
+    moving camera's frames: the arrays they share made read-only)."""
+    if like is not None:
+        last_spec, last = like
+        if (spec.up is last_spec.up and spec.fov_y_deg is last_spec.fov_y_deg
+                and spec.near is last_spec.near and spec.far is last_spec.far
+                and tuple(size_px) == last.size_px):
+            out = object.__new__(fr.Camera)  # dataclasses.replace(last, ...) without __init__
+            d = out.__dict__
+            d.update(last.__dict__)
+            d["eye"] = np.array(spec.eye, dtype=np.float64)
+            if spec.target is not last_spec.target:
+                d["target"] = np.array(spec.target, dtype=np.float64)
+            d["target"].setflags(write=False)
+            d["up"].setflags(write=False)
+            return out
     return fr.Camera(eye=np.array(spec.eye, dtype=np.float64),
                      target=np.array(spec.target, dtype=np.float64),
                      up=np.array(spec.up, dtype=np.float64),

@@ -17,21 +17,17 @@ says what ``--strict`` fails on. ``planefx render`` and ``planefx batch`` share 
 """
 from __future__ import annotations
 
-import dataclasses
-import functools
-import operator
 from os import PathLike
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable, Iterable
 
 import numpy as np
 
-from planefx.camera_check import checked_camera
-from planefx.editor.build import build_frame, camera_of
+from planefx.editor.build import build_frame
 from planefx.editor.files import OutputPathError, check_outputs
 from planefx.editor import project as _model
 from planefx.editor.project import Project, ProjectError, check_project
-from planefx.fingerprint import watch
+from planefx.kept import Kept, frame_of
 from planefx.passes.builtin_settings import may_peel as _peels
 from planefx.passes.limits import DEFAULT_LIMITS, Limits
 from planefx.passes.validate import InputError
@@ -285,13 +281,11 @@ class Renderer:
             raise ValueError(f"samples: must be 0 or a power of two up to {most} "
                              f"(GL_MAX_SAMPLES of this GL driver), got {samples}")
         self._chains: dict[tuple[str, ...], object] = {}  # plugin names -> passes.Renderer
-        #: (files and sizes key, watch of the rest, frame, checked camera) of the last
-        #: project rendered
-        self._last: tuple | None = None
+        self._last: Kept | None = None  # what was kept of the last project rendered
 
     def _renderer_for(self, plugins: list):
         from planefx.passes.renderer import Renderer as ChainRenderer
-        key = tuple(p.name for p in plugins)
+        key = tuple(p.name for p in plugins) if plugins else ()
         r = self._chains.get(key)
         if r is None:  # one chain per set of plugins; each frame carries their settings
             r = self._chains[key] = ChainRenderer(
@@ -314,9 +308,15 @@ class Renderer:
         meshes the frame does not use are freed afterwards (one renderer, many projects)."""
         self._live()
         plugins = list(plugins)
-        disable = check_disable(disable, lambda names: _known_passes(frame, plugins, names))
+        if type(disable) is not tuple or disable:  # () (the default) is a valid nothing
+            disable = check_disable(disable, lambda names: _known_passes(frame, plugins, names))
         _want("repeat", _is_int(repeat), repeat, "an integer")
-        check_image(frame.camera.size_px, self.samples, self.limits, peels=may_peel(frame))
+        kept = self._last  # the frame kept peels as the frame it was made from
+        if kept is None or kept.frame is not frame:
+            peels = may_peel(frame)
+        elif (peels := kept.peels) is None:
+            peels = kept.peels = may_peel(frame)
+        check_image(frame.camera.size_px, self.samples, self.limits, peels=peels)
         if not 1 <= repeat <= self.limits.repeat:
             raise BudgetError(f"repeat must be >= 1, got {repeat}" if repeat < 1 else
                               self.limits.over("repeat", f"{repeat} frames"))
@@ -333,7 +333,6 @@ class Renderer:
         the camera's). ``disable`` names passes to skip; stats are the median over
         ``repeat`` frames. The plugins it names are found as ``planefx render`` finds them,
         their problems listed in ``stats.problems``."""
-        from planefx.passes.registry import reports
         self._live()
         _check_options(self.limits, allow_outside_meshes)
         path = "<memory>" if isinstance(project, Project) else project
@@ -342,41 +341,20 @@ class Renderer:
         else:
             project, frame = load_frame(project, size, limits=self.limits,
                                         allow_outside_meshes=allow_outside_meshes)
-        plugins, problems = plugin_passes(frame, path, limits=self.limits)
+        plugins, problems = (plugin_passes(frame, path, limits=self.limits)
+                             if frame.passes.plugins else ([], []))
         image, stats = self.render_frame(frame, plugins, disable=disable, repeat=repeat)
-        stats.passes.extend(reports(problems))
-        stats.problems[:0] = [str(p) for p in problems]  # found first, then disabled
+        if problems:
+            from planefx.passes.registry import reports
+            stats.passes.extend(reports(problems))
+            stats.problems[:0] = [str(p) for p in problems]  # found first, then disabled
         return image, stats
 
     def _frame_of(self, project: Project, size):
-        """The frame of ``project`` at ``size``: when everything but its camera's view is as
-        it was in the project of the last call (by value: :func:`planefx.fingerprint.watch`,
-        the very same parts or else the same pickle; its mesh and texture files' times and
-        sizes), the last frame with the new camera (its items, lights and settings, and with
-        them what the chain kept of them: an orbit costs what a frame costs); else built
-        anew."""
-        from planefx.editor import meshes, textures
-        rest = _rest_of(type(project))(project)
-        try:  # mesh and texture files by path, time and size (as their caches know them)
-            files = [meshes.mesh_key(o.mesh, project.base_dir) for o in project.objects
-                     if o.mesh.file]
-            files += [textures.file_key(o.material.texture, project.base_dir)
-                      for o in project.objects if o.material.texture is not None]
-            key = (files, tuple(project.camera.size), size, self.limits)
-        except Exception:  # a missing file...: built anew
-            key = None
-        last = self._last
-        if key is not None and last is not None and last[0] == key and last[1].holds(rest):
-            # the rest was checked last time
-            c = checked_camera(project, _in_memory(project), last[3])
-            frame = last[2].with_camera(camera_of(c, c.size if size is None else size))
-            self._last = (key, last[1], frame, c)
-            return frame
-        self._last = None
-        seen = None if key is None else watch(rest)
-        checked, frame = load_frame(project, size, limits=self.limits)
-        if seen is not None:
-            self._last = (key, seen, frame, checked.camera)
+        """The frame of ``project`` at ``size``, from the last project's when only the camera
+        changed (:func:`planefx.kept.frame_of`)."""
+        last, self._last = self._last, None
+        frame, self._last = frame_of(last, project, size, self.limits, load_frame, _in_memory)
         return frame
 
     def release(self) -> None:
@@ -395,13 +373,6 @@ class Renderer:
 
     def __exit__(self, *exc) -> None:
         self.release()
-
-
-@functools.lru_cache(maxsize=8)
-def _rest_of(kind: type) -> Callable[[Project], tuple]:
-    """The fields of a project of type ``kind`` but its camera, in their order (a function
-    of the project giving their values)."""
-    return operator.attrgetter(*(f.name for f in dataclasses.fields(kind) if f.name != "camera"))
 
 
 def render(project: Project | str | PathLike, *, size: tuple[int, int] | None = None,

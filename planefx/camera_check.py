@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 
+from planefx.editor.declared import Model
 from planefx.editor.project import (CameraSpec, Project, ProjectError, camera_json,
                                     parse_camera, view_rule_problem)
 from planefx.passes.validate import At, InputError
@@ -34,38 +35,73 @@ def _moved(cam, last, name: str):
     ``target``, each 3 plain numbers (a script's orbit): those two fields and the rules across
     fields they can break checked (the others passed before, the same values of the same
     types: :func:`editor.project.view_rule_problem`); None otherwise, or when a check fails
-    (the whole check then says why, as it would)."""
+    (the whole check then says why, as it would). The camera made keeps ``cam``'s own values
+    where they cannot change (numbers, tuples of numbers): the same objects the next call
+    compares at the cost of their identity."""
     if type(cam) is not CameraSpec:
         return None
     now, before = cam.__dict__, last.__dict__
-    for attr in _FIXED:
-        if not _same(now[attr], before[attr]):
-            return None
-    declared = CameraSpec.declared()
-    values = {attr: before[attr] for attr in _FIELDS}  # in their order
-    for attr in _MOVING:
+    values = {}
+    for attr in _FIELDS:  # in their order
         v = now[attr]
-        if type(v) is not tuple and type(v) is not list:
-            return None
-        v = declared[attr].plain_vector(list(v))  # 3 plain numbers within the bounds
-        if v is None:
-            return None
+        if attr in _MOVING:
+            v = _vector(v, attr)
+            if v is None:
+                return None
+        elif v is not before[attr]:
+            if not _same(v, before[attr]):
+                return None
+            if not _immutable(v):
+                v = before[attr]  # checked before: a copy the caller cannot change
         values[attr] = v
     out = object.__new__(CameraSpec)  # dataclasses.replace(last, ...) without __init__
     out.__dict__.update(values)
-    try:
-        out.rules(At(name, "$", None).at("camera", None))
-    except InputError:
-        return None
+    if _RULES:
+        try:
+            out.rules(At(name, "$", None).at("camera", None))
+        except InputError:
+            return None
     # far, near and the projection passed before, unchanged
     return out if view_rule_problem(out) is None else None
 
 
+def _vector(v, attr: str) -> tuple | None:
+    """``v`` as the check of field ``attr`` (``eye`` or ``target``) gives it, when it is 3
+    plain numbers within its bounds; else None. 3 floats within ``max_abs`` are taken as they
+    are (the check would give an equal tuple of the same floats)."""
+    kind = type(v)
+    if kind is tuple and tuple(map(type, v)) == _FLOAT3 and all(map(_BOUND[attr], map(abs, v))):
+        return v  # NaN and infinities fail the bound
+    if kind is not tuple and kind is not list:
+        return None
+    return CameraSpec.declared()[attr].plain_vector(list(v))  # 3 plain numbers within bounds
+
+
+def _immutable(v) -> bool:
+    """A number or a tuple of plain numbers: a value no one can change in place."""
+    kind = type(v)
+    return kind in _PLAIN or kind is tuple and _PLAIN.issuperset(map(type, v))
+
+
 _MOVING = ("eye", "target")
-#: a camera's fields, those a moved camera keeps, and the types of a plain vector's numbers
+#: a camera's fields, and the types of a plain vector's numbers
 _FIELDS = tuple(f.name for f in dataclasses.fields(CameraSpec))
-_FIXED = tuple(f for f in _FIELDS if f not in _MOVING)
 _PLAIN = frozenset((float, int))
+_FLOAT3 = (float, float, float)
+
+
+def _bound(attr: str):
+    """``max_abs.__ge__`` of field ``attr``'s check when that (and 3 numbers) is all it
+    asks of a vector of floats; else a test no number passes."""
+    d = CameraSpec.declared()[attr]
+    plain = (d.kind == "vector" and d.length == 3 and d.item != "int" and d.max_abs is not None
+             and d.gt is None and d.ge is None and d.lt is None and d.le is None)
+    return float(d.max_abs).__ge__ if plain else (lambda x: False)
+
+
+_BOUND = {attr: _bound(attr) for attr in _MOVING}
+#: does the camera check rules of its own (beyond the loader's, which a move cannot break)?
+_RULES = CameraSpec.rules is not Model.rules
 
 
 def _same(a, b) -> bool:

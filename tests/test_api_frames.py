@@ -49,10 +49,10 @@ def test_renders_after_others_equal_fresh_renders(gl_ctx, name):
     assert not np.array_equal(fresh[0], fresh[1])  # the camera move shows
     with planefx.Renderer(ctx=gl_ctx) as r:
         for step, k in enumerate((0, 1, 2, 3, 4, 5, 1, 0, 4)):
-            items = None if r._last is None else r._last[2].items
+            items = None if r._last is None else r._last.frame.items
             assert np.array_equal(r.render(projects[k], size=SIZE)[0], fresh[k]), f"project {k}"
             if step in (1, 5, 7):  # only the camera changed: the last frame's very items
-                assert r._last[2].items is items
+                assert r._last.frame.items is items
 
 
 def test_a_project_changed_in_place_is_seen(gl_ctx):
@@ -98,7 +98,8 @@ def _moved_cameras(cam):
             "up as a list": dict(up=list(cam.up)),
             "up of integers": dict(up=tuple(int(x) for x in cam.up)),
             "up with a bool": dict(up=(0.0, True, 0.0)),
-            "size of floats": dict(size=tuple(float(x) for x in cam.size))}
+            "size of floats": dict(size=tuple(float(x) for x in cam.size)),
+            "size not a pair": dict(size=None)}
 
 
 @pytest.mark.parametrize("case", list(_moved_cameras(load_project(
@@ -165,10 +166,10 @@ def test_a_project_edited_in_place_between_orbit_frames_renders_as_the_reference
         for k, (what, edit) in enumerate(edits.items()):
             project.camera.eye = tuple(e + 0.05 for e in project.camera.eye)
             r.render(project, size=SIZE)
-            items = r._last[2].items
+            items = r._last.frame.items
             project.camera.eye = tuple(e + 0.05 for e in project.camera.eye)
             r.render(project, size=SIZE)
-            assert r._last[2].items is items  # only the camera moved: the frame was kept
+            assert r._last.frame.items is items  # only the camera moved: the frame was kept
             edit()
             got = r.render(project, size=SIZE)[0].copy()
             assert np.array_equal(got, _fresh(gl_ctx, project)), what
@@ -193,3 +194,29 @@ def test_an_array_in_the_project_edited_in_place_between_orbit_frames_is_seen(gl
         got = r.render(project, size=SIZE)[0].copy()
     assert np.array_equal(got, _fresh(gl_ctx, project))
     assert compare(got, reference.render(load_frame(project, SIZE)[1])).mismatch_fraction == 0
+
+
+def test_a_camera_list_edited_in_place_between_orbit_frames_is_checked_and_drawn(gl_ctx):
+    """A moved camera keeps the project's own numbers only where no one can change them in
+    place: an ``up`` given as a list and edited in place after two orbit frames is seen (drawn
+    as the reference says), and a bad edit of it is refused as a fresh render refuses it."""
+    from planefx import reference
+    from planefx.api import load_frame
+    from pixels import compare
+    project = load_project(ROOT / "projects" / "showcase.json")
+    project.camera.up = list(project.camera.up)
+    with planefx.Renderer(ctx=gl_ctx) as r:
+        for _ in range(2):
+            project.camera.eye = tuple(e + 0.05 for e in project.camera.eye)
+            r.render(project, size=SIZE)
+        project.camera.up[0] = 0.4
+        got = r.render(project, size=SIZE)[0].copy()
+        assert np.array_equal(got, _fresh(gl_ctx, project))
+        assert compare(got, reference.render(load_frame(project, SIZE)[1])).mismatch_fraction == 0
+        project.camera.up[:] = [0.0, 0.0, 0.0]
+        with pytest.raises(planefx.ProjectError) as got_error:
+            r.render(project, size=SIZE)
+    with planefx.Renderer(ctx=gl_ctx) as fresh:
+        with pytest.raises(planefx.ProjectError) as want:
+            fresh.render(project, size=SIZE)
+    assert str(got_error.value) == str(want.value) and "up" in str(got_error.value)

@@ -129,3 +129,34 @@ def test_256_objects_fast():
     assert len(f.items) == 256
     assert len({id(it.mesh) for it in f.items}) == len(src)  # meshes shared
     assert elapsed < 0.25, elapsed
+
+
+def _fields(cam: fr.Camera) -> tuple:
+    return (tuple(cam.eye), tuple(cam.target), tuple(cam.up), cam.fov_y_rad, cam.near, cam.far,
+            cam.size_px, cam.eye.dtype, cam.target.dtype, cam.up.dtype)
+
+
+@pytest.mark.parametrize("change", ["eye", "eye and target", "up", "fov", "size"])
+def test_a_camera_made_like_the_last_one_equals_one_made_anew(change):
+    """``camera_of(spec, size, like=(last spec, last camera))`` shares what the two specs
+    share (read-only) and equals a camera made from ``spec`` alone, whatever changed."""
+    from dataclasses import replace
+    from planefx.editor.build import camera_of
+    spec = load_project(ROOT / "projects" / "showcase.json").camera
+    last = camera_of(spec, (64, 36))
+    moved = replace(spec, eye=tuple(e + 0.5 for e in spec.eye))
+    size = (64, 36)
+    if change == "eye and target":
+        moved = replace(moved, target=tuple(t - 0.25 for t in spec.target))
+    elif change == "up":
+        moved = replace(moved, up=(0.0, 1.0, 0.25))
+    elif change == "fov":
+        moved = replace(moved, fov_y_deg=spec.fov_y_deg + 1.0)
+    elif change == "size":
+        size = (32, 18)
+    made = camera_of(moved, size, like=(spec, last))
+    assert _fields(made) == _fields(camera_of(moved, size))
+    if change in ("eye", "eye and target"):
+        assert made.up is last.up and not made.up.flags.writeable
+        assert (made.target is last.target) == (change == "eye")
+        assert not made.target.flags.writeable and made.eye is not last.eye
