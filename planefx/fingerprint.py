@@ -136,8 +136,8 @@ class Watch:
         if not all(map(known, value)):
             return None
         w = object.__new__(cls)
-        w._top, w._objects, w._types = tuple(value), objects, list(map(type, objects))
-        w._dicts, w._lists = dicts, lists
+        w._top, w._objects, w._dicts, w._lists = tuple(value), objects, dicts, lists
+        w._types = [*map(type, objects), *map(type, dicts)]
         w._sizes, w._parts = w._now()
         return w
 
@@ -153,8 +153,8 @@ class Watch:
         top = self._top
         if len(value) != len(top) or not all(map(is_, value, top)):
             return False
-        if list(map(type, self._objects)) != self._types:
-            return False
+        if [*map(type, self._objects), *map(type, self._dicts)] != self._types:
+            return False  # a class assigned to an object or a settings group
         sizes, parts = self._now()
         return sizes == self._sizes and all(map(is_, parts, self._parts))
 

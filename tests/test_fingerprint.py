@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import pickle
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -109,28 +110,40 @@ def test_an_attribute_added_to_a_model_object_is_seen():
 # -- Watch: the same parts, by identity, or not held
 
 
+def _rest(project) -> tuple:
+    """What the renderer watches: every field but the camera (a new tuple each call)."""
+    return tuple(v for k, v in vars(project).items() if k != "camera")
+
+
 def test_a_watch_holds_an_untouched_value_and_a_new_tuple_of_the_same_parts():
-    parts = _parts(copy.deepcopy(PROJECT))
-    w = Watch.of(parts)
-    assert w is not None and w.holds(parts) and w.holds(tuple(parts))
+    project = copy.deepcopy(PROJECT)
+    w = Watch.of(_rest(project))
+    assert w is not None and w.holds(_rest(project)) and w.holds(list(_rest(project)))
+    assert w.holds(_rest(replace(project, camera=replace(project.camera, eye=(1.0, 2.0, 3.0)))))
+    assert not w.holds(_rest(copy.deepcopy(project)))  # equal, but other objects
 
 
 @settings(max_examples=150, deadline=None)
 @given(st.data())
 def test_a_watch_that_holds_after_edits_means_the_pickle_is_as_it_was(data):
     project = copy.deepcopy(PROJECT)
-    before = pickle.dumps(_parts(project), protocol=pickle.HIGHEST_PROTOCOL)
-    w = Watch.of(_parts(project))
+    before = pickle.dumps(_rest(project), protocol=pickle.HIGHEST_PROTOCOL)
+    w = Watch.of(_rest(project))
     _edit(data, project)
-    if w.holds(_parts(project)):
-        assert pickle.dumps(_parts(project), protocol=pickle.HIGHEST_PROTOCOL) == before
+    holds = w.holds(_rest(project))
+    if holds:
+        assert pickle.dumps(_rest(project), protocol=pickle.HIGHEST_PROTOCOL) == before
 
 
 def _edited(edit):
     project = copy.deepcopy(PROJECT)
-    w = Watch.of(_parts(project))
+    w = Watch.of(_rest(project))
     edit(project)
-    return w.holds(_parts(project))
+    return w.holds(_rest(project))
+
+
+def _rename_last(d):
+    d["renamed"] = d.pop(list(d)[-1])  # the values in the same order, one key another
 
 
 def _swap_keys(d):
@@ -156,6 +169,8 @@ EDITS = {
     "a nested settings value": lambda p: setattr(p.passes.shadow.stitching_offset, "units",
                                                  -3.0),
     "a settings group's keys reordered": lambda p: _swap_keys(p.passes.shadow),
+    "an attribute renamed, its value kept": lambda p: _rename_last(vars(p.objects[0])),
+    "a mesh parameter renamed, its value kept": lambda p: _rename_last(p.objects[0].mesh.params),
     "an attribute added": lambda p: setattr(p.objects[0], "extra", 1.0),
     "an attribute deleted": lambda p: delattr(p.objects[0], "casts_shadow"),
     "a __dict__ replaced by an equal copy, then edited": lambda p: (
@@ -163,27 +178,30 @@ EDITS = {
         setattr(p.objects[0], "name", "renamed")),
     "a class changed": lambda p: setattr(p.objects[0].transform, "__class__",
                                          type("Other", (type(p.objects[0].transform),), {})),
+    "a settings group's class changed": lambda p: object.__setattr__(
+        p.passes.shadow, "__class__", type("Other", (type(p.passes.shadow),), {})),
     "a plugin's settings added": lambda p: p.passes.plugins.__setitem__("x", {"enabled": True}),
 }
 
 
 @pytest.mark.parametrize("edit", list(EDITS))
 def test_a_watch_sees_every_edit_in_place(edit):
+    assert _edited(lambda p: None)  # no edit: held
     assert not _edited(EDITS[edit])
 
 
 def test_a_value_freed_and_replaced_is_not_taken_for_the_old_one():
     """The watch keeps what it saw alive: a new object cannot take a freed one's identity."""
     project = copy.deepcopy(PROJECT)
-    w = Watch.of(_parts(project))
+    w = Watch.of(_rest(project))
     for _ in range(50):
         project.objects[0].transform.translation = tuple(
             float(x) + 1.0 for x in project.objects[0].transform.translation)
-        assert not w.holds(_parts(project))
+        assert not w.holds(_rest(project))
 
 
 def test_parts_a_watch_cannot_tell_unchanged_make_none():
     project = copy.deepcopy(PROJECT)
     project.objects[0].material.color = np.array(project.objects[0].material.color)
-    assert Watch.of(_parts(project)) is None
+    assert Watch.of(_rest(project)) is None
     assert Watch.of([{1, 2}]) is None and Watch.of([bytearray(b"x")]) is None
