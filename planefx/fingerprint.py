@@ -67,12 +67,18 @@ def _make_known() -> tuple[dict, dict]:
     return _known
 
 
-def watch(value: tuple | list):
-    """What a value seen again is compared with (its ``holds(value)``: is it as it was?): a
-    :class:`Watch` of ``value``, else (parts a watch cannot tell unchanged) its fingerprint,
-    else (it does not pickle) None."""
+def watch(value: tuple | list, after=None):
+    """What a value seen again is compared with (its ``holds(value)``: is it as it was?): its
+    fingerprint, or None when it does not pickle (``after``: a watch whose ``holds`` was just
+    asked of this very ``value``: the fingerprint that made is not made again). Once a value
+    holds, ``held(value)`` gives what to compare the next ones with: a :class:`Watch` of it
+    where it can be made (it costs a walk of the value once, then less than a pickle per
+    call), else the same."""
+    made = getattr(after, "_made", None)
+    if made is not None and made[0] is value:
+        return _Pickled(made[1])
     try:
-        return Watch.of(value) or _Pickled(value)
+        return _Pickled(fingerprint(value))
     except Exception:
         return None
 
@@ -80,16 +86,23 @@ def watch(value: tuple | list):
 class _Pickled:
     """A value's :func:`fingerprint`: :meth:`holds` one that pickles alike."""
 
-    __slots__ = ("_key",)
+    __slots__ = ("_key", "_made")
 
-    def __init__(self, value):
-        self._key = fingerprint(value)
+    def __init__(self, key: bytes):
+        self._key, self._made = key, None  # _made: (the value last asked of, its fingerprint)
 
     def holds(self, value) -> bool:
         try:
-            return fingerprint(value) == self._key
+            key = fingerprint(value)
         except Exception:
             return False
+        self._made = (value, key)  # kept alive: no other value takes its identity
+        return key == self._key
+
+    def held(self, value):
+        """A :class:`Watch` of ``value`` (which :meth:`holds`), or else this."""
+        self._made = None
+        return Watch.of(value) or self
 
 
 #: values that cannot change: compared by identity, the same object is the same value
@@ -147,6 +160,9 @@ class Watch:
         sizes = [*map(len, dicts), *map(len, self._lists)]
         return sizes, [*_from(map(dict.keys, dicts)), *_from(map(dict.values, dicts)),
                        *_from(self._lists)]
+
+    def held(self, value) -> "Watch":
+        return self
 
     def holds(self, value: tuple | list) -> bool:
         """Is ``value`` (its items the same objects as the watched value's) as it was?"""

@@ -3,7 +3,8 @@ project's frame made from it when nothing but the camera changed: an orbit throu
 API costs what a frame costs (docs/python.md).
 
 "Nothing but the camera" is by value: every other part of the project as it was
-(:func:`planefx.fingerprint.watch`: the very same objects, or else the same pickle), whether
+(:func:`planefx.fingerprint.watch`: the same pickle, then from the first frame of an orbit on
+the very same objects where they can be watched so), whether
 the project is a new object or the same one changed in place, and its mesh and texture files
 of the same times and sizes. The new camera is checked as a fresh render checks it
 (:func:`planefx.camera_check.checked_camera`, the same errors).
@@ -52,10 +53,11 @@ def frame_of(last: Kept | None, project: Project, size, limits, build: Callable,
             c = checked_camera(project, last.name, last.camera)  # the rest checked before
             last.frame = last.frame.with_camera(camera_of(
                 c, c.size if size is None else size, like=(last.camera, last.frame.camera)))
-            last.camera = c
+            last.camera, last.seen = c, last.seen.held(rest)
             return last.frame, last
     kept = object.__new__(Kept)
-    kept.seen, kept.sizes, kept.peels = watch(rest), sizes, None
+    kept.seen = watch(rest, None if last is None else last.seen)
+    kept.sizes, kept.peels = sizes, None
     try:  # the files as they are before the build reads them
         objects = project.objects
         kept.meshes = [o.mesh for o in objects if o.mesh.file]

@@ -13,6 +13,7 @@ import pytest
 
 import planefx
 from planefx.editor.project import load_project
+from planefx.fingerprint import Watch
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZE = (64, 36)
@@ -153,23 +154,28 @@ def _in_place_edits(project):
     }
 
 
-def test_a_project_edited_in_place_between_orbit_frames_renders_as_the_reference_says(gl_ctx):
-    """Each edit of the project's parts in place, between two frames of an orbit (the
-    second frame kept the first one's items), shows in the next frame as the reference
-    renderer draws the project now."""
+@pytest.mark.parametrize("kept", [False, True], ids=["after a frame built", "after a kept frame"])
+def test_a_project_edited_in_place_between_orbit_frames_renders_as_the_reference_says(gl_ctx,
+                                                                                      kept):
+    """Each edit of the project's parts in place after a frame built anew (compared by its
+    pickle) or after an orbit's frame kept (compared by identity: it kept the first one's
+    items) shows in the next frame as the reference renderer draws the project now."""
     from planefx import reference
     from planefx.api import load_frame
     from pixels import compare
     project = load_project(ROOT / "projects" / "showcase.json")
     edits = _in_place_edits(project)
     with planefx.Renderer(ctx=gl_ctx) as r:
-        for k, (what, edit) in enumerate(edits.items()):
-            project.camera.eye = tuple(e + 0.05 for e in project.camera.eye)
-            r.render(project, size=SIZE)
-            items = r._last.frame.items
-            project.camera.eye = tuple(e + 0.05 for e in project.camera.eye)
-            r.render(project, size=SIZE)
-            assert r._last.frame.items is items  # only the camera moved: the frame was kept
+        r.render(project, size=SIZE)
+        for what, edit in edits.items():
+            if kept:
+                items = r._last.frame.items
+                project.camera.eye = tuple(e + 0.05 for e in project.camera.eye)
+                r.render(project, size=SIZE)
+                assert r._last.frame.items is items  # only the camera moved: the frame kept
+                assert isinstance(r._last.seen, Watch)  # from now on compared by identity
+            else:  # the last frame was built anew: compared by its pickle
+                assert not isinstance(r._last.seen, Watch)
             edit()
             got = r.render(project, size=SIZE)[0].copy()
             assert np.array_equal(got, _fresh(gl_ctx, project)), what

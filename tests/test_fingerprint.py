@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planefx.editor.project import load_project
-from planefx.fingerprint import Watch, fingerprint
+from planefx.fingerprint import Watch, fingerprint, watch
 from planefx.passes.settings import Field, PassSettings
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -205,3 +205,19 @@ def test_parts_a_watch_cannot_tell_unchanged_make_none():
     project.objects[0].material.color = np.array(project.objects[0].material.color)
     assert Watch.of(_rest(project)) is None
     assert Watch.of([{1, 2}]) is None and Watch.of([bytearray(b"x")]) is None
+
+
+def test_watch_compares_by_pickle_then_by_identity_once_a_value_held():
+    project = copy.deepcopy(PROJECT)
+    first = watch(_rest(project))
+    assert not isinstance(first, Watch) and first.holds(_rest(copy.deepcopy(project)))
+    project.ambient = 0.5
+    assert not first.holds(_rest(project))
+    again = watch(_rest(project), first)  # the fingerprint first.holds made, not made again
+    rest = _rest(project)
+    assert again.holds(rest) and again.holds(_rest(copy.deepcopy(project)))
+    held = again.held(rest)
+    assert isinstance(held, Watch) and held.holds(_rest(project))
+    assert watch(_rest(project), held).holds(_rest(copy.deepcopy(project)))
+    project.ambient = 0.25
+    assert not held.holds(_rest(project))
