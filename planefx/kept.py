@@ -4,9 +4,8 @@ API costs what a frame costs (docs/python.md).
 
 "Nothing but the camera" is by value: every other part of the project as it was
 (:func:`planefx.fingerprint.watch`: the same pickle, then from the first frame of an orbit on
-the very same objects where they can be watched so), whether
-the project is a new object or the same one changed in place, and its mesh and texture files
-of the same times and sizes. The new camera is checked as a fresh render checks it
+the very same objects where they can be watched so), whether the project is a new object or
+the same one changed in place, and its mesh and texture files of the same times and sizes. The new camera is checked as a fresh render checks it
 (:func:`planefx.camera_check.checked_camera`, the same errors).
 """
 from __future__ import annotations
