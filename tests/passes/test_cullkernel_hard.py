@@ -1,0 +1,193 @@
+"""The culling's compiled kernel (passes/cull.c) against numpy's path on hard input, called as
+:class:`~passes.triangles.Culling` calls it: degenerate and welded meshes, corners at or
+behind the eye, NaN and infinite corners, huge coordinates, windows of one pixel and offset
+scissors (int8, int16 and int64 bounds), many items, no items; and the multi-draws of masks
+that are not C-contiguous or not owned."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planefx.editor import primitives
+from planefx.passes import cullkernel, drawbuffers, drawplan, math3d, triangles
+from planefx.passes.base import View
+from planefx.passes.frame import Mesh
+
+pytestmark = pytest.mark.skipif(cullkernel.cover() is None, reason=cullkernel.status())
+
+#: exact in binary, so the kernel's sums and numpy's (BLAS, fused or not) round alike
+NICE = [0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.0, -3.0, 0.25, 7.0, -16.0, 1e6, -1e6, 2.0 ** 40]
+WILD = [math.nan, math.inf, -math.inf, 1e30, -1e30, 1e300, -1e300, 5e-324, 1e-300]
+
+
+def _mesh(positions: np.ndarray, tag: str) -> Mesh:
+    return Mesh(f"test:cullkernel-hard-{tag}-{positions.tobytes().hex()[:32]}", positions,
+                np.zeros_like(positions))
+
+
+@st.composite
+def meshes(draw):
+    """Triangle soups of 1-40 triangles from a few corner values: repeated corners, welded
+    corners, zero-area and collinear triangles."""
+    t = draw(st.integers(1, 40))
+    values = st.sampled_from([0.0, 1.0, -1.0, 0.5, 2.0])
+    p = np.array(draw(st.lists(st.tuples(values, values, values), min_size=3 * t,
+                               max_size=3 * t)), dtype=np.float64)
+    return _mesh(p, "soup")
+
+
+@st.composite
+def windows(draw):
+    """A viewport size and a window in it: one pixel, offset scissors; int8, int16, int64."""
+    w = draw(st.sampled_from([1, 2, 3, 16, 61, 62, 200, 16381, 16382, 40_000]))
+    h = draw(st.sampled_from([1, 2, 9, 34, 35, 1000]))
+    window = (0, 0, w, h)
+    if draw(st.booleans()):
+        x0, y0 = draw(st.integers(0, w - 1)), draw(st.integers(0, h - 1))
+        window = (x0, y0, draw(st.integers(1, w - x0)), draw(st.integers(1, h - y0)))
+    return (w, h), window
+
+
+def _numbers(draw, shape, wild: bool):
+    pool = NICE + (WILD if wild else [])
+    n = int(np.prod(shape))
+    if draw(st.booleans()):
+        v = draw(st.lists(st.sampled_from(pool), min_size=n, max_size=n))
+    else:
+        v = draw(st.lists(st.floats(-1e3, 1e3) | st.sampled_from(pool), min_size=n, max_size=n))
+    return np.array(v, dtype=np.float64).reshape(shape)
+
+
+def _both(data, mesh, left, corners, planes, count, window, faces, toward=None):
+    """(kernel's answer, numpy's): :meth:`Culling.visible` by either path from the same world
+    corners and planes (its draw's kept ones) and view rows (the view's kept ones)."""
+    size_px = (window[0] + window[2], window[1] + window[3])
+    v = View(np.eye(4), np.eye(4), np.zeros(3), size_px,
+             scissor=None if window[:2] == (0, 0) else window)
+    m = np.broadcast_to(np.eye(4), (count, 4, 4))
+    split = faces == "back_then_front"
+    got = {}
+    for path in ("kernel", "numpy"):
+        free = drawplan.FreePart(m, m, np.zeros((count, drawplan.INSTANCE_FLOATS), np.float32),
+                                 None, False)
+        free.kept[(0, count, split)] = (data, corners, planes, corners.ctypes.data,
+                                        None if planes is None else planes.ctypes.data)
+        cull = triangles.Culling(v, free, faces, toward, coverage=True)
+        cull.SMALL_PX, cull.MIN_TRIANGLES = 1e30, 1
+        triangles._VIEW_ROWS[id(v)] = (v, left, left.ctypes.data)
+        real = cullkernel._functions
+        if path == "numpy":
+            cullkernel._functions = lambda: None
+        try:
+            got[path] = cull.visible(mesh, None, slice(0, count))
+        finally:
+            cullkernel._functions = real
+            triangles._VIEW_ROWS.pop(id(v), None)
+    return got["kernel"], got["numpy"]
+
+
+@settings(max_examples=400, deadline=None)
+@given(meshes(), windows(), st.integers(1, 6),
+       st.sampled_from(["all", "front", "back", "back_then_front"]), st.booleans(), st.data())
+def test_the_kernel_is_numpy_on_hard_input(mesh, sizes, count, faces, wild, data_):
+    """Any corners, planes and eye (finite or not, exact or not): the same answer."""
+    draw = data_.draw
+    split = faces == "back_then_front"
+    size_px, window = sizes
+    data = triangles.mesh_data(mesh)
+    u, t = data.corners.shape[1], data.tri.shape[1]
+    left = np.empty((6, 4))
+    rows = triangles.window_rows(size_px)
+    rows[:4, 3] -= triangles._window_bounds(window).bias
+    clip = _numbers(draw, (4, 4), wild)
+    with np.errstate(all="ignore"):
+        left[:5] = rows @ clip
+        corners = _numbers(draw, (4, count * u), wild)
+        planes = _numbers(draw, (4, count * t), wild) if split else None
+        left[5] = _numbers(draw, (4,), wild)
+        got, want = _both(data, mesh, left, corners, planes, count, window,
+                          faces)
+    assert got.shape == want.shape and got.dtype == want.dtype
+    assert np.array_equal(got, want)
+
+
+def test_no_items_and_no_corners_are_answered():
+    """A group of no items (K U = 0): an empty answer, nothing read or written."""
+    data = triangles.mesh_data(_mesh(np.eye(3), "one"))
+    corners = np.empty((4, 0))
+    left = np.zeros((6, 4))
+    for point, planes in ((None, None), (np.ones(4), np.empty((4, 0)))):
+        world = (data, corners, planes, corners.ctypes.data,
+                 None if planes is None else planes.ctypes.data)
+        got = cullkernel.covered(cullkernel.cover(), data, left.ctypes.data, world, 0,
+                                 triangles._window_bounds((0, 0, 1, 1)), point)
+        assert got.shape == ((0, 1) if point is None else (0, 2, 1))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, 5), st.sampled_from([1, 2]), st.integers(1, 60),
+       st.sampled_from(["sliced", "transposed", "readonly", "int8"]), st.integers(0, 2**32 - 1))
+def test_the_kernels_multi_draws_of_any_mask_layout_are_numpys(count, sides, t, layout, seed):
+    """Masks that are views (every other triangle), transposed copies, read-only, or of
+    another one-byte type: the kernel's commands and indices are numpy's."""
+    rng = np.random.default_rng(seed)
+    shape = (count, sides, t) if sides == 2 else (count, t)
+    keep = rng.random(shape) < 0.5
+    if layout == "sliced":
+        keep = (rng.random(shape[:-1] + (2 * t,)) < 0.5)[..., ::2]
+    elif layout == "transposed":
+        keep = np.ascontiguousarray(keep.T).T
+    elif layout == "readonly":
+        keep.flags.writeable = False
+    else:
+        keep = keep.view(np.int8)
+    numpy_side = drawbuffers.DrawBuffers.__new__(drawbuffers.DrawBuffers)
+    numpy_side._masks, numpy_side._mask_bytes = {}, 0
+    real = cullkernel._functions
+    cullkernel._functions = lambda: None
+    try:
+        want = numpy_side._culled(keep, count, 5, 7, 3)
+    finally:
+        cullkernel._functions = real
+    assert cullkernel.drawn(cullkernel.draws(), keep, count, 5, 7, 3) == want
+
+
+#: an item, and an eye in the world plane of its triangle 174 (about: within rounding)
+EDGE_ON_ITEM = np.array([
+    [0.6766706814551514, 1.5846936690291917, -0.2997185740189043, -0.46864796440858036],
+    [0.49288859493184506, -0.9815198742982106, -0.6041787189765153, 0.2630956288650208],
+    [-1.5797851861209333, 0.3725416584163794, -0.3168807860766163, 1.9430785407856765],
+    [0.0, 0.0, 0.0, 1.0]])
+EDGE_ON_EYE = np.array([-1.033561682261024, 2.959996218099906, -0.6863997813209828])
+
+
+def test_an_edge_on_triangles_side_is_numpys():
+    """The transparent pass's split of a triangle edge-on to the eye (its plane at the eye
+    within rounding: the side goes by the sign of a sum that cancels): the kernel's side is
+    numpy's (numpy's BLAS fuses multiply-adds, the kernel does not)."""
+    v, f = primitives.icosphere(2, 1.0)
+    p = v[f].reshape(-1, 3)
+    sphere = Mesh("test:cullkernel-hard-edge-on", p, p / np.linalg.norm(p, axis=1)[:, None])
+    view = View(math3d.look_at(EDGE_ON_EYE, np.zeros(3), [0, 1, 0]),
+                math3d.perspective(math.radians(60), 16 / 9, 0.05, 100.0), EDGE_ON_EYE,
+                (160, 90))
+    m = EDGE_ON_ITEM[None]
+    got = {}
+    for path in ("kernel", "numpy"):
+        free = drawplan.FreePart(m, m, np.zeros((1, drawplan.INSTANCE_FLOATS), np.float32),
+                                 None, False)
+        cull = triangles.Culling(view, free, "back_then_front", None, coverage=True)
+        cull.SMALL_PX = 1e30
+        real = cullkernel._functions
+        if path == "numpy":
+            cullkernel._functions = lambda: None
+        try:
+            got[path] = cull.visible(sphere, None, slice(0, 1))
+        finally:
+            cullkernel._functions = real
+    assert np.array_equal(got["kernel"][0, :, 174], got["numpy"][0, :, 174])
+    assert np.array_equal(got["kernel"], got["numpy"])
