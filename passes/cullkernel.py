@@ -4,9 +4,11 @@ machine's C compiler and kept in the user's cache; without one, numpy decides th
 The kernel does one culled draw's coverage test (and facing split) in one call instead of about
 fifteen numpy calls on arrays of a few hundred corners, each of which costs more in numpy's
 per-call overhead than in arithmetic: about 10 us instead of 60 here. Its answer is numpy's:
-the same float64 products (no contraction into fused multiply-adds), IEEE division, the same
-clamps and integer minima; only the order of the four terms of a product may differ from
-numpy's BLAS, by an ulp, far inside the culling's 1/32-pixel margin.
+IEEE products and sums of four terms left to right (no contraction into fused multiply-adds),
+IEEE division, the same clamps and integer minima. numpy's BLAS fuses multiply-adds, so a
+corner's window rows may differ from it by an ulp, far inside the culling's 1/32-pixel
+margin; each plane at the eye (the facing split, whose sign decides an edge-on triangle's
+side) numpy sums term by term as the kernel does.
 
 Built with ``$CC`` (default ``cc``) for this machine's processor (``-march=native`` where the
 compiler takes it) into ``$XDG_CACHE_HOME/planefx`` (default ``~/.cache/planefx``), named by a
