@@ -245,3 +245,27 @@ def test_two_threads_culling_while_the_kept_rows_and_bounds_are_cleared():
     finally:
         sys.setswitchinterval(interval)
     assert not wrong, wrong[:3]
+
+
+@pytest.mark.parametrize("path", ["kernel", "numpy"])
+@pytest.mark.parametrize("toward", [(0.0, 1.0, 0.0), (0.0, 1.0, 0.0, 1.0, 0.0)])
+def test_a_point_to_face_of_another_length_is_refused(path, toward, monkeypatch):
+    """``draw_batch(toward=...)`` (a pass's, a plugin's) of other than 4 numbers: a
+    ValueError by either path (the kernel read 4 numbers whatever the length: one past a
+    3-vector's end)."""
+    if path == "numpy":
+        monkeypatch.setattr(cullkernel, "_functions", lambda: None)
+    v, f = primitives.icosphere(2, 1.0)  # enough triangles for the coverage test
+    p = v[f].reshape(-1, 3)
+    mesh = Mesh("test:cullkernel-hard-toward", p, p / np.linalg.norm(p, axis=1)[:, None])
+    eye = np.array([0.3, 1.0, 4.0])
+    view = View(math3d.look_at(eye, np.zeros(3), [0, 1, 0]),
+                math3d.perspective(math.radians(60), 16 / 9, 0.05, 100.0), eye, (48, 27))
+    m = np.eye(4)[None]
+    free = drawplan.FreePart(m, m, np.zeros((1, drawplan.INSTANCE_FLOATS), np.float32), None,
+                             False)
+    with pytest.raises(ValueError):
+        cull = triangles.Culling(view, free, "back_then_front", np.array(toward),
+                                 coverage=True)
+        cull.SMALL_PX = 1e30
+        cull.visible(mesh, None, slice(0, 1))
