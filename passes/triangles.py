@@ -289,6 +289,10 @@ class Culling:
     def __init__(self, view: View, free, faces: str, toward, *, coverage: bool) -> None:
         self.view, self.faces, self.coverage = view, faces, coverage
         self._free = free  # the draw's drawplan.FreePart: m, own_inverses(), kept
+        if toward is not None:  # (the kernel reads 4 numbers)
+            toward = np.asarray(toward, dtype=np.float64)
+            if toward.shape != (4,):
+                raise ValueError(f"toward must be a homogeneous point (4,), not {toward.shape}")
         self._toward = toward  # the homogeneous world point (4,) to face, None: the eye
         w, h = view.size_px
         self.window = (0, 0, w, h) if view.scissor is None else view.scissor
