@@ -6,6 +6,7 @@ that are not C-contiguous or not owned."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -269,3 +270,49 @@ def test_a_point_to_face_of_another_length_is_refused(path, toward, monkeypatch)
                                  coverage=True)
         cull.SMALL_PX = 1e30
         cull.visible(mesh, None, slice(0, 1))
+
+
+def _status(tmp_path, env: dict, prelude: str = "") -> str:
+    """The kernel's status line in a fresh process run in ``tmp_path/cwd`` with ``env``
+    (None values: unset), after ``prelude``; asking for the kernel raises nothing."""
+    import os
+    import subprocess
+    import sys
+
+    cwd = tmp_path / "cwd"
+    cwd.mkdir(exist_ok=True)
+    code = (prelude + "from planefx.passes import cullkernel\n"
+            "cullkernel.cover(), cullkernel.draws()\nprint(cullkernel.status())\n")
+    full = {**os.environ, **{k: v for k, v in env.items() if v is not None}}
+    for k in [k for k, v in env.items() if v is None]:
+        full.pop(k, None)
+    root = Path(__file__).resolve().parents[2]
+    out = subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True,
+                         timeout=120, env={**full, "PYTHONPATH": str(root)})
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip().splitlines()[-1]
+
+
+def test_the_build_takes_a_compiler_with_arguments(tmp_path):
+    """``CC="cc -w"`` (as make takes it, e.g. ``ccache cc``): the kernel is built."""
+    status = _status(tmp_path, {"XDG_CACHE_HOME": str(tmp_path / "c"), "CC": "cc -w"})
+    assert status.startswith(f"compiled ({tmp_path / 'c'}"), status
+
+
+def test_a_relative_cache_home_is_ignored(tmp_path):
+    """A relative ``$XDG_CACHE_HOME`` is invalid (the XDG spec: ignored): the library goes
+    into ``~/.cache``, nothing into the working directory."""
+    status = _status(tmp_path, {"XDG_CACHE_HOME": "rel", "HOME": str(tmp_path / "home")})
+    assert status.startswith(f"compiled ({tmp_path / 'home' / '.cache' / 'planefx'}"), status
+    assert list((tmp_path / "cwd").iterdir()) == []
+
+
+def test_no_home_is_numpy_not_an_error(tmp_path):
+    """No ``$HOME`` and a user with no passwd entry (a container's arbitrary user): numpy,
+    said why (pathlib's home() raised a RuntimeError out of every culled draw)."""
+    prelude = ("import pwd\n"
+               "def nobody(uid):\n    raise KeyError(uid)\n"
+               "pwd.getpwuid = nobody\n")
+    status = _status(tmp_path, {"HOME": None, "XDG_CACHE_HOME": None}, prelude)
+    assert status.startswith("numpy (no kernel: "), status
+    assert list((tmp_path / "cwd").iterdir()) == []
