@@ -10,11 +10,12 @@ corner's window rows may differ from it by an ulp, far inside the culling's 1/32
 margin; each plane at the eye (the facing split, whose sign decides an edge-on triangle's
 side) numpy sums term by term as the kernel does.
 
-Built with ``$CC`` (default ``cc``) for this machine's processor (``-march=native`` where the
-compiler takes it) into ``$XDG_CACHE_HOME/planefx`` (default ``~/.cache/planefx``), named by a
-hash of the source, the flags and the processor, written to a temporary name and renamed (two
-processes building at once both succeed). ``PLANEFX_CULL_KERNEL=0`` turns it off; any failure
-(no compiler, a read-only cache) turns it off for the process, and :func:`status` says why.
+Built with ``$CC`` (a program and its arguments; default ``cc``) for this machine's processor
+(``-march=native`` where the compiler takes it) into ``$XDG_CACHE_HOME/planefx`` (an absolute
+one; default ``~/.cache/planefx``), named by a hash of the source, the flags and the
+processor, written to a temporary name and renamed (two processes building at once both
+succeed). ``PLANEFX_CULL_KERNEL=0`` turns it off; any failure (no compiler, a read-only cache,
+no home) turns it off for the process, and :func:`status` says why.
 """
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ import ctypes
 import hashlib
 import os
 import platform
+import shlex
 import subprocess
 import tempfile
 import threading
@@ -113,7 +115,7 @@ def _load():
         path = _built()
         lib = ctypes.CDLL(str(path))
         fns = {name: getattr(lib, name) for name in _SIGNATURES}
-    except (OSError, AttributeError, subprocess.SubprocessError) as e:
+    except (OSError, AttributeError, ValueError, subprocess.SubprocessError) as e:
         return None, f"no kernel: {str(e).splitlines()[0] if str(e) else type(e).__name__}"
     for name, fn in fns.items():
         fn.argtypes, fn.restype = _SIGNATURES[name], _I
@@ -123,12 +125,12 @@ def _load():
 
 def _built() -> Path:
     """The kernel's library for this source, flags and processor, built when missing."""
-    cc = os.environ.get("CC", "cc")
+    cc = shlex.split(os.environ.get("CC") or "cc")  # a program and its arguments, as make's
     source = SOURCE.read_bytes()
     native = platform.machine() in ("x86_64", "AMD64", "aarch64", "arm64")
     flags = FLAGS + (("-march=native",) if native else ())
     key = hashlib.sha256(source + repr((cc, flags, platform.machine(), _cpu())).encode())
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "planefx"
+    cache = _cache()
     path = cache / f"cull-{key.hexdigest()[:16]}.so"
     if path.exists():
         return path
@@ -136,18 +138,30 @@ def _built() -> Path:
     fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=".so.part", dir=cache)
     os.close(fd)
     try:
-        run = subprocess.run([cc, *flags, "-o", tmp, str(SOURCE)], capture_output=True,
+        run = subprocess.run([*cc, *flags, "-o", tmp, str(SOURCE)], capture_output=True,
                              text=True, timeout=BUILD_TIMEOUT)
         if run.returncode != 0 and native:  # a compiler without -march=native
-            run = subprocess.run([cc, *FLAGS, "-o", tmp, str(SOURCE)], capture_output=True,
+            run = subprocess.run([*cc, *FLAGS, "-o", tmp, str(SOURCE)], capture_output=True,
                                  text=True, timeout=BUILD_TIMEOUT)
         if run.returncode != 0:
-            raise OSError(f"{cc} failed: {run.stderr.strip() or run.returncode}")
+            raise OSError(f"{' '.join(cc)} failed: {run.stderr.strip() or run.returncode}")
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
     return path
+
+
+def _cache() -> Path:
+    """``$XDG_CACHE_HOME/planefx``, or ``~/.cache/planefx`` (a relative ``$XDG_CACHE_HOME`` is
+    ignored, as the XDG spec says); OSError when there is no home."""
+    xdg = os.environ.get("XDG_CACHE_HOME", "")
+    if os.path.isabs(xdg):
+        return Path(xdg) / "planefx"
+    home = os.path.expanduser("~")
+    if not os.path.isabs(home):
+        raise OSError("no cache directory: no $XDG_CACHE_HOME and no home")
+    return Path(home) / ".cache" / "planefx"
 
 
 def _cpu() -> str:
