@@ -332,12 +332,12 @@ class Culling:
         p = toward = None
         if coverage:
             p = (left[:5] @ corners).reshape(5, count, -1)
-        if split:  # each plane at the eye (or the point to face), summed term by term as
-            # the kernel sums it (a product by BLAS fuses multiply-adds: a triangle edge-on to
-            # the eye, its sum cancelling to about 0, could go to the other side)
+        if split:  # each plane at the eye (or the point to face): its own product, or
+            # where the kernel would have split it, its sum term by term as the kernel's (BLAS
+            # fuses multiply-adds: a triangle edge-on to the eye could go to the other side)
             point = left[5] if self._toward is None else self._toward
             toward = (point[0] * planes[0] + point[1] * planes[1] + point[2] * planes[2]
-                      + point[3] * planes[3]).reshape(count, -1)
+                      + point[3] * planes[3] if coverage else point @ planes).reshape(count, -1)
         elif self.faces != "all":
             toward = self._local_toward(idx)
         return decide(data, p, self.window, self.faces, toward)
