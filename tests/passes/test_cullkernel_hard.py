@@ -316,3 +316,37 @@ def test_no_home_is_numpy_not_an_error(tmp_path):
     status = _status(tmp_path, {"HOME": None, "XDG_CACHE_HOME": None}, prelude)
     assert status.startswith("numpy (no kernel: "), status
     assert list((tmp_path / "cwd").iterdir()) == []
+
+
+@pytest.mark.parametrize("faces", ["all", "front", "back_then_front"])
+def test_many_items_far_and_near_are_numpys(faces):
+    """2000 items of an icosphere at 1e-3 to 1e6 from the eye, some around it (corners
+    behind the eye), in a 1920x1080 window with a scissor: the kernel's answer is numpy's."""
+    rng = np.random.default_rng(7)
+    v, f = primitives.icosphere(1, 1.0)
+    p = v[f].reshape(-1, 3)
+    mesh = Mesh("test:cullkernel-hard-many", p, p / np.linalg.norm(p, axis=1)[:, None])
+    data = triangles.mesh_data(mesh)
+    n = 2000
+    m = math3d.model_matrices(
+        [tuple(x) for x in rng.normal(size=(n, 3)) * 10.0 ** rng.uniform(-3, 6, (n, 1))],
+        [tuple(x) for x in rng.uniform(-3, 3, (n, 3))],
+        [tuple(x) for x in 10.0 ** rng.uniform(-3, 3, (n, 3))])
+    corners = np.ascontiguousarray((m @ data.corners).transpose(1, 0, 2).reshape(4, -1))
+    planes = None
+    if faces == "back_then_front":
+        inv = np.linalg.inv(m)
+        planes = np.ascontiguousarray((inv.transpose(0, 2, 1) @ data.planes[:4])
+                                      .transpose(1, 0, 2).reshape(4, -1))
+    window = (100, 50, 1700, 1000)
+    eye = np.array([0.5, 0.2, 3.0])
+    cfw = math3d.perspective(math.radians(70), 16 / 9, 1e-3, 1e7) @ math3d.look_at(
+        eye, np.zeros(3), [0, 1, 0])
+    left = np.empty((6, 4))
+    rows = triangles.window_rows((1920, 1080))
+    rows[:4, 3] -= triangles._window_bounds(window).bias
+    left[:5] = rows @ cfw
+    left[5, :3], left[5, 3] = eye, 1.0
+    got, want = _both(data, mesh, left, corners, planes, n, window, faces)
+    assert 0 < want.sum() < want.size
+    assert np.array_equal(got, want)
