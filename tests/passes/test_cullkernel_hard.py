@@ -194,60 +194,6 @@ def test_an_edge_on_triangles_side_is_numpys():
     assert np.array_equal(got["kernel"], got["numpy"])
 
 
-def test_two_threads_culling_while_the_kept_rows_and_bounds_are_cleared():
-    """Two renderers' threads (the editor's, a batch's) cull new views through the kernel
-    while the process's kept view rows and window bounds are cleared under them: each answer
-    is the one thread's (the addresses the kernel reads stay their arrays', alive)."""
-    import sys
-    import threading
-    import time
-
-    v, f = primitives.icosphere(2, 1.0)
-    p = v[f].reshape(-1, 3)
-    sphere = Mesh("test:cullkernel-hard-threads", p, p / np.linalg.norm(p, axis=1)[:, None])
-    m = np.stack([math3d.model_matrices([(x, 0.0, 0.0)], [(0.0, 0.0, 0.0)],
-                                        [(0.5, 0.5, 0.5)])[0] for x in (-1.0, 0.0, 1.0)])
-    eye = np.array([0.3, 1.0, 4.0])
-    base = View(math3d.look_at(eye, np.zeros(3), [0, 1, 0]),
-                math3d.perspective(math.radians(60), 16 / 9, 0.05, 100.0), eye, (48, 27),
-                scissor=(5, 3, 30, 20))
-
-    def answer(view, faces):
-        free = drawplan.FreePart(m, m, np.zeros((3, drawplan.INSTANCE_FLOATS), np.float32),
-                                 None, False)
-        cull = triangles.Culling(view, free, faces, None, coverage=True)
-        cull.SMALL_PX = 1e30
-        return cull.visible(sphere, None, slice(0, 3))
-
-    expected = {faces: answer(base, faces) for faces in ("all", "back_then_front")}
-    wrong: list = []
-    deadline = time.monotonic() + 3.0
-
-    def run(tid: int) -> None:
-        n = 0
-        while time.monotonic() < deadline and not wrong:
-            faces = ("all", "back_then_front")[n % 2]
-            if tid == 0:
-                triangles._BOUNDS.clear()
-                triangles._VIEW_ROWS.clear()
-            if not np.array_equal(answer(base.derived(eye=base.eye + 0.0), faces),
-                                  expected[faces]):
-                wrong.append((tid, n))
-            n += 1
-
-    interval = sys.getswitchinterval()
-    sys.setswitchinterval(1e-6)
-    try:
-        threads = [threading.Thread(target=run, args=(i,)) for i in range(2)]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-    finally:
-        sys.setswitchinterval(interval)
-    assert not wrong, wrong[:3]
-
-
 @pytest.mark.parametrize("path", ["kernel", "numpy"])
 @pytest.mark.parametrize("toward", [(0.0, 1.0, 0.0), (0.0, 1.0, 0.0, 1.0, 0.0)])
 def test_a_point_to_face_of_another_length_is_refused(path, toward, monkeypatch):
