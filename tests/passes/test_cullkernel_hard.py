@@ -1,11 +1,15 @@
 """The culling's compiled kernel (passes/cull.c) against numpy's path on hard input, called as
 :class:`~passes.triangles.Culling` calls it: degenerate and welded meshes, corners at or
 behind the eye, NaN and infinite corners, huge coordinates, windows of one pixel and offset
-scissors (int8, int16 and int64 bounds), many items, no items; and the multi-draws of masks
-that are not C-contiguous or not owned."""
+scissors (int8, int16 and int64 bounds), many items, no items; the multi-draws of masks that
+are not C-contiguous or not owned; a point to face of another length; and the build's
+compiler with arguments, a relative cache home, no home."""
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +22,7 @@ from planefx.passes import cullkernel, drawbuffers, drawplan, math3d, triangles
 from planefx.passes.base import View
 from planefx.passes.frame import Mesh
 
+ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.skipif(cullkernel.cover() is None, reason=cullkernel.status())
 
 #: exact in binary, so the kernel's sums and numpy's (BLAS, fused or not) round alike
@@ -221,10 +226,6 @@ def test_a_point_to_face_of_another_length_is_refused(path, toward, monkeypatch)
 def _status(tmp_path, env: dict, prelude: str = "") -> str:
     """The kernel's status line in a fresh process run in ``tmp_path/cwd`` with ``env``
     (None values: unset), after ``prelude``; asking for the kernel raises nothing."""
-    import os
-    import subprocess
-    import sys
-
     cwd = tmp_path / "cwd"
     cwd.mkdir(exist_ok=True)
     code = (prelude + "from planefx.passes import cullkernel\n"
@@ -232,9 +233,8 @@ def _status(tmp_path, env: dict, prelude: str = "") -> str:
     full = {**os.environ, **{k: v for k, v in env.items() if v is not None}}
     for k in [k for k, v in env.items() if v is None]:
         full.pop(k, None)
-    root = Path(__file__).resolve().parents[2]
     out = subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True,
-                         timeout=120, env={**full, "PYTHONPATH": str(root)})
+                         timeout=120, env={**full, "PYTHONPATH": str(ROOT)})
     assert out.returncode == 0, out.stderr
     return out.stdout.strip().splitlines()[-1]
 
