@@ -296,3 +296,23 @@ def test_many_items_far_and_near_are_numpys(faces):
     got, want = _both(data, mesh, left, corners, planes, n, window, faces)
     assert 0 < want.sum() < want.size
     assert np.array_equal(got, want)
+
+
+@pytest.mark.parametrize("cpuinfo", ["readable", "missing"])
+def test_a_native_build_only_where_the_processor_is_named(cpuinfo, tmp_path, monkeypatch):
+    """``-march=native`` only where /proc/cpuinfo names the processor in the library's name:
+    without it (macOS, a chroot without /proc) a cached library built for one processor
+    would be loaded on another (a home copied to a new machine), and crash it."""
+    log = tmp_path / "args"
+    cc = tmp_path / "cc"
+    cc.write_text(f'#!/bin/sh\necho "$@" >> {log}\nexec cc "$@"\n')
+    cc.chmod(0o755)
+    monkeypatch.setenv("CC", str(cc))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    if cpuinfo == "missing":
+        monkeypatch.setattr(cullkernel, "CPUINFO", tmp_path / "no-cpuinfo", raising=False)
+    path = cullkernel._built()
+    assert path.exists()
+    native = "-march=native" in log.read_text().split()
+    assert native == (cpuinfo == "readable" and cullkernel.platform.machine()
+                      in ("x86_64", "aarch64"))
