@@ -11,11 +11,12 @@ margin; each plane at the eye (the facing split, whose sign decides an edge-on t
 side) numpy sums term by term as the kernel does.
 
 Built with ``$CC`` (a program and its arguments; default ``cc``) for this machine's processor
-(``-march=native`` where the compiler takes it) into ``$XDG_CACHE_HOME/planefx`` (an absolute
-one; default ``~/.cache/planefx``), named by a hash of the source, the flags and the
-processor, written to a temporary name and renamed (two processes building at once both
-succeed). ``PLANEFX_CULL_KERNEL=0`` turns it off; any failure (no compiler, a read-only cache,
-no home) turns it off for the process, and :func:`status` says why.
+(``-march=native`` where the compiler takes it and /proc/cpuinfo names the processor) into
+``$XDG_CACHE_HOME/planefx`` (an absolute one; default ``~/.cache/planefx``), named by a hash
+of the source, the flags and the processor, written to a temporary name and renamed (two
+processes building at once both succeed). ``PLANEFX_CULL_KERNEL=0`` turns it off; any
+failure (no compiler, a read-only cache, no home) turns it off for the process, and
+:func:`status` says why.
 """
 from __future__ import annotations
 
@@ -36,6 +37,8 @@ SOURCE = Path(__file__).with_name("cull.c")
 FLAGS = ("-O3", "-std=c99", "-ffp-contract=off", "-fPIC", "-shared")
 #: seconds a build may take
 BUILD_TIMEOUT = 60.0
+#: names this processor (a library for it only where it does: ``-march=native``)
+CPUINFO = Path("/proc/cpuinfo")
 
 _P, _I = ctypes.c_void_p, ctypes.c_int64
 _SIGNATURES = {"planefx_cover": [_P, _P, _I, _I, _P, _I, _P, _P, _I, _P, _P, _P],
@@ -127,9 +130,10 @@ def _built() -> Path:
     """The kernel's library for this source, flags and processor, built when missing."""
     cc = shlex.split(os.environ.get("CC") or "cc")  # a program and its arguments, as make's
     source = SOURCE.read_bytes()
-    native = platform.machine() in ("x86_64", "AMD64", "aarch64", "arm64")
+    cpu = _cpu()
+    native = cpu is not None and platform.machine() in ("x86_64", "AMD64", "aarch64", "arm64")
     flags = FLAGS + (("-march=native",) if native else ())
-    key = hashlib.sha256(source + repr((cc, flags, platform.machine(), _cpu())).encode())
+    key = hashlib.sha256(source + repr((cc, flags, platform.machine(), cpu)).encode())
     cache = _cache()
     path = cache / f"cull-{key.hexdigest()[:16]}.so"
     if path.exists():
@@ -164,11 +168,13 @@ def _cache() -> Path:
     return Path(home) / ".cache" / "planefx"
 
 
-def _cpu() -> str:
-    """What names this processor for ``-march=native`` (its model and feature flags)."""
+def _cpu() -> str | None:
+    """What names this processor for ``-march=native`` (its model and feature flags), or None
+    where :data:`CPUINFO` cannot be read (no native build then: the library's name could not
+    tell one processor's from another's)."""
     try:
-        text = Path("/proc/cpuinfo").read_text()
+        text = CPUINFO.read_text()
     except OSError:
-        return platform.processor()
+        return None
     lines = [ln for ln in text.splitlines() if ln.startswith(("model name", "flags", "Features"))]
     return "\n".join(sorted(set(lines)))
