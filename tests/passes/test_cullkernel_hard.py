@@ -316,3 +316,20 @@ def test_a_native_build_only_where_the_processor_is_named(cpuinfo, tmp_path, mon
     native = "-march=native" in log.read_text().split()
     assert native == (cpuinfo == "readable" and cullkernel.platform.machine()
                       in ("x86_64", "aarch64"))
+
+
+def test_the_status_of_a_kernel_just_decided_has_its_reason(monkeypatch):
+    """Another thread asking :func:`cullkernel.status` the moment the first one has decided
+    (here: from inside the store of that decision) gets the reason too, never a KeyError."""
+    seen = []
+
+    class Watched(dict):
+        def __setitem__(self, key, value):
+            super().__setitem__(key, value)
+            if key == "fns":  # what another thread may do right then
+                seen.append(cullkernel.status())
+
+    monkeypatch.setattr(cullkernel, "_state", Watched())
+    monkeypatch.setenv("PLANEFX_CULL_KERNEL", "0")
+    assert cullkernel.status() == "numpy (PLANEFX_CULL_KERNEL=0)"
+    assert seen == ["numpy (PLANEFX_CULL_KERNEL=0)"]
