@@ -105,8 +105,9 @@ def _functions():
     fns = _state.get("fns", _state)
     if fns is _state:
         with _lock:
-            if "fns" not in _state:
-                _state["fns"], _state["why"] = _load()
+            if "fns" not in _state:  # (the reason first: "fns" is read without the lock)
+                fns, _state["why"] = _load()
+                _state["fns"] = fns
             fns = _state["fns"]
     return fns
 
