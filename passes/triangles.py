@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from . import cullkernel, topology
+from . import cullkernel, cullsize, topology
 from .frame import Mesh
 
 if TYPE_CHECKING:
@@ -252,21 +252,6 @@ def _window_bounds(window) -> Bounds:
     return hit
 
 
-def projected_area_px(mesh: Mesh, clip_from_local: np.ndarray, size_px) -> float | None:
-    """Pixels covered by the screen rectangles of the items' bounding boxes (summed), or None
-    when a box reaches behind the eye."""
-    box = mesh_data(mesh).box
-    clip = clip_from_local @ box.T  # (K, 4, 8)
-    w = clip[:, 3]
-    if (w <= 0.0).any():
-        return None
-    x, y = clip[:, 0] / w, clip[:, 1] / w
-    span_x = np.minimum(x.max(axis=1), 1.0) - np.maximum(x.min(axis=1), -1.0)
-    span_y = np.minimum(y.max(axis=1), 1.0) - np.maximum(y.min(axis=1), -1.0)
-    area = np.maximum(span_x, 0.0) * np.maximum(span_y, 0.0)
-    return float(area.sum()) * size_px[0] * size_px[1] / 4.0
-
-
 class Culling:
     """What :func:`decide` needs for one draw of the painter, and when it is worth asking: the
     group has enough triangles, and they are small on screen (fewer than
@@ -317,6 +302,10 @@ class Culling:
         if not (split or coverage):
             return None
         world = self._world(mesh, idx, (rows.start, rows.stop, split))
+        if world[5]:  # far from the origin for its size: its world corners too coarse
+            coverage = False
+            if not split:
+                return None
         data, corners, planes = world[:3]
         left, left_at = _view_rows(self.view, self.window)
         fn = cullkernel.cover() if coverage else None
@@ -351,11 +340,11 @@ class Culling:
         return self._toward_local[idx]
 
     def _world(self, mesh: Mesh, idx, key):
-        """``(mesh_data(mesh), (4, K U), (4, K T) or None, and the two's addresses)``: the
-        group's corners in world
-        coordinates (by the draw's matrices) and, to split it by facing, its triangles' planes
-        (by the items' own: ``inv(own)ᵀ`` times the local planes), each item's together; kept
-        with the draw."""
+        """``(mesh_data(mesh), (4, K U), (4, K T) or None, the two's addresses, too far)``:
+        the group's corners in world coordinates (by the draw's matrices) and, to split it by
+        facing, its triangles' planes (by the items' own: ``inv(own)ᵀ`` times the local
+        planes), each item's together, and whether they are too far for the coverage test
+        (:func:`cullsize.too_coarse`); kept with the draw."""
         hit = self._free.kept.get(key)
         if hit is None:
             data = mesh_data(mesh)
@@ -367,7 +356,7 @@ class Culling:
                 planes = np.ascontiguousarray((inv.transpose(0, 2, 1) @ data.planes[:4])
                                               .transpose(1, 0, 2).reshape(4, -1))
             hit = (data, corners, planes, corners.ctypes.data,
-                   None if planes is None else planes.ctypes.data)
+                   None if planes is None else planes.ctypes.data, cullsize.too_coarse(m, data.corners, corners))
             if corners.shape[1] + (0 if planes is None else planes.shape[1]) <= \
                     self.MAX_KEPT_COLUMNS:
                 self._free.kept[key] = hit
@@ -377,7 +366,8 @@ class Culling:
         w, h = self.view.size_px
         if w * h < self.SMALL_PX * mesh.triangle_count:
             return True  # the whole view is smaller than that
-        area = projected_area_px(mesh, self.view.clip_from_world @ self._free.m[idx],
+        area = cullsize.projected_area_px(mesh_data(mesh).box,
+                                          self.view.clip_from_world @ self._free.m[idx],
                                  self.view.size_px)
         return area is not None and area < self.SMALL_PX * count * mesh.triangle_count
 

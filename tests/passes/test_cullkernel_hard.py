@@ -81,7 +81,8 @@ def _both(data, mesh, left, corners, planes, count, window, faces, toward=None):
         free = drawplan.FreePart(m, m, np.zeros((count, drawplan.INSTANCE_FLOATS), np.float32),
                                  None, False)
         free.kept[(0, count, split)] = (data, corners, planes, corners.ctypes.data,
-                                        None if planes is None else planes.ctypes.data)
+                                        None if planes is None else planes.ctypes.data,
+                                        False)  # (not too far: the coverage test asked)
         cull = triangles.Culling(v, free, faces, toward, coverage=True)
         cull.SMALL_PX, cull.MIN_TRIANGLES = 1e30, 1
         triangles._VIEW_ROWS[id(v)] = (v, left, left.ctypes.data)

@@ -55,13 +55,13 @@ def test_culling_changes_no_pixel_in_the_projects(make_renderer, monkeypatch, pa
 @pytest.mark.parametrize("doc", [
     scenes.showcase_like(size=(96, 54)),
     scenes.showcase_like(size=(96, 54), offset=(1e6, 0.0, -1e6)),
-    pytest.param(scenes.showcase_like(size=(96, 54), offset=(3e14, 0.0, -3e14)), marks=(
-        pytest.mark.xfail(strict=True, reason="world-coordinate culling (since a04bf71) rounds "
-                          "world corners to ulp(3e14) = 0.06: 48-57 pixels change"))),
+    scenes.showcase_like(size=(96, 54), offset=(3e14, 0.0, -3e14)),
+    scenes.showcase_like(size=(96, 54), offset=(9e14, 0.0, -9e14)),
     scenes.grazing_mirror(0.05, size=(96, 72)),
     scenes.light_near_plane(0.01, size=(96, 54)),
     scenes.flattened((3.0, 1e-3, 1.0), size=(96, 54)),
-], ids=["showcase", "far_away", "very_far", "grazing_mirror", "low_light", "flattened"])
+], ids=["showcase", "far_away", "very_far", "farthest", "grazing_mirror", "low_light",
+        "flattened"])
 def test_culling_changes_no_pixel_in_the_stress_scenes(make_renderer, monkeypatch, doc):
     culled, whole, dropped = _both(make_renderer, scenes.frame_of(doc), monkeypatch)
     assert dropped > 0
