@@ -117,7 +117,12 @@ def _load():
         return None, "PLANEFX_CULL_KERNEL=0"
     try:
         path = _built()
-        lib = ctypes.CDLL(str(path))
+        try:
+            lib = ctypes.CDLL(str(path))
+        except OSError:  # a damaged library in the cache: built again, once
+            path.unlink(missing_ok=True)
+            path = _built()
+            lib = ctypes.CDLL(str(path))
         fns = {name: getattr(lib, name) for name in _SIGNATURES}
     except (OSError, AttributeError, ValueError, subprocess.SubprocessError) as e:
         return None, f"no kernel: {str(e).splitlines()[0] if str(e) else type(e).__name__}"
@@ -150,6 +155,7 @@ def _built() -> Path:
                                  text=True, timeout=BUILD_TIMEOUT)
         if run.returncode != 0:
             raise OSError(f"{' '.join(cc)} failed: {run.stderr.strip() or run.returncode}")
+        os.chmod(tmp, 0o755)  # (mkstemp's 0600: others sharing the cache may load it too)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -74,3 +74,15 @@ def test_without_a_compiler_numpy_draws_the_same_frames(tmp_path):
     off = _render_16x9({"PLANEFX_CULL_KERNEL": "0"})
     assert off["status"] == "numpy (PLANEFX_CULL_KERNEL=0)"
     assert built["image"] == none["image"] == off["image"]
+
+
+def test_a_damaged_library_in_the_cache_is_built_again(tmp_path):
+    """A cached library that does not load (truncated, say) is replaced by a new build; the
+    library others sharing the cache load is readable by them."""
+    built = _render_16x9({"XDG_CACHE_HOME": str(tmp_path)})
+    [lib] = (tmp_path / "planefx").iterdir()
+    assert lib.stat().st_mode & 0o777 == 0o755
+    lib.write_bytes(b"not a library")
+    again = _render_16x9({"XDG_CACHE_HOME": str(tmp_path)})
+    assert again["status"] == built["status"] and again["image"] == built["image"]
+    assert lib.read_bytes()[:4] == b"\x7fELF"
