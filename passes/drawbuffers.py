@@ -311,4 +311,3 @@ class DrawBuffers:
         self._masks.clear()
         self._used = self._capacity = self._dead = self._mask_bytes = self._multi_size = 0
         self._write_rows = self._write_multi = None
-

@@ -356,7 +356,8 @@ class Culling:
                 planes = np.ascontiguousarray((inv.transpose(0, 2, 1) @ data.planes[:4])
                                               .transpose(1, 0, 2).reshape(4, -1))
             hit = (data, corners, planes, corners.ctypes.data,
-                   None if planes is None else planes.ctypes.data, cullsize.too_coarse(m, data.corners, corners))
+                   None if planes is None else planes.ctypes.data,
+                   cullsize.too_coarse(m, data.corners, corners))
             if corners.shape[1] + (0 if planes is None else planes.shape[1]) <= \
                     self.MAX_KEPT_COLUMNS:
                 self._free.kept[key] = hit
@@ -368,7 +369,7 @@ class Culling:
             return True  # the whole view is smaller than that
         area = cullsize.projected_area_px(mesh_data(mesh).box,
                                           self.view.clip_from_world @ self._free.m[idx],
-                                 self.view.size_px)
+                                          self.view.size_px)
         return area is not None and area < self.SMALL_PX * count * mesh.triangle_count
 
 
