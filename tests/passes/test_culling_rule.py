@@ -18,6 +18,8 @@ from planefx.passes import cullkernel, drawplan, math3d, triangles
 from planefx.passes.base import View
 from planefx.passes.frame import Mesh
 
+from cullpath import culling_by
+
 _V, _F = primitives.icosphere(2, 1.0)
 _P = _V[_F].reshape(-1, 3)
 SPHERE = Mesh("test:culling-rule-icosphere", _P, _P / np.linalg.norm(_P, axis=1, keepdims=True))
@@ -150,12 +152,7 @@ def test_the_compiled_kernel_answers_as_numpy(items, view, faces, toward):
                                                 np.float32), None, False)
         cull = triangles.Culling(v, free, faces, point, coverage=True)
         cull.SMALL_PX = 1e30  # ask whatever the size
-        real = cullkernel._functions
-        if path == "numpy":
-            cullkernel._functions = lambda: None
-        try:
+        with culling_by(path):
             got[path] = cull.visible(SPHERE, None, slice(0, len(m)))
-        finally:
-            cullkernel._functions = real
     assert cullkernel.cover() is not None, cullkernel.status()
     assert np.array_equal(got["kernel"], got["numpy"])

@@ -3,6 +3,7 @@ use here, its multi-draws byte for byte numpy's, and without a compiler (or turn
 same image through numpy, said in one line."""
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import subprocess
@@ -13,9 +14,15 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from planefx import reference
 from planefx.passes import cullkernel, drawbuffers
 
+from cullpath import culling_by
+from pixels import compare
+
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import bench_floor as bf  # noqa: E402
 
 
 def test_the_kernel_is_built_and_in_use():
@@ -33,12 +40,8 @@ def test_the_kernels_multi_draws_are_numpys(count, sides, t, at, base, start, de
     keep = rng.random((count, sides, t) if sides == 2 else (count, t)) < density
     numpy_side = drawbuffers.DrawBuffers.__new__(drawbuffers.DrawBuffers)
     numpy_side._masks, numpy_side._mask_bytes = {}, 0
-    real = cullkernel._functions
-    cullkernel._functions = lambda: None
-    try:
+    with culling_by("numpy"):
         want = numpy_side._culled(keep, count, at, base, start)
-    finally:
-        cullkernel._functions = real
     got = cullkernel.drawn(cullkernel.draws(), keep, count, at, base, start)
     assert got == want
 
@@ -61,10 +64,11 @@ def _render_16x9(env: dict) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def test_without_a_compiler_numpy_draws_the_same_frames(tmp_path):
+def test_without_a_compiler_numpy_draws_the_same_frames(tmp_path, make_renderer):
     """No compiler (and an empty cache): the culling says so and uses numpy, and the frames
-    of a moving camera are the very bytes the kernel's are; PLANEFX_CULL_KERNEL=0 the same.
-    A build leaves its library and no partial file."""
+    of a moving camera are the very bytes the kernel's are, which are the reference
+    renderer's; PLANEFX_CULL_KERNEL=0 the same. A build leaves its library and no partial
+    file."""
     built = _render_16x9({"XDG_CACHE_HOME": str(tmp_path / "built")})
     assert built["status"].startswith("compiled (" + str(tmp_path / "built"))
     assert [p.suffix for p in (tmp_path / "built" / "planefx").iterdir()] == [".so"]
@@ -74,6 +78,12 @@ def test_without_a_compiler_numpy_draws_the_same_frames(tmp_path):
     off = _render_16x9({"PLANEFX_CULL_KERNEL": "0"})
     assert off["status"] == "numpy (PLANEFX_CULL_KERNEL=0)"
     assert built["image"] == none["image"] == off["image"]
+    r, moving = make_renderer(), bf.moving(bf.standard_frame(1, bf.TINY))
+    frames = [moving() for _ in range(8)]
+    images = [r.render(f)[0].copy() for f in frames]
+    assert hashlib.sha256(b"".join(i.tobytes() for i in images)).hexdigest() == built["image"]
+    for image, frame in zip(images, frames):
+        assert compare(image, reference.render(frame)).mismatch_fraction == 0.0
 
 
 def test_a_damaged_library_in_the_cache_is_built_again(tmp_path):

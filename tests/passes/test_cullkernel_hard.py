@@ -22,6 +22,8 @@ from planefx.passes import cullkernel, drawbuffers, drawplan, math3d, triangles
 from planefx.passes.base import View
 from planefx.passes.frame import Mesh
 
+from cullpath import culling_by
+
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.skipif(cullkernel.cover() is None, reason=cullkernel.status())
 
@@ -86,13 +88,10 @@ def _both(data, mesh, left, corners, planes, count, window, faces, toward=None):
         cull = triangles.Culling(v, free, faces, toward, coverage=True)
         cull.SMALL_PX, cull.MIN_TRIANGLES = 1e30, 1
         triangles._VIEW_ROWS[id(v)] = (v, left, left.ctypes.data)
-        real = cullkernel._functions
-        if path == "numpy":
-            cullkernel._functions = lambda: None
         try:
-            got[path] = cull.visible(mesh, None, slice(0, count))
+            with culling_by(path):
+                got[path] = cull.visible(mesh, None, slice(0, count))
         finally:
-            cullkernel._functions = real
             triangles._VIEW_ROWS.pop(id(v), None)
     return got["kernel"], got["numpy"]
 
@@ -154,12 +153,8 @@ def test_the_kernels_multi_draws_of_any_mask_layout_are_numpys(count, sides, t, 
         keep = keep.view(np.int8)
     numpy_side = drawbuffers.DrawBuffers.__new__(drawbuffers.DrawBuffers)
     numpy_side._masks, numpy_side._mask_bytes = {}, 0
-    real = cullkernel._functions
-    cullkernel._functions = lambda: None
-    try:
+    with culling_by("numpy"):
         want = numpy_side._culled(keep, count, 5, 7, 3)
-    finally:
-        cullkernel._functions = real
     assert cullkernel.drawn(cullkernel.draws(), keep, count, 5, 7, 3) == want
 
 
@@ -189,13 +184,8 @@ def test_an_edge_on_triangles_side_is_numpys():
                                  None, False)
         cull = triangles.Culling(view, free, "back_then_front", None, coverage=True)
         cull.SMALL_PX = 1e30
-        real = cullkernel._functions
-        if path == "numpy":
-            cullkernel._functions = lambda: None
-        try:
+        with culling_by(path):
             got[path] = cull.visible(sphere, None, slice(0, 1))
-        finally:
-            cullkernel._functions = real
     assert np.array_equal(got["kernel"][0, :, 174], got["numpy"][0, :, 174])
     assert np.array_equal(got["kernel"], got["numpy"])
 
